@@ -1,0 +1,124 @@
+"""Side curves: polylines that lie on the surface between two corners.
+
+Choice: a *projected and relaxed polyline*.  The curve starts as the shortest
+path along mesh edges (Dijkstra on the edge graph, so it cannot cut through
+the volume or jump across a gap the way a projected chord can), is resampled
+uniformly by arc length, and is then relaxed: a few rounds of moving every
+inner sample towards the midpoint of its neighbours followed by projection
+onto the surface.  Relaxation removes the zig-zag of the edge path, so the
+result approximates a geodesic; it is not an exact geodesic (no exact
+geodesic solver is available without a further dependency).
+
+Every sample of a curve, and every point :func:`sample_curve` returns, is a
+closest point of the surface, and both ends are exactly the corners.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse.csgraph import dijkstra
+
+__all__ = ["CurveError", "trace_curve", "sample_curve", "curve_length"]
+
+#: Fewest and most samples of a traced curve.
+MIN_SAMPLES, MAX_SAMPLES = 16, 256
+#: Relaxation rounds (each one projection of the inner samples).
+RELAX_ROUNDS = 8
+
+
+class CurveError(ValueError):
+    """No curve can join two points on the surface."""
+
+
+def curve_length(curve: np.ndarray) -> float:
+    """Arc length of a polyline."""
+    return float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum())
+
+
+def _resample(curve: np.ndarray, n_points: int) -> np.ndarray:
+    """Points at uniform arc length along a polyline (ends kept exactly)."""
+    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(steps)])
+    if arc[-1] <= 0:
+        return np.repeat(curve[:1], n_points, axis=0)
+    targets = np.linspace(0.0, arc[-1], n_points)
+    result = np.column_stack([np.interp(targets, arc, curve[:, k]) for k in range(3)])
+    result[0], result[-1] = curve[0], curve[-1]
+    return result
+
+
+def trace_curve(surface, start, end) -> np.ndarray:
+    """A polyline on the surface from ``start`` to ``end``.
+
+    Parameters
+    ----------
+    surface : quadcore.surface.Surface
+    start, end : array_like of shape (3,)
+        Points on the surface (corners).
+
+    Returns
+    -------
+    ndarray of shape (m, 3)
+        Samples from ``start`` to ``end`` inclusive.
+
+    Raises
+    ------
+    CurveError
+        If the two points lie on parts of the surface that no mesh edge path
+        joins.
+    """
+    start = np.asarray(start, dtype=np.float64)
+    end = np.asarray(end, dtype=np.float64)
+    source, target = surface.nearest_vertices(np.stack([start, end]))
+    path = [target]
+    if source != target:
+        chord = float(np.linalg.norm(end - start))
+        # The search radius bounds the work on large surfaces; a path longer
+        # than a few chords is retried without it.
+        for limit in (4.0 * chord + 4.0 * surface.mean_edge_length, np.inf):
+            distances, predecessors = dijkstra(surface.edge_graph, indices=source, limit=limit,
+                                               return_predecessors=True)
+            if np.isfinite(distances[target]):
+                break
+        else:
+            raise CurveError("the two corners lie on parts of the surface that are not connected")
+        node = target
+        while node != source:
+            node = predecessors[node]
+            path.append(node)
+    path = np.array(path[::-1], dtype=np.int64)
+    polyline = np.vstack([start, surface.points[path], end])
+    n_samples = int(np.clip(2 * len(path), MIN_SAMPLES, MAX_SAMPLES))
+    curve = _resample(polyline, n_samples)
+    for _ in range(RELAX_ROUNDS):
+        inner = 0.5 * curve[1:-1] + 0.25 * (curve[:-2] + curve[2:])
+        curve[1:-1] = surface.project(inner)[0]
+    # Relaxation bunches samples slightly where the curve bends; a final
+    # uniform resampling with projection keeps arc-length sampling honest.
+    curve = _resample(curve, n_samples)
+    curve[1:-1] = surface.project(curve[1:-1])[0]
+    return curve
+
+
+def sample_curve(surface, curve: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """``count + 1`` points at uniform arc length along a curve, on the surface.
+
+    Parameters
+    ----------
+    surface : quadcore.surface.Surface
+    curve : ndarray of shape (m, 3)
+        A traced curve.
+    count : int
+        Number of edges.
+
+    Returns
+    -------
+    points : ndarray of shape (count + 1, 3)
+        First and last are exactly the curve's ends.
+    triangles : ndarray of shape (count + 1,)
+        Surface triangle of each point.
+    """
+    points = _resample(curve, count + 1)
+    answer = surface.closest_points(points)
+    points[1:-1] = answer.points[1:-1]
+    return points, answer.triangles

@@ -1,0 +1,328 @@
+"""Embedding a planar quad patch onto a triangle surface.
+
+A quad patch from :func:`quadcore.quadrangulate` is a planar layout in the
+reference square or triangle.  :class:`PatchTopology` precomputes, once per
+patch topology (side counts and pattern controls), everything that does not
+depend on where the patch lies on the surface:
+
+* which layout vertices sit on which side, in order;
+* a sparse linear map from the boundary positions to initial interior
+  positions (a transfinite interpolant: the Coons patch for rectangles,
+  Nielson's side-vertex interpolant for triangles), so "the planar layout
+  mapped into the patch" costs one sparse product;
+* the factorised matrix of one implicit Laplacian smoothing step with the
+  boundary fixed.
+
+:func:`embed_patch` then places the boundary (given, shared with the
+neighbours), interpolates the interior, and alternates smoothing with
+projection onto the surface, as Sketch Retopo does.  Every output vertex is a
+closest point of the surface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+
+__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "scaled_jacobians",
+           "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
+
+#: Number of smooth-then-project rounds after the initial projection.
+DEFAULT_SMOOTHING_ROUNDS = 2
+#: Implicit step size of one smoothing round, relative to the uniform
+#: Laplacian normalised by vertex degree (1 moves a vertex about half way to
+#: the average of its neighbours' new positions).
+DEFAULT_SMOOTHING_STEP = 1.0
+
+_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+_TRIANGLE = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
+
+
+def _side_lookup(params: np.ndarray, columns: np.ndarray, t: np.ndarray):
+    """Sparse weights that evaluate a piecewise-linear side curve at ``t``.
+
+    Parameters
+    ----------
+    params : ndarray of shape (m,)
+        Increasing reference parameter of the side's vertices, 0 to 1.
+    columns : ndarray of shape (m,)
+        Layout vertex id of each of those vertices.
+    t : ndarray of shape (n,)
+        Where to evaluate, clipped to [0, 1].
+
+    Returns
+    -------
+    cols : ndarray of shape (n, 2)
+    weights : ndarray of shape (n, 2)
+    """
+    t = np.clip(t, 0.0, 1.0)
+    segment = np.clip(np.searchsorted(params, t, side="right") - 1, 0, len(params) - 2)
+    span = params[segment + 1] - params[segment]
+    fraction = np.where(span > 0, (t - params[segment]) / np.where(span > 0, span, 1.0), 0.0)
+    cols = np.stack([columns[segment], columns[segment + 1]], axis=1)
+    weights = np.stack([1.0 - fraction, fraction], axis=1)
+    return cols, weights
+
+
+class PatchTopology:
+    """Everything about one quad patch that its position on the surface does not change.
+
+    Parameters
+    ----------
+    patch : object
+        The result of :func:`quadcore.quadrangulate` (``faces``, ``uv``,
+        ``boundary``, ``corners``).
+    step : float
+        Implicit smoothing step (see :data:`DEFAULT_SMOOTHING_STEP`).
+
+    Attributes
+    ----------
+    patch : object
+        The quad patch itself.
+    side_vertices : list of ndarray
+        For side i, the layout vertex ids from corner i to corner i+1.
+    interior : ndarray
+        Layout vertex ids not on the boundary.
+    """
+
+    def __init__(self, patch, step: float = DEFAULT_SMOOTHING_STEP) -> None:
+        self.patch = patch
+        faces = np.asarray(patch.faces, dtype=np.int64)
+        uv = np.asarray(patch.uv, dtype=np.float64)
+        boundary = np.asarray(patch.boundary, dtype=np.int64)
+        corners = np.asarray(patch.corners, dtype=np.int64)
+        n_vertices = len(uv)
+        n_sides = len(corners)
+        if n_sides not in (3, 4):
+            raise ValueError(f"a patch has 3 or 4 corners, got {n_sides}")
+        self.n_vertices = n_vertices
+        self.faces = faces
+
+        position = {int(v): k for k, v in enumerate(boundary)}
+        reference = _SQUARE if n_sides == 4 else _TRIANGLE
+        self.side_vertices = []
+        side_params = []
+        for i in range(n_sides):
+            start = position[int(corners[i])]
+            stop = position[int(corners[(i + 1) % n_sides])]
+            if stop <= start:
+                stop += len(boundary)
+            ids = boundary[np.arange(start, stop + 1) % len(boundary)]
+            a, b = reference[i], reference[(i + 1) % n_sides]
+            t = (uv[ids] - a) @ (b - a) / float((b - a) @ (b - a))
+            t[0], t[-1] = 0.0, 1.0
+            self.side_vertices.append(ids)
+            side_params.append(np.maximum.accumulate(np.clip(t, 0.0, 1.0)))
+
+        is_boundary = np.zeros(n_vertices, dtype=bool)
+        is_boundary[boundary] = True
+        self.interior = np.flatnonzero(~is_boundary)
+        self.boundary_mask = is_boundary
+        n_interior = len(self.interior)
+
+        # Transfinite interpolation, written as sparse weights on layout vertices.
+        p = uv[self.interior]
+        rows, cols, weights = [], [], []
+
+        def add(columns, w):
+            # columns and w: (n_interior, k) vertex ids and their weights.
+            rows.append(np.repeat(np.arange(n_interior), columns.shape[1]))
+            cols.append(columns.ravel())
+            weights.append(w.ravel())
+
+        if n_sides == 4:
+            u, v = p[:, 0], p[:, 1]
+            lookups = [(0, u, 1.0 - v), (1, v, u), (2, 1.0 - u, v), (3, 1.0 - v, 1.0 - u)]
+            for side, t, blend in lookups:
+                c, w = _side_lookup(side_params[side], self.side_vertices[side], t)
+                add(c, w * blend[:, None])
+            corner_blend = [(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v]
+            for k in range(4):
+                add(np.full((n_interior, 1), corners[k]), -corner_blend[k][:, None])
+        else:
+            # Barycentric coordinates in the reference triangle.
+            e1, e2 = _TRIANGLE[1] - _TRIANGLE[0], _TRIANGLE[2] - _TRIANGLE[0]
+            inverse = np.linalg.inv(np.stack([e1, e2], axis=1))
+            local = (p - _TRIANGLE[0]) @ inverse.T
+            bary = np.clip(np.stack([1.0 - local[:, 0] - local[:, 1], local[:, 0], local[:, 1]], axis=1),
+                           0.0, 1.0)
+            bary /= bary.sum(axis=1, keepdims=True)
+            # Nielson's side-vertex interpolant: from each corner k, the line
+            # through the point meets the opposite side; interpolate linearly
+            # between the corner and that side point, and blend the three with
+            # weights that make side i reproduce exactly on side i.
+            products = np.stack([bary[:, 1] * bary[:, 2], bary[:, 2] * bary[:, 0], bary[:, 0] * bary[:, 1]],
+                                axis=1) ** 2
+            blend = products / products.sum(axis=1, keepdims=True)
+            for k in range(3):
+                side = (k + 1) % 3  # side opposite corner k runs from corner k+1 to k+2
+                b_k = bary[:, k]
+                rest = np.maximum(1.0 - b_k, 1e-300)
+                t = bary[:, (k + 2) % 3] / rest
+                c, w = _side_lookup(side_params[side], self.side_vertices[side], t)
+                add(c, w * (blend[:, k] * (1.0 - b_k))[:, None])
+                add(np.full((n_interior, 1), corners[k]), (blend[:, k] * b_k)[:, None])
+        self.interpolation = scipy.sparse.csr_matrix(
+            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(n_interior, n_vertices))
+
+        # Uniform graph Laplacian over quad edges.
+        edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 3]], faces[:, [3, 0]]])
+        edges = np.unique(np.sort(edges, axis=1), axis=0)
+        adjacency = scipy.sparse.coo_matrix(
+            (np.ones(2 * len(edges)), (np.concatenate([edges[:, 0], edges[:, 1]]),
+                                       np.concatenate([edges[:, 1], edges[:, 0]]))),
+            shape=(n_vertices, n_vertices)).tocsr()
+        degree = np.asarray(adjacency.sum(axis=1)).ravel()
+        self.step = float(step)
+        self._degree_interior = degree[self.interior][:, None]
+        rows_interior = adjacency[self.interior]
+        keep_boundary = scipy.sparse.diags(is_boundary.astype(np.float64))
+        # Interior-to-boundary couplings, applied to full position arrays.
+        self._coupling_boundary = (rows_interior @ keep_boundary).tocsr() * self.step
+        if n_interior:
+            system = (scipy.sparse.diags((1.0 + self.step) * degree[self.interior])
+                      - self.step * rows_interior[:, self.interior]).tocsc()
+            self._solve = scipy.sparse.linalg.factorized(system)
+        else:
+            self._solve = None
+
+    @property
+    def n_faces(self) -> int:
+        """Number of quads."""
+        return len(self.faces)
+
+    def smooth(self, positions: np.ndarray) -> np.ndarray:
+        """One implicit Laplacian smoothing step of the interior, boundary fixed.
+
+        Parameters
+        ----------
+        positions : ndarray of shape (n_vertices, 3)
+            Current positions (boundary rows are read, interior rows are the
+            starting point).
+
+        Returns
+        -------
+        ndarray of shape (n_interior, 3)
+            New interior positions.
+        """
+        rhs = self._degree_interior * positions[self.interior] + self._coupling_boundary @ positions
+        return np.column_stack([self._solve(np.ascontiguousarray(rhs[:, k])) for k in range(3)])
+
+
+@dataclass
+class EmbeddedPatch:
+    """A quad patch placed on the surface.
+
+    Attributes
+    ----------
+    topology : PatchTopology
+        The shared precomputation (and through it the planar patch).
+    points : ndarray of shape (n_vertices, 3)
+        Vertex positions, all on the surface.
+    triangles : ndarray of shape (n_vertices,)
+        Surface triangle under each vertex.
+    jacobians : ndarray of shape (n_faces,)
+        Scaled Jacobian of every quad (minimum over its corners) measured
+        against the surface normal.
+    """
+
+    topology: PatchTopology
+    points: np.ndarray
+    triangles: np.ndarray
+    jacobians: np.ndarray = field(repr=False)
+
+    @property
+    def faces(self) -> np.ndarray:
+        """Quads as (n_faces, 4) vertex ids, counter-clockwise seen from outside."""
+        return self.topology.faces
+
+    @property
+    def min_scaled_jacobian(self) -> float:
+        """Worst quad of the patch (1 is a perfect square corner, <= 0 a fold)."""
+        return float(self.jacobians.min()) if len(self.jacobians) else 1.0
+
+    @property
+    def mean_scaled_jacobian(self) -> float:
+        """Average quad of the patch."""
+        return float(self.jacobians.mean()) if len(self.jacobians) else 1.0
+
+
+def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Scaled Jacobian of quads on a surface.
+
+    At each corner, the sine of the angle between its two edges, signed by
+    the surface normal; the quad's value is the minimum over its corners.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+    faces : ndarray of shape (f, 4)
+    normals : ndarray of shape (f, 3)
+        Surface normal to measure each quad against.
+
+    Returns
+    -------
+    ndarray of shape (f,)
+        In [-1, 1]; negative means the quad is folded against the surface.
+    """
+    if len(faces) == 0:
+        return np.empty(0)
+    corners = points[faces]
+    following = np.roll(corners, -1, axis=1) - corners
+    preceding = np.roll(corners, 1, axis=1) - corners
+    cross = np.cross(following, preceding)
+    lengths = np.linalg.norm(following, axis=2) * np.linalg.norm(preceding, axis=2)
+    signed = np.einsum("fkd,fd->fk", cross, normals)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        values = np.where(lengths > 0, signed / lengths, -1.0)
+    return values.min(axis=1)
+
+
+def embed_patch(topology: PatchTopology, side_points, surface, *, side_triangles=None,
+                rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
+    """Place a quad patch on the surface within its boundary.
+
+    Parameters
+    ----------
+    topology : PatchTopology
+    side_points : sequence of ndarray
+        For each side i of the patch, its ``sides[i] + 1`` boundary points
+        from corner i to corner i+1, already on the surface.
+    surface : quadcore.surface.Surface
+    side_triangles : sequence of ndarray, optional
+        Surface triangle under each of those points; looked up when omitted.
+    rounds : int
+        Smoothing-then-projection rounds after the initial projection.
+
+    Returns
+    -------
+    EmbeddedPatch
+    """
+    positions = np.empty((topology.n_vertices, 3))
+    for ids, points in zip(topology.side_vertices, side_points):
+        if len(points) != len(ids):
+            raise ValueError(f"side has {len(ids) - 1} edges in the patch but {len(points) - 1} points were given")
+        positions[ids] = points
+    triangles = np.full(topology.n_vertices, -1, dtype=np.int64)
+    interior = topology.interior
+    if len(interior):
+        positions[interior] = topology.interpolation @ positions
+        for round_index in range(rounds + 1):
+            if round_index:
+                positions[interior] = topology.smooth(positions)
+            positions[interior], triangles[interior] = surface.project(positions[interior])
+    # The boundary is on the surface already; its triangle ids are needed
+    # only for the quality normals.
+    if side_triangles is None:
+        boundary = np.flatnonzero(topology.boundary_mask)
+        triangles[boundary] = surface.closest_points(positions[boundary]).triangles
+    else:
+        for ids, side in zip(topology.side_vertices, side_triangles):
+            triangles[ids] = side
+    normals = surface.face_normals[triangles][topology.faces].sum(axis=1)
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    return EmbeddedPatch(topology, positions, triangles, scaled_jacobians(positions, topology.faces, normals))

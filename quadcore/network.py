@@ -1,0 +1,832 @@
+"""The patch network: corners, sides and patches on a surface, and their quads.
+
+The model, with no window:
+
+* a **corner** is a point on the surface;
+* a **side** joins two corners with a curve on the surface (see
+  :mod:`quadcore.curves`) and carries one edge count, shared by the patches
+  on both sides of it;
+* a **patch** is a closed loop of 3 or 4 sides, stored counter-clockwise
+  around the surface normal; a side borders at most two patches, which run
+  along it in opposite directions.
+
+Every mutation tells the subscribed listeners what changed with one
+:class:`NetworkChange`; patches whose quads are out of date are listed in
+``patches_changed`` and are regenerated lazily, the next time their mesh is
+asked for (:meth:`PatchNetwork.patch_mesh`, :meth:`PatchNetwork.update`,
+:meth:`PatchNetwork.welded_mesh`).  Only those patches are regenerated; the
+rest is reused.
+
+Quad layouts come from :func:`quadcore.quadrangulate`; their embedding on the
+surface from :mod:`quadcore.embed`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from .curves import CurveError, curve_length, sample_curve, trace_curve
+from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_patch
+from .parity import minimal_parity_fix, odd_patches
+
+__all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
+           "PatchMesh", "QuadMesh"]
+
+#: Distinct patch topologies whose precomputation is kept.
+TOPOLOGY_CACHE_SIZE = 512
+
+
+class NetworkError(ValueError):
+    """An edit that would make the network invalid; the network is unchanged."""
+
+
+@dataclass(frozen=True)
+class NetworkChange:
+    """What one edit (or one batch of edits) changed.
+
+    Each field is a frozenset of ids.  ``sides_changed`` lists sides whose
+    count or curve changed; ``patches_changed`` lists patches whose quads must
+    be fetched again (a view redraws exactly those).
+    """
+
+    corners_added: frozenset = frozenset()
+    corners_removed: frozenset = frozenset()
+    corners_moved: frozenset = frozenset()
+    sides_added: frozenset = frozenset()
+    sides_removed: frozenset = frozenset()
+    sides_changed: frozenset = frozenset()
+    patches_added: frozenset = frozenset()
+    patches_removed: frozenset = frozenset()
+    patches_changed: frozenset = frozenset()
+
+    def merged(self, other: "NetworkChange") -> "NetworkChange":
+        """Both changes as one, as if made in sequence."""
+        def union(name):
+            return getattr(self, name) | getattr(other, name)
+
+        removed_corners = union("corners_removed")
+        removed_sides = union("sides_removed")
+        removed_patches = union("patches_removed")
+        return NetworkChange(
+            corners_added=union("corners_added") - removed_corners,
+            corners_removed=removed_corners,
+            corners_moved=union("corners_moved") - removed_corners,
+            sides_added=union("sides_added") - removed_sides,
+            sides_removed=removed_sides,
+            sides_changed=union("sides_changed") - removed_sides,
+            patches_added=union("patches_added") - removed_patches,
+            patches_removed=removed_patches,
+            patches_changed=union("patches_changed") - removed_patches,
+        )
+
+    def __bool__(self) -> bool:
+        return any(getattr(self, name) for name in self.__dataclass_fields__)
+
+
+@dataclass
+class Corner:
+    """A point on the surface.
+
+    Attributes
+    ----------
+    id : int
+    position : ndarray of shape (3,)
+    triangle : int
+        Surface triangle the corner lies in.
+    """
+
+    id: int
+    position: np.ndarray
+    triangle: int
+
+
+@dataclass
+class Side:
+    """A curve on the surface between two corners, with an edge count.
+
+    Attributes
+    ----------
+    id : int
+    corners : tuple of int
+        (start, end); the curve runs from start to end.
+    count : int
+        Number of quad edges along the side.
+    curve : ndarray of shape (m, 3)
+        The traced curve (see :mod:`quadcore.curves`).
+    length : float
+        Arc length of the curve.
+    """
+
+    id: int
+    corners: tuple
+    count: int
+    curve: np.ndarray = field(repr=False)
+    length: float = 0.0
+    _samples: tuple | None = field(default=None, repr=False)
+
+
+@dataclass
+class Patch:
+    """A closed loop of 3 or 4 sides, counter-clockwise about the surface normal.
+
+    Attributes
+    ----------
+    id : int
+    sides : tuple of int
+        Side ids in loop order; side i of the patch is side i of its quad
+        layout ([bottom, right, top, left] or [bottom, right, left]).
+    forward : tuple of bool
+        Whether the loop runs along each side's curve from its start corner.
+    controls : dict
+        Pattern controls handed to :func:`quadcore.quadrangulate`.
+    """
+
+    id: int
+    sides: tuple
+    forward: tuple
+    controls: dict = field(default_factory=dict)
+
+    @property
+    def n_sides(self) -> int:
+        """3 or 4."""
+        return len(self.sides)
+
+
+@dataclass
+class PatchMesh:
+    """The quads of one patch on the surface.
+
+    Attributes
+    ----------
+    patch_id : int
+    quad : object
+        The planar patch from :func:`quadcore.quadrangulate` (``pattern``,
+        ``params``, ``controls``, ``irregular``, ``uv``...).
+    points : ndarray of shape (n_vertices, 3)
+        On the surface; boundary points are exactly those of the sides.
+    faces : ndarray of shape (n_faces, 4)
+    min_scaled_jacobian, mean_scaled_jacobian : float
+        Quality measured on the surface.
+    """
+
+    patch_id: int
+    embedded: EmbeddedPatch = field(repr=False)
+
+    @property
+    def quad(self):
+        return self.embedded.topology.patch
+
+    @property
+    def points(self) -> np.ndarray:
+        return self.embedded.points
+
+    @property
+    def faces(self) -> np.ndarray:
+        return self.embedded.faces
+
+    @property
+    def pattern(self) -> str:
+        return self.quad.pattern
+
+    @property
+    def params(self) -> dict:
+        return dict(self.quad.params)
+
+    @property
+    def irregular(self) -> tuple:
+        return tuple(self.quad.irregular)
+
+    @property
+    def n_faces(self) -> int:
+        return len(self.faces)
+
+    @property
+    def min_scaled_jacobian(self) -> float:
+        return self.embedded.min_scaled_jacobian
+
+    @property
+    def mean_scaled_jacobian(self) -> float:
+        return self.embedded.mean_scaled_jacobian
+
+
+@dataclass
+class QuadMesh:
+    """A welded quad mesh: one vertex per position shared by patches.
+
+    Attributes
+    ----------
+    points : ndarray of shape (n_vertices, 3)
+    faces : ndarray of shape (n_faces, 4)
+    face_patches : ndarray of shape (n_faces,)
+        Patch id of every face.
+    """
+
+    points: np.ndarray
+    faces: np.ndarray
+    face_patches: np.ndarray
+
+    @property
+    def n_faces(self) -> int:
+        return len(self.faces)
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self.points)
+
+    def save(self, path, **options) -> None:
+        """Write the mesh as OBJ or PLY, chosen by the file suffix (see :mod:`quadcore.export`)."""
+        from .export import write_mesh
+
+        write_mesh(path, self.points, self.faces, **options)
+
+    def to_polydata(self):
+        """The mesh as a :class:`pyvista.PolyData` of quads, with a ``patch`` cell array."""
+        import pyvista as pv
+
+        cells = np.hstack([np.full((len(self.faces), 1), 4, dtype=np.int64), self.faces]).ravel()
+        mesh = pv.PolyData(np.array(self.points), cells)
+        mesh.cell_data["patch"] = self.face_patches
+        return mesh
+
+
+def _freeze_controls(controls: dict) -> str:
+    return json.dumps(controls, sort_keys=True, default=str)
+
+
+class PatchNetwork:
+    """Corners, sides and patches on one surface, and the quads they produce.
+
+    Parameters
+    ----------
+    surface : quadcore.surface.Surface
+    target_edge_length : float, optional
+        Length of quad edges that default counts aim at; by default 1/40 of
+        the surface's bounding box diagonal.
+    smoothing_rounds : int
+        Smoothing-then-projection rounds of the embedding.
+
+    Notes
+    -----
+    Ids are never reused within one network, so a listener can keep its own
+    per-id state.
+    """
+
+    def __init__(self, surface, *, target_edge_length: float | None = None,
+                 smoothing_rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> None:
+        self.surface = surface
+        if target_edge_length is None:
+            target_edge_length = surface.diagonal / 40.0
+        if not (np.isfinite(target_edge_length) and target_edge_length > 0):
+            raise NetworkError("the target edge length must be a positive number")
+        self.target_edge_length = float(target_edge_length)
+        self.smoothing_rounds = int(smoothing_rounds)
+        self._corners: dict[int, Corner] = {}
+        self._sides: dict[int, Side] = {}
+        self._patches: dict[int, Patch] = {}
+        self._corner_sides: dict[int, set] = {}
+        self._side_patches: dict[int, list] = {}
+        self._next_id = {"corner": 0, "side": 0, "patch": 0}
+        self._meshes: dict[int, PatchMesh] = {}
+        self._problems: dict[int, str] = {}
+        self._stale: set[int] = set()
+        self._topologies: OrderedDict = OrderedDict()
+        self._listeners: list[Callable[[NetworkChange], None]] = []
+        self._batch_depth = 0
+        self._pending = NetworkChange()
+        #: Patches regenerated since the counter was last reset (for tests and benchmarks).
+        self.regenerated: list[int] = []
+
+    # ------------------------------------------------------------ read access
+    @property
+    def corners(self) -> dict:
+        """Corner id to :class:`Corner` (a copy of the mapping; do not mutate the values)."""
+        return dict(self._corners)
+
+    @property
+    def sides(self) -> dict:
+        """Side id to :class:`Side`."""
+        return dict(self._sides)
+
+    @property
+    def patches(self) -> dict:
+        """Patch id to :class:`Patch`."""
+        return dict(self._patches)
+
+    def corner(self, corner_id: int) -> Corner:
+        return self._lookup(self._corners, corner_id, "corner")
+
+    def side(self, side_id: int) -> Side:
+        return self._lookup(self._sides, side_id, "side")
+
+    def patch(self, patch_id: int) -> Patch:
+        return self._lookup(self._patches, patch_id, "patch")
+
+    def side_patches(self, side_id: int) -> tuple:
+        """The one or two patches bordering a side (empty if none)."""
+        self.side(side_id)
+        return tuple(self._side_patches.get(side_id, ()))
+
+    def corner_sides(self, corner_id: int) -> tuple:
+        """Sides ending at a corner."""
+        self.corner(corner_id)
+        return tuple(sorted(self._corner_sides.get(corner_id, ())))
+
+    def patch_counts(self, patch_id: int) -> list[int]:
+        """Edge counts of a patch's sides, in its loop order."""
+        return [self._sides[s].count for s in self.patch(patch_id).sides]
+
+    def patch_corners(self, patch_id: int) -> list[int]:
+        """Corner ids of a patch, corner i starting side i."""
+        patch = self.patch(patch_id)
+        return [self._sides[s].corners[0 if f else 1] for s, f in zip(patch.sides, patch.forward)]
+
+    @staticmethod
+    def _lookup(table, key, kind):
+        try:
+            return table[key]
+        except (KeyError, TypeError):
+            raise NetworkError(f"there is no {kind} {key!r}") from None
+
+    # -------------------------------------------------------------- listeners
+    def subscribe(self, listener: Callable[[NetworkChange], None]) -> Callable[[], None]:
+        """Call ``listener(change)`` after every edit.
+
+        Returns
+        -------
+        callable
+            Call it to unsubscribe.
+        """
+        self._listeners.append(listener)
+
+        def unsubscribe() -> None:
+            if listener in self._listeners:
+                self._listeners.remove(listener)
+
+        return unsubscribe
+
+    @contextlib.contextmanager
+    def batch(self):
+        """Group edits so listeners hear one merged :class:`NetworkChange` at the end."""
+        self._batch_depth += 1
+        try:
+            yield self
+        finally:
+            self._batch_depth -= 1
+            if self._batch_depth == 0:
+                change, self._pending = self._pending, NetworkChange()
+                if change:
+                    self._notify(change)
+
+    def _emit(self, **fields) -> NetworkChange:
+        change = NetworkChange(**{k: frozenset(v) for k, v in fields.items()})
+        if self._batch_depth:
+            self._pending = self._pending.merged(change)
+        else:
+            self._notify(change)
+        return change
+
+    def _notify(self, change: NetworkChange) -> None:
+        for listener in list(self._listeners):
+            listener(change)
+
+    def _new_id(self, kind: str) -> int:
+        value = self._next_id[kind]
+        self._next_id[kind] = value + 1
+        return value
+
+    # ---------------------------------------------------------------- corners
+    def add_corner(self, point) -> int:
+        """Add a corner at the surface point closest to ``point``.
+
+        Returns
+        -------
+        int
+            The new corner's id.
+        """
+        position, triangle = self._on_surface(point)
+        corner_id = self._new_id("corner")
+        self._corners[corner_id] = Corner(corner_id, position, triangle)
+        self._corner_sides[corner_id] = set()
+        self._emit(corners_added={corner_id})
+        return corner_id
+
+    def _on_surface(self, point):
+        point = np.asarray(point, dtype=np.float64)
+        if point.shape != (3,) or not np.isfinite(point).all():
+            raise NetworkError(f"a corner needs a finite 3D point, got {point!r}")
+        answer = self.surface.closest_points(point)
+        return answer.points[0].copy(), int(answer.triangles[0])
+
+    def move_corner(self, corner_id: int, point) -> None:
+        """Move a corner to the surface point closest to ``point``.
+
+        Its sides are traced again (counts kept) and their patches regenerated.
+        """
+        corner = self.corner(corner_id)
+        position, triangle = self._on_surface(point)
+        sides = sorted(self._corner_sides[corner_id])
+        curves = {s: self._trace(*(position if c == corner_id else self._corners[c].position
+                                   for c in self._sides[s].corners)) for s in sides}
+        corner.position, corner.triangle = position, triangle
+        for s, curve in curves.items():
+            side = self._sides[s]
+            side.curve, side.length, side._samples = curve, curve_length(curve), None
+        touched = self._invalidate_sides(sides)
+        self._emit(corners_moved={corner_id}, sides_changed=sides, patches_changed=touched)
+
+    def remove_corner(self, corner_id: int) -> None:
+        """Remove a corner with its sides and every patch using them."""
+        self.corner(corner_id)
+        with self.batch():
+            for s in sorted(self._corner_sides[corner_id]):
+                self.remove_side(s)
+            del self._corners[corner_id]
+            del self._corner_sides[corner_id]
+            self._emit(corners_removed={corner_id})
+
+    # ------------------------------------------------------------------ sides
+    def _trace(self, start, end) -> np.ndarray:
+        try:
+            return trace_curve(self.surface, start, end)
+        except CurveError as error:
+            raise NetworkError(str(error)) from error
+
+    def default_count(self, length: float) -> int:
+        """Edge count giving edges closest to the target edge length (at least 1)."""
+        return max(1, int(round(length / self.target_edge_length)))
+
+    def add_side(self, start: int, end: int, count: int | None = None) -> int:
+        """Join two corners with a side.
+
+        Parameters
+        ----------
+        start, end : int
+            Corner ids; the side's curve runs from ``start`` to ``end``.
+        count : int, optional
+            Edge count; by default from the curve's length and the target
+            edge length.
+
+        Returns
+        -------
+        int
+            The new side's id.
+        """
+        a, b = self.corner(start), self.corner(end)
+        if start == end:
+            raise NetworkError("a side joins two different corners")
+        for s in self._corner_sides[start] & self._corner_sides[end]:
+            raise NetworkError(f"corners {start} and {end} are already joined by side {s}")
+        if count is not None:
+            count = self._check_count(count)
+        curve = self._trace(a.position, b.position)
+        length = curve_length(curve)
+        side_id = self._new_id("side")
+        self._sides[side_id] = Side(side_id, (start, end), count or self.default_count(length), curve, length)
+        self._corner_sides[start].add(side_id)
+        self._corner_sides[end].add(side_id)
+        self._side_patches[side_id] = []
+        self._emit(sides_added={side_id})
+        return side_id
+
+    @staticmethod
+    def _check_count(count) -> int:
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise NetworkError(f"an edge count is a whole number of at least 1, got {count!r}")
+        return int(count)
+
+    def set_count(self, side_id: int, count: int) -> None:
+        """Set a side's edge count; regenerates the one or two patches on it."""
+        side = self.side(side_id)
+        count = self._check_count(count)
+        if count == side.count:
+            return
+        side.count, side._samples = count, None
+        self._emit(sides_changed={side_id}, patches_changed=self._invalidate_sides([side_id]))
+
+    def set_counts(self, counts: dict) -> None:
+        """Set several counts at once (one change event)."""
+        for side_id, count in counts.items():
+            self.side(side_id)
+            self._check_count(count)
+        with self.batch():
+            for side_id, count in counts.items():
+                self.set_count(side_id, count)
+
+    def remove_side(self, side_id: int) -> None:
+        """Remove a side and the patches using it."""
+        side = self.side(side_id)
+        with self.batch():
+            for p in list(self._side_patches[side_id]):
+                self.remove_patch(p)
+            for c in side.corners:
+                self._corner_sides[c].discard(side_id)
+            del self._sides[side_id]
+            del self._side_patches[side_id]
+            self._emit(sides_removed={side_id})
+
+    def side_points(self, side_id: int) -> np.ndarray:
+        """The ``count + 1`` quad vertices along a side, from its start corner."""
+        return self._side_samples(self.side(side_id))[0]
+
+    def _side_samples(self, side: Side):
+        # Computed once per side and count, so that both patches on the side
+        # get exactly the same points.
+        if side._samples is None:
+            points, triangles = sample_curve(self.surface, side.curve, side.count)
+            points[0] = self._corners[side.corners[0]].position
+            points[-1] = self._corners[side.corners[1]].position
+            points.setflags(write=False)
+            side._samples = (points, triangles)
+        return side._samples
+
+    def _invalidate_sides(self, side_ids: Iterable[int]) -> set:
+        touched = {p for s in side_ids for p in self._side_patches.get(s, ())}
+        self._stale |= touched
+        return touched
+
+    # ---------------------------------------------------------------- patches
+    def add_patch(self, side_ids: Sequence[int], controls: dict | None = None, *,
+                  make_even: bool = True) -> int:
+        """Add a patch bounded by 3 or 4 sides.
+
+        Parameters
+        ----------
+        side_ids : sequence of int
+            The sides in loop order (either direction); the first becomes the
+            patch's side 0 (the layout's bottom).  The loop is reversed if
+            needed so that it runs counter-clockwise about the surface normal.
+        controls : dict, optional
+            Pattern controls for :func:`quadcore.quadrangulate`.
+        make_even : bool
+            If the counts add up to an odd total and a side borders no other
+            patch yet, change that side by one (the one whose edges then come
+            closest to the target length) so the patch can be filled.
+
+        Returns
+        -------
+        int
+            The new patch's id.
+        """
+        side_ids = [int(s) for s in side_ids]
+        sides = [self.side(s) for s in side_ids]
+        if len(sides) not in (3, 4):
+            raise NetworkError(f"a patch has 3 or 4 sides, got {len(sides)}")
+        if len(set(side_ids)) != len(side_ids):
+            raise NetworkError("a patch uses each side once")
+        forward = self._loop_directions(sides)
+        corner_ids = [s.corners[0] if f else s.corners[1] for s, f in zip(sides, forward)]
+        if len(set(corner_ids)) != len(corner_ids):
+            raise NetworkError("a patch's corners must all be different")
+        if self._loop_normal_sign(sides, forward) < 0:
+            # Keep side 0 first, walk the loop the other way.
+            order = [0] + list(range(len(sides) - 1, 0, -1))
+            side_ids = [side_ids[i] for i in order]
+            sides = [sides[i] for i in order]
+            forward = [not forward[i] for i in order]
+        for s, f in zip(side_ids, forward):
+            users = self._side_patches[s]
+            if len(users) >= 2:
+                raise NetworkError(f"side {s} already borders two patches")
+            for other in users:
+                other_patch = self._patches[other]
+                if other_patch.forward[other_patch.sides.index(s)] == f:
+                    raise NetworkError(
+                        f"the patch would overlap patch {other} along side {s}: neighbouring "
+                        "patches must lie on opposite sides of a side")
+        controls = dict(controls or {})
+        _freeze_controls(controls)
+        changed_counts = {}
+        if make_even and sum(s.count for s in sides) % 2:
+            free = [s for s in sides if not self._side_patches[s.id]]
+            if free:
+                side, count = min(((s, c) for s in free for c in (s.count - 1, s.count + 1) if c >= 1),
+                                  key=lambda sc: abs(sc[0].length / sc[1] - self.target_edge_length))
+                changed_counts[side.id] = count
+        patch_id = self._new_id("patch")
+        for side_id, count in changed_counts.items():
+            self._sides[side_id].count, self._sides[side_id]._samples = count, None
+        self._patches[patch_id] = Patch(patch_id, tuple(side_ids), tuple(forward), controls)
+        for s in side_ids:
+            self._side_patches[s].append(patch_id)
+        touched = self._invalidate_sides(changed_counts) | {patch_id}
+        self._stale |= touched
+        self._emit(sides_changed=changed_counts, patches_added={patch_id},
+                   patches_changed=touched - {patch_id})
+        return patch_id
+
+    @staticmethod
+    def _loop_directions(sides: Sequence[Side]) -> list[bool]:
+        """Direction of every side along the loop, or raise if it is not a loop."""
+        for first_forward in (True, False):
+            forward = [first_forward]
+            at = sides[0].corners[1 if first_forward else 0]
+            for side in sides[1:]:
+                if side.corners[0] == at:
+                    forward.append(True)
+                    at = side.corners[1]
+                elif side.corners[1] == at:
+                    forward.append(False)
+                    at = side.corners[0]
+                else:
+                    break
+            else:
+                start = sides[0].corners[0 if first_forward else 1]
+                if at == start:
+                    return forward
+        raise NetworkError("the sides do not form a closed loop in the order given")
+
+    def _loop_normal_sign(self, sides: Sequence[Side], forward: Sequence[bool]) -> float:
+        """Sign of the loop's vector area along the mean surface normal on it."""
+        loop = np.vstack([s.curve[:-1] if f else s.curve[::-1][:-1] for s, f in zip(sides, forward)])
+        centre = loop.mean(axis=0)
+        relative = loop - centre
+        area = 0.5 * np.cross(relative, np.roll(relative, -1, axis=0)).sum(axis=0)
+        normal = self.surface.face_normals[self.surface.closest_points(loop).triangles].sum(axis=0)
+        sign = float(area @ normal)
+        if sign == 0.0:
+            raise NetworkError("cannot tell which way the patch faces: its sides enclose no area")
+        return sign
+
+    def set_controls(self, patch_id: int, controls: dict) -> None:
+        """Replace a patch's pattern controls; regenerates only that patch."""
+        patch = self.patch(patch_id)
+        controls = dict(controls)
+        _freeze_controls(controls)
+        patch.controls = controls
+        self._stale.add(patch_id)
+        self._emit(patches_changed={patch_id})
+
+    def remove_patch(self, patch_id: int) -> None:
+        """Remove a patch (its sides and corners stay)."""
+        patch = self.patch(patch_id)
+        for s in patch.sides:
+            self._side_patches[s].remove(patch_id)
+        del self._patches[patch_id]
+        self._meshes.pop(patch_id, None)
+        self._problems.pop(patch_id, None)
+        self._stale.discard(patch_id)
+        self._emit(patches_removed={patch_id})
+
+    # ----------------------------------------------------------------- parity
+    def odd_patches(self) -> list[int]:
+        """Patches whose counts add up to an odd total (they cannot be filled)."""
+        return odd_patches({p: q.sides for p, q in self._patches.items()},
+                           {s: side.count for s, side in self._sides.items()})
+
+    def parity_fix(self) -> dict:
+        """The fewest count changes (each by one) that make every patch even.
+
+        Returns
+        -------
+        dict
+            Side id to its new count; empty if every patch is even.  Each side
+            moves by one in the direction that brings its edges closer to the
+            target edge length (always up from 1).
+        """
+        changed = minimal_parity_fix({p: q.sides for p, q in self._patches.items()},
+                                     {s: side.count for s, side in self._sides.items()})
+        fix = {}
+        for s in changed:
+            side = self._sides[s]
+            options = [c for c in (side.count - 1, side.count + 1) if c >= 1]
+            fix[s] = min(options, key=lambda c: abs(side.length / c - self.target_edge_length))
+        return fix
+
+    def apply_parity_fix(self) -> dict:
+        """Apply :meth:`parity_fix` and return it."""
+        fix = self.parity_fix()
+        self.set_counts(fix)
+        return fix
+
+    # ------------------------------------------------------------------ meshes
+    def _topology(self, counts: list[int], controls: dict) -> PatchTopology:
+        import quadcore
+
+        key = (tuple(counts), _freeze_controls(controls))
+        topology = self._topologies.get(key)
+        if topology is None:
+            topology = PatchTopology(quadcore.quadrangulate(list(counts), **controls))
+            self._topologies[key] = topology
+            if len(self._topologies) > TOPOLOGY_CACHE_SIZE:
+                self._topologies.popitem(last=False)
+        else:
+            self._topologies.move_to_end(key)
+        return topology
+
+    def _regenerate(self, patch_id: int) -> None:
+        from .errors import InvalidSides
+
+        patch = self._patches[patch_id]
+        self._stale.discard(patch_id)
+        self._meshes.pop(patch_id, None)
+        self._problems.pop(patch_id, None)
+        self.regenerated.append(patch_id)
+        counts = [self._sides[s].count for s in patch.sides]
+        if sum(counts) % 2:
+            self._problems[patch_id] = (f"the side counts {counts} add up to an odd total "
+                                        f"({sum(counts)}); no quad mesh fills the patch")
+            return
+        try:
+            topology = self._topology(counts, patch.controls)
+        except (InvalidSides, TypeError) as error:
+            self._problems[patch_id] = str(error)
+            return
+        points, triangles = [], []
+        for s, f in zip(patch.sides, patch.forward):
+            side_points, side_triangles = self._side_samples(self._sides[s])
+            points.append(side_points if f else side_points[::-1])
+            triangles.append(side_triangles if f else side_triangles[::-1])
+        embedded = embed_patch(topology, points, self.surface, side_triangles=triangles,
+                               rounds=self.smoothing_rounds)
+        self._meshes[patch_id] = PatchMesh(patch_id, embedded)
+
+    def update(self) -> list[int]:
+        """Regenerate every out-of-date patch now.
+
+        Returns
+        -------
+        list of int
+            The patches regenerated.
+        """
+        stale = sorted(self._stale)
+        for p in stale:
+            self._regenerate(p)
+        return stale
+
+    def patch_mesh(self, patch_id: int) -> PatchMesh | None:
+        """The quads of a patch, regenerated first if out of date.
+
+        Returns ``None`` if the patch cannot be filled; :meth:`problem` says why.
+        """
+        self.patch(patch_id)
+        if patch_id in self._stale:
+            self._regenerate(patch_id)
+        return self._meshes.get(patch_id)
+
+    def problem(self, patch_id: int) -> str | None:
+        """Why a patch cannot be filled, or ``None`` if it can."""
+        self.patch_mesh(patch_id)
+        return self._problems.get(patch_id)
+
+    def problems(self) -> dict:
+        """Patch id to the reason it cannot be filled, for every such patch."""
+        self.update()
+        return dict(self._problems)
+
+    def welded_mesh(self) -> QuadMesh:
+        """All filled patches as one quad mesh, welded along sides and at corners.
+
+        Vertices are shared by construction (the corners, then each side's
+        inner points, then each patch's interior), not by a distance tolerance.
+        """
+        self.update()
+        points = []
+        corner_index = {}
+        for c, corner in self._corners.items():
+            corner_index[c] = len(corner_index)
+            points.append(corner.position[None])
+        next_index = len(corner_index)
+        side_offset = {}
+        for s, side in self._sides.items():
+            if any(p in self._meshes for p in self._side_patches[s]):
+                side_points = self._side_samples(side)[0]
+                side_offset[s] = next_index
+                points.append(side_points[1:-1])
+                next_index += side.count - 1
+        faces, face_patches = [], []
+        for p in sorted(self._meshes):
+            mesh, patch = self._meshes[p], self._patches[p]
+            topology = mesh.embedded.topology
+            local_to_global = np.empty(topology.n_vertices, dtype=np.int64)
+            for ids, s, f in zip(topology.side_vertices, patch.sides, patch.forward):
+                side = self._sides[s]
+                inner = side_offset[s] + np.arange(side.count - 1)
+                inner = inner if f else inner[::-1]
+                local_to_global[ids[1:-1]] = inner
+                start, end = side.corners if f else side.corners[::-1]
+                local_to_global[ids[0]] = corner_index[start]
+                local_to_global[ids[-1]] = corner_index[end]
+            local_to_global[topology.interior] = next_index + np.arange(len(topology.interior))
+            points.append(mesh.points[topology.interior])
+            next_index += len(topology.interior)
+            faces.append(local_to_global[mesh.faces])
+            face_patches.append(np.full(mesh.n_faces, p, dtype=np.int64))
+        points = np.vstack(points) if points else np.empty((0, 3))
+        faces = np.vstack(faces) if faces else np.empty((0, 4), dtype=np.int64)
+        face_patches = np.concatenate(face_patches) if face_patches else np.empty(0, dtype=np.int64)
+        # Corners and sides of no filled patch are left out of the mesh.
+        used = np.zeros(len(points), dtype=bool)
+        used[faces.ravel()] = True
+        remap = np.cumsum(used) - 1
+        return QuadMesh(points[used], remap[faces], face_patches)
+
+    def predicted_face_count(self) -> int:
+        """Total quads of all fillable patches (the welded mesh's face count)."""
+        self.update()
+        return sum(m.n_faces for m in self._meshes.values())

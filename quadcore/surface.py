@@ -1,0 +1,482 @@
+"""The triangle surface that a patch network lives on.
+
+A :class:`Surface` holds a triangle mesh and answers the spatial questions the
+network and the editor ask of it, many at a time:
+
+* closest point on the surface, with the id of the triangle it lies in
+  (used for projecting corners, side curves and every output vertex);
+* first hit of a ray (used by the editor for picking);
+* nearest mesh vertex and the mesh's edge graph (used to trace side curves).
+
+The query structures are compiled and are built at most once per surface,
+lazily, on first use.  Closest-point queries use libigl's AABB tree when the
+``libigl`` wheel is importable (vectorised in C++, a few microseconds per
+query); otherwise they fall back to VTK's ``vtkStaticCellLocator``, which
+answers one query per Python call and is several times slower.  Rays always
+go to the VTK locator: libigl 2.6.3's ``AABB.intersect_ray_first`` was seen
+to miss rays that plainly hit the Stanford bunny and to return hits that are
+not the first, and picking needs one ray per click anyway.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse
+from scipy.spatial import cKDTree
+
+__all__ = ["Surface", "SurfaceError", "ClosestPoints", "RayHits", "file_sha256"]
+
+
+class SurfaceError(ValueError):
+    """A surface could not be read or is not a usable triangle mesh."""
+
+
+@dataclass(frozen=True)
+class ClosestPoints:
+    """Answer to :meth:`Surface.closest_points`.
+
+    Attributes
+    ----------
+    points : ndarray of shape (n, 3)
+        The closest point on the surface for every query.
+    triangles : ndarray of shape (n,)
+        The id of the triangle each closest point lies in.
+    distances : ndarray of shape (n,)
+        Euclidean distance from each query to its closest point.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    distances: np.ndarray
+
+
+@dataclass(frozen=True)
+class RayHits:
+    """Answer to :meth:`Surface.ray_pick`.
+
+    Attributes
+    ----------
+    hit : ndarray of bool, shape (n,)
+        Whether each ray meets the surface.
+    points : ndarray of shape (n, 3)
+        First hit point of each ray (NaN where there is none).
+    triangles : ndarray of shape (n,)
+        Triangle hit first (-1 where there is none).
+    distances : ndarray of shape (n,)
+        Ray parameter of the hit in units of the (normalised) direction, i.e.
+        the distance from the origin (``inf`` where there is none).
+    """
+
+    hit: np.ndarray
+    points: np.ndarray
+    triangles: np.ndarray
+    distances: np.ndarray
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """Return the hexadecimal SHA-256 digest of a file's bytes.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to hash.
+
+    Returns
+    -------
+    str
+        64 lowercase hexadecimal characters.
+    """
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _weld(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Merge vertices with identical coordinates and drop collapsed triangles.
+
+    Readers split vertices along texture or normal seams (an OBJ with
+    per-corner texture coordinates becomes a triangle soup along the seams);
+    side curves are traced along mesh edges, so the mesh must be connected
+    where the geometry is.
+    """
+    if not np.isfinite(points).all():
+        raise SurfaceError("surface has non-finite vertex coordinates")
+    # Adding 0.0 turns -0.0 into 0.0 so that both weld together.
+    keys = np.ascontiguousarray(points + 0.0).view(np.dtype((np.void, 24))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    if len(first) == len(points):
+        return points, triangles
+    welded = inverse.ravel()[triangles]
+    keep = (welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) & (welded[:, 2] != welded[:, 0])
+    return points[first], welded[keep]
+
+
+class _IglQueries:
+    """Closest point and ray queries through libigl's AABB tree."""
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray) -> None:
+        import igl
+
+        self._points = points
+        self._triangles = triangles
+        self._tree = igl.AABB()
+        self._tree.init(points, triangles)
+
+    def closest(self, queries: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
+        return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
+
+
+class _VtkQueries:
+    """Closest point and ray queries through VTK's static cell locator.
+
+    VTK answers one query per call, so this is the slow path; it exists so the
+    package works without the libigl wheel.
+    """
+
+    def __init__(self, polydata) -> None:
+        import vtk
+
+        self._vtk = vtk
+        self._locator = vtk.vtkStaticCellLocator()
+        self._locator.SetDataSet(polydata)
+        self._locator.BuildLocator()
+
+    def closest(self, queries: np.ndarray):
+        vtk = self._vtk
+        n = len(queries)
+        closest = np.empty((n, 3))
+        faces = np.empty(n, dtype=np.int64)
+        squared = np.empty(n)
+        point = [0.0, 0.0, 0.0]
+        cell = vtk.reference(0)
+        sub_id = vtk.reference(0)
+        dist2 = vtk.reference(0.0)
+        find = self._locator.FindClosestPoint
+        for i, query in enumerate(queries.tolist()):
+            find(query, point, cell, sub_id, dist2)
+            closest[i] = point
+            faces[i] = cell.get()
+            squared[i] = dist2.get()
+        return closest, faces, np.sqrt(np.maximum(squared, 0.0))
+
+    def first_hits(self, origins: np.ndarray, directions: np.ndarray):
+        vtk = self._vtk
+        n = len(origins)
+        faces = np.full(n, -1, dtype=np.int64)
+        distances = np.full(n, np.inf)
+        bounds = np.array(self._locator.GetDataSet().GetBounds()).reshape(3, 2)
+        center = bounds.mean(axis=1)
+        radius = 0.5 * np.linalg.norm(bounds[:, 1] - bounds[:, 0])
+        t = vtk.reference(0.0)
+        x = [0.0, 0.0, 0.0]
+        pcoords = [0.0, 0.0, 0.0]
+        sub_id = vtk.reference(0)
+        cell = vtk.reference(-1)
+        generic = vtk.vtkGenericCell()
+        for i in range(n):
+            # VTK intersects segments: cut the ray where it has surely left
+            # the bounding sphere of the surface.
+            reach = np.linalg.norm(origins[i] - center) + radius + 1e-9
+            end = origins[i] + directions[i] * reach
+            if self._locator.IntersectWithLine(origins[i].tolist(), end.tolist(), 0.0, t, x,
+                                               pcoords, sub_id, cell, generic):
+                faces[i] = cell.get()
+                distances[i] = t.get() * reach
+        return faces, distances
+
+
+class Surface:
+    """A triangle mesh with compiled spatial queries.
+
+    Parameters
+    ----------
+    points : array_like of shape (n_points, 3)
+        Vertex positions; must all be finite.
+    triangles : array_like of shape (n_triangles, 3)
+        Vertex ids of each triangle.  Vertices used by no triangle are
+        dropped (and the ids renumbered).
+    path : path-like, optional
+        The file the surface was read from, if any.
+    content_hash : str, optional
+        SHA-256 of that file's bytes (see :func:`file_sha256`).
+    backend : {"auto", "igl", "vtk"}
+        Which compiled library answers closest-point and ray queries.
+        ``"auto"`` uses libigl when it imports, VTK otherwise.
+
+    Raises
+    ------
+    SurfaceError
+        If there are no triangles, a coordinate is not finite, or a triangle
+        refers to a vertex that does not exist.
+    """
+
+    def __init__(self, points, triangles, *, path=None, content_hash=None, backend="auto") -> None:
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+        if points.ndim != 2 or points.shape[1] != 3:
+            raise SurfaceError(f"surface points must have shape (n, 3), got {points.shape}")
+        if triangles.ndim != 2 or triangles.shape[1] != 3 or len(triangles) == 0:
+            raise SurfaceError("surface has no triangles")
+        if not np.isfinite(points).all():
+            raise SurfaceError("surface has non-finite vertex coordinates")
+        if triangles.min() < 0 or triangles.max() >= len(points):
+            raise SurfaceError("surface triangles refer to vertices that do not exist")
+        if backend not in ("auto", "igl", "vtk"):
+            raise ValueError(f"unknown query backend {backend!r}")
+        used = np.zeros(len(points), dtype=bool)
+        used[triangles.ravel()] = True
+        if not used.all():
+            # Vertices of no triangle (scans often carry some) would attract
+            # nearest-vertex queries to points off the surface's edge graph.
+            remap = np.cumsum(used) - 1
+            points, triangles = points[used], remap[triangles]
+        points.setflags(write=False)
+        triangles.setflags(write=False)
+        self.points = points
+        self.triangles = triangles
+        self.path = None if path is None else Path(path)
+        self.content_hash = content_hash
+        self._backend_name = backend
+        self._queries = None
+        self._ray_queries = None
+        self._vertex_tree = None
+        self._edge_graph = None
+        self._face_normals = None
+        corners = points[triangles]
+        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        self._face_areas2 = np.linalg.norm(normals, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            unit = normals / self._face_areas2[:, None]
+        # Degenerate triangles get a zero normal rather than NaN, so averages
+        # over neighbourhoods stay finite.
+        unit[~np.isfinite(unit).all(axis=1)] = 0.0
+        unit.setflags(write=False)
+        self._face_normals = unit
+        edges = np.concatenate([corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 1],
+                                corners[:, 0] - corners[:, 2]])
+        self.mean_edge_length = float(np.linalg.norm(edges, axis=1).mean())
+        low, high = points.min(axis=0), points.max(axis=0)
+        self.bounds = np.stack([low, high])
+        self.diagonal = float(np.linalg.norm(high - low))
+
+    # ------------------------------------------------------------------ I/O
+    @classmethod
+    def load(cls, path: str | os.PathLike, *, backend: str = "auto") -> "Surface":
+        """Read a surface from any file format pyvista/VTK reads.
+
+        Polygons and triangle strips are triangulated; lines and points are
+        dropped; a volume mesh contributes its outer surface.
+
+        Parameters
+        ----------
+        path : path-like
+            The mesh file (OBJ, PLY, STL, VTK, VTP, ...).
+        backend : {"auto", "igl", "vtk"}
+            See :class:`Surface`.
+
+        Returns
+        -------
+        Surface
+            With :attr:`path` and :attr:`content_hash` set.
+
+        Raises
+        ------
+        SurfaceError
+            If the file is missing, unreadable, empty or has non-finite points.
+        """
+        import pyvista as pv
+
+        path = Path(path)
+        if not path.is_file():
+            raise SurfaceError(f"surface file {str(path)!r} does not exist")
+        try:
+            content_hash = file_sha256(path)
+        except OSError as error:
+            raise SurfaceError(f"cannot read surface file {str(path)!r}: {error}") from error
+        try:
+            mesh = pv.read(path)
+        except Exception as error:  # VTK/pyvista raise many types for bad files
+            raise SurfaceError(f"cannot read surface file {str(path)!r}: {error}") from error
+        if mesh is None:
+            raise SurfaceError(f"cannot read surface file {str(path)!r}: unknown format")
+        try:
+            if isinstance(mesh, pv.MultiBlock):
+                mesh = mesh.combine()
+            if not isinstance(mesh, pv.PolyData):
+                mesh = mesh.extract_surface()
+            if mesh.n_cells == 0 or mesh.n_points == 0:
+                raise SurfaceError(f"surface file {str(path)!r} holds no triangles")
+            mesh = mesh.triangulate()
+        except SurfaceError:
+            raise
+        except Exception as error:
+            raise SurfaceError(f"cannot use surface file {str(path)!r}: {error}") from error
+        faces = np.asarray(mesh.faces)
+        if faces.size == 0:
+            raise SurfaceError(f"surface file {str(path)!r} holds no triangles")
+        points, triangles = _weld(np.asarray(mesh.points, dtype=np.float64), faces.reshape(-1, 4)[:, 1:])
+        if len(triangles) == 0:
+            raise SurfaceError(f"surface file {str(path)!r} holds only degenerate triangles")
+        return cls(points, triangles, path=path.resolve(),
+                   content_hash=content_hash, backend=backend)
+
+    def to_polydata(self):
+        """Return the surface as a :class:`pyvista.PolyData` (a new object)."""
+        import pyvista as pv
+
+        cells = np.hstack([np.full((len(self.triangles), 1), 3, dtype=np.int64), self.triangles])
+        return pv.PolyData(np.array(self.points), cells.ravel())
+
+    # ------------------------------------------------------------ properties
+    @property
+    def n_points(self) -> int:
+        """Number of mesh vertices."""
+        return len(self.points)
+
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles."""
+        return len(self.triangles)
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        """Unit normal of every triangle, (n_triangles, 3); zero for degenerate ones."""
+        return self._face_normals
+
+    @property
+    def backend(self) -> str:
+        """The library answering closest-point and ray queries: ``"igl"`` or ``"vtk"``."""
+        self._ensure_queries()
+        return "igl" if isinstance(self._queries, _IglQueries) else "vtk"
+
+    # --------------------------------------------------------------- queries
+    def build_queries(self) -> None:
+        """Build every query structure now instead of on first use.
+
+        Useful before an interactive session so that the first click does
+        not pay for it.
+        """
+        self._ensure_queries()
+        self._ensure_ray_queries()
+        self._ensure_vertex_tree()
+
+    def _ensure_queries(self) -> None:
+        if self._queries is not None:
+            return
+        if self._backend_name in ("auto", "igl"):
+            try:
+                self._queries = _IglQueries(self.points, self.triangles)
+                return
+            except ImportError:
+                if self._backend_name == "igl":
+                    raise
+        self._queries = self._ensure_ray_queries()
+
+    def _ensure_ray_queries(self) -> "_VtkQueries":
+        if self._ray_queries is None:
+            self._ray_queries = _VtkQueries(self.to_polydata())
+        return self._ray_queries
+
+    def _ensure_vertex_tree(self) -> cKDTree:
+        if self._vertex_tree is None:
+            self._vertex_tree = cKDTree(self.points)
+        return self._vertex_tree
+
+    def closest_points(self, queries) -> ClosestPoints:
+        """Closest surface point, its triangle and its distance for many queries.
+
+        Parameters
+        ----------
+        queries : array_like of shape (n, 3) or (3,)
+            Points in space.
+
+        Returns
+        -------
+        ClosestPoints
+            Arrays with a leading dimension of n (1 for a single point).
+        """
+        queries = np.ascontiguousarray(np.atleast_2d(queries), dtype=np.float64)
+        if queries.shape[1] != 3:
+            raise ValueError(f"queries must have shape (n, 3), got {queries.shape}")
+        if len(queries) == 0:
+            return ClosestPoints(np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty(0))
+        if not np.isfinite(queries).all():
+            raise ValueError("queries must be finite")
+        self._ensure_queries()
+        points, triangles, distances = self._queries.closest(queries)
+        return ClosestPoints(points, triangles, distances)
+
+    def project(self, queries) -> tuple[np.ndarray, np.ndarray]:
+        """Move points onto the surface.
+
+        Parameters
+        ----------
+        queries : array_like of shape (n, 3)
+
+        Returns
+        -------
+        points : ndarray of shape (n, 3)
+            The closest surface points.
+        triangles : ndarray of shape (n,)
+            The triangle each lies in.
+        """
+        answer = self.closest_points(queries)
+        return answer.points, answer.triangles
+
+    def ray_pick(self, origins, directions) -> RayHits:
+        """First intersection of rays with the surface.
+
+        Parameters
+        ----------
+        origins, directions : array_like of shape (n, 3) or (3,)
+            Rays; directions need not be normalised.
+
+        Returns
+        -------
+        RayHits
+        """
+        origins = np.ascontiguousarray(np.atleast_2d(origins), dtype=np.float64)
+        directions = np.atleast_2d(np.asarray(directions, dtype=np.float64))
+        directions = np.broadcast_to(directions, origins.shape)
+        lengths = np.linalg.norm(directions, axis=1)
+        if (lengths == 0).any() or not np.isfinite(lengths).all():
+            raise ValueError("ray directions must be finite and non-zero")
+        directions = np.ascontiguousarray(directions / lengths[:, None])
+        faces, distances = self._ensure_ray_queries().first_hits(origins, directions)
+        hit = (faces >= 0) & np.isfinite(distances)
+        faces = np.where(hit, faces, -1)
+        distances = np.where(hit, distances, np.inf)
+        points = np.where(hit[:, None], origins + directions * np.where(hit, distances, 0.0)[:, None], np.nan)
+        return RayHits(hit, points, faces, distances)
+
+    def nearest_vertices(self, queries) -> np.ndarray:
+        """Id of the mesh vertex nearest to each query point."""
+        _, ids = self._ensure_vertex_tree().query(np.atleast_2d(queries))
+        return np.asarray(ids, dtype=np.int64)
+
+    @property
+    def edge_graph(self) -> scipy.sparse.csr_matrix:
+        """Symmetric sparse matrix of mesh edge lengths (built once)."""
+        if self._edge_graph is None:
+            t = self.triangles
+            rows = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
+            cols = np.concatenate([t[:, 1], t[:, 2], t[:, 0]])
+            lengths = np.linalg.norm(self.points[rows] - self.points[cols], axis=1)
+            # Zero-length edges would read as "no edge" in a sparse matrix.
+            lengths = np.maximum(lengths, 1e-12 * max(self.diagonal, 1e-300))
+            graph = scipy.sparse.coo_matrix((lengths, (rows, cols)), shape=(self.n_points,) * 2).tocsr()
+            graph = graph.maximum(graph.T).tocsr()
+            self._edge_graph = graph
+        return self._edge_graph
+
+    def __repr__(self) -> str:
+        name = self.path.name if self.path else "in memory"
+        return f"Surface({name}, {self.n_points} points, {self.n_triangles} triangles)"
