@@ -1,0 +1,409 @@
+"""Quadrangulating one 3- or 4-sided patch: the public entry point.
+
+The caller gives the edge count of each side in its own order. The paper
+works in a normalised order ("without loss of generality ``B - T >= R - L >=
+0``"); here that normalisation is an explicit rotation and mirror of the
+sides, the patch is built in the pattern's frame, and the result is mapped
+back so that the caller's side ``i`` gets exactly ``sides[i]`` edges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator, Mapping, Sequence
+
+import numpy as np
+
+from .errors import InvalidSides
+from .layout import CoarseLayout, reference_polygon
+from .patterns import PATTERNS, Pattern, select_pattern
+
+__all__ = [
+    "MAX_FACES",
+    "IrregularVertex",
+    "QuadPatch",
+    "Alternative",
+    "quadrangulate",
+    "alternatives",
+    "check_sides",
+]
+
+#: Largest patch, in quads, that :func:`quadrangulate` builds. A patch this
+#: size takes about 0.5 GB; anything larger is almost certainly a typo.
+MAX_FACES = 10_000_000
+
+
+@dataclass(frozen=True)
+class IrregularVertex:
+    """A vertex whose valence differs from the regular one for its place.
+
+    Regular valences are 4 inside, 3 on a side and 2 at a corner.
+    """
+
+    vertex: int
+    valence: int
+    location: str  # "interior", "side" or "corner"
+
+
+@dataclass(frozen=True, eq=False)
+class QuadPatch:
+    """A pure-quad patch with its planar layout and its pattern.
+
+    Attributes
+    ----------
+    sides : tuple of int
+        Edge count of each side, in the caller's order.
+    faces : numpy.ndarray
+        ``(F, 4)`` vertex ids of each quad, counter-clockwise in ``uv``.
+    uv : numpy.ndarray
+        ``(V, 2)`` planar layout inside the reference polygon (see
+        :func:`quadcore.reference_polygon`); corner ``i`` sits on reference
+        corner ``i`` and no face is flipped.
+    boundary : numpy.ndarray
+        Boundary vertex loop, counter-clockwise, starting at ``corners[0]``.
+    corners : numpy.ndarray
+        ``(N,)`` vertex ids; side ``i`` runs along ``boundary`` from
+        ``corners[i]`` to ``corners[(i + 1) % N]``.
+    pattern : str
+        ``"rect-0"`` (regular grid), ``"rect-1"`` .. ``"rect-4"``,
+        ``"tri-1"`` .. ``"tri-3"``, numbered as in the paper.
+    params : dict
+        The paper's parameters (``alpha``, ``beta``, ``pX``, ``pY`` for
+        rectangles, ``alpha``, ``pB``, ``pR``, ``pL`` for triangles) in the
+        pattern's frame, whose side B is the caller's side ``rotation`` (or,
+        if ``mirrored``, the side ``rotation`` read backwards).
+    controls : dict
+        The resolved pattern controls; passing them back to
+        :func:`quadrangulate` (with ``pattern``, ``rotation`` and
+        ``mirrored``) rebuilds the same patch.
+    rotation, mirrored : int, bool
+        How the caller's sides map to the pattern frame.
+    irregular : tuple of IrregularVertex
+        Every irregular vertex and its valence.
+    """
+
+    sides: tuple[int, ...]
+    faces: np.ndarray
+    uv: np.ndarray
+    boundary: np.ndarray
+    corners: np.ndarray
+    pattern: str
+    params: dict[str, int]
+    controls: dict[str, int]
+    rotation: int
+    mirrored: bool
+    irregular: tuple[IrregularVertex, ...]
+    pattern_sides: tuple[int, ...] = field(repr=False)
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.faces.shape[0])
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self.uv.shape[0])
+
+    @property
+    def n_sides(self) -> int:
+        return len(self.sides)
+
+    def side_vertices(self, side: int) -> np.ndarray:
+        """Vertex ids along one side, from ``corners[side]`` to the next corner."""
+        n = len(self.sides)
+        start = int(np.flatnonzero(self.boundary == self.corners[side])[0])
+        loop = np.concatenate((self.boundary, self.boundary[:1]))
+        stop = start + self.sides[side] + 1
+        if stop > loop.size:
+            loop = np.concatenate((self.boundary, self.boundary))
+        segment = loop[start:stop]
+        assert segment[-1] == self.corners[(side + 1) % n]
+        return segment
+
+    @property
+    def control_ranges(self) -> dict[str, tuple[int, int]]:
+        """Valid range of each control, the others held at their current values."""
+        return PATTERNS[self.pattern].control_ranges(self.pattern_sides, self.controls)
+
+
+@dataclass(frozen=True)
+class Alternative:
+    """One way of filling the same sides: a pattern, an orientation and controls."""
+
+    sides: tuple[int, ...]
+    pattern: str
+    rotation: int
+    mirrored: bool
+    controls: dict[str, int]
+
+    def build(self) -> QuadPatch:
+        """Quadrangulate the sides this way."""
+        return quadrangulate(
+            self.sides, pattern=self.pattern, rotation=self.rotation, mirrored=self.mirrored, **self.controls
+        )
+
+
+def check_sides(sides) -> tuple[int, ...]:
+    """Validate edge counts and return them as a tuple of ints.
+
+    Raises
+    ------
+    InvalidSides
+        With a message saying what is wrong and how to fix it.
+    """
+    if isinstance(sides, (str, bytes)) or not hasattr(sides, "__len__"):
+        raise InvalidSides(f"sides must be a list of 3 or 4 edge counts, got {sides!r}")
+    sides = list(sides)
+    if len(sides) not in (3, 4):
+        raise InvalidSides(
+            f"a patch has 3 or 4 sides, got {len(sides)}; split other polygons into triangles and rectangles"
+        )
+    for i, value in enumerate(sides):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+            raise InvalidSides(
+                f"side {i} is {value!r} ({type(value).__name__}); edge counts must be whole numbers such as 2"
+            )
+        if value < 1:
+            raise InvalidSides(f"side {i} has {value} edges; every side needs at least 1 edge")
+    total = sum(int(v) for v in sides)
+    if total % 2:
+        raise InvalidSides(
+            f"the sides {[int(v) for v in sides]} add up to {total} edges, an odd number; the boundary of a quad "
+            "mesh always has an even number of edges (Proposition 1), so add or remove one edge on one side"
+        )
+    return tuple(int(v) for v in sides)
+
+
+def _symmetries(n: int) -> list[tuple[int, bool]]:
+    return [(r, False) for r in range(n)] + [(r, True) for r in range(n)]
+
+
+def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
+    """Sides in the pattern frame: pattern side ``j`` is caller side ``sigma(j)``."""
+    n = len(sides)
+    if mirrored:
+        return tuple(sides[(rotation - j) % n] for j in range(n))
+    return tuple(sides[(j + rotation) % n] for j in range(n))
+
+
+def _in_paper_order(s: tuple[int, ...]) -> bool:
+    if len(s) == 4:
+        return s[0] - s[2] >= s[1] - s[3] >= 0
+    return s[0] >= s[1] >= s[2]
+
+
+def _family(n: int) -> list[Pattern]:
+    return [p for p in PATTERNS.values() if p.n_sides == n]
+
+
+def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
+    """Pick pattern and orientation: the paper's rule unless the caller forces them."""
+    n = len(sides)
+    if pattern is not None and (pattern not in PATTERNS or PATTERNS[pattern].n_sides != n):
+        names = ", ".join(p.name for p in _family(n))
+        raise InvalidSides(f"unknown pattern {pattern!r} for {n} sides; choose one of {names}")
+    if rotation is not None:
+        if isinstance(rotation, bool) or not isinstance(rotation, (int, np.integer)) or not 0 <= rotation < n:
+            raise InvalidSides(f"rotation must be a whole number in 0..{n - 1}, got {rotation!r}")
+    if mirrored is not None and not isinstance(mirrored, (bool, np.bool_)):
+        raise InvalidSides(f"mirrored must be True or False, got {mirrored!r}")
+
+    candidates = [
+        (r, m) for r, m in _symmetries(n) if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
+    ]
+    # Orientations in the paper's order come first: there the paper's rule applies.
+    candidates.sort(key=lambda rm: not _in_paper_order(_pattern_sides(sides, *rm)))
+    for r, m in candidates:
+        s = _pattern_sides(sides, r, m)
+        if pattern is None:
+            if _in_paper_order(s):
+                return select_pattern(s), r, m
+            feasible = [p.name for p in _family(n) if p.feasible(s)]
+            if feasible:
+                return feasible[0], r, m
+        elif PATTERNS[pattern].feasible(s):
+            return pattern, r, m
+    wanted = pattern or "any pattern"
+    orientation = "" if rotation is None and mirrored is None else f" with rotation={rotation}, mirrored={mirrored}"
+    options = sorted({a.pattern for a in alternatives(sides)})
+    raise InvalidSides(
+        f"{wanted} cannot fill sides {list(sides)}{orientation}; patterns that can: {', '.join(options)}"
+    )
+
+
+def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
+    """Caller corner that each pattern-frame corner becomes."""
+    if mirrored:
+        return [(rotation - k + 1) % n for k in range(n)]
+    return [(k + rotation) % n for k in range(n)]
+
+
+def _affine_to_caller(n: int, rotation: int, mirrored: bool) -> np.ndarray:
+    """``(3, 2)`` matrix taking homogeneous pattern-frame uv to the caller's frame."""
+    polygon = reference_polygon(n)
+    target = polygon[_corner_map(n, rotation, mirrored)]
+    source = np.hstack((polygon[:3], np.ones((3, 1))))
+    return np.linalg.solve(source, target[:3])
+
+
+def quadrangulate(
+    sides: Sequence[int],
+    *,
+    pattern: str | None = None,
+    rotation: int | None = None,
+    mirrored: bool | None = None,
+    **controls: int,
+) -> QuadPatch:
+    """Fill a 3- or 4-sided patch with quads, given the edge count of each side.
+
+    Parameters
+    ----------
+    sides : sequence of int
+        Edge counts counter-clockwise, starting with the paper's B:
+        ``[B, R, T, L]`` or ``[B, R, L]``. Each at least 1, total even.
+    pattern : str, optional
+        Force a pattern (see :func:`alternatives`); by default the paper's
+        selection rule (Section 2.2) chooses.
+    rotation, mirrored : int, bool, optional
+        Force how the caller's sides map to the pattern's B, R, (T,) L.
+    **controls : int
+        Pattern controls (all optional; defaults keep irregular vertices off
+        the boundary whenever the counts allow it):
+
+        - ``pX_left``, ``pY_bottom`` (rect 1-4): how many of the ``pX``
+          (``pY``) padding strips run along the pattern's L (B) side; the rest
+          run along R (T). This moves the irregular vertices in parallel.
+        - ``pX_middle`` (rect 3, 4): padding put between the two valence-3
+          vertices instead, moving them apart.
+        - ``alpha`` (tri 2, 3): the free edge-flow count, within the range
+          of the paper.
+        - ``pR_inner``, ``pL_inner`` (tri 2; tri 3 has ``pL_inner``): padding
+          put through the middle of the pattern instead of along R (L).
+
+    Returns
+    -------
+    QuadPatch
+
+    Raises
+    ------
+    InvalidSides
+        For an odd total, a count below 1, a non-integer, a number of sides
+        other than 3 or 4, a patch above :data:`MAX_FACES` quads, an unknown
+        or out-of-range control, or a forced pattern that cannot fill the
+        sides. The message says how to fix it.
+
+    Examples
+    --------
+    >>> patch = quadrangulate([10, 2, 2, 2])
+    >>> patch.pattern, patch.n_faces
+    ('rect-3', 16)
+    """
+    sides = check_sides(sides)
+    n = len(sides)
+    name, rotation, mirrored = _choose(sides, pattern, rotation, mirrored)
+    chosen = PATTERNS[name]
+    s = _pattern_sides(sides, rotation, mirrored)
+    resolved = chosen.resolve_controls(s, controls)
+    layout, params = chosen.layout(s, resolved)
+    if layout.n_faces > MAX_FACES:
+        raise InvalidSides(
+            f"sides {list(sides)} would make {layout.n_faces:,} quads, more than the limit of {MAX_FACES:,} "
+            "(quadcore.MAX_FACES); use fewer edges per side"
+        )
+    fine = layout.realize(reference_polygon(n))
+
+    to_caller = _affine_to_caller(n, rotation, mirrored)
+    uv = fine.uv @ to_caller[:2] + to_caller[2]
+    faces = fine.faces[:, ::-1] if mirrored else fine.faces
+    corner_of = _corner_map(n, rotation, mirrored)
+    corners = np.empty(n, dtype=np.int64)
+    corners[corner_of] = fine.corners
+    boundary = fine.boundary[::-1] if mirrored else fine.boundary
+    start = int(np.flatnonzero(boundary == corners[0])[0])
+    boundary = np.roll(boundary, -start)
+    irregular = tuple(IrregularVertex(v, valence, where) for v, valence, where in layout.irregular())
+    return QuadPatch(
+        sides=sides,
+        faces=np.ascontiguousarray(faces),
+        uv=uv,
+        boundary=boundary,
+        corners=corners,
+        pattern=name,
+        params=params,
+        controls=resolved,
+        rotation=rotation,
+        mirrored=bool(mirrored),
+        irregular=irregular,
+        pattern_sides=s,
+    )
+
+
+def _signature(layout: CoarseLayout, rotation: int, mirrored: bool) -> frozenset:
+    """What an arrangement looks like in the caller's frame, to spot congruent twins."""
+    n = layout.n_sides
+    to_caller = _affine_to_caller(n, rotation, mirrored)
+    pos = layout.coarse_positions(reference_polygon(n)) @ to_caller[:2] + to_caller[2]
+    blocks = []
+    for a, b, c, d in layout.faces:
+        corners = tuple(sorted(tuple(np.round(pos[v], 9)) for v in (a, b, c, d)))
+        blocks.append((corners, layout.counts[tuple(sorted((a, b)))] * layout.counts[tuple(sorted((b, c)))]))
+    return frozenset(blocks)
+
+
+def _control_choices(pattern: Pattern, s: tuple[int, ...]) -> Iterator[dict[str, int]]:
+    names = pattern.control_names
+
+    def walk(index: int, chosen: dict[str, int]):
+        if index == len(names):
+            yield pattern.resolve_controls(s, chosen)
+            return
+        name = names[index]
+        partial = pattern.resolve_controls(s, chosen)
+        lo, hi = pattern.control_ranges(s, {**partial, name: 0} if name != "alpha" else partial)[name]
+        for value in range(lo, hi + 1):
+            yield from walk(index + 1, {**chosen, name: value})
+
+    yield from walk(0, {})
+
+
+def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterator[Alternative]:
+    """Every way of filling the same sides, for an editor to step through.
+
+    Parameters
+    ----------
+    sides : sequence of int
+        As for :func:`quadrangulate`.
+    all_controls : bool
+        If false (default), one alternative per feasible pattern and
+        orientation (rotation and mirror), with default controls; the
+        controls of each can then be stepped through with
+        :attr:`QuadPatch.control_ranges`. If true, also every control choice
+        (this can be many: it is an iterator).
+
+    Yields
+    ------
+    Alternative
+        The paper's choice first. Orientations that give a congruent patch
+        (symmetric sides) are listed once.
+    """
+    sides = check_sides(sides)
+    n = len(sides)
+    seen: set[frozenset] = set()
+    default = quadrangulate(sides)
+    order = [(default.pattern, default.rotation, default.mirrored)]
+    order += [
+        (p.name, r, m)
+        for r, m in _symmetries(n)
+        for p in _family(n)
+        if (p.name, r, m) != order[0] and p.feasible(_pattern_sides(sides, r, m))
+    ]
+    for name, r, m in order:
+        pattern = PATTERNS[name]
+        s = _pattern_sides(sides, r, m)
+        choices = _control_choices(pattern, s) if all_controls else [pattern.resolve_controls(s, {})]
+        for controls in choices:
+            layout, _ = pattern.layout(s, controls)
+            signature = (name, _signature(layout, r, m))
+            if signature in seen:
+                continue
+            seen.add(signature)
+            yield Alternative(sides, name, r, m, controls)

@@ -1,0 +1,571 @@
+"""The seven patterns of Takayama et al. and the regular grid, as coarse layouts.
+
+Each pattern is the paper's "minimal instance" written as a few blocks, with
+the count of every chord (see :mod:`quadcore.layout`) a linear function of the
+parameters. Vertex names below: ``c0..c3`` are the corners (``c0`` between L
+and B), ``b*`` lie on B, ``r*`` on R, ``v*`` and ``m`` are inner vertices.
+Sides are counter-clockwise: B, R, T, L for rectangles and B, R, L for
+triangles, in the frame of the pattern (the paper's "without loss of
+generality" orientation: ``B - T >= R - L >= 0``, resp. ``B >= R >= L``).
+
+Chord counts per pattern (before outer padding), with ``q*`` the inner
+paddings that the paper lets the user move into the middle (Fig. 3, bottom):
+
+========  ===================================================================
+pattern   chords (where they start and end) and counts
+========  ===================================================================
+rect-0    B-T: ``1 + pX``; L-R: ``1 + pY`` (one block)
+rect-1    B-R around the valence-3 vertex: ``1 + α``; B-T: 1; L-R: 1
+rect-2    B-R: ``1 + α``; B-L across the diagonal: ``1 + β``; B-T: 1
+rect-3    U-shaped B-B: ``1 + α``; B-T between the pair: ``1 + q``; L-R: 1
+rect-4    U-shaped B-B: ``1 + β``; B-T: ``1 + q``; B-R above the right
+          valence-3 vertex: ``1 + α``; L-R: 1
+tri-1     B-R: 1; B-L: 1
+tri-2     U-shaped B-B: ``1 + α``; B-R: ``1 + q2``; B-L: ``1 + q1``
+tri-3     U-shaped B-B: ``1 + α``; B-R (upper R): ``1 + q2``; L-R (lower R): 1
+========  ===================================================================
+
+Outer padding strips are then laid along the sides, L first and B last (so B
+strips are outermost and run the full width), each adding its count to the
+two neighbouring sides. Summing chords and strips gives exactly the paper's
+equations (1)-(28); :func:`Pattern.params` inverts them.
+
+Pictures of every pattern as built here are in ``docs/patterns/`` (made by
+``docs/make_pattern_pictures.py``), next to the equations they satisfy.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+from .errors import InvalidSides
+from .layout import CoarseLayout
+
+__all__ = ["Pattern", "PATTERNS", "select_pattern", "PATTERN_NAMES"]
+
+
+@dataclass(frozen=True)
+class _Part:
+    """One share of a padding total: a strip along a side or an inner chord."""
+
+    control: str | None  # None: the share that takes what the others leave
+    side: int | None  # strip along this side ...
+    inner: str | None = None  # ... or this inner chord of the core
+
+
+@dataclass(frozen=True)
+class _Axis:
+    """A padding total of the paper (``pX``, ``pB``, ...) and how it is shared."""
+
+    total: str
+    parts: tuple[_Part, ...]
+
+
+def _strip(side: int, control: str | None = None) -> _Part:
+    return _Part(control=control, side=side)
+
+
+def _inner(name: str, control: str) -> _Part:
+    return _Part(control=control, side=None, inner=name)
+
+
+class Pattern:
+    """A topological pattern: feasibility, parameters, controls and layout.
+
+    Subclasses give the paper's equations (``solve``) and the core layout
+    (``core``); everything else (controls, defaults, padding) is shared.
+    """
+
+    name: str
+    n_sides: int
+    axes: tuple[_Axis, ...]
+    #: valences of the interior irregular vertices once every side is padded
+    interior_irregular: Mapping[int, int]
+    #: sides in the order their padding strips are laid (innermost first)
+    strip_order: tuple[int, ...]
+
+    # -- the paper's equations -------------------------------------------
+    def solve(self, sides: Sequence[int], alpha: int | None = None) -> dict[str, int] | None:
+        """Parameters in paper notation, or ``None`` when some would be negative."""
+        raise NotImplementedError
+
+    def core(self, params: Mapping[str, int], inner: Mapping[str, int]) -> CoarseLayout:
+        """The pattern's core layout before outer padding."""
+        raise NotImplementedError
+
+    def alpha_range(self, sides: Sequence[int]) -> tuple[int, int] | None:
+        """Range of the free α (tri 2 and 3 only); ``None`` if α is not free."""
+        return None
+
+    # -- shared machinery --------------------------------------------------
+    @property
+    def control_names(self) -> tuple[str, ...]:
+        names = ["alpha"] if self.has_free_alpha else []
+        names += [p.control for axis in self.axes for p in axis.parts if p.control]
+        return tuple(names)
+
+    @property
+    def has_free_alpha(self) -> bool:
+        return False
+
+    def feasible(self, sides: Sequence[int]) -> bool:
+        """Whether some choice of controls realises these sides."""
+        if self.has_free_alpha:
+            return self.alpha_range(sides) is not None
+        return self.solve(sides) is not None
+
+    def _needs(self) -> list[frozenset[int]]:
+        """Sides whose strips move each boundary irregular vertex of the core inside.
+
+        A vertex inside side ``i`` goes inside with a strip along ``i``; a
+        corner between sides ``i - 1`` and ``i`` needs strips along both.
+        """
+        cached = getattr(self, "_needs_cache", None)
+        if cached is not None:
+            return cached
+        zero = {k: 0 for k in ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")}
+        core = self.core(zero, {})
+        side_of = {}
+        for side in range(self.n_sides):
+            for v in core.side_vertices(side)[1:-1]:
+                side_of[v] = side
+        needs = []
+        for v, _, location in core.irregular():
+            if location == "corner":
+                k = core.corners.index(v)
+                needs.append(frozenset({(k - 1) % self.n_sides, k}))
+            elif location == "side":
+                needs.append(frozenset({side_of[v]}))
+        self._needs_cache = needs
+        return needs
+
+    def resolve_controls(self, sides: Sequence[int], given: Mapping[str, int]) -> dict[str, int]:
+        """Complete and check the controls for these (pattern-frame) sides.
+
+        Controls the caller gives are kept and checked against their range;
+        the others get defaults that keep irregular vertices off the boundary
+        whenever the counts allow it, and otherwise split padding evenly.
+
+        Raises
+        ------
+        InvalidSides
+            For an unknown control, a non-integer, or a value out of range
+            (the message names the valid range).
+        """
+        unknown = sorted(set(given) - set(self.control_names))
+        if unknown:
+            allowed = ", ".join(self.control_names) or "none"
+            raise InvalidSides(
+                f"{self.name} has no control {', '.join(map(repr, unknown))}; its controls are: {allowed}"
+            )
+        for key, value in given.items():
+            _check_integer(f"control {key!r}", value)
+        resolved: dict[str, int] = {}
+        if self.has_free_alpha:
+            lo, hi = self.alpha_range(sides)
+            alpha = given.get("alpha", (lo + hi) // 2)
+            _check_range(self.name, "alpha", alpha, lo, hi)
+            resolved["alpha"] = int(alpha)
+        params = self.solve(sides, resolved.get("alpha"))
+        assert params is not None, "alpha within its range always gives a solution"
+
+        choices_per_axis = []
+        for axis in self.axes:
+            total = params[axis.total]
+            fixed = {p.control: int(given[p.control]) for p in axis.parts if p.control in given}
+            used = 0
+            for part in axis.parts:
+                if part.control in fixed:
+                    others = sum(v for k, v in fixed.items() if k != part.control)
+                    _check_range(self.name, part.control, fixed[part.control], 0, total - others)
+                    used += fixed[part.control]
+            free = [p for p in axis.parts if p.control not in fixed]
+            choices = []
+            for shares in _balanced(total - used, len(free)):
+                amounts = dict(fixed)
+                amounts.update({p.control: s for p, s in zip(free, shares)})
+                choices.append(amounts)
+            choices_per_axis.append(choices)
+
+        best, best_score = None, None
+        for combo in itertools.product(*choices_per_axis):
+            strips = self._strip_amounts(combo)
+            score = sum(1 for need in self._needs() if any(strips[s] == 0 for s in need))
+            if best_score is None or score < best_score:
+                best, best_score = combo, score
+        for amounts in best:
+            resolved.update({k: v for k, v in amounts.items() if k is not None})
+        return resolved
+
+    def _strip_amounts(self, amounts_per_axis: Sequence[Mapping[str | None, int]]) -> dict[int, int]:
+        strips = {side: 0 for side in range(self.n_sides)}
+        for axis, amounts in zip(self.axes, amounts_per_axis):
+            for part in axis.parts:
+                if part.side is not None:
+                    strips[part.side] += amounts[part.control]
+        return strips
+
+    def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
+        """Amounts per axis part: strip sizes per side and inner chord counts."""
+        strips = {side: 0 for side in range(self.n_sides)}
+        inner: dict[str, int] = {}
+        for axis in self.axes:
+            named = sum(controls.get(p.control, 0) for p in axis.parts if p.control)
+            for part in axis.parts:
+                amount = controls[part.control] if part.control else params[axis.total] - named
+                if part.side is not None:
+                    strips[part.side] += amount
+                else:
+                    inner[part.inner] = amount
+        return strips, inner
+
+    def control_ranges(self, sides: Sequence[int], controls: Mapping[str, int]) -> dict[str, tuple[int, int]]:
+        """Valid range of each control, the other controls held as they are."""
+        ranges: dict[str, tuple[int, int]] = {}
+        if self.has_free_alpha:
+            ranges["alpha"] = self.alpha_range(sides)
+        params = self.solve(sides, controls.get("alpha"))
+        for axis in self.axes:
+            named = [p.control for p in axis.parts if p.control]
+            for name in named:
+                others = sum(controls[k] for k in named if k != name)
+                ranges[name] = (0, params[axis.total] - others)
+        return ranges
+
+    def layout(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[CoarseLayout, dict[str, int]]:
+        """The full coarse layout (core plus padding) and the paper's parameters."""
+        params = self.solve(sides, controls.get("alpha"))
+        strips, inner = self._shares(params, controls)
+        layout = self.core(params, inner)
+        for side in self.strip_order:
+            layout = layout.with_strip(side, strips[side])
+        return layout, params
+
+
+def _balanced(total: int, parts: int):
+    """Ways of sharing ``total`` among ``parts`` with shares differing by at most one."""
+    if parts == 0:
+        yield ()
+        return
+    base, extra = divmod(total, parts)
+    for chosen in itertools.combinations(range(parts), extra):
+        yield tuple(base + (i in chosen) for i in range(parts))
+
+
+def _check_integer(what: str, value) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) and not _is_numpy_int(value):
+        raise InvalidSides(f"{what} must be a whole number, got {value!r} ({type(value).__name__})")
+
+
+def _is_numpy_int(value) -> bool:
+    import numpy as np
+
+    return isinstance(value, np.integer)
+
+
+def _check_range(pattern: str, name: str, value: int, lo: int, hi: int) -> None:
+    if not lo <= value <= hi:
+        raise InvalidSides(f"{pattern}: {name}={value} is out of range; valid values for these sides are {lo}..{hi}")
+
+
+# ---------------------------------------------------------------------------
+# Rectangles. Sides (pattern frame): 0 = B, 1 = R, 2 = T, 3 = L.
+_RECT_X = _Axis("pX", (_strip(3, "pX_left"), _strip(1)))
+_RECT_X_SPLIT = _Axis("pX", (_strip(3, "pX_left"), _inner("q", "pX_middle"), _strip(1)))
+_RECT_Y = _Axis("pY", (_strip(0, "pY_bottom"), _strip(2)))
+_RECT_ORDER = (3, 2, 1, 0)
+
+
+def _vertex_ids(names: str) -> dict[str, int]:
+    return {name: i for i, name in enumerate(names.split())}
+
+
+def _build(n_sides, names, faces, boundary, corners, chords) -> CoarseLayout:
+    ids = _vertex_ids(names)
+    return CoarseLayout.from_chords(
+        n_sides,
+        [tuple(ids[v] for v in face.split()) for face in faces],
+        [ids[v] for v in boundary.split()],
+        [ids[v] for v in corners.split()],
+        {(ids[a], ids[b]): count for (a, b), count in chords.items()},
+    )
+
+
+def _nonnegative(params: dict[str, int]) -> dict[str, int] | None:
+    return params if all(v >= 0 for v in params.values()) else None
+
+
+def _half(value: int) -> int | None:
+    """``value / 2`` when it is a whole number, else ``None`` (odd total)."""
+    return value // 2 if value % 2 == 0 else None
+
+
+class RegularGrid(Pattern):
+    name = "rect-0"
+    n_sides = 4
+    axes = ()
+    interior_irregular = {}
+    strip_order = ()
+
+    def solve(self, sides, alpha=None):
+        b, r, t, l = sides
+        if b != t or r != l:
+            return None
+        return {"pX": b - 1, "pY": r - 1}
+
+    def core(self, params, inner):
+        return _build(
+            4, "c0 c1 c2 c3", ["c0 c1 c2 c3"], "c0 c1 c2 c3", "c0 c1 c2 c3",
+            {("c0", "c1"): 1 + params["pX"], ("c1", "c2"): 1 + params["pY"]},
+        )
+
+
+class RectPattern1(Pattern):
+    name = "rect-1"
+    n_sides = 4
+    axes = (_RECT_X, _RECT_Y)
+    interior_irregular = {3: 1, 5: 1}
+    strip_order = _RECT_ORDER
+
+    def solve(self, sides, alpha=None):
+        b, r, t, l = sides
+        if b - t != r - l:
+            return None
+        return _nonnegative({"alpha": r - l - 1, "pX": t - 1, "pY": l - 1})
+
+    def core(self, params, inner):
+        return _build(
+            4, "c0 b1 c1 r1 c2 c3 v",
+            ["c0 b1 v c3", "b1 c1 r1 v", "v r1 c2 c3"],
+            "c0 b1 c1 r1 c2 c3", "c0 c1 c2 c3",
+            {("c0", "b1"): 1 + params["alpha"], ("b1", "c1"): 1, ("c3", "c0"): 1},
+        )
+
+
+class RectPattern2(Pattern):
+    name = "rect-2"
+    n_sides = 4
+    axes = (_RECT_X, _RECT_Y)
+    interior_irregular = {3: 1, 5: 1}
+    strip_order = _RECT_ORDER
+
+    def solve(self, sides, alpha=None):
+        b, r, t, l = sides
+        a, be = _half(b - t + r - l - 2), _half(b - t - r + l - 2)
+        if a is None or be is None:
+            return None
+        return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": r - 1 - a})
+
+    def core(self, params, inner):
+        return _build(
+            4, "c0 b1 b2 c1 c2 c3",
+            ["c0 b1 c2 c3", "b1 b2 c1 c2"],
+            "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
+            {("c0", "b1"): 1, ("b1", "b2"): 1 + params["alpha"], ("b2", "c1"): 1 + params["beta"]},
+        )
+
+
+class RectPattern3(Pattern):
+    name = "rect-3"
+    n_sides = 4
+    axes = (_RECT_X_SPLIT, _RECT_Y)
+    interior_irregular = {3: 2, 5: 2}
+    strip_order = _RECT_ORDER
+
+    def solve(self, sides, alpha=None):
+        b, r, t, l = sides
+        a = _half(b - t - 2)
+        if r != l or a is None:
+            return None
+        return _nonnegative({"alpha": a, "pX": t - 1, "pY": r - 1})
+
+    def core(self, params, inner):
+        return _build(
+            4, "c0 b1 b2 c1 c2 c3 v1 v2",
+            ["c0 b1 v1 c3", "b1 b2 v2 v1", "b2 c1 c2 v2", "v1 v2 c2 c3"],
+            "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
+            {("c0", "b1"): 1 + params["alpha"], ("b1", "b2"): 1 + inner.get("q", 0), ("c3", "c0"): 1},
+        )
+
+
+class RectPattern4(Pattern):
+    name = "rect-4"
+    n_sides = 4
+    axes = (_RECT_X_SPLIT, _RECT_Y)
+    interior_irregular = {3: 2, 5: 2}
+    strip_order = _RECT_ORDER
+
+    def solve(self, sides, alpha=None):
+        b, r, t, l = sides
+        a = r - l - 1
+        be = _half(b - t - 3 - a)
+        if be is None:
+            return None
+        return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": l - 1})
+
+    def core(self, params, inner):
+        return _build(
+            4, "c0 b1 b2 b3 c1 r1 c2 c3 v1 v2 m",
+            ["c0 b1 v1 c3", "c3 v1 m c2", "c2 m v2 r1", "r1 v2 b3 c1", "b1 b2 m v1", "b2 b3 v2 m"],
+            "c0 b1 b2 b3 c1 r1 c2 c3", "c0 c1 c2 c3",
+            {
+                ("c0", "b1"): 1 + params["beta"],
+                ("b1", "b2"): 1 + inner.get("q", 0),
+                ("b2", "b3"): 1 + params["alpha"],
+                ("c3", "c0"): 1,
+            },
+        )
+
+
+# ---------------------------------------------------------------------------
+# Triangles. Sides (pattern frame): 0 = B, 1 = R, 2 = L; corner c2 is the apex.
+_TRI_ORDER = (2, 1, 0)
+
+
+class TriPattern1(Pattern):
+    name = "tri-1"
+    n_sides = 3
+    axes = (_Axis("pB", (_strip(0),)), _Axis("pR", (_strip(1),)), _Axis("pL", (_strip(2),)))
+    interior_irregular = {3: 1}
+    strip_order = _TRI_ORDER
+
+    def solve(self, sides, alpha=None):
+        b, r, l = sides
+        pb, pr, pl = _half(r + l - b), _half(b + l - r - 2), _half(b + r - l - 2)
+        if pb is None:
+            return None
+        return _nonnegative({"pB": pb, "pR": pr, "pL": pl})
+
+    def core(self, params, inner):
+        return _build(
+            3, "c0 b1 c1 c2", ["c0 b1 c1 c2"], "c0 b1 c1 c2", "c0 c1 c2",
+            {("c0", "b1"): 1, ("b1", "c1"): 1},
+        )
+
+
+class _TriWithFreeAlpha(Pattern):
+    """Tri patterns 2 and 3: α is chosen by the user within a range."""
+
+    n_sides = 3
+    strip_order = _TRI_ORDER
+    interior_irregular = {3: 2, 5: 1}
+
+    @property
+    def has_free_alpha(self) -> bool:
+        return True
+
+    def _pads(self, sides, alpha):
+        raise NotImplementedError
+
+    def solve(self, sides, alpha=None):
+        if alpha is None:
+            span = self.alpha_range(sides)
+            if span is None:
+                return None
+            alpha = (span[0] + span[1]) // 2
+        pads = self._pads(sides, alpha)
+        if pads is None:
+            return None
+        return _nonnegative({"alpha": alpha, **pads})
+
+    def alpha_range(self, sides):
+        b, r, l = sides
+        if (b + r + l) % 2:
+            return None
+        candidates = [a for a in self._alpha_bounds(sides)]
+        lo, hi = max(candidates[0], 0), candidates[1]
+        return (lo, hi) if lo <= hi else None
+
+
+class TriPattern2(_TriWithFreeAlpha):
+    name = "tri-2"
+    axes = (
+        _Axis("pB", (_strip(0),)),
+        _Axis("pR", (_inner("q1", "pR_inner"), _strip(1))),
+        _Axis("pL", (_inner("q2", "pL_inner"), _strip(2))),
+    )
+
+    def _alpha_bounds(self, sides):
+        b, r, l = sides
+        # pB >= 0 gives the lower bound, pR >= 0 and pL >= 0 the upper one.
+        return -((r + l - b + 2) // 2), (b - 4 - abs(r - l)) // 2
+
+    def _pads(self, sides, alpha):
+        b, r, l = sides
+        pb, pr, pl = _half(r + l - b + 2 + 2 * alpha), _half(b + l - r - 4 - 2 * alpha), _half(b + r - l - 4 - 2 * alpha)
+        if pb is None:
+            return None
+        return {"pB": pb, "pR": pr, "pL": pl}
+
+    def core(self, params, inner):
+        return _build(
+            3, "c0 b1 b2 b3 c1 c2 v",
+            ["c0 b1 v c2", "b1 b2 b3 v", "b3 c1 c2 v"],
+            "c0 b1 b2 b3 c1 c2", "c0 c1 c2",
+            {
+                ("c0", "b1"): 1 + params["alpha"],
+                ("b1", "b2"): 1 + inner.get("q2", 0),
+                ("b2", "b3"): 1 + inner.get("q1", 0),
+            },
+        )
+
+
+class TriPattern3(_TriWithFreeAlpha):
+    name = "tri-3"
+    axes = (
+        _Axis("pB", (_strip(0),)),
+        _Axis("pR", (_strip(1),)),
+        _Axis("pL", (_inner("q2", "pL_inner"), _strip(2))),
+    )
+
+    def _alpha_bounds(self, sides):
+        b, r, l = sides
+        # pB >= 0 gives the lower bound; pR >= 0 and pL >= 0 the upper ones.
+        return -((r + l - b) // 2), min(b + l - r - 2, b + r - l - 4) // 2
+
+    def _pads(self, sides, alpha):
+        b, r, l = sides
+        pb, pr, pl = _half(r + l - b + 2 * alpha), _half(b + l - r - 2 - 2 * alpha), _half(b + r - l - 4 - 2 * alpha)
+        if pb is None:
+            return None
+        return {"pB": pb, "pR": pr, "pL": pl}
+
+    def core(self, params, inner):
+        return _build(
+            3, "c0 b1 b2 c1 r1 c2 v1 v2",
+            ["c0 b1 v1 c2", "b1 b2 v2 v1", "c2 v1 v2 r1", "r1 v2 b2 c1"],
+            "c0 b1 b2 c1 r1 c2", "c0 c1 c2",
+            {("c0", "b1"): 1 + params["alpha"], ("b1", "b2"): 1 + inner.get("q2", 0), ("c2", "c0"): 1},
+        )
+
+
+PATTERNS: dict[str, Pattern] = {
+    p.name: p
+    for p in (
+        RegularGrid(), RectPattern1(), RectPattern2(), RectPattern3(), RectPattern4(),
+        TriPattern1(), TriPattern2(), TriPattern3(),
+    )
+}
+PATTERN_NAMES = tuple(PATTERNS)
+
+
+def select_pattern(sides: Sequence[int]) -> str:
+    """The paper's choice (Section 2.2) for sides already in pattern order.
+
+    ``sides`` must satisfy ``B - T >= R - L >= 0`` (rectangles) or
+    ``B >= R >= L`` (triangles).
+    """
+    if len(sides) == 4:
+        b, r, t, l = sides
+        dx, dy = b - t, r - l
+        if dx == dy:
+            return "rect-0" if dx == 0 else "rect-1"
+        if b <= r + t + l:
+            return "rect-2"
+        return "rect-3" if dy == 0 else "rect-4"
+    b, r, l = sides
+    if b <= r + l:
+        return "tri-1"
+    return "tri-2" if r == l else "tri-3"
