@@ -2,10 +2,10 @@
 
 Choice: a *projected and relaxed polyline*.  The curve starts as the shortest
 path along mesh edges (Dijkstra on the edge graph, so it cannot cut through
-the volume or jump across a gap the way a projected chord can), is resampled
-uniformly by arc length, and is then relaxed: a few rounds of moving every
-inner sample towards the midpoint of its neighbours followed by projection
-onto the surface.  Relaxation removes the zig-zag of the edge path, so the
+the volume or jump across a gap the way a projected chord can), and is then
+relaxed coarse to fine: resampled uniformly by arc length at 8, 16, 32...
+samples, and at each level a few rounds of moving every inner sample towards
+the midpoint of its neighbours followed by projection onto the surface.  Relaxation removes the zig-zag of the edge path, so the
 result approximates a geodesic; it is not an exact geodesic (no exact
 geodesic solver is available without a further dependency).
 
@@ -21,9 +21,12 @@ from scipy.sparse.csgraph import dijkstra
 __all__ = ["CurveError", "trace_curve", "sample_curve", "curve_length"]
 
 #: Fewest and most samples of a traced curve.
-MIN_SAMPLES, MAX_SAMPLES = 16, 256
-#: Relaxation rounds (each one projection of the inner samples).
-RELAX_ROUNDS = 8
+MIN_SAMPLES, MAX_SAMPLES = 16, 128
+#: Samples of the coarsest level of relaxation.
+COARSEST_SAMPLES = 8
+#: Relaxation rounds per level (each one projection of the inner samples);
+#: the coarsest level gets four times as many.
+RELAX_ROUNDS = 6
 
 
 class CurveError(ValueError):
@@ -89,10 +92,22 @@ def trace_curve(surface, start, end) -> np.ndarray:
     path = np.array(path[::-1], dtype=np.int64)
     polyline = np.vstack([start, surface.points[path], end])
     n_samples = int(np.clip(2 * len(path), MIN_SAMPLES, MAX_SAMPLES))
-    curve = _resample(polyline, n_samples)
-    for _ in range(RELAX_ROUNDS):
-        inner = 0.5 * curve[1:-1] + 0.25 * (curve[:-2] + curve[2:])
-        curve[1:-1] = surface.project(inner)[0]
+    # Coarse to fine: an edge path can be far from a geodesic (on a regular
+    # grid every staircase is a shortest path, an L shape included), and
+    # smoothing a fine polyline straightens it only at the scale of a few
+    # samples; relaxing a coarse polyline first straightens it globally.
+    curve = polyline
+    levels = []
+    n = n_samples
+    while n > COARSEST_SAMPLES:
+        levels.append(n)
+        n = (n + 1) // 2
+    levels.append(max(n, 3))
+    for level, n in enumerate(reversed(levels)):
+        curve = _resample(curve, n)
+        for _ in range(RELAX_ROUNDS if level else 4 * RELAX_ROUNDS):
+            inner = 0.5 * curve[1:-1] + 0.25 * (curve[:-2] + curve[2:])
+            curve[1:-1] = surface.project(inner)[0]
     # Relaxation bunches samples slightly where the curve bends; a final
     # uniform resampling with projection keeps arc-length sampling honest.
     curve = _resample(curve, n_samples)

@@ -274,9 +274,13 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray)
     corners = points[faces]
     following = np.roll(corners, -1, axis=1) - corners
     preceding = np.roll(corners, 1, axis=1) - corners
-    cross = np.cross(following, preceding)
-    lengths = np.linalg.norm(following, axis=2) * np.linalg.norm(preceding, axis=2)
-    signed = np.einsum("fkd,fd->fk", cross, normals)
+    # Triple product (following x preceding) . normal, written out: np.cross
+    # on small trailing axes is several times slower.
+    fx, fy, fz = following[..., 0], following[..., 1], following[..., 2]
+    px, py, pz = preceding[..., 0], preceding[..., 1], preceding[..., 2]
+    nx, ny, nz = normals[:, 0:1], normals[:, 1:2], normals[:, 2:3]
+    signed = (fy * pz - fz * py) * nx + (fz * px - fx * pz) * ny + (fx * py - fy * px) * nz
+    lengths = np.sqrt((following * following).sum(axis=2) * (preceding * preceding).sum(axis=2))
     with np.errstate(invalid="ignore", divide="ignore"):
         values = np.where(lengths > 0, signed / lengths, -1.0)
     return values.min(axis=1)

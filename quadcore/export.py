@@ -1,0 +1,123 @@
+"""Writing quad meshes (OBJ, PLY) and files in general, atomically.
+
+Every file is written to a temporary file in the destination's folder and
+then moved over the destination with :func:`os.replace`, so a reader never
+sees half a file and a failed write leaves the old file as it was.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["atomic_write_bytes", "write_obj", "write_ply", "write_mesh"]
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Replace a file's content with ``data`` in one step.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; its folder must exist.
+    data : bytes
+    """
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        _remove_if_present(temporary)
+        raise
+
+
+def _remove_if_present(path: str) -> None:
+    """Remove a file if it is there (cleanup after a failed write)."""
+    try:
+        os.remove(path)
+    except FileNotFoundError:
+        pass
+
+
+def _check(points, faces):
+    points = np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points must have shape (n, 3), got {points.shape}")
+    if faces.ndim != 2 or (len(faces) and (faces.min() < 0 or faces.max() >= len(points))):
+        raise ValueError("faces must be rows of vertex ids into points")
+    return points, faces
+
+
+def obj_bytes(points, faces) -> bytes:
+    """The mesh as Wavefront OBJ text (1-based ids)."""
+    points, faces = _check(points, faces)
+    out = io.StringIO()
+    out.write(f"# quadfill quad mesh: {len(points)} vertices, {len(faces)} faces\n")
+    np.savetxt(out, points, fmt="v %.17g %.17g %.17g")
+    if len(faces):
+        np.savetxt(out, faces + 1, fmt="f" + " %d" * faces.shape[1])
+    return out.getvalue().encode("ascii")
+
+
+def ply_bytes(points, faces, *, binary: bool = True) -> bytes:
+    """The mesh as PLY (binary little-endian by default, or ASCII)."""
+    points, faces = _check(points, faces)
+    header = (
+        "ply\n"
+        f"format {'binary_little_endian' if binary else 'ascii'} 1.0\n"
+        "comment quadfill quad mesh\n"
+        f"element vertex {len(points)}\n"
+        "property double x\nproperty double y\nproperty double z\n"
+        f"element face {len(faces)}\n"
+        "property list uchar int vertex_indices\n"
+        "end_header\n"
+    ).encode("ascii")
+    if binary:
+        vertex_block = points.astype("<f8").tobytes()
+        record = np.dtype([("n", "u1"), ("ids", "<i4", (faces.shape[1],))])
+        face_block = np.empty(len(faces), dtype=record)
+        face_block["n"] = faces.shape[1]
+        face_block["ids"] = faces
+        return header + vertex_block + face_block.tobytes()
+    out = io.StringIO()
+    np.savetxt(out, points, fmt="%.17g %.17g %.17g")
+    if len(faces):
+        counted = np.hstack([np.full((len(faces), 1), faces.shape[1]), faces])
+        np.savetxt(out, counted, fmt="%d")
+    return header + out.getvalue().encode("ascii")
+
+
+def write_obj(path, points, faces) -> None:
+    """Write a polygon mesh as OBJ, atomically."""
+    atomic_write_bytes(path, obj_bytes(points, faces))
+
+
+def write_ply(path, points, faces, *, binary: bool = True) -> None:
+    """Write a polygon mesh as PLY, atomically."""
+    atomic_write_bytes(path, ply_bytes(points, faces, binary=binary))
+
+
+def write_mesh(path, points, faces, **options) -> None:
+    """Write OBJ or PLY, chosen by the suffix of ``path``.
+
+    Raises
+    ------
+    ValueError
+        For any other suffix.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix == ".obj":
+        write_obj(path, points, faces, **options)
+    elif suffix == ".ply":
+        write_ply(path, points, faces, **options)
+    else:
+        raise ValueError(f"cannot write {suffix!r} files; use .obj or .ply")
