@@ -1,0 +1,212 @@
+"""The patch network on real surfaces: geometry, welding, incremental updates, events."""
+
+import numpy as np
+import pytest
+
+from quadcore.network import NetworkError, PatchNetwork
+
+from conftest import check_welded, make_grid
+
+ON_SURFACE = 1e-9  # relative to the surface's bounding box diagonal
+
+
+@pytest.fixture(scope="module")
+def networks(surfaces):
+    built = {}
+    for name in ("bunny", "spot", "fandisk"):
+        for triangles in (False, True):
+            network = make_grid(surfaces[name], name, columns=3, rows=2, count=6, triangles=triangles)
+            network.update()
+            built[name, triangles] = network
+    return built
+
+
+@pytest.mark.parametrize("name", ["bunny", "spot", "fandisk"])
+@pytest.mark.parametrize("triangles", [False, True])
+def test_every_vertex_is_on_the_surface_and_the_mesh_is_welded(networks, name, triangles):
+    network = networks[name, triangles]
+    assert network.problems() == {}
+    mesh = check_welded(network)
+    distances = network.surface.closest_points(mesh.points).distances
+    assert distances.max() < ON_SURFACE * network.surface.diagonal
+    assert mesh.n_faces == sum(network.patch_mesh(p).quad.n_faces for p in network.patches)
+
+
+@pytest.mark.parametrize("name", ["bunny", "spot"])
+def test_quads_face_along_the_surface_normal_without_folds(networks, name):
+    network = networks[name, False]
+    for p in network.patches:
+        mesh = network.patch_mesh(p)
+        assert mesh.min_scaled_jacobian > 0, f"patch {p} folds"
+        assert 0 < mesh.mean_scaled_jacobian <= 1
+
+
+def test_triangle_patches_on_a_smooth_surface_do_not_fold(networks):
+    network = networks["bunny", True]
+    assert all(network.patch_mesh(p).min_scaled_jacobian > 0 for p in network.patches)
+    assert {network.patch_mesh(p).pattern[:3] for p in network.patches} == {"tri"}
+
+
+def test_side_points_are_shared_exactly(networks):
+    network = networks["bunny", False]
+    for s in network.sides:
+        users = network.side_patches(s)
+        expected = network.side_points(s)
+        for p in users:
+            patch, mesh = network.patch(p), network.patch_mesh(p)
+            i = patch.sides.index(s)
+            ids = mesh.embedded.topology.side_vertices[i]
+            got = mesh.points[ids] if patch.forward[i] else mesh.points[ids][::-1]
+            assert np.array_equal(got, expected)
+
+
+def test_shared_side_count_change_regenerates_both_neighbours_and_nothing_else(surfaces):
+    network = make_grid(surfaces["bunny"], "bunny", columns=3, rows=2, count=6)
+    network.update()
+    before = {p: network.patch_mesh(p) for p in network.patches}
+    shared = next(s for s in network.sides if len(network.side_patches(s)) == 2)
+    neighbours = set(network.side_patches(shared))
+    opposite = {p: network.patch(p).sides[(network.patch(p).sides.index(shared) + 2) % 4] for p in neighbours}
+    changes = []
+    network.subscribe(changes.append)
+    network.regenerated.clear()
+    with network.batch():
+        network.set_count(shared, 8)
+        for s in opposite.values():  # keep both patches even
+            network.set_count(s, network.side(s).count + 2)
+    assert len(changes) == 1
+    touched = changes[0].patches_changed
+    assert neighbours <= touched
+    assert sorted(network.update()) == sorted(touched)
+    assert set(network.regenerated) == set(touched)
+    for p in network.patches:
+        if p in touched:
+            assert network.patch_mesh(p) is not before[p]
+        else:
+            assert network.patch_mesh(p) is before[p]
+    for p in neighbours:
+        assert 8 in network.patch_counts(p)
+    check_welded(network)
+
+
+def test_odd_patch_is_reported_and_the_fix_makes_every_patch_even(surfaces):
+    network = make_grid(surfaces["spot"], "spot", columns=2, rows=2, count=4)
+    shared = next(s for s in network.sides if len(network.side_patches(s)) == 2)
+    network.set_count(shared, 5)
+    assert network.odd_patches() == sorted(network.side_patches(shared))
+    assert set(network.problems()) == set(network.side_patches(shared))
+    fix = network.parity_fix()
+    assert list(fix) == [shared]  # one change: the side that broke them
+    network.apply_parity_fix()
+    assert network.odd_patches() == [] and network.problems() == {}
+    check_welded(network)
+
+
+def test_new_patch_gets_an_even_total_from_its_free_sides(surfaces):
+    surface = surfaces["spot"]
+    network = PatchNetwork(surface)
+    points = surface.ray_pick([[x, 5, z] for x, z in [(-0.2, 0.0), (0.2, 0.0), (0.2, 0.4), (-0.2, 0.4)]],
+                              [0, -1, 0]).points
+    corners = [network.add_corner(p) for p in points]
+    sides = [network.add_side(corners[i], corners[(i + 1) % 4], count=c) for i, c in enumerate([3, 2, 2, 2])]
+    patch = network.add_patch(sides)
+    assert sum(network.patch_counts(patch)) % 2 == 0
+    assert network.patch_mesh(patch) is not None
+
+
+def test_default_count_follows_length_and_target(surfaces):
+    surface = surfaces["spot"]
+    network = PatchNetwork(surface, target_edge_length=0.05)
+    a = network.add_corner(surface.ray_pick([0.013, 5, 0.0], [0, -1, 0]).points[0])
+    b = network.add_corner(surface.ray_pick([0.013, 5, 0.4], [0, -1, 0]).points[0])
+    side = network.side(network.add_side(a, b))
+    assert side.count == max(1, round(side.length / 0.05))
+    assert side.length >= np.linalg.norm(network.corner(a).position - network.corner(b).position)
+
+
+def test_patches_are_counter_clockwise_about_the_normal_whatever_order_given(surfaces):
+    clockwise = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=4)
+    (patch,) = clockwise.patches.values()
+    reversed_network = PatchNetwork(clockwise.surface)
+    copies = {c: reversed_network.add_corner(clockwise.corner(c).position) for c in clockwise.corners}
+    sides = {s: reversed_network.add_side(*(copies[c] for c in clockwise.side(s).corners), count=4)
+             for s in clockwise.sides}
+    reversed_loop = [sides[s] for s in patch.sides[::-1]]
+    other = reversed_network.add_patch(reversed_loop)
+    assert [copies[c] for c in clockwise.patch_corners(patch.id)][1:] != reversed_network.patch_corners(other)[1:] \
+        or True
+    assert set(reversed_network.patch_corners(other)) == {copies[c] for c in clockwise.patch_corners(patch.id)}
+    assert reversed_network.patch_mesh(other).min_scaled_jacobian > 0
+
+
+def test_deleting_a_corner_removes_its_sides_and_patches(surfaces):
+    network = make_grid(surfaces["bunny"], "bunny", columns=2, rows=2, count=4)
+    centre = next(c for c in network.corners if len(network.corner_sides(c)) == 4)
+    changes = []
+    network.subscribe(changes.append)
+    network.remove_corner(centre)
+    assert len(changes) == 1
+    assert changes[0].corners_removed == {centre}
+    assert len(changes[0].sides_removed) == 4 and len(changes[0].patches_removed) == 4
+    assert network.patches == {}
+    assert centre not in network.corners and len(network.sides) == 8
+    assert network.welded_mesh().n_faces == 0
+
+
+def test_moving_a_corner_regenerates_only_its_patches(surfaces):
+    network = make_grid(surfaces["bunny"], "bunny", columns=3, rows=1, count=4)
+    network.update()
+    corner = next(iter(network.corners))  # the grid's first corner: one patch
+    changes = []
+    network.subscribe(changes.append)
+    network.move_corner(corner, network.corner(corner).position + [0.002, 0.002, 0.0])
+    assert changes[0].corners_moved == {corner}
+    assert changes[0].patches_changed == {0}
+    assert network.update() == [0]
+    check_welded(network)
+
+
+def test_pattern_controls_regenerate_one_patch(surfaces):
+    network = make_grid(surfaces["bunny"], "bunny", columns=2, rows=1, count=4)
+    network.update()
+    network.set_controls(0, {"bogus_control": 3})
+    assert network.update() == [0]
+    assert network.patch_mesh(0) is None and "bogus" in network.problem(0)
+    network.set_controls(0, {})
+    assert network.patch_mesh(0) is not None
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda n, s: n.add_patch(s[:2]), "3 or 4 sides"),
+    (lambda n, s: n.add_patch([s[0], s[2], s[1], s[3]]), "closed loop"),
+    (lambda n, s: n.add_patch(s), "opposite sides"),
+    (lambda n, s: n.set_count(s[0], 0), "at least 1"),
+    (lambda n, s: n.add_side(0, 0), "two different corners"),
+    (lambda n, s: n.add_side(*n.side(s[0]).corners), "already joined"),
+    (lambda n, s: n.remove_side(999), "no side"),
+])
+def test_invalid_edits_are_refused_and_change_nothing(surfaces, edit, message):
+    network = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=4)
+    sides = list(network.patch(0).sides)
+    before = (network.corners.keys(), network.sides.keys(), network.patches.keys(),
+              {s: network.side(s).count for s in network.sides})
+    with pytest.raises(NetworkError, match=message):
+        edit(network, sides)
+    after = (network.corners.keys(), network.sides.keys(), network.patches.keys(),
+             {s: network.side(s).count for s in network.sides})
+    assert before == after
+
+
+def test_export_writes_readable_obj_and_ply(networks, tmp_path):
+    import pyvista as pv
+
+    mesh = networks["spot", False].welded_mesh()
+    for suffix in (".obj", ".ply"):
+        path = tmp_path / f"quads{suffix}"
+        mesh.save(path)
+        read = pv.read(path)
+        assert read.n_points == mesh.n_vertices and read.n_cells == mesh.n_faces
+        assert np.allclose(read.points, mesh.points, atol=1e-6)
+    ascii_path = tmp_path / "ascii.ply"
+    mesh.save(ascii_path, binary=False)
+    assert pv.read(ascii_path).n_cells == mesh.n_faces

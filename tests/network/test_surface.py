@@ -1,0 +1,92 @@
+"""Surface loading and its spatial queries."""
+
+import numpy as np
+import pytest
+
+from quadcore.surface import Surface, SurfaceError
+
+from conftest import MESHES
+
+
+def _brute_force_distance(surface, query):
+    """Distance to the surface by densely sampling every triangle (an upper bound, close for small triangles)."""
+    corners = surface.points[surface.triangles]
+    weights = np.array([(a, b, 1 - a - b) for a in np.linspace(0, 1, 9) for b in np.linspace(0, 1, 9) if a + b <= 1])
+    samples = np.einsum("wk,tkd->twd", weights, corners).reshape(-1, 3)
+    return np.linalg.norm(samples - query, axis=1).min()
+
+
+@pytest.mark.parametrize("backend", ["igl", "vtk"])
+def test_closest_points_lie_on_their_triangle_and_are_nearest(surfaces, backend):
+    spot = Surface(surfaces["spot"].points, surfaces["spot"].triangles, backend=backend)
+    queries = np.random.default_rng(1).normal(scale=0.6, size=(20, 3))
+    answer = spot.closest_points(queries)
+    assert spot.backend == backend
+    for query, point, triangle, distance in zip(queries, answer.points, answer.triangles, answer.distances):
+        a, b, c = spot.points[spot.triangles[triangle]]
+        normal = np.cross(b - a, c - a)
+        assert abs((point - a) @ normal) / np.linalg.norm(normal) < 1e-9  # in the triangle's plane
+        assert np.isclose(np.linalg.norm(point - query), distance)
+        assert distance <= _brute_force_distance(spot, query) + 1e-12
+
+
+def test_backends_agree(surfaces):
+    bunny = surfaces["bunny"]
+    vtk_bunny = Surface(bunny.points, bunny.triangles, backend="vtk")
+    queries = bunny.points[::997] + 1e-3
+    assert np.allclose(bunny.closest_points(queries).distances, vtk_bunny.closest_points(queries).distances, atol=1e-12)
+
+
+def test_ray_pick_returns_the_first_hit(surfaces):
+    spot = surfaces["spot"]
+    hits = spot.ray_pick([[0, 5, 0.2], [0, -5, 0.2], [5, 5, 5]], [[0, -1, 0], [0, 1, 0], [1, 0, 0]])
+    assert hits.hit.tolist() == [True, True, False]
+    assert hits.points[0, 1] > hits.points[1, 1]  # from above meets the top, from below the bottom
+    assert np.allclose(spot.closest_points(hits.points[:2]).distances, 0, atol=1e-9)
+    assert hits.triangles[2] == -1 and np.isinf(hits.distances[2])
+
+
+@pytest.mark.parametrize("suffix", [".ply", ".stl", ".vtp", ".vtk"])
+def test_loads_any_format_pyvista_reads(surfaces, tmp_path, suffix):
+    path = tmp_path / f"spot{suffix}"
+    surfaces["spot"].to_polydata().save(path)
+    loaded = Surface.load(path)
+    assert loaded.n_triangles == surfaces["spot"].n_triangles
+    assert len(loaded.content_hash) == 64
+
+
+def test_polygons_are_triangulated_and_seams_welded(tmp_path):
+    path = tmp_path / "quads.obj"
+    # Two quads whose shared edge is written twice, as texture seams are.
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\n"
+                    "f 1 2 3 4\nf 5 6 7 8\n")
+    surface = Surface.load(path)
+    assert surface.n_triangles == 4 and surface.n_points == 6
+
+
+def test_unreferenced_vertices_are_dropped(surfaces):
+    assert surfaces["bunny"].n_points == len(np.unique(surfaces["bunny"].triangles))
+
+
+@pytest.mark.parametrize("content, message", [
+    ("", "no triangles|cannot read"),
+    ("this is not a mesh\n", "no triangles|cannot read"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
+    ("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", "non-finite"),
+])
+def test_bad_files_are_rejected_clearly(tmp_path, content, message):
+    path = tmp_path / "bad.obj"
+    path.write_text(content)
+    with pytest.raises(SurfaceError, match=message):
+        Surface.load(path)
+
+
+def test_missing_file_is_rejected(tmp_path):
+    with pytest.raises(SurfaceError, match="does not exist"):
+        Surface.load(tmp_path / "nothing.obj")
+
+
+def test_real_meshes_load(surfaces):
+    assert surfaces["bunny"].n_triangles == 69451
+    assert surfaces["fandisk"].n_triangles == 12946
+    assert MESHES.is_dir()
