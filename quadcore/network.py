@@ -478,6 +478,7 @@ class PatchNetwork:
             The new side's id.
         """
         a, b = self.corner(start), self.corner(end)
+        start, end = a.id, b.id
         if start == end:
             raise NetworkError("a side joins two different corners")
         for s in self._corner_sides[start] & self._corner_sides[end]:

@@ -63,11 +63,11 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         "target_edge_length": network.target_edge_length,
         "smoothing_rounds": network.smoothing_rounds,
         "next_ids": dict(network._next_id),
-        "corners": [{"id": c.id, "position": [float(x) for x in c.position], "triangle": c.triangle}
+        "corners": [{"id": c.id, "position": [float(x) for x in c.position], "triangle": int(c.triangle)}
                     for c in network._corners.values()],
-        "sides": [{"id": s.id, "corners": list(s.corners), "count": s.count}
+        "sides": [{"id": s.id, "corners": [int(c) for c in s.corners], "count": int(s.count)}
                   for s in network._sides.values()],
-        "patches": [{"id": p.id, "sides": list(p.sides), "forward": list(p.forward), "controls": p.controls}
+        "patches": [{"id": p.id, "sides": [int(x) for x in p.sides], "forward": [bool(f) for f in p.forward], "controls": p.controls}
                     for p in network._patches.values()],
     }
 
@@ -205,7 +205,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             _fail(f"{where}: 'corners' must be two corner ids")
         if ends[0] == ends[1] or any(c not in corners for c in ends):
             _fail(f"{where}: 'corners' must name two different existing corners, got {ends}")
-        if any(set(s.corners) == set(ends) for s in sides.values()):
+        if any(set(other_ends) == set(ends) for other_ends, _ in sides.values()):
             _fail(f"{where}: corners {ends} are joined twice")
         sides[side_id] = (tuple(ends), _whole(record, "count", where, minimum=1))
 

@@ -1,0 +1,125 @@
+"""Sessions: lossless round trips, and every damaged file refused without side effects."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from quadcore.session import SessionError, load_session, save_session
+from quadcore.surface import Surface
+
+from conftest import MESHES, make_grid
+
+
+@pytest.fixture()
+def saved(surfaces, tmp_path):
+    surface_file = tmp_path / "spot.obj"
+    shutil.copy(MESHES / "spot.obj", surface_file)
+    surface = Surface.load(surface_file)
+    network = make_grid(surface, "spot", columns=2, rows=2, count=4, triangles=False)
+    network.set_controls(0, {})
+    path = tmp_path / "net.quadfill.json"
+    save_session(network, path)
+    return network, path, surface_file
+
+
+def test_round_trip_is_lossless(saved):
+    network, path, _ = saved
+    loaded = load_session(path)
+    assert loaded.target_edge_length == network.target_edge_length
+    for p in network.patches:
+        assert loaded.patch(p).sides == network.patch(p).sides
+        assert loaded.patch(p).forward == network.patch(p).forward
+    for c in network.corners:
+        assert np.array_equal(loaded.corner(c).position, network.corner(c).position)
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.faces, again.faces)
+    assert np.array_equal(original.points, again.points)
+    # New ids continue after the saved ones.
+    assert loaded.add_corner(network.corner(0).position) == max(network.corners) + 1
+
+
+def test_saving_again_gives_the_same_file(saved, tmp_path):
+    _, path, _ = saved
+    again = tmp_path / "again.quadfill.json"
+    save_session(load_session(path), again)
+    assert json.loads(again.read_text()) == json.loads(path.read_text())
+
+
+
+DAMAGES = {
+    "wrong version": lambda d: d.update(version=2),
+    "not a session": lambda d: d.update(format="something-else"),
+    "missing corners": lambda d: d.pop("corners"),
+    "corner off the surface": lambda d: d["corners"][0].update(position=[9.0, 9.0, 9.0]),
+    "corner not finite": lambda d: d["corners"][0].update(position=[0.0, "x", 0.0]),
+    "duplicate corner id": lambda d: d["corners"][1].update(id=d["corners"][0]["id"]),
+    "side to nowhere": lambda d: d["sides"][0].update(corners=[0, 999]),
+    "zero count": lambda d: d["sides"][0].update(count=0),
+    "count not a number": lambda d: d["sides"][0].update(count="4"),
+    "patch with unknown side": lambda d: d["patches"][0].update(sides=[0, 1, 2, 999]),
+    "patch not a loop": lambda d: d["patches"][0].update(forward=[not f for f in d["patches"][0]["forward"]][:3] + [True]),
+    "patch of two sides": lambda d: d["patches"][0].update(sides=d["patches"][0]["sides"][:2]),
+    "reused next id": lambda d: d["next_ids"].update(corner=0),
+    "surface hash": lambda d: d["surface"].update(sha256="0" * 64),
+    "surface missing": lambda d: d["surface"].update(path="no-such-surface.obj"),
+    "controls not an object": lambda d: d["patches"][0].update(controls=[1]),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(DAMAGES))
+def test_damaged_sessions_are_refused_without_side_effects(saved, damage):
+    network, path, surface_file = saved
+    data = json.loads(path.read_text())
+    DAMAGES[damage](data)
+    path.write_text(json.dumps(data))
+    on_disk = path.read_bytes()
+    before = network.welded_mesh()
+    with pytest.raises(SessionError):
+        load_session(path)
+    assert path.read_bytes() == on_disk
+    after = network.welded_mesh()
+    assert np.array_equal(before.points, after.points) and np.array_equal(before.faces, after.faces)
+
+
+@pytest.mark.parametrize("cut", [0, 1, 10, 100, -2])
+def test_truncated_sessions_are_refused(saved, cut):
+    _, path, _ = saved
+    text = path.read_bytes()
+    path.write_bytes(text[:cut] if cut >= 0 else text[:len(text) + cut])
+    with pytest.raises(SessionError, match="JSON|session"):
+        load_session(path)
+
+
+def test_binary_garbage_and_missing_files_are_refused(saved, tmp_path):
+    _, path, _ = saved
+    path.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(SessionError):
+        load_session(path)
+    with pytest.raises(SessionError, match="cannot read"):
+        load_session(tmp_path / "nothing.json")
+
+
+def test_changed_surface_file_is_refused(saved):
+    _, path, surface_file = saved
+    surface_file.write_bytes(surface_file.read_bytes() + b"\n# edited\n")
+    with pytest.raises(SessionError, match="changed"):
+        load_session(path)
+
+
+def test_given_surface_must_match(saved, surfaces):
+    _, path, _ = saved
+    with pytest.raises(SessionError, match="not the session's surface"):
+        load_session(path, surface=surfaces["bunny"])
+    assert load_session(path, surface=Surface.load(MESHES / "spot.obj")).patches
+
+
+def test_failed_save_leaves_the_old_file(saved):
+    network, path, _ = saved
+    on_disk = path.read_bytes()
+    network.set_controls(0, {"unsaveable": float("nan")})
+    with pytest.raises(SessionError):
+        save_session(network, path)
+    assert path.read_bytes() == on_disk
+    assert [p.name for p in path.parent.iterdir() if p.name.endswith(".tmp")] == []
