@@ -7,8 +7,15 @@ frequency bumps. It is closed, manifold and small (20 480 triangles), so it
 loads instantly and keeps the test suite fast, yet curved enough that the
 quads visibly have to follow the surface.
 
-Run ``python assets/make_demo.py`` to rewrite ``assets/demo_surface.ply``;
-the output is deterministic, so the file only changes when this script does.
+The demo session (``assets/demo_session.json``) puts a band of five
+rectangular patches across the front of the pebble and three triangles above
+it, with side counts chosen so that between them they use every pattern
+family of the paper: rect-0 (the plain grid) to rect-4 and tri-1 to tri-3.
+Neighbouring rectangles share their vertical sides, so each count there
+serves two patches, as in real use.
+
+Run ``python assets/make_demo.py`` to rewrite both files; the output is
+deterministic, so the files only change when this script does.
 """
 
 from __future__ import annotations
@@ -21,6 +28,20 @@ import pyvista as pv
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "demo_surface.ply"
+DEFAULT_SESSION = HERE / "demo_session.json"
+
+#: x positions of the band's vertical sides and z of its bottom and top rows.
+BAND_X = (-1.05, -0.75, -0.4, 0.0, 0.7, 1.05)
+BAND_Z = (-0.2, 0.15)
+#: (bottom, top) count of each band rectangle and the count of each vertical.
+BAND_COUNTS = ((3, 3), (4, 3), (6, 3), (11, 3), (3, 4))
+VERTICAL_COUNTS = (3, 3, 4, 3, 3, 12)
+#: Triangles above rectangles 1-3: counts of the (left, right) sides running
+#: up to their apex; the third side is the rectangle's top.
+TRIANGLE_COUNTS = {1: (3, 4), 2: (3, 8), 3: (4, 9)}
+APEX_Z = 0.45
+#: What the counts above must give, checked when the session is written.
+EXPECTED_PATTERNS = ("rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3")
 
 
 def make_demo_surface(subdivisions: int = 5) -> pv.PolyData:
@@ -51,15 +72,73 @@ def make_demo_surface(subdivisions: int = 5) -> pv.PolyData:
     return surf.compute_normals(cell_normals=False, auto_orient_normals=True)
 
 
+def make_demo_network(surface_path: Path):
+    """Build the demo patch network on the surface stored at ``surface_path``.
+
+    Returns
+    -------
+    quadcore.network.PatchNetwork
+        Eight patches using every pattern family (see the module docstring).
+
+    Raises
+    ------
+    RuntimeError
+        If the counts no longer give every pattern family (e.g. after a
+        change to the selection rules), so a stale demo is never written.
+    """
+    from quadcore.network import PatchNetwork
+    from quadcore.surface import Surface
+
+    surface = Surface.load(surface_path)
+    net = PatchNetwork(surface)
+
+    def on_front(x: float, z: float):
+        # Shoot a ray from in front (-y) as a click in a front view would;
+        # the tiny offset keeps the ray off mesh vertices and edges.
+        hit = surface.ray_pick(np.array([x + 1e-4, -3.0, z + 1.3e-4]), np.array([0.0, 1.0, 0.0]))
+        if not hit.hit[0]:
+            raise RuntimeError(f"the demo layout misses the surface at x={x}, z={z}")
+        return net.add_corner(hit.points[0])
+
+    bottom = [on_front(x, BAND_Z[0]) for x in BAND_X]
+    top = [on_front(x, BAND_Z[1]) for x in BAND_X]
+    verticals = [net.add_side(b, t) for b, t in zip(bottom, top)]
+    counts = {}
+    for i, (nb, nt) in enumerate(BAND_COUNTS):
+        b = net.add_side(bottom[i], bottom[i + 1])
+        t = net.add_side(top[i + 1], top[i])
+        net.add_patch([b, verticals[i + 1], t, verticals[i]], make_even=False)
+        counts.update({b: nb, t: nt})
+        if i in TRIANGLE_COUNTS:
+            apex = on_front(0.5 * (BAND_X[i] + BAND_X[i + 1]), APEX_Z)
+            left = net.add_side(top[i], apex)
+            right = net.add_side(top[i + 1], apex)
+            net.add_patch([t, right, left], make_even=False)
+            counts.update({left: TRIANGLE_COUNTS[i][0], right: TRIANGLE_COUNTS[i][1]})
+    counts.update(dict(zip(verticals, VERTICAL_COUNTS)))
+    net.set_counts(counts)
+    problems = net.problems()
+    patterns = sorted(net.patch_mesh(p).pattern for p in net.patches if p not in problems)
+    if problems or patterns != sorted(EXPECTED_PATTERNS):
+        raise RuntimeError(f"the demo counts no longer give every pattern: {patterns}, problems {problems}")
+    return net
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Write the demo surface; see the module docstring."""
+    """Write the demo surface and session; see the module docstring."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--output", type=Path, default=DEFAULT_OUT)
+    parser.add_argument("--session", type=Path, default=DEFAULT_SESSION)
     parser.add_argument("--subdivisions", type=int, default=5)
     args = parser.parse_args(argv)
     surf = make_demo_surface(args.subdivisions)
     surf.save(args.output, binary=True)
     print(f"wrote {args.output} ({surf.n_cells} triangles, {surf.n_points} vertices)")
+    from quadcore.session import save_session
+
+    net = make_demo_network(args.output)
+    save_session(net, args.session)
+    print(f"wrote {args.session} ({len(net.patches)} patches, {net.predicted_face_count()} quads)")
     return 0
 
 

@@ -1,0 +1,141 @@
+"""``quadfill``: the editor, and its headless commands.
+
+Usage::
+
+    quadfill [SURFACE] [--session FILE]      open the editor (the demo session by default)
+    quadfill render SESSION -o shot.png [--size WxH]
+    quadfill export SESSION -o mesh.obj      (or .ply)
+
+Bad input never produces a traceback: a one-line error on stderr and exit
+status 2 (usage) or 1 (a file that cannot be used).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["main", "render_session", "export_session"]
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1280x800, got {text!r}") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise argparse.ArgumentTypeError(f"size must be between 16 and 8192 pixels a side, got {text!r}")
+    return w, h
+
+
+def render_session(session, output, size=(1280, 800)) -> None:
+    """Render a session to a PNG exactly as the editor draws it.
+
+    Uses an off-screen ``pyvista.Plotter`` (EGL or an X server, whichever
+    VTK finds), with the editor's render settings and default camera.
+
+    Parameters
+    ----------
+    session : path-like
+        Session file.
+    output : path-like
+        PNG to write.
+    size : (int, int)
+        Image width and height in pixels.
+    """
+    import pyvista as pv
+    from quadcore.session import load_session
+
+    from . import scene
+    from .viewport import Viewport
+
+    network = load_session(session)
+    plotter = pv.Plotter(off_screen=True, window_size=list(size))
+    try:
+        viewport = Viewport(plotter)
+        viewport.set_surface(network.surface)
+        scene.draw_network(viewport, network)
+        viewport.frame_all(render=False)
+        plotter.screenshot(str(output))
+    finally:
+        plotter.close()
+
+
+def export_session(session, output) -> int:
+    """Write a session's welded quad mesh (OBJ or PLY by suffix); returns the face count."""
+    from quadcore.session import load_session
+
+    if Path(output).suffix.lower() not in (".obj", ".ply"):
+        raise ValueError(f"the output must end in .obj or .ply, got {str(output)!r}")
+    network = load_session(session)
+    mesh = network.welded_mesh()
+    if mesh.n_faces == 0:
+        raise ValueError("the session has no filled patch, so there is no quad mesh to export")
+    mesh.save(output)
+    return mesh.n_faces
+
+
+def _headless(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="quadfill", description="quadfill headless commands")
+    sub = parser.add_subparsers(dest="command", required=True)
+    render = sub.add_parser("render", help="render a session to a PNG")
+    render.add_argument("session", type=Path)
+    render.add_argument("-o", "--output", type=Path, required=True)
+    render.add_argument("--size", type=_size, default=(1280, 800), help="WxH, default 1280x800")
+    export = sub.add_parser("export", help="export a session's quad mesh as OBJ or PLY")
+    export.add_argument("session", type=Path)
+    export.add_argument("-o", "--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    from quadcore.session import SessionError
+    from quadcore.surface import SurfaceError
+
+    try:
+        if args.command == "render":
+            render_session(args.session, args.output, args.size)
+            print(f"wrote {args.output}")
+        else:
+            n = export_session(args.session, args.output)
+            print(f"wrote {args.output} ({n} quads)")
+    except (SessionError, SurfaceError, OSError, ValueError) as error:
+        print(f"quadfill: error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _editor(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(
+        prog="quadfill",
+        description="Sketch-and-fill retopology editor. Also: 'quadfill render SESSION -o shot.png' "
+                    "and 'quadfill export SESSION -o mesh.obj'.")
+    parser.add_argument("surface", nargs="?", type=Path, help="a triangle mesh to open with an empty network")
+    parser.add_argument("--session", type=Path, help="a session file to open")
+    args = parser.parse_args(argv)
+
+    from PySide6.QtWidgets import QApplication
+
+    from .window import DEMO_SESSION, MainWindow
+
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    app.setApplicationName("quadfill")
+    app.setOrganizationName("quadfill")
+    session, surface = args.session, args.surface
+    if session is None and surface is None and DEMO_SESSION.is_file():
+        session = DEMO_SESSION
+    window = MainWindow(surface=surface, session=session)
+    window.show()
+    window.offer_recovery()
+    return app.exec()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``quadfill`` console script."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in ("render", "export"):
+        return _headless(argv)
+    return _editor(argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,502 @@
+"""Drawing the network over the surface, and turning screen positions back
+into things on it.
+
+:class:`Viewport` owns the VTK actors of one pyvista plotter (the editor's
+``QtInteractor`` or an off-screen ``pyvista.Plotter`` for ``quadfill
+render``) and knows nothing about the model: it is fed plain arrays, one
+call per changed element, so the window can redraw only what a model change
+event names.
+
+Render settings are chosen for software OpenGL (llvmpipe under Xvfb, where
+the tests and most CI renders run):
+
+* no multisampling, no FXAA, no SSAA: multisampling costs 3-4x per frame on
+  llvmpipe and FXAA makes renders differ between runs, which would make
+  screenshot baselines flaky;
+* quads, sides and marks are lifted off the surface along its normals by a
+  small fraction of the surface's size, and the surface itself is pushed back
+  with VTK's polygon offset. Both are needed: the quads' faces are chords
+  between vertices that lie on the surface, so on a convex region they sink
+  below it and no depth offset alone keeps them visible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Hashable, Sequence
+
+import numpy as np
+import pyvista as pv
+
+__all__ = [
+    "Viewport",
+    "Pick",
+    "VALENCE_COLORS",
+    "STYLE",
+]
+
+#: Colours of irregular vertices, as in the paper: valence 3 orange,
+#: valence 5 blue; any other valence (2, 6, ... at patch corners) purple.
+VALENCE_COLORS = {3: (1.0, 0.55, 0.0), 5: (0.1, 0.35, 1.0)}
+OTHER_VALENCE_COLOR = (0.6, 0.1, 0.7)
+
+#: Colours and sizes, kept in one place so tests and the legend agree.
+STYLE = {
+    "background": (0.16, 0.17, 0.19),
+    "surface": (0.78, 0.78, 0.76),
+    "quad_face": (0.55, 0.72, 0.86),
+    "quad_face_selected": (0.72, 0.86, 0.60),
+    "quad_edge": (0.10, 0.16, 0.24),
+    "side": (0.15, 0.25, 0.65),
+    "side_selected": (1.0, 0.85, 0.1),
+    "side_odd": (0.9, 0.1, 0.1),
+    "corner": (0.95, 0.95, 0.95),
+    "corner_selected": (1.0, 0.85, 0.1),
+    "corner_pending": (0.2, 0.85, 0.3),
+    "odd_patch_fill": (0.95, 0.35, 0.30),
+    "corner_size": 13.0,
+    "irregular_size": 10.0,
+    "side_width": 4.0,
+    "edge_width": 1.0,
+}
+
+
+@dataclass(frozen=True)
+class Pick:
+    """What a screen position points at.
+
+    Attributes
+    ----------
+    kind : {"corner", "side", "patch", "surface", "none"}
+        The nearest thing under the cursor, in that order of precedence.
+    key : hashable or None
+        Id of the corner, side or patch (``None`` for surface and none).
+    point : numpy.ndarray or None
+        The surface point under the cursor (``None`` if the ray misses).
+    triangle : int
+        Surface triangle under the cursor, ``-1`` if none.
+    """
+
+    kind: str
+    key: Hashable | None = None
+    point: np.ndarray | None = None
+    triangle: int = -1
+
+
+def _faces_to_cells(faces: np.ndarray) -> np.ndarray:
+    faces = np.asarray(faces, dtype=np.int64)
+    if faces.size == 0:
+        return np.empty(0, dtype=np.int64)
+    n = faces.shape[1]
+    return np.hstack([np.full((len(faces), 1), n, dtype=np.int64), faces]).ravel()
+
+
+def _polyline(points: np.ndarray) -> pv.PolyData:
+    points = np.asarray(points, dtype=float)
+    line = pv.PolyData(points)
+    if len(points) >= 2:
+        line.lines = np.concatenate([[len(points)], np.arange(len(points))])
+    return line
+
+
+class Viewport:
+    """The actors of one plotter, updated element by element.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter or pyvistaqt.QtInteractor
+        Where to draw. Its anti-aliasing is switched off (see module notes).
+    """
+
+    def __init__(self, plotter) -> None:
+        self.plotter = plotter
+        self.surface = None  # quadcore Surface, for ray picking and normals
+        self._surface_actor = None
+        self._lift = 0.0
+        self._vertex_normals: np.ndarray | None = None
+        self._corners: dict[Hashable, np.ndarray] = {}
+        self._corner_state: dict[Hashable, str] = {}
+        self._corner_actor = None
+        self._sides: dict[Hashable, np.ndarray] = {}
+        self._side_actors: dict[Hashable, object] = {}
+        self._patch_actors: dict[Hashable, list] = {}
+        self._patch_of_actor: dict[int, Hashable] = {}
+        self.pick_tolerance_px = 9.0
+        try:
+            plotter.disable_anti_aliasing()
+        except Exception:  # not enabled, or an old pyvista: nothing to undo
+            pass
+        plotter.set_background(STYLE["background"])
+        # Lines drawn over coincident polygons (quad edges over quad faces)
+        # need VTK's coincident-topology offset; it is a process-wide switch.
+        import vtkmodules.vtkRenderingCore as rc
+
+        rc.vtkMapper.SetResolveCoincidentTopologyToPolygonOffset()
+
+    # ------------------------------------------------------------- surface
+    def set_surface(self, surface) -> None:
+        """Show a surface and forget everything drawn over the previous one.
+
+        Parameters
+        ----------
+        surface : quadcore.surface.Surface
+            The surface; kept for ray picking and for lifting overlays off it.
+        """
+        self.clear_network()
+        if self._surface_actor is not None:
+            self.plotter.remove_actor(self._surface_actor, render=False)
+        self.surface = surface
+        mesh = surface.to_polydata()
+        mesh = mesh.compute_normals(cell_normals=False, split_vertices=False,
+                                    auto_orient_normals=False, consistent_normals=False)
+        self._vertex_normals = np.asarray(mesh.point_data["Normals"], dtype=float)
+        self._lift = 1.5e-3 * float(surface.diagonal)
+        self._surface_actor = self.plotter.add_mesh(
+            mesh, color=STYLE["surface"], smooth_shading=True, name="surface",
+            pickable=False, render=False, specular=0.15)
+        mapper = self._surface_actor.GetMapper()
+        mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(2.0, 2.0)
+        self.frame_all(render=False)
+
+    def _lifted(self, points: np.ndarray) -> np.ndarray:
+        """Points moved off the surface along its normals, for drawing only."""
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        return points + self._lift_dir(points)
+
+    # ------------------------------------------------------------- network
+    def clear_network(self) -> None:
+        """Remove every corner, side and patch actor."""
+        for key in list(self._side_actors):
+            self.remove_side(key, render=False)
+        for key in list(self._patch_actors):
+            self.remove_patch(key, render=False)
+        self._corners.clear()
+        self._corner_state.clear()
+        self._redraw_corners()
+
+    def set_corners(self, corners: dict, states: dict | None = None, *, render: bool = True) -> None:
+        """Replace the drawn corners.
+
+        Parameters
+        ----------
+        corners : dict
+            Corner id -> position (3,).
+        states : dict, optional
+            Corner id -> ``"selected"`` or ``"pending"``; others are plain.
+        """
+        self._corners = {k: np.asarray(v, dtype=float) for k, v in corners.items()}
+        self._corner_state = dict(states or {})
+        self._redraw_corners()
+        if render:
+            self.plotter.render()
+
+    def _redraw_corners(self) -> None:
+        if self._corner_actor is not None:
+            self.plotter.remove_actor(self._corner_actor, render=False)
+            self._corner_actor = None
+        if not self._corners:
+            return
+        keys = list(self._corners)
+        pts = self._lifted(np.array([self._corners[k] for k in keys]))
+        colors = np.array([
+            STYLE["corner_" + self._corner_state[k]] if k in self._corner_state else STYLE["corner"]
+            for k in keys
+        ])
+        cloud = pv.PolyData(pts)
+        cloud.point_data["rgb"] = (colors * 255).astype(np.uint8)
+        self._corner_actor = self.plotter.add_mesh(
+            cloud, scalars="rgb", rgb=True, point_size=STYLE["corner_size"],
+            render_points_as_spheres=True, pickable=False, render=False,
+            name="corners", lighting=False)
+
+    def _lift_dir(self, points: np.ndarray) -> np.ndarray:
+        """Offset along the nearest surface vertex normal (zero for bad points)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        out = np.zeros_like(points)
+        if self.surface is None or self._vertex_normals is None or len(points) == 0:
+            return out
+        ok = np.isfinite(points).all(axis=1)
+        if ok.any():
+            ids = self.surface.nearest_vertices(points[ok])
+            out[ok] = self._lift * self._vertex_normals[ids]
+        return out
+
+    def _show(self, slot: dict, name: str, mesh: pv.PolyData, style: dict) -> None:
+        """Show ``mesh`` in the actor ``slot[name]``, reusing it when it exists.
+
+        Re-creating actors through ``add_mesh`` costs milliseconds each in
+        pyvista's Python layer and makes VTK upload new buffers; a spinbox
+        step must stay within a frame, so an existing actor only gets the
+        new data and colour.
+        """
+        actor = slot.get(name)
+        if actor is not None:
+            actor.GetMapper().SetInputData(mesh)
+            prop = actor.GetProperty()
+            if "color" in style:
+                prop.SetColor(*style["color"])
+            if "line_width" in style:
+                prop.SetLineWidth(style["line_width"])
+            return
+        slot[name] = self.plotter.add_mesh(mesh, render=False, **style)
+
+    def _drop(self, slot: dict, name: str) -> None:
+        actor = slot.pop(name, None)
+        if actor is not None:
+            self._patch_of_actor.pop(id(actor), None)
+            self.plotter.remove_actor(actor, render=False)
+
+    def set_side(self, key, points: np.ndarray, state: str = "", *, render: bool = True) -> None:
+        """Draw (or redraw) one side as a polyline on the surface.
+
+        Parameters
+        ----------
+        key : hashable
+            Side id.
+        points : array_like of shape (n, 3)
+            The side's curve on the surface, corner to corner.
+        state : {"", "selected", "odd"}
+            How to colour it.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        self._sides[key] = points
+        slot = self._side_actors.setdefault(key, {})
+        if len(points) < 2:
+            self._drop(slot, "line")
+        else:
+            color = STYLE["side_" + state] if state else STYLE["side"]
+            width = STYLE["side_width"] * (1.6 if state == "selected" else 1.0)
+            line = _polyline(points + 1.5 * self._lift_dir(points))
+            self._show(slot, "line", line, dict(color=color, line_width=width, pickable=False,
+                                                lighting=False, name=f"side-{key}"))
+        if render:
+            self.plotter.render()
+
+    def remove_side(self, key, *, render: bool = True) -> None:
+        """Forget one side's drawing (no error if it is not drawn)."""
+        self._sides.pop(key, None)
+        slot = self._side_actors.pop(key, {})
+        for name in list(slot):
+            self._drop(slot, name)
+        if render:
+            self.plotter.render()
+
+    def set_patch(self, key, points: np.ndarray | None, faces: np.ndarray | None,
+                  irregular: Sequence[tuple[int, int]] = (), *, state: str = "",
+                  outline: np.ndarray | None = None, render: bool = True) -> None:
+        """Draw (or redraw) one patch.
+
+        Parameters
+        ----------
+        key : hashable
+            Patch id.
+        points : array_like of shape (V, 3) or None
+            The patch's embedded quad mesh vertices (on the surface); ``None``
+            for a patch that cannot be filled (odd total).
+        faces : array_like of shape (F, 4) or None
+            Quads, indices into ``points``.
+        irregular : sequence of (vertex index, valence)
+            Irregular vertices to mark, coloured by valence.
+        state : {"", "selected", "odd"}
+            ``"odd"`` draws ``outline`` (the patch's boundary points) as a
+            warning-coloured polygon fan instead of quads.
+        outline : array_like of shape (n, 3), optional
+            Boundary loop, used for odd patches.
+        """
+        slot = self._patch_actors.setdefault(key, {})
+        if points is not None and faces is not None and len(faces):
+            self._drop(slot, "odd")
+            pts = self._lifted(points)
+            mesh = pv.PolyData(pts, _faces_to_cells(faces))
+            color = STYLE["quad_face_selected"] if state == "selected" else STYLE["quad_face"]
+            self._show(slot, "quads", mesh, dict(
+                color=color, show_edges=True, edge_color=STYLE["quad_edge"],
+                line_width=STYLE["edge_width"], name=f"patch-{key}", pickable=True,
+                ambient=0.25, diffuse=0.8))
+            self._patch_of_actor[id(slot["quads"])] = key
+            irregular = list(irregular)
+            if irregular:
+                ids = np.array([i for i, _ in irregular], dtype=np.int64)
+                cols = np.array([VALENCE_COLORS.get(v, OTHER_VALENCE_COLOR) for _, v in irregular])
+                cloud = pv.PolyData(pts[ids] + 0.5 * self._lift_dir(pts[ids]))
+                cloud.point_data["rgb"] = (cols * 255).astype(np.uint8)
+                self._show(slot, "irregular", cloud, dict(
+                    scalars="rgb", rgb=True, point_size=STYLE["irregular_size"],
+                    render_points_as_spheres=True, pickable=False, name=f"irregular-{key}",
+                    lighting=False))
+            else:
+                self._drop(slot, "irregular")
+        else:
+            self._drop(slot, "quads")
+            self._drop(slot, "irregular")
+            if outline is not None and len(outline) >= 3:
+                loop = self._lifted(outline)
+                n = len(loop)
+                pts = np.vstack([loop, loop.mean(axis=0)])
+                tris = np.column_stack([np.arange(n), (np.arange(n) + 1) % n, np.full(n, n)])
+                fill = pv.PolyData(pts, _faces_to_cells(tris))
+                self._show(slot, "odd", fill, dict(
+                    color=STYLE["odd_patch_fill"], opacity=0.55, name=f"patch-{key}",
+                    pickable=True, lighting=False))
+                self._patch_of_actor[id(slot["odd"])] = key
+            else:
+                self._drop(slot, "odd")
+        if render:
+            self.plotter.render()
+
+    def remove_patch(self, key, *, render: bool = True) -> None:
+        """Forget one patch's drawing (no error if it is not drawn)."""
+        slot = self._patch_actors.pop(key, {})
+        for name in list(slot):
+            self._drop(slot, name)
+        if render:
+            self.plotter.render()
+
+    # -------------------------------------------------------------- camera
+    def frame_all(self, *, render: bool = True) -> None:
+        """Fit the whole surface in view."""
+        self.plotter.reset_camera(render=False)
+        if render:
+            self.plotter.render()
+
+    def render(self) -> None:
+        """Draw a frame now."""
+        self.plotter.render()
+
+    # ------------------------------------------------------------ geometry
+    def _projection(self) -> tuple[np.ndarray, int, int]:
+        ren = self.plotter.renderer
+        w, h = ren.GetSize()
+        cam = ren.GetActiveCamera()
+        m = cam.GetCompositeProjectionTransformMatrix(ren.GetTiledAspectRatio(), -1.0, 1.0)
+        mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
+        return mat, max(int(w), 1), max(int(h), 1)
+
+    def world_to_display(self, points) -> np.ndarray:
+        """Project world points to VTK display coordinates.
+
+        Parameters
+        ----------
+        points : array_like of shape (n, 3) or (3,)
+
+        Returns
+        -------
+        numpy.ndarray of shape (n, 3)
+            ``x`` and ``y`` in render-window pixels with the origin at the
+            bottom left (VTK's convention: y grows upwards), and the
+            normalised depth in ``[-1, 1]``.
+        """
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        mat, w, h = self._projection()
+        x0, y0 = self.plotter.renderer.GetOrigin()
+        hom = np.c_[pts, np.ones(len(pts))] @ mat.T
+        ndc = hom[:, :3] / hom[:, 3:4]
+        return np.column_stack([x0 + (ndc[:, 0] + 1) * 0.5 * w,
+                                y0 + (ndc[:, 1] + 1) * 0.5 * h, ndc[:, 2]])
+
+    def display_ray(self, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+        """World-space ray through a display position (VTK pixels, y up)."""
+        mat, w, h = self._projection()
+        x0, y0 = self.plotter.renderer.GetOrigin()
+        nx = 2.0 * (x - x0) / w - 1.0
+        ny = 2.0 * (y - y0) / h - 1.0
+        inv = np.linalg.inv(mat)
+        near = inv @ np.array([nx, ny, -1.0, 1.0])
+        far = inv @ np.array([nx, ny, 1.0, 1.0])
+        near = near[:3] / near[3]
+        far = far[:3] / far[3]
+        return near, far - near
+
+    def pick(self, x: float, y: float) -> Pick:
+        """What lies under a display position.
+
+        Corners within :attr:`pick_tolerance_px` pixels win over sides, sides
+        over patches, patches over the bare surface. Things hidden behind
+        the surface (the far side of the model) are not picked.
+
+        Parameters
+        ----------
+        x, y : float
+            VTK display coordinates (pixels, origin bottom left).
+
+        Returns
+        -------
+        Pick
+        """
+        if self.surface is None:
+            return Pick("none")
+        origin, direction = self.display_ray(x, y)
+        hits = self.surface.ray_pick(origin, direction)
+        hit_point = hits.points[0] if bool(hits.hit[0]) else None
+        hit_tri = int(hits.triangles[0]) if bool(hits.hit[0]) else -1
+        length = float(np.linalg.norm(direction))
+        # Anything farther along the view ray than the surface hit (plus a
+        # margin for the overlay lift and curvature) is behind the surface.
+        limit = (float(hits.distances[0]) if hit_point is not None else np.inf)
+        margin = 0.02 * float(self.surface.diagonal)
+
+        def visible(points: np.ndarray) -> np.ndarray:
+            along = (points - origin) @ (direction / length)
+            return along <= limit + margin
+
+        tol2 = self.pick_tolerance_px ** 2
+        if self._corners:
+            keys = list(self._corners)
+            pts = np.array([self._corners[k] for k in keys])
+            disp = self.world_to_display(pts)
+            d2 = (disp[:, 0] - x) ** 2 + (disp[:, 1] - y) ** 2
+            d2[~visible(pts)] = np.inf
+            best = int(np.argmin(d2))
+            if d2[best] <= tol2:
+                return Pick("corner", keys[best], hit_point, hit_tri)
+        best_side, best_d2 = None, tol2
+        for key, pts in self._sides.items():
+            if len(pts) < 2:
+                continue
+            disp = self.world_to_display(pts)[:, :2]
+            a, b = disp[:-1], disp[1:]
+            ab = b - a
+            denom = np.maximum((ab ** 2).sum(axis=1), 1e-12)
+            t = np.clip(((np.array([x, y]) - a) * ab).sum(axis=1) / denom, 0.0, 1.0)
+            closest = a + t[:, None] * ab
+            d2 = ((closest - np.array([x, y])) ** 2).sum(axis=1)
+            vis = visible(pts[:-1]) | visible(pts[1:])
+            d2[~vis] = np.inf
+            i = int(np.argmin(d2))
+            if d2[i] <= best_d2:
+                best_side, best_d2 = key, float(d2[i])
+        if best_side is not None:
+            return Pick("side", best_side, hit_point, hit_tri)
+        if hit_point is None:
+            return Pick("none")
+        patch = self._patch_at(x, y)
+        if patch is not None:
+            return Pick("patch", patch, hit_point, hit_tri)
+        return Pick("surface", None, hit_point, hit_tri)
+
+    def _patch_at(self, x: float, y: float):
+        if not self._patch_of_actor:
+            return None
+        import vtkmodules.vtkRenderingCore as rc
+
+        picker = rc.vtkCellPicker()
+        picker.SetTolerance(1e-4)
+        picker.PickFromListOn()
+        for slot in self._patch_actors.values():
+            for actor in slot.values():
+                if id(actor) in self._patch_of_actor:
+                    picker.AddPickList(actor)
+        if not picker.Pick(x, y, 0.0, self.plotter.renderer):
+            return None
+        return self._patch_of_actor.get(id(picker.GetActor()))
+
+    # ------------------------------------------------------------- queries
+    @property
+    def drawn_patches(self) -> list:
+        """Ids of the patches currently drawn."""
+        return list(self._patch_actors)
+
+    @property
+    def drawn_sides(self) -> list:
+        """Ids of the sides currently drawn."""
+        return list(self._side_actors)

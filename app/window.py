@@ -1,0 +1,785 @@
+"""The editor's main window: viewport, tools, inspector, files.
+
+The window is a view plus a set of commands over the model: it turns mouse
+clicks into undoable commands (:mod:`app.commands`) and model change events
+into viewport updates of exactly the corners, sides and patches that
+changed. Nothing the user does may kill it: every model error is caught and
+shown in the status bar, every file error in a dialog.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import shiboken6
+from PySide6.QtCore import QEvent, QObject, QSettings, QStandardPaths, Qt, QTimer
+from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QUndoStack
+from PySide6.QtWidgets import (
+    QApplication,
+    QDockWidget,
+    QFileDialog,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QProgressDialog,
+    QScrollArea,
+)
+from pyvistaqt import QtInteractor
+
+from quadcore.network import NetworkChange, NetworkError
+from quadcore.session import SessionError, load_session, save_session
+from quadcore.surface import Surface, SurfaceError
+
+from . import commands as cmd
+from . import scene
+from .document import Document
+from .inspector import Inspector
+from .viewport import Viewport
+
+__all__ = ["MainWindow", "TOOLS", "DEMO_SESSION", "DEMO_SURFACE"]
+
+ASSETS = Path(__file__).resolve().parent.parent / "assets"
+DEMO_SESSION = ASSETS / "demo_session.json"
+DEMO_SURFACE = ASSETS / "demo_surface.ply"
+
+#: Tool name -> (label, shortcut, status-bar hint).
+TOOLS = {
+    "select": ("Select", "S", "Click a corner, side or patch to select it; drag a corner to move it "
+                              "(left-drag elsewhere orbits, middle pans, wheel zooms, F frames all)."),
+    "corner": ("Corner", "C", "Click the surface to place a corner; click a corner to select it."),
+    "patch": ("Patch", "P", "Click 3 or 4 corners in turn (or the surface for a new corner); "
+                            "click the first corner again to close a triangle. Esc cancels."),
+}
+
+#: A press and release closer than this (in logical pixels) is a click, not an orbit.
+CLICK_SLOP = 4
+SURFACE_FILTER = "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.off *.glb *.gltf);;All files (*)"
+SESSION_FILTER = "quadfill sessions (*.json);;All files (*)"
+MESH_FILTER = "Wavefront OBJ (*.obj);;Stanford PLY (*.ply)"
+RECENT_MAX = 8
+
+
+class _ViewportEvents(QObject):
+    """Qt event filter on the interactor: clicks and corner drags.
+
+    Events it does not consume go on to VTK, so orbit, pan and zoom keep
+    working as usual.
+    """
+
+    def __init__(self, window: "MainWindow") -> None:
+        super().__init__(window)
+        self.window = window
+        self.press_pos = None
+        self.dragging = None  # (corner id, start position)
+
+    def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
+        w = self.window
+        t = event.type()
+        try:
+            if t == QEvent.MouseButtonPress and event.button() == Qt.LeftButton:
+                self.press_pos = event.position()
+                if w.tool == "select" and w.doc is not None:
+                    pick = w.pick_at(event.position())
+                    if pick.kind == "corner":
+                        corner = w.doc.network.corner(pick.key)
+                        self.dragging = (pick.key, corner.position.copy())
+                        w.select(("corner", pick.key))
+                        return True  # keep VTK from starting an orbit
+                return False
+            if t == QEvent.MouseMove and self.dragging is not None:
+                w.drag_corner_to(self.dragging[0], event.position())
+                return True
+            if t == QEvent.MouseButtonRelease and event.button() == Qt.LeftButton:
+                if self.dragging is not None:
+                    corner_id, start = self.dragging
+                    self.dragging = None
+                    w.finish_drag(corner_id, start)
+                    return True
+                if self.press_pos is not None:
+                    d = event.position() - self.press_pos
+                    self.press_pos = None
+                    if abs(d.x()) <= CLICK_SLOP and abs(d.y()) <= CLICK_SLOP:
+                        w.click_at(event.position())
+                return False
+        except Exception as error:  # never let an event handler kill the editor
+            self.dragging = None
+            w.report_error(error)
+            return False
+        return False
+
+
+class MainWindow(QMainWindow):
+    """The quadfill editor.
+
+    Parameters
+    ----------
+    surface : path-like, optional
+        A surface to open with an empty network.
+    session : path-like, optional
+        A session to open (wins over ``surface``).
+    settings : QSettings, optional
+        Where recent files live (tests pass a throw-away one).
+    autosave_path : path-like, optional
+        Where the recovery copy is written; by default in the user's data
+        folder.
+    """
+
+    AUTOSAVE_MS = 60_000
+
+    def __init__(self, surface=None, session=None, *, settings: QSettings | None = None,
+                 autosave_path=None, size=(1200, 800)) -> None:
+        super().__init__()
+        self.setWindowTitle("quadfill")
+        self.resize(*size)
+        self.setAcceptDrops(True)
+        self.settings = settings if settings is not None else QSettings("quadfill", "quadfill")
+        if autosave_path is None:
+            folder = QStandardPaths.writableLocation(QStandardPaths.AppDataLocation) or str(Path.home())
+            autosave_path = Path(folder) / "autosave.json"
+        self.autosave_path = Path(autosave_path)
+
+        self.doc: Document | None = None
+        self.tool = "select"
+        self.selection: tuple | None = None
+        self.pending: list[int] = []  # corners clicked so far by the patch tool
+        self._unsubscribe = None
+        self.last_update_ms = 0.0
+
+        self.plotter = QtInteractor(self, multi_samples=0, line_smoothing=False,
+                                    point_smoothing=False, polygon_smoothing=False)
+        self.setCentralWidget(self.plotter)
+        self.viewport = Viewport(self.plotter)
+        self._events = _ViewportEvents(self)
+        self.plotter.installEventFilter(self._events)
+
+        self.stack = QUndoStack(self)
+        self.stack.cleanChanged.connect(lambda *_: self._update_title())
+        self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
+
+        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity)
+        scroll = QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setWidget(self.inspector)
+        dock = QDockWidget("Inspector", self)
+        dock.setObjectName("inspectorDock")
+        dock.setWidget(scroll)
+        dock.setMinimumWidth(260)
+        self.addDockWidget(Qt.RightDockWidgetArea, dock)
+
+        self.hint_label = QLabel("")
+        self.figures_label = QLabel("")
+        self.statusBar().addWidget(self.hint_label, 1)
+        self.statusBar().addPermanentWidget(self.figures_label)
+
+        self._build_actions()
+        self.set_tool("select")
+
+        self.autosave_timer = QTimer(self)
+        self.autosave_timer.timeout.connect(self.autosave)
+        self.autosave_timer.start(self.AUTOSAVE_MS)
+
+        if session is not None:
+            self.open_session(session)
+        elif surface is not None:
+            self.open_surface(surface)
+        self._update_title()
+
+    # ----------------------------------------------------------- actions
+    def _action(self, text, slot, shortcut=None, tip=None, menu=None, toolbar=None) -> QAction:
+        action = QAction(text, self)
+        if shortcut is not None:
+            action.setShortcut(QKeySequence(shortcut))
+            action.setShortcutContext(Qt.WindowShortcut)
+        if tip:
+            action.setStatusTip(tip)
+            action.setToolTip(f"{tip} ({QKeySequence(shortcut).toString()})" if shortcut else tip)
+        action.triggered.connect(lambda *_: self._guard(slot))
+        if menu is not None:
+            menu.addAction(action)
+        if toolbar is not None:
+            toolbar.addAction(action)
+        self.addAction(action)
+        return action
+
+    def _build_actions(self) -> None:
+        bar = self.menuBar()
+        file_menu = bar.addMenu("&File")
+        self.open_surface_action = self._action("Open &Surface…", self._ask_open_surface, "Ctrl+O",
+                                                "Open a triangle mesh with an empty network", file_menu)
+        self._action("Open Se&ssion…", self._ask_open_session, "Ctrl+Shift+O",
+                     "Open a saved session", file_menu)
+        self.recent_menu = file_menu.addMenu("Open &Recent")
+        self._fill_recent()
+        file_menu.addSeparator()
+        self.save_action = self._action("&Save Session", self.save, QKeySequence.Save,
+                                        "Save the session", file_menu)
+        self._action("Save Session &As…", self.save_as, "Ctrl+Shift+S",
+                     "Save the session under a new name", file_menu)
+        self._action("&Export Quad Mesh…", self._ask_export, "Ctrl+E",
+                     "Write the welded quad mesh as OBJ or PLY", file_menu)
+        file_menu.addSeparator()
+        self._action("&Quit", self.close, QKeySequence.Quit, None, file_menu)
+
+        edit = bar.addMenu("&Edit")
+        self.undo_action = self.stack.createUndoAction(self, "&Undo")
+        self.undo_action.setShortcut(QKeySequence("Ctrl+Z"))
+        self.redo_action = self.stack.createRedoAction(self, "&Redo")
+        self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
+        for a in (self.undo_action, self.redo_action):
+            a.setShortcutContext(Qt.WindowShortcut)
+            edit.addAction(a)
+            self.addAction(a)
+        edit.addSeparator()
+        self.delete_action = self._action("&Delete", self.delete_selection, QKeySequence.Delete,
+                                          "Delete the selection and what depends on it", edit)
+        self.delete_action.setShortcuts([QKeySequence(QKeySequence.Delete), QKeySequence("Backspace")])
+        self.fix_parity_action = self._action("Fix &Parity", self.fix_parity, "Ctrl+P",
+                                              "Make every patch's total even with the fewest changes", edit)
+        self._action("Cancel", self.cancel_pending, "Esc", None, None)
+
+        tools = self.addToolBar("Tools")
+        tools.setObjectName("toolsBar")
+        self.tool_actions = {}
+        group = QActionGroup(self)
+        group.setExclusive(True)
+        tools_menu = bar.addMenu("&Tools")
+        for name, (label, key, hint) in TOOLS.items():
+            action = self._action(label, lambda n=name: self.set_tool(n), key, hint.split(";")[0],
+                                  tools_menu, tools)
+            action.setCheckable(True)
+            group.addAction(action)
+            self.tool_actions[name] = action
+        tools.addSeparator()
+        tools.addAction(self.undo_action)
+        tools.addAction(self.redo_action)
+        tools.addAction(self.delete_action)
+        tools.addAction(self.fix_parity_action)
+        view = bar.addMenu("&View")
+        self._action("&Frame All", self.frame_all, "F", "Fit the surface in the view", view, tools)
+
+    def _guard(self, slot) -> None:
+        """Run an action's slot; a failure becomes a message, not a crash."""
+        try:
+            slot()
+        except Exception as error:
+            self.report_error(error)
+
+    # -------------------------------------------------------------- tools
+    def set_tool(self, name: str) -> None:
+        """Switch the active tool (``"select"``, ``"corner"`` or ``"patch"``)."""
+        if name not in TOOLS:
+            raise ValueError(f"unknown tool {name!r}")
+        self.tool = name
+        self.tool_actions[name].setChecked(True)
+        self.cancel_pending()
+        self.hint_label.setText(TOOLS[name][2])
+
+    def cancel_pending(self) -> None:
+        """Forget the corners the patch tool has collected."""
+        if self.pending:
+            self.pending = []
+            self._redraw_corners()
+
+    def frame_all(self) -> None:
+        """Fit the surface in view."""
+        self.viewport.frame_all()
+
+    # ---------------------------------------------------------- documents
+    def set_document(self, doc: Document | None) -> None:
+        """Show a new document; the undo history starts afresh."""
+        if self._unsubscribe is not None:
+            self._unsubscribe()
+            self._unsubscribe = None
+        self.doc = doc
+        self.selection = None
+        self.pending = []
+        self.stack.clear()
+        if doc is not None:
+            self.viewport.set_surface(doc.surface)
+            self._unsubscribe = doc.network.subscribe(self._on_change)
+            self._redraw_all()
+        self.inspector.show_selection(doc, None)
+        self._update_title()
+
+    def _load_with_progress(self, what: str, work):
+        """Run ``work()`` showing a busy indicator for a long load.
+
+        The surface loader and the session loader are single calls into
+        compiled code, so the window shows a busy dialog and keeps painting
+        it rather than a percentage it cannot know.
+        """
+        dialog = QProgressDialog(f"Loading {what}…", None, 0, 0, self)
+        dialog.setWindowModality(Qt.WindowModal)
+        dialog.setMinimumDuration(400)
+        QApplication.setOverrideCursor(Qt.WaitCursor)
+        try:
+            return work()
+        finally:
+            QApplication.restoreOverrideCursor()
+            dialog.close()
+
+    def open_surface(self, path) -> bool:
+        """Open a surface with an empty network; errors go to a dialog.
+
+        Returns
+        -------
+        bool
+            Whether it opened (on failure the current document is kept).
+        """
+        if not self._maybe_keep_changes():
+            return False
+        try:
+            surface = self._load_with_progress(Path(path).name, lambda: Surface.load(path))
+        except (SurfaceError, OSError, ValueError) as error:
+            self.error_dialog("Cannot open surface", str(error))
+            return False
+        self.set_document(Document(surface))
+        self._add_recent(path)
+        return True
+
+    def open_session(self, path) -> bool:
+        """Open a session file; errors go to a dialog.
+
+        Returns
+        -------
+        bool
+            Whether it opened (on failure the current document is kept).
+        """
+        if not self._maybe_keep_changes():
+            return False
+        try:
+            network = self._load_with_progress(Path(path).name, lambda: load_session(path))
+        except (SessionError, SurfaceError, NetworkError, OSError, ValueError) as error:
+            self.error_dialog("Cannot open session", str(error))
+            return False
+        doc = Document(network.surface, network)
+        doc.session_path = Path(path).resolve()
+        self.set_document(doc)
+        self._add_recent(path)
+        return True
+
+    def save(self) -> bool:
+        """Save to the session's file (asks for one the first time)."""
+        if self.doc is None:
+            return False
+        if self.doc.session_path is None or self.doc.session_path == DEMO_SESSION.resolve():
+            return self.save_as()
+        return self.save_to(self.doc.session_path)
+
+    def save_as(self) -> bool:
+        """Ask for a file name and save there."""
+        if self.doc is None:
+            return False
+        path, _ = QFileDialog.getSaveFileName(self, "Save session", str(self._suggest_dir()), SESSION_FILTER)
+        if not path:
+            return False
+        if not path.endswith(".json"):
+            path += ".json"
+        return self.save_to(path)
+
+    def save_to(self, path) -> bool:
+        """Write the session to ``path``; errors go to a dialog."""
+        try:
+            save_session(self.doc.network, path)
+        except (SessionError, OSError, ValueError) as error:
+            self.error_dialog("Cannot save session", str(error))
+            return False
+        self.doc.session_path = Path(path).resolve()
+        self.stack.setClean()
+        self._add_recent(path)
+        self._remove_autosave()
+        self._update_title()
+        self.statusBar().showMessage(f"Saved {path}", 4000)
+        return True
+
+    def export_to(self, path) -> bool:
+        """Write the welded quad mesh (OBJ or PLY by suffix); errors go to a dialog."""
+        if self.doc is None:
+            return False
+        try:
+            mesh = self.doc.network.welded_mesh()
+            if mesh.n_faces == 0:
+                raise ValueError("there are no quads to export yet: make a patch first")
+            mesh.save(path)
+        except (OSError, ValueError) as error:
+            self.error_dialog("Cannot export quad mesh", str(error))
+            return False
+        self.statusBar().showMessage(f"Exported {mesh.n_faces} quads to {path}", 4000)
+        return True
+
+    def _suggest_dir(self) -> Path:
+        if self.doc is not None and self.doc.session_path is not None:
+            return self.doc.session_path.parent
+        if self.doc is not None and self.doc.surface.path is not None:
+            return self.doc.surface.path.parent
+        return Path.cwd()
+
+    def _ask_open_surface(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open surface", str(self._suggest_dir()), SURFACE_FILTER)
+        if path:
+            self.open_surface(path)
+
+    def _ask_open_session(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Open session", str(self._suggest_dir()), SESSION_FILTER)
+        if path:
+            self.open_session(path)
+
+    def _ask_export(self) -> None:
+        if self.doc is None:
+            return
+        path, chosen = QFileDialog.getSaveFileName(self, "Export quad mesh", str(self._suggest_dir()), MESH_FILTER)
+        if path:
+            if Path(path).suffix.lower() not in (".obj", ".ply"):
+                path += ".ply" if "PLY" in chosen else ".obj"
+            self.export_to(path)
+
+    def open_path(self, path) -> bool:
+        """Open a session (``.json``) or a surface, by file name."""
+        return self.open_session(path) if str(path).lower().endswith(".json") else self.open_surface(path)
+
+    # ------------------------------------------------------------- recent
+    def recent_files(self) -> list[str]:
+        """Recently opened or saved files, newest first."""
+        value = self.settings.value("recent", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in (value or [])]
+
+    def _add_recent(self, path) -> None:
+        path = str(Path(path).resolve())
+        files = [path] + [f for f in self.recent_files() if f != path]
+        self.settings.setValue("recent", files[:RECENT_MAX])
+        self._fill_recent()
+
+    def _fill_recent(self) -> None:
+        self.recent_menu.clear()
+        files = self.recent_files()
+        for f in files:
+            action = self.recent_menu.addAction(f)
+            action.triggered.connect(lambda *_, f=f: self._guard(lambda: self.open_path(f)))
+        self.recent_menu.setEnabled(bool(files))
+
+    # ------------------------------------------------------ drag and drop
+    def dragEnterEvent(self, event) -> None:  # noqa: N802 - Qt API
+        if event.mimeData().hasUrls() and any(u.isLocalFile() for u in event.mimeData().urls()):
+            event.acceptProposedAction()
+        else:
+            event.ignore()
+
+    def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
+        files = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
+        if files:
+            event.acceptProposedAction()
+            self._guard(lambda: self.open_path(files[0]))
+
+    # ------------------------------------------------------ unsaved work
+    def _maybe_keep_changes(self) -> bool:
+        """Ask what to do with unsaved changes; False means "cancel"."""
+        if self.doc is None or self.stack.isClean():
+            return True
+        answer = QMessageBox.question(
+            self, "Unsaved changes", "The network has unsaved changes. Save them first?",
+            QMessageBox.Save | QMessageBox.Discard | QMessageBox.Cancel, QMessageBox.Save)
+        if answer == QMessageBox.Save:
+            return self.save()
+        return answer == QMessageBox.Discard
+
+    def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        if not self._maybe_keep_changes():
+            event.ignore()
+            return
+        self._remove_autosave()
+        self.autosave_timer.stop()
+        if self._unsubscribe is not None:
+            self._unsubscribe()
+            self._unsubscribe = None
+        self.plotter.close()
+        event.accept()
+
+    def autosave(self) -> bool:
+        """Write a recovery copy of unsaved work (nothing if all is saved)."""
+        if self.doc is None or self.stack.isClean():
+            return False
+        try:
+            self.autosave_path.parent.mkdir(parents=True, exist_ok=True)
+            save_session(self.doc.network, self.autosave_path)
+        except (SessionError, OSError, ValueError) as error:
+            self.statusBar().showMessage(f"Autosave failed: {error}", 6000)
+            return False
+        return True
+
+    def _remove_autosave(self) -> None:
+        try:
+            self.autosave_path.unlink()
+        except OSError:
+            pass
+
+    def offer_recovery(self) -> bool:
+        """If an autosave from an earlier run exists, offer to open it.
+
+        Returns
+        -------
+        bool
+            Whether the recovered session was opened.
+        """
+        if not self.autosave_path.is_file():
+            return False
+        answer = QMessageBox.question(
+            self, "Recover unsaved work",
+            f"quadfill found unsaved work from an earlier session ({self.autosave_path}). Open it?",
+            QMessageBox.Open | QMessageBox.Discard, QMessageBox.Open)
+        if answer != QMessageBox.Open:
+            self._remove_autosave()
+            return False
+        if not self.open_session(self.autosave_path):
+            return False
+        # The recovered work is not saved anywhere real yet.
+        self.doc.session_path = None
+        self.stack.resetClean()
+        self._update_title()
+        return True
+
+    # ---------------------------------------------------------- errors
+    def error_dialog(self, title: str, message: str) -> None:
+        """Show a modal error dialog (tests monkeypatch QMessageBox.critical)."""
+        QMessageBox.critical(self, title, message)
+
+    def report_error(self, error: Exception) -> None:
+        """An edit the model refused, or an unexpected failure: say so, keep going."""
+        if isinstance(error, (NetworkError, ValueError)):
+            self.statusBar().showMessage(f"Not done: {error}", 8000)
+        else:
+            import traceback
+
+            traceback.print_exc()
+            self.statusBar().showMessage(f"Internal error ({type(error).__name__}): {error}", 10000)
+
+    # ----------------------------------------------------------- picking
+    def _to_display(self, pos) -> tuple[float, float]:
+        """Qt widget position (logical, y down) -> VTK display pixels (y up)."""
+        ratio = self.plotter.devicePixelRatioF()
+        height = self.plotter.renderer.GetSize()[1]
+        return pos.x() * ratio, height - 1 - pos.y() * ratio
+
+    def pick_at(self, pos):
+        """What lies under a Qt widget position (see :meth:`Viewport.pick`)."""
+        return self.viewport.pick(*self._to_display(pos))
+
+    def click_at(self, pos) -> None:
+        """A left click (press and release in place) in the viewport."""
+        if self.doc is None:
+            return
+        pick = self.pick_at(pos)
+        if self.tool == "select":
+            self.select((pick.kind, pick.key) if pick.kind in ("corner", "side", "patch") else None)
+        elif self.tool == "corner":
+            if pick.kind == "corner":
+                self.select(("corner", pick.key))
+            elif pick.point is not None:
+                command = self.run(cmd.AddCorner(self.doc, pick.point))
+                if command is not None:
+                    self.select(("corner", self.doc.current("corner", command.handle)))
+            else:
+                self.statusBar().showMessage("Missed the surface: click on the model to place a corner", 3000)
+        elif self.tool == "patch":
+            self._patch_click(pick)
+
+    def _patch_click(self, pick) -> None:
+        if pick.kind == "corner":
+            corner = pick.key
+        elif pick.point is not None:
+            command = self.run(cmd.AddCorner(self.doc, pick.point))
+            if command is None:
+                return
+            corner = self.doc.current("corner", command.handle)
+        else:
+            self.statusBar().showMessage("Missed the surface", 3000)
+            return
+        if self.pending and corner == self.pending[0]:
+            if len(self.pending) == 3:
+                self._make_patch()
+            else:
+                self.statusBar().showMessage("A patch needs 3 or 4 corners", 3000)
+            return
+        if corner in self.pending:
+            self.statusBar().showMessage("That corner is already in the patch", 3000)
+            return
+        self.pending.append(corner)
+        self._redraw_corners()
+        self.viewport.render()
+        if len(self.pending) == 4:
+            self._make_patch()
+        else:
+            self.hint_label.setText(f"Patch: {len(self.pending)} corner(s); "
+                                    + ("click the first corner to close a triangle, or a 4th corner"
+                                       if len(self.pending) == 3 else "click the next corner"))
+
+    def _make_patch(self) -> None:
+        corners, self.pending = self.pending, []
+        self.hint_label.setText(TOOLS["patch"][2])
+        command = self.run(cmd.MakePatch(self.doc, corners))
+        self._redraw_corners()
+        if command is not None:
+            self.select(("patch", command.patch_id))
+        else:
+            self.viewport.render()
+
+    # ----------------------------------------------------------- editing
+    def run(self, command) -> cmd.NetworkCommand | None:
+        """Execute and push a command; a refused edit becomes a status message."""
+        try:
+            return cmd.run(self.stack, command)
+        except (NetworkError, ValueError) as error:
+            self.report_error(error)
+            return None
+
+    def select(self, selection: tuple | None) -> None:
+        """Select ``(kind, model id)`` or nothing, and show it."""
+        old = self.selection
+        self.selection = selection
+        self.inspector.show_selection(self.doc, selection)
+        self._restyle_selection(old, selection)
+        self.viewport.render()
+
+    def set_count(self, side_id: int, count: int) -> None:
+        """Set a side's count (from a spinbox step): regenerates live."""
+        if self.doc is None:
+            return
+        start = time.perf_counter()
+        # The change listener renders synchronously, so the frame for this
+        # step is on screen before the spinbox's auto-repeat fires again.
+        self.run(cmd.SetCount(self.doc, side_id, count))
+        self.last_update_ms = (time.perf_counter() - start) * 1000.0
+
+    def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:
+        """Set a patch's pattern controls (from the inspector)."""
+        if self.doc is not None:
+            self.run(cmd.SetControls(self.doc, patch_id, controls, text))
+
+    def fix_parity(self) -> None:
+        """Apply the model's minimal parity fix as one undoable step."""
+        if self.doc is None:
+            return
+        if not self.doc.network.odd_patches():
+            self.statusBar().showMessage("Every patch already has an even total", 3000)
+            return
+        command = self.run(cmd.FixParity(self.doc))
+        if command is not None:
+            self.statusBar().showMessage(f"Fixed parity: changed {len(command.new)} side(s) by one", 4000)
+
+    def delete_selection(self) -> None:
+        """Delete the selection with everything that depends on it."""
+        if self.doc is None or self.selection is None:
+            return
+        kind, key = self.selection
+        command = cmd.DeleteItems(self.doc, **{kind + "s": [key]})
+        self.selection = None
+        self.run(command)
+        self.inspector.show_selection(self.doc, None)
+
+    def drag_corner_to(self, corner_id: int, pos) -> None:
+        """Move a corner live while it is dragged (committed on release)."""
+        pick = self.viewport.pick(*self._to_display(pos))
+        if pick.point is None:
+            return  # off the surface: the corner stays where it last was
+        try:
+            self.doc.network.move_corner(corner_id, pick.point)
+        except NetworkError as error:
+            self.report_error(error)
+
+    def finish_drag(self, corner_id: int, start) -> None:
+        """Record a finished drag as one undoable move."""
+        end = self.doc.network.corner(corner_id).position.copy()
+        if not np.array_equal(start, end):
+            self.run(cmd.MoveCorner(self.doc, corner_id, start, end))
+
+    def _after_stack_change(self) -> None:
+        if not shiboken6.isValid(self.stack):
+            return
+        # Undo/redo can remove or re-create the selected element.
+        if self.selection is not None and self.doc is not None and not self.inspector._exists(self.selection):
+            self.selection = None
+            self.inspector.show_selection(self.doc, None)
+        if self.pending and self.doc is not None:
+            self.pending = [c for c in self.pending if c in self.doc.network.corners]
+        self._update_title()
+
+    # ----------------------------------------------------------- drawing
+    def _on_change(self, change: NetworkChange) -> None:
+        """Model listener: redraw exactly what changed."""
+        try:
+            self._apply_change(change)
+        except Exception as error:
+            self.report_error(error)
+
+    def _apply_change(self, change: NetworkChange) -> None:
+        net = self.doc.network
+        vp = self.viewport
+        for s in change.sides_removed:
+            vp.remove_side(s, render=False)
+        for p in change.patches_removed:
+            vp.remove_patch(p, render=False)
+        patches = (change.patches_added | change.patches_changed) - change.patches_removed
+        patches = {p for p in patches if p in net.patches}
+        for p in sorted(patches):
+            self._draw_patch(p)
+        sides = (change.sides_added | change.sides_changed) - change.sides_removed
+        # A patch turning odd or even recolours all of its sides.
+        sides |= {s for p in patches for s in net.patch(p).sides}
+        for s in sorted(sides):
+            if s in net.sides:
+                self._draw_side(s)
+        if change.corners_added or change.corners_removed or change.corners_moved:
+            self._redraw_corners()
+        self._update_status()
+        self.inspector.refresh()
+        vp.render()
+
+    def _redraw_all(self) -> None:
+        scene.draw_network(self.viewport, self.doc.network, self.selection, self.pending)
+        self._update_status()
+        self.viewport.render()
+
+    def _draw_side(self, side_id: int) -> None:
+        scene.draw_side(self.viewport, self.doc.network, side_id, self.selection)
+
+    def _draw_patch(self, patch_id: int) -> None:
+        scene.draw_patch(self.viewport, self.doc.network, patch_id, self.selection)
+
+    def _redraw_corners(self) -> None:
+        if self.doc is not None:
+            scene.draw_corners(self.viewport, self.doc.network, self.selection, self.pending)
+
+    def _restyle_selection(self, old, new) -> None:
+        if self.doc is None:
+            return
+        net = self.doc.network
+        for sel in (old, new):
+            if sel is None:
+                continue
+            kind, key = sel
+            if kind == "side" and key in net.sides:
+                self._draw_side(key)
+            elif kind == "patch" and key in net.patches:
+                self._draw_patch(key)
+        self._redraw_corners()
+
+    def _update_status(self) -> None:
+        if self.doc is None:
+            self.figures_label.setText("")
+            return
+        self.figures_label.setText(self.doc.figures().text())
+
+    def _update_title(self) -> None:
+        if not shiboken6.isValid(self.stack):  # signals still arriving while Qt tears down
+            return
+        if self.doc is None:
+            self.setWindowTitle("quadfill")
+            return
+        name = (self.doc.session_path.name if self.doc.session_path is not None
+                else (self.doc.surface.path.name if self.doc.surface.path is not None else "untitled"))
+        self.setWindowTitle(f"{name}[*] — quadfill")
+        self.setWindowModified(not self.stack.isClean())
