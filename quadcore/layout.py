@@ -26,6 +26,7 @@ is then filled by the bilinear map of its four coarse corners.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -70,6 +71,41 @@ class FineMesh:
     corners: np.ndarray
 
 
+def chord_members(faces: Sequence[tuple[int, int, int, int]], representatives: Sequence[Edge]) -> list[list[Edge]]:
+    """The coarse edges of each chord, given one edge of every chord.
+
+    Raises
+    ------
+    ValueError
+        If two representatives share a chord or some edge is on no listed
+        chord; this is a bug in a pattern's description, never a user error.
+    """
+    opposite: dict[Edge, list[Edge]] = {}
+    for a, b, c, d in faces:
+        for e1, e2 in (((a, b), (c, d)), ((b, c), (d, a))):
+            k1, k2 = _key(*e1), _key(*e2)
+            opposite.setdefault(k1, []).append(k2)
+            opposite.setdefault(k2, []).append(k1)
+    owner: dict[Edge, int] = {}
+    members: list[list[Edge]] = []
+    for index, edge in enumerate(representatives):
+        members.append([])
+        stack = [_key(*edge)]
+        while stack:
+            e = stack.pop()
+            if e in owner:
+                if owner[e] != index:
+                    raise ValueError(f"coarse edge {e} is reached from two chord representatives")
+                continue
+            owner[e] = index
+            members[index].append(e)
+            stack.extend(opposite[e])
+    missing = set(opposite) - set(owner)
+    if missing:
+        raise ValueError(f"coarse edges {sorted(missing)} belong to no chord with a count")
+    return members
+
+
 class CoarseLayout:
     """A patch as a coarse quad mesh with one edge count per coarse edge.
 
@@ -102,6 +138,7 @@ class CoarseLayout:
         self.corners = list(corners)
         self.counts = dict(counts)
         self.n_vertices = 1 + max(v for f in self.faces for v in f)
+        self._arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ build
     @classmethod
@@ -127,26 +164,8 @@ class CoarseLayout:
             If a chord is given two counts or none; this is a bug in a
             pattern's description, never a user error.
         """
-        opposite: dict[Edge, list[Edge]] = {}
-        for a, b, c, d in faces:
-            for e1, e2 in (((a, b), (c, d)), ((b, c), (d, a))):
-                k1, k2 = _key(*e1), _key(*e2)
-                opposite.setdefault(k1, []).append(k2)
-                opposite.setdefault(k2, []).append(k1)
-        counts: dict[Edge, int] = {}
-        for edge, count in chord_counts.items():
-            stack = [_key(*edge)]
-            while stack:
-                e = stack.pop()
-                if e in counts:
-                    if counts[e] != count:
-                        raise ValueError(f"coarse edge {e} lies on two chords with counts {counts[e]} and {count}")
-                    continue
-                counts[e] = count
-                stack.extend(opposite[e])
-        missing = set(opposite) - set(counts)
-        if missing:
-            raise ValueError(f"coarse edges {sorted(missing)} belong to no chord with a count")
+        members = chord_members(faces, list(chord_counts))
+        counts = {e: count for edges, count in zip(members, chord_counts.values()) for e in edges}
         return cls(n_sides, faces, boundary, corners, counts)
 
     def with_strip(self, side: int, count: int) -> "CoarseLayout":
@@ -195,7 +214,7 @@ class CoarseLayout:
             result.append(sum(self.counts[_key(a, b)] for a, b in zip(w, w[1:])))
         return result
 
-    @property
+    @functools.cached_property
     def n_faces(self) -> int:
         """Number of fine quads the layout realises."""
         return sum(self.counts[_key(a, b)] * self.counts[_key(b, c)] for a, b, c, _ in self.faces)
@@ -238,73 +257,120 @@ class CoarseLayout:
         convex-combination system described in the module docstring.
         """
         n = self.n_vertices
-        pos = np.zeros((n, 2))
-        fixed = np.zeros(n, dtype=bool)
+        # A few dozen coarse vertices: plain Python beats numpy's per-call cost here.
+        placed: dict[int, tuple[float, float]] = {}
         for side in range(self.n_sides):
             w = self.side_vertices(side)
-            steps = np.array([self.counts[_key(a, b)] for a, b in zip(w, w[1:])], dtype=float)
-            t = np.concatenate(([0.0], np.cumsum(steps))) / steps.sum()
-            p0, p1 = polygon[side], polygon[(side + 1) % self.n_sides]
-            pos[w] = p0 + t[:, None] * (p1 - p0)
-            fixed[w] = True
+            steps = [self.counts[_key(a, b)] for a, b in zip(w, w[1:])]
+            (x0, y0), (x1, y1) = polygon[side].tolist(), polygon[(side + 1) % self.n_sides].tolist()
+            total, done = sum(steps), 0
+            for v, step in zip(w, [0] + steps):
+                done += step
+                f = done / total
+                placed[v] = (x0 + f * (x1 - x0), y0 + f * (y1 - y0))
+        pos = np.zeros((n, 2))
+        fixed = np.zeros(n, dtype=bool)
+        pos[list(placed)] = list(placed.values())
+        fixed[list(placed)] = True
         free = np.flatnonzero(~fixed)
-        if free.size:
-            index = np.full(n, -1)
-            index[free] = np.arange(free.size)
-            lap = np.zeros((free.size, free.size))
-            rhs = np.zeros((free.size, 2))
-            for (a, b), count in self.counts.items():
-                w = 1.0 / count
-                for u, v in ((a, b), (b, a)):
-                    if index[u] < 0:
-                        continue
-                    lap[index[u], index[u]] += w
-                    if index[v] >= 0:
-                        lap[index[u], index[v]] -= w
-                    else:
-                        rhs[index[u]] += w * pos[v]
-            pos[free] = np.linalg.solve(lap, rhs)
+        if free.size == 0:
+            return pos
+        edges, counts = self._edge_arrays()
+        weight = 1.0 / counts
+        index = np.full(n, -1)
+        index[free] = np.arange(free.size)
+        lap = np.zeros((free.size, free.size))
+        rhs = np.zeros((free.size, 2))
+        for u, v in ((edges[:, 0], edges[:, 1]), (edges[:, 1], edges[:, 0])):
+            row = index[u]
+            at_free = row >= 0
+            np.add.at(lap, (row[at_free], row[at_free]), weight[at_free])
+            both = at_free & (index[v] >= 0)
+            np.add.at(lap, (row[both], index[v][both]), -weight[both])
+            to_fixed = at_free & (index[v] < 0)
+            np.add.at(rhs, row[to_fixed], weight[to_fixed, None] * pos[v[to_fixed]])
+        pos[free] = np.linalg.solve(lap, rhs)
         return pos
 
-    def realize(self, polygon: np.ndarray) -> FineMesh:
+    def _edge_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._arrays is None:
+            edges = np.array(list(self.counts), dtype=np.int64).reshape(-1, 2)
+            counts = np.fromiter(self.counts.values(), dtype=np.int64, count=len(self.counts))
+            self._arrays = edges, counts
+        return self._arrays
+
+    def realize(self, pos: np.ndarray, reverse: bool = False) -> FineMesh:
         """Build the fine quad mesh and its planar layout.
 
+        Parameters
+        ----------
+        pos : numpy.ndarray
+            ``(n_vertices, 2)`` positions of the coarse vertices (from
+            :meth:`coarse_positions`, possibly moved by an affine map: the
+            bilinear fill commutes with affine maps, so mapping the few
+            coarse vertices maps the whole patch).
+        reverse : bool
+            Emit every face clockwise in the layout's frame: what a mirrored
+            placement needs to be counter-clockwise in the caller's frame.
+
+        Notes
+        -----
         Fine vertex ids: coarse vertices keep their ids; then come the inner
         vertices of every coarse edge (contiguous per edge, in the direction
-        of the sorted key), then the inner vertices of every block
+        of its sorted key), then the inner vertices of every block
         (contiguous per block, row-major). Each block costs a fixed number of
-        numpy operations whatever its size, so the cost is linear in the
-        number of faces with a small constant per block.
+        numpy operations whatever its size.
         """
-        pos = self.coarse_positions(polygon)
-        edges = list(self.counts)
-        edge_count = np.array([self.counts[e] for e in edges], dtype=np.int64)
+        edges, counts = self._edge_arrays()
         n_coarse = self.n_vertices
-        edge_offset = n_coarse + np.concatenate(([0], np.cumsum(edge_count - 1)))
-        lines: dict[Edge, np.ndarray] = {}
-        n_vertices = int(edge_offset[-1])
-        uv_chunks = [pos]
-        for i, (a, b) in enumerate(edges):
-            inner = np.arange(edge_offset[i], edge_offset[i + 1], dtype=np.int64)
-            line = np.concatenate(([a], inner, [b]))
-            lines[(a, b)] = line
-            lines[(b, a)] = line[::-1]
-            t = np.arange(1, edge_count[i])[:, None] / edge_count[i]
-            uv_chunks.append(pos[a] + t * (pos[b] - pos[a]))
+        n_edge_inner = int(counts.sum() - counts.size)
+        # All edge polylines [a, inner..., b] in one array; a block side is a view of it.
+        line_end = np.cumsum(counts + 1)
+        line_start = line_end - counts - 1
+        lines = np.empty(int(line_end[-1]), dtype=np.int64)
+        is_inner = np.ones(lines.size, dtype=bool)
+        is_inner[line_start] = False
+        is_inner[line_end - 1] = False
+        lines[is_inner] = np.arange(n_coarse, n_coarse + n_edge_inner)
+        lines[line_start] = edges[:, 0]
+        lines[line_end - 1] = edges[:, 1]
+        where = dict(zip(map(tuple, edges.tolist()), zip(line_start.tolist(), line_end.tolist())))
+
+        def line(a: int, b: int) -> np.ndarray:
+            if a < b:
+                s, e = where[(a, b)]
+                return lines[s:e]
+            s, e = where[(b, a)]
+            return lines[s:e][::-1]
 
         n_faces = self.n_faces
+        n_total = n_coarse + n_edge_inner + sum(
+            (self.counts[_key(a, b)] - 1) * (self.counts[_key(b, c)] - 1) for a, b, c, _ in self.faces
+        )
+        uv = np.empty((n_total, 2))
+        uv[:n_coarse] = pos
+        inner_count = counts - 1
+        first = np.repeat(edges[:, 0], inner_count)
+        last = np.repeat(edges[:, 1], inner_count)
+        rank = np.arange(n_edge_inner) - np.repeat(np.cumsum(inner_count) - inner_count, inner_count) + 1
+        t = (rank / np.repeat(counts, inner_count))[:, None]
+        uv[n_coarse : n_coarse + n_edge_inner] = pos[first] + t * (pos[last] - pos[first])
+
+        ids = np.arange(n_total, dtype=np.int64)
         faces = np.empty((n_faces, 4), dtype=np.int64)
+        vertex_start = n_coarse + n_edge_inner
         face_start = 0
         for c0, c1, c2, c3 in self.faces:
-            bottom, right = lines[(c0, c1)], lines[(c1, c2)]
-            top, left = lines[(c3, c2)], lines[(c0, c3)]
+            if reverse:
+                c1, c3 = c3, c1
+            bottom, left = line(c0, c1), line(c0, c3)
             nu, nv = bottom.size - 1, left.size - 1
-            grid = np.empty((nu + 1, nv + 1), dtype=np.int64)
             n_inner = (nu - 1) * (nv - 1)
-            grid[1:-1, 1:-1] = np.arange(n_vertices, n_vertices + n_inner).reshape(nu - 1, nv - 1)
+            grid = np.empty((nu + 1, nv + 1), dtype=np.int64)
+            grid[1:-1, 1:-1] = ids[vertex_start : vertex_start + n_inner].reshape(nu - 1, nv - 1)
             grid[:, 0] = bottom
-            grid[-1, :] = right
-            grid[:, -1] = top
+            grid[-1, :] = line(c1, c2)
+            grid[:, -1] = line(c3, c2)
             grid[0, :] = left
             block = faces[face_start : face_start + nu * nv].reshape(nu, nv, 4)
             block[..., 0] = grid[:-1, :-1]
@@ -313,15 +379,18 @@ class CoarseLayout:
             block[..., 3] = grid[:-1, 1:]
             face_start += nu * nv
             if n_inner:
-                s = (np.arange(1, nu) / nu)[:, None, None]
-                t = (np.arange(1, nv) / nv)[None, :, None]
-                p0, p1, p2, p3 = pos[c0], pos[c1], pos[c2], pos[c3]
-                inner_uv = p0 + s * (p1 - p0) + t * (p3 - p0) + (s * t) * (p0 - p1 + p2 - p3)
-                uv_chunks.append(inner_uv.reshape(-1, 2))
-            n_vertices += n_inner
-        uv = np.concatenate(uv_chunks)
+                # Bilinear map written as a blend between the bottom and top rows.
+                # Each coordinate is filled as a 2-D array: a trailing axis of
+                # length 2 would make every numpy inner loop two elements long.
+                s = (np.arange(1, nu) / nu)[:, None]
+                t = np.arange(1, nv) / nv
+                lower = pos[c0] + s * (pos[c1] - pos[c0])
+                rise = pos[c3] + s * (pos[c2] - pos[c3]) - lower
+                out = uv[vertex_start : vertex_start + n_inner].reshape(nu - 1, nv - 1, 2)
+                for k in (0, 1):
+                    out[..., k] = lower[:, k, None] + rise[:, k, None] * t
+            vertex_start += n_inner
 
-        boundary = np.concatenate(
-            [lines[(a, b)][:-1] for a, b in zip(self.boundary, self.boundary[1:] + self.boundary[:1])]
-        )
+        loop = self.boundary[::-1] if reverse else self.boundary
+        boundary = np.concatenate([line(a, b)[:-1] for a, b in zip(loop, loop[1:] + loop[:1])])
         return FineMesh(faces=faces, uv=uv, boundary=boundary, corners=np.array(self.corners, dtype=np.int64))

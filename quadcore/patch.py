@@ -9,6 +9,7 @@ back so that the caller's side ``i`` gets exactly ``sides[i]`` edges.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Iterator, Mapping, Sequence
 
@@ -211,8 +212,11 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
         (r, m) for r, m in _symmetries(n) if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
     ]
     # Orientations in the paper's order come first: there the paper's rule applies.
-    candidates.sort(key=lambda rm: not _in_paper_order(_pattern_sides(sides, *rm)))
-    for r, m in candidates:
+    in_order = [rm for rm in candidates if _in_paper_order(_pattern_sides(sides, *rm))]
+    if pattern is None and in_order:
+        r, m = in_order[0]
+        return select_pattern(_pattern_sides(sides, r, m)), r, m
+    for r, m in in_order + [rm for rm in candidates if rm not in in_order]:
         s = _pattern_sides(sides, r, m)
         if pattern is None:
             if _in_paper_order(s):
@@ -237,6 +241,7 @@ def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
     return [(k + rotation) % n for k in range(n)]
 
 
+@functools.lru_cache(maxsize=None)
 def _affine_to_caller(n: int, rotation: int, mirrored: bool) -> np.ndarray:
     """``(3, 2)`` matrix taking homogeneous pattern-frame uv to the caller's frame."""
     polygon = reference_polygon(n)
@@ -309,22 +314,18 @@ def quadrangulate(
             f"sides {list(sides)} would make {layout.n_faces:,} quads, more than the limit of {MAX_FACES:,} "
             "(quadcore.MAX_FACES); use fewer edges per side"
         )
-    fine = layout.realize(reference_polygon(n))
-
     to_caller = _affine_to_caller(n, rotation, mirrored)
-    uv = fine.uv @ to_caller[:2] + to_caller[2]
-    faces = fine.faces[:, ::-1] if mirrored else fine.faces
-    corner_of = _corner_map(n, rotation, mirrored)
+    coarse_uv = layout.coarse_positions(reference_polygon(n)) @ to_caller[:2] + to_caller[2]
+    fine = layout.realize(coarse_uv, reverse=mirrored)
     corners = np.empty(n, dtype=np.int64)
-    corners[corner_of] = fine.corners
-    boundary = fine.boundary[::-1] if mirrored else fine.boundary
-    start = int(np.flatnonzero(boundary == corners[0])[0])
-    boundary = np.roll(boundary, -start)
+    corners[_corner_map(n, rotation, mirrored)] = fine.corners
+    start = int(np.flatnonzero(fine.boundary == corners[0])[0])
+    boundary = np.concatenate((fine.boundary[start:], fine.boundary[:start]))
     irregular = tuple(IrregularVertex(v, valence, where) for v, valence, where in layout.irregular())
     return QuadPatch(
         sides=sides,
-        faces=np.ascontiguousarray(faces),
-        uv=uv,
+        faces=fine.faces,
+        uv=fine.uv,
         boundary=boundary,
         corners=corners,
         pattern=name,

@@ -36,12 +36,13 @@ Pictures of every pattern as built here are in ``docs/patterns/`` (made by
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 from .errors import InvalidSides
-from .layout import CoarseLayout
+from .layout import CoarseLayout, chord_members
 
 __all__ = ["Pattern", "PATTERNS", "select_pattern", "PATTERN_NAMES"]
 
@@ -282,15 +283,19 @@ def _vertex_ids(names: str) -> dict[str, int]:
     return {name: i for i, name in enumerate(names.split())}
 
 
-def _build(n_sides, names, faces, boundary, corners, chords) -> CoarseLayout:
+@functools.lru_cache(maxsize=None)
+def _topology(names: str, faces: tuple[str, ...], boundary: str, corners: str, chord_edges: tuple[tuple[str, str], ...]):
+    """Vertex ids and chord membership of a core: fixed per pattern, so built once."""
     ids = _vertex_ids(names)
-    return CoarseLayout.from_chords(
-        n_sides,
-        [tuple(ids[v] for v in face.split()) for face in faces],
-        [ids[v] for v in boundary.split()],
-        [ids[v] for v in corners.split()],
-        {(ids[a], ids[b]): count for (a, b), count in chords.items()},
-    )
+    face_ids = [tuple(ids[v] for v in face.split()) for face in faces]
+    members = chord_members(face_ids, [(ids[a], ids[b]) for a, b in chord_edges])
+    return face_ids, [ids[v] for v in boundary.split()], [ids[v] for v in corners.split()], members
+
+
+def _build(n_sides, names, faces, boundary, corners, chords) -> CoarseLayout:
+    face_ids, loop, corner_ids, members = _topology(names, tuple(faces), boundary, corners, tuple(chords))
+    counts = {e: count for edges, count in zip(members, chords.values()) for e in edges}
+    return CoarseLayout(n_sides, face_ids, loop, corner_ids, counts)
 
 
 def _nonnegative(params: dict[str, int]) -> dict[str, int] | None:
