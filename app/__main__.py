@@ -57,7 +57,7 @@ def render_session(session, output, size=(1280, 800)) -> None:
         viewport = Viewport(plotter)
         viewport.set_surface(network.surface)
         scene.draw_network(viewport, network)
-        viewport.frame_all(render=False)
+        scene.home_view(viewport, network)
         plotter.screenshot(str(output))
     finally:
         plotter.close()

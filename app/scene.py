@@ -12,7 +12,7 @@ import numpy as np
 from .document import irregular_marks
 from .viewport import Viewport
 
-__all__ = ["draw_patch", "draw_side", "draw_corners", "draw_network", "side_state", "patch_outline"]
+__all__ = ["home_view", "draw_patch", "draw_side", "draw_corners", "draw_network", "side_state", "patch_outline"]
 
 
 def patch_outline(net, patch_id: int) -> np.ndarray:
@@ -64,3 +64,8 @@ def draw_network(viewport: Viewport, net, selection=None, pending=()) -> None:
     for s in net.sides:
         draw_side(viewport, net, s, selection)
     draw_corners(viewport, net, selection, pending)
+
+
+def home_view(viewport: Viewport, net, *, render: bool = False) -> None:
+    """The default camera: facing the network's corners, everything framed."""
+    viewport.look_at_points([c.position for c in net.corners.values()], render=render)

@@ -354,10 +354,39 @@ class Viewport:
 
     # -------------------------------------------------------------- camera
     def frame_all(self, *, render: bool = True) -> None:
-        """Fit the whole surface in view."""
+        """Fit the whole surface in view, keeping the viewing direction."""
         self.plotter.reset_camera(render=False)
         if render:
             self.plotter.render()
+
+    def look_at_points(self, points, *, render: bool = True) -> None:
+        """Turn the camera to face ``points`` on the surface, then frame all.
+
+        The view direction is the mean surface normal at the points, so a
+        network drawn on one side of a model is seen from that side; with
+        no points the camera keeps its direction.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        if self.surface is not None and len(points):
+            normal = self._vertex_normals[self.surface.nearest_vertices(points)].mean(axis=0)
+            length = float(np.linalg.norm(normal))
+            if length > 1e-9:
+                normal /= length
+                centre = self.surface.bounds.mean(axis=0)
+                # Keep +z up unless the view looks along z.
+                up = np.array([0.0, 0.0, 1.0]) if abs(normal[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
+                distance = 2.0 * float(self.surface.diagonal)
+                self.plotter.camera_position = [tuple(centre + distance * normal), tuple(centre), tuple(up)]
+                # Frame the network with a margin rather than the whole model.
+                low, high = points.min(axis=0), points.max(axis=0)
+                pad = 0.15 * float(np.linalg.norm(high - low)) + 1e-3 * float(self.surface.diagonal)
+                bounds = np.column_stack([low - pad, high + pad]).ravel()
+                self.plotter.renderer.ResetCamera(*bounds)
+                self.plotter.renderer.ResetCameraClippingRange()
+                if render:
+                    self.plotter.render()
+                return
+        self.frame_all(render=render)
 
     def render(self) -> None:
         """Draw a frame now."""

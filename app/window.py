@@ -301,6 +301,7 @@ class MainWindow(QMainWindow):
             self.viewport.set_surface(doc.surface)
             self._unsubscribe = doc.network.subscribe(self._on_change)
             self._redraw_all()
+            scene.home_view(self.viewport, doc.network, render=True)
         self.inspector.show_selection(doc, None)
         self._update_title()
 

@@ -1,0 +1,382 @@
+"""The editor driven like an artist would: real clicks, spinbox steps, undo."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
+from PySide6.QtGui import QDropEvent
+from PySide6.QtWidgets import QMessageBox
+
+from app_helpers import ASSETS, click, front_point, grab, qt_pos
+
+# A rectangle on the front of the demo pebble, and a second one sharing its
+# right side.
+RECT = [(-0.5, -0.2), (0.1, -0.2), (0.1, 0.25), (-0.5, 0.25)]
+RIGHT = [(0.1, -0.2), (0.6, -0.2), (0.6, 0.25), (0.1, 0.25)]
+
+
+def place_corners(qtbot, window, xz):
+    window.set_tool("corner")
+    points = [front_point(window, x, z) for x, z in xz]
+    for p in points:
+        click(qtbot, window, p)
+    return points
+
+
+def make_rect_by_clicks(qtbot, window):
+    points = place_corners(qtbot, window, RECT)
+    window.set_tool("patch")
+    for p in points:
+        click(qtbot, window, p)
+    return points
+
+
+def patch_arrays(net):
+    """Every patch's quads as comparable arrays, keyed by corner positions."""
+    out = {}
+    for p in net.patches:
+        mesh = net.patch_mesh(p)
+        key = tuple(sorted(tuple(np.round(net.corner(c).position, 9)) for c in net.patch_corners(p)))
+        out[key] = None if mesh is None else (mesh.points.copy(), mesh.faces.copy())
+    return out
+
+
+def assert_same_meshes(a, b, atol=0.0):
+    """Same patches with the same quads; bit-identical points unless ``atol``."""
+    assert a.keys() == b.keys()
+    for k in a:
+        if a[k] is None or b[k] is None:
+            assert a[k] is None and b[k] is None
+        else:
+            np.testing.assert_allclose(a[k][0], b[k][0], rtol=0, atol=atol)
+            np.testing.assert_array_equal(a[k][1], b[k][1])
+
+
+def test_clicks_on_the_surface_place_corners_where_clicked(qtbot, window):
+    points = place_corners(qtbot, window, RECT)
+    net = window.doc.network
+    assert len(net.corners) == 4
+    placed = np.array([c.position for c in net.corners.values()])
+    # Each corner lies within a pixel or two of the clicked surface point.
+    pixel = window.doc.surface.diagonal / 400
+    for p in points:
+        assert np.linalg.norm(placed - p, axis=1).min() < 3 * pixel
+
+
+def test_click_that_misses_the_surface_does_nothing(qtbot, window):
+    window.set_tool("corner")
+    qtbot.mouseClick(window.plotter, Qt.LeftButton, Qt.NoModifier, QPoint(5, 5))
+    assert len(window.doc.network.corners) == 0
+    assert window.stack.count() == 0
+    assert "Missed" in window.statusBar().currentMessage()
+
+
+def test_click_near_a_corner_selects_it_instead_of_adding(qtbot, window):
+    (p,) = place_corners(qtbot, window, RECT[:1])
+    click(qtbot, window, p, offset=(3, -2))
+    net = window.doc.network
+    assert len(net.corners) == 1
+    assert window.selection == ("corner", next(iter(net.corners)))
+    assert window.inspector.title.text().startswith("Corner")
+
+
+def test_clicking_four_corners_makes_a_patch_with_quads(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    assert len(net.patches) == 1 and len(net.sides) == 4
+    (pid,) = net.patches
+    assert net.patch_mesh(pid).n_faces > 0
+    assert window.selection == ("patch", pid)
+    assert window.viewport.drawn_patches == [pid]
+    assert "1 patches" in window.figures_label.text()
+
+
+def test_clicking_the_first_corner_again_closes_a_triangle(qtbot, window):
+    points = place_corners(qtbot, window, RECT[:3])
+    window.set_tool("patch")
+    for p in points + points[:1]:
+        click(qtbot, window, p)
+    net = window.doc.network
+    assert [patch.n_sides for patch in net.patches.values()] == [3]
+
+
+def test_neighbouring_patch_reuses_the_shared_side(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    window.set_tool("patch")
+    for x, z in RIGHT:
+        # Existing corners are hit by clicking them, new ones by clicking the surface.
+        click(qtbot, window, front_point(window, x, z))
+    net = window.doc.network
+    assert len(net.patches) == 2
+    assert len(net.corners) == 6
+    assert len(net.sides) == 7  # 4 + 4 - the shared one
+    shared = [s for s in net.sides if len(net.side_patches(s)) == 2]
+    assert len(shared) == 1
+
+
+def test_click_selects_side_and_patch(qtbot, window):
+    points = make_rect_by_clicks(qtbot, window)
+    window.set_tool("select")
+    net = window.doc.network
+    mid = net.side(next(iter(net.sides))).curve
+    click(qtbot, window, mid[len(mid) // 2])
+    assert window.selection is not None and window.selection[0] == "side"
+    assert window.inspector.count_boxes  # one spinbox for the side
+    centre = front_point(window, -0.2, 0.02)
+    click(qtbot, window, centre)
+    assert window.selection == ("patch", next(iter(net.patches)))
+    assert len(window.inspector.count_boxes) == 4
+
+
+def test_spinbox_steps_regenerate_quads_live_and_undo_restores_exactly(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (pid,) = net.patches
+    before_meshes = patch_arrays(net)
+    before_faces = net.patch_mesh(pid).n_faces
+    before_img = grab(window)
+    depth_before = window.stack.count()
+    side = net.patch(pid).sides[0]
+    box = window.inspector.count_boxes[side]
+    opposite = window.inspector.count_boxes[net.patch(pid).sides[2]]
+    # Step the bottom and the top up by one each: the total stays even.
+    box.stepUp()
+    assert net.patch_mesh(pid) is None  # odd in between: no quads, a warning
+    opposite.stepUp()
+    after = net.patch_mesh(pid)
+    assert after is not None and after.n_faces > before_faces
+    after_img = grab(window)
+    changed = np.any(after_img != before_img, axis=2).mean()
+    assert changed > 0.002, "the quads' pixels did not change"
+    # Two steps of two different sides: two undo entries.
+    assert window.stack.count() == depth_before + 2
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert_same_meshes(patch_arrays(net), before_meshes)
+    assert box.value() == net.side(side).count
+    import pyvista as pv
+
+    assert pv.compare_images(grab(window), before_img) == 0.0
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert net.patch_mesh(pid).n_faces == after.n_faces
+
+
+def test_held_spinbox_steps_merge_into_one_undo(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (pid,) = net.patches
+    side = net.patch(pid).sides[1]
+    box = window.inspector.count_boxes[side]
+    start, depth = box.value(), window.stack.count()
+    for _ in range(4):
+        box.stepUp()
+    assert net.side(side).count == start + 4
+    assert window.stack.count() == depth + 1
+    window.stack.undo()
+    assert net.side(side).count == start
+
+
+def test_delete_and_undo_restore_the_network_exactly(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    window.set_tool("patch")
+    for x, z in RIGHT:
+        click(qtbot, window, front_point(window, x, z))
+    net = window.doc.network
+    before = patch_arrays(net)
+    counts = sorted(s.count for s in net.sides.values())
+    shared_corner = net.patch_corners(next(iter(net.patches)))[1]
+    window.select(("corner", shared_corner))
+    qtbot.keyClick(window, Qt.Key_Delete)
+    assert len(net.patches) == 0 and len(net.corners) == 5
+    window.stack.undo()
+    assert_same_meshes(patch_arrays(net), before)
+    assert sorted(s.count for s in net.sides.values()) == counts
+    assert len(window.viewport.drawn_patches) == 2
+    window.stack.redo()
+    assert len(net.patches) == 0
+    window.stack.undo()
+    assert_same_meshes(patch_arrays(net), before)
+
+
+def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    window.set_tool("select")
+    net = window.doc.network
+    cid = net.patch_corners(next(iter(net.patches)))[2]
+    start = net.corner(cid).position.copy()
+    before = patch_arrays(net)
+    target = front_point(window, 0.25, 0.35)
+    qtbot.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, start))
+    # Intermediate moves: the corner follows the cursor live.
+    for t in (0.3, 0.6, 1.0):
+        p = qt_pos(window, start + t * (target - start))
+        qtbot.mouseMove(window.plotter, p)
+        from PySide6.QtGui import QMouseEvent
+        from PySide6.QtCore import QEvent
+        from PySide6.QtWidgets import QApplication
+
+        QApplication.sendEvent(window.plotter, QMouseEvent(QEvent.MouseMove, QPointF(p), QPointF(p),
+                                                           Qt.NoButton, Qt.LeftButton, Qt.NoModifier))
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, target))
+    moved = net.corner(cid).position
+    assert np.linalg.norm(moved - target) < 0.05
+    assert net.patch_mesh(next(iter(net.patches))) is not None
+    assert window.stack.undoText() == "Move corner"
+    window.stack.undo()
+    # The model re-projects a moved corner onto the surface, which can land
+    # one rounding step away from where it was: equal to 1e-12, not bitwise.
+    np.testing.assert_allclose(net.corner(cid).position, start, atol=1e-12)
+    after_undo = {k: v for k, v in zip(before, patch_arrays(net).values())}
+    assert_same_meshes(after_undo, before, atol=1e-12)
+
+
+def test_odd_patch_is_flagged_and_fix_parity_makes_it_even(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (pid,) = net.patches
+    window.inspector.count_boxes[net.patch(pid).sides[0]].stepUp()
+    assert net.odd_patches() == [pid]
+    assert "1 odd" in window.figures_label.text()
+    assert window.inspector.fix_button.isVisible()
+    assert "odd" in window.inspector.problem.text()
+    assert window.viewport._side_actors  # sides drawn, in the warning colour:
+    from app.scene import side_state
+
+    assert {side_state(net, s) for s in net.patch(pid).sides} == {"odd"}
+    qtbot.mouseClick(window.inspector.fix_button, Qt.LeftButton)
+    assert net.odd_patches() == []
+    assert net.patch_mesh(pid) is not None
+    assert "0 odd" in window.figures_label.text()
+    window.stack.undo()
+    assert net.odd_patches() == [pid]
+
+
+def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (pid,) = net.patches
+    sides = net.patch(pid).sides
+    net.set_counts({sides[0]: 10, sides[1]: 2, sides[2]: 2, sides[3]: 2})  # the paper's example
+    window.select(("patch", pid))
+    assert net.patch_mesh(pid).pattern == "rect-3"
+    combo = window.inspector.alternatives
+    assert combo is not None and combo.count() >= 2
+    before = net.patch_mesh(pid).points.copy()
+    combo.setCurrentIndex(1)
+    assert net.patch(pid).controls.get("mirrored") is not None
+    assert not np.array_equal(net.patch_mesh(pid).points, before)
+    window.stack.undo()
+    np.testing.assert_array_equal(net.patch_mesh(pid).points, before)
+    boxes = [b for b in window.inspector.control_boxes.values() if b.isEnabled()]
+    assert boxes, "rect-3 on [10, 2, 2, 2] has a movable padding"
+    box = boxes[0]
+    box.setValue(box.minimum() if box.value() != box.minimum() else box.maximum())
+    assert not np.array_equal(net.patch_mesh(pid).points, before)
+    window.stack.undo()
+    np.testing.assert_array_equal(net.patch_mesh(pid).points, before)
+
+
+def test_bad_surface_file_shows_an_error_and_keeps_the_document(qtbot, window, dialogs, tmp_path):
+    make_rect_by_clicks(qtbot, window)
+    doc = window.doc
+    bad = tmp_path / "broken.ply"
+    bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2\n")
+    empty = tmp_path / "empty.obj"
+    empty.write_text("# nothing here\n")
+    window.stack.setClean()
+    for path in (bad, empty, tmp_path / "missing.stl"):
+        assert window.open_surface(path) is False
+    assert len(dialogs.critical) == 3
+    assert all(title == "Cannot open surface" for title, _ in dialogs.critical)
+    assert window.doc is doc and len(doc.network.patches) == 1
+
+
+def test_bad_session_files_show_an_error_and_change_nothing(qtbot, window, dialogs, demo_files, tmp_path):
+    _, session = demo_files
+    text = session.read_text()
+    cases = {
+        "truncated.json": text[: len(text) // 2],
+        "not-json.json": "this is not json",
+        "wrong-version.json": text.replace('"version": 1', '"version": 99'),
+    }
+    doc = window.doc
+    for name, body in cases.items():
+        path = tmp_path / name
+        path.write_text(body)
+        assert window.open_session(path) is False, name
+    assert len(dialogs.critical) == len(cases)
+    assert window.doc is doc
+
+
+def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_path):
+    surface, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    assert len(net.patches) == 8
+    side = next(iter(net.sides))
+    w.set_count(side, net.side(side).count + 2)
+    out = tmp_path / "edited.json"
+    assert w.save_to(out)
+    assert w.stack.isClean()
+    before = patch_arrays(net)
+    w2 = make_window(session=out)
+    assert_same_meshes(patch_arrays(w2.doc.network), before)
+    assert str(out.resolve()) in w2.recent_files()
+
+
+def test_drop_a_surface_file_opens_it(qtbot, window, tmp_path):
+    import shutil
+
+    dropped = tmp_path / "dropped.ply"
+    shutil.copy(ASSETS / "demo_surface.ply", dropped)
+    mime = QMimeData()
+    mime.setUrls([QUrl.fromLocalFile(str(dropped))])
+    event = QDropEvent(QPointF(50, 50), Qt.CopyAction, mime, Qt.LeftButton, Qt.NoModifier)
+    window.dropEvent(event)
+    assert window.doc.surface.path == dropped.resolve()
+    assert len(window.doc.network.corners) == 0
+
+
+def test_unsaved_changes_prompt_on_close(qtbot, window, dialogs):
+    place_corners(qtbot, window, RECT[:1])
+    dialogs.answers = [QMessageBox.Cancel]
+    window.close()
+    assert window.isVisible()
+    assert dialogs.questions and "unsaved" in dialogs.questions[0][1]
+    dialogs.answers = [QMessageBox.Discard]
+    window.close()
+    assert not window.isVisible()
+
+
+def test_autosave_is_offered_for_recovery_at_next_start(qtbot, make_window, dialogs, demo_files, tmp_path):
+    _, session = demo_files
+    autosave = tmp_path / "recover.json"
+    w = make_window(session=session, autosave=autosave)
+    side = next(iter(w.doc.network.sides))
+    w.set_count(side, w.doc.network.side(side).count + 2)
+    assert w.autosave() and autosave.is_file()
+    count = w.doc.network.side(side).count
+    w2 = make_window(autosave=autosave)
+    dialogs.answers = [QMessageBox.Open]
+    assert w2.offer_recovery()
+    assert w2.doc.network.side(side).count == count
+    assert not w2.stack.isClean()  # recovered work still needs saving
+
+
+def test_export_writes_the_welded_mesh(qtbot, make_window, demo_files, tmp_path):
+    _, session = demo_files
+    w = make_window(session=session)
+    out = tmp_path / "quads.obj"
+    assert w.export_to(out)
+    faces = [line for line in out.read_text().splitlines() if line.startswith("f ")]
+    assert len(faces) == w.doc.network.predicted_face_count()
+
+
+@pytest.mark.parametrize("tool, key", [("corner", Qt.Key_C), ("patch", Qt.Key_P), ("select", Qt.Key_S)])
+def test_tool_shortcuts(qtbot, window, tool, key):
+    window.set_tool("select" if tool != "select" else "corner")
+    qtbot.keyClick(window, key)
+    assert window.tool == tool
+    assert window.hint_label.text()
