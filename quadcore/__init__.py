@@ -23,6 +23,11 @@ from .patch import (
     quadrangulate,
 )
 from .patterns import PATTERN_NAMES
+from .surface import Surface, SurfaceError
+from .network import NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh
+from .parity import ParityError, minimal_parity_fix
+from .session import SessionError, load_session, save_session
+from .builders import grid_network
 
 __all__ = [
     "InvalidSides",
@@ -35,4 +40,17 @@ __all__ = [
     "check_sides",
     "quadrangulate",
     "reference_polygon",
+    "Surface",
+    "SurfaceError",
+    "PatchNetwork",
+    "NetworkError",
+    "NetworkChange",
+    "PatchMesh",
+    "QuadMesh",
+    "ParityError",
+    "minimal_parity_fix",
+    "SessionError",
+    "save_session",
+    "load_session",
+    "grid_network",
 ]
