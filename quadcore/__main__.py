@@ -1,0 +1,117 @@
+"""Command line: ``python -m quadcore B R [T] L [-o patch.obj] [--png patch.png] [--json]``.
+
+Prints the pattern the paper selects, its parameters, the face count and
+the irregular vertices; optionally writes the patch as OBJ (uv as x, y and
+z = 0) and a PNG drawing. Bad input gives a one-line error and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .errors import InvalidSides
+from .patch import QuadPatch, quadrangulate
+
+EXIT_BAD_INPUT = 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m quadcore",
+        description="Quadrangulate a 3- or 4-sided patch from its side edge counts (Takayama et al.).",
+    )
+    parser.add_argument("sides", nargs="+", help="edge counts counter-clockwise: B R T L, or B R L for a triangle")
+    parser.add_argument("-o", "--output", metavar="OBJ", help="write the patch as a Wavefront OBJ (uv as x, y; z = 0)")
+    parser.add_argument("--png", metavar="PNG", help="write a drawing of the patch")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3)")
+    parser.add_argument("--rotation", type=int, help="force which side is the pattern's B")
+    parser.add_argument("--mirrored", action="store_true", default=None, help="force the mirrored placement")
+    parser.add_argument(
+        "--control", action="append", default=[], metavar="NAME=VALUE",
+        help="a pattern control, e.g. pX_left=1 or alpha=2 (repeatable)",
+    )
+    return parser
+
+
+def _parse_int(text: str, what: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise InvalidSides(f"{what} must be a whole number, got {text!r}") from None
+
+
+def _summary(patch: QuadPatch) -> dict:
+    return {
+        "sides": list(patch.sides),
+        "pattern": patch.pattern,
+        "params": patch.params,
+        "controls": patch.controls,
+        "control_ranges": {k: list(v) for k, v in patch.control_ranges.items()},
+        "rotation": patch.rotation,
+        "mirrored": patch.mirrored,
+        "faces": patch.n_faces,
+        "vertices": patch.n_vertices,
+        "irregular": [
+            {"vertex": int(v.vertex), "valence": v.valence, "location": v.location} for v in patch.irregular
+        ],
+    }
+
+
+def _print_text(patch: QuadPatch) -> None:
+    print(f"pattern: {patch.pattern}")
+    print(f"sides: {' '.join(map(str, patch.sides))}")
+    print("params: " + " ".join(f"{k}={v}" for k, v in patch.params.items()))
+    if patch.controls:
+        print("controls: " + " ".join(f"{k}={v}" for k, v in patch.controls.items()))
+    print(f"faces: {patch.n_faces}")
+    print(f"vertices: {patch.n_vertices}")
+    print(f"irregular vertices: {len(patch.irregular)}")
+    for v in patch.irregular:
+        print(f"  vertex {v.vertex}: valence {v.valence} ({v.location})")
+
+
+def _write(path: str, writer, *data) -> None:
+    try:
+        writer(path, *data)
+    except OSError as error:
+        raise InvalidSides(f"cannot write {path}: {error.strerror or error}") from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        sides = [_parse_int(text, "an edge count") for text in args.sides]
+        controls = {}
+        for item in args.control:
+            name, sep, value = item.partition("=")
+            if not sep:
+                raise InvalidSides(f"a control is written NAME=VALUE, got {item!r}")
+            controls[name.strip()] = _parse_int(value.strip(), f"control {name.strip()!r}")
+        patch = quadrangulate(
+            sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, **controls
+        )
+        if args.output:
+            import numpy as np
+
+            from .export import write_obj
+
+            _write(args.output, write_obj, np.column_stack((patch.uv, np.zeros(patch.n_vertices))), patch.faces)
+        if args.png:
+            from .draw import draw_patch
+
+            _write(args.png, draw_patch, patch)
+    except InvalidSides as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.json:
+        print(json.dumps(_summary(patch), indent=2))
+    else:
+        _print_text(patch)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""Drawing a patch's planar layout as a picture, in the paper's colours.
+
+Corners are red circles; interior irregular vertices of valence 3 are orange
+and of valence 5 blue; a side vertex of valence 2 is an orange square and a
+corner of valence 3 gets a blue ring. Each side has its own colour (B green,
+R purple, T brown, L cyan) and a label with its edge count.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .patch import QuadPatch
+
+__all__ = ["draw_patch", "SIDE_COLOURS", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
+
+SIDE_COLOURS = {4: ("#2ca02c", "#9467bd", "#8c564b", "#17becf"), 3: ("#2ca02c", "#9467bd", "#17becf")}
+SIDE_NAMES = {4: "BRTL", 3: "BRL"}
+#: Fill colours of the paper's figures: orange for a vertex with fewer edges
+#: than a regular one in its place (valence 3 inside, 2 on a side), blue for
+#: more (valence 5 inside, 4 on a side, 3 at a corner).
+DEFICIT_COLOUR, EXCESS_COLOUR = "#ff7f0e", "#1f5fd6"
+REGULAR_VALENCE = {"interior": 4, "side": 3, "corner": 2}
+
+
+def draw_patch(patch: QuadPatch, path: str | os.PathLike, *, size: tuple[int, int] = (800, 800), title: str | None = None) -> None:
+    """Write a PNG drawing of ``patch.uv``.
+
+    Parameters
+    ----------
+    patch : QuadPatch
+    path : path-like
+        Where to write the PNG.
+    size : (int, int)
+        Width and height in pixels.
+    title : str, optional
+        Defaults to the pattern, the side counts and the parameters.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.collections import PolyCollection
+    from matplotlib.figure import Figure
+
+    dpi = 100
+    figure = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
+    axes = figure.add_axes((0.03, 0.03, 0.94, 0.87))
+    axes.set_aspect("equal")
+    axes.axis("off")
+    uv = patch.uv
+    axes.add_collection(
+        PolyCollection(uv[patch.faces], facecolors="#f4f1ea", edgecolors="#333333", linewidths=0.6)
+    )
+    n = patch.n_sides
+    names = SIDE_NAMES[n]
+    centre = uv[patch.corners].mean(axis=0)
+    for side in range(n):
+        run = uv[patch.side_vertices(side)]
+        colour = SIDE_COLOURS[n][side]
+        axes.plot(run[:, 0], run[:, 1], color=colour, linewidth=3, solid_capstyle="round", zorder=3)
+        axes.scatter(run[1:-1, 0], run[1:-1, 1], s=8, color=colour, zorder=4)
+        middle = run[len(run) // 2] if len(run) % 2 else run[len(run) // 2 - 1 : len(run) // 2 + 1].mean(axis=0)
+        offset = middle - centre
+        offset = offset / (np.linalg.norm(offset) or 1.0) * 0.06
+        axes.annotate(
+            f"{names[side]}={patch.sides[side]}", middle + offset, color=colour, fontsize=12,
+            fontweight="bold", ha="center", va="center",
+        )
+    corners = uv[patch.corners]
+    axes.scatter(corners[:, 0], corners[:, 1], s=70, color="#d62728", edgecolors="black", linewidths=0.8, zorder=6)
+    for vertex in patch.irregular:
+        x, y = uv[vertex.vertex]
+        colour = DEFICIT_COLOUR if vertex.valence < REGULAR_VALENCE[vertex.location] else EXCESS_COLOUR
+        if vertex.location == "corner":
+            axes.scatter([x], [y], s=260, facecolors="none", edgecolors=colour, linewidths=2.2, zorder=7)
+            continue
+        marker = "s" if vertex.location == "side" else "o"
+        axes.scatter([x], [y], s=90, marker=marker, color=colour, edgecolors="black", linewidths=0.8, zorder=7)
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    pad = 0.12 * float((hi - lo).max())
+    axes.set_xlim(lo[0] - pad, hi[0] + pad)
+    axes.set_ylim(lo[1] - pad, hi[1] + pad)
+    if title is None:
+        params = "  ".join(f"{k}={v}" for k, v in patch.params.items())
+        title = f"{patch.pattern}   sides {list(patch.sides)}   F={patch.n_faces}\n{params}"
+    figure.suptitle(title, fontsize=12)
+    figure.savefig(os.fspath(path), format="png")
