@@ -14,7 +14,7 @@ import numpy as np
 
 from .patch import QuadPatch
 
-__all__ = ["draw_patch", "SIDE_COLOURS", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
+__all__ = ["draw_patch", "draw_patches", "SIDE_COLOURS", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
 
 SIDE_COLOURS = {4: ("#2ca02c", "#9467bd", "#8c564b", "#17becf"), 3: ("#2ca02c", "#9467bd", "#17becf")}
 SIDE_NAMES = {4: "BRTL", 3: "BRL"}
@@ -38,15 +38,27 @@ def draw_patch(patch: QuadPatch, path: str | os.PathLike, *, size: tuple[int, in
     title : str, optional
         Defaults to the pattern, the side counts and the parameters.
     """
-    import matplotlib
+    draw_patches([patch], path, size=size, titles=[title])
 
-    matplotlib.use("Agg", force=False)
-    from matplotlib.collections import PolyCollection
+
+def draw_patches(patches, path: str | os.PathLike, *, size: tuple[int, int] | None = None, titles=None) -> None:
+    """Write a PNG with several patches side by side (see :func:`draw_patch`)."""
     from matplotlib.figure import Figure
 
     dpi = 100
-    figure = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
-    axes = figure.add_axes((0.03, 0.03, 0.94, 0.87))
+    width, height = size or (600 * len(patches), 640)
+    figure = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    titles = titles or [None] * len(patches)
+    for index, (patch, title) in enumerate(zip(patches, titles)):
+        axes = figure.add_subplot(1, len(patches), index + 1)
+        _draw(axes, patch, title)
+    figure.tight_layout()
+    figure.savefig(os.fspath(path), format="png")
+
+
+def _draw(axes, patch: QuadPatch, title: str | None) -> None:
+    from matplotlib.collections import PolyCollection
+
     axes.set_aspect("equal")
     axes.axis("off")
     uv = patch.uv
@@ -85,5 +97,4 @@ def draw_patch(patch: QuadPatch, path: str | os.PathLike, *, size: tuple[int, in
     if title is None:
         params = "  ".join(f"{k}={v}" for k, v in patch.params.items())
         title = f"{patch.pattern}   sides {list(patch.sides)}   F={patch.n_faces}\n{params}"
-    figure.suptitle(title, fontsize=12)
-    figure.savefig(os.fspath(path), format="png")
+    axes.set_title(title, fontsize=11)
