@@ -23,6 +23,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 from PySide6.QtGui import QUndoCommand, QUndoStack
+from quadcore.network import NetworkError
 
 from .document import Document, PatchRecord, SideRecord
 
@@ -36,6 +37,7 @@ __all__ = [
     "MakePatch",
     "DeleteItems",
     "run",
+    "NetworkError",
 ]
 
 
@@ -231,8 +233,6 @@ class MakePatch(NetworkCommand):
     def __init__(self, doc: Document, items: Sequence) -> None:
         super().__init__(doc, "Make patch")
         if len(items) not in (3, 4):
-            from quadcore.network import NetworkError
-
             raise NetworkError(f"a patch has 3 or 4 corners, got {len(items)}")
         self.items = [("corner", doc.handle("corner", int(i))) if np.ndim(i) == 0
                       else ("point", np.asarray(i, dtype=float).copy()) for i in items]
@@ -271,8 +271,6 @@ class MakePatch(NetworkCommand):
                         created_corners.append(cid)
                         corner_ids.append(cid)
                 if len(set(corner_ids)) != len(corner_ids):
-                    from quadcore.network import NetworkError
-
                     raise NetworkError("a patch's corners must all be different")
                 side_ids = []
                 for a, b in zip(corner_ids, corner_ids[1:] + corner_ids[:1]):

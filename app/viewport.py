@@ -221,6 +221,59 @@ class Viewport:
             out[ok] = self._lift * self._vertex_normals[ids]
         return out
 
+    def _lifted_quads(self, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """Quad vertices lifted enough that the surface cannot poke through.
+
+        A quad's face is a chord plane between four surface points, so it
+        sinks below a convex surface by about its size squared over the
+        curvature radius: large quads (near irregular vertices, or coarse
+        counts) need more lift than the fixed one. Interior vertices are
+        lifted by a fraction of their incident edge length on top of it;
+        boundary vertices keep the base lift so they stay on the drawn sides.
+        """
+        points = np.asarray(points, dtype=float)
+        faces = np.asarray(faces, dtype=np.int64)
+        edges = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
+        lengths = np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=1)
+        total = np.zeros(len(points))
+        count = np.zeros(len(points))
+        np.add.at(total, edges.ravel(), np.repeat(lengths, 2))
+        np.add.at(count, edges.ravel(), 1.0)
+        mean_len = total / np.maximum(count, 1.0)
+        # Edges used by one face are on the boundary.
+        key = np.sort(edges, axis=1)
+        _, inverse, uses = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        on_boundary = np.zeros(len(points), dtype=bool)
+        on_boundary[key[uses[inverse.ravel()] == 1].ravel()] = True
+        extra = np.where(on_boundary, 0.0, 0.12 * mean_len)
+        base = self._lift_dir(points)
+        scale = 1.0 + extra / self._lift if self._lift > 0 else np.ones(len(points))
+        return points + base * scale[:, None]
+
+    def _odd_fill(self, outline: np.ndarray) -> pv.PolyData:
+        """A warning-coloured cap over a patch that has no quads.
+
+        Concentric rings from the boundary to its centre, projected onto the
+        surface and lifted like quads, so the cap follows the curvature
+        instead of cutting through the model as a flat fan would.
+        """
+        n = len(outline)
+        centre = outline.mean(axis=0)
+        rings = [outline + (centre - outline) * t for t in (0.0, 0.25, 0.5, 0.75)]
+        pts = np.vstack(rings + [centre[None]])
+        if self.surface is not None:
+            pts[n:] = self.surface.project(pts[n:])[0]
+        pts = pts + self._lift_dir(pts) * 1.2
+        cells = []
+        for r in range(3):
+            a = r * n + np.arange(n)
+            b = r * n + (np.arange(n) + 1) % n
+            cells.append(np.column_stack([a, b, b + n]))
+            cells.append(np.column_stack([a, b + n, a + n]))
+        a = 3 * n + np.arange(n)
+        cells.append(np.column_stack([a, 3 * n + (np.arange(n) + 1) % n, np.full(n, 4 * n)]))
+        return pv.PolyData(pts, _faces_to_cells(np.vstack(cells)))
+
     def _show(self, slot: dict, name: str, mesh: pv.PolyData, style: dict) -> None:
         """Show ``mesh`` in the actor ``slot[name]``, reusing it when it exists.
 
@@ -306,7 +359,7 @@ class Viewport:
         slot = self._patch_actors.setdefault(key, {})
         if points is not None and faces is not None and len(faces):
             self._drop(slot, "odd")
-            pts = self._lifted(points)
+            pts = self._lifted_quads(points, faces)
             mesh = pv.PolyData(pts, _faces_to_cells(faces))
             color = STYLE["quad_face_selected"] if state == "selected" else STYLE["quad_face"]
             self._show(slot, "quads", mesh, dict(
@@ -330,11 +383,7 @@ class Viewport:
             self._drop(slot, "quads")
             self._drop(slot, "irregular")
             if outline is not None and len(outline) >= 3:
-                loop = self._lifted(outline)
-                n = len(loop)
-                pts = np.vstack([loop, loop.mean(axis=0)])
-                tris = np.column_stack([np.arange(n), (np.arange(n) + 1) % n, np.full(n, n)])
-                fill = pv.PolyData(pts, _faces_to_cells(tris))
+                fill = self._odd_fill(np.asarray(outline, dtype=float))
                 self._show(slot, "odd", fill, dict(
                     color=STYLE["odd_patch_fill"], opacity=0.55, name=f"patch-{key}",
                     pickable=True, lighting=False))

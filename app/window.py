@@ -60,6 +60,7 @@ SURFACE_FILTER = "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.off *.glb *.gltf);;All
 SESSION_FILTER = "quadfill sessions (*.json);;All files (*)"
 MESH_FILTER = "Wavefront OBJ (*.obj);;Stanford PLY (*.ply)"
 RECENT_MAX = 8
+PLURAL = {"corner": "corners", "side": "sides", "patch": "patches"}
 
 
 class _ViewportEvents(QObject):
@@ -676,7 +677,7 @@ class MainWindow(QMainWindow):
         if self.doc is None or self.selection is None:
             return
         kind, key = self.selection
-        command = cmd.DeleteItems(self.doc, **{kind + "s": [key]})
+        command = cmd.DeleteItems(self.doc, **{PLURAL[kind]: [key]})
         self.selection = None
         self.run(command)
         self.inspector.show_selection(self.doc, None)

@@ -200,6 +200,19 @@ def test_delete_and_undo_restore_the_network_exactly(qtbot, window):
     assert_same_meshes(patch_arrays(net), before)
 
 
+def test_deleting_a_selected_patch_keeps_its_sides(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (pid,) = net.patches
+    window.select(("patch", pid))
+    qtbot.keyClick(window, Qt.Key_Delete)
+    assert not net.patches and len(net.sides) == 4
+    assert window.viewport.drawn_patches == []
+    assert window.selection is None
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert len(net.patches) == 1
+
+
 def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot, window):
     make_rect_by_clicks(qtbot, window)
     window.set_tool("select")

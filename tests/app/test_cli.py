@@ -1,0 +1,61 @@
+"""``quadfill`` on the command line: headless render/export and bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from app_helpers import REPO
+
+
+def quadfill(*args, cwd=None):
+    # A real process: what a pipeline sees, exit status and streams included.
+    return subprocess.run([sys.executable, "-m", "app", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd or REPO, timeout=120)
+
+
+def test_export_writes_the_welded_quad_mesh(tmp_path, demo_files):
+    from quadcore.session import load_session
+
+    _, session = demo_files
+    for suffix in (".obj", ".ply"):
+        out = tmp_path / f"mesh{suffix}"
+        result = quadfill("export", session, "-o", out)
+        assert result.returncode == 0, result.stderr
+        assert out.stat().st_size > 0
+    expected = load_session(session).predicted_face_count()
+    faces = [l for l in (tmp_path / "mesh.obj").read_text().splitlines() if l.startswith("f ")]
+    assert len(faces) == expected
+    assert all(len(f.split()) == 5 for f in faces)  # quads only
+    assert f"({expected} quads)" in result.stdout or "quads" in result.stdout
+
+
+def test_render_writes_a_png_of_the_requested_size(tmp_path, demo_files):
+    from PIL import Image
+
+    _, session = demo_files
+    out = tmp_path / "shot.png"
+    result = quadfill("render", session, "-o", out, "--size", "320x200")
+    assert result.returncode == 0, result.stderr
+    assert Image.open(out).size == (320, 200)
+
+
+@pytest.mark.parametrize("args, status", [
+    (["render", "nope.json", "-o", "x.png"], 1),
+    (["export", "nope.json", "-o", "x.obj"], 1),
+    (["render", "SESSION", "-o", "x.png", "--size", "huge"], 2),
+    (["export", "SESSION", "-o", "x.stl"], 1),
+    (["export", "BROKEN", "-o", "x.obj"], 1),
+])
+def test_bad_input_is_one_line_and_no_traceback(tmp_path, demo_files, args, status):
+    _, session = demo_files
+    broken = tmp_path / "broken.json"
+    broken.write_text(session.read_text()[:200])
+    args = [str(session) if a == "SESSION" else str(broken) if a == "BROKEN" else a for a in args]
+    result = quadfill(*args, cwd=tmp_path)
+    assert result.returncode == status
+    assert "Traceback" not in result.stderr
+    assert result.stderr.strip().count("\n") <= 2  # argparse adds a usage line
+    assert "error" in result.stderr

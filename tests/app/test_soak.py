@@ -1,0 +1,99 @@
+"""A few hundred random edits with undo and redo; the model's invariants after each."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+from PySide6.QtGui import QUndoStack
+
+from app import commands as cmd
+from app.document import Document
+from app_helpers import ASSETS
+
+
+def check_invariants(doc):
+    net = doc.network
+    for sid, side in net.sides.items():
+        assert all(c in net.corners for c in side.corners)
+        users = net.side_patches(sid)
+        assert len(users) <= 2 and all(p in net.patches for p in users)
+    for pid, patch in net.patches.items():
+        assert patch.n_sides in (3, 4)
+        assert all(s in net.sides for s in patch.sides)
+        mesh = net.patch_mesh(pid)
+        odd = sum(net.patch_counts(pid)) % 2 == 1
+        assert (mesh is None) == (net.problem(pid) is not None)
+        if odd:
+            assert mesh is None
+        if mesh is not None:
+            assert mesh.faces.shape[1] == 4 and np.isfinite(mesh.points).all()
+    welded = net.welded_mesh()
+    assert welded.n_faces == net.predicted_face_count()
+
+
+def snapshot(doc):
+    net = doc.network
+    return (sorted((doc.handle("corner", c), tuple(np.round(k.position, 12))) for c, k in net.corners.items()),
+            sorted((doc.handle("side", s), v.count) for s, v in net.sides.items()),
+            sorted((doc.handle("patch", p), tuple(doc.handle("side", s) for s in v.sides))
+                   for p, v in net.patches.items()))
+
+
+def test_random_edits_with_undo_redo_keep_the_model_valid():
+    rng = random.Random(1234)
+    doc = Document.open_surface(ASSETS / "demo_surface.ply")
+    stack = QUndoStack()
+    net = doc.network
+    # A 3x3 grid of candidate corner spots on the front of the pebble.
+    spots = []
+    for x in (-0.6, -0.1, 0.4):
+        for z in (-0.25, 0.05, 0.35):
+            hit = doc.surface.ray_pick(np.array([x + 1e-4, -5.0, z + 1e-4]), np.array([0.0, 1.0, 0.0]))
+            spots.append(hit.points[0])
+    history = []
+    refused = 0
+    for step in range(300):
+        action = rng.choice(["corner", "patch", "patch", "count", "count", "delete", "parity",
+                             "undo", "undo", "redo"])
+        try:
+            if action == "corner":
+                cmd.run(stack, cmd.AddCorner(doc, spots[rng.randrange(len(spots))] + rng.uniform(-0.03, 0.03)))
+            elif action == "patch" and len(net.corners) >= 3:
+                corners = rng.sample(sorted(net.corners), rng.choice([3, 4]) if len(net.corners) >= 4 else 3)
+                cmd.run(stack, cmd.MakePatch(doc, corners))
+            elif action == "count" and net.sides:
+                s = rng.choice(sorted(net.sides))
+                cmd.run(stack, cmd.SetCount(doc, s, max(1, net.side(s).count + rng.choice([-2, -1, 1, 2]))))
+            elif action == "delete" and net.corners:
+                kind = rng.choice(["corner", "side", "patch"])
+                table = {"corner": net.corners, "side": net.sides, "patch": net.patches}[kind]
+                if table:
+                    cmd.run(stack, cmd.DeleteItems(doc, **{{"corner": "corners", "side": "sides", "patch": "patches"}[kind]: [rng.choice(sorted(table))]}))
+            elif action == "parity" and net.odd_patches():
+                cmd.run(stack, cmd.FixParity(doc))
+            elif action == "undo" and stack.canUndo():
+                stack.undo()
+            elif action == "redo" and stack.canRedo():
+                stack.redo()
+        except cmd.NetworkError:
+            refused += 1  # an invalid random patch: refused with the model unchanged
+        check_invariants(doc)
+        history.append((stack.index(), snapshot(doc)))
+    # Walking the whole history back and forth reproduces every state.
+    states = {}
+    for index, snap in history:
+        states.setdefault(index, snap)
+    final = snapshot(doc)
+    top = stack.index()
+    while stack.canUndo():
+        stack.undo()
+        check_invariants(doc)
+    assert not net.corners and not net.sides and not net.patches
+    while stack.index() < top:
+        stack.redo()
+    assert snapshot(doc) == final
+    assert refused < 300
+    # The walk really built networks, not just refused edits.
+    assert max(len(snap[2]) for _, snap in history) >= 3
+    assert sum(1 for _, snap in history if snap[2]) > 50
