@@ -73,9 +73,9 @@ def _print_text(patch: QuadPatch) -> None:
         print(f"  vertex {v.vertex}: valence {v.valence} ({v.location})")
 
 
-def _write(path: str, writer, *data) -> None:
+def _write(path: str, write) -> None:
     try:
-        writer(path, *data)
+        write()
     except OSError as error:
         raise InvalidSides(f"cannot write {path}: {error.strerror or error}") from None
 
@@ -98,11 +98,12 @@ def main(argv: list[str] | None = None) -> int:
 
             from .export import write_obj
 
-            _write(args.output, write_obj, np.column_stack((patch.uv, np.zeros(patch.n_vertices))), patch.faces)
+            points = np.column_stack((patch.uv, np.zeros(patch.n_vertices)))
+            _write(args.output, lambda: write_obj(args.output, points, patch.faces))
         if args.png:
             from .draw import draw_patch
 
-            _write(args.png, draw_patch, patch)
+            _write(args.png, lambda: draw_patch(patch, args.png))
     except InvalidSides as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT

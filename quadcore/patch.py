@@ -350,22 +350,6 @@ def _signature(layout: CoarseLayout, rotation: int, mirrored: bool) -> frozenset
     return frozenset(blocks)
 
 
-def _control_choices(pattern: Pattern, s: tuple[int, ...]) -> Iterator[dict[str, int]]:
-    names = pattern.control_names
-
-    def walk(index: int, chosen: dict[str, int]):
-        if index == len(names):
-            yield pattern.resolve_controls(s, chosen)
-            return
-        name = names[index]
-        partial = pattern.resolve_controls(s, chosen)
-        lo, hi = pattern.control_ranges(s, {**partial, name: 0} if name != "alpha" else partial)[name]
-        for value in range(lo, hi + 1):
-            yield from walk(index + 1, {**chosen, name: value})
-
-    yield from walk(0, {})
-
-
 def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterator[Alternative]:
     """Every way of filling the same sides, for an editor to step through.
 
@@ -400,7 +384,7 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     for name, r, m in order:
         pattern = PATTERNS[name]
         s = _pattern_sides(sides, r, m)
-        choices = _control_choices(pattern, s) if all_controls else [pattern.resolve_controls(s, {})]
+        choices = pattern.control_choices(s) if all_controls else [pattern.resolve_controls(s, {})]
         for controls in choices:
             layout, _ = pattern.layout(s, controls)
             signature = (name, _signature(layout, r, m))

@@ -235,6 +235,23 @@ class Pattern:
                 ranges[name] = (0, params[axis.total] - others)
         return ranges
 
+    def control_choices(self, sides: Sequence[int]):
+        """Every valid, complete set of controls for these (pattern-frame) sides."""
+        span = self.alpha_range(sides) if self.has_free_alpha else None
+        for alpha in range(span[0], span[1] + 1) if span else [None]:
+            params = self.solve(sides, alpha)
+            per_axis = []
+            for axis in self.axes:
+                named = [p.control for p in axis.parts if p.control]
+                total = params[axis.total]
+                shares = (c for c in itertools.product(range(total + 1), repeat=len(named)) if sum(c) <= total)
+                per_axis.append([dict(zip(named, c)) for c in shares])
+            for combo in itertools.product(*per_axis):
+                controls = {} if alpha is None else {"alpha": alpha}
+                for amounts in combo:
+                    controls.update(amounts)
+                yield controls
+
     def layout(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[CoarseLayout, dict[str, int]]:
         """The full coarse layout (core plus padding) and the paper's parameters."""
         params = self.solve(sides, controls.get("alpha"))

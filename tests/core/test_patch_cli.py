@@ -1,0 +1,83 @@
+"""``python -m quadcore``: summary, OBJ and PNG output, one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import quadcore
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "quadcore", *map(str, args)], capture_output=True, text=True)
+
+
+def test_summary_names_pattern_params_faces_and_irregular_vertices():
+    result = run(10, 2, 2, 2)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert "pattern: rect-3" in lines
+    assert "params: alpha=3 pX=1 pY=1" in lines
+    assert "faces: 16" in lines
+    assert "irregular vertices: 4" in lines
+    assert sum("valence" in line for line in lines) == 4
+
+
+def test_json_output_matches_the_api():
+    result = run(10, 5, 3, "--json")
+    summary = json.loads(result.stdout)
+    patch = quadcore.quadrangulate([10, 5, 3])
+    assert summary["pattern"] == "tri-3" and summary["faces"] == patch.n_faces
+    assert summary["params"] == patch.params
+    assert sorted(v["valence"] for v in summary["irregular"]) == sorted(v.valence for v in patch.irregular)
+
+
+def test_obj_holds_the_patch_with_uv_as_xy(tmp_path):
+    path = tmp_path / "patch.obj"
+    assert run(6, 2, 1, 1, "-o", path).returncode == 0
+    vertices, faces = [], []
+    for line in path.read_text().splitlines():
+        if line.startswith("v "):
+            vertices.append([float(x) for x in line.split()[1:]])
+        elif line.startswith("f "):
+            faces.append([int(x.split("/")[0]) - 1 for x in line.split()[1:]])
+    patch = quadcore.quadrangulate([6, 2, 1, 1])
+    assert np.allclose(np.array(vertices)[:, :2], patch.uv) and np.allclose(np.array(vertices)[:, 2], 0)
+    assert np.array_equal(np.array(faces), patch.faces)
+
+
+def test_png_drawing_is_written(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")  # noqa: F841 - a project dependency
+    from matplotlib.image import imread
+
+    path = tmp_path / "patch.png"
+    assert run(13, 4, 4, 3, "--png", path).returncode == 0
+    image = imread(path)
+    assert image.shape[0] > 300 and image.shape[1] > 300
+    # The paper's colours are there: blue valence-5 and orange valence-3 markers.
+    rgb = image[..., :3]
+    orange = (rgb[..., 0] > 0.9) & (np.abs(rgb[..., 1] - 0.5) < 0.1) & (rgb[..., 2] < 0.2)
+    blue = (rgb[..., 2] > 0.7) & (rgb[..., 0] < 0.25) & (np.abs(rgb[..., 1] - 0.37) < 0.1)
+    assert orange.sum() > 50 and blue.sum() > 50
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((10, 2, 2, 1), "odd number"),
+        ((10, 2, "x", 2), "whole number"),
+        ((4, 0, 2, 2), "at least 1"),
+        ((2, 2), "3 or 4 sides"),
+        ((10, 4, 4, "--control", "alpha=9"), "valid values for these sides are 0..3"),
+        ((10, 4, 4, "--control", "alpha"), "NAME=VALUE"),
+        ((10, 2, 2, 2, "-o", "/nonexistent-dir/p.obj"), "cannot write /nonexistent-dir/p.obj"),
+    ],
+)
+def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):
+    result = run(*args)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert message in result.stderr and result.stderr.startswith("error: ")

@@ -1,0 +1,92 @@
+"""Controls move irregular vertices as the paper's Fig. 3 says; alternatives list every way."""
+
+import numpy as np
+import pytest
+
+import quadcore
+from patch_checks import assert_valid_patch
+
+
+def _interior(patch, valence=None):
+    return np.array(
+        [patch.uv[v.vertex] for v in patch.irregular if v.location == "interior" and valence in (None, v.valence)]
+    )
+
+
+def test_padding_split_between_opposite_sides_moves_irregular_vertices_in_parallel():
+    sides = [9, 7, 5, 5]  # rect 2 with pX = 4, pY = 4
+    left = quadcore.quadrangulate(sides, pX_left=3)
+    right = quadcore.quadrangulate(sides, pX_left=1)
+    shift = _interior(left) - _interior(right)
+    assert left.pattern == right.pattern == "rect-2"
+    assert (shift[:, 0] > 0.05).all(), "more strips along L push the core towards R"
+    low = quadcore.quadrangulate(sides, pY_bottom=1)
+    high = quadcore.quadrangulate(sides, pY_bottom=3)
+    assert ((_interior(high) - _interior(low))[:, 1] > 0.05).all()
+
+
+def test_padding_in_the_middle_moves_the_valence_3_pair_apart():
+    sides = [20, 3, 6, 3]  # rect 3 with pX = 5
+    apart = _interior(quadcore.quadrangulate(sides, pX_middle=3, pX_left=1), valence=3)
+    close = _interior(quadcore.quadrangulate(sides, pX_middle=0, pX_left=2), valence=3)
+    assert np.linalg.norm(apart[0] - apart[1]) > 2 * np.linalg.norm(close[0] - close[1])
+
+
+@pytest.mark.parametrize("sides, pattern", [([14, 4, 4], "tri-2"), ([14, 5, 3], "tri-3")])
+def test_alpha_trades_bottom_padding_for_side_padding(sides, pattern):
+    patch = quadcore.quadrangulate(sides)
+    lo, hi = patch.control_ranges["alpha"]
+    low, high = quadcore.quadrangulate(sides, alpha=lo), quadcore.quadrangulate(sides, alpha=hi)
+    assert low.pattern == high.pattern == pattern
+    assert high.params["pB"] - low.params["pB"] == hi - lo
+    assert high.params["pR"] < low.params["pR"]
+    assert_valid_patch(low, sides, default_controls=False)
+    assert_valid_patch(high, sides, default_controls=False)
+
+
+def test_defaults_keep_irregular_vertices_inside_when_one_strip_must_choose():
+    # rect 1 has its valence-3 corner at T/L: a single pY strip goes along T, a single pX strip along L.
+    patch = quadcore.quadrangulate([3, 3, 2, 2])
+    assert patch.controls == {"pX_left": 1, "pY_bottom": 0}
+    assert all(v.location == "interior" for v in patch.irregular)
+
+
+def test_controls_round_trip_through_the_patch():
+    patch = quadcore.quadrangulate([21, 6, 7, 4])
+    again = quadcore.quadrangulate(
+        patch.sides, pattern=patch.pattern, rotation=patch.rotation, mirrored=patch.mirrored, **patch.controls
+    )
+    assert np.array_equal(again.faces, patch.faces) and np.allclose(again.uv, patch.uv)
+
+
+def test_forcing_a_pattern_the_rule_would_not_pick():
+    # The paper picks tri 3 for [10, 5, 3]; patchgen would use its tri 2, which also fits R != L.
+    assert quadcore.quadrangulate([10, 5, 3]).pattern == "tri-3"
+    forced = quadcore.quadrangulate([10, 5, 3], pattern="tri-2")
+    assert forced.pattern == "tri-2"
+    assert_valid_patch(forced, [10, 5, 3], default_controls=False)
+
+
+def test_alternatives_start_with_the_papers_choice_and_list_other_patterns_and_orientations():
+    found = list(quadcore.alternatives([10, 5, 3]))
+    assert (found[0].pattern, found[0].rotation, found[0].mirrored) == ("tri-3", 0, False)
+    assert {"tri-2", "tri-3"} <= {a.pattern for a in found}
+    for alternative in found:
+        patch = alternative.build()
+        assert_valid_patch(patch, [10, 5, 3], default_controls=False)
+
+
+def test_alternatives_of_symmetric_sides_are_listed_once():
+    assert len(list(quadcore.alternatives([2, 2, 2, 2]))) == 1
+    assert len(list(quadcore.alternatives([3, 3, 3, 3]))) == 1
+    # [4, 2, 2]: tri 1 and its mirror image are the same patch.
+    mirrored = [a for a in quadcore.alternatives([4, 2, 2]) if a.pattern == "tri-1"]
+    assert len(mirrored) == 1
+
+
+def test_all_controls_enumerates_every_control_choice():
+    sides = [12, 3, 4, 3]  # rect 3: pX = 3 shared by left/middle/right, pY = 2 by bottom/top
+    choices = [a for a in quadcore.alternatives(sides, all_controls=True) if (a.pattern, a.rotation, a.mirrored) == ("rect-3", 0, False)]
+    # (pX_left, pX_middle) with left + middle <= 3: 10 ways; pY_bottom 0..2: 3 ways.
+    assert len(choices) == 30
+    assert len({tuple(sorted(a.controls.items())) for a in choices}) == 30
