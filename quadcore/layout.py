@@ -356,7 +356,6 @@ class CoarseLayout:
         t = (rank / np.repeat(counts, inner_count))[:, None]
         uv[n_coarse : n_coarse + n_edge_inner] = pos[first] + t * (pos[last] - pos[first])
 
-        ids = np.arange(n_total, dtype=np.int64)
         faces = np.empty((n_faces, 4), dtype=np.int64)
         vertex_start = n_coarse + n_edge_inner
         face_start = 0
@@ -367,7 +366,9 @@ class CoarseLayout:
             nu, nv = bottom.size - 1, left.size - 1
             n_inner = (nu - 1) * (nv - 1)
             grid = np.empty((nu + 1, nv + 1), dtype=np.int64)
-            grid[1:-1, 1:-1] = ids[vertex_start : vertex_start + n_inner].reshape(nu - 1, nv - 1)
+            # Outer sums write straight into their destination: a temporary the
+            # size of the block would cost as much again in fresh memory pages.
+            np.add.outer(np.arange(nu - 1) * (nv - 1), np.arange(vertex_start, vertex_start + nv - 1), out=grid[1:-1, 1:-1])
             grid[:, 0] = bottom
             grid[-1, :] = line(c1, c2)
             grid[:, -1] = line(c3, c2)
@@ -388,7 +389,8 @@ class CoarseLayout:
                 rise = pos[c3] + s * (pos[c2] - pos[c3]) - lower
                 out = uv[vertex_start : vertex_start + n_inner].reshape(nu - 1, nv - 1, 2)
                 for k in (0, 1):
-                    out[..., k] = lower[:, k, None] + rise[:, k, None] * t
+                    np.multiply.outer(rise[:, k], t, out=out[..., k])
+                    out[..., k] += lower[:, k, None]
             vertex_start += n_inner
 
         loop = self.boundary[::-1] if reverse else self.boundary
