@@ -41,6 +41,8 @@ import itertools
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
+import numpy as np
+
 from .errors import InvalidSides
 from .layout import CoarseLayout, chord_members
 
@@ -82,8 +84,6 @@ class Pattern:
     name: str
     n_sides: int
     axes: tuple[_Axis, ...]
-    #: valences of the interior irregular vertices once every side is padded
-    interior_irregular: Mapping[int, int]
     #: sides in the order their padding strips are laid (innermost first)
     strip_order: tuple[int, ...]
 
@@ -273,14 +273,8 @@ def _balanced(total: int, parts: int):
 
 
 def _check_integer(what: str, value) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) and not _is_numpy_int(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise InvalidSides(f"{what} must be a whole number, got {value!r} ({type(value).__name__})")
-
-
-def _is_numpy_int(value) -> bool:
-    import numpy as np
-
-    return isinstance(value, np.integer)
 
 
 def _check_range(pattern: str, name: str, value: int, lo: int, hi: int) -> None:
@@ -328,7 +322,6 @@ class RegularGrid(Pattern):
     name = "rect-0"
     n_sides = 4
     axes = ()
-    interior_irregular = {}
     strip_order = ()
 
     def solve(self, sides, alpha=None):
@@ -348,7 +341,6 @@ class RectPattern1(Pattern):
     name = "rect-1"
     n_sides = 4
     axes = (_RECT_X, _RECT_Y)
-    interior_irregular = {3: 1, 5: 1}
     strip_order = _RECT_ORDER
 
     def solve(self, sides, alpha=None):
@@ -370,7 +362,6 @@ class RectPattern2(Pattern):
     name = "rect-2"
     n_sides = 4
     axes = (_RECT_X, _RECT_Y)
-    interior_irregular = {3: 1, 5: 1}
     strip_order = _RECT_ORDER
 
     def solve(self, sides, alpha=None):
@@ -393,7 +384,6 @@ class RectPattern3(Pattern):
     name = "rect-3"
     n_sides = 4
     axes = (_RECT_X_SPLIT, _RECT_Y)
-    interior_irregular = {3: 2, 5: 2}
     strip_order = _RECT_ORDER
 
     def solve(self, sides, alpha=None):
@@ -416,7 +406,6 @@ class RectPattern4(Pattern):
     name = "rect-4"
     n_sides = 4
     axes = (_RECT_X_SPLIT, _RECT_Y)
-    interior_irregular = {3: 2, 5: 2}
     strip_order = _RECT_ORDER
 
     def solve(self, sides, alpha=None):
@@ -450,7 +439,6 @@ class TriPattern1(Pattern):
     name = "tri-1"
     n_sides = 3
     axes = (_Axis("pB", (_strip(0),)), _Axis("pR", (_strip(1),)), _Axis("pL", (_strip(2),)))
-    interior_irregular = {3: 1}
     strip_order = _TRI_ORDER
 
     def solve(self, sides, alpha=None):
@@ -472,7 +460,6 @@ class _TriWithFreeAlpha(Pattern):
 
     n_sides = 3
     strip_order = _TRI_ORDER
-    interior_irregular = {3: 2, 5: 1}
 
     @property
     def has_free_alpha(self) -> bool:
