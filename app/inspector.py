@@ -71,6 +71,7 @@ class Inspector(QWidget):
         self.control_boxes: dict[str, QSpinBox] = {}
         self.alternatives: QComboBox | None = None
         self._alternative_controls: list[dict] = []
+        self._alternatives_cache: dict[tuple, list] = {}
 
         layout = QVBoxLayout(self)
         self.title = QLabel("Nothing selected")
@@ -250,10 +251,18 @@ class Inspector(QWidget):
             return
         quad = mesh.quad
         ranges = dict(quad.control_ranges)
-        try:
-            alts = list(quadcore.alternatives(list(quad.sides)))
-        except quadcore.InvalidSides:
-            alts = []
+        key = tuple(quad.sides)
+        alts = self._alternatives_cache.get(key)
+        if alts is None:
+            # Listing alternatives builds every feasible pattern: a few ms,
+            # too much to repeat on every spinbox step of the same counts.
+            try:
+                alts = list(quadcore.alternatives(list(quad.sides)))
+            except quadcore.InvalidSides:
+                alts = []
+            if len(self._alternatives_cache) > 256:
+                self._alternatives_cache.clear()
+            self._alternatives_cache[key] = alts
         alt_controls = [{"pattern": a.pattern, "rotation": a.rotation, "mirrored": a.mirrored}
                         for a in alts]
         current = {"pattern": quad.pattern, "rotation": quad.rotation, "mirrored": quad.mirrored}

@@ -312,13 +312,23 @@ class Viewport:
             How to colour it.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        self._sides[key] = points
+        color = STYLE["side_" + state] if state else STYLE["side"]
+        width = STYLE["side_width"] * (1.6 if state == "selected" else 1.0)
         slot = self._side_actors.setdefault(key, {})
+        previous = self._sides.get(key)
+        if previous is not None and "line" in slot and previous.shape == points.shape \
+                and np.array_equal(previous, points):
+            # Same curve (a count step does not move it): restyle only.
+            prop = slot["line"].GetProperty()
+            prop.SetColor(*color)
+            prop.SetLineWidth(width)
+            if render:
+                self.plotter.render()
+            return
+        self._sides[key] = points
         if len(points) < 2:
             self._drop(slot, "line")
         else:
-            color = STYLE["side_" + state] if state else STYLE["side"]
-            width = STYLE["side_width"] * (1.6 if state == "selected" else 1.0)
             line = _polyline(points + 1.5 * self._lift_dir(points))
             self._show(slot, "line", line, dict(color=color, line_width=width, pickable=False,
                                                 lighting=False, name=f"side-{key}"))
