@@ -212,10 +212,12 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
         (r, m) for r, m in _symmetries(n) if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
     ]
     # Orientations in the paper's order come first: there the paper's rule applies.
+    if pattern is None:
+        for r, m in candidates:
+            s = _pattern_sides(sides, r, m)
+            if _in_paper_order(s):
+                return select_pattern(s), r, m
     in_order = [rm for rm in candidates if _in_paper_order(_pattern_sides(sides, *rm))]
-    if pattern is None and in_order:
-        r, m = in_order[0]
-        return select_pattern(_pattern_sides(sides, r, m)), r, m
     for r, m in in_order + [rm for rm in candidates if rm not in in_order]:
         s = _pattern_sides(sides, r, m)
         if pattern is None:
