@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QEvent, QObject, QSettings, QStandardPaths, Qt, QTimer
+from PySide6.QtCore import QEvent, QEventLoop, QObject, QSettings, QStandardPaths, Qt, QTimer
 from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
@@ -307,21 +307,54 @@ class MainWindow(QMainWindow):
         self._update_title()
 
     def _load_with_progress(self, what: str, work):
-        """Run ``work()`` showing a busy indicator for a long load.
+        """Run ``work()`` in a worker thread while the window keeps painting.
 
-        The surface loader and the session loader are single calls into
-        compiled code, so the window shows a busy dialog and keeps painting
-        it rather than a percentage it cannot know.
+        Loading a surface of a million triangles (reading it, welding it,
+        building its spatial queries) takes seconds. It runs in a thread;
+        the GUI thread spins a local event loop behind a window-modal busy
+        dialog, so the window repaints and the user cannot start a second
+        edit meanwhile. The loaders are numpy/VTK code that builds new
+        objects only, so nothing is shared with the GUI thread until the
+        result is handed back.
+
+        Returns
+        -------
+        object
+            What ``work`` returned; its exception is re-raised here.
         """
+        from concurrent.futures import ThreadPoolExecutor
+
         dialog = QProgressDialog(f"Loading {what}…", None, 0, 0, self)
+        dialog.setWindowTitle("quadfill")
         dialog.setWindowModality(Qt.WindowModal)
-        dialog.setMinimumDuration(400)
+        # Shown only if the load is not over in 0.3 s; a busy bar (range 0-0)
+        # animates by itself, so nothing has to drive it from here.
+        dialog.setMinimumDuration(0)
+        dialog.reset()
         QApplication.setOverrideCursor(Qt.WaitCursor)
-        try:
-            return work()
-        finally:
-            QApplication.restoreOverrideCursor()
-            dialog.close()
+        loop = QEventLoop()
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="quadfill-load") as pool:
+            future = pool.submit(work)
+            timer = QTimer()
+            timer.setInterval(20)
+            timer.timeout.connect(lambda: loop.quit() if future.done() else None)
+            timer.start()
+            QTimer.singleShot(300, lambda: None if future.done() else dialog.show())
+            try:
+                if not future.done():
+                    loop.exec()
+            finally:
+                timer.stop()
+                QApplication.restoreOverrideCursor()
+                dialog.close()
+                dialog.deleteLater()
+            return future.result()
+
+    @staticmethod
+    def _load_surface(path) -> Surface:
+        surface = Surface.load(path)
+        surface.build_queries()  # the slow part of a big mesh, off the GUI thread too
+        return surface
 
     def open_surface(self, path) -> bool:
         """Open a surface with an empty network; errors go to a dialog.
@@ -334,7 +367,7 @@ class MainWindow(QMainWindow):
         if not self._maybe_keep_changes():
             return False
         try:
-            surface = self._load_with_progress(Path(path).name, lambda: Surface.load(path))
+            surface = self._load_with_progress(Path(path).name, lambda: self._load_surface(path))
         except (SurfaceError, OSError, ValueError) as error:
             self.error_dialog("Cannot open surface", str(error))
             return False

@@ -393,3 +393,30 @@ def test_tool_shortcuts(qtbot, window, tool, key):
     qtbot.keyClick(window, key)
     assert window.tool == tool
     assert window.hint_label.text()
+
+
+def test_long_load_keeps_the_window_responsive(qtbot, window, monkeypatch):
+    import time
+
+    from PySide6.QtCore import QTimer
+
+    from app.window import MainWindow
+
+    real = MainWindow._load_surface
+
+    def slow(path):
+        time.sleep(1.0)  # stands in for reading and indexing a 1M-triangle mesh
+        return real(path)
+
+    monkeypatch.setattr(MainWindow, "_load_surface", staticmethod(slow))
+    ticks = []
+    timer = QTimer()
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start(50)
+    try:
+        assert window.open_surface(ASSETS / "demo_surface.ply")
+    finally:
+        timer.stop()
+    # The GUI thread kept handling events through the whole load.
+    assert len(ticks) >= 10
+    assert max(b - a for a, b in zip(ticks, ticks[1:])) < 0.5
