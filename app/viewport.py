@@ -241,10 +241,13 @@ class Viewport:
         np.add.at(count, edges.ravel(), 1.0)
         mean_len = total / np.maximum(count, 1.0)
         # Edges used by one face are on the boundary.
-        key = np.sort(edges, axis=1)
-        _, inverse, uses = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        lo, hi = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
+        key = lo * len(points) + hi  # one integer per undirected edge: a 1-D unique is fast
+        _, inverse, uses = np.unique(key, return_inverse=True, return_counts=True)
+        single = uses[inverse] == 1
         on_boundary = np.zeros(len(points), dtype=bool)
-        on_boundary[key[uses[inverse.ravel()] == 1].ravel()] = True
+        on_boundary[lo[single]] = True
+        on_boundary[hi[single]] = True
         extra = np.where(on_boundary, 0.0, 0.12 * mean_len)
         base = self._lift_dir(points)
         scale = 1.0 + extra / self._lift if self._lift > 0 else np.ones(len(points))
@@ -387,8 +390,12 @@ class Viewport:
                     scalars="rgb", rgb=True, point_size=STYLE["irregular_size"],
                     render_points_as_spheres=True, pickable=False, name=f"irregular-{key}",
                     lighting=False))
-            else:
-                self._drop(slot, "irregular")
+                slot["irregular"].SetVisibility(True)
+            elif "irregular" in slot:
+                # Hidden, not removed: stepping a count often toggles a patch
+                # between the regular grid and a pattern with irregular
+                # vertices, and re-adding an actor costs far more than this.
+                slot["irregular"].SetVisibility(False)
         else:
             self._drop(slot, "quads")
             self._drop(slot, "irregular")
