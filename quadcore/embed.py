@@ -15,8 +15,18 @@ depend on where the patch lies on the surface:
 
 :func:`embed_patch` then places the boundary (given, shared with the
 neighbours), interpolates the interior, and alternates smoothing with
-projection onto the surface, as Sketch Retopo does.  Every output vertex is a
-closest point of the surface.
+projection onto the surface, as Sketch Retopo does.  Every output vertex lies
+on the surface (in a surface triangle, to rounding).
+
+Closest-point projection folds quads over sharp creases: every point in the
+wedge of a crease has its closest point on the crease line, so the points of
+a patch that straddles one pile up there (on Fandisk, scaled Jacobians down
+to about -0.9), and smoothing cannot spread them again because each round
+projects them back.  A patch that comes out folded is therefore embedded a
+second time, projecting along a normal field (the boundary's surface
+normals carried inside by the same transfinite interpolant) with more
+smoothing rounds, and the better of the two is kept.  Patches that do not
+fold, nearly all on smooth surfaces, pay nothing for this.
 """
 
 from __future__ import annotations
@@ -312,21 +322,71 @@ def embed_patch(topology: PatchTopology, side_points, surface, *, side_triangles
             raise ValueError(f"side has {len(ids) - 1} edges in the patch but {len(points) - 1} points were given")
         positions[ids] = points
     triangles = np.full(topology.n_vertices, -1, dtype=np.int64)
-    interior = topology.interior
-    if len(interior):
-        positions[interior] = topology.interpolation @ positions
-        for round_index in range(rounds + 1):
-            if round_index:
-                positions[interior] = topology.smooth(positions)
-            positions[interior], triangles[interior] = surface.project(positions[interior])
     # The boundary is on the surface already; its triangle ids are needed
-    # only for the quality normals.
+    # for the quality normals and the projection directions.
     if side_triangles is None:
         boundary = np.flatnonzero(topology.boundary_mask)
         triangles[boundary] = surface.closest_points(positions[boundary]).triangles
     else:
         for ids, side in zip(topology.side_vertices, side_triangles):
             triangles[ids] = side
+    interior = topology.interior
+    if not len(interior):
+        return _embedded(topology, positions, triangles, surface)
+    start = topology.interpolation @ positions
+    positions[interior] = start
+    for round_index in range(rounds + 1):
+        if round_index:
+            positions[interior] = topology.smooth(positions)
+        positions[interior], triangles[interior] = surface.project(positions[interior])
+    embedded = _embedded(topology, positions, triangles, surface)
+    if embedded.min_scaled_jacobian > 0:
+        return embedded
+    # Closest points fold the patch.  Across a crease they pile up on the
+    # crease line (every point in the crease's wedge has its closest point on
+    # it), and smoothing cannot pull them apart again because each round
+    # projects them back there.  Project along a normal field instead: the
+    # surface normals of the boundary carried into the interior by the same
+    # transfinite interpolant as the positions, so the lines of projection
+    # turn gradually from one face's normal to the other's and spread the
+    # points over both faces.  Keep whichever embedding is better.
+    field = np.zeros((topology.n_vertices, 3))
+    boundary = topology.boundary_mask
+    field[boundary] = surface.face_normals[triangles[boundary]]
+    directions = topology.interpolation @ field
+    positions = positions.copy()
+    triangles = triangles.copy()
+    positions[interior] = start
+    # Only folded patches get here: afford more rounds, since the smoothing
+    # is what pulls apart points that a crease had gathered.
+    for round_index in range(UNFOLD_ROUNDS_FACTOR * max(rounds, 1) + 1):
+        if round_index:
+            positions[interior] = topology.smooth(positions)
+        positions[interior], triangles[interior] = _project_along(surface, positions[interior], directions)
+    along = _embedded(topology, positions, triangles, surface)
+    return along if along.min_scaled_jacobian > embedded.min_scaled_jacobian else embedded
+
+
+#: Rounds of the embedding along the normal field, per round of the
+#: closest-point embedding it replaces.
+UNFOLD_ROUNDS_FACTOR = 5
+
+#: How much farther than the closest point a projection along the normal
+#: field may move a point (beyond that, the closest point is used).
+PROJECTION_REACH = 3.0
+
+
+def _project_along(surface, points: np.ndarray, directions: np.ndarray):
+    """Project points onto the surface along their directions, by closest point where that finds nothing."""
+    closest = surface.closest_points(points)
+    reach = PROJECTION_REACH * closest.distances + 1e-6 * surface.mean_edge_length
+    along, triangles, found = surface.project_along(points, directions, reach)
+    along[~found] = closest.points[~found]
+    triangles[~found] = closest.triangles[~found]
+    return along, triangles
+
+
+def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
     normals = surface.face_normals[triangles][topology.faces].sum(axis=1)
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     return EmbeddedPatch(topology, positions, triangles, scaled_jacobians(positions, topology.faces, normals))

@@ -248,6 +248,7 @@ class Surface:
         self._queries = None
         self._ray_queries = None
         self._vertex_tree = None
+        self._triangle_tree = None
         self._edge_graph = None
         self._face_normals = None
         corners = points[triangles]
@@ -430,6 +431,95 @@ class Surface:
         """
         answer = self.closest_points(queries)
         return answer.points, answer.triangles
+
+    def _ensure_triangle_tree(self):
+        """KD-tree of triangle centroids and the largest centroid-to-corner distance."""
+        if self._triangle_tree is None:
+            corners = self.points[self.triangles]
+            centroids = corners.mean(axis=1)
+            reach = float(np.linalg.norm(corners - centroids[:, None], axis=2).max())
+            self._triangle_tree = (cKDTree(centroids), reach)
+        return self._triangle_tree
+
+    def project_along(self, queries, directions, max_distance) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Move points onto the surface along given lines instead of to the closest point.
+
+        Each query moves along the line through it with its direction (either
+        way) to the nearest surface point where the surface faces that
+        direction (the triangle's normal and the direction make an angle under
+        about 84 degrees), no farther than ``max_distance``.  Near a crease
+        this spreads points over both faces where closest points would pile
+        them up on the crease.
+
+        Parameters
+        ----------
+        queries : array_like of shape (n, 3)
+        directions : array_like of shape (n, 3)
+            Need not be normalised; a zero direction finds nothing.
+        max_distance : float or array_like of shape (n,)
+            How far each query may move.
+
+        Returns
+        -------
+        points : ndarray of shape (n, 3)
+            Hit points, exactly in their triangle (the query itself where
+            there is no hit).
+        triangles : ndarray of shape (n,)
+            Triangle hit, -1 where there is none.
+        found : ndarray of bool, shape (n,)
+        """
+        queries = np.ascontiguousarray(np.atleast_2d(queries), dtype=np.float64)
+        directions = np.asarray(directions, dtype=np.float64).reshape(queries.shape)
+        n = len(queries)
+        lengths = np.linalg.norm(directions, axis=1)
+        unit = directions / np.where(lengths > 0, lengths, 1.0)[:, None]
+        reach = np.broadcast_to(np.asarray(max_distance, dtype=np.float64), (n,))
+        reach = np.where(lengths > 0, reach, 0.0)
+        points, triangles = queries.copy(), np.full(n, -1, dtype=np.int64)
+        if n == 0:
+            return points, triangles, np.zeros(0, dtype=bool)
+        tree, triangle_reach = self._ensure_triangle_tree()
+        candidates = tree.query_ball_point(queries, reach + triangle_reach)
+        counts = np.fromiter((len(c) for c in candidates), dtype=np.int64, count=n)
+        if counts.sum() == 0:
+            return points, triangles, np.zeros(n, dtype=bool)
+        faces = np.fromiter((f for c in candidates for f in c), dtype=np.int64, count=int(counts.sum()))
+        owners = np.repeat(np.arange(n), counts)
+        d = unit[owners]
+        facing = (self._face_normals[faces] * d).sum(axis=1) > 0.1
+        faces, owners, d = faces[facing], owners[facing], d[facing]
+        # Moeller-Trumbore, on the whole line through the query.
+        a, b, c = (self.points[self.triangles[faces, k]] for k in range(3))
+        e1, e2 = b - a, c - a
+        p = np.cross(d, e2)
+        det = (e1 * p).sum(axis=1)
+        ok = np.abs(det) > 1e-300
+        inverse = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        s = queries[owners] - a
+        u = (s * p).sum(axis=1) * inverse
+        q = np.cross(s, e1)
+        v = (d * q).sum(axis=1) * inverse
+        t = (e2 * q).sum(axis=1) * inverse
+        tolerance = 1e-9
+        hit = ok & (u >= -tolerance) & (v >= -tolerance) & (u + v <= 1 + tolerance) & (np.abs(t) <= reach[owners])
+        if not hit.any():
+            return points, triangles, np.zeros(n, dtype=bool)
+        faces, owners, u, v, t = faces[hit], owners[hit], u[hit], v[hit], t[hit]
+        # Nearest hit of every query along its line.
+        order = np.lexsort((np.abs(t), owners))
+        first = order[np.r_[True, owners[order][1:] != owners[order][:-1]]]
+        owner, face = owners[first], faces[first]
+        u, v = np.clip(u[first], 0.0, 1.0), np.clip(v[first], 0.0, 1.0)
+        total = u + v
+        scale = np.where(total > 1.0, 1.0 / np.where(total > 1.0, total, 1.0), 1.0)
+        u, v = u * scale, v * scale
+        corners = self.points[self.triangles[face]]
+        points[owner] = corners[:, 0] + u[:, None] * (corners[:, 1] - corners[:, 0]) \
+            + v[:, None] * (corners[:, 2] - corners[:, 0])
+        triangles[owner] = face
+        found = np.zeros(n, dtype=bool)
+        found[owner] = True
+        return points, triangles, found
 
     def ray_pick(self, origins, directions) -> RayHits:
         """First intersection of rays with the surface.

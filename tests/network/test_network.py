@@ -32,7 +32,7 @@ def test_every_vertex_is_on_the_surface_and_the_mesh_is_welded(networks, name, t
     assert mesh.n_faces == sum(network.patch_mesh(p).quad.n_faces for p in network.patches)
 
 
-@pytest.mark.parametrize("name", ["bunny", "spot"])
+@pytest.mark.parametrize("name", ["bunny", "spot", "fandisk"])
 def test_quads_face_along_the_surface_normal_without_folds(networks, name):
     network = networks[name, False]
     for p in network.patches:
@@ -45,6 +45,50 @@ def test_triangle_patches_on_a_smooth_surface_do_not_fold(networks):
     network = networks["bunny", True]
     assert all(network.patch_mesh(p).min_scaled_jacobian > 0 for p in network.patches)
     assert {network.patch_mesh(p).pattern[:3] for p in network.patches} == {"tri"}
+
+
+def test_triangle_patches_across_fandisk_creases_do_not_fold(networks):
+    # Some of these patches straddle the 90-degree creases, where closest
+    # points pile up on the crease line and used to fold quads over it.
+    network = networks["fandisk", True]
+    assert all(network.patch_mesh(p).min_scaled_jacobian > 0 for p in network.patches)
+
+
+def _straddling_network(surface, inset, drop, count, skew, triangles):
+    """Patches across Fandisk's straight crease between its top face (z = 0) and its side face (x = max)."""
+    x = surface.bounds[1, 0]
+    network = PatchNetwork(surface)
+    y0, y1 = 16.6, 17.2
+    c = [network.add_corner([x - inset, y0, 0.0]), network.add_corner([x, y0 + skew, -drop]),
+         network.add_corner([x, y1 + skew, -drop]), network.add_corner([x - inset, y1, 0.0])]
+    sides = [network.add_side(c[i], c[(i + 1) % 4], count) for i in range(4)]
+    if triangles:
+        diagonal = network.add_side(c[0], c[2], count)
+        network.add_patch([sides[0], sides[1], diagonal])
+        network.add_patch([diagonal, sides[2], sides[3]])
+    else:
+        network.add_patch(sides)
+    return network
+
+
+@pytest.mark.parametrize("triangles", [False, True])
+@pytest.mark.parametrize("inset, drop", [(0.4, 0.3), (0.3, 0.4), (0.6, 0.2), (0.2, 0.45)])
+def test_patches_straddling_one_crease_between_flat_faces_do_not_fold(surfaces, inset, drop, triangles):
+    surface = surfaces["fandisk"]
+    top, side = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    for count in (4, 10, 16):
+        network = _straddling_network(surface, inset, drop, count, 0.2, triangles)
+        corners = [network.corner(c) for c in network.corners]
+        # Two corners on each flat face: the patches fold the crease between them.
+        assert sorted(int(np.argmax([surface.face_normals[c.triangle] @ top, surface.face_normals[c.triangle] @ side]))
+                      for c in corners) == [0, 0, 1, 1]
+        mesh = check_welded(network)
+        assert surface.closest_points(mesh.points).distances.max() < ON_SURFACE * surface.diagonal
+        for p in network.patches:
+            quads = network.patch_mesh(p)
+            normals = surface.face_normals[quads.embedded.triangles]
+            assert (normals @ top > 0.99).any() and (normals @ side > 0.99).any()  # on both faces
+            assert quads.min_scaled_jacobian > 0, f"{count} edges a side: patch {p} folds over the crease"
 
 
 def test_side_points_are_shared_exactly(networks):

@@ -90,3 +90,24 @@ def test_real_meshes_load(surfaces):
     assert surfaces["bunny"].n_triangles == 69451
     assert surfaces["fandisk"].n_triangles == 12946
     assert MESHES.is_dir()
+
+
+def test_project_along_moves_points_along_their_lines_onto_facing_triangles(surfaces):
+    fandisk = surfaces["fandisk"]
+    x = fandisk.bounds[1, 0]
+    # Below the crease between the top face (z = 0) and the side face (x = max), inside the solid.
+    queries = np.array([[x - 0.2, 17.0, -0.1], [x - 0.2, 17.0, -0.1], [x - 0.2, 17.0, -0.1]])
+    diagonal = np.array([1.0, 0.0, 1.0])
+    directions = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], diagonal])
+    points, triangles, found = fandisk.project_along(queries, directions, 1.0)
+    assert found.all()
+    assert np.allclose(points, [[x - 0.2, 17.0, 0.0], [x, 17.0, -0.1], [x - 0.1, 17.0, 0.0]], atol=1e-12)
+    assert fandisk.closest_points(points).distances.max() < 1e-12
+    assert np.allclose(np.cross(points - queries, directions), 0, atol=1e-12)  # on each query's line
+    # A point whose closest point is the crease line itself: along the diagonal it still lands on a face.
+    assert (fandisk.face_normals[triangles] @ diagonal > 0).all()
+    # Out of reach, or no facing triangle along the line: nothing found, the query comes back.
+    far, _, none = fandisk.project_along(queries[:1], [[0.0, 0.0, 1.0]], 0.05)
+    assert not none.any() and np.array_equal(far, queries[:1])
+    sideways, _, none = fandisk.project_along([[x - 0.2, 17.0, 0.0]], [[0.0, 1.0, 0.0]], 0.05)
+    assert not none.any()
