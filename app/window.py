@@ -79,6 +79,12 @@ class _ViewportEvents(QObject):
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
         w = self.window
         t = event.type()
+        if t in (QEvent.KeyPress, QEvent.KeyRelease):
+            # VTK's own key bindings ('w' wireframe, 'e'/'q' exit, 'j'/'t'
+            # style, '3' stereo, ...) would surprise an artist or stop the
+            # viewport; the editor's keys are window shortcuts, which Qt
+            # has already matched before the key reaches this widget.
+            return True
         try:
             if t == QEvent.MouseButtonPress and event.button() == Qt.LeftButton:
                 self.press_pos = event.position()

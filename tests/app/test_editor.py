@@ -420,3 +420,18 @@ def test_long_load_keeps_the_window_responsive(qtbot, window, monkeypatch):
     # The GUI thread kept handling events through the whole load.
     assert len(ticks) >= 10
     assert max(b - a for a, b in zip(ticks, ticks[1:])) < 0.5
+
+
+def test_vtk_key_bindings_do_not_reach_the_viewport(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    before = grab(window)
+    for key in (Qt.Key_W, Qt.Key_3, Qt.Key_J, Qt.Key_E, Qt.Key_Q):
+        qtbot.keyClick(window.plotter, key)
+    assert window.plotter.isVisible()
+    import pyvista as pv
+
+    assert pv.compare_images(grab(window), before) == 0.0  # no wireframe, no stereo
+    # The editor's own shortcuts still work with the viewport focused.
+    window.plotter.setFocus()
+    qtbot.keyClick(window.plotter, Qt.Key_C)
+    assert window.tool == "corner"
