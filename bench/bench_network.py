@@ -104,33 +104,52 @@ def main() -> None:
     # Surfaces of 100k and 1M triangles: subdivided spheres.
     import pyvista as pv
 
-    for resolution, label in ((224, "100k"), (708, "1M")):
+    for resolution, label, repeats in ((224, "100k", 3), (708, "1M", 2)):
         sphere = pv.Sphere(theta_resolution=resolution, phi_resolution=resolution).triangulate()
         path = Path("/tmp") / f"quadfill-bench-sphere-{label}.ply"
         sphere.save(path)
-        start = time.perf_counter()
-        surface = Surface.load(path)
-        loaded = time.perf_counter() - start
-        surface.build_queries()
-        built = time.perf_counter() - start
-        # Near the surface, as projections during embedding are.
-        rng = np.random.default_rng(0)
-        queries = surface.points[rng.integers(0, surface.n_points, 10000)] * (1 + rng.normal(scale=0.01, size=(10000, 1)))
-        t0 = time.perf_counter()
-        surface.closest_points(queries)
-        closest = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        surface.ray_pick([0, 0, 2], [0, 0, -1])
-        ray = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        net = PatchNetwork(surface)
-        a = net.add_corner([0.3, 0.3, 0.3])
-        b = net.add_corner([0.3, -0.3, 0.3])
-        net.add_side(a, b)
-        side_time = time.perf_counter() - t0
-        print(f"{label} triangles ({surface.n_triangles}): load {loaded:.2f} s, load + queries {built:.2f} s, "
-              f"10k closest points {closest * 1e3:.1f} ms, one pick {ray * 1e3:.2f} ms, "
-              f"first side traced {side_time * 1e3:.0f} ms")
+        loads, structures, firsts, nexts, closests, rays = [], {}, [], [], [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            surface = Surface.load(path)
+            loads.append(time.perf_counter() - start)
+            # Each structure on its own (build_queries builds all four).
+            for name, build in (("closest-point AABB", surface._ensure_queries),
+                                ("ray locator", surface._ensure_ray_queries),
+                                ("vertex tree", surface._ensure_vertex_tree),
+                                ("edge graph", lambda: surface.edge_graph)):
+                t0 = time.perf_counter()
+                build()
+                structures.setdefault(name, []).append(time.perf_counter() - t0)
+            # Near the surface, as projections during embedding are.
+            rng = np.random.default_rng(0)
+            queries = surface.points[rng.integers(0, surface.n_points, 10000)] * (
+                1 + rng.normal(scale=0.01, size=(10000, 1)))
+            t0 = time.perf_counter()
+            surface.closest_points(queries)
+            closests.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            surface.ray_pick([0, 0, 2], [0, 0, -1])
+            rays.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            net = PatchNetwork(surface)
+            a = net.add_corner([0.3, 0.3, 0.3])
+            b = net.add_corner([0.3, -0.3, 0.3])
+            net.add_side(a, b)
+            firsts.append(time.perf_counter() - t0)
+            # Sides of an editing session: a tenth of the sphere's diameter.
+            for k in range(5):
+                c = net.add_corner([0.3, 0.3 - 0.1 * (k + 1), 0.3])
+                t0 = time.perf_counter()
+                net.add_side(a if k == 0 else c - 1, c)
+                nexts.append(time.perf_counter() - t0)
+        built = min(loads) + sum(min(v) for v in structures.values())
+        print(f"{label} triangles ({surface.n_triangles}): load {min(loads):.2f} s, load + every query structure "
+              f"{built:.2f} s (" + ", ".join(f"{k} {min(v):.2f} s" for k, v in structures.items()) + "), "
+              f"10k closest points {min(closests) * 1e3:.1f} ms, one pick {min(rays) * 1e3:.2f} ms, "
+              f"first side (0.6 diameters) traced {min(firsts) * 1e3:.0f} ms, "
+              f"then a 0.1-diameter side {min(nexts) * 1e3:.1f} ms best, {np.median(nexts) * 1e3:.1f} ms median "
+              f"(best of {repeats})")
         path.unlink()
 
 

@@ -1,7 +1,7 @@
 """Side curves: polylines that lie on the surface between two corners.
 
 Choice: a *projected and relaxed polyline*.  The curve starts as the shortest
-path along mesh edges (Dijkstra on the edge graph, so it cannot cut through
+path along mesh edges (Dijkstra on the edges near the two corners, so it cannot cut through
 the volume or jump across a gap the way a projected chord can), and is then
 relaxed coarse to fine: resampled uniformly by arc length at 8, 16, 32...
 samples, and at each level a few rounds of moving every inner sample towards
@@ -27,6 +27,9 @@ COARSEST_SAMPLES = 8
 #: Relaxation rounds per level (each one projection of the inner samples);
 #: the coarsest level gets four times as many.
 RELAX_ROUNDS = 6
+#: Path lengths, in chords, that the edge path search tries before the whole
+#: edge graph (plus four mean edge lengths each, for very short sides).
+SEARCH_LIMITS = (1.5, 4.0)
 
 
 class CurveError(ValueError):
@@ -72,23 +75,36 @@ def trace_curve(surface, start, end) -> np.ndarray:
     """
     start = np.asarray(start, dtype=np.float64)
     end = np.asarray(end, dtype=np.float64)
-    source, target = surface.nearest_vertices(np.stack([start, end]))
+    source, target = surface.nearest_triangle_vertices(np.stack([start, end]))
     path = [target]
     if source != target:
         chord = float(np.linalg.norm(end - start))
-        # The search radius bounds the work on large surfaces; a path longer
-        # than a few chords is retried without it.
-        for limit in (4.0 * chord + 4.0 * surface.mean_edge_length, np.inf):
-            distances, predecessors = dijkstra(surface.edge_graph, indices=source, limit=limit,
+        # The search radius bounds the work on large surfaces: only the edges
+        # that a path of the limit's length can use (a small graph, built for
+        # this side alone), the limit growing until a path is found; past the
+        # last, the whole edge graph.  Each limit finds the same shortest path
+        # if it finds one at all.
+        for factor in SEARCH_LIMITS:
+            limit = factor * chord + 4.0 * surface.mean_edge_length
+            graph, vertices = surface.edge_graph_near(source, target, limit)
+            local_source, local_target = np.searchsorted(vertices, [source, target])
+            distances, predecessors = dijkstra(graph, indices=local_source, limit=limit,
                                                return_predecessors=True)
-            if np.isfinite(distances[target]):
+            if np.isfinite(distances[local_target]):
                 break
+        if np.isfinite(distances[local_target]):
+            node = local_target
+            while node != local_source:
+                node = predecessors[node]
+                path.append(int(vertices[node]))
         else:
-            raise CurveError("the two corners lie on parts of the surface that are not connected")
-        node = target
-        while node != source:
-            node = predecessors[node]
-            path.append(node)
+            distances, predecessors = dijkstra(surface.edge_graph, indices=source, return_predecessors=True)
+            if not np.isfinite(distances[target]):
+                raise CurveError("the two corners lie on parts of the surface that are not connected")
+            node = target
+            while node != source:
+                node = predecessors[node]
+                path.append(node)
     path = np.array(path[::-1], dtype=np.int64)
     polyline = np.vstack([start, surface.points[path], end])
     n_samples = int(np.clip(2 * len(path), MIN_SAMPLES, MAX_SAMPLES))

@@ -6,7 +6,8 @@ network and the editor ask of it, many at a time:
 * closest point on the surface, with the id of the triangle it lies in
   (used for projecting corners, side curves and every output vertex);
 * first hit of a ray (used by the editor for picking);
-* nearest mesh vertex and the mesh's edge graph (used to trace side curves).
+* nearest mesh vertex and the mesh's edge graph, whole or near two vertices
+  (used to trace side curves).
 
 The query structures are compiled and are built at most once per surface,
 lazily, on first use.  Closest-point queries use libigl's AABB tree when the
@@ -362,12 +363,15 @@ class Surface:
     def build_queries(self) -> None:
         """Build every query structure now instead of on first use.
 
-        Useful before an interactive session so that the first click does
-        not pay for it.
+        Useful before an interactive session so that the first click (ray
+        picking) and the first side traced (vertex tree and edge graph) do not
+        pay for it.  Each structure is otherwise built on the first query
+        that needs it, and only that one.
         """
         self._ensure_queries()
         self._ensure_ray_queries()
         self._ensure_vertex_tree()
+        self.edge_graph
 
     def _ensure_queries(self) -> None:
         if self._queries is not None:
@@ -552,6 +556,56 @@ class Surface:
         _, ids = self._ensure_vertex_tree().query(np.atleast_2d(queries))
         return np.asarray(ids, dtype=np.int64)
 
+    def nearest_triangle_vertices(self, queries) -> np.ndarray:
+        """For each query, the nearest corner of the triangle holding its closest surface point.
+
+        Unlike :meth:`nearest_vertices` this needs only the closest-point
+        structure, not a vertex tree; for points on the surface it is the
+        nearest vertex of the face they lie in.
+        """
+        queries = np.atleast_2d(np.asarray(queries, dtype=np.float64))
+        answer = self.closest_points(queries)
+        corners = self.triangles[answer.triangles]
+        distances = np.linalg.norm(self.points[corners] - queries[:, None], axis=2)
+        return corners[np.arange(len(queries)), distances.argmin(axis=1)]
+
+    def edge_graph_near(self, a: int, b: int, reach: float):
+        """The mesh edges that a path of length at most ``reach`` from vertex ``a`` to ``b`` can use.
+
+        Every point of such a path satisfies ``|x - a| + |x - b| <= reach``,
+        so the edges with both ends in that ellipsoid hold the shortest path
+        whenever it is no longer than ``reach``.  On a large surface this is
+        a small graph (cut from :attr:`edge_graph` through the vertex tree,
+        both built once), so a shortest-path search on it does not touch the
+        whole mesh.
+
+        Returns
+        -------
+        graph : scipy.sparse.csr_matrix
+            Symmetric edge lengths between the selected vertices.
+        vertices : ndarray of int
+            Mesh vertex id of each row of ``graph`` (increasing).
+        """
+        pa, pb = self.points[a], self.points[b]
+        # The ellipsoid lies in the ball of radius reach / 2 about the midpoint.
+        ball = np.asarray(self._ensure_vertex_tree().query_ball_point(0.5 * (pa + pb), 0.5 * reach * (1 + 1e-12)),
+                          dtype=np.int64)
+        near = self.points[ball]
+        inside = (np.linalg.norm(near - pa, axis=1) + np.linalg.norm(near - pb, axis=1)
+                  <= reach * (1 + 1e-12) + 1e-12 * self.diagonal)
+        vertices = np.union1d(ball[inside], [a, b])
+        graph = self.edge_graph[vertices][:, vertices].tocsr()
+        return graph, vertices
+
+    def _length_graph(self, rows, cols, n, remap=None) -> scipy.sparse.csr_matrix:
+        lengths = np.linalg.norm(self.points[rows] - self.points[cols], axis=1)
+        # Zero-length edges would read as "no edge" in a sparse matrix.
+        lengths = np.maximum(lengths, 1e-12 * max(self.diagonal, 1e-300))
+        if remap is not None:
+            rows, cols = remap[rows], remap[cols]
+        graph = scipy.sparse.coo_matrix((lengths, (rows, cols)), shape=(n, n)).tocsr()
+        return graph.maximum(graph.T).tocsr()
+
     @property
     def edge_graph(self) -> scipy.sparse.csr_matrix:
         """Symmetric sparse matrix of mesh edge lengths (built once)."""
@@ -559,12 +613,7 @@ class Surface:
             t = self.triangles
             rows = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
             cols = np.concatenate([t[:, 1], t[:, 2], t[:, 0]])
-            lengths = np.linalg.norm(self.points[rows] - self.points[cols], axis=1)
-            # Zero-length edges would read as "no edge" in a sparse matrix.
-            lengths = np.maximum(lengths, 1e-12 * max(self.diagonal, 1e-300))
-            graph = scipy.sparse.coo_matrix((lengths, (rows, cols)), shape=(self.n_points,) * 2).tocsr()
-            graph = graph.maximum(graph.T).tocsr()
-            self._edge_graph = graph
+            self._edge_graph = self._length_graph(rows, cols, self.n_points)
         return self._edge_graph
 
     def __repr__(self) -> str:

@@ -111,3 +111,20 @@ def test_project_along_moves_points_along_their_lines_onto_facing_triangles(surf
     assert not none.any() and np.array_equal(far, queries[:1])
     sideways, _, none = fandisk.project_along([[x - 0.2, 17.0, 0.0]], [[0.0, 1.0, 0.0]], 0.05)
     assert not none.any()
+
+
+def test_edge_graph_near_two_vertices_holds_their_shortest_path(surfaces):
+    from scipy.sparse.csgraph import dijkstra
+
+    bunny = surfaces["bunny"]
+    far = bunny.nearest_vertices(bunny.points[100] + [0.02, 0.0, 0.0])[0]
+    a, b = bunny.nearest_triangle_vertices(bunny.points[[100, far]] + 1e-4)
+    assert np.linalg.norm(bunny.points[a] - bunny.points[100]) < 0.005  # a corner of the triangle under the query
+    whole = dijkstra(bunny.edge_graph, indices=a)[b]
+    for reach, found in ((1.05 * whole, True), (0.95 * whole, False)):
+        graph, vertices = bunny.edge_graph_near(a, b, reach)
+        assert len(vertices) < bunny.n_points // 20  # a neighbourhood, not the surface
+        i, j = np.searchsorted(vertices, [a, b])
+        assert vertices[i] == a and vertices[j] == b
+        local = dijkstra(graph, indices=i)[j]
+        assert np.isclose(local, whole) if found else local > whole
