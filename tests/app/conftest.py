@@ -16,8 +16,9 @@ from PySide6.QtWidgets import QMessageBox
 
 from app_helpers import ASSETS
 
-#: Fixed window and camera so that renders and click positions are repeatable.
-WINDOW_SIZE = (1000, 700)
+#: Fixed window and camera so that renders and click positions are repeatable;
+#: the window fits on the virtual screen so every pixel GL draws is owned.
+WINDOW_SIZE = (780, 560)  # inside pytest-xvfb's default 800x600 screen
 FRONT_CAMERA = [(0.0, -6.0, 0.3), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
 
 
