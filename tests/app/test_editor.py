@@ -435,3 +435,35 @@ def test_vtk_key_bindings_do_not_reach_the_viewport(qtbot, window):
     window.plotter.setFocus()
     qtbot.keyClick(window.plotter, Qt.Key_C)
     assert window.tool == "corner"
+
+
+def test_stepping_a_shared_side_regenerates_both_neighbours_only(qtbot, make_window, demo_files):
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    shared = next(s for s in sorted(net.sides) if len(net.side_patches(s)) == 2)
+    w.select(("side", shared))
+    box = w.inspector.count_boxes[shared]
+    before = {p: net.patch_mesh(p).points.copy() for p in net.patches}
+    net.regenerated.clear()
+    box.setValue(box.value() + 2)
+    assert sorted(net.regenerated) == sorted(net.side_patches(shared))
+    for p in net.patches:
+        same = np.array_equal(before[p], net.patch_mesh(p).points) if net.patch_mesh(p) else False
+        assert same == (p not in net.side_patches(shared))
+
+
+def test_save_never_overwrites_the_shipped_demo(qtbot, make_window, monkeypatch, tmp_path):
+    from PySide6.QtWidgets import QFileDialog
+
+    from app.window import DEMO_SESSION
+
+    original = DEMO_SESSION.read_bytes()
+    w = make_window(session=DEMO_SESSION)
+    target = tmp_path / "mine"
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *a, **k: (str(target), "")))
+    side = next(iter(w.doc.network.sides))
+    w.set_count(side, w.doc.network.side(side).count + 2)
+    assert w.save()
+    assert DEMO_SESSION.read_bytes() == original
+    assert (tmp_path / "mine.json").is_file() and w.doc.session_path == (tmp_path / "mine.json").resolve()
