@@ -134,21 +134,33 @@ class Viewport:
         rc.vtkMapper.SetResolveCoincidentTopologyToPolygonOffset()
 
     # ------------------------------------------------------------- surface
-    def set_surface(self, surface) -> None:
+    @staticmethod
+    def surface_mesh(surface) -> pv.PolyData:
+        """The drawable mesh of a surface, with point normals.
+
+        No GL work: the window computes it in its loader thread, because on
+        a million triangles the normals alone take about a second.
+        """
+        mesh = surface.to_polydata()
+        return mesh.compute_normals(cell_normals=False, split_vertices=False,
+                                    auto_orient_normals=False, consistent_normals=False)
+
+    def set_surface(self, surface, mesh: pv.PolyData | None = None) -> None:
         """Show a surface and forget everything drawn over the previous one.
 
         Parameters
         ----------
         surface : quadcore.surface.Surface
             The surface; kept for ray picking and for lifting overlays off it.
+        mesh : pyvista.PolyData, optional
+            Its :meth:`surface_mesh`, if already computed.
         """
         self.clear_network()
         if self._surface_actor is not None:
             self.plotter.remove_actor(self._surface_actor, render=False)
         self.surface = surface
-        mesh = surface.to_polydata()
-        mesh = mesh.compute_normals(cell_normals=False, split_vertices=False,
-                                    auto_orient_normals=False, consistent_normals=False)
+        if mesh is None:
+            mesh = self.surface_mesh(surface)
         self._vertex_normals = np.asarray(mesh.point_data["Normals"], dtype=float)
         self._lift = 1.5e-3 * float(surface.diagonal)
         self._surface_actor = self.plotter.add_mesh(

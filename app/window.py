@@ -295,8 +295,12 @@ class MainWindow(QMainWindow):
         self.viewport.frame_all()
 
     # ---------------------------------------------------------- documents
-    def set_document(self, doc: Document | None) -> None:
-        """Show a new document; the undo history starts afresh."""
+    def set_document(self, doc: Document | None, mesh=None) -> None:
+        """Show a new document; the undo history starts afresh.
+
+        ``mesh`` is the surface's :meth:`Viewport.surface_mesh` if the loader
+        already computed it.
+        """
         if self._unsubscribe is not None:
             self._unsubscribe()
             self._unsubscribe = None
@@ -305,7 +309,7 @@ class MainWindow(QMainWindow):
         self.pending = []
         self.stack.clear()
         if doc is not None:
-            self.viewport.set_surface(doc.surface)
+            self.viewport.set_surface(doc.surface, mesh)
             self._unsubscribe = doc.network.subscribe(self._on_change)
             self._redraw_all()
             scene.home_view(self.viewport, doc.network, render=True)
@@ -362,6 +366,16 @@ class MainWindow(QMainWindow):
         surface.build_queries()  # the slow part of a big mesh, off the GUI thread too
         return surface
 
+    @staticmethod
+    def _load_session(path) -> tuple:
+        network = load_session(path)
+        return network, Viewport.surface_mesh(network.surface)
+
+    @staticmethod
+    def _with_mesh(surface) -> tuple:
+        """The surface and its drawable mesh, both made in the loader thread."""
+        return surface, Viewport.surface_mesh(surface)
+
     def open_surface(self, path) -> bool:
         """Open a surface with an empty network; errors go to a dialog.
 
@@ -373,11 +387,12 @@ class MainWindow(QMainWindow):
         if not self._maybe_keep_changes():
             return False
         try:
-            surface = self._load_with_progress(Path(path).name, lambda: self._load_surface(path))
+            surface, mesh = self._load_with_progress(
+                Path(path).name, lambda: self._with_mesh(self._load_surface(path)))
         except (SurfaceError, OSError, ValueError) as error:
             self.error_dialog("Cannot open surface", str(error))
             return False
-        self.set_document(Document(surface))
+        self.set_document(Document(surface), mesh)
         self._add_recent(path)
         return True
 
@@ -392,13 +407,13 @@ class MainWindow(QMainWindow):
         if not self._maybe_keep_changes():
             return False
         try:
-            network = self._load_with_progress(Path(path).name, lambda: load_session(path))
+            network, mesh = self._load_with_progress(Path(path).name, lambda: self._load_session(path))
         except (SessionError, SurfaceError, NetworkError, OSError, ValueError) as error:
             self.error_dialog("Cannot open session", str(error))
             return False
         doc = Document(network.surface, network)
         doc.session_path = Path(path).resolve()
-        self.set_document(doc)
+        self.set_document(doc, mesh)
         self._add_recent(path)
         return True
 

@@ -92,6 +92,30 @@ def measure(window, label: str) -> None:
     print(f"  our work per step: {_fmt(ours)}, of which the model's regeneration {_fmt(model)}")
 
 
+def load_stall(window, triangles_nsub: int = 8) -> None:
+    """Open a ~1.3M-triangle surface and report the longest pause of the GUI thread."""
+    import tempfile
+
+    import numpy as np
+    import pyvista as pv
+    from PySide6.QtCore import QTimer
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "big.ply"
+        pv.Icosphere(nsub=triangles_nsub).save(path)
+        ticks = []
+        timer = QTimer()
+        timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+        timer.start(10)
+        t0 = time.perf_counter()
+        window.open_surface(path)
+        total = time.perf_counter() - t0
+        timer.stop()
+    gaps = np.diff([t0] + ticks) if ticks else np.array([total])
+    print(f"open a {window.doc.surface.n_triangles}-triangle surface: {total:.2f} s, "
+          f"longest GUI-thread pause {gaps.max() * 1000:.0f} ms (10 ms timer)")
+
+
 def msaa_cost(session) -> None:
     """One frame of the demo scene off screen, without and with 4x multisampling."""
     import pyvista as pv
@@ -156,6 +180,8 @@ def main() -> int:
     else:
         print(f"(no bunny at {bunny_path}: skipped)")
 
+    window.stack.setClean()
+    load_stall(window)
     window.stack.setClean()
     window.close()
     msaa_cost(DEMO_SESSION)
