@@ -97,3 +97,50 @@ def test_random_edits_with_undo_redo_keep_the_model_valid():
     # The walk really built networks, not just refused edits.
     assert max(len(snap[2]) for _, snap in history) >= 3
     assert sum(1 for _, snap in history if snap[2]) > 50
+
+
+def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_window):
+    """The view redraws only what change events name; after any mix of edits,
+    undos and redos it must still show exactly the model."""
+    w = make_window(surface=ASSETS / "demo_surface.ply")
+    rng = random.Random(99)
+    doc, net, vp = w.doc, w.doc.network, w.viewport
+    spots = []
+    for x in (-0.5, 0.0, 0.5):
+        for z in (-0.2, 0.25):
+            hit = doc.surface.ray_pick(np.array([x + 1e-4, -5.0, z + 1e-4]), np.array([0.0, 1.0, 0.0]))
+            spots.append(hit.points[0])
+    most = busy = 0
+    for step in range(80):
+        action = rng.choice(["corner", "patch", "count", "delete", "undo", "redo", "select"])
+        if action == "corner":
+            w.run(cmd.AddCorner(doc, spots[rng.randrange(len(spots))]))
+        elif action == "patch" and len(net.corners) >= 3:
+            w.run(cmd.MakePatch(doc, rng.sample(sorted(net.corners), 3 if len(net.corners) < 4 else rng.choice([3, 4]))))
+        elif action == "count" and net.sides:
+            s = rng.choice(sorted(net.sides))
+            w.set_count(s, max(1, net.side(s).count + rng.choice([-1, 1, 2])))
+        elif action == "delete" and net.sides:
+            w.select(("side", rng.choice(sorted(net.sides))))
+            w.delete_selection()
+        elif action == "undo" and w.stack.canUndo():
+            w.stack.undo()
+        elif action == "redo" and w.stack.canRedo():
+            w.stack.redo()
+        elif action == "select" and net.patches:
+            w.select(("patch", rng.choice(sorted(net.patches))))
+        assert sorted(vp.drawn_patches) == sorted(net.patches), step
+        assert sorted(vp.drawn_sides) == sorted(net.sides), step
+        assert sorted(vp._corners) == sorted(net.corners), step
+        for p in net.patches:
+            slot = vp._patch_actors[p]
+            if net.patch_mesh(p) is None:
+                assert "quads" not in slot and "odd" in slot, step
+            else:
+                drawn = slot["quads"].GetMapper().GetInput()
+                assert drawn.GetNumberOfCells() == net.patch_mesh(p).n_faces, step
+        assert w.figures_label.text() == doc.figures().text()
+        most = max(most, len(net.patches))
+        busy += bool(net.patches)
+    # The walk really exercised patches, not just corners.
+    assert most >= 2 and busy > 20
