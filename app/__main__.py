@@ -109,7 +109,8 @@ def _editor(argv: list[str]) -> int:
         prog="quadfill",
         description="Sketch-and-fill retopology editor. Also: 'quadfill render SESSION -o shot.png' "
                     "and 'quadfill export SESSION -o mesh.obj'.")
-    parser.add_argument("surface", nargs="?", type=Path, help="a triangle mesh to open with an empty network")
+    parser.add_argument("surface", nargs="?", type=Path,
+                        help="a triangle mesh to open with an empty network (a .json opens as a session)")
     parser.add_argument("--session", type=Path, help="a session file to open")
     args = parser.parse_args(argv)
 
@@ -121,6 +122,8 @@ def _editor(argv: list[str]) -> int:
     app.setApplicationName("quadfill")
     app.setOrganizationName("quadfill")
     session, surface = args.session, args.surface
+    if session is None and surface is not None and surface.suffix.lower() == ".json":
+        session, surface = surface, None  # a session given where a surface was expected
     if session is None and surface is None and DEMO_SESSION.is_file():
         session = DEMO_SESSION
     window = MainWindow(surface=surface, session=session)

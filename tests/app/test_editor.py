@@ -68,6 +68,12 @@ def test_click_that_misses_the_surface_does_nothing(qtbot, window):
     window.set_tool("corner")
     qtbot.mouseClick(window.plotter, Qt.LeftButton, Qt.NoModifier, QPoint(5, 5))
     assert len(window.doc.network.corners) == 0
+    # Text is not a file: refused at the door.
+    text = QMimeData()
+    text.setText("hello")
+    enter = QDragEnterEvent(QPoint(50, 50), Qt.CopyAction, text, Qt.LeftButton, Qt.NoModifier)
+    QApplication.sendEvent(window, enter)
+    assert not enter.isAccepted()
     assert window.stack.count() == 0
     assert "Missed" in window.statusBar().currentMessage()
 
@@ -339,15 +345,24 @@ def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_
     assert str(out.resolve()) in w2.recent_files()
 
 
+# PySide marks QDragEnterEvent's only constructor deprecated (Qt 6 has no other).
+@pytest.mark.filterwarnings("ignore:Function.*QDragEnterEvent:DeprecationWarning")
 def test_drop_a_surface_file_opens_it(qtbot, window, tmp_path):
     import shutil
 
     dropped = tmp_path / "dropped.ply"
     shutil.copy(ASSETS / "demo_surface.ply", dropped)
+    from PySide6.QtGui import QDragEnterEvent
+    from PySide6.QtWidgets import QApplication
+
     mime = QMimeData()
     mime.setUrls([QUrl.fromLocalFile(str(dropped))])
-    event = QDropEvent(QPointF(50, 50), Qt.CopyAction, mime, Qt.LeftButton, Qt.NoModifier)
-    window.dropEvent(event)
+    # What Qt delivers during a drag from a file manager: enter, then drop.
+    enter = QDragEnterEvent(QPoint(50, 50), Qt.CopyAction, mime, Qt.LeftButton, Qt.NoModifier)
+    QApplication.sendEvent(window, enter)
+    assert enter.isAccepted()
+    drop = QDropEvent(QPointF(50, 50), Qt.CopyAction, mime, Qt.LeftButton, Qt.NoModifier)
+    QApplication.sendEvent(window, drop)
     assert window.doc.surface.path == dropped.resolve()
     assert len(window.doc.network.corners) == 0
 
