@@ -9,8 +9,8 @@ maps handles to the element's current model id and back
 (:meth:`Document.current` / :meth:`Document.handle`), and a command that
 re-creates an element rebinds its handle (:meth:`Document.rebind`).
 
-The document itself has no Qt widgets, so the headless commands
-(``quadfill render`` / ``export``) and the tests share it with the window.
+The document itself has no Qt widgets, so scripts and the model-level tests
+(the soak test) drive it without a window.
 """
 
 from __future__ import annotations
@@ -123,6 +123,15 @@ class Document:
         patch = self.network.patch(patch_id)
         return PatchRecord(self.handle("patch", patch_id),
                            tuple(self.handle("side", s) for s in patch.sides), dict(patch.controls))
+
+    def exists(self, selection: tuple | None) -> bool:
+        """Whether ``(kind, model id)`` names an element of the network now."""
+        if selection is None:
+            return False
+        kind, key = selection
+        net = self.network
+        table = {"corner": net.corners, "side": net.sides, "patch": net.patches}.get(kind, {})
+        return key in table
 
     def find_side(self, a: int, b: int) -> int | None:
         """Model id of the side joining corners ``a`` and ``b`` (model ids), if any."""

@@ -115,7 +115,7 @@ class Inspector(QWidget):
     def refresh(self) -> None:
         """Bring the shown values up to date with the model."""
         doc, sel = self.doc, self.selection
-        if doc is None or sel is None or not self._exists(sel):
+        if doc is None or not doc.exists(sel):
             self._clear("Nothing selected", self._hint())
             return
         kind, key = sel
@@ -133,12 +133,6 @@ class Inspector(QWidget):
         self._built_for = sel
 
     # -------------------------------------------------------------- helpers
-    def _exists(self, sel) -> bool:
-        kind, key = sel
-        table = {"corner": self.doc.network.corners, "side": self.doc.network.sides,
-                 "patch": self.doc.network.patches}[kind]
-        return key in table
-
     def _hint(self) -> str:
         if self.doc is None:
             return "Open a surface (File ▸ Open Surface) or drop one on the window."

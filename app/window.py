@@ -756,7 +756,7 @@ class MainWindow(QMainWindow):
         if not shiboken6.isValid(self.stack):
             return
         # Undo/redo can remove or re-create the selected element.
-        if self.selection is not None and self.doc is not None and not self.inspector._exists(self.selection):
+        if self.selection is not None and self.doc is not None and not self.doc.exists(self.selection):
             self.selection = None
             self.inspector.show_selection(self.doc, None)
         if self.pending and self.doc is not None:

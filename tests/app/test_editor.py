@@ -68,12 +68,6 @@ def test_click_that_misses_the_surface_does_nothing(qtbot, window):
     window.set_tool("corner")
     qtbot.mouseClick(window.plotter, Qt.LeftButton, Qt.NoModifier, QPoint(5, 5))
     assert len(window.doc.network.corners) == 0
-    # Text is not a file: refused at the door.
-    text = QMimeData()
-    text.setText("hello")
-    enter = QDragEnterEvent(QPoint(50, 50), Qt.CopyAction, text, Qt.LeftButton, Qt.NoModifier)
-    QApplication.sendEvent(window, enter)
-    assert not enter.isAccepted()
     assert window.stack.count() == 0
     assert "Missed" in window.statusBar().currentMessage()
 
@@ -365,6 +359,12 @@ def test_drop_a_surface_file_opens_it(qtbot, window, tmp_path):
     QApplication.sendEvent(window, drop)
     assert window.doc.surface.path == dropped.resolve()
     assert len(window.doc.network.corners) == 0
+    # Text is not a file: refused at the door.
+    text = QMimeData()
+    text.setText("hello")
+    enter = QDragEnterEvent(QPoint(50, 50), Qt.CopyAction, text, Qt.LeftButton, Qt.NoModifier)
+    QApplication.sendEvent(window, enter)
+    assert not enter.isAccepted()
 
 
 def test_unsaved_changes_prompt_on_close(qtbot, window, dialogs):
