@@ -291,6 +291,8 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     np.testing.assert_array_equal(net.patch_mesh(pid).points, before)
 
 
+# pyvista warns about the broken file before the loader turns it into an error.
+@pytest.mark.filterwarnings("ignore:The VTK reader:UserWarning")
 def test_bad_surface_file_shows_an_error_and_keeps_the_document(qtbot, window, dialogs, tmp_path):
     make_rect_by_clicks(qtbot, window)
     doc = window.doc
