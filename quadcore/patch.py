@@ -110,15 +110,8 @@ class QuadPatch:
 
     def side_vertices(self, side: int) -> np.ndarray:
         """Vertex ids along one side, from ``corners[side]`` to the next corner."""
-        n = len(self.sides)
         start = int(np.flatnonzero(self.boundary == self.corners[side])[0])
-        loop = np.concatenate((self.boundary, self.boundary[:1]))
-        stop = start + self.sides[side] + 1
-        if stop > loop.size:
-            loop = np.concatenate((self.boundary, self.boundary))
-        segment = loop[start:stop]
-        assert segment[-1] == self.corners[(side + 1) % n]
-        return segment
+        return np.concatenate((self.boundary, self.boundary))[start : start + self.sides[side] + 1]
 
     @property
     def control_ranges(self) -> dict[str, tuple[int, int]]:

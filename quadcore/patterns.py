@@ -117,15 +117,13 @@ class Pattern:
             return self.alpha_range(sides) is not None
         return self.solve(sides) is not None
 
+    @functools.cached_property
     def _needs(self) -> list[frozenset[int]]:
         """Sides whose strips move each boundary irregular vertex of the core inside.
 
         A vertex inside side ``i`` goes inside with a strip along ``i``; a
         corner between sides ``i - 1`` and ``i`` needs strips along both.
         """
-        cached = getattr(self, "_needs_cache", None)
-        if cached is not None:
-            return cached
         zero = {k: 0 for k in ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")}
         core = self.core(zero, {})
         side_of = {}
@@ -139,7 +137,6 @@ class Pattern:
                 needs.append(frozenset({(k - 1) % self.n_sides, k}))
             elif location == "side":
                 needs.append(frozenset({side_of[v]}))
-        self._needs_cache = needs
         return needs
 
     def resolve_controls(self, sides: Sequence[int], given: Mapping[str, int]) -> dict[str, int]:
@@ -193,7 +190,7 @@ class Pattern:
         best, best_score = None, None
         for combo in itertools.product(*choices_per_axis):
             strips = self._strip_amounts(combo)
-            score = sum(1 for need in self._needs() if any(strips[s] == 0 for s in need))
+            score = sum(1 for need in self._needs if any(strips[s] == 0 for s in need))
             if best_score is None or score < best_score:
                 best, best_score = combo, score
         for amounts in best:
@@ -483,9 +480,9 @@ class _TriWithFreeAlpha(Pattern):
         b, r, l = sides
         if (b + r + l) % 2:
             return None
-        candidates = [a for a in self._alpha_bounds(sides)]
-        lo, hi = max(candidates[0], 0), candidates[1]
-        return (lo, hi) if lo <= hi else None
+        lower, upper = self._alpha_bounds(sides)
+        lo = max(lower, 0)
+        return (lo, upper) if lo <= upper else None
 
 
 class TriPattern2(_TriWithFreeAlpha):
