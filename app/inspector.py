@@ -82,6 +82,7 @@ class Inspector(QWidget):
         layout.addWidget(self.title)
         self.info = QLabel("")
         self.info.setWordWrap(True)
+        self.info.setMinimumWidth(120)  # wrap rather than widen the panel
         self.info.setTextInteractionFlags(Qt.TextSelectableByMouse)
         layout.addWidget(self.info)
         self.problem = QLabel("")
@@ -160,6 +161,7 @@ class Inspector(QWidget):
 
     def _count_box(self, side_id: int) -> QSpinBox:
         box = QSpinBox()
+        box.setMinimumWidth(70)
         box.setRange(1, MAX_COUNT)
         box.setKeyboardTracking(False)  # typing "12" must not step through "1"
         box.setValue(self.doc.network.side(side_id).count)
@@ -205,7 +207,7 @@ class Inspector(QWidget):
         mesh = net.patch_mesh(patch_id)
         self.title.setText(f"Patch {self.doc.handle('patch', patch_id)} ({patch.n_sides} sides)")
         if mesh is not None:
-            params = ", ".join(f"{k}={v}" for k, v in mesh.params.items())
+            params = ", ".join(f"{k}={v}" for k, v in mesh.params.items())  # ", " lets it wrap
             marks = irregular_marks(mesh)
             n3 = sum(1 for _, v in marks if v == 3)
             n5 = sum(1 for _, v in marks if v == 5)
@@ -278,6 +280,8 @@ class Inspector(QWidget):
         self._alternative_controls = alt_controls
         combo = QComboBox()
         combo.setObjectName("alternatives")
+        combo.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        combo.setMinimumContentsLength(8)
         for c in alt_controls:
             combo.addItem(_describe_alternative(c))
         self.alternatives = combo

@@ -169,11 +169,13 @@ class MainWindow(QMainWindow):
         self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
+        # Scroll down, never sideways: labels wrap and fields shrink instead.
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         scroll.setWidget(self.inspector)
         dock = QDockWidget("Inspector", self)
         dock.setObjectName("inspectorDock")
         dock.setWidget(scroll)
-        dock.setMinimumWidth(260)
+        dock.setMinimumWidth(280)
         self.addDockWidget(Qt.RightDockWidgetArea, dock)
 
         self.hint_label = QLabel("")
