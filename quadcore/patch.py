@@ -205,13 +205,14 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
         (r, m) for r, m in _symmetries(n) if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
     ]
     # Orientations in the paper's order come first: there the paper's rule applies.
-    if pattern is None:
-        for r, m in candidates:
-            s = _pattern_sides(sides, r, m)
-            if _in_paper_order(s):
-                return select_pattern(s), r, m
+    # Among them, the one with the largest pattern-frame sides: several
+    # orientations can be in the paper's order (B - T = R - L, say), and
+    # choosing by the sides alone, not by the caller's order, makes every
+    # rotation and mirror of the same input give the same (moved) patch.
     in_order = [rm for rm in candidates if _in_paper_order(_pattern_sides(sides, *rm))]
-    for r, m in in_order + [rm for rm in candidates if rm not in in_order]:
+    in_order.sort(key=lambda rm: _pattern_sides(sides, *rm), reverse=True)
+    others = [rm for rm in candidates if rm not in in_order]
+    for r, m in in_order + others:
         s = _pattern_sides(sides, r, m)
         if pattern is None:
             if _in_paper_order(s):

@@ -3,6 +3,7 @@
 import collections
 import itertools
 
+import numpy as np
 import pytest
 
 import quadcore
@@ -101,3 +102,23 @@ def test_the_papers_example_in_every_rotation():
         assert len(results) == 1, results
     assert quadcore.quadrangulate([10, 2, 2, 2]).pattern == "rect-3"
     assert quadcore.quadrangulate([10, 2, 2]).pattern == "tri-2"
+
+
+def _shape(patch):
+    """What a rotated or mirrored copy of a patch has in common with it."""
+    lengths = np.sort(np.linalg.norm(patch.uv[patch.faces] - patch.uv[np.roll(patch.faces, -1, 1)], axis=-1).ravel())
+    irregular = sorted((v.valence, v.location) for v in patch.irregular)
+    return patch.pattern, patch.n_faces, tuple(irregular), tuple(np.round(lengths, 9))
+
+
+@pytest.mark.parametrize("n, top", [(4, 7), (3, 11)])
+def test_every_rotation_and_mirror_gives_a_congruent_patch(n, top):
+    """A rotated or mirrored input gives the same patch, moved: same quads, same edge lengths."""
+    for sides in itertools.product(range(1, top), repeat=n):
+        if sum(sides) % 2:
+            continue
+        reference = _shape(quadcore.quadrangulate(sides))
+        for r in range(n):
+            rotated = sides[r:] + sides[:r]
+            for moved in (rotated, rotated[::-1]):
+                assert _shape(quadcore.quadrangulate(moved)) == reference, (sides, moved)

@@ -2,7 +2,7 @@
 
 from collections import Counter
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import quadcore
@@ -54,6 +54,7 @@ def test_random_valid_controls_give_valid_patches(sides, data):
 
 @SETTINGS
 @given(even_sides(max_count=60), st.integers(0, 3), st.booleans())
+@example([1, 2, 2, 3], 0, True)  # B - T = R - L in two orientations: once chose differently
 def test_every_rotation_and_mirror_gives_the_same_pattern(sides, shift, mirror):
     n = len(sides)
     moved = sides[shift % n :] + sides[: shift % n]
