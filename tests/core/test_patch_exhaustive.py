@@ -14,20 +14,14 @@ def _even(total_range, n):
     return [s for s in itertools.product(total_range, repeat=n) if sum(s) % 2 == 0]
 
 
-@pytest.mark.parametrize("first", range(1, 13))
-def test_every_rectangle_with_sides_up_to_12(first):
-    for rest in itertools.product(range(1, 13), repeat=3):
-        sides = (first, *rest)
-        if sum(sides) % 2:
-            continue
-        patch = quadcore.quadrangulate(sides)
-        assert patch.pattern == paper_pattern(sides), sides
-        assert_valid_patch(patch, sides)
+# Rectangles with every side in 1..12 and triangles with every side in 1..20,
+# split by the first side so that a failure names a small slice.
+SWEEPS = [(4, 12, first) for first in range(1, 13)] + [(3, 20, first) for first in range(1, 21)]
 
 
-@pytest.mark.parametrize("first", range(1, 21))
-def test_every_triangle_with_sides_up_to_20(first):
-    for rest in itertools.product(range(1, 21), repeat=2):
+@pytest.mark.parametrize("n, top, first", SWEEPS, ids=[f"{n}-sides-first-{f}" for n, _, f in SWEEPS])
+def test_every_even_input_in_range(n, top, first):
+    for rest in itertools.product(range(1, top + 1), repeat=n - 1):
         sides = (first, *rest)
         if sum(sides) % 2:
             continue
