@@ -141,33 +141,6 @@ class CoarseLayout:
         self._arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ build
-    @classmethod
-    def from_chords(
-        cls,
-        n_sides: int,
-        faces: Sequence[tuple[int, int, int, int]],
-        boundary: Sequence[int],
-        corners: Sequence[int],
-        chord_counts: Mapping[Edge, int],
-    ) -> "CoarseLayout":
-        """Build a layout from one count per chord.
-
-        Parameters
-        ----------
-        chord_counts : mapping of (int, int) to int
-            For every chord of the coarse mesh, one of its edges (any
-            orientation) and the count of that chord.
-
-        Raises
-        ------
-        ValueError
-            If a chord is given two counts or none; this is a bug in a
-            pattern's description, never a user error.
-        """
-        members = chord_members(faces, list(chord_counts))
-        counts = {e: count for edges, count in zip(members, chord_counts.values()) for e in edges}
-        return cls(n_sides, faces, boundary, corners, counts)
-
     def with_strip(self, side: int, count: int) -> "CoarseLayout":
         """Return the layout with a padding strip of ``count`` rows along a side.
 
@@ -205,14 +178,6 @@ class CoarseLayout:
             end += len(self.boundary)
         loop = self.boundary + self.boundary
         return loop[start : end + 1]
-
-    def side_counts(self) -> list[int]:
-        """Number of fine edges on each side."""
-        result = []
-        for side in range(self.n_sides):
-            w = self.side_vertices(side)
-            result.append(sum(self.counts[_key(a, b)] for a, b in zip(w, w[1:])))
-        return result
 
     @functools.cached_property
     def n_faces(self) -> int:
