@@ -41,6 +41,11 @@ __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "P
 #: Distinct patch topologies whose precomputation is kept.
 TOPOLOGY_CACHE_SIZE = 512
 
+#: A corner point this close to the surface (relative to the larger of the
+#: surface's diagonal and the point's largest coordinate) is kept as given
+#: rather than replaced by its closest point; see ``PatchNetwork._on_surface``.
+ON_SURFACE_TOLERANCE = 1e-12
+
 
 class NetworkError(ValueError):
     """An edit that would make the network invalid; the network is unchanged."""
@@ -404,6 +409,8 @@ class PatchNetwork:
     def add_corner(self, point) -> int:
         """Add a corner at the surface point closest to ``point``.
 
+        A point already on the surface (to rounding) is kept exactly.
+
         Returns
         -------
         int
@@ -417,14 +424,28 @@ class PatchNetwork:
         return corner_id
 
     def _on_surface(self, point):
+        """The corner position for ``point`` and the triangle it lies in.
+
+        A point already on the surface (no farther from its closest point
+        than rounding, :data:`ON_SURFACE_TOLERANCE` relative to the surface's
+        size and the point's magnitude) is kept exactly as given: projecting
+        is not idempotent to the last bit, and re-placing a corner where it
+        was (undo, redo) must give back exactly the same corner.
+        """
         point = np.asarray(point, dtype=np.float64)
         if point.shape != (3,) or not np.isfinite(point).all():
             raise NetworkError(f"a corner needs a finite 3D point, got {point!r}")
         answer = self.surface.closest_points(point)
+        scale = max(self.surface.diagonal, float(np.abs(point).max()))
+        if answer.distances[0] <= ON_SURFACE_TOLERANCE * scale:
+            return point.copy(), int(answer.triangles[0])
         return answer.points[0].copy(), int(answer.triangles[0])
 
     def move_corner(self, corner_id: int, point) -> None:
         """Move a corner to the surface point closest to ``point``.
+
+        A point already on the surface (to rounding) is kept exactly, so
+        moving a corner back to a position it had restores it bit for bit.
 
         Its sides are traced again (counts kept) and their patches regenerated.
         """

@@ -217,7 +217,14 @@ def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot,
     make_rect_by_clicks(qtbot, window)
     window.set_tool("select")
     net = window.doc.network
-    cid = net.patch_corners(next(iter(net.patches)))[2]
+    # A corner that re-projecting onto the surface would move by a rounding
+    # step (about half the points are such): undo must still put it back
+    # exactly.
+    def reprojected(c):
+        return net.surface.closest_points(net.corner(c).position).points[0]
+
+    cid = next(c for c in net.patch_corners(next(iter(net.patches)))
+               if not np.array_equal(reprojected(c), net.corner(c).position))
     start = net.corner(cid).position.copy()
     before = patch_arrays(net)
     target = front_point(window, 0.25, 0.35)
@@ -233,16 +240,16 @@ def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot,
         QApplication.sendEvent(window.plotter, QMouseEvent(QEvent.MouseMove, QPointF(p), QPointF(p),
                                                            Qt.NoButton, Qt.LeftButton, Qt.NoModifier))
     qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, target))
-    moved = net.corner(cid).position
+    moved = net.corner(cid).position.copy()
     assert np.linalg.norm(moved - target) < 0.05
     assert net.patch_mesh(next(iter(net.patches))) is not None
     assert window.stack.undoText() == "Move corner"
     window.stack.undo()
-    # The model re-projects a moved corner onto the surface, which can land
-    # one rounding step away from where it was: equal to 1e-12, not bitwise.
-    np.testing.assert_allclose(net.corner(cid).position, start, atol=1e-12)
-    after_undo = {k: v for k, v in zip(before, patch_arrays(net).values())}
-    assert_same_meshes(after_undo, before, atol=1e-12)
+    # Undo puts the corner back bit for bit, and so every quad point.
+    assert np.array_equal(net.corner(cid).position, start)
+    assert_same_meshes(patch_arrays(net), before)
+    window.stack.redo()
+    assert np.array_equal(net.corner(cid).position, moved)
 
 
 def test_odd_patch_is_flagged_and_fix_parity_makes_it_even(qtbot, window):

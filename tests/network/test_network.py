@@ -210,6 +210,46 @@ def test_moving_a_corner_regenerates_only_its_patches(surfaces):
     check_welded(network)
 
 
+def test_moving_a_corner_back_restores_it_and_its_quads_bit_for_bit(surfaces):
+    surface = surfaces["bunny"]
+    network = make_grid(surface, "bunny", columns=2, rows=2, count=4)
+    # The centre corner, where re-projecting its position would move it by a
+    # rounding step: the case undo used to get wrong.
+    centre = next(c for c in network.corners if len(network.corner_sides(c)) == 4)
+    origin = network.corner(centre).position.copy()
+    for step in range(1, 20):
+        network.move_corner(centre, origin + step * np.array([0.0003, -0.0002, 0.0]))
+        start = network.corner(centre).position.copy()
+        if not np.array_equal(surface.closest_points(start).points[0], start):
+            break
+    else:
+        pytest.fail("no corner position that re-projecting moves")
+    before = {p: (network.patch_mesh(p).points.copy(), network.patch_mesh(p).faces.copy())
+              for p in network.patches}
+    curves = {s: network.side(s).curve.copy() for s in network.sides}
+    off = start + [0.003, 0.002, 0.004]  # off the surface: projected onto it
+    network.move_corner(centre, off)
+    moved = network.corner(centre).position
+    assert np.linalg.norm(moved - off) > 1e-4
+    assert surface.closest_points(moved).distances[0] < ON_SURFACE * surface.diagonal
+    network.move_corner(centre, start)
+    assert np.array_equal(network.corner(centre).position, start)
+    for s, curve in curves.items():
+        assert np.array_equal(network.side(s).curve, curve)
+    for p, (points, faces) in before.items():
+        mesh = network.patch_mesh(p)
+        assert np.array_equal(mesh.points, points) and np.array_equal(mesh.faces, faces)
+
+
+def test_a_corner_placed_on_the_surface_is_kept_as_given(surfaces):
+    surface = surfaces["spot"]
+    network = PatchNetwork(surface)
+    hit = surface.ray_pick([0.0, -5.0, 0.3], [0.0, 1.0, 0.0])
+    corner = network.add_corner(hit.points[0])
+    assert np.array_equal(network.corner(corner).position, hit.points[0])
+    assert network.corner(corner).triangle == surface.closest_points(hit.points[0]).triangles[0]
+
+
 def test_pattern_controls_regenerate_one_patch(surfaces):
     network = make_grid(surfaces["bunny"], "bunny", columns=2, rows=1, count=4)
     network.update()
