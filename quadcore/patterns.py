@@ -187,23 +187,16 @@ class Pattern:
                 choices.append(amounts)
             choices_per_axis.append(choices)
 
-        best, best_score = None, None
+        best, best_score = resolved, None
         for combo in itertools.product(*choices_per_axis):
-            strips = self._strip_amounts(combo)
+            candidate = dict(resolved)
+            for amounts in combo:
+                candidate.update({k: v for k, v in amounts.items() if k is not None})
+            strips, _ = self._shares(params, candidate)
             score = sum(1 for need in self._needs if any(strips[s] == 0 for s in need))
             if best_score is None or score < best_score:
-                best, best_score = combo, score
-        for amounts in best:
-            resolved.update({k: v for k, v in amounts.items() if k is not None})
-        return resolved
-
-    def _strip_amounts(self, amounts_per_axis: Sequence[Mapping[str | None, int]]) -> dict[int, int]:
-        strips = {side: 0 for side in range(self.n_sides)}
-        for axis, amounts in zip(self.axes, amounts_per_axis):
-            for part in axis.parts:
-                if part.side is not None:
-                    strips[part.side] += amounts[part.control]
-        return strips
+                best, best_score = candidate, score
+        return best
 
     def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
         """Amounts per axis part: strip sizes per side and inner chord counts."""
