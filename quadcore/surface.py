@@ -109,30 +109,110 @@ def _weld(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.nda
     """
     if not np.isfinite(points).all():
         raise SurfaceError("surface has non-finite vertex coordinates")
-    # Adding 0.0 turns -0.0 into 0.0 so that both weld together.
-    keys = np.ascontiguousarray(points + 0.0).view(np.dtype((np.void, 24))).ravel()
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    if len(first) == len(points):
+    n = len(points)
+    if n < 2:
         return points, triangles
-    welded = inverse.ravel()[triangles]
+    # Adding 0.0 turns -0.0 into 0.0 so that both weld together.  Byte-swapped
+    # to integers, the coordinates compare equal exactly when their bits do,
+    # and sort in the byte order of the (x, y, z) record, so the welded
+    # vertices come out in the order np.unique on a 24-byte void view gives
+    # (the weld this replaces).  Numeric sorts release the GIL, so a big
+    # load in a worker thread does not freeze the window; unique on void
+    # keys is also several times slower.
+    keys = np.ascontiguousarray(points + 0.0).view(np.uint64).byteswap()
+    order = np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0]))  # stable
+    ordered = keys[order]
+    starts = np.empty(n, dtype=bool)
+    starts[0] = True
+    np.any(ordered[1:] != ordered[:-1], axis=1, out=starts[1:])
+    if starts.all():
+        return points, triangles
+    # The first of each run of equal keys is its smallest vertex id (stable sort).
+    first = order[starts]
+    inverse = np.empty(n, dtype=np.int64)
+    inverse[order] = np.cumsum(starts) - 1
+    welded = inverse[triangles]
     keep = (welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) & (welded[:, 2] != welded[:, 0])
     return points[first], welded[keep]
 
 
-class _IglQueries:
-    """Closest point and ray queries through libigl's AABB tree."""
+#: Above this many triangles libigl's closest-point tree is built as several
+#: trees of at most :data:`IGL_CHUNK` triangles each: ``AABB.init`` holds the
+#: GIL (about 2 s for a million triangles), which would freeze the editor's
+#: window while a worker thread loads a big surface.
+IGL_SINGLE_TREE_MAX = 1 << 17
+IGL_CHUNK = 1 << 15
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray) -> None:
+
+def _spatial_chunks(centroids: np.ndarray, size: int) -> list[np.ndarray]:
+    """Triangle ids split by median cuts along the longest axis into groups of at most ``size``."""
+    out, todo = [], [np.arange(len(centroids))]
+    while todo:
+        ids = todo.pop()
+        if len(ids) <= size:
+            out.append(np.sort(ids))
+            continue
+        part = centroids[ids]
+        axis = int(np.argmax(part.max(axis=0) - part.min(axis=0)))
+        half = len(ids) // 2
+        order = np.argpartition(part[:, axis], half)
+        todo += [ids[order[half:]], ids[order[:half]]]
+    return out
+
+
+class _IglQueries:
+    """Closest point and ray queries through libigl's AABB tree.
+
+    A big surface gets one tree per spatially compact chunk of triangles
+    (see :data:`IGL_SINGLE_TREE_MAX`); a query then asks only the chunks
+    whose bounding box is nearer than the nearest mesh vertex (an upper
+    bound on the distance to the surface).  Among equally near triangles
+    the first chunk's wins; the closest point on a given triangle is what
+    one tree gives.
+    """
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, vertex_tree=None) -> None:
         import igl
 
         self._points = points
         self._triangles = triangles
-        self._tree = igl.AABB()
-        self._tree.init(points, triangles)
+        self._vertex_tree = vertex_tree
+        if len(triangles) <= IGL_SINGLE_TREE_MAX:
+            self._tree = igl.AABB()
+            self._tree.init(points, triangles)
+            self._chunks = None
+            return
+        self._tree = None
+        self._chunks = []
+        for ids in _spatial_chunks(points[triangles].mean(axis=1), IGL_CHUNK):
+            sub = np.ascontiguousarray(triangles[ids])
+            corners = points[sub.ravel()]
+            tree = igl.AABB()
+            tree.init(points, sub)  # holds the GIL, but briefly
+            self._chunks.append((ids, sub, tree, corners.min(axis=0), corners.max(axis=0)))
 
     def closest(self, queries: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
-        return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
+        if self._chunks is None:
+            squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
+            return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
+        n = len(queries)
+        bound, _ = self._vertex_tree().query(queries)
+        bound = bound * (1 + 1e-9) + 1e-12 * float(np.abs(queries).max() + 1.0)
+        best = np.full(n, np.inf)
+        faces = np.zeros(n, dtype=np.int64)
+        closest = np.array(queries, dtype=np.float64)
+        for ids, sub, tree, low, high in self._chunks:
+            gap = np.linalg.norm(np.maximum(np.maximum(low - queries, queries - high), 0.0), axis=1)
+            ask = np.flatnonzero(gap <= bound)
+            if len(ask) == 0:
+                continue
+            squared, found, points = tree.squared_distance(self._points, sub, queries[ask])
+            better = squared < best[ask]
+            ask = ask[better]
+            best[ask] = squared[better]
+            faces[ask] = ids[found[better]]
+            closest[ask] = points[better]
+        return closest, faces, np.sqrt(np.maximum(best, 0.0))
 
 
 class _VtkQueries:
@@ -378,7 +458,7 @@ class Surface:
             return
         if self._backend_name in ("auto", "igl"):
             try:
-                self._queries = _IglQueries(self.points, self.triangles)
+                self._queries = _IglQueries(self.points, self.triangles, self._ensure_vertex_tree)
                 return
             except ImportError:
                 if self._backend_name == "igl":

@@ -37,6 +37,28 @@ def test_backends_agree(surfaces):
     assert np.allclose(bunny.closest_points(queries).distances, vtk_bunny.closest_points(queries).distances, atol=1e-12)
 
 
+def test_closest_points_through_chunked_trees_agree_with_one_tree(surfaces, monkeypatch):
+    from quadcore import surface as module
+
+    one = surfaces["bunny"]
+    monkeypatch.setattr(module, "IGL_SINGLE_TREE_MAX", 10000)
+    monkeypatch.setattr(module, "IGL_CHUNK", 4096)
+    chunked = Surface(one.points, one.triangles, backend="igl")
+    chunked.build_queries()
+    assert len(chunked._queries._chunks) > 10
+    rng = np.random.default_rng(3)
+    near = one.points[rng.integers(0, one.n_points, 500)] + rng.normal(0, 0.002, (500, 3))
+    far = one.bounds.mean(axis=0) + rng.normal(0, 0.2, (50, 3))
+    for queries in (near, far):
+        a, b = one.closest_points(queries), chunked.closest_points(queries)
+        assert np.array_equal(a.distances, b.distances)
+        same = a.triangles == b.triangles
+        assert same.any()
+        assert np.array_equal(a.points[same], b.points[same])
+        # Elsewhere an equally near triangle, so the same point up to rounding.
+        np.testing.assert_allclose(a.points[~same], b.points[~same], rtol=0, atol=1e-12)
+
+
 def test_ray_pick_returns_the_first_hit(surfaces):
     spot = surfaces["spot"]
     hits = spot.ray_pick([[0, 5, 0.2], [0, -5, 0.2], [5, 5, 5]], [[0, -1, 0], [0, 1, 0], [1, 0, 0]])
@@ -62,6 +84,37 @@ def test_polygons_are_triangulated_and_seams_welded(tmp_path):
                     "f 1 2 3 4\nf 5 6 7 8\n")
     surface = Surface.load(path)
     assert surface.n_triangles == 4 and surface.n_points == 6
+
+
+def _weld_by_unique(points, triangles):
+    """The weld Surface.load used before: np.unique on 24-byte void keys."""
+    keys = np.ascontiguousarray(points + 0.0).view(np.dtype((np.void, 24))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    if len(first) == len(points):
+        return points, triangles
+    welded = inverse.ravel()[triangles]
+    keep = (welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) & (welded[:, 2] != welded[:, 0])
+    return points[first], welded[keep]
+
+
+def test_weld_gives_what_unique_on_void_keys_gave_on_a_mesh_with_seams():
+    import pyvista as pv
+
+    from quadcore.surface import _weld
+
+    mesh = pv.read(MESHES / "spot.obj").triangulate()  # split along its texture seams
+    points = np.asarray(mesh.points, dtype=np.float64)
+    triangles = np.asarray(mesh.faces).reshape(-1, 4)[:, 1:]
+    # Signed zeros weld together; a triangle collapsed by the weld is dropped.
+    points[np.abs(points) < 1e-3] = 0.0
+    points[::5][points[::5] == 0.0] = -0.0
+    # A triangle whose first two corners are distinct copies of one point.
+    points = np.vstack([points, points[triangles[0, 0]]])
+    triangles = np.vstack([triangles, [triangles[0, 0], len(points) - 1, triangles[0, 1]]])
+    expected = _weld_by_unique(points, triangles)
+    got = _weld(points, triangles)
+    assert len(got[0]) < len(points) and len(got[1]) < len(triangles)
+    assert np.array_equal(got[0], expected[0]) and np.array_equal(got[1], expected[1])
 
 
 def test_unreferenced_vertices_are_dropped(surfaces):
