@@ -211,10 +211,12 @@ class Inspector(QWidget):
             marks = irregular_marks(mesh)
             n3 = sum(1 for _, v in marks if v == 3)
             n5 = sum(1 for _, v in marks if v == 5)
+            parts = [f"{n}× valence {v}" for n, v in ((n3, 3), (n5, 5)) if n]
+            if len(marks) > n3 + n5:
+                parts.append(f"{len(marks) - n3 - n5} other")
             self.info.setText(
                 f"pattern {mesh.pattern}\nparameters: {params or '—'}\n"
-                f"{mesh.n_faces} quads; irregular: {n3}× valence 3, {n5}× valence 5"
-                + (f", {len(marks) - n3 - n5} other" if len(marks) > n3 + n5 else "")
+                f"{mesh.n_faces} quads; irregular: {', '.join(parts) or 'none'}"
                 + f"\nscaled Jacobian min {mesh.min_scaled_jacobian:.2f}, "
                   f"mean {mesh.mean_scaled_jacobian:.2f}")
         else:

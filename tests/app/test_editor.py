@@ -491,3 +491,21 @@ def test_save_never_overwrites_the_shipped_demo(qtbot, make_window, monkeypatch,
     assert w.save()
     assert DEMO_SESSION.read_bytes() == original
     assert (tmp_path / "mine.json").is_file() and w.doc.session_path == (tmp_path / "mine.json").resolve()
+
+
+def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
+    make_rect_by_clicks(qtbot, window)
+    net = window.doc.network
+    (rect,) = net.patches
+    assert net.patch_mesh(rect).pattern == "rect-0"
+    info = window.inspector.info.text()
+    assert "irregular: none" in info and "0×" not in info
+    # A triangle always has a valence-3 vertex and, with these counts, no valence 5.
+    window.set_tool("patch")
+    points = [front_point(window, x, z) for x, z in [(0.1, -0.2), (0.6, 0.0), (0.1, 0.25)]]
+    for p in points + points[:1]:
+        click(qtbot, window, p)
+    (tri,) = [p for p in net.patches if net.patch(p).n_sides == 3]
+    assert window.selection == ("patch", tri)
+    info = window.inspector.info.text()
+    assert "irregular: 1× valence 3\n" in info and "valence 5" not in info
