@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -384,11 +385,24 @@ class Surface:
         except OSError as error:
             raise SurfaceError(f"cannot read surface file {str(path)!r}: {error}") from error
         try:
-            mesh = pv.read(path)
+            # A VTK reader that fails on malformed content only warns and
+            # returns an empty mesh: record that, so that the error says the
+            # file could not be read rather than that it holds no triangles.
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                mesh = pv.read(path)
         except Exception as error:  # VTK/pyvista raise many types for bad files
             raise SurfaceError(f"cannot read surface file {str(path)!r}: {error}") from error
+        reader_failed = False
+        for w in caught:
+            if "raised an error while reading" in str(w.message):
+                reader_failed = True
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         if mesh is None:
             raise SurfaceError(f"cannot read surface file {str(path)!r}: unknown format")
+        if reader_failed and (mesh.n_cells == 0 or mesh.n_points == 0):
+            raise SurfaceError(f"cannot read surface file {str(path)!r} as a mesh: the file is malformed")
         try:
             if isinstance(mesh, pv.MultiBlock):
                 mesh = mesh.combine()

@@ -315,6 +315,19 @@ def test_bad_surface_file_shows_an_error_and_keeps_the_document(qtbot, window, d
     assert window.doc is doc and len(doc.network.patches) == 1
 
 
+def test_malformed_obj_is_reported_as_unreadable_not_as_empty(qtbot, window, dialogs, tmp_path):
+    bad = tmp_path / "malformed.obj"
+    bad.write_text("v 1 2\nf 1 2 3\n")  # a vertex with two coordinates
+    empty = tmp_path / "empty.obj"
+    empty.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")  # well formed, but no faces
+    assert window.open_surface(bad) is False
+    assert window.open_surface(empty) is False
+    (_, malformed_text), (_, empty_text) = dialogs.critical
+    assert "cannot read surface file" in malformed_text and "as a mesh" in malformed_text
+    assert "no triangles" not in malformed_text
+    assert "no triangles" in empty_text
+
+
 def test_bad_session_files_show_an_error_and_change_nothing(qtbot, window, dialogs, demo_files, tmp_path):
     _, session = demo_files
     text = session.read_text()
