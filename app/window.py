@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import shiboken6
 from PySide6.QtCore import QEvent, QEventLoop, QObject, QSettings, QStandardPaths, Qt, QTimer
-from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QUndoStack
+from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QPainter, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
     QDockWidget,
@@ -118,6 +118,31 @@ class _ViewportEvents(QObject):
         return False
 
 
+class HintLabel(QLabel):
+    """The status bar's tool hint: ends in "…" when it does not fit, full text as tooltip.
+
+    A plain QLabel cut the longer hints off mid-word at the usual window
+    widths, with no way to read the rest.
+    """
+
+    def setText(self, text: str) -> None:  # noqa: N802 - Qt API
+        super().setText(text)
+        self.setToolTip(text)
+
+    def minimumSizeHint(self):  # noqa: N802 - Qt API
+        hint = super().minimumSizeHint()
+        hint.setWidth(0)
+        return hint
+
+    def displayed_text(self) -> str:
+        """The text as drawn at the label's current width."""
+        return self.fontMetrics().elidedText(self.text(), Qt.ElideRight, self.contentsRect().width())
+
+    def paintEvent(self, event) -> None:  # noqa: N802 - Qt API
+        painter = QPainter(self)
+        painter.drawText(self.contentsRect(), int(Qt.AlignLeft | Qt.AlignVCenter), self.displayed_text())
+
+
 class MainWindow(QMainWindow):
     """The quadfill editor.
 
@@ -178,7 +203,7 @@ class MainWindow(QMainWindow):
         dock.setMinimumWidth(280)
         self.addDockWidget(Qt.RightDockWidgetArea, dock)
 
-        self.hint_label = QLabel("")
+        self.hint_label = HintLabel("")
         self.figures_label = QLabel("")
         self.statusBar().addWidget(self.hint_label, 1)
         self.statusBar().addPermanentWidget(self.figures_label)

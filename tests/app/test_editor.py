@@ -522,3 +522,19 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
     assert window.selection == ("patch", tri)
     info = window.inspector.info.text()
     assert "irregular: 1× valence 3\n" in info and "valence 5" not in info
+
+
+def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
+    from PySide6.QtWidgets import QApplication
+
+    window.set_tool("select")  # the longest hint, wider than the status bar
+    QApplication.processEvents()
+    hint, figures = window.hint_label, window.figures_label
+    full = hint.text()
+    assert hint.toolTip() == full
+    assert hint.fontMetrics().horizontalAdvance(full) > hint.width()
+    shown = hint.displayed_text()
+    assert shown.endswith("…") and full.startswith(shown[:-1])
+    # The figures are not clipped and lie inside the window.
+    assert figures.width() >= figures.sizeHint().width()
+    assert figures.mapTo(window, figures.rect().topRight()).x() < window.width()
