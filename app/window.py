@@ -398,10 +398,22 @@ class MainWindow(QMainWindow):
         network = load_session(path)
         return network, Viewport.surface_mesh(network.surface)
 
-    @staticmethod
-    def _with_mesh(surface) -> tuple:
-        """The surface and its drawable mesh, both made in the loader thread."""
-        return surface, Viewport.surface_mesh(surface)
+    def _open(self, path, title: str, load, errors: tuple, make_document) -> bool:
+        """Load in the worker thread, then show it; on failure a dialog and the current document stays.
+
+        ``load`` runs in the loader thread and returns ``(loaded, mesh)``;
+        ``make_document`` turns ``loaded`` into the document in the GUI thread.
+        """
+        if not self._maybe_keep_changes():
+            return False
+        try:
+            loaded, mesh = self._load_with_progress(Path(path).name, load)
+        except errors as error:
+            self.error_dialog(title, str(error))
+            return False
+        self.set_document(make_document(loaded), mesh)
+        self._add_recent(path)
+        return True
 
     def open_surface(self, path) -> bool:
         """Open a surface with an empty network; errors go to a dialog.
@@ -411,17 +423,11 @@ class MainWindow(QMainWindow):
         bool
             Whether it opened (on failure the current document is kept).
         """
-        if not self._maybe_keep_changes():
-            return False
-        try:
-            surface, mesh = self._load_with_progress(
-                Path(path).name, lambda: self._with_mesh(self._load_surface(path)))
-        except (SurfaceError, OSError, ValueError) as error:
-            self.error_dialog("Cannot open surface", str(error))
-            return False
-        self.set_document(Document(surface), mesh)
-        self._add_recent(path)
-        return True
+        def load():
+            surface = self._load_surface(path)
+            return surface, Viewport.surface_mesh(surface)  # the drawable mesh is made in the loader thread too
+
+        return self._open(path, "Cannot open surface", load, (SurfaceError, OSError, ValueError), Document)
 
     def open_session(self, path) -> bool:
         """Open a session file; errors go to a dialog.
@@ -431,18 +437,15 @@ class MainWindow(QMainWindow):
         bool
             Whether it opened (on failure the current document is kept).
         """
-        if not self._maybe_keep_changes():
-            return False
-        try:
-            network, mesh = self._load_with_progress(Path(path).name, lambda: self._load_session(path))
-        except (SessionError, SurfaceError, NetworkError, OSError, ValueError) as error:
-            self.error_dialog("Cannot open session", str(error))
-            return False
-        doc = Document(network.surface, network)
-        doc.session_path = Path(path).resolve()
-        self.set_document(doc, mesh)
-        self._add_recent(path)
-        return True
+        def make_document(network):
+            document = Document(network.surface, network)
+            document.session_path = Path(path).resolve()
+            return document
+
+        return self._open(
+            path, "Cannot open session", lambda: self._load_session(path),
+            (SessionError, SurfaceError, NetworkError, OSError, ValueError), make_document,
+        )
 
     def save(self) -> bool:
         """Save to the session's file (asks for one the first time)."""
