@@ -21,9 +21,11 @@ not the first, and picking needs one ray per click anyway.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import os
 import warnings
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -161,6 +163,20 @@ def _spatial_chunks(centroids: np.ndarray, size: int) -> list[np.ndarray]:
     return out
 
 
+#: Every live libigl query object, so that their trees can be freed at exit.
+_LIVE_IGL_QUERIES: "weakref.WeakSet[_IglQueries]" = weakref.WeakSet()
+
+
+@atexit.register
+def _free_igl_trees() -> None:
+    # libigl's bindings (nanobind) print a page of "leaked instance" warnings
+    # when AABB trees are still alive as the interpreter shuts down, which
+    # buries the last lines of every test run; dropping them first is enough.
+    for queries in list(_LIVE_IGL_QUERIES):
+        queries._tree = None
+        queries._chunks = None
+
+
 class _IglQueries:
     """Closest point and ray queries through libigl's AABB tree.
 
@@ -178,6 +194,7 @@ class _IglQueries:
         self._points = points
         self._triangles = triangles
         self._vertex_tree = vertex_tree
+        _LIVE_IGL_QUERIES.add(self)
         if len(triangles) <= IGL_SINGLE_TREE_MAX:
             self._tree = igl.AABB()
             self._tree.init(points, triangles)
