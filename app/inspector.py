@@ -36,6 +36,18 @@ RECT_SIDE_NAMES = ("B", "R", "T", "L")
 TRI_SIDE_NAMES = ("B", "R", "L")
 
 
+#: What each pattern control does, in the words of the parameters shown above
+#: it (quadcore's controls work in the pattern's own B, R, T, L frame).
+CONTROL_LABELS = {
+    "alpha": ("α edge flow", "Edge loops around the core: more α moves padding from R and L to B"),
+    "pX_left": ("pX along L", "How many of the pX padding strips run along L; the rest run along R"),
+    "pX_middle": ("pX in the middle", "pX padding between the two valence-3 vertices: moves them apart"),
+    "pY_bottom": ("pY along B", "How many of the pY padding strips run along B; the rest run along T"),
+    "pR_inner": ("pR in the middle", "Part of the pR padding put through the middle instead of along R"),
+    "pL_inner": ("pL in the middle", "Part of the pL padding put through the middle instead of along L"),
+}
+
+
 def _describe_alternative(controls: dict) -> str:
     text = controls.get("pattern", "?")
     if controls.get("rotation"):
@@ -298,7 +310,9 @@ class Inspector(QWidget):
             box.setEnabled(hi > lo)
             box.valueChanged.connect(lambda value, p=patch_id, n=name: self._change_control(p, n, value))
             self.control_boxes[name] = box
-            self.controls_form.addRow(name, box)
+            label, tip = CONTROL_LABELS.get(name, (name, ""))
+            box.setToolTip(f"{tip} ({name}: {lo}..{hi})" if tip else f"{name}: {lo}..{hi}")
+            self.controls_form.addRow(label, box)
         self.controls_group.show()
 
     def _set_quiet_combo(self, index: int) -> None:

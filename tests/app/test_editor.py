@@ -289,6 +289,9 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     assert not np.array_equal(net.patch_mesh(pid).points, before)
     window.stack.undo()
     np.testing.assert_array_equal(net.patch_mesh(pid).points, before)
+    form = window.inspector.controls_form
+    labels = {name: form.labelForField(box).text() for name, box in window.inspector.control_boxes.items()}
+    assert labels == {"pX_left": "pX along L", "pX_middle": "pX in the middle", "pY_bottom": "pY along B"}
     boxes = [b for b in window.inspector.control_boxes.values() if b.isEnabled()]
     assert boxes, "rect-3 on [10, 2, 2, 2] has a movable padding"
     box = boxes[0]
@@ -538,3 +541,10 @@ def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
     # The figures are not clipped and lie inside the window.
     assert figures.width() >= figures.sizeHint().width()
     assert figures.mapTo(window, figures.rect().topRight()).x() < window.width()
+
+
+def test_every_pattern_control_has_a_readable_label():
+    from app.inspector import CONTROL_LABELS
+    from quadcore.patterns import PATTERNS
+
+    assert {name for p in PATTERNS.values() for name in p.control_names} == set(CONTROL_LABELS)
