@@ -36,16 +36,33 @@ RECT_SIDE_NAMES = ("B", "R", "T", "L")
 TRI_SIDE_NAMES = ("B", "R", "L")
 
 
-#: What each pattern control does, in the words of the parameters shown above
-#: it (quadcore's controls work in the pattern's own B, R, T, L frame).
+#: Each pattern control: its label, the side of the pattern's own frame it
+#: names (B = 0, R = 1, T = 2, L = 3; None: none), and what it does. The
+#: inspector turns the pattern side into the patch's side, whose name the
+#: edge counts above use.
 CONTROL_LABELS = {
-    "alpha": ("α edge flow", "Edge loops around the core: more α moves padding from R and L to B"),
-    "pX_left": ("pX along L", "How many of the pX padding strips run along L; the rest run along R"),
-    "pX_middle": ("pX in the middle", "pX padding between the two valence-3 vertices: moves them apart"),
-    "pY_bottom": ("pY along B", "How many of the pY padding strips run along B; the rest run along T"),
-    "pR_inner": ("pR in the middle", "Part of the pR padding put through the middle instead of along R"),
-    "pL_inner": ("pL in the middle", "Part of the pL padding put through the middle instead of along L"),
+    "alpha": ("α edge flow", None, "Edge loops around the core: more α moves padding from R and L to B"),
+    "pX_left": ("pX along", 3, "How many of the pX padding strips run along this side; the rest along the opposite one"),
+    "pX_middle": ("pX in the middle", None, "pX padding between the two valence-3 vertices: moves them apart"),
+    "pY_bottom": ("pY along", 0, "How many of the pY padding strips run along this side; the rest along the opposite one"),
+    "pR_inner": ("pR in the middle", None, "Part of the pR padding put through the middle instead of along R"),
+    "pL_inner": ("pL in the middle", None, "Part of the pL padding put through the middle instead of along L"),
 }
+
+
+def _control_label(name: str, quad) -> str:
+    """The control's label, naming the patch's side where the control names one."""
+    label, pattern_side, _ = CONTROL_LABELS.get(name, (name, None, ""))
+    if pattern_side is None:
+        return label
+    side = quad.caller_side(pattern_side)
+    names = RECT_SIDE_NAMES if len(quad.sides) == 4 else TRI_SIDE_NAMES
+    return f"{label} side {side} ({names[side]})"
+
+
+def _control_tip(name: str, lo: int, hi: int) -> str:
+    tip = CONTROL_LABELS.get(name, (name, None, ""))[2]
+    return f"{tip} ({name}: {lo}..{hi})" if tip else f"{name}: {lo}..{hi}"
 
 
 def _describe_alternative(controls: dict) -> str:
@@ -227,7 +244,7 @@ class Inspector(QWidget):
             if len(marks) > n3 + n5:
                 parts.append(f"{len(marks) - n3 - n5} other")
             self.info.setText(
-                f"pattern {mesh.pattern}\nparameters: {params or '—'}\n"
+                f"pattern {mesh.pattern} (its B: side {mesh.quad.caller_side(0)})\nparameters: {params or '—'}\n"
                 f"{mesh.n_faces} quads; irregular: {', '.join(parts) or 'none'}"
                 + f"\nscaled Jacobian min {mesh.min_scaled_jacobian:.2f}, "
                   f"mean {mesh.mean_scaled_jacobian:.2f}")
@@ -283,6 +300,9 @@ class Inspector(QWidget):
             self._set_quiet_combo(alt_controls.index(current) if current in alt_controls else -1)
             for name, box in self.control_boxes.items():
                 lo, hi = ranges[name]
+                # Another orientation of the same pattern puts its sides elsewhere.
+                self.controls_form.labelForField(box).setText(_control_label(name, quad))
+                box.setToolTip(_control_tip(name, lo, hi))
                 box.blockSignals(True)
                 box.setRange(lo, hi)
                 box.setValue(int(quad.controls.get(name, lo)))
@@ -310,9 +330,8 @@ class Inspector(QWidget):
             box.setEnabled(hi > lo)
             box.valueChanged.connect(lambda value, p=patch_id, n=name: self._change_control(p, n, value))
             self.control_boxes[name] = box
-            label, tip = CONTROL_LABELS.get(name, (name, ""))
-            box.setToolTip(f"{tip} ({name}: {lo}..{hi})" if tip else f"{name}: {lo}..{hi}")
-            self.controls_form.addRow(label, box)
+            box.setToolTip(_control_tip(name, lo, hi))
+            self.controls_form.addRow(_control_label(name, quad), box)
         self.controls_group.show()
 
     def _set_quiet_combo(self, index: int) -> None:

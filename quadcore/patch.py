@@ -113,6 +113,14 @@ class QuadPatch:
         start = int(np.flatnonzero(self.boundary == self.corners[side])[0])
         return np.concatenate((self.boundary, self.boundary))[start : start + self.sides[side] + 1]
 
+    def caller_side(self, pattern_side: int) -> int:
+        """Which of the caller's sides is the pattern's side ``pattern_side``.
+
+        The pattern's sides are numbered B = 0, R = 1, T = 2, L = 3 (B, R, L
+        for triangles); ``params`` and ``controls`` speak of these.
+        """
+        return _caller_side(len(self.sides), self.rotation, self.mirrored, pattern_side)
+
     @property
     def control_ranges(self) -> dict[str, tuple[int, int]]:
         """Valid range of each control, the others held at their current values."""
@@ -171,12 +179,15 @@ def _symmetries(n: int) -> list[tuple[int, bool]]:
     return [(r, False) for r in range(n)] + [(r, True) for r in range(n)]
 
 
+def _caller_side(n: int, rotation: int, mirrored: bool, pattern_side: int) -> int:
+    """The caller's side that is side ``pattern_side`` of the pattern frame."""
+    return (rotation - pattern_side) % n if mirrored else (pattern_side + rotation) % n
+
+
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
-    """Sides in the pattern frame: pattern side ``j`` is caller side ``sigma(j)``."""
+    """Sides in the pattern frame: pattern side ``j`` is the caller's side ``_caller_side(j)``."""
     n = len(sides)
-    if mirrored:
-        return tuple(sides[(rotation - j) % n] for j in range(n))
-    return tuple(sides[(j + rotation) % n] for j in range(n))
+    return tuple(sides[_caller_side(n, rotation, mirrored, j)] for j in range(n))
 
 
 def _in_paper_order(s: tuple[int, ...]) -> bool:

@@ -291,7 +291,13 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     np.testing.assert_array_equal(net.patch_mesh(pid).points, before)
     form = window.inspector.controls_form
     labels = {name: form.labelForField(box).text() for name, box in window.inspector.control_boxes.items()}
-    assert labels == {"pX_left": "pX along L", "pX_middle": "pX in the middle", "pY_bottom": "pY along B"}
+    quad = net.patch_mesh(pid).quad
+    assert labels == {
+        "pX_left": f"pX along side {quad.caller_side(3)} ({'BRTL'[quad.caller_side(3)]})",
+        "pX_middle": "pX in the middle",
+        "pY_bottom": f"pY along side {quad.caller_side(0)} ({'BRTL'[quad.caller_side(0)]})",
+    }
+    assert sides[quad.caller_side(0)] == sides[0], "the pattern's B is the patch side that got 10 edges"
     boxes = [b for b in window.inspector.control_boxes.values() if b.isEnabled()]
     assert boxes, "rect-3 on [10, 2, 2, 2] has a movable padding"
     box = boxes[0]

@@ -90,3 +90,12 @@ def test_all_controls_enumerates_every_control_choice():
     # (pX_left, pX_middle) with left + middle <= 3: 10 ways; pY_bottom 0..2: 3 ways.
     assert len(choices) == 30
     assert len({tuple(sorted(a.controls.items())) for a in choices}) == 30
+
+
+@pytest.mark.parametrize("sides", [[3, 9, 5, 5], [5, 5, 9, 3], [12, 5, 4, 3], [3, 5, 12], [4, 2, 10]])
+def test_caller_side_names_the_callers_side_of_each_pattern_side(sides):
+    patch = quadcore.quadrangulate(sides)
+    for j, count in enumerate(patch.pattern_sides):
+        assert sides[patch.caller_side(j)] == count
+    # The pattern's B is its longest side: that is where its edge flows start.
+    assert sides[patch.caller_side(0)] == max(sides)
