@@ -66,9 +66,8 @@ def _control_tip(name: str, lo: int, hi: int) -> str:
 
 
 def _describe_alternative(controls: dict) -> str:
-    text = controls.get("pattern", "?")
-    if controls.get("rotation"):
-        text += f", rotated {controls['rotation']}"
+    # The rotation is the patch side that plays the pattern's B, mirrored or not.
+    text = f"{controls.get('pattern', '?')}, its B on side {controls.get('rotation', 0)}"
     if controls.get("mirrored"):
         text += ", mirrored"
     return text

@@ -283,6 +283,7 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     assert net.patch_mesh(pid).pattern == "rect-3"
     combo = window.inspector.alternatives
     assert combo is not None and combo.count() >= 2
+    assert combo.itemText(0) == "rect-3, its B on side 0", "the paper's choice first, B on the 10-edge side"
     before = net.patch_mesh(pid).points.copy()
     combo.setCurrentIndex(1)
     assert net.patch(pid).controls.get("mirrored") is not None
