@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 import quadcore
-from quadcore.topology import inspect_quad_mesh, signed_corner_areas
+from quadcore.topology import inspect_quad_mesh, signed_corner_areas, vertex_valences
 
 #: Irregular vertices of each pattern once every side is padded (pattern atlas, last table).
 INTERIOR_IRREGULAR = {
@@ -98,8 +98,7 @@ def assert_valid_patch(patch, sides, *, default_controls: bool = True) -> None:
         assert np.abs(cross).max() < 1e-9, (sides, side, "side vertex off its reference side")
 
     # Irregular vertices: the reported ones are exactly the mesh's.
-    edges = np.unique(np.sort(np.stack((patch.faces, np.roll(patch.faces, -1, 1)), -1).reshape(-1, 2), 1), axis=0)
-    valence = np.bincount(edges.ravel(), minlength=patch.n_vertices)
+    valence = vertex_valences(patch.faces, patch.n_vertices)
     regular = np.full(patch.n_vertices, 4)
     regular[patch.boundary] = 3
     regular[patch.corners] = 2
