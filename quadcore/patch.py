@@ -380,8 +380,7 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     sides = check_sides(sides)
     n = len(sides)
     seen: set[frozenset] = set()
-    default = quadrangulate(sides)
-    order = [(default.pattern, default.rotation, default.mirrored)]
+    order = [_choose(sides, None, None, None)]  # the paper's choice, without building it
     order += [
         (p.name, r, m)
         for r, m in _symmetries(n)
