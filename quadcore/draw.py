@@ -12,6 +12,7 @@ import os
 
 import numpy as np
 
+from .layout import REGULAR_VALENCE
 from .patch import QuadPatch
 
 __all__ = ["draw_patch", "draw_patches", "SIDE_COLOURS", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
@@ -22,7 +23,6 @@ SIDE_NAMES = {4: "BRTL", 3: "BRL"}
 #: than a regular one in its place (valence 3 inside, 2 on a side), blue for
 #: more (valence 5 inside, 4 on a side, 3 at a corner).
 DEFICIT_COLOUR, EXCESS_COLOUR = "#ff7f0e", "#1f5fd6"
-REGULAR_VALENCE = {"interior": 4, "side": 3, "corner": 2}
 
 
 def draw_patch(patch: QuadPatch, path: str | os.PathLike, *, size: tuple[int, int] = (800, 800), title: str | None = None) -> None:

@@ -32,9 +32,13 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["CoarseLayout", "FineMesh", "reference_polygon"]
+__all__ = ["CoarseLayout", "FineMesh", "REGULAR_VALENCE", "reference_polygon"]
 
 Edge = tuple[int, int]
+
+
+#: Valence of a regular vertex at each place in a patch.
+REGULAR_VALENCE = {"corner": 2, "side": 3, "interior": 4}
 
 
 def _key(a: int, b: int) -> Edge:
@@ -203,13 +207,8 @@ class CoarseLayout:
         on_boundary = set(self.boundary)
         result = []
         for v in range(self.n_vertices):
-            if v in corners:
-                location, regular = "corner", 2
-            elif v in on_boundary:
-                location, regular = "side", 3
-            else:
-                location, regular = "interior", 4
-            if degree[v] != regular:
+            location = "corner" if v in corners else "side" if v in on_boundary else "interior"
+            if degree[v] != REGULAR_VALENCE[location]:
                 result.append((v, int(degree[v]), location))
         return result
 
