@@ -1,4 +1,4 @@
-"""Coarse block layouts and the one builder that realises any of them.
+"""Coarse block layouts: how every pattern is described.
 
 Every pattern of the paper is described here the same way: as a *coarse
 layout*, a small quad mesh (a handful of "blocks") in which each coarse edge
@@ -8,31 +8,24 @@ carry the same count, so counts are constant along each *chord* (a strip of
 blocks crossed through opposite sides); the whole patch is therefore fixed by
 one count per chord, and the patterns make those counts linear in the paper's
 parameters (α, β, the paddings). Inserting an edge flow or a padding loop is
-then nothing but raising the count of one chord, and the builder below never
-needs to know which pattern it is building.
+then nothing but raising the count of one chord, and the builder
+(:mod:`quadcore.fill`) never needs to know which pattern it is building.
 
 All irregular vertices of a patch are coarse vertices: the fine vertices that
 the builder adds inside blocks and along coarse edges are regular by
 construction. That is why the irregular vertices and their valences are read
 off the coarse layout, without looking at the fine mesh.
 
-The planar layout is closed-form: the few coarse vertices are placed by a
-convex-combination (Tutte) map of the coarse graph with the boundary fixed on
-the reference polygon, each coarse edge weighted by the inverse of its count
-(a chain of ``n`` unit springs is one spring of stiffness ``1/n``), which is a
-direct solve of a system with one row per interior coarse vertex. Every block
-is then filled by the bilinear map of its four coarse corners.
 """
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["CoarseLayout", "FineMesh", "REGULAR_VALENCE", "reference_polygon"]
+__all__ = ["CoarseLayout", "REGULAR_VALENCE", "chord_members", "reference_polygon"]
 
 Edge = tuple[int, int]
 
@@ -63,16 +56,6 @@ def reference_polygon(n_sides: int) -> np.ndarray:
     if n_sides == 3:
         return np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
     raise ValueError(f"a reference polygon has 3 or 4 sides, not {n_sides}")
-
-
-@dataclass(frozen=True)
-class FineMesh:
-    """The quad mesh a coarse layout realises, in the layout's own frame."""
-
-    faces: np.ndarray
-    uv: np.ndarray
-    boundary: np.ndarray
-    corners: np.ndarray
 
 
 def chord_members(faces: Sequence[tuple[int, int, int, int]], representatives: Sequence[Edge]) -> list[list[Edge]]:
@@ -142,7 +125,6 @@ class CoarseLayout:
         self.corners = list(corners)
         self.counts = dict(counts)
         self.n_vertices = 1 + max(v for f in self.faces for v in f)
-        self._arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ build
     def with_strip(self, side: int, count: int) -> "CoarseLayout":
@@ -211,152 +193,3 @@ class CoarseLayout:
             if degree[v] != REGULAR_VALENCE[location]:
                 result.append((v, int(degree[v]), location))
         return result
-
-    # --------------------------------------------------------------- geometry
-    def coarse_positions(self, polygon: np.ndarray) -> np.ndarray:
-        """Place the coarse vertices in the reference polygon.
-
-        Boundary coarse vertices sit on their side at the fraction of the
-        side's fine edges before them; interior ones solve the weighted
-        convex-combination system described in the module docstring.
-        """
-        n = self.n_vertices
-        # A few dozen coarse vertices: plain Python beats numpy's per-call cost here.
-        placed: dict[int, tuple[float, float]] = {}
-        for side in range(self.n_sides):
-            w = self.side_vertices(side)
-            steps = [self.counts[_key(a, b)] for a, b in zip(w, w[1:])]
-            (x0, y0), (x1, y1) = polygon[side].tolist(), polygon[(side + 1) % self.n_sides].tolist()
-            total, done = sum(steps), 0
-            for v, step in zip(w, [0] + steps):
-                done += step
-                f = done / total
-                placed[v] = (x0 + f * (x1 - x0), y0 + f * (y1 - y0))
-        pos = np.zeros((n, 2))
-        fixed = np.zeros(n, dtype=bool)
-        pos[list(placed)] = list(placed.values())
-        fixed[list(placed)] = True
-        free = np.flatnonzero(~fixed)
-        if free.size == 0:
-            return pos
-        edges, counts = self._edge_arrays()
-        weight = 1.0 / counts
-        index = np.full(n, -1)
-        index[free] = np.arange(free.size)
-        lap = np.zeros((free.size, free.size))
-        rhs = np.zeros((free.size, 2))
-        for u, v in ((edges[:, 0], edges[:, 1]), (edges[:, 1], edges[:, 0])):
-            row = index[u]
-            at_free = row >= 0
-            np.add.at(lap, (row[at_free], row[at_free]), weight[at_free])
-            both = at_free & (index[v] >= 0)
-            np.add.at(lap, (row[both], index[v][both]), -weight[both])
-            to_fixed = at_free & (index[v] < 0)
-            np.add.at(rhs, row[to_fixed], weight[to_fixed, None] * pos[v[to_fixed]])
-        pos[free] = np.linalg.solve(lap, rhs)
-        return pos
-
-    def _edge_arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        if self._arrays is None:
-            edges = np.array(list(self.counts), dtype=np.int64).reshape(-1, 2)
-            counts = np.fromiter(self.counts.values(), dtype=np.int64, count=len(self.counts))
-            self._arrays = edges, counts
-        return self._arrays
-
-    def realize(self, pos: np.ndarray, reverse: bool = False) -> FineMesh:
-        """Build the fine quad mesh and its planar layout.
-
-        Parameters
-        ----------
-        pos : numpy.ndarray
-            ``(n_vertices, 2)`` positions of the coarse vertices (from
-            :meth:`coarse_positions`, possibly moved by an affine map: the
-            bilinear fill commutes with affine maps, so mapping the few
-            coarse vertices maps the whole patch).
-        reverse : bool
-            Emit every face clockwise in the layout's frame: what a mirrored
-            placement needs to be counter-clockwise in the caller's frame.
-
-        Notes
-        -----
-        Fine vertex ids: coarse vertices keep their ids; then come the inner
-        vertices of every coarse edge (contiguous per edge, in the direction
-        of its sorted key), then the inner vertices of every block
-        (contiguous per block, row-major). Each block costs a fixed number of
-        numpy operations whatever its size.
-        """
-        edges, counts = self._edge_arrays()
-        n_coarse = self.n_vertices
-        n_edge_inner = int(counts.sum() - counts.size)
-        # All edge polylines [a, inner..., b] in one array; a block side is a view of it.
-        line_end = np.cumsum(counts + 1)
-        line_start = line_end - counts - 1
-        lines = np.empty(int(line_end[-1]), dtype=np.int64)
-        is_inner = np.ones(lines.size, dtype=bool)
-        is_inner[line_start] = False
-        is_inner[line_end - 1] = False
-        lines[is_inner] = np.arange(n_coarse, n_coarse + n_edge_inner)
-        lines[line_start] = edges[:, 0]
-        lines[line_end - 1] = edges[:, 1]
-        where = dict(zip(map(tuple, edges.tolist()), zip(line_start.tolist(), line_end.tolist())))
-
-        def line(a: int, b: int) -> np.ndarray:
-            if a < b:
-                s, e = where[(a, b)]
-                return lines[s:e]
-            s, e = where[(b, a)]
-            return lines[s:e][::-1]
-
-        n_faces = self.n_faces
-        n_total = n_coarse + n_edge_inner + sum(
-            (self.counts[_key(a, b)] - 1) * (self.counts[_key(b, c)] - 1) for a, b, c, _ in self.faces
-        )
-        uv = np.empty((n_total, 2))
-        uv[:n_coarse] = pos
-        inner_count = counts - 1
-        first = np.repeat(edges[:, 0], inner_count)
-        last = np.repeat(edges[:, 1], inner_count)
-        rank = np.arange(n_edge_inner) - np.repeat(np.cumsum(inner_count) - inner_count, inner_count) + 1
-        t = (rank / np.repeat(counts, inner_count))[:, None]
-        uv[n_coarse : n_coarse + n_edge_inner] = pos[first] + t * (pos[last] - pos[first])
-
-        faces = np.empty((n_faces, 4), dtype=np.int64)
-        vertex_start = n_coarse + n_edge_inner
-        face_start = 0
-        for c0, c1, c2, c3 in self.faces:
-            if reverse:
-                c1, c3 = c3, c1
-            bottom, left = line(c0, c1), line(c0, c3)
-            nu, nv = bottom.size - 1, left.size - 1
-            n_inner = (nu - 1) * (nv - 1)
-            grid = np.empty((nu + 1, nv + 1), dtype=np.int64)
-            # Outer sums write straight into their destination: a temporary the
-            # size of the block would cost as much again in fresh memory pages.
-            np.add.outer(np.arange(nu - 1) * (nv - 1), np.arange(vertex_start, vertex_start + nv - 1), out=grid[1:-1, 1:-1])
-            grid[:, 0] = bottom
-            grid[-1, :] = line(c1, c2)
-            grid[:, -1] = line(c3, c2)
-            grid[0, :] = left
-            block = faces[face_start : face_start + nu * nv].reshape(nu, nv, 4)
-            block[..., 0] = grid[:-1, :-1]
-            block[..., 1] = grid[1:, :-1]
-            block[..., 2] = grid[1:, 1:]
-            block[..., 3] = grid[:-1, 1:]
-            face_start += nu * nv
-            if n_inner:
-                # Bilinear map written as a blend between the bottom and top rows.
-                # Each coordinate is filled as a 2-D array: a trailing axis of
-                # length 2 would make every numpy inner loop two elements long.
-                s = (np.arange(1, nu) / nu)[:, None]
-                t = np.arange(1, nv) / nv
-                lower = pos[c0] + s * (pos[c1] - pos[c0])
-                rise = pos[c3] + s * (pos[c2] - pos[c3]) - lower
-                out = uv[vertex_start : vertex_start + n_inner].reshape(nu - 1, nv - 1, 2)
-                for k in (0, 1):
-                    np.multiply.outer(rise[:, k], t, out=out[..., k])
-                    out[..., k] += lower[:, k, None]
-            vertex_start += n_inner
-
-        loop = self.boundary[::-1] if reverse else self.boundary
-        boundary = np.concatenate([line(a, b)[:-1] for a, b in zip(loop, loop[1:] + loop[:1])])
-        return FineMesh(faces=faces, uv=uv, boundary=boundary, corners=np.array(self.corners, dtype=np.int64))

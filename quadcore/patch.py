@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
-from typing import Iterator, Mapping, Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
 from .errors import InvalidSides
-from .layout import CoarseLayout, reference_polygon
+from .layout import reference_polygon
 from .patterns import PATTERNS, Pattern, select_pattern
 
 __all__ = [
@@ -184,6 +184,12 @@ def _caller_side(n: int, rotation: int, mirrored: bool, pattern_side: int) -> in
     return (rotation - pattern_side) % n if mirrored else (pattern_side + rotation) % n
 
 
+#: For each number of sides, every orientation with the caller side of each pattern side.
+_ORIENTATIONS = {
+    n: [(r, m, tuple(_caller_side(n, r, m, j) for j in range(n))) for r, m in _symmetries(n)] for n in (3, 4)
+}
+
+
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
     """Sides in the pattern frame: pattern side ``j`` is the caller's side ``_caller_side(j)``."""
     n = len(sides)
@@ -212,22 +218,22 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     if mirrored is not None and not isinstance(mirrored, (bool, np.bool_)):
         raise InvalidSides(f"mirrored must be True or False, got {mirrored!r}")
 
-    candidates = [
-        (r, m) for r, m in _symmetries(n) if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
-    ]
     # Orientations in the paper's order come first: there the paper's rule applies.
     # Among them, the one with the largest pattern-frame sides: several
     # orientations can be in the paper's order (B - T = R - L, say), and
     # choosing by the sides alone, not by the caller's order, makes every
     # rotation and mirror of the same input give the same (moved) patch.
-    in_order = [rm for rm in candidates if _in_paper_order(_pattern_sides(sides, *rm))]
-    in_order.sort(key=lambda rm: _pattern_sides(sides, *rm), reverse=True)
-    others = [rm for rm in candidates if rm not in in_order]
-    for r, m in in_order + others:
-        s = _pattern_sides(sides, r, m)
+    in_order, others = [], []
+    for r, m, index in _ORIENTATIONS[n]:
+        if (rotation is None or r == rotation) and (mirrored is None or m == mirrored):
+            s = tuple([sides[i] for i in index])
+            (in_order if _in_paper_order(s) else others).append((s, r, m))
+    in_order.sort(key=lambda candidate: candidate[0], reverse=True)
+    if pattern is None and in_order:
+        s, r, m = in_order[0]
+        return select_pattern(s), r, m
+    for s, r, m in in_order + others:
         if pattern is None:
-            if _in_paper_order(s):
-                return select_pattern(s), r, m
             feasible = [p.name for p in _family(n) if p.feasible(s)]
             if feasible:
                 return feasible[0], r, m
@@ -249,12 +255,11 @@ def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
 
 
 @functools.lru_cache(maxsize=None)
-def _affine_to_caller(n: int, rotation: int, mirrored: bool) -> np.ndarray:
-    """``(3, 2)`` matrix taking homogeneous pattern-frame uv to the caller's frame."""
-    polygon = reference_polygon(n)
-    target = polygon[_corner_map(n, rotation, mirrored)]
-    source = np.hstack((polygon[:3], np.ones((3, 1))))
-    return np.linalg.solve(source, target[:3])
+def _caller_polygon(n: int, rotation: int, mirrored: bool) -> np.ndarray:
+    """Where each pattern-frame corner goes in the caller's reference polygon."""
+    polygon = reference_polygon(n)[_corner_map(n, rotation, mirrored)]
+    polygon.flags.writeable = False
+    return polygon
 
 
 def quadrangulate(
@@ -315,25 +320,22 @@ def quadrangulate(
     chosen = PATTERNS[name]
     s = _pattern_sides(sides, rotation, mirrored)
     resolved = chosen.resolve_controls(s, controls)
-    layout, params = chosen.layout(s, resolved)
-    if layout.n_faces > MAX_FACES:
+    plan, counts, params = chosen.plan(s, resolved)
+    n_faces = plan.n_faces(counts)
+    if n_faces > MAX_FACES:
         raise InvalidSides(
-            f"sides {list(sides)} would make {layout.n_faces:,} quads, more than the limit of {MAX_FACES:,} "
+            f"sides {list(sides)} would make {n_faces:,} quads, more than the limit of {MAX_FACES:,} "
             "(quadcore.MAX_FACES); use fewer edges per side"
         )
-    to_caller = _affine_to_caller(n, rotation, mirrored)
-    coarse_uv = layout.coarse_positions(reference_polygon(n)) @ to_caller[:2] + to_caller[2]
-    fine = layout.realize(coarse_uv, reverse=mirrored)
     corners = np.empty(n, dtype=np.int64)
-    corners[_corner_map(n, rotation, mirrored)] = fine.corners
-    start = int(np.flatnonzero(fine.boundary == corners[0])[0])
-    boundary = np.concatenate((fine.boundary[start:], fine.boundary[:start]))
-    irregular = tuple(IrregularVertex(v, valence, where) for v, valence, where in layout.irregular())
+    corners[_corner_map(n, rotation, mirrored)] = plan.corners
+    fine = plan.realize(counts, _caller_polygon(n, rotation, mirrored), start=int(corners[0]), reverse=mirrored)
+    irregular = tuple(IrregularVertex(v, valence, where) for v, valence, where in plan.irregular)
     return QuadPatch(
         sides=sides,
         faces=fine.faces,
         uv=fine.uv,
-        boundary=boundary,
+        boundary=fine.boundary,
         corners=corners,
         pattern=name,
         params=params,
@@ -345,15 +347,13 @@ def quadrangulate(
     )
 
 
-def _signature(layout: CoarseLayout, rotation: int, mirrored: bool) -> frozenset:
+def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozenset:
     """What an arrangement looks like in the caller's frame, to spot congruent twins."""
-    n = layout.n_sides
-    to_caller = _affine_to_caller(n, rotation, mirrored)
-    pos = layout.coarse_positions(reference_polygon(n)) @ to_caller[:2] + to_caller[2]
+    pos = plan.coarse_positions(counts, _caller_polygon(plan.n_sides, rotation, mirrored))
     blocks = []
-    for a, b, c, d in layout.faces:
-        corners = tuple(sorted(tuple(np.round(pos[v], 9)) for v in (a, b, c, d)))
-        blocks.append((corners, layout.counts[tuple(sorted((a, b)))] * layout.counts[tuple(sorted((b, c)))]))
+    for block, (u, v) in zip(plan.blocks, plan.block_chords.tolist()):
+        corners = tuple(sorted(tuple(np.round(pos[w], 9)) for w in block))
+        blocks.append((corners, counts[u] * counts[v]))
     return frozenset(blocks)
 
 
@@ -392,8 +392,8 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
         s = _pattern_sides(sides, r, m)
         choices = pattern.control_choices(s) if all_controls else [pattern.resolve_controls(s, {})]
         for controls in choices:
-            layout, _ = pattern.layout(s, controls)
-            signature = (name, _signature(layout, r, m))
+            plan, counts, _ = pattern.plan(s, controls)
+            signature = (name, _signature(plan, counts, r, m))
             if signature in seen:
                 continue
             seen.add(signature)

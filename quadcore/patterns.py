@@ -44,6 +44,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .errors import InvalidSides
+from .fill import FillPlan
 from .layout import CoarseLayout, chord_members
 
 __all__ = ["Pattern", "PATTERNS", "select_pattern", "PATTERN_NAMES"]
@@ -92,9 +93,16 @@ class Pattern:
         """Parameters in paper notation, or ``None`` when some would be negative."""
         raise NotImplementedError
 
+    #: the core's blocks and chords (set by each pattern)
+    topology: "_Topology"
+
+    def chord_counts(self, params: Mapping[str, int], inner: Mapping[str, int]) -> tuple[int, ...]:
+        """Count of each core chord (in ``topology``'s order) before outer padding."""
+        raise NotImplementedError
+
     def core(self, params: Mapping[str, int], inner: Mapping[str, int]) -> CoarseLayout:
         """The pattern's core layout before outer padding."""
-        raise NotImplementedError
+        return self.topology.layout(self.n_sides, self.chord_counts(params, inner))
 
     def alpha_range(self, sides: Sequence[int]) -> tuple[int, int] | None:
         """Range of the free α (tri 2 and 3 only); ``None`` if α is not free."""
@@ -169,6 +177,8 @@ class Pattern:
         params = self.solve(sides, resolved.get("alpha"))
         assert params is not None, "alpha within its range always gives a solution"
 
+        # Each choice of shares, with the sides it leaves without a strip: a
+        # default is scored by the boundary irregular vertices it leaves.
         choices_per_axis = []
         for axis in self.axes:
             total = params[axis.total]
@@ -180,22 +190,32 @@ class Pattern:
                     _check_range(self.name, part.control, fixed[part.control], 0, total - others)
                     used += fixed[part.control]
             free = [p for p in axis.parts if p.control not in fixed]
+            shares = _balanced(total - used, len(free))
+            if total - used >= len(free):
+                # No free share is zero whichever parts get the extra edges: all score alike.
+                shares = [next(shares)]
             choices = []
-            for shares in _balanced(total - used, len(free)):
-                amounts = dict(fixed)
-                amounts.update({p.control: s for p, s in zip(free, shares)})
-                choices.append(amounts)
+            for amounts in shares:
+                amount = dict(zip(free, amounts))
+                controls = dict(fixed)
+                controls.update((p.control, a) for p, a in amount.items() if p.control is not None)
+                strips = [(p.side, fixed.get(p.control, amount.get(p))) for p in axis.parts if p.side is not None]
+                choices.append((controls, strips))
             choices_per_axis.append(choices)
 
         best, best_score = resolved, None
         for combo in itertools.product(*choices_per_axis):
-            candidate = dict(resolved)
-            for amounts in combo:
-                candidate.update({k: v for k, v in amounts.items() if k is not None})
-            strips, _ = self._shares(params, candidate)
-            score = sum(1 for need in self._needs if any(strips[s] == 0 for s in need))
+            strips = dict.fromkeys(range(self.n_sides), 0)
+            for _, amounts in combo:
+                for side, a in amounts:
+                    strips[side] += a
+            bare = {side for side, a in strips.items() if a == 0}
+            score = sum(1 for need in self._needs if need & bare)
             if best_score is None or score < best_score:
-                best, best_score = candidate, score
+                best_score = score
+                best = dict(resolved)
+                for controls, _ in combo:
+                    best.update(controls)
         return best
 
     def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
@@ -251,6 +271,35 @@ class Pattern:
             layout = layout.with_strip(side, strips[side])
         return layout, params
 
+    def plan(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[FillPlan, list[int], dict[str, int]]:
+        """What :meth:`layout` describes, ready to build: a compiled plan and its chord counts.
+
+        The plan depends only on which padding strips are present, so it is
+        compiled once per pattern and strip set; the counts are the core's
+        chords followed by one per present strip, innermost first.
+        """
+        params = self.solve(sides, controls.get("alpha"))
+        strips, inner = self._shares(params, controls)
+        present = tuple(side for side in self.strip_order if strips[side] > 0)
+        plan = self._plans.get(present)
+        if plan is None:
+            plan = self._plans[present] = self._compile(present)
+        return plan, [*self.chord_counts(params, inner), *(strips[side] for side in present)], params
+
+    @functools.cached_property
+    def _plans(self) -> dict[tuple[int, ...], FillPlan]:
+        return {}
+
+    def _compile(self, present: tuple[int, ...]) -> FillPlan:
+        layout = self.topology.layout(self.n_sides, [1] * len(self.topology.chords))
+        rungs = []
+        for side in present:
+            # The strip's first rung joins the side's first vertex to the strip's first new vertex.
+            rungs.append((layout.side_vertices(side)[0], layout.n_vertices))
+            layout = layout.with_strip(side, 1)
+        core_edges = [members[0] for members in self.topology.chords]
+        return FillPlan(layout, chord_members(layout.faces, core_edges + rungs))
+
 
 def _balanced(total: int, parts: int):
     """Ways of sharing ``total`` among ``parts`` with shares differing by at most one."""
@@ -280,23 +329,19 @@ _RECT_Y = _Axis("pY", (_strip(0, "pY_bottom"), _strip(2)))
 _RECT_ORDER = (3, 2, 1, 0)
 
 
-def _vertex_ids(names: str) -> dict[str, int]:
-    return {name: i for i, name in enumerate(names.split())}
+class _Topology:
+    """A core's blocks, boundary, corners and one edge of each chord, by vertex name."""
 
+    def __init__(self, names: str, faces: Sequence[str], boundary: str, corners: str, chord_edges) -> None:
+        ids = {name: i for i, name in enumerate(names.split())}
+        self.faces = [tuple(ids[v] for v in face.split()) for face in faces]
+        self.boundary = [ids[v] for v in boundary.split()]
+        self.corners = [ids[v] for v in corners.split()]
+        self.chords = chord_members(self.faces, [(ids[a], ids[b]) for a, b in chord_edges])
 
-@functools.lru_cache(maxsize=None)
-def _topology(names: str, faces: tuple[str, ...], boundary: str, corners: str, chord_edges: tuple[tuple[str, str], ...]):
-    """Vertex ids and chord membership of a core: fixed per pattern, so built once."""
-    ids = _vertex_ids(names)
-    face_ids = [tuple(ids[v] for v in face.split()) for face in faces]
-    members = chord_members(face_ids, [(ids[a], ids[b]) for a, b in chord_edges])
-    return face_ids, [ids[v] for v in boundary.split()], [ids[v] for v in corners.split()], members
-
-
-def _build(n_sides, names, faces, boundary, corners, chords) -> CoarseLayout:
-    face_ids, loop, corner_ids, members = _topology(names, tuple(faces), boundary, corners, tuple(chords))
-    counts = {e: count for edges, count in zip(members, chords.values()) for e in edges}
-    return CoarseLayout(n_sides, face_ids, loop, corner_ids, counts)
+    def layout(self, n_sides: int, counts: Sequence[int]) -> CoarseLayout:
+        per_edge = {e: count for edges, count in zip(self.chords, counts) for e in edges}
+        return CoarseLayout(n_sides, self.faces, self.boundary, self.corners, per_edge)
 
 
 def _nonnegative(params: dict[str, int]) -> dict[str, int] | None:
@@ -320,11 +365,13 @@ class RegularGrid(Pattern):
             return None
         return {"pX": b - 1, "pY": r - 1}
 
-    def core(self, params, inner):
-        return _build(
-            4, "c0 c1 c2 c3", ["c0 c1 c2 c3"], "c0 c1 c2 c3", "c0 c1 c2 c3",
-            {("c0", "c1"): 1 + params["pX"], ("c1", "c2"): 1 + params["pY"]},
-        )
+    topology = _Topology(
+        "c0 c1 c2 c3", ["c0 c1 c2 c3"], "c0 c1 c2 c3", "c0 c1 c2 c3",
+        chord_edges=(("c0", "c1"), ("c1", "c2")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["pX"], 1 + params["pY"])
 
 
 class RectPattern1(Pattern):
@@ -339,13 +386,15 @@ class RectPattern1(Pattern):
             return None
         return _nonnegative({"alpha": r - l - 1, "pX": t - 1, "pY": l - 1})
 
-    def core(self, params, inner):
-        return _build(
-            4, "c0 b1 c1 r1 c2 c3 v",
-            ["c0 b1 v c3", "b1 c1 r1 v", "v r1 c2 c3"],
-            "c0 b1 c1 r1 c2 c3", "c0 c1 c2 c3",
-            {("c0", "b1"): 1 + params["alpha"], ("b1", "c1"): 1, ("c3", "c0"): 1},
-        )
+    topology = _Topology(
+        "c0 b1 c1 r1 c2 c3 v",
+        ["c0 b1 v c3", "b1 c1 r1 v", "v r1 c2 c3"],
+        "c0 b1 c1 r1 c2 c3", "c0 c1 c2 c3",
+        chord_edges=(("c0", "b1"), ("b1", "c1"), ("c3", "c0")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["alpha"], 1, 1)
 
 
 class RectPattern2(Pattern):
@@ -361,13 +410,15 @@ class RectPattern2(Pattern):
             return None
         return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": r - 1 - a})
 
-    def core(self, params, inner):
-        return _build(
-            4, "c0 b1 b2 c1 c2 c3",
-            ["c0 b1 c2 c3", "b1 b2 c1 c2"],
-            "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
-            {("c0", "b1"): 1, ("b1", "b2"): 1 + params["alpha"], ("b2", "c1"): 1 + params["beta"]},
-        )
+    topology = _Topology(
+        "c0 b1 b2 c1 c2 c3",
+        ["c0 b1 c2 c3", "b1 b2 c1 c2"],
+        "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
+        chord_edges=(("c0", "b1"), ("b1", "b2"), ("b2", "c1")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1, 1 + params["alpha"], 1 + params["beta"])
 
 
 class RectPattern3(Pattern):
@@ -383,13 +434,15 @@ class RectPattern3(Pattern):
             return None
         return _nonnegative({"alpha": a, "pX": t - 1, "pY": r - 1})
 
-    def core(self, params, inner):
-        return _build(
-            4, "c0 b1 b2 c1 c2 c3 v1 v2",
-            ["c0 b1 v1 c3", "b1 b2 v2 v1", "b2 c1 c2 v2", "v1 v2 c2 c3"],
-            "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
-            {("c0", "b1"): 1 + params["alpha"], ("b1", "b2"): 1 + inner.get("q", 0), ("c3", "c0"): 1},
-        )
+    topology = _Topology(
+        "c0 b1 b2 c1 c2 c3 v1 v2",
+        ["c0 b1 v1 c3", "b1 b2 v2 v1", "b2 c1 c2 v2", "v1 v2 c2 c3"],
+        "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
+        chord_edges=(("c0", "b1"), ("b1", "b2"), ("c3", "c0")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["alpha"], 1 + inner.get("q", 0), 1)
 
 
 class RectPattern4(Pattern):
@@ -406,18 +459,15 @@ class RectPattern4(Pattern):
             return None
         return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": l - 1})
 
-    def core(self, params, inner):
-        return _build(
-            4, "c0 b1 b2 b3 c1 r1 c2 c3 v1 v2 m",
-            ["c0 b1 v1 c3", "c3 v1 m c2", "c2 m v2 r1", "r1 v2 b3 c1", "b1 b2 m v1", "b2 b3 v2 m"],
-            "c0 b1 b2 b3 c1 r1 c2 c3", "c0 c1 c2 c3",
-            {
-                ("c0", "b1"): 1 + params["beta"],
-                ("b1", "b2"): 1 + inner.get("q", 0),
-                ("b2", "b3"): 1 + params["alpha"],
-                ("c3", "c0"): 1,
-            },
-        )
+    topology = _Topology(
+        "c0 b1 b2 b3 c1 r1 c2 c3 v1 v2 m",
+        ["c0 b1 v1 c3", "c3 v1 m c2", "c2 m v2 r1", "r1 v2 b3 c1", "b1 b2 m v1", "b2 b3 v2 m"],
+        "c0 b1 b2 b3 c1 r1 c2 c3", "c0 c1 c2 c3",
+        chord_edges=(("c0", "b1"), ("b1", "b2"), ("b2", "b3"), ("c3", "c0")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["beta"], 1 + inner.get("q", 0), 1 + params["alpha"], 1)
 
 
 # ---------------------------------------------------------------------------
@@ -438,11 +488,13 @@ class TriPattern1(Pattern):
             return None
         return _nonnegative({"pB": pb, "pR": pr, "pL": pl})
 
-    def core(self, params, inner):
-        return _build(
-            3, "c0 b1 c1 c2", ["c0 b1 c1 c2"], "c0 b1 c1 c2", "c0 c1 c2",
-            {("c0", "b1"): 1, ("b1", "c1"): 1},
-        )
+    topology = _Topology(
+        "c0 b1 c1 c2", ["c0 b1 c1 c2"], "c0 b1 c1 c2", "c0 c1 c2",
+        chord_edges=(("c0", "b1"), ("b1", "c1")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1, 1)
 
 
 class _TriWithFreeAlpha(Pattern):
@@ -498,17 +550,15 @@ class TriPattern2(_TriWithFreeAlpha):
             return None
         return {"pB": pb, "pR": pr, "pL": pl}
 
-    def core(self, params, inner):
-        return _build(
-            3, "c0 b1 b2 b3 c1 c2 v",
-            ["c0 b1 v c2", "b1 b2 b3 v", "b3 c1 c2 v"],
-            "c0 b1 b2 b3 c1 c2", "c0 c1 c2",
-            {
-                ("c0", "b1"): 1 + params["alpha"],
-                ("b1", "b2"): 1 + inner.get("q2", 0),
-                ("b2", "b3"): 1 + inner.get("q1", 0),
-            },
-        )
+    topology = _Topology(
+        "c0 b1 b2 b3 c1 c2 v",
+        ["c0 b1 v c2", "b1 b2 b3 v", "b3 c1 c2 v"],
+        "c0 b1 b2 b3 c1 c2", "c0 c1 c2",
+        chord_edges=(("c0", "b1"), ("b1", "b2"), ("b2", "b3")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["alpha"], 1 + inner.get("q2", 0), 1 + inner.get("q1", 0))
 
 
 class TriPattern3(_TriWithFreeAlpha):
@@ -531,13 +581,15 @@ class TriPattern3(_TriWithFreeAlpha):
             return None
         return {"pB": pb, "pR": pr, "pL": pl}
 
-    def core(self, params, inner):
-        return _build(
-            3, "c0 b1 b2 c1 r1 c2 v1 v2",
-            ["c0 b1 v1 c2", "b1 b2 v2 v1", "c2 v1 v2 r1", "r1 v2 b2 c1"],
-            "c0 b1 b2 c1 r1 c2", "c0 c1 c2",
-            {("c0", "b1"): 1 + params["alpha"], ("b1", "b2"): 1 + inner.get("q2", 0), ("c2", "c0"): 1},
-        )
+    topology = _Topology(
+        "c0 b1 b2 c1 r1 c2 v1 v2",
+        ["c0 b1 v1 c2", "b1 b2 v2 v1", "c2 v1 v2 r1", "r1 v2 b2 c1"],
+        "c0 b1 b2 c1 r1 c2", "c0 c1 c2",
+        chord_edges=(("c0", "b1"), ("b1", "b2"), ("c2", "c0")),
+    )
+
+    def chord_counts(self, params, inner):
+        return (1 + params["alpha"], 1 + inner.get("q2", 0), 1)
 
 
 PATTERNS: dict[str, Pattern] = {

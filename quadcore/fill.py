@@ -1,0 +1,520 @@
+"""The one builder: realise a coarse layout as a fine quad mesh, for any counts.
+
+A :class:`~quadcore.layout.CoarseLayout` describes a pattern. Its topology
+(blocks, boundary, chords) is the same for every input that uses the same
+pattern with the same padding strips; only the chord counts differ. A
+:class:`FillPlan` is compiled once per topology and then realises it for any
+chord counts with a fixed number of numpy operations, whatever the number of
+quads and almost whatever the number of blocks:
+
+* **Runs.** Consecutive blocks of a chord share a coarse edge and have the
+  same count across the chord, so a chain of them is one regular grid, a
+  *run*. Every block is put in one run. The chords that carry runs are a
+  minimum vertex cover of the graph whose nodes are chords and whose edges are
+  blocks (a block joins its two chords), and among those covers the one with
+  the fewest runs is taken: a padded rect-4 of 18 blocks becomes 5 runs.
+* **Vertex ids.** Coarse vertices keep their ids; then come the inner
+  vertices of every coarse edge on a run's border (contiguous per edge, from
+  its lower to its higher end); then the inner vertices of every run,
+  row-major. The coarse edges inside a run are rows of that run.
+* **Faces.** Inside a run the id of vertex ``(i, j)`` is affine in ``i`` and
+  ``j``, so one numpy add writes all of a run's faces; one scatter then puts
+  the ids of the run's border vertices into the faces along its border.
+* **Sizes and offsets.** Every integer a call needs (run sizes, id and face
+  offsets, where each border piece goes) is an affine or quadratic function
+  of the chord counts. They are compiled into two small integer matrices, so
+  two matrix products give all of them at once.
+* **Layout.** Coarse vertices on the boundary sit at the fraction of their
+  side's edges before them; inner ones solve the weighted convex-combination
+  (Tutte) system of the coarse graph, each coarse edge weighted by the inverse
+  of its count (a chain of ``n`` unit springs is one spring of stiffness
+  ``1/n``). Every block is then filled by the bilinear map of its corners: a
+  row of a run is a blend between its two end points, written for a whole run
+  by one matrix product.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .layout import CoarseLayout, Edge
+
+__all__ = ["FillPlan", "FineMesh"]
+
+
+@dataclass(frozen=True)
+class FineMesh:
+    """The quad mesh a plan realises, vertex ids as in :mod:`quadcore.fill`."""
+
+    faces: np.ndarray
+    uv: np.ndarray
+    boundary: np.ndarray
+
+
+def _key(a: int, b: int) -> Edge:
+    return (a, b) if a < b else (b, a)
+
+
+class _Aranges:
+    """Views of one growing ``arange``: a per-call ``arange`` costs a fresh allocation."""
+
+    def __init__(self, dtype) -> None:
+        self.dtype = dtype
+        self.values = np.arange(1 << 12, dtype=dtype)
+
+    def __call__(self, n: int) -> np.ndarray:
+        if n > self.values.size:
+            self.values = np.arange(max(n, 2 * self.values.size), dtype=self.dtype)
+        return self.values[:n]
+
+
+_int_range = _Aranges(np.int64)
+_float_range = _Aranges(np.float64)
+
+#: Takes a block's corners a, b, c, d to a, d - a, b - a and (c - b) - (d - a).
+_SPANS = np.array([[1, 0, 0, 0], [-1, 0, 0, 1], [-1, 1, 0, 0], [1, -1, 1, -1]], dtype=np.float64)
+
+
+def _column_weights(nv: int) -> np.ndarray:
+    """``[1, j]`` for the inner columns ``j = 1 .. nv - 1`` of a run."""
+    global _weights
+    if nv > _weights.shape[0]:
+        _weights = np.stack((np.ones(2 * nv), np.arange(2 * nv, dtype=np.float64)), axis=1)
+    return _weights[1:nv]
+
+
+_weights = np.stack((np.ones(1 << 12), np.arange(1 << 12, dtype=np.float64)), axis=1)
+
+
+# ---------------------------------------------------------------------------
+# Affine-quadratic functions of the chord counts, compiled into matrices.
+class _Expr:
+    """``linear · (counts, 1) + sum of coefficient × product of two linear forms``."""
+
+    __slots__ = ("linear", "products")
+
+    def __init__(self, linear: np.ndarray, products: dict | None = None) -> None:
+        self.linear = linear
+        self.products = products or {}
+
+    def _lift(self, other) -> "_Expr":
+        if isinstance(other, _Expr):
+            return other
+        constant = np.zeros_like(self.linear)
+        constant[-1] = other
+        return _Expr(constant)
+
+    def __add__(self, other) -> "_Expr":
+        other = self._lift(other)
+        products = dict(self.products)
+        for pair, c in other.products.items():
+            products[pair] = products.get(pair, 0) + c
+        return _Expr(self.linear + other.linear, products)
+
+    __radd__ = __add__
+
+    def __neg__(self) -> "_Expr":
+        return self * -1
+
+    def __sub__(self, other) -> "_Expr":
+        return self + (-self._lift(other))
+
+    def __rsub__(self, other) -> "_Expr":
+        return self._lift(other) - self
+
+    def __mul__(self, other) -> "_Expr":
+        if isinstance(other, _Expr):
+            if self.products or other.products:
+                raise ValueError("only products of two linear forms are compiled")
+            return _Expr(np.zeros_like(self.linear), {(tuple(self.linear), tuple(other.linear)): 1})
+        return _Expr(self.linear * other, {pair: c * other for pair, c in self.products.items()})
+
+    __rmul__ = __mul__
+
+
+class _Program:
+    """Outputs registered in order, evaluated together by two matrix products."""
+
+    def __init__(self, n_chords: int) -> None:
+        self.n = n_chords
+        self.outputs: list[_Expr] = []
+
+    def count(self, chord: int) -> _Expr:
+        v = np.zeros(self.n + 1, dtype=np.int64)
+        v[chord] = 1
+        return _Expr(v)
+
+    def constant(self, value: int) -> _Expr:
+        v = np.zeros(self.n + 1, dtype=np.int64)
+        v[-1] = value
+        return _Expr(v)
+
+    def emit(self, exprs: Sequence) -> slice:
+        start = len(self.outputs)
+        self.outputs.extend(e if isinstance(e, _Expr) else self.constant(e) for e in exprs)
+        return slice(start, len(self.outputs))
+
+    def compile(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(monomials, matrix)``: outputs = matrix @ (c ⊗ c)[monomials], c = (counts, 1).
+
+        Every output is written over the monomials ``c_i c_j`` (a linear term
+        is ``c_i · 1``), and only the monomials some output uses are kept, so
+        the matrix stays a few dozen columns wide whatever the number of
+        outputs.
+        """
+        m = self.n + 1
+        full = np.zeros((len(self.outputs), m * m), dtype=np.int64)
+        for row, e in enumerate(self.outputs):
+            full[row, self.n :: m] += e.linear  # c_i * c_n, and c_n = 1
+            for (a, b), c in e.products.items():
+                full[row] += c * np.outer(a, b).reshape(-1)
+        if np.abs(full).max(initial=0) > 1 << 20:
+            raise ValueError("compiled coefficients too large for exact float arithmetic")
+        used = np.flatnonzero(np.any(full != 0, axis=0))
+        return used, full[:, used].astype(np.float64)
+
+
+# ---------------------------------------------------------------------------
+# Runs: chains of blocks along a chord.
+def _rotations(block: tuple[int, int, int, int]):
+    for r in range(4):
+        yield block[r:] + block[:r]
+
+
+def _chains(blocks, chord_of, assigned) -> list[tuple[int, list[tuple[int, int, int, int]]]]:
+    """Chains of the blocks assigned to each chord, each block oriented so the
+    chord crosses it from its edge ``(d, a)`` to its edge ``(b, c)``."""
+    runs = []
+    for chord in sorted(set(assigned)):
+        members = [k for k, c in enumerate(assigned) if c == chord]
+        crossing = {}
+        for k in members:
+            a, b, c, d = blocks[k]
+            pair = [_key(b, c), _key(d, a)] if chord_of[_key(b, c)] == chord else [_key(a, b), _key(c, d)]
+            crossing[k] = pair
+        sharing: dict[Edge, list[int]] = {}
+        for k, pair in crossing.items():
+            for e in pair:
+                sharing.setdefault(e, []).append(k)
+        links = {k: [e for e in crossing[k] if len(sharing[e]) == 2] for k in members}
+        left = set(members)
+        while left:
+            ends = [k for k in members if k in left and len(links[k]) < 2]
+            first = ends[0] if ends else min(left)
+            exit_edge = links[first][0] if links[first] else crossing[first][0]
+            oriented = next(r for r in _rotations(blocks[first]) if _key(r[1], r[2]) == exit_edge)
+            chain = [oriented]
+            left.discard(first)
+            while True:
+                _, b, c, _ = chain[-1]
+                following = [k for k in sharing[_key(b, c)] if k in left]
+                if not following:
+                    break
+                k = following[0]
+                turned = [r for r in _rotations(blocks[k]) if r[0] == b and r[3] == c]
+                if not turned:
+                    raise ValueError(f"blocks {chain[-1]} and {blocks[k]} are not oriented alike: a pattern bug")
+                chain.append(turned[0])
+                left.discard(k)
+            runs.append((chord, chain))
+    return runs
+
+
+def _runs(blocks, chord_of, n_chords):
+    """Fewest runs over the minimum vertex covers of the chord graph."""
+    pairs = [(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in blocks]
+    for size in range(1, n_chords + 1):
+        best = None
+        for cover in itertools.combinations(range(n_chords), size):
+            chosen = set(cover)
+            if not all(u in chosen or v in chosen for u, v in pairs):
+                continue
+            options = [[c for c in (v, u) if c in chosen] for u, v in pairs]
+            for assigned in itertools.product(*options):
+                runs = _chains(blocks, chord_of, assigned)
+                if best is None or len(runs) < len(best):
+                    best = runs
+        if best is not None:
+            return best
+    raise ValueError("a coarse layout without blocks has no runs")
+
+
+# ---------------------------------------------------------------------------
+class FillPlan:
+    """A coarse layout's topology compiled for fast realisation.
+
+    Parameters
+    ----------
+    layout : CoarseLayout
+        Any instance of the topology (its counts are not used).
+    chords : list of list of (int, int)
+        The coarse edges of each chord; chord ``k`` gets ``counts[k]`` in
+        :meth:`realize`.
+    """
+
+    def __init__(self, layout: CoarseLayout, chords: list[list[Edge]]) -> None:
+        self.n_sides = layout.n_sides
+        self.n_chords = len(chords)
+        self.n_coarse = layout.n_vertices
+        self.corners = np.array(layout.corners, dtype=np.int64)
+        self.irregular = layout.irregular()
+        chord_of = {e: k for k, members in enumerate(chords) for e in members}
+        self.blocks = [tuple(f) for f in layout.faces]
+        self.block_chords = np.array([(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in self.blocks])
+        runs = _runs(self.blocks, chord_of, self.n_chords)
+        self.n_runs = len(runs)
+        junctions = {_key(ch[k][0], ch[k][3]) for _, ch in runs for k in range(1, len(ch))}
+        all_edges = sorted(chord_of)
+        self.edges = np.array(all_edges, dtype=np.int64).reshape(-1, 2)
+        self.edge_chords = np.array([chord_of[e] for e in all_edges], dtype=np.int64)
+        line_edges = [e for e in all_edges if e not in junctions]
+        line_index = {e: k for k, e in enumerate(line_edges)}
+
+        prog = _Program(self.n_chords)
+        count = prog.count
+        n_c = self.n_coarse
+
+        # Inner vertices of the line edges.
+        line_len = [count(chord_of[e]) for e in line_edges]
+        edge_start, at = [], 0
+        for length in line_len:
+            edge_start.append(n_c + at)
+            at = length - 1 + at
+        n_edge_inner = at
+        # Runs: sizes, then face and vertex offsets.
+        nu_of = [[count(chord_of[_key(b[0], b[1])]) for b in chain] for _, chain in runs]
+        nus = [sum(nu[1:], nu[0]) for nu in nu_of]
+        nvs = [count(chord) for chord, _ in runs]
+        face_start, vertex_start, row_start = [], [], []
+        f_at, v_at, r_at = 0, n_c + n_edge_inner, 0
+        for nu, nv in zip(nus, nvs):
+            face_start.append(f_at)
+            vertex_start.append(v_at)
+            row_start.append(r_at)
+            f_at = nu * nv + f_at
+            v_at = (nu - 1) * (nv - 1) + v_at
+            r_at = nu - 1 + r_at
+        first_rows = [r + n_edge_inner for r in row_start]
+        self._run_table = prog.emit([x for r in zip(nus, nvs, face_start, vertex_start, first_rows) for x in r])
+        self._totals = prog.emit([f_at, v_at, n_edge_inner, r_at])
+
+        # Border pieces of every run (for the scatter), then the patch boundary.
+        pieces = []  # (directed edge, face base, face stride, slot a, slot b)
+        for s, (_, chain) in enumerate(runs):
+            nv, f0 = nvs[s], face_start[s]
+            pieces.append(((chain[0][0], chain[0][3]), f0, 1, 0, 3))
+            pieces.append(((chain[-1][1], chain[-1][2]), f0 + (nus[s] - 1) * nv, 1, 1, 2))
+            offset = 0
+            for (a, b, c, d), nu in zip(chain, nu_of[s]):
+                pieces.append(((a, b), f0 + offset * nv, nv, 0, 1))
+                pieces.append(((d, c), f0 + offset * nv + nv - 1, nv, 3, 2))
+                offset = nu + offset
+        loop = layout.boundary
+        boundary_pieces = [((a, b), 0, 0, 0, 0) for a, b in zip(loop, loop[1:] + loop[:1])]
+        self._fix_pieces = len(pieces)
+        rows, starts, at = [], [], 0
+        mirror = (0, 3, 2, 1)
+        mirrored = []  # what mirroring (slot k -> mirror[k]) adds to a piece's row
+        for (x, y), base, stride, sa, sb in pieces + boundary_pieces:
+            e = _key(x, y)
+            length, e0 = line_len[line_index[e]], edge_start[line_index[e]]
+            if x < y:
+                value, step = e0 - 1 - at, 1
+            else:
+                value, step = e0 + length - 1 + at, -1
+            rows += [value, step, 4 * base + sa - 4 * stride * at, 4 * stride, sb - sa]
+            mirrored.append((0, 0, mirror[sa] - sa, 0, (mirror[sb] - mirror[sa]) - (sb - sa)))
+            starts.append(at)
+            at = length + at
+        self._piece_table = prog.emit(rows)
+        self._piece_mirror = np.array(mirrored, dtype=np.int64)
+        self._piece_starts = prog.emit(starts + [at])
+        self._piece_ends = np.array([x for (x, _), *_ in pieces + boundary_pieces], dtype=np.int64)
+        self._piece_tails = np.array([y for (_, y), *_ in pieces + boundary_pieces], dtype=np.int64)
+        self._piece_lengths = prog.emit(line_len[line_index[_key(x, y)]] for (x, y), *_ in pieces + boundary_pieces)
+        self._boundary_start = {v: k for k, v in enumerate(loop)}
+
+        # Rows of vertices, each a blend between two coarse vertices: first the
+        # inner vertices of the line edges (an edge lo-hi is a flat block
+        # lo, hi, hi, lo), then the inner rows of the runs, block by block.
+        segments, segment_corners = [], []
+        for (lo, hi), length, e0 in zip(line_edges, line_len, edge_start):
+            segments += [length, length - 1, 1 - (e0 - n_c), 1]
+            segment_corners.append((lo, hi, hi, lo))
+        for s, (_, chain) in enumerate(runs):
+            at = row_start[s] + n_edge_inner
+            for k, (block, nu) in enumerate(zip(chain, nu_of[s])):
+                rows = nu - 1 if k == len(chain) - 1 else nu
+                segments += [nu, rows, 1 - at, nvs[s]]
+                segment_corners.append(block)
+                at = rows + at
+        self._segment_table = prog.emit(segments)
+        self._segment_corners = np.array(segment_corners, dtype=np.int64).reshape(-1, 4)
+        # Face rows of all runs: vertex id of corner 0 of face (i, 0) is affine in the row.
+        face_rows, at = [], 0
+        for nu, nv, v0 in zip(nus, nvs, vertex_start):
+            face_rows += [v0 - nv - at * (nv - 1), nv - 1, nu]
+            at = nu + at
+        self._face_rows = prog.emit(face_rows)
+
+        # Coarse positions: boundary vertices by the fraction of their side.
+        side_of, before, side_len = [], [], [None] * self.n_sides
+        for side in range(self.n_sides):
+            w = layout.side_vertices(side)
+            done = prog.constant(0)
+            for a, b in zip(w, w[1:]):
+                done = done + count(chord_of[_key(a, b)])
+                side_of.append(side)
+                before.append(done)
+            side_len[side] = done
+        self._fixed = np.array([v for side in range(self.n_sides) for v in layout.side_vertices(side)[1:]])
+        self._fixed_side = np.array(side_of, dtype=np.int64)
+        self._fixed_table = prog.emit(before + side_len)
+        self._fixed_length = len(before) + self._fixed_side
+        self._frames: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        free = sorted(set(range(n_c)) - set(self._fixed.tolist()))
+        self._free = np.array(free, dtype=np.int64)
+        if free:
+            # Incidence of every coarse edge on free and fixed vertices.
+            incidence = np.zeros((len(all_edges), n_c))
+            rows = np.arange(len(all_edges))
+            incidence[rows, self.edges[:, 0]] = 1.0
+            incidence[rows, self.edges[:, 1]] = -1.0
+            self._free_incidence = incidence[:, self._free]
+            self._free_incidence_t = np.ascontiguousarray(self._free_incidence.T)
+            self._fixed_pull = -incidence[:, self._fixed]
+
+        self._monomials, self._matrix = prog.compile()
+
+    # ---------------------------------------------------------------- values
+    def _evaluate(self, counts: Sequence[int]) -> np.ndarray:
+        # Exact in float64: counts stay below MAX_FACES, so every value is far below 2**53.
+        c = np.array([*counts, 1.0])
+        return (self._matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]).astype(np.int64)
+
+    def n_faces(self, counts: Sequence[int]) -> int:
+        """Number of quads the plan makes for these chord counts."""
+        c = list(counts)
+        return sum(c[u] * c[v] for u, v in self.block_chords.tolist())
+
+    # -------------------------------------------------------------- geometry
+    def coarse_positions(self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
+        """Positions of the coarse vertices, the boundary on ``polygon``.
+
+        ``polygon`` gives the position of each pattern corner; any affine
+        image of the reference polygon gives the same affine image of the
+        layout (both the side fractions and the Tutte system are affine
+        invariant).
+        """
+        if values is None:
+            values = self._evaluate(counts)
+        fractions = values[self._fixed_table]
+        t = fractions[: self._fixed.size] / fractions[self._fixed_length]
+        key = polygon.tobytes()
+        frame = self._frames.get(key)
+        if frame is None:
+            # Per orientation of the pattern: where each boundary vertex's side starts and runs.
+            side = self._fixed_side
+            start = polygon[side]
+            frame = (start, polygon[(side + 1) % self.n_sides] - start)
+            if len(self._frames) < 2 * self.n_sides:
+                self._frames[key] = frame
+        pos = np.empty((self.n_coarse, 2))
+        pos[self._fixed] = frame[0] + t[:, None] * frame[1]
+        if self._free.size:
+            weighted = self._free_incidence_t / np.asarray(counts, dtype=np.float64)[self.edge_chords]
+            lap = weighted @ self._free_incidence
+            rhs = weighted @ (self._fixed_pull @ pos[self._fixed])
+            _, _, solution, info = lapack.dgesv(lap, rhs)
+            if info:
+                raise ValueError(f"singular coarse Tutte system (lapack info {info}): a pattern bug")
+            pos[self._free] = solution
+        return pos
+
+    def realize(self, counts: Sequence[int], polygon: np.ndarray, start: int, reverse: bool = False) -> FineMesh:
+        """Build the fine mesh and its planar layout.
+
+        Parameters
+        ----------
+        counts : sequence of int
+            Count of every chord, each at least 1.
+        polygon : numpy.ndarray
+            ``(n_sides, 2)`` position of each pattern corner.
+        start : int
+            Coarse boundary vertex the fine boundary loop starts at.
+        reverse : bool
+            Emit every face (and the boundary) clockwise in the pattern's
+            frame: what a mirrored placement needs to be counter-clockwise.
+        """
+        values = self._evaluate(counts)
+        pos = self.coarse_positions(counts, polygon, values)
+        n_faces, n_vertices, n_edge_inner, _ = values[self._totals].tolist()
+        n_c = self.n_coarse
+        faces = np.empty((n_faces, 4), dtype=np.int64)
+        uv = np.empty((n_vertices, 2))
+        uv[:n_c] = pos
+
+        # Pieces: every entry ``k`` is affine in k within its piece.
+        table = values[self._piece_table].reshape(-1, 5)
+        if reverse:
+            table = table + self._piece_mirror
+        lengths = values[self._piece_lengths]
+        starts = values[self._piece_starts]
+        per_entry = np.repeat(table, lengths, axis=0)
+        k = _int_range(per_entry.shape[0])
+        # Entry t of a piece is its line's vertex t (a) and t + 1 (b): inner vertices
+        # are affine in t, the line's two end vertices are put in after.
+        vertex_a = per_entry[:, 0] + per_entry[:, 1] * k
+        n_fix = int(starts[self._fix_pieces])
+        vertex_b = vertex_a[:n_fix] + per_entry[:n_fix, 1]
+        vertex_a[starts[:-1]] = self._piece_ends
+        vertex_b[starts[1 : self._fix_pieces + 1] - 1] = self._piece_tails[: self._fix_pieces]
+
+        # Runs: affine ids inside, then the border ids scattered in.
+        face_rows = values[self._face_rows].reshape(-1, 3)
+        per_row = np.repeat(face_rows[:, :2], face_rows[:, 2], axis=0)
+        row_ids = per_row[:, 0] + per_row[:, 1] * _int_range(per_row.shape[0])
+        runs = values[self._run_table].reshape(-1, 5).tolist()
+        first = 0
+        for nu, nv, f0, v0, _ in runs:
+            # Vertex (i, j) inside a run has id v0 + (i - 1)(nv - 1) + (j - 1).
+            step = (0, 1, nv, nv - 1) if reverse else (0, nv - 1, nv, 1)
+            within = _int_range(nv)[:, None] + np.array(step)
+            np.add.outer(row_ids[first : first + nu], within, out=faces[f0 : f0 + nu * nv].reshape(nu, nv, 4))
+            first += nu
+        flat = faces.reshape(-1)
+        slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
+        flat[slots] = vertex_a[:n_fix]
+        flat[slots + per_entry[:n_fix, 4]] = vertex_b
+
+        # uv: every row is a blend lower + j * rise of its segment's corners a, b, c, d
+        # at the row's fraction s: lower = a + s (b - a), rise = (d - a) + s ((c - b) - (d - a)),
+        # and s is affine in the row index, so one repeat spreads it over all rows.
+        segment = values[self._segment_table].reshape(-1, 4)
+        length, _, shift, columns = segment.T.astype(np.float64)
+        # Component-major (a row of the table per coordinate) so every numpy loop runs over segments or rows.
+        spans = (_SPANS @ pos[self._segment_corners]).transpose(1, 2, 0)  # a, d - a, b - a, (c - b) - (d - a)
+        coef = np.empty((2, 2, 2, length.size))  # (constant, per row) x (lower, rise) x (x, y)
+        np.divide(spans[2:], length, out=coef[1])
+        np.add(spans[:2], shift * coef[1], out=coef[0])
+        coef[:, 1] /= columns  # the rise per column step, so a row is lower + j * rise
+        per_row = np.repeat(coef.reshape(8, -1), segment[:, 1], axis=1)
+        blend = per_row[:4] + _float_range(per_row.shape[1]) * per_row[4:]  # lower x, y, rise x, y
+        uv[n_c : n_c + n_edge_inner] = blend[:2, :n_edge_inner].T
+        rows_blend = blend.T.reshape(-1, 2, 2)
+        for nu, nv, _, v0, r0 in runs:
+            if nu > 1 and nv > 1:
+                out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, nv - 1, 2)
+                np.matmul(_column_weights(nv), rows_blend[r0 : r0 + nu - 1], out=out)
+
+        boundary = vertex_a[n_fix:]
+        at = int(starts[self._fix_pieces + self._boundary_start[start]]) - n_fix
+        if reverse:
+            boundary = np.concatenate((boundary[:1], boundary[:0:-1]))
+            at = -at % boundary.size
+        return FineMesh(faces=faces, uv=uv, boundary=np.concatenate((boundary[at:], boundary[:at])))
