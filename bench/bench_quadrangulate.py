@@ -4,6 +4,12 @@ Each figure is the best of several runs. The baseline is plain numpy
 building the face array of a regular grid with the same number of faces,
 timed in the same run, so the ratio says what our topology *and* layout
 cost on top of the cheapest possible face array.
+
+``quadcore`` is the whole public call (checks, pattern selection, controls,
+coarse layout, build); ``build`` is the compiled builder alone
+(:meth:`quadcore.fill.FillPlan.realize`, which includes the coarse layout's
+solve). Nothing is memoised per input: the only caches are one compiled
+plan per pattern topology, so repeating one input measures a cold build.
 """
 
 from __future__ import annotations
@@ -42,10 +48,15 @@ CASES = [
     [10, 2, 2, 2],
     [13, 4, 4, 3],
     [10, 5, 3],
+    # about 10k quads: one of each pattern family
     [100, 100, 100, 100],
-    [130, 90, 70, 50],
-    [300, 60, 30, 10],
-    [200, 100, 60],
+    [115, 105, 100, 90],
+    [160, 112, 90, 60],
+    [1000, 20, 10, 20],
+    [330, 60, 30, 10],
+    [150, 120, 100],
+    [300, 60, 60],
+    [220, 100, 60],
     [316, 316, 316, 316],
     [400, 300, 250, 150],
     [1000, 300, 200, 100],
@@ -61,18 +72,33 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     args = parser.parse_args()
     budget = 0.15 if args.quick else 0.6
-    print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'numpy grid':>11} {'ratio':>6} {'ns/face':>8}")
+    print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
+          f"{'ratio':>6} {'build':>6} {'ns/face':>8}")
     for sides in CASES:
         patch = quadcore.quadrangulate(sides)
         faces = patch.n_faces
         rows = max(1, int(round(np.sqrt(faces))))
         columns = max(1, faces // rows)
+        build = _builder(patch)
         ours = best_time(lambda: quadcore.quadrangulate(sides), budget)
+        built = best_time(build, budget)
         base = best_time(lambda: grid_faces(rows, columns), budget)
         print(
-            f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {base * 1e3:>9.3f}ms "
-            f"{ours / base:>6.2f} {ours / faces * 1e9:>8.1f}"
+            f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
+            f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f}"
         )
+
+
+def _builder(patch):
+    """The build step of ``patch`` alone, as :func:`quadcore.quadrangulate` runs it."""
+    from quadcore.patch import _caller_polygon, _corner_map
+    from quadcore.patterns import PATTERNS
+
+    plan, counts, _ = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
+    n = patch.n_sides
+    polygon = _caller_polygon(n, patch.rotation, patch.mirrored)
+    start = int(plan.corners[_corner_map(n, patch.rotation, patch.mirrored).index(0)])
+    return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored)
 
 
 if __name__ == "__main__":
