@@ -81,14 +81,18 @@ _SPANS = np.array([[1, 0, 0, 0], [-1, 0, 0, 1], [-1, 1, 0, 0], [1, -1, 1, -1]], 
 
 
 def _column_weights(nv: int) -> np.ndarray:
-    """``[1, j]`` for the inner columns ``j = 1 .. nv - 1`` of a run."""
+    """``(4, 2 (nv - 1))`` map from a row's (lower x, lower y, rise x, rise y) to its
+    inner points ``lower + j rise``, ``j = 1 .. nv - 1``, interleaved x, y."""
     global _weights
-    if nv > _weights.shape[0]:
-        _weights = np.stack((np.ones(2 * nv), np.arange(2 * nv, dtype=np.float64)), axis=1)
-    return _weights[1:nv]
+    if nv > _weights.shape[1]:
+        j = np.arange(2 * nv, dtype=np.float64)
+        _weights = np.zeros((4, 2 * nv, 2))
+        _weights[0, :, 0] = _weights[1, :, 1] = 1.0
+        _weights[2, :, 0] = _weights[3, :, 1] = j
+    return _weights[:, 1:nv].reshape(4, -1)
 
 
-_weights = np.stack((np.ones(1 << 12), np.arange(1 << 12, dtype=np.float64)), axis=1)
+_weights = np.zeros((4, 0, 2))
 
 
 # ---------------------------------------------------------------------------
@@ -483,8 +487,7 @@ class FillPlan:
         first = 0
         for nu, nv, f0, v0, _ in runs:
             # Vertex (i, j) inside a run has id v0 + (i - 1)(nv - 1) + (j - 1).
-            step = (0, 1, nv, nv - 1) if reverse else (0, nv - 1, nv, 1)
-            within = _int_range(nv)[:, None] + np.array(step)
+            within = np.add.outer(_int_range(nv), (0, 1, nv, nv - 1) if reverse else (0, nv - 1, nv, 1))
             np.add.outer(row_ids[first : first + nu], within, out=faces[f0 : f0 + nu * nv].reshape(nu, nv, 4))
             first += nu
         flat = faces.reshape(-1)
@@ -505,12 +508,13 @@ class FillPlan:
         coef[:, 1] /= columns  # the rise per column step, so a row is lower + j * rise
         per_row = np.repeat(coef.reshape(8, -1), segment[:, 1], axis=1)
         blend = per_row[:4] + _float_range(per_row.shape[1]) * per_row[4:]  # lower x, y, rise x, y
-        uv[n_c : n_c + n_edge_inner] = blend[:2, :n_edge_inner].T
-        rows_blend = blend.T.reshape(-1, 2, 2)
+        rows_blend = np.ascontiguousarray(blend.T)
+        uv[n_c : n_c + n_edge_inner] = rows_blend[:n_edge_inner, :2]
         for nu, nv, _, v0, r0 in runs:
             if nu > 1 and nv > 1:
-                out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, nv - 1, 2)
-                np.matmul(_column_weights(nv), rows_blend[r0 : r0 + nu - 1], out=out)
+                # uv(i, j) = lower_i + j rise_i for a whole run: one (rows x 4) @ (4 x columns) product.
+                out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, 2 * (nv - 1))
+                np.matmul(rows_blend[r0 : r0 + nu - 1], _column_weights(nv), out=out)
 
         boundary = vertex_a[n_fix:]
         at = int(starts[self._fix_pieces + self._boundary_start[start]]) - n_fix
