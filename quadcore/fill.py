@@ -22,8 +22,8 @@ quads and almost whatever the number of blocks:
   the ids of the run's border vertices into the faces along its border.
 * **Sizes and offsets.** Every integer a call needs (run sizes, id and face
   offsets, where each border piece goes) is an affine or quadratic function
-  of the chord counts. They are compiled into two small integer matrices, so
-  two matrix products give all of them at once.
+  of the chord counts, compiled into one integer matrix over the monomials
+  ``c_i c_j``: one outer product and one matrix product give all of them.
 * **Layout.** Coarse vertices on the boundary sit at the fraction of their
   side's edges before them; inner ones solve the weighted convex-combination
   (Tutte) system of the coarse graph, each coarse edge weighted by the inverse
@@ -169,7 +169,7 @@ class _Program:
         Every output is written over the monomials ``c_i c_j`` (a linear term
         is ``c_i · 1``), and only the monomials some output uses are kept, so
         the matrix stays a few dozen columns wide whatever the number of
-        outputs.
+        outputs. The matrix is integer.
         """
         m = self.n + 1
         full = np.zeros((len(self.outputs), m * m), dtype=np.int64)
@@ -177,10 +177,8 @@ class _Program:
             full[row, self.n :: m] += e.linear  # c_i * c_n, and c_n = 1
             for (a, b), c in e.products.items():
                 full[row] += c * np.outer(a, b).reshape(-1)
-        if np.abs(full).max(initial=0) > 1 << 20:
-            raise ValueError("compiled coefficients too large for exact float arithmetic")
         used = np.flatnonzero(np.any(full != 0, axis=0))
-        return used, full[:, used].astype(np.float64)
+        return used, full[:, used]
 
 
 # ---------------------------------------------------------------------------
@@ -305,7 +303,7 @@ class FillPlan:
             r_at = nu - 1 + r_at
         first_rows = [r + n_edge_inner for r in row_start]
         self._run_table = prog.emit([x for r in zip(nus, nvs, face_start, vertex_start, first_rows) for x in r])
-        self._totals = prog.emit([f_at, v_at, n_edge_inner, r_at])
+        self._totals = prog.emit([f_at, v_at, n_edge_inner])
 
         # Border pieces of every run (for the scatter), then the patch boundary.
         pieces = []  # (directed edge, face base, face stride, slot a, slot b)
@@ -393,13 +391,20 @@ class FillPlan:
             self._free_incidence_t = np.ascontiguousarray(self._free_incidence.T)
             self._fixed_pull = -incidence[:, self._fixed]
 
-        self._monomials, self._matrix = prog.compile()
+        self._monomials, self._exact_matrix = prog.compile()
+        self._matrix = self._exact_matrix.astype(np.float64)
+        # Every term of an output is at most (its coefficient) x (largest count)**2, so
+        # float64 sums are exact (below 2**53) for counts up to this; above, int64.
+        weight = int(np.abs(self._exact_matrix).sum(axis=1).max(initial=1))
+        self._float_exact_up_to = int(np.sqrt(2.0**53 / weight))
 
     # ---------------------------------------------------------------- values
     def _evaluate(self, counts: Sequence[int]) -> np.ndarray:
-        # Exact in float64: counts stay below MAX_FACES, so every value is far below 2**53.
-        c = np.array([*counts, 1.0])
-        return (self._matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]).astype(np.int64)
+        if max(counts) <= self._float_exact_up_to:
+            c = np.array([*counts, 1.0])
+            return (self._matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]).astype(np.int64)
+        c = np.array([*counts, 1], dtype=np.int64)
+        return self._exact_matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]
 
     def n_faces(self, counts: Sequence[int]) -> int:
         """Number of quads the plan makes for these chord counts."""
@@ -457,7 +462,7 @@ class FillPlan:
         """
         values = self._evaluate(counts)
         pos = self.coarse_positions(counts, polygon, values)
-        n_faces, n_vertices, n_edge_inner, _ = values[self._totals].tolist()
+        n_faces, n_vertices, n_edge_inner = values[self._totals].tolist()
         n_c = self.n_coarse
         faces = np.empty((n_faces, 4), dtype=np.int64)
         uv = np.empty((n_vertices, 2))

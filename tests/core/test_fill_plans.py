@@ -59,3 +59,19 @@ def test_plan_builds_what_a_per_block_fill_builds(name, present, reverse):
     assert built == expected
     # Coarse vertices keep their ids (irregular vertices are named by them).
     assert np.allclose(mesh.uv[: plan.n_coarse], plan.coarse_positions(counts, polygon))
+
+
+@pytest.mark.parametrize("name", ["rect-4", "tri-3"])
+def test_huge_counts_take_the_exact_integer_path_with_the_same_results(name):
+    pattern = PATTERNS[name]
+    plan = pattern._compile(pattern.strip_order)
+    counts = [3 + k for k in range(plan.n_chords)]
+    fast = plan._evaluate(counts)
+    limit, plan._float_exact_up_to = plan._float_exact_up_to, 0  # force the int64 product
+    try:
+        exact = plan._evaluate(counts)
+    finally:
+        plan._float_exact_up_to = limit
+    assert exact.dtype == np.int64 and np.array_equal(fast, exact)
+    # Counts near MAX_FACES are beyond float64's exact range for some plan, and then exact in int64.
+    assert min(PATTERNS["rect-4"]._compile(PATTERNS["rect-4"].strip_order)._float_exact_up_to, limit) < 10_000_000
