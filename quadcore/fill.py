@@ -227,11 +227,30 @@ def _chains(blocks, chord_of, assigned) -> list[tuple[int, list[tuple[int, int, 
     return runs
 
 
-def _runs(blocks, chord_of, n_chords):
-    """Fewest runs over the minimum vertex covers of the chord graph."""
+#: Cost of one more run, in entries of the ragged arrays (a run's few numpy calls).
+_RUN_COST = 200
+
+
+def _volume(runs, blocks, chord_of, sizes) -> int:
+    """Estimated work of a decomposition: per run, its rows and border entries, and its calls."""
+    total = 0
+    for chord, chain in runs:
+        nu = sum(sizes[chord_of[_key(a, b)]] for a, b, _, _ in chain)
+        total += 3 * nu + 2 * sizes[chord] + _RUN_COST
+    return total
+
+
+def _runs(blocks, chord_of, n_chords, sizes):
+    """The decomposition into runs with the least estimated work at chord counts ``sizes``.
+
+    Starts from the fewest runs over the minimum vertex covers of the chord
+    graph, then moves single blocks to their other chord while that lowers
+    the estimate: a thin padding strip is better added to the runs that
+    cross it than made a long run of its own.
+    """
     pairs = [(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in blocks]
+    best = None
     for size in range(1, n_chords + 1):
-        best = None
         for cover in itertools.combinations(range(n_chords), size):
             chosen = set(cover)
             if not all(u in chosen or v in chosen for u, v in pairs):
@@ -239,11 +258,31 @@ def _runs(blocks, chord_of, n_chords):
             options = [[c for c in (v, u) if c in chosen] for u, v in pairs]
             for assigned in itertools.product(*options):
                 runs = _chains(blocks, chord_of, assigned)
-                if best is None or len(runs) < len(best):
-                    best = runs
+                if best is None or len(runs) < len(best[1]):
+                    best = (list(assigned), runs)
         if best is not None:
-            return best
-    raise ValueError("a coarse layout without blocks has no runs")
+            break
+    if best is None:
+        raise ValueError("a coarse layout without blocks has no runs")
+    assigned, runs = best
+    cost = _volume(runs, blocks, chord_of, sizes)
+    improved = True
+    while improved:
+        improved = False
+        # Moves: one block, or all blocks of one chord, to their other chord.
+        moves = [[k] for k in range(len(blocks))]
+        moves += [[k for k, c in enumerate(assigned) if c == chord] for chord in sorted(set(assigned))]
+        for move in moves:
+            trial = list(assigned)
+            for k in move:
+                u, v = pairs[k]
+                trial[k] = u if assigned[k] == v else v
+            trial_runs = _chains(blocks, chord_of, trial)
+            trial_cost = _volume(trial_runs, blocks, chord_of, sizes)
+            if trial_cost < cost:
+                assigned, runs, cost, improved = trial, trial_runs, trial_cost, True
+                break
+    return runs
 
 
 # ---------------------------------------------------------------------------
@@ -257,9 +296,12 @@ class FillPlan:
     chords : list of list of (int, int)
         The coarse edges of each chord; chord ``k`` gets ``counts[k]`` in
         :meth:`realize`.
+    sizes : sequence of int, optional
+        Typical count of each chord, to choose the runs (any choice builds
+        the same patch; this one only decides how fast).
     """
 
-    def __init__(self, layout: CoarseLayout, chords: list[list[Edge]]) -> None:
+    def __init__(self, layout: CoarseLayout, chords: list[list[Edge]], sizes: Sequence[int] | None = None) -> None:
         self.n_sides = layout.n_sides
         self.n_chords = len(chords)
         self.n_coarse = layout.n_vertices
@@ -268,7 +310,7 @@ class FillPlan:
         chord_of = {e: k for k, members in enumerate(chords) for e in members}
         self.blocks = [tuple(f) for f in layout.faces]
         self.block_chords = np.array([(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in self.blocks])
-        runs = _runs(self.blocks, chord_of, self.n_chords)
+        runs = _runs(self.blocks, chord_of, self.n_chords, sizes or [1] * self.n_chords)
         self.n_runs = len(runs)
         junctions = {_key(ch[k][0], ch[k][3]) for _, ch in runs for k in range(1, len(ch))}
         all_edges = sorted(chord_of)

@@ -132,7 +132,7 @@ class Pattern:
         A vertex inside side ``i`` goes inside with a strip along ``i``; a
         corner between sides ``i - 1`` and ``i`` needs strips along both.
         """
-        zero = {k: 0 for k in ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")}
+        zero = dict.fromkeys(_PARAMETERS, 0)
         core = self.core(zero, {})
         side_of = {}
         for side in range(self.n_sides):
@@ -262,21 +262,14 @@ class Pattern:
                     controls.update(amounts)
                 yield controls
 
-    def layout(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[CoarseLayout, dict[str, int]]:
-        """The full coarse layout (core plus padding) and the paper's parameters."""
-        params = self.solve(sides, controls.get("alpha"))
-        strips, inner = self._shares(params, controls)
-        layout = self.core(params, inner)
-        for side in self.strip_order:
-            layout = layout.with_strip(side, strips[side])
-        return layout, params
-
     def plan(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[FillPlan, list[int], dict[str, int]]:
-        """What :meth:`layout` describes, ready to build: a compiled plan and its chord counts.
+        """The full layout (core plus padding strips), ready to build, and the paper's parameters.
 
-        The plan depends only on which padding strips are present, so it is
-        compiled once per pattern and strip set; the counts are the core's
-        chords followed by one per present strip, innermost first.
+        Returns the compiled plan, the count of each of its chords and the
+        parameters. The plan depends only on which padding strips are
+        present, so it is compiled once per pattern and strip set; the counts
+        are the core's chords followed by one per present strip, innermost
+        first.
         """
         params = self.solve(sides, controls.get("alpha"))
         strips, inner = self._shares(params, controls)
@@ -298,7 +291,19 @@ class Pattern:
             rungs.append((layout.side_vertices(side)[0], layout.n_vertices))
             layout = layout.with_strip(side, 1)
         core_edges = [members[0] for members in self.topology.chords]
-        return FillPlan(layout, chord_members(layout.faces, core_edges + rungs))
+        # Runs are chosen for long core chords (but the chords a pattern fixes at 1) and thin strips.
+        some = self.chord_counts(dict.fromkeys(_PARAMETERS, 0), {})
+        other = self.chord_counts(dict.fromkeys(_PARAMETERS, 1), dict.fromkeys(_INNER_CHORDS, 1))
+        core = [a if a == b else _TYPICAL_CORE_COUNT for a, b in zip(some, other)]
+        sizes = core + [_TYPICAL_STRIP_COUNT] * len(rungs)
+        return FillPlan(layout, chord_members(layout.faces, core_edges + rungs), sizes)
+
+
+#: Chord counts the builder's runs are chosen for (they change speed, never the patch).
+_TYPICAL_CORE_COUNT = 100
+_TYPICAL_STRIP_COUNT = 10
+_PARAMETERS = ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")
+_INNER_CHORDS = ("q", "q1", "q2")
 
 
 def _balanced(total: int, parts: int):
