@@ -510,7 +510,8 @@ class FillPlan:
         uv = np.empty((n_vertices, 2))
         uv[:n_c] = pos
 
-        # Pieces: every entry ``k`` is affine in k within its piece.
+        # Pieces: each run's border, then the patch boundary, as directed coarse edges laid
+        # end to end; entry k of this ragged array is affine in k within its piece.
         table = values[self._piece_table].reshape(-1, 5)
         if reverse:
             table = table + self._piece_mirror
@@ -528,8 +529,8 @@ class FillPlan:
 
         # Runs: affine ids inside, then the border ids scattered in.
         face_rows = values[self._face_rows].reshape(-1, 3)
-        per_row = np.repeat(face_rows[:, :2], face_rows[:, 2], axis=0)
-        row_ids = per_row[:, 0] + per_row[:, 1] * _int_range(per_row.shape[0])
+        per_face_row = np.repeat(face_rows[:, :2], face_rows[:, 2], axis=0)
+        row_ids = per_face_row[:, 0] + per_face_row[:, 1] * _int_range(per_face_row.shape[0])
         runs = values[self._run_table].reshape(-1, 5).tolist()
         first = 0
         for nu, nv, f0, v0, _ in runs:
