@@ -20,7 +20,6 @@ off the coarse layout, without looking at the fine mesh.
 
 from __future__ import annotations
 
-import functools
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -164,11 +163,6 @@ class CoarseLayout:
             end += len(self.boundary)
         loop = self.boundary + self.boundary
         return loop[start : end + 1]
-
-    @functools.cached_property
-    def n_faces(self) -> int:
-        """Number of fine quads the layout realises."""
-        return sum(self.counts[_key(a, b)] * self.counts[_key(b, c)] for a, b, c, _ in self.faces)
 
     def valences(self) -> np.ndarray:
         """Valence of every coarse vertex (equal to its valence in the fine mesh)."""

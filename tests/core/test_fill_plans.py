@@ -14,6 +14,9 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
 from quadcore import reference_polygon
 from quadcore.patterns import PATTERNS
@@ -27,10 +30,10 @@ def _plans():
                 yield name, tuple(side for side in order if side in present)
 
 
-def _quads_per_block(plan, counts, pos):
-    """Every quad of a per-block bilinear fill, as a set of its rounded corner points."""
+def _quads_per_block(plan, counts, pos) -> np.ndarray:
+    """``(F, 4, 2)`` corner points of every quad of a per-block bilinear fill."""
     chord = {tuple(e): c for e, c in zip(plan.edges.tolist(), plan.edge_chords.tolist())}
-    quads = set()
+    quads = []
     for a, b, c, d in plan.blocks:
         nu, nv = counts[chord[tuple(sorted((a, b)))]], counts[chord[tuple(sorted((b, c)))]]
         s = np.arange(nu + 1)[:, None, None] / nu
@@ -38,9 +41,18 @@ def _quads_per_block(plan, counts, pos):
         grid = (1 - s) * (1 - t) * pos[a] + s * (1 - t) * pos[b] + s * t * pos[c] + (1 - s) * t * pos[d]
         for i in range(nu):
             for j in range(nv):
-                corners = (grid[i, j], grid[i + 1, j], grid[i + 1, j + 1], grid[i, j + 1])
-                quads.add(frozenset(tuple(np.round(p, 9)) for p in corners))
-    return quads
+                quads.append((grid[i, j], grid[i + 1, j], grid[i + 1, j + 1], grid[i, j + 1]))
+    return np.array(quads).reshape(-1, 4, 2)
+
+
+def assert_same_quads(built: np.ndarray, expected: np.ndarray, tol: float = 1e-9) -> None:
+    """The same quads at the same places, up to rounding: matched by centroid, then corner by corner."""
+    assert built.shape == expected.shape
+    distance, match = cKDTree(expected.mean(axis=1)).query(built.mean(axis=1))
+    assert distance.max() < tol, "some built quad is not where the per-block fill has one"
+    assert np.unique(match).size == match.size, "two built quads land on the same expected quad"
+    gaps = np.linalg.norm(built[:, :, None, :] - expected[match][:, None, :, :], axis=-1)
+    assert gaps.min(axis=2).max() < tol, "a matched quad has a corner elsewhere"
 
 
 @pytest.mark.parametrize("name, present", list(_plans()))
@@ -54,9 +66,7 @@ def test_plan_builds_what_a_per_block_fill_builds(name, present, reverse):
 
     assert mesh.faces.shape == (plan.n_faces(counts), 4)
     assert np.unique(mesh.faces).size == mesh.uv.shape[0], "every vertex is used by some face"
-    built = {frozenset(tuple(np.round(mesh.uv[v], 9)) for v in face) for face in mesh.faces}
-    expected = _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon))
-    assert built == expected
+    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
     # Coarse vertices keep their ids (irregular vertices are named by them).
     assert np.allclose(mesh.uv[: plan.n_coarse], plan.coarse_positions(counts, polygon))
 
@@ -75,3 +85,35 @@ def test_huge_counts_take_the_exact_integer_path_with_the_same_results(name):
     assert exact.dtype == np.int64 and np.array_equal(fast, exact)
     # Counts near MAX_FACES are beyond float64's exact range for some plan, and then exact in int64.
     assert min(PATTERNS["rect-4"]._compile(PATTERNS["rect-4"].strip_order)._float_exact_up_to, limit) < 10_000_000
+
+
+_ALL_PLANS = list(_plans())
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.data())
+def test_any_counts_build_what_a_per_block_fill_builds(data):
+    name, present = data.draw(st.sampled_from(_ALL_PLANS), label="plan")
+    pattern = PATTERNS[name]
+    plan = pattern._compile(present)
+    counts = data.draw(st.lists(st.integers(1, 9), min_size=plan.n_chords, max_size=plan.n_chords), label="counts")
+    reverse = data.draw(st.booleans(), label="reverse")
+    polygon = reference_polygon(pattern.n_sides)
+    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]), reverse=reverse)
+    assert mesh.faces.shape[0] == plan.n_faces(counts)
+    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
+    assert np.unique(mesh.faces).size == mesh.uv.shape[0]
+    assert np.unique(mesh.boundary).size == mesh.boundary.size == sum(
+        counts[c] for c in _boundary_chords(plan)
+    )
+
+
+def _boundary_chords(plan):
+    """Chord of every coarse boundary edge: the boundary has that many fine edges in all."""
+    chord = {tuple(e): c for e, c in zip(plan.edges.tolist(), plan.edge_chords.tolist())}
+    on_boundary = set()
+    for a, b, c, d in plan.blocks:
+        for e in ((a, b), (b, c), (c, d), (d, a)):
+            key = tuple(sorted(e))
+            on_boundary ^= {key}  # an inner edge is seen twice, a boundary edge once
+    return [chord[e] for e in on_boundary]
