@@ -136,6 +136,18 @@ def _parse(text: bytes, source: str) -> dict:
     return data
 
 
+def _records(data: dict, key: str, label: str):
+    """``(where, id, record)`` for each record of a list, ids whole, at least 0 and unique."""
+    seen = set()
+    for k, record in enumerate(_field(data, key, list, "the session")):
+        where = f"{label} #{k}"
+        record_id = _whole(record, "id", where, minimum=0)
+        if record_id in seen:
+            _fail(f"{where}: id {record_id} appears twice")
+        seen.add(record_id)
+        yield where, record_id, record
+
+
 def _resolve_surface(data: dict, session_path: Path, surface: Surface | None) -> Surface:
     record = _field(data, "surface", dict, "the session")
     stored_path = _field(record, "path", str, "the surface record")
@@ -175,11 +187,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     tolerance = 1e-6 * surface.diagonal
 
     corners = {}
-    for k, record in enumerate(_field(data, "corners", list, "the session")):
-        where = f"corner #{k}"
-        corner_id = _whole(record, "id", where, minimum=0)
-        if corner_id in corners:
-            _fail(f"{where}: id {corner_id} appears twice")
+    for where, corner_id, record in _records(data, "corners", "corner"):
         position = _field(record, "position", list, where)
         if len(position) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
                                          for x in position):
@@ -195,11 +203,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         corners[corner_id] = Corner(corner_id, position, triangle)
 
     sides = {}
-    for k, record in enumerate(_field(data, "sides", list, "the session")):
-        where = f"side #{k}"
-        side_id = _whole(record, "id", where, minimum=0)
-        if side_id in sides:
-            _fail(f"{where}: id {side_id} appears twice")
+    for where, side_id, record in _records(data, "sides", "side"):
         ends = _field(record, "corners", list, where)
         if len(ends) != 2 or not all(isinstance(c, int) and not isinstance(c, bool) for c in ends):
             _fail(f"{where}: 'corners' must be two corner ids")
@@ -211,11 +215,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
 
     patches = {}
     users = {s: [] for s in sides}
-    for k, record in enumerate(_field(data, "patches", list, "the session")):
-        where = f"patch #{k}"
-        patch_id = _whole(record, "id", where, minimum=0)
-        if patch_id in patches:
-            _fail(f"{where}: id {patch_id} appears twice")
+    for where, patch_id, record in _records(data, "patches", "patch"):
         loop = _field(record, "sides", list, where)
         forward = _field(record, "forward", list, where)
         controls = _field(record, "controls", dict, where)
