@@ -32,6 +32,14 @@ def make_rect_by_clicks(qtbot, window):
     return points
 
 
+def add_right_patch_by_clicks(qtbot, window):
+    """The neighbouring patch on the right: shared corners are hit by clicking them, new ones by
+    clicking the surface."""
+    window.set_tool("patch")
+    for x, z in RIGHT:
+        click(qtbot, window, front_point(window, x, z))
+
+
 def patch_arrays(net):
     """Every patch's quads as comparable arrays, keyed by corner positions."""
     out = {}
@@ -103,10 +111,7 @@ def test_clicking_the_first_corner_again_closes_a_triangle(qtbot, window):
 
 def test_neighbouring_patch_reuses_the_shared_side(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("patch")
-    for x, z in RIGHT:
-        # Existing corners are hit by clicking them, new ones by clicking the surface.
-        click(qtbot, window, front_point(window, x, z))
+    add_right_patch_by_clicks(qtbot, window)
     net = window.doc.network
     assert len(net.patches) == 2
     assert len(net.corners) == 6
@@ -116,7 +121,7 @@ def test_neighbouring_patch_reuses_the_shared_side(qtbot, window):
 
 
 def test_click_selects_side_and_patch(qtbot, window):
-    points = make_rect_by_clicks(qtbot, window)
+    make_rect_by_clicks(qtbot, window)
     window.set_tool("select")
     net = window.doc.network
     mid = net.side(next(iter(net.sides))).curve
@@ -180,9 +185,7 @@ def test_held_spinbox_steps_merge_into_one_undo(qtbot, window):
 
 def test_delete_and_undo_restore_the_network_exactly(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("patch")
-    for x, z in RIGHT:
-        click(qtbot, window, front_point(window, x, z))
+    add_right_patch_by_clicks(qtbot, window)
     net = window.doc.network
     before = patch_arrays(net)
     counts = sorted(s.count for s in net.sides.values())
