@@ -94,7 +94,7 @@ def _builder(patch):
     from quadcore.patch import _caller_polygon, _corner_map
     from quadcore.patterns import PATTERNS
 
-    plan, counts, _ = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
+    plan, counts = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
     n = patch.n_sides
     polygon = _caller_polygon(n, patch.rotation, patch.mirrored)
     start = int(plan.corners[_corner_map(n, patch.rotation, patch.mirrored).index(0)])

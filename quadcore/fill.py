@@ -309,7 +309,8 @@ class FillPlan:
         self.irregular = layout.irregular()
         chord_of = {e: k for k, members in enumerate(chords) for e in members}
         self.blocks = [tuple(f) for f in layout.faces]
-        self.block_chords = np.array([(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in self.blocks])
+        #: chord of each block's first edge and of its second
+        self.block_chords = [(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in self.blocks]
         runs = _runs(self.blocks, chord_of, self.n_chords, sizes or [1] * self.n_chords)
         self.n_runs = len(runs)
         junctions = {_key(ch[k][0], ch[k][3]) for _, ch in runs for k in range(1, len(ch))}
@@ -451,7 +452,7 @@ class FillPlan:
     def n_faces(self, counts: Sequence[int]) -> int:
         """Number of quads the plan makes for these chord counts."""
         c = list(counts)
-        return sum(c[u] * c[v] for u, v in self.block_chords.tolist())
+        return sum(c[u] * c[v] for u, v in self.block_chords)
 
     # -------------------------------------------------------------- geometry
     def coarse_positions(self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:

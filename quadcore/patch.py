@@ -184,16 +184,15 @@ def _caller_side(n: int, rotation: int, mirrored: bool, pattern_side: int) -> in
     return (rotation - pattern_side) % n if mirrored else (pattern_side + rotation) % n
 
 
-#: For each number of sides, every orientation with the caller side of each pattern side.
-_ORIENTATIONS = {
-    n: [(r, m, tuple(_caller_side(n, r, m, j) for j in range(n))) for r, m in _symmetries(n)] for n in (3, 4)
+#: For every orientation (n, rotation, mirrored), the caller side of each pattern side.
+_SIDE_ORDER = {
+    (n, r, m): tuple(_caller_side(n, r, m, j) for j in range(n)) for n in (3, 4) for r, m in _symmetries(n)
 }
 
 
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
     """Sides in the pattern frame: pattern side ``j`` is the caller's side ``_caller_side(j)``."""
-    n = len(sides)
-    return tuple(sides[_caller_side(n, rotation, mirrored, j)] for j in range(n))
+    return tuple([sides[i] for i in _SIDE_ORDER[len(sides), rotation, mirrored]])
 
 
 def _in_paper_order(s: tuple[int, ...]) -> bool:
@@ -224,9 +223,9 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     # choosing by the sides alone, not by the caller's order, makes every
     # rotation and mirror of the same input give the same (moved) patch.
     in_order, others = [], []
-    for r, m, index in _ORIENTATIONS[n]:
+    for r, m in _symmetries(n):
         if (rotation is None or r == rotation) and (mirrored is None or m == mirrored):
-            s = tuple([sides[i] for i in index])
+            s = _pattern_sides(sides, r, m)
             (in_order if _in_paper_order(s) else others).append((s, r, m))
     in_order.sort(key=lambda candidate: candidate[0], reverse=True)
     if pattern is None and in_order:
@@ -319,8 +318,8 @@ def quadrangulate(
     name, rotation, mirrored = _choose(sides, pattern, rotation, mirrored)
     chosen = PATTERNS[name]
     s = _pattern_sides(sides, rotation, mirrored)
-    resolved = chosen.resolve_controls(s, controls)
-    plan, counts, params = chosen.plan(s, resolved)
+    resolved, params = chosen.resolve(s, controls)
+    plan, counts = chosen.plan(s, resolved, params)
     n_faces = plan.n_faces(counts)
     if n_faces > MAX_FACES:
         raise InvalidSides(
@@ -351,7 +350,7 @@ def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozen
     """What an arrangement looks like in the caller's frame, to spot congruent twins."""
     pos = plan.coarse_positions(counts, _caller_polygon(plan.n_sides, rotation, mirrored))
     blocks = []
-    for block, (u, v) in zip(plan.blocks, plan.block_chords.tolist()):
+    for block, (u, v) in zip(plan.blocks, plan.block_chords):
         corners = tuple(sorted(tuple(np.round(pos[w], 9)) for w in block))
         blocks.append((corners, counts[u] * counts[v]))
     return frozenset(blocks)
@@ -392,7 +391,7 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
         s = _pattern_sides(sides, r, m)
         choices = pattern.control_choices(s) if all_controls else [pattern.resolve_controls(s, {})]
         for controls in choices:
-            plan, counts, _ = pattern.plan(s, controls)
+            plan, counts = pattern.plan(s, controls)
             signature = (name, _signature(plan, counts, r, m))
             if signature in seen:
                 continue

@@ -148,11 +148,20 @@ class Pattern:
         return needs
 
     def resolve_controls(self, sides: Sequence[int], given: Mapping[str, int]) -> dict[str, int]:
-        """Complete and check the controls for these (pattern-frame) sides.
+        """Complete and check the controls for these (pattern-frame) sides (see :meth:`resolve`)."""
+        return self.resolve(sides, given)[0]
+
+    def resolve(self, sides: Sequence[int], given: Mapping[str, int]) -> tuple[dict[str, int], dict[str, int]]:
+        """Complete and check the controls for these (pattern-frame) sides, and solve the paper's equations.
 
         Controls the caller gives are kept and checked against their range;
         the others get defaults that keep irregular vertices off the boundary
         whenever the counts allow it, and otherwise split padding evenly.
+
+        Returns
+        -------
+        controls, params : dict, dict
+            The complete controls, and the paper's parameters they give.
 
         Raises
         ------
@@ -216,7 +225,7 @@ class Pattern:
                 best = dict(resolved)
                 for controls, _ in combo:
                     best.update(controls)
-        return best
+        return best, params
 
     def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
         """Amounts per axis part: strip sizes per side and inner chord counts."""
@@ -262,22 +271,25 @@ class Pattern:
                     controls.update(amounts)
                 yield controls
 
-    def plan(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[FillPlan, list[int], dict[str, int]]:
-        """The full layout (core plus padding strips), ready to build, and the paper's parameters.
+    def plan(self, sides: Sequence[int], controls: Mapping[str, int],
+             params: Mapping[str, int] | None = None) -> tuple[FillPlan, list[int]]:
+        """The full layout (core plus padding strips), ready to build.
 
-        Returns the compiled plan, the count of each of its chords and the
-        parameters. The plan depends only on which padding strips are
-        present, so it is compiled once per pattern and strip set; the counts
-        are the core's chords followed by one per present strip, innermost
-        first.
+        Returns the compiled plan and the count of each of its chords. The
+        plan depends only on which padding strips are present, so it is
+        compiled once per pattern and strip set; the counts are the core's
+        chords followed by one per present strip, innermost first.
+        ``params`` are the paper's parameters for these sides and controls,
+        when :meth:`resolve` has already solved for them.
         """
-        params = self.solve(sides, controls.get("alpha"))
+        if params is None:
+            params = self.solve(sides, controls.get("alpha"))
         strips, inner = self._shares(params, controls)
         present = tuple(side for side in self.strip_order if strips[side] > 0)
         plan = self._plans.get(present)
         if plan is None:
             plan = self._plans[present] = self._compile(present)
-        return plan, [*self.chord_counts(params, inner), *(strips[side] for side in present)], params
+        return plan, [*self.chord_counts(params, inner), *(strips[side] for side in present)]
 
     @functools.cached_property
     def _plans(self) -> dict[tuple[int, ...], FillPlan]:
