@@ -76,8 +76,37 @@ class _Aranges:
 _int_range = _Aranges(np.int64)
 _float_range = _Aranges(np.float64)
 
-#: Takes a block's corners a, b, c, d to a, d - a, b - a and (c - b) - (d - a).
-_SPANS = np.array([[1, 0, 0, 0], [-1, 0, 0, 1], [-1, 1, 0, 0], [1, -1, 1, -1]], dtype=np.float64)
+
+class _RowIndex:
+    """Adds each row's index to a ``(n, 4)`` integer array, in place.
+
+    numpy pays for every inner loop of a broadcast, so ``out += arange(n)[:, None]``
+    runs ``n`` loops of four entries; adding a stored ``(n, 4)`` copy of the
+    index instead is one long loop. The copy is kept to a bounded size and
+    longer arrays are done in slices of it.
+    """
+
+    _LIMIT = 1 << 16
+
+    def __init__(self) -> None:
+        self.values = np.zeros((0, 4), dtype=np.int64)
+
+    def rows(self, n: int) -> np.ndarray:
+        """The stored index, ``(n, 4)``, for ``n`` up to the size limit."""
+        if n > self.values.shape[0]:
+            size = min(max(n, 2 * self.values.shape[0], 1 << 10), self._LIMIT)
+            self.values = np.repeat(np.arange(size, dtype=np.int64), 4).reshape(size, 4)
+        return self.values[:n]
+
+    def add_to(self, out: np.ndarray) -> None:
+        for first in range(0, out.shape[0], self._LIMIT):
+            part = out[first : first + self._LIMIT]
+            part += self.rows(part.shape[0])
+            if first:
+                part += first
+
+
+_row_index = _RowIndex()
 
 
 def _column_weights(nv: int) -> np.ndarray:
@@ -344,21 +373,25 @@ class FillPlan:
             f_at = nu * nv + f_at
             v_at = (nu - 1) * (nv - 1) + v_at
             r_at = nu - 1 + r_at
-        first_rows = [r + n_edge_inner for r in row_start]
-        self._run_table = prog.emit([x for r in zip(nus, nvs, face_start, vertex_start, first_rows) for x in r])
+        self._run_table = prog.emit([x for r in zip(nus, nvs, face_start, vertex_start, row_start) for x in r])
         self._totals = prog.emit([f_at, v_at, n_edge_inner])
 
-        # Border pieces of every run (for the scatter), then the patch boundary.
+        # Border pieces of every run (for the scatter), then the patch boundary. The
+        # runs' sides along their chains come first, all left sides and then all right
+        # sides, so the ends of every inner row of every run are two slices of the pieces.
         pieces = []  # (directed edge, face base, face stride, slot a, slot b)
+        for right in (False, True):
+            for s, (_, chain) in enumerate(runs):
+                nv, offset = nvs[s], face_start[s]
+                for (a, b, c, d), nu in zip(chain, nu_of[s]):
+                    if right:
+                        pieces.append(((d, c), offset + nv - 1, nv, 3, 2))
+                    else:
+                        pieces.append(((a, b), offset, nv, 0, 1))
+                    offset = nu * nv + offset
         for s, (_, chain) in enumerate(runs):
-            nv, f0 = nvs[s], face_start[s]
-            pieces.append(((chain[0][0], chain[0][3]), f0, 1, 0, 3))
-            pieces.append(((chain[-1][1], chain[-1][2]), f0 + (nus[s] - 1) * nv, 1, 1, 2))
-            offset = 0
-            for (a, b, c, d), nu in zip(chain, nu_of[s]):
-                pieces.append(((a, b), f0 + offset * nv, nv, 0, 1))
-                pieces.append(((d, c), f0 + offset * nv + nv - 1, nv, 3, 2))
-                offset = nu + offset
+            pieces.append(((chain[0][0], chain[0][3]), face_start[s], 1, 0, 3))
+            pieces.append(((chain[-1][1], chain[-1][2]), face_start[s] + (nus[s] - 1) * nvs[s], 1, 1, 2))
         loop = layout.boundary
         boundary_pieces = [((a, b), 0, 0, 0, 0) for a, b in zip(loop, loop[1:] + loop[:1])]
         self._fix_pieces = len(pieces)
@@ -383,29 +416,34 @@ class FillPlan:
         self._piece_tails = np.array([y for (_, y), *_ in pieces + boundary_pieces], dtype=np.int64)
         self._piece_lengths = prog.emit(line_len[line_index[_key(x, y)]] for (x, y), *_ in pieces + boundary_pieces)
         self._boundary_start = {v: k for k, v in enumerate(loop)}
+        # Entry i of a run's left (right) pieces is the left (right) end of its row i; row 0 is
+        # the run's lower border, not an inner row.
+        # Inner row r of run s (counted over all runs) ends at entry (L_s + 1 - r0_s) + r,
+        # with L_s the run's first entry and r0_s its first inner row; every entry is in k.
+        self._row_table = prog.emit(
+            x for s in range(len(runs)) for x in (sum(nus[:s], 1) - row_start[s], nvs[s])
+        )
+        self._n_run_rows = prog.emit([sum(nus[1:], nus[0])])
+        self._run_inner_rows = prog.emit(nu - 1 for nu in nus)
 
-        # Rows of vertices, each a blend between two coarse vertices: first the
-        # inner vertices of the line edges (an edge lo-hi is a flat block
-        # lo, hi, hi, lo), then the inner rows of the runs, block by block.
-        segments, segment_corners = [], []
-        for (lo, hi), length, e0 in zip(line_edges, line_len, edge_start):
-            segments += [length, length - 1, 1 - (e0 - n_c), 1]
-            segment_corners.append((lo, hi, hi, lo))
-        for s, (_, chain) in enumerate(runs):
-            at = row_start[s] + n_edge_inner
-            for k, (block, nu) in enumerate(zip(chain, nu_of[s])):
-                rows = nu - 1 if k == len(chain) - 1 else nu
-                segments += [nu, rows, 1 - at, nvs[s]]
-                segment_corners.append(block)
-                at = rows + at
-        self._segment_table = prog.emit(segments)
-        self._segment_corners = np.array(segment_corners, dtype=np.int64).reshape(-1, 4)
-        # Face rows of all runs: vertex id of corner 0 of face (i, 0) is affine in the row.
-        face_rows, at = [], 0
-        for nu, nv, v0 in zip(nus, nvs, vertex_start):
-            face_rows += [v0 - nv - at * (nv - 1), nv - 1, nu]
+        # Inner vertices of a line edge lo-hi of count n are evenly spaced: vertex t is at
+        # lo + (t / n)(hi - lo), which is offset + id * step for its id e0 - 1 + t.
+        self._line_ends = np.array(line_edges, dtype=np.int64).reshape(-1, 2)
+        self._line_lengths = prog.emit(line_len)
+        self._line_shifts = prog.emit(1 - e0 for e0 in edge_start)
+        # Faces of all runs: corner k of face f, in row r of a run, is E[run, k] - r + f, since
+        # vertex (i, j) of a run has id v0 + (i - 1)(nv - 1) + (j - 1) and its face rows have nv faces.
+        corner_steps = [(0, nv - 1, nv, 1) for nv in nvs]
+        face_table, at = [], 0
+        for nu, nv, v0, f0, steps in zip(nus, nvs, vertex_start, face_start, corner_steps):
+            face_table += [v0 - nv + at - f0 + step for step in steps]
             at = nu + at
-        self._face_rows = prog.emit(face_rows)
+        table = prog.emit(face_table)
+        ids = np.arange(table.start, table.stop).reshape(-1, 4)
+        # Clockwise faces: corners 1 and 3 swap.
+        self._face_table, self._face_table_reversed = ids, ids[:, (0, 3, 2, 1)]
+        self._run_rows = prog.emit(nus)
+        self._run_columns = prog.emit(nvs)
 
         # Coarse positions: boundary vertices by the fraction of their side.
         side_of, before, side_len = [], [], [None] * self.n_sides
@@ -425,14 +463,22 @@ class FillPlan:
         free = sorted(set(range(n_c)) - set(self._fixed.tolist()))
         self._free = np.array(free, dtype=np.int64)
         if free:
-            # Incidence of every coarse edge on free and fixed vertices.
+            # The Tutte system is sum over chords k of (1 / counts[k]) (L_k, P_k), with L_k the
+            # Laplacian of chord k's coarse edges on the free vertices and P_k their pull by the
+            # fixed ones: one product with the inverse counts assembles it.
             incidence = np.zeros((len(all_edges), n_c))
             rows = np.arange(len(all_edges))
             incidence[rows, self.edges[:, 0]] = 1.0
             incidence[rows, self.edges[:, 1]] = -1.0
-            self._free_incidence = incidence[:, self._free]
-            self._free_incidence_t = np.ascontiguousarray(self._free_incidence.T)
-            self._fixed_pull = -incidence[:, self._fixed]
+            on_free, on_fixed = incidence[:, self._free], -incidence[:, self._fixed]
+            laplacians = np.zeros((self.n_chords, len(free), len(free)))
+            pulls = np.zeros((self.n_chords, len(free), self._fixed.size))
+            for e, chord in enumerate(self.edge_chords):
+                laplacians[chord] += np.outer(on_free[e], on_free[e])
+                pulls[chord] += np.outer(on_free[e], on_fixed[e])
+            self._chord_systems = np.concatenate(
+                (laplacians.reshape(self.n_chords, -1), pulls.reshape(self.n_chords, -1)), axis=1
+            )
 
         self._monomials, self._exact_matrix = prog.compile()
         self._matrix = self._exact_matrix.astype(np.float64)
@@ -455,8 +501,10 @@ class FillPlan:
         return sum(c[u] * c[v] for u, v in self.block_chords)
 
     # -------------------------------------------------------------- geometry
-    def coarse_positions(self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
-        """Positions of the coarse vertices, the boundary on ``polygon``.
+    def coarse_positions(
+        self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Positions of the coarse vertices, the boundary on ``polygon`` (written to ``out`` if given).
 
         ``polygon`` gives the position of each pattern corner; any affine
         image of the reference polygon gives the same affine image of the
@@ -476,13 +524,14 @@ class FillPlan:
             frame = (start, polygon[(side + 1) % self.n_sides] - start)
             if len(self._frames) < 2 * self.n_sides:
                 self._frames[key] = frame
-        pos = np.empty((self.n_coarse, 2))
-        pos[self._fixed] = frame[0] + t[:, None] * frame[1]
+        pos = np.empty((self.n_coarse, 2)) if out is None else out
+        fixed = frame[0] + t[:, None] * frame[1]
+        pos[self._fixed] = fixed
         if self._free.size:
-            weighted = self._free_incidence_t / np.asarray(counts, dtype=np.float64)[self.edge_chords]
-            lap = weighted @ self._free_incidence
-            rhs = weighted @ (self._fixed_pull @ pos[self._fixed])
-            _, _, solution, info = lapack.dgesv(lap, rhs)
+            n_free = self._free.size
+            system = (1.0 / np.array(counts, dtype=np.float64)) @ self._chord_systems
+            laplacian = system[: n_free * n_free].reshape(n_free, n_free)
+            _, _, solution, info = lapack.dgesv(laplacian, system[n_free * n_free :].reshape(n_free, -1) @ fixed)
             if info:
                 raise ValueError(f"singular coarse Tutte system (lapack info {info}): a pattern bug")
             pos[self._free] = solution
@@ -504,12 +553,10 @@ class FillPlan:
             frame: what a mirrored placement needs to be counter-clockwise.
         """
         values = self._evaluate(counts)
-        pos = self.coarse_positions(counts, polygon, values)
         n_faces, n_vertices, n_edge_inner = values[self._totals].tolist()
         n_c = self.n_coarse
-        faces = np.empty((n_faces, 4), dtype=np.int64)
         uv = np.empty((n_vertices, 2))
-        uv[:n_c] = pos
+        self.coarse_positions(counts, polygon, values, out=uv[:n_c])
 
         # Pieces: each run's border, then the patch boundary, as directed coarse edges laid
         # end to end; entry k of this ragged array is affine in k within its piece.
@@ -528,38 +575,42 @@ class FillPlan:
         vertex_a[starts[:-1]] = self._piece_ends
         vertex_b[starts[1 : self._fix_pieces + 1] - 1] = self._piece_tails[: self._fix_pieces]
 
-        # Runs: affine ids inside, then the border ids scattered in.
-        face_rows = values[self._face_rows].reshape(-1, 3)
-        per_face_row = np.repeat(face_rows[:, :2], face_rows[:, 2], axis=0)
-        row_ids = per_face_row[:, 0] + per_face_row[:, 1] * _int_range(per_face_row.shape[0])
-        runs = values[self._run_table].reshape(-1, 5).tolist()
-        first = 0
-        for nu, nv, f0, v0, _ in runs:
-            # Vertex (i, j) inside a run has id v0 + (i - 1)(nv - 1) + (j - 1).
-            within = np.add.outer(_int_range(nv), (0, 1, nv, nv - 1) if reverse else (0, nv - 1, nv, 1))
-            np.add.outer(row_ids[first : first + nu], within, out=faces[f0 : f0 + nu * nv].reshape(nu, nv, 4))
-            first += nu
+        # Runs: affine ids inside (two ragged repeats, runs to rows to faces), then the
+        # border ids scattered in.
+        run_rows = values[self._run_rows]
+        row_table = np.repeat(values[self._face_table_reversed if reverse else self._face_table], run_rows, axis=0)
+        row_table -= _row_index.rows(row_table.shape[0])
+        faces = np.repeat(row_table, np.repeat(values[self._run_columns], run_rows), axis=0)
+        _row_index.add_to(faces)
         flat = faces.reshape(-1)
         slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
         flat[slots] = vertex_a[:n_fix]
         flat[slots + per_entry[:n_fix, 4]] = vertex_b
 
-        # uv: every row is a blend lower + j * rise of its segment's corners a, b, c, d
-        # at the row's fraction s: lower = a + s (b - a), rise = (d - a) + s ((c - b) - (d - a)),
-        # and s is affine in the row index, so one repeat spreads it over all rows.
-        segment = values[self._segment_table].reshape(-1, 4)
-        length, _, shift, columns = segment.T.astype(np.float64)
-        # Component-major (a row of the table per coordinate) so every numpy loop runs over segments or rows.
-        spans = (_SPANS @ pos[self._segment_corners]).transpose(1, 2, 0)  # a, d - a, b - a, (c - b) - (d - a)
-        coef = np.empty((2, 2, 2, length.size))  # (constant, per row) x (lower, rise) x (x, y)
-        np.divide(spans[2:], length, out=coef[1])
-        np.add(spans[:2], shift * coef[1], out=coef[0])
-        coef[:, 1] /= columns  # the rise per column step, so a row is lower + j * rise
-        per_row = np.repeat(coef.reshape(8, -1), segment[:, 1], axis=1)
-        blend = per_row[:4] + _float_range(per_row.shape[1]) * per_row[4:]  # lower x, y, rise x, y
-        rows_blend = np.ascontiguousarray(blend.T)
-        uv[n_c : n_c + n_edge_inner] = rows_blend[:n_edge_inner, :2]
-        for nu, nv, _, v0, r0 in runs:
+        # uv, one complex number per vertex so that every numpy loop runs over vertices.
+        # Line edges first: evenly spaced between their coarse ends.
+        points = uv.view(np.complex128).reshape(-1)
+        ends = points[self._line_ends]
+        step = (ends[:, 1] - ends[:, 0]) / values[self._line_lengths]
+        line_table = np.empty((step.size, 2), dtype=np.complex128)
+        line_table[:, 1] = step
+        np.add(ends[:, 0], values[self._line_shifts] * step, out=line_table[:, 0])
+        per_vertex = np.repeat(line_table, values[self._line_lengths] - 1, axis=0)
+        inner = points[n_c : n_c + n_edge_inner]
+        np.multiply(_float_range(n_c + n_edge_inner)[n_c:], per_vertex[:, 1], out=inner)
+        inner += per_vertex[:, 0]
+        # Then every inner row of a run: the bilinear map of a block is linear along a
+        # row, so row i runs evenly from its left end to its right end (entry i of the
+        # run's left and right pieces), lower + j * rise with rise = (right - lower) / nv.
+        per_row = np.repeat(values[self._row_table].reshape(-1, 2), values[self._run_inner_rows], axis=0)
+        left_at = per_row[:, 0] + k[: per_row.shape[0]]
+        n_rows = int(values[self._n_run_rows][0])
+        row_ends = vertex_a[: 2 * n_rows].reshape(2, n_rows)[:, left_at]
+        rows = points.take(row_ends.T)  # lower, right end (take writes a C-ordered copy)
+        np.subtract(rows[:, 1], rows[:, 0], out=rows[:, 1])
+        rows[:, 1] /= per_row[:, 1]
+        rows_blend = rows.view(np.float64)  # lower x, y, rise x, y
+        for nu, nv, _, v0, r0 in values[self._run_table].reshape(-1, 5).tolist():
             if nu > 1 and nv > 1:
                 # uv(i, j) = lower_i + j rise_i for a whole run: one (rows x 4) @ (4 x columns) product.
                 out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, 2 * (nv - 1))
