@@ -10,6 +10,7 @@ back so that the caller's side ``i`` gets exactly ``sides[i]`` edges.
 from __future__ import annotations
 
 import functools
+import operator
 from dataclasses import dataclass, field
 from typing import Iterator, Sequence
 
@@ -154,25 +155,27 @@ def check_sides(sides) -> tuple[int, ...]:
     """
     if isinstance(sides, (str, bytes)) or not hasattr(sides, "__len__"):
         raise InvalidSides(f"sides must be a list of 3 or 4 edge counts, got {sides!r}")
-    sides = list(sides)
     if len(sides) not in (3, 4):
         raise InvalidSides(
             f"a patch has 3 or 4 sides, got {len(sides)}; split other polygons into triangles and rectangles"
         )
+    counts = []
     for i, value in enumerate(sides):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        # type() first: a plain int is the common case, and bool is an int subclass to refuse.
+        if type(value) is not int and (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer))):
             raise InvalidSides(
                 f"side {i} is {value!r} ({type(value).__name__}); edge counts must be whole numbers such as 2"
             )
         if value < 1:
             raise InvalidSides(f"side {i} has {value} edges; every side needs at least 1 edge")
-    total = sum(int(v) for v in sides)
+        counts.append(int(value))
+    total = sum(counts)
     if total % 2:
         raise InvalidSides(
-            f"the sides {[int(v) for v in sides]} add up to {total} edges, an odd number; the boundary of a quad "
+            f"the sides {counts} add up to {total} edges, an odd number; the boundary of a quad "
             "mesh always has an even number of edges (Proposition 1), so add or remove one edge on one side"
         )
-    return tuple(int(v) for v in sides)
+    return tuple(counts)
 
 
 def _symmetries(n: int) -> list[tuple[int, bool]]:
@@ -190,9 +193,15 @@ _SIDE_ORDER = {
 }
 
 
+#: For every orientation, a function taking the caller's sides to the pattern frame's.
+_TO_PATTERN_FRAME = {key: operator.itemgetter(*order) for key, order in _SIDE_ORDER.items()}
+#: Per number of sides, every orientation with its function, in the order of :func:`_symmetries`.
+_ORIENTATIONS = {n: [(r, m, _TO_PATTERN_FRAME[n, r, m]) for r, m in _symmetries(n)] for n in (3, 4)}
+
+
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
     """Sides in the pattern frame: pattern side ``j`` is the caller's side ``_caller_side(j)``."""
-    return tuple([sides[i] for i in _SIDE_ORDER[len(sides), rotation, mirrored]])
+    return _TO_PATTERN_FRAME[len(sides), rotation, mirrored](sides)
 
 
 def _in_paper_order(s: tuple[int, ...]) -> bool:
@@ -223,11 +232,12 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     # choosing by the sides alone, not by the caller's order, makes every
     # rotation and mirror of the same input give the same (moved) patch.
     in_order, others = [], []
-    for r, m in _symmetries(n):
+    for r, m, to_pattern_frame in _ORIENTATIONS[n]:
         if (rotation is None or r == rotation) and (mirrored is None or m == mirrored):
-            s = _pattern_sides(sides, r, m)
+            s = to_pattern_frame(sides)
             (in_order if _in_paper_order(s) else others).append((s, r, m))
-    in_order.sort(key=lambda candidate: candidate[0], reverse=True)
+    if len(in_order) > 1:
+        in_order.sort(key=lambda candidate: candidate[0], reverse=True)
     if pattern is None and in_order:
         s, r, m = in_order[0]
         return select_pattern(s), r, m
@@ -251,6 +261,17 @@ def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
     if mirrored:
         return [(rotation - k + 1) % n for k in range(n)]
     return [(k + rotation) % n for k in range(n)]
+
+
+#: For every orientation, the pattern-frame corner that each caller corner is.
+_CORNER_SOURCE = {
+    (n, r, m): np.argsort(_corner_map(n, r, m)) for n in (3, 4) for r, m in _symmetries(n)
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _irregular_vertices(plan) -> tuple[IrregularVertex, ...]:
+    return tuple(IrregularVertex(v, valence, where) for v, valence, where in plan.irregular)
 
 
 @functools.lru_cache(maxsize=None)
@@ -326,10 +347,8 @@ def quadrangulate(
             f"sides {list(sides)} would make {n_faces:,} quads, more than the limit of {MAX_FACES:,} "
             "(quadcore.MAX_FACES); use fewer edges per side"
         )
-    corners = np.empty(n, dtype=np.int64)
-    corners[_corner_map(n, rotation, mirrored)] = plan.corners
+    corners = plan.corners[_CORNER_SOURCE[n, rotation, mirrored]]
     fine = plan.realize(counts, _caller_polygon(n, rotation, mirrored), start=int(corners[0]), reverse=mirrored)
-    irregular = tuple(IrregularVertex(v, valence, where) for v, valence, where in plan.irregular)
     return QuadPatch(
         sides=sides,
         faces=fine.faces,
@@ -341,7 +360,7 @@ def quadrangulate(
         controls=resolved,
         rotation=rotation,
         mirrored=bool(mirrored),
-        irregular=irregular,
+        irregular=_irregular_vertices(plan),
         pattern_sides=s,
     )
 

@@ -66,6 +66,11 @@ class _Axis:
     total: str
     parts: tuple[_Part, ...]
 
+    @functools.cached_property
+    def controls(self) -> tuple[str, ...]:
+        """The named shares (all parts but the one that takes the rest)."""
+        return tuple(p.control for p in self.parts if p.control)
+
 
 def _strip(side: int, control: str | None = None) -> _Part:
     return _Part(control=control, side=side)
@@ -169,14 +174,15 @@ class Pattern:
             For an unknown control, a non-integer, or a value out of range
             (the message names the valid range).
         """
-        unknown = sorted(set(given) - set(self.control_names))
-        if unknown:
-            allowed = ", ".join(self.control_names) or "none"
-            raise InvalidSides(
-                f"{self.name} has no control {', '.join(map(repr, unknown))}; its controls are: {allowed}"
-            )
-        for key, value in given.items():
-            _check_integer(f"control {key!r}", value)
+        if given:
+            unknown = sorted(set(given) - set(self.control_names))
+            if unknown:
+                allowed = ", ".join(self.control_names) or "none"
+                raise InvalidSides(
+                    f"{self.name} has no control {', '.join(map(repr, unknown))}; its controls are: {allowed}"
+                )
+            for key, value in given.items():
+                _check_integer(f"control {key!r}", value)
         resolved: dict[str, int] = {}
         if self.has_free_alpha:
             lo, hi = self.alpha_range(sides)
@@ -186,55 +192,67 @@ class Pattern:
         params = self.solve(sides, resolved.get("alpha"))
         assert params is not None, "alpha within its range always gives a solution"
 
-        # Each choice of shares, with the sides it leaves without a strip: a
-        # default is scored by the boundary irregular vertices it leaves.
+        if not given and all(params[axis.total] >= len(axis.parts) for axis in self.axes):
+            # What the search below gives when every share can be non-zero, without the search.
+            for axis in self.axes:
+                base, extra = divmod(params[axis.total], len(axis.parts))
+                for i, part in enumerate(axis.parts):
+                    if part.control:
+                        resolved[part.control] = base + (i < extra)
+            return resolved, params
+        # Each way of sharing every axis's total (the caller's shares kept); a default is
+        # scored by the boundary irregular vertices it leaves without a strip.
         choices_per_axis = []
         for axis in self.axes:
             total = params[axis.total]
-            fixed = {p.control: int(given[p.control]) for p in axis.parts if p.control in given}
-            used = 0
-            for part in axis.parts:
-                if part.control in fixed:
-                    others = sum(v for k, v in fixed.items() if k != part.control)
-                    _check_range(self.name, part.control, fixed[part.control], 0, total - others)
-                    used += fixed[part.control]
-            free = [p for p in axis.parts if p.control not in fixed]
-            shares = _balanced(total - used, len(free))
+            fixed = {i: int(given[p.control]) for i, p in enumerate(axis.parts) if p.control in given} if given else {}
+            used = sum(fixed.values())
+            for i, value in fixed.items():
+                _check_range(self.name, axis.parts[i].control, value, 0, total - (used - value))
+            free = [i for i in range(len(axis.parts)) if i not in fixed]
             if total - used >= len(free):
                 # No free share is zero whichever parts get the extra edges: all score alike.
-                shares = [next(shares)]
+                options = [_first_balanced(total - used, len(free))]
+            else:
+                options = _balanced(total - used, len(free))
             choices = []
-            for amounts in shares:
-                amount = dict(zip(free, amounts))
-                controls = dict(fixed)
-                controls.update((p.control, a) for p, a in amount.items() if p.control is not None)
-                strips = [(p.side, fixed.get(p.control, amount.get(p))) for p in axis.parts if p.side is not None]
-                choices.append((controls, strips))
+            for amounts in options:
+                share = [0] * len(axis.parts)
+                for i, value in fixed.items():
+                    share[i] = value
+                for i, value in zip(free, amounts):
+                    share[i] = value
+                choices.append(share)
             choices_per_axis.append(choices)
 
-        best, best_score = resolved, None
-        for combo in itertools.product(*choices_per_axis):
-            strips = dict.fromkeys(range(self.n_sides), 0)
-            for _, amounts in combo:
-                for side, a in amounts:
-                    strips[side] += a
-            bare = {side for side, a in strips.items() if a == 0}
-            score = sum(1 for need in self._needs if need & bare)
-            if best_score is None or score < best_score:
-                best_score = score
-                best = dict(resolved)
-                for controls, _ in combo:
-                    best.update(controls)
-        return best, params
+        if all(len(choices) == 1 for choices in choices_per_axis):
+            best = [choices[0] for choices in choices_per_axis]
+        else:
+            best, best_score = None, None
+            for combo in itertools.product(*choices_per_axis):
+                strips = [0] * self.n_sides
+                for axis, share in zip(self.axes, combo):
+                    for part, value in zip(axis.parts, share):
+                        if part.side is not None:
+                            strips[part.side] += value
+                bare = {side for side, value in enumerate(strips) if value == 0}
+                score = sum(1 for need in self._needs if need & bare)
+                if best_score is None or score < best_score:
+                    best, best_score = combo, score
+        for axis, share in zip(self.axes, best):
+            for part, value in zip(axis.parts, share):
+                if part.control:
+                    resolved[part.control] = value
+        return resolved, params
 
     def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
         """Amounts per axis part: strip sizes per side and inner chord counts."""
-        strips = {side: 0 for side in range(self.n_sides)}
+        strips = [0] * self.n_sides
         inner: dict[str, int] = {}
         for axis in self.axes:
-            named = sum(controls.get(p.control, 0) for p in axis.parts if p.control)
+            rest = params[axis.total] - sum([controls[name] for name in axis.controls])
             for part in axis.parts:
-                amount = controls[part.control] if part.control else params[axis.total] - named
+                amount = controls[part.control] if part.control else rest
                 if part.side is not None:
                     strips[part.side] += amount
                 else:
@@ -316,6 +334,12 @@ _TYPICAL_CORE_COUNT = 100
 _TYPICAL_STRIP_COUNT = 10
 _PARAMETERS = ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")
 _INNER_CHORDS = ("q", "q1", "q2")
+
+
+def _first_balanced(total: int, parts: int) -> tuple[int, ...]:
+    """The first of :func:`_balanced`'s ways: the extra edges go to the first parts."""
+    base, extra = divmod(total, parts) if parts else (0, 0)
+    return tuple(base + (i < extra) for i in range(parts))
 
 
 def _balanced(total: int, parts: int):
