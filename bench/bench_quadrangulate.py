@@ -28,19 +28,28 @@ def grid_faces(rows: int, columns: int) -> np.ndarray:
     return np.stack((ids[:-1, :-1], ids[1:, :-1], ids[1:, 1:], ids[:-1, 1:]), axis=-1).reshape(-1, 4)
 
 
-def best_time(function, budget: float = 0.5, repeats: int = 5) -> float:
-    function()
-    start = time.perf_counter()
-    function()
-    once = time.perf_counter() - start
-    number = max(1, int(budget / repeats / max(once, 1e-7)))
-    runs = []
-    for _ in range(repeats):
+def best_times(functions, budget: float = 0.5, repeats: int = 7) -> list[float]:
+    """Best time per call of each function, their batches interleaved.
+
+    This machine's speed drifts by up to 2x within seconds (shared cores), and
+    small numpy calls drift more than memory-bound ones, so the functions
+    compared are timed in alternating batches: a slow spell hits all of them.
+    """
+    numbers = []
+    for function in functions:
+        function()
         start = time.perf_counter()
-        for _ in range(number):
-            function()
-        runs.append((time.perf_counter() - start) / number)
-    return min(runs)
+        function()
+        once = time.perf_counter() - start
+        numbers.append(max(1, int(budget / len(functions) / repeats / max(once, 1e-7))))
+    best = [float("inf")] * len(functions)
+    for _ in range(repeats):
+        for k, (function, number) in enumerate(zip(functions, numbers)):
+            start = time.perf_counter()
+            for _ in range(number):
+                function()
+            best[k] = min(best[k], (time.perf_counter() - start) / number)
+    return best
 
 
 CASES = [
@@ -71,7 +80,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     args = parser.parse_args()
-    budget = 0.15 if args.quick else 0.6
+    budget = 0.45 if args.quick else 1.8
     print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
           f"{'ratio':>6} {'build':>6} {'ns/face':>8}")
     for sides in CASES:
@@ -79,10 +88,9 @@ def main() -> None:
         faces = patch.n_faces
         rows = max(1, int(round(np.sqrt(faces))))
         columns = max(1, faces // rows)
-        build = _builder(patch)
-        ours = best_time(lambda: quadcore.quadrangulate(sides), budget)
-        built = best_time(build, budget)
-        base = best_time(lambda: grid_faces(rows, columns), budget)
+        ours, built, base = best_times(
+            [lambda: quadcore.quadrangulate(sides), _builder(patch), lambda: grid_faces(rows, columns)], budget
+        )
         print(
             f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
             f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f}"
@@ -91,13 +99,13 @@ def main() -> None:
 
 def _builder(patch):
     """The build step of ``patch`` alone, as :func:`quadcore.quadrangulate` runs it."""
-    from quadcore.patch import _caller_polygon, _corner_map
+    from quadcore.patch import _CORNER_SOURCE, _caller_polygon
     from quadcore.patterns import PATTERNS
 
     plan, counts = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
     n = patch.n_sides
     polygon = _caller_polygon(n, patch.rotation, patch.mirrored)
-    start = int(plan.corners[_corner_map(n, patch.rotation, patch.mirrored).index(0)])
+    start = int(plan.corners[_CORNER_SOURCE[n, patch.rotation, patch.mirrored][0]])
     return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored)
 
 
