@@ -11,15 +11,20 @@ quads and almost whatever the number of blocks:
   same count across the chord, so a chain of them is one regular grid, a
   *run*. Every block is put in one run. The chords that carry runs are a
   minimum vertex cover of the graph whose nodes are chords and whose edges are
-  blocks (a block joins its two chords), and among those covers the one with
-  the fewest runs is taken: a padded rect-4 of 18 blocks becomes 5 runs.
+  blocks (a block joins its two chords); the one with the fewest runs is
+  taken (a padded rect-4 of 18 blocks becomes 5 runs), and then single blocks
+  move to their other chord while that lowers an estimate of the work.
 * **Vertex ids.** Coarse vertices keep their ids; then come the inner
   vertices of every coarse edge on a run's border (contiguous per edge, from
   its lower to its higher end); then the inner vertices of every run,
   row-major. The coarse edges inside a run are rows of that run.
 * **Faces.** Inside a run the id of vertex ``(i, j)`` is affine in ``i`` and
-  ``j``, so one numpy add writes all of a run's faces; one scatter then puts
-  the ids of the run's border vertices into the faces along its border.
+  ``j``, so corner ``k`` of face ``f`` in face row ``r`` is ``E[k] - r + f``
+  with ``E`` one integer per run and corner: two repeats (runs to rows, rows
+  to faces) and one add write the faces of every run at once, and one
+  scatter then puts the ids of each run's border vertices into the faces
+  along its border. (numpy pays for every inner loop of an operation, so one
+  long repeat beats one short add per row.)
 * **Sizes and offsets.** Every integer a call needs (run sizes, id and face
   offsets, where each border piece goes) is an affine or quadratic function
   of the chord counts, compiled into one integer matrix over the monomials
@@ -373,7 +378,7 @@ class FillPlan:
             f_at = nu * nv + f_at
             v_at = (nu - 1) * (nv - 1) + v_at
             r_at = nu - 1 + r_at
-        self._run_table = prog.emit([x for r in zip(nus, nvs, face_start, vertex_start, row_start) for x in r])
+        self._run_table = prog.emit([x for r in zip(nus, nvs, vertex_start, row_start) for x in r])
         self._totals = prog.emit([f_at, v_at, n_edge_inner])
 
         # Border pieces of every run (for the scatter), then the patch boundary. The
@@ -416,10 +421,10 @@ class FillPlan:
         self._piece_tails = np.array([y for (_, y), *_ in pieces + boundary_pieces], dtype=np.int64)
         self._piece_lengths = prog.emit(line_len[line_index[_key(x, y)]] for (x, y), *_ in pieces + boundary_pieces)
         self._boundary_start = {v: k for k, v in enumerate(loop)}
-        # Entry i of a run's left (right) pieces is the left (right) end of its row i; row 0 is
-        # the run's lower border, not an inner row.
-        # Inner row r of run s (counted over all runs) ends at entry (L_s + 1 - r0_s) + r,
-        # with L_s the run's first entry and r0_s its first inner row; every entry is in k.
+        # Entry i of a run's left (right) pieces is the left (right) end of its row i (row 0 is
+        # its lower border, not an inner row). So inner row r, counted over all runs, of run s
+        # ends at entry (L_s + 1 - r0_s) + r, with L_s the run's first left entry and r0_s its
+        # first inner row, and n_rows entries later on the right.
         self._row_table = prog.emit(
             x for s in range(len(runs)) for x in (sum(nus[:s], 1) - row_start[s], nvs[s])
         )
@@ -610,7 +615,7 @@ class FillPlan:
         np.subtract(rows[:, 1], rows[:, 0], out=rows[:, 1])
         rows[:, 1] /= per_row[:, 1]
         rows_blend = rows.view(np.float64)  # lower x, y, rise x, y
-        for nu, nv, _, v0, r0 in values[self._run_table].reshape(-1, 5).tolist():
+        for nu, nv, v0, r0 in values[self._run_table].reshape(-1, 4).tolist():
             if nu > 1 and nv > 1:
                 # uv(i, j) = lower_i + j rise_i for a whole run: one (rows x 4) @ (4 x columns) product.
                 out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, 2 * (nv - 1))

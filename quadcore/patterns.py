@@ -194,14 +194,21 @@ class Pattern:
 
         if not given and all(params[axis.total] >= len(axis.parts) for axis in self.axes):
             # What the search below gives when every share can be non-zero, without the search.
-            for axis in self.axes:
-                base, extra = divmod(params[axis.total], len(axis.parts))
-                for i, part in enumerate(axis.parts):
-                    if part.control:
-                        resolved[part.control] = base + (i < extra)
-            return resolved, params
-        # Each way of sharing every axis's total (the caller's shares kept); a default is
-        # scored by the boundary irregular vertices it leaves without a strip.
+            best = [_first_balanced(params[axis.total], len(axis.parts)) for axis in self.axes]
+        else:
+            best = self._best_shares(params, given)
+        for axis, share in zip(self.axes, best):
+            for part, value in zip(axis.parts, share):
+                if part.control:
+                    resolved[part.control] = value
+        return resolved, params
+
+    def _best_shares(self, params: Mapping[str, int], given: Mapping[str, int]) -> tuple[list[int], ...]:
+        """Every axis's shares: the caller's kept (and checked), the others the best default.
+
+        Each way of sharing the rest is scored by the boundary irregular
+        vertices it leaves without a strip; the first with the lowest score wins.
+        """
         choices_per_axis = []
         for axis in self.axes:
             total = params[axis.total]
@@ -225,25 +232,18 @@ class Pattern:
                 choices.append(share)
             choices_per_axis.append(choices)
 
-        if all(len(choices) == 1 for choices in choices_per_axis):
-            best = [choices[0] for choices in choices_per_axis]
-        else:
-            best, best_score = None, None
-            for combo in itertools.product(*choices_per_axis):
-                strips = [0] * self.n_sides
-                for axis, share in zip(self.axes, combo):
-                    for part, value in zip(axis.parts, share):
-                        if part.side is not None:
-                            strips[part.side] += value
-                bare = {side for side, value in enumerate(strips) if value == 0}
-                score = sum(1 for need in self._needs if need & bare)
-                if best_score is None or score < best_score:
-                    best, best_score = combo, score
-        for axis, share in zip(self.axes, best):
-            for part, value in zip(axis.parts, share):
-                if part.control:
-                    resolved[part.control] = value
-        return resolved, params
+        best, best_score = None, None
+        for combo in itertools.product(*choices_per_axis):
+            strips = [0] * self.n_sides
+            for axis, share in zip(self.axes, combo):
+                for part, value in zip(axis.parts, share):
+                    if part.side is not None:
+                        strips[part.side] += value
+            bare = {side for side, value in enumerate(strips) if value == 0}
+            score = sum(1 for need in self._needs if need & bare)
+            if best_score is None or score < best_score:
+                best, best_score = combo, score
+        return best
 
     def _shares(self, params: Mapping[str, int], controls: Mapping[str, int]):
         """Amounts per axis part: strip sizes per side and inner chord counts."""
