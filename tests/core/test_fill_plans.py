@@ -1,7 +1,8 @@
 """The compiled builder against a plain per-block fill, for every plan.
 
 :class:`quadcore.fill.FillPlan` numbers vertices run by run, writes faces as
-affine ids plus a scatter of border ids, and lays out rows by a ragged blend.
+affine ids plus a scatter of border ids, and lays out each run row between its
+two border ends.
 This test rebuilds the same patch the obvious way, one bilinear grid per
 coarse block, and checks that both give the same quads at the same places,
 for every pattern and every combination of padding strips, with lopsided
@@ -69,6 +70,23 @@ def test_plan_builds_what_a_per_block_fill_builds(name, present, reverse):
     assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
     # Coarse vertices keep their ids (irregular vertices are named by them).
     assert np.allclose(mesh.uv[: plan.n_coarse], plan.coarse_positions(counts, polygon))
+
+
+@pytest.mark.parametrize("name", ["rect-0", "rect-4"])
+def test_patches_larger_than_the_stored_row_index_build_what_a_per_block_fill_builds(name):
+    # Faces get their row index from a stored copy of bounded size; beyond it, in slices.
+    from quadcore.fill import _RowIndex
+
+    pattern = PATTERNS[name]
+    plan = pattern._compile(pattern.strip_order)
+    counts = [40 + 37 * k for k in range(plan.n_chords)]
+    while plan.n_faces(counts) <= _RowIndex._LIMIT:
+        counts = [2 * c for c in counts]
+    polygon = reference_polygon(pattern.n_sides)
+    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]))
+    assert mesh.faces.shape == (plan.n_faces(counts), 4)
+    assert np.unique(mesh.faces).size == mesh.uv.shape[0]
+    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
 
 
 @pytest.mark.parametrize("name", ["rect-4", "tri-3"])
