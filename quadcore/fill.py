@@ -28,7 +28,8 @@ quads and almost whatever the number of blocks:
 * **Sizes and offsets.** Every integer a call needs (run sizes, id and face
   offsets, where each border piece goes) is an affine or quadratic function
   of the chord counts, compiled into one integer matrix over the monomials
-  ``c_i c_j``: one outer product and one matrix product give all of them.
+  ``c_i c_j``: one product of gathered counts and one matrix product over
+  the distinct outputs, then one gather, give all of them.
 * **Layout.** Coarse vertices on the boundary sit at the fraction of their
   side's edges before them; inner ones solve the weighted convex-combination
   (Tutte) system of the coarse graph, each coarse edge weighted by the inverse
@@ -115,18 +116,27 @@ _row_index = _RowIndex()
 
 
 def _column_weights(nv: int) -> np.ndarray:
-    """``(4, 2 (nv - 1))`` map from a row's (lower x, lower y, rise x, rise y) to its
-    inner points ``lower + j rise``, ``j = 1 .. nv - 1``, interleaved x, y."""
+    """``(4, 2 n)``, ``n >= nv``: columns ``2 .. 2 nv`` map a row's (lower x, lower y,
+    rise x, rise y) to its inner points ``lower + j rise``, ``j = 1 .. nv - 1``,
+    interleaved x, y. (Sliced by the caller: a call per run costs more than its product.)"""
     global _weights
-    if nv > _weights.shape[1]:
+    if 2 * nv > _weights.shape[1]:
         j = np.arange(2 * nv, dtype=np.float64)
         _weights = np.zeros((4, 2 * nv, 2))
         _weights[0, :, 0] = _weights[1, :, 1] = 1.0
         _weights[2, :, 0] = _weights[3, :, 1] = j
-    return _weights[:, 1:nv].reshape(4, -1)
+        _weights = _weights.reshape(4, -1)
+    return _weights
 
 
-_weights = np.zeros((4, 0, 2))
+_weights = np.zeros((4, 0))
+
+
+def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` as a slice if they are consecutive: writing to a slice needs no gather."""
+    if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size)):
+        return slice(int(ids[0]), int(ids[0]) + ids.size)
+    return ids
 
 
 # ---------------------------------------------------------------------------
@@ -197,22 +207,28 @@ class _Program:
         self.outputs.extend(e if isinstance(e, _Expr) else self.constant(e) for e in exprs)
         return slice(start, len(self.outputs))
 
-    def compile(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(monomials, matrix)``: outputs = matrix @ (c ⊗ c)[monomials], c = (counts, 1).
+    def compile(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``((i, j), matrix, outputs)``: all outputs are
+        ``(matrix @ (c[i] * c[j]))[outputs]``, c = (counts, 1).
 
         Every output is written over the monomials ``c_i c_j`` (a linear term
         is ``c_i · 1``), and only the monomials some output uses are kept, so
         the matrix stays a few dozen columns wide whatever the number of
-        outputs. The matrix is integer.
+        outputs. The matrix is integer, and has one row per distinct output:
+        most outputs are repeats (a line's length is in several tables) or
+        small constants, and the product costs its matrix's size.
         """
         m = self.n + 1
-        full = np.zeros((len(self.outputs), m * m), dtype=np.int64)
+        full = np.zeros((len(self.outputs), m, m), dtype=np.int64)
         for row, e in enumerate(self.outputs):
-            full[row, self.n :: m] += e.linear  # c_i * c_n, and c_n = 1
+            full[row, :, self.n] += e.linear  # c_i * c_n, and c_n = 1
             for (a, b), c in e.products.items():
-                full[row] += c * np.outer(a, b).reshape(-1)
+                full[row] += c * np.outer(a, b)
+        # c_i c_j is c_j c_i: fold onto i <= j, which halves the matrix's width.
+        full = np.triu(full + np.swapaxes(np.tril(full, -1), 1, 2)).reshape(len(self.outputs), -1)
         used = np.flatnonzero(np.any(full != 0, axis=0))
-        return used, full[:, used]
+        distinct, outputs = np.unique(full[:, used], axis=0, return_inverse=True)
+        return np.stack(np.divmod(used, m)), distinct, outputs.reshape(-1)
 
 
 # ---------------------------------------------------------------------------
@@ -377,13 +393,20 @@ class FillPlan:
             row_start.append(r_at)
             f_at = nu * nv + f_at
             v_at = (nu - 1) * (nv - 1) + v_at
-            r_at = nu - 1 + r_at
-        self._run_table = prog.emit([x for r in zip(nus, nvs, vertex_start, row_start) for x in r])
+            r_at = nu + r_at
+        # Rows of all runs, run after run (row 0 of each is its lower border): the inner
+        # rows of run s are rows row_start[s] + 1 .. + nu - 1; its inner vertices are
+        # float entries 2 vertex_start[s] onwards of uv, nu - 1 rows of 2 (nv - 1).
+        self._run_table = prog.emit(
+            x
+            for nu, nv, v0, r0 in zip(nus, nvs, vertex_start, row_start)
+            for x in (r0 + 1, r0 + nu, 2 * nv - 2, 2 * v0, (nu - 1) * (2 * nv - 2) + 2 * v0)
+        )
         self._totals = prog.emit([f_at, v_at, n_edge_inner])
 
         # Border pieces of every run (for the scatter), then the patch boundary. The
         # runs' sides along their chains come first, all left sides and then all right
-        # sides, so the ends of every inner row of every run are two slices of the pieces.
+        # sides, so the ends of every row of every run are two slices of the pieces.
         pieces = []  # (directed edge, face base, face stride, slot a, slot b)
         for right in (False, True):
             for s, (_, chain) in enumerate(runs):
@@ -410,31 +433,30 @@ class FillPlan:
                 value, step = e0 - 1 - at, 1
             else:
                 value, step = e0 + length - 1 + at, -1
-            rows += [value, step, 4 * base + sa - 4 * stride * at, 4 * stride, sb - sa]
-            mirrored.append((0, 0, mirror[sa] - sa, 0, (mirror[sb] - mirror[sa]) - (sb - sa)))
+            rows += [value, step, 4 * base + sa - 4 * stride * at, 4 * stride]
+            mirrored.append((0, 0, mirror[sa] - sa, 0))
             starts.append(at)
             at = length + at
         self._piece_table = prog.emit(rows)
         self._piece_mirror = np.array(mirrored, dtype=np.int64)
+        # Slot b - slot a of the face pieces, as built and mirrored. Not a fifth column of
+        # the table: numpy repeats rows of 32 bytes several times faster than rows of 40.
+        self._piece_deltas = tuple(
+            np.array([m[sb] - m[sa] for *_, sa, sb in pieces], dtype=np.int64) for m in ((0, 1, 2, 3), mirror)
+        )
         self._piece_starts = prog.emit(starts + [at])
         self._piece_ends = np.array([x for (x, _), *_ in pieces + boundary_pieces], dtype=np.int64)
-        self._piece_tails = np.array([y for (_, y), *_ in pieces + boundary_pieces], dtype=np.int64)
+        # Last entry of every piece but the boundary's, and the vertex its b is.
+        self._piece_lasts = prog.emit(next_start - 1 for next_start in starts[1 : len(pieces) + 1])
+        self._piece_tails = np.array([y for (_, y), *_ in pieces], dtype=np.int64)
         self._piece_lengths = prog.emit(line_len[line_index[_key(x, y)]] for (x, y), *_ in pieces + boundary_pieces)
         self._boundary_start = {v: k for k, v in enumerate(loop)}
-        # Entry i of a run's left (right) pieces is the left (right) end of its row i (row 0 is
-        # its lower border, not an inner row). So inner row r, counted over all runs, of run s
-        # ends at entry (L_s + 1 - r0_s) + r, with L_s the run's first left entry and r0_s its
-        # first inner row, and n_rows entries later on the right.
-        self._row_table = prog.emit(
-            x for s in range(len(runs)) for x in (sum(nus[:s], 1) - row_start[s], nvs[s])
-        )
-        self._n_run_rows = prog.emit([sum(nus[1:], nus[0])])
-        self._run_inner_rows = prog.emit(nu - 1 for nu in nus)
 
         # Inner vertices of a line edge lo-hi of count n are evenly spaced: vertex t is at
         # lo + (t / n)(hi - lo), which is offset + id * step for its id e0 - 1 + t.
         self._line_ends = np.array(line_edges, dtype=np.int64).reshape(-1, 2)
         self._line_lengths = prog.emit(line_len)
+        self._line_inner = prog.emit(length - 1 for length in line_len)
         self._line_shifts = prog.emit(1 - e0 for e0 in edge_start)
         # Faces of all runs: corner k of face f, in row r of a run, is E[run, k] - r + f, since
         # vertex (i, j) of a run has id v0 + (i - 1)(nv - 1) + (j - 1) and its face rows have nv faces.
@@ -450,23 +472,24 @@ class FillPlan:
         self._run_rows = prog.emit(nus)
         self._run_columns = prog.emit(nvs)
 
-        # Coarse positions: boundary vertices by the fraction of their side.
-        side_of, before, side_len = [], [], [None] * self.n_sides
+        # Coarse positions: boundary vertices by the fraction of their side, in the order
+        # of their ids (then they are one slice of the coarse vertices, the free ones another).
+        fixed, side_len = [], [None] * self.n_sides  # fixed: (vertex, side, edges before it)
         for side in range(self.n_sides):
             w = layout.side_vertices(side)
             done = prog.constant(0)
             for a, b in zip(w, w[1:]):
                 done = done + count(chord_of[_key(a, b)])
-                side_of.append(side)
-                before.append(done)
+                fixed.append((b, side, done))
             side_len[side] = done
-        self._fixed = np.array([v for side in range(self.n_sides) for v in layout.side_vertices(side)[1:]])
-        self._fixed_side = np.array(side_of, dtype=np.int64)
-        self._fixed_table = prog.emit(before + side_len)
-        self._fixed_length = len(before) + self._fixed_side
+        fixed.sort(key=lambda f: f[0])
+        self._fixed = np.array([v for v, _, _ in fixed], dtype=np.int64)
+        self._fixed_side = np.array([side for _, side, _ in fixed], dtype=np.int64)
+        self._fixed_table = prog.emit([done for *_, done in fixed] + [side_len[side] for _, side, _ in fixed])
         self._frames: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         free = sorted(set(range(n_c)) - set(self._fixed.tolist()))
         self._free = np.array(free, dtype=np.int64)
+        self._fixed_at, self._free_at = _as_slice(self._fixed), _as_slice(self._free)
         if free:
             # The Tutte system is sum over chords k of (1 / counts[k]) (L_k, P_k), with L_k the
             # Laplacian of chord k's coarse edges on the free vertices and P_k their pull by the
@@ -485,7 +508,7 @@ class FillPlan:
                 (laplacians.reshape(self.n_chords, -1), pulls.reshape(self.n_chords, -1)), axis=1
             )
 
-        self._monomials, self._exact_matrix = prog.compile()
+        self._monomials, self._exact_matrix, self._outputs = prog.compile()
         self._matrix = self._exact_matrix.astype(np.float64)
         # Every term of an output is at most (its coefficient) x (largest count)**2, so
         # float64 sums are exact (below 2**53) for counts up to this; above, int64.
@@ -496,9 +519,11 @@ class FillPlan:
     def _evaluate(self, counts: Sequence[int]) -> np.ndarray:
         if max(counts) <= self._float_exact_up_to:
             c = np.array([*counts, 1.0])
-            return (self._matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]).astype(np.int64)
-        c = np.array([*counts, 1], dtype=np.int64)
-        return self._exact_matrix @ np.multiply.outer(c, c).reshape(-1)[self._monomials]
+            distinct = (self._matrix @ (c[self._monomials[0]] * c[self._monomials[1]])).astype(np.int64)
+        else:
+            c = np.array([*counts, 1], dtype=np.int64)
+            distinct = self._exact_matrix @ (c[self._monomials[0]] * c[self._monomials[1]])
+        return distinct[self._outputs]
 
     def n_faces(self, counts: Sequence[int]) -> int:
         """Number of quads the plan makes for these chord counts."""
@@ -519,7 +544,7 @@ class FillPlan:
         if values is None:
             values = self._evaluate(counts)
         fractions = values[self._fixed_table]
-        t = fractions[: self._fixed.size] / fractions[self._fixed_length]
+        t = fractions[: self._fixed.size] / fractions[self._fixed.size :]
         key = polygon.tobytes()
         frame = self._frames.get(key)
         if frame is None:
@@ -531,7 +556,7 @@ class FillPlan:
                 self._frames[key] = frame
         pos = np.empty((self.n_coarse, 2)) if out is None else out
         fixed = frame[0] + t[:, None] * frame[1]
-        pos[self._fixed] = fixed
+        pos[self._fixed_at] = fixed
         if self._free.size:
             n_free = self._free.size
             system = (1.0 / np.array(counts, dtype=np.float64)) @ self._chord_systems
@@ -539,7 +564,7 @@ class FillPlan:
             _, _, solution, info = lapack.dgesv(laplacian, system[n_free * n_free :].reshape(n_free, -1) @ fixed)
             if info:
                 raise ValueError(f"singular coarse Tutte system (lapack info {info}): a pattern bug")
-            pos[self._free] = solution
+            pos[self._free_at] = solution
         return pos
 
     def realize(self, counts: Sequence[int], polygon: np.ndarray, start: int, reverse: bool = False) -> FineMesh:
@@ -565,7 +590,7 @@ class FillPlan:
 
         # Pieces: each run's border, then the patch boundary, as directed coarse edges laid
         # end to end; entry k of this ragged array is affine in k within its piece.
-        table = values[self._piece_table].reshape(-1, 5)
+        table = values[self._piece_table].reshape(-1, 4)
         if reverse:
             table = table + self._piece_mirror
         lengths = values[self._piece_lengths]
@@ -578,48 +603,52 @@ class FillPlan:
         n_fix = int(starts[self._fix_pieces])
         vertex_b = vertex_a[:n_fix] + per_entry[:n_fix, 1]
         vertex_a[starts[:-1]] = self._piece_ends
-        vertex_b[starts[1 : self._fix_pieces + 1] - 1] = self._piece_tails[: self._fix_pieces]
+        vertex_b[values[self._piece_lasts]] = self._piece_tails
 
         # Runs: affine ids inside (two ragged repeats, runs to rows to faces), then the
         # border ids scattered in.
         run_rows = values[self._run_rows]
         row_table = np.repeat(values[self._face_table_reversed if reverse else self._face_table], run_rows, axis=0)
         row_table -= _row_index.rows(row_table.shape[0])
-        faces = np.repeat(row_table, np.repeat(values[self._run_columns], run_rows), axis=0)
+        row_columns = np.repeat(values[self._run_columns], run_rows)
+        faces = np.repeat(row_table, row_columns, axis=0)
         _row_index.add_to(faces)
         flat = faces.reshape(-1)
         slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
         flat[slots] = vertex_a[:n_fix]
-        flat[slots + per_entry[:n_fix, 4]] = vertex_b
+        flat[slots + np.repeat(self._piece_deltas[1 if reverse else 0], lengths[: self._fix_pieces])] = vertex_b
 
         # uv, one complex number per vertex so that every numpy loop runs over vertices.
         # Line edges first: evenly spaced between their coarse ends.
         points = uv.view(np.complex128).reshape(-1)
         ends = points[self._line_ends]
-        step = (ends[:, 1] - ends[:, 0]) / values[self._line_lengths]
-        line_table = np.empty((step.size, 2), dtype=np.complex128)
-        line_table[:, 1] = step
-        np.add(ends[:, 0], values[self._line_shifts] * step, out=line_table[:, 0])
-        per_vertex = np.repeat(line_table, values[self._line_lengths] - 1, axis=0)
+        line_table = np.empty(ends.shape, dtype=np.complex128)  # offset, step
+        step = np.subtract(ends[:, 1], ends[:, 0], out=line_table[:, 1])
+        step /= values[self._line_lengths]
+        np.multiply(values[self._line_shifts], step, out=line_table[:, 0])
+        line_table[:, 0] += ends[:, 0]
+        per_vertex = np.repeat(line_table, values[self._line_inner], axis=0)
         inner = points[n_c : n_c + n_edge_inner]
         np.multiply(_float_range(n_c + n_edge_inner)[n_c:], per_vertex[:, 1], out=inner)
         inner += per_vertex[:, 0]
         # Then every inner row of a run: the bilinear map of a block is linear along a
         # row, so row i runs evenly from its left end to its right end (entry i of the
-        # run's left and right pieces), lower + j * rise with rise = (right - lower) / nv.
-        per_row = np.repeat(values[self._row_table].reshape(-1, 2), values[self._run_inner_rows], axis=0)
-        left_at = per_row[:, 0] + k[: per_row.shape[0]]
-        n_rows = int(values[self._n_run_rows][0])
-        row_ends = vertex_a[: 2 * n_rows].reshape(2, n_rows)[:, left_at]
-        rows = points.take(row_ends.T)  # lower, right end (take writes a C-ordered copy)
+        # left and right pieces), lower + j * rise with rise = (right - lower) / nv. The
+        # runs' border rows come along: two slices beat a gather of the inner ones.
+        n_rows = row_columns.size
+        rows = points.take(vertex_a[: 2 * n_rows].reshape(2, n_rows).T)  # lower, right (C-ordered)
         np.subtract(rows[:, 1], rows[:, 0], out=rows[:, 1])
-        rows[:, 1] /= per_row[:, 1]
+        rows[:, 1] /= row_columns
         rows_blend = rows.view(np.float64)  # lower x, y, rise x, y
-        for nu, nv, v0, r0 in values[self._run_table].reshape(-1, 4).tolist():
-            if nu > 1 and nv > 1:
+        # Runs with inner vertices; the weight table is sized by the widest of them.
+        runs = [run for run in values[self._run_table].reshape(-1, 5).tolist() if run[0] < run[1] and run[2]]
+        if runs:
+            weights = _column_weights(max(width for _, _, width, _, _ in runs) // 2 + 1)
+            flat_uv = uv.reshape(-1)
+            for first, last, width, begin, end in runs:
                 # uv(i, j) = lower_i + j rise_i for a whole run: one (rows x 4) @ (4 x columns) product.
-                out = uv[v0 : v0 + (nu - 1) * (nv - 1)].reshape(nu - 1, 2 * (nv - 1))
-                np.matmul(rows_blend[r0 : r0 + nu - 1], _column_weights(nv), out=out)
+                out = flat_uv[begin:end].reshape(last - first, width)
+                np.matmul(rows_blend[first:last], weights[:, 2 : width + 2], out=out)
 
         boundary = vertex_a[n_fix:]
         at = int(starts[self._fix_pieces + self._boundary_start[start]]) - n_fix
