@@ -527,8 +527,7 @@ class FillPlan:
 
     def n_faces(self, counts: Sequence[int]) -> int:
         """Number of quads the plan makes for these chord counts."""
-        c = list(counts)
-        return sum(c[u] * c[v] for u, v in self.block_chords)
+        return sum([counts[u] * counts[v] for u, v in self.block_chords])
 
     # -------------------------------------------------------------- geometry
     def coarse_positions(

@@ -71,6 +71,11 @@ class _Axis:
         """The named shares (all parts but the one that takes the rest)."""
         return tuple(p.control for p in self.parts if p.control)
 
+    @functools.cached_property
+    def named(self) -> tuple[tuple[int, str], ...]:
+        """Index and control of each named share."""
+        return tuple((i, p.control) for i, p in enumerate(self.parts) if p.control)
+
 
 def _strip(side: int, control: str | None = None) -> _Part:
     return _Part(control=control, side=side)
@@ -198,9 +203,8 @@ class Pattern:
         else:
             best = self._best_shares(params, given)
         for axis, share in zip(self.axes, best):
-            for part, value in zip(axis.parts, share):
-                if part.control:
-                    resolved[part.control] = value
+            for i, name in axis.named:
+                resolved[name] = share[i]
         return resolved, params
 
     def _best_shares(self, params: Mapping[str, int], given: Mapping[str, int]) -> tuple[list[int], ...]:
@@ -336,10 +340,10 @@ _PARAMETERS = ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")
 _INNER_CHORDS = ("q", "q1", "q2")
 
 
-def _first_balanced(total: int, parts: int) -> tuple[int, ...]:
+def _first_balanced(total: int, parts: int) -> list[int]:
     """The first of :func:`_balanced`'s ways: the extra edges go to the first parts."""
     base, extra = divmod(total, parts) if parts else (0, 0)
-    return tuple(base + (i < extra) for i in range(parts))
+    return [base + (i < extra) for i in range(parts)]
 
 
 def _balanced(total: int, parts: int):
