@@ -125,9 +125,8 @@ class Pattern:
         names += [p.control for axis in self.axes for p in axis.parts if p.control]
         return tuple(names)
 
-    @property
-    def has_free_alpha(self) -> bool:
-        return False
+    #: whether α is the user's to choose (tri 2 and 3)
+    has_free_alpha: bool = False
 
     def feasible(self, sides: Sequence[int]) -> bool:
         """Whether some choice of controls realises these sides."""
@@ -548,9 +547,7 @@ class _TriWithFreeAlpha(Pattern):
     n_sides = 3
     strip_order = _TRI_ORDER
 
-    @property
-    def has_free_alpha(self) -> bool:
-        return True
+    has_free_alpha = True
 
     def _pads(self, sides, alpha):
         raise NotImplementedError
