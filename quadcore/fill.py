@@ -130,6 +130,9 @@ def _column_weights(nv: int) -> np.ndarray:
 
 
 _weights = np.zeros((4, 0))
+#: Widest run row (in floats, two per point) done in one product; wider ones go in bands, so
+#: the weight table stays at a quarter of a megabyte however wide a patch is.
+_WIDEST_PRODUCT = 1 << 13
 
 
 def _as_slice(ids: np.ndarray) -> slice | np.ndarray:
@@ -639,15 +642,25 @@ class FillPlan:
         np.subtract(rows[:, 1], rows[:, 0], out=rows[:, 1])
         rows[:, 1] /= row_columns
         rows_blend = rows.view(np.float64)  # lower x, y, rise x, y
-        # Runs with inner vertices; the weight table is sized by the widest of them.
+        # Runs with inner vertices; the weight table is sized by the widest of them, up to a bound.
         runs = [run for run in values[self._run_table].reshape(-1, 5).tolist() if run[0] < run[1] and run[2]]
         if runs:
-            weights = _column_weights(max(width for _, _, width, _, _ in runs) // 2 + 1)
+            widest = max(width for _, _, width, _, _ in runs)
+            weights = _column_weights(min(widest, _WIDEST_PRODUCT) // 2 + 1)
             flat_uv = uv.reshape(-1)
             for first, last, width, begin, end in runs:
                 # uv(i, j) = lower_i + j rise_i for a whole run: one (rows x 4) @ (4 x columns) product.
                 out = flat_uv[begin:end].reshape(last - first, width)
-                np.matmul(rows_blend[first:last], weights[:, 2 : width + 2], out=out)
+                if width <= _WIDEST_PRODUCT:
+                    np.matmul(rows_blend[first:last], weights[:, 2 : width + 2], out=out)
+                    continue
+                # A very wide run, in bands of columns: lower_i + j rise_i is
+                # (lower_i + j0 rise_i) + (j - j0) rise_i from a band's first column j0 + 1 on.
+                for left in range(0, width, _WIDEST_PRODUCT):
+                    right = min(width, left + _WIDEST_PRODUCT)
+                    band = rows_blend[first:last].copy()
+                    band[:, :2] += (left // 2) * band[:, 2:]
+                    np.matmul(band, weights[:, 2 : right - left + 2], out=out[:, left:right])
 
         boundary = vertex_a[n_fix:]
         at = int(starts[self._fix_pieces + self._boundary_start[start]]) - n_fix

@@ -89,6 +89,21 @@ def test_patches_larger_than_the_stored_row_index_build_what_a_per_block_fill_bu
     assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
 
 
+def test_runs_wider_than_one_product_build_what_a_per_block_fill_builds():
+    # Run interiors are one matrix product each, up to a width; wider runs go in bands.
+    from quadcore.fill import _WIDEST_PRODUCT
+
+    plan = PATTERNS["rect-0"]._compile(())
+    polygon = reference_polygon(4)
+    widths = []
+    for counts in ([5000, 3], [3, 5000]):
+        mesh = plan.realize(counts, polygon, start=int(plan.corners[0]))
+        assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
+        assert np.unique(mesh.faces).size == mesh.uv.shape[0]
+        widths.append(int(plan._evaluate(counts)[plan._run_table].reshape(-1, 5)[:, 2].max()))
+    assert max(widths) > _WIDEST_PRODUCT, "neither patch has a run wide enough to be done in bands"
+
+
 @pytest.mark.parametrize("name", ["rect-4", "tri-3"])
 def test_huge_counts_take_the_exact_integer_path_with_the_same_results(name):
     pattern = PATTERNS[name]
