@@ -405,7 +405,7 @@ class FillPlan:
             for nu, nv, v0, r0 in zip(nus, nvs, vertex_start, row_start)
             for x in (r0 + 1, r0 + nu, 2 * nv - 2, 2 * v0, (nu - 1) * (2 * nv - 2) + 2 * v0)
         )
-        self._totals = prog.emit([f_at, v_at, n_edge_inner])
+        self._totals = prog.emit([v_at, n_edge_inner])
 
         # Border pieces of every run (for the scatter), then the patch boundary. The
         # runs' sides along their chains come first, all left sides and then all right
@@ -585,7 +585,7 @@ class FillPlan:
             frame: what a mirrored placement needs to be counter-clockwise.
         """
         values = self._evaluate(counts)
-        n_faces, n_vertices, n_edge_inner = values[self._totals].tolist()
+        n_vertices, n_edge_inner = values[self._totals].tolist()
         n_c = self.n_coarse
         uv = np.empty((n_vertices, 2))
         self.coarse_positions(counts, polygon, values, out=uv[:n_c])
