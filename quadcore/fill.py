@@ -104,12 +104,13 @@ class _RowIndex:
             self.values = np.repeat(np.arange(size, dtype=np.int64), 4).reshape(size, 4)
         return self.values[:n]
 
-    def add_to(self, out: np.ndarray) -> None:
+    def add_to(self, out: np.ndarray, operation: np.ufunc = np.add) -> None:
+        """``out[i] = operation(out[i], i)`` for every row ``i``; ``operation`` is ``np.add`` or ``np.subtract``."""
         for first in range(0, out.shape[0], self._LIMIT):
             part = out[first : first + self._LIMIT]
-            part += self.rows(part.shape[0])
+            operation(part, self.rows(part.shape[0]), out=part)
             if first:
-                part += first
+                operation(part, first, out=part)
 
 
 _row_index = _RowIndex()
@@ -611,7 +612,7 @@ class FillPlan:
         # border ids scattered in.
         run_rows = values[self._run_rows]
         row_table = np.repeat(values[self._face_table_reversed if reverse else self._face_table], run_rows, axis=0)
-        row_table -= _row_index.rows(row_table.shape[0])
+        _row_index.add_to(row_table, np.subtract)
         row_columns = np.repeat(values[self._run_columns], run_rows)
         faces = np.repeat(row_table, row_columns, axis=0)
         _row_index.add_to(faces)

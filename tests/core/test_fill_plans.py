@@ -19,6 +19,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
+import quadcore
+from patch_checks import assert_valid_patch
 from quadcore import reference_polygon
 from quadcore.patterns import PATTERNS
 
@@ -87,6 +89,22 @@ def test_patches_larger_than_the_stored_row_index_build_what_a_per_block_fill_bu
     assert mesh.faces.shape == (plan.n_faces(counts), 4)
     assert np.unique(mesh.faces).size == mesh.uv.shape[0]
     assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
+
+
+@pytest.mark.parametrize(
+    "sides",
+    [[140000, 1, 140001, 2], [140000, 1, 140002, 1], [140000, 1, 4, 3], [140000, 3, 3], [140000, 2, 140004]],
+    ids=["rect-1", "rect-2", "rect-4", "tri-2", "tri-3"],
+)
+def test_thin_patches_with_more_face_rows_than_the_stored_row_index_are_valid(sides):
+    # Each face row's index is taken from the same bounded stored copy as the faces'; a patch
+    # one long side thick has more face rows than it holds (these failed with a broadcast error).
+    from quadcore.fill import _RowIndex
+
+    patch = quadcore.quadrangulate(sides)
+    plan, counts = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
+    assert plan._evaluate(counts)[plan._run_rows].sum() > 2 * _RowIndex._LIMIT
+    assert_valid_patch(patch, sides)
 
 
 def test_runs_wider_than_one_product_build_what_a_per_block_fill_builds():
