@@ -67,7 +67,14 @@ def _key(a: int, b: int) -> Edge:
 
 
 class _Aranges:
-    """Views of one growing ``arange``: a per-call ``arange`` costs a fresh allocation."""
+    """Views of one stored ``arange``: for a small patch a fresh one costs more than its use.
+
+    The stored one grows to a bounded size only; a longer range is made for its
+    call, where the allocation is small beside the work, so that one huge thin
+    patch does not leave hundreds of megabytes behind.
+    """
+
+    _LIMIT = 1 << 16
 
     def __init__(self, dtype) -> None:
         self.dtype = dtype
@@ -75,7 +82,9 @@ class _Aranges:
 
     def __call__(self, n: int) -> np.ndarray:
         if n > self.values.size:
-            self.values = np.arange(max(n, 2 * self.values.size), dtype=self.dtype)
+            if n > self._LIMIT:
+                return np.arange(n, dtype=self.dtype)
+            self.values = np.arange(min(max(n, 2 * self.values.size), self._LIMIT), dtype=self.dtype)
         return self.values[:n]
 
 
@@ -607,6 +616,10 @@ class FillPlan:
         vertex_b = vertex_a[:n_fix] + per_entry[:n_fix, 1]
         vertex_a[starts[:-1]] = self._piece_ends
         vertex_b[values[self._piece_lasts]] = self._piece_tails
+        # Face slots of the run-border entries; the entry table goes before the faces are
+        # made, since for a thin patch it is as large as they are.
+        slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
+        del per_entry, k
 
         # Runs: affine ids inside (two ragged repeats, runs to rows to faces), then the
         # border ids scattered in.
@@ -617,9 +630,9 @@ class FillPlan:
         faces = np.repeat(row_table, row_columns, axis=0)
         _row_index.add_to(faces)
         flat = faces.reshape(-1)
-        slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
         flat[slots] = vertex_a[:n_fix]
-        flat[slots + np.repeat(self._piece_deltas[1 if reverse else 0], lengths[: self._fix_pieces])] = vertex_b
+        slots += np.repeat(self._piece_deltas[1 if reverse else 0], lengths[: self._fix_pieces])
+        flat[slots] = vertex_b
 
         # uv, one complex number per vertex so that every numpy loop runs over vertices.
         # Line edges first: evenly spaced between their coarse ends.

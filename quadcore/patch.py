@@ -30,8 +30,10 @@ __all__ = [
     "check_sides",
 ]
 
-#: Largest patch, in quads, that :func:`quadrangulate` builds. A patch this
-#: size takes about 0.5 GB; anything larger is almost certainly a typo.
+#: Largest patch, in quads, that :func:`quadrangulate` builds. A square-ish
+#: patch this size takes about 0.5 GB (faces and uv); one only a few quads
+#: thick peaks at about 1.3 GB while it is built, because its borders are as
+#: long as its faces are many. Anything larger is almost certainly a typo.
 MAX_FACES = 10_000_000
 
 
