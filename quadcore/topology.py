@@ -1,7 +1,7 @@
 """Topological checks of quad meshes, vectorised: what "a valid patch" means.
 
-Used by the tests, by the command line and by anything that wants to verify
-a mesh before trusting it (a welded network, a file read back).
+Used by the tests and by anything that wants to verify a mesh before
+trusting it (a welded network, a file read back).
 """
 
 from __future__ import annotations
@@ -33,12 +33,26 @@ def _half_edges(faces: np.ndarray) -> np.ndarray:
     return np.stack((faces, np.roll(faces, -1, axis=1)), axis=-1).reshape(-1, 2)
 
 
+def _edge_keys(half: np.ndarray, n: int, directed: bool) -> np.ndarray:
+    """One int64 per edge, ``a * n + b`` (``a < b`` unless ``directed``).
+
+    ``np.unique`` of scalars sorts numbers; of ``(M, 2)`` rows it sorts opaque
+    byte strings, about ten times slower on a million-quad mesh.
+    """
+    a, b = half[:, 0].astype(np.int64), half[:, 1].astype(np.int64)
+    if not directed:
+        a, b = np.minimum(a, b), np.maximum(a, b)
+    return a * n + b
+
+
 def vertex_valences(faces: np.ndarray, n_vertices: int | None = None) -> np.ndarray:
     """Number of distinct edges at each vertex."""
-    half = _half_edges(np.asarray(faces))
-    edges = np.unique(np.sort(half, axis=1), axis=0)
+    faces = np.asarray(faces)
     n = int(n_vertices if n_vertices is not None else faces.max() + 1)
-    return np.bincount(edges.ravel(), minlength=n)
+    # Sorted, not np.unique: without counts it hashes, ten times slower here on a million quads.
+    keys = np.sort(_edge_keys(_half_edges(faces), n, directed=False))
+    edges = keys[np.concatenate(([True], keys[1:] != keys[:-1]))]
+    return np.bincount(edges // n, minlength=n) + np.bincount(edges % n, minlength=n)
 
 
 def signed_corner_areas(faces: np.ndarray, uv: np.ndarray) -> np.ndarray:
@@ -68,6 +82,8 @@ def inspect_quad_mesh(faces: np.ndarray, n_vertices: int | None = None) -> MeshR
     if faces.ndim != 2 or faces.shape[1] != 4:
         return MeshReport(0, 0, 0, 0, [], [f"faces must be (F, 4), got shape {faces.shape}"])
     n = int(n_vertices if n_vertices is not None else faces.max() + 1)
+    if faces.size and (faces.min() < 0 or faces.max() >= n):
+        return MeshReport(n, faces.shape[0], 0, 0, [], [f"face vertex ids must be in 0..{n - 1}"])
     if (np.sort(faces, axis=1)[:, 1:] == np.sort(faces, axis=1)[:, :-1]).any():
         problems.append("a face repeats a vertex")
     used = np.bincount(faces.ravel(), minlength=n)
@@ -76,17 +92,18 @@ def inspect_quad_mesh(faces: np.ndarray, n_vertices: int | None = None) -> MeshR
 
     half = _half_edges(faces)
     # Orientation: a directed edge used twice means two faces disagree.
-    directed, directed_uses = np.unique(half, axis=0, return_counts=True)
+    directed, directed_uses = np.unique(_edge_keys(half, n, directed=True), return_counts=True)
     if (directed_uses > 1).any():
         problems.append("faces are not consistently oriented (a directed edge is used twice)")
-    undirected, uses = np.unique(np.sort(half, axis=1), axis=0, return_counts=True)
+    undirected, uses = np.unique(_edge_keys(half, n, directed=False), return_counts=True)
     if (uses > 2).any():
         problems.append("non-manifold: an edge is shared by more than two faces")
 
-    # Boundary half-edges are those whose twin does not exist.
-    key = half[:, 0].astype(np.int64) * n + half[:, 1]
-    twin = half[:, 1].astype(np.int64) * n + half[:, 0]
-    is_boundary = ~np.isin(twin, key)
+    # Boundary half-edges are those whose twin does not exist (a sorted search: np.isin
+    # hashes, and is slower than the whole check on a million quads).
+    twin = _edge_keys(half[:, ::-1], n, directed=True)
+    at = np.minimum(np.searchsorted(directed, twin), directed.size - 1)
+    is_boundary = directed[at] != twin
     boundary = half[is_boundary]
     loops: list[np.ndarray] = []
     if boundary.size:
