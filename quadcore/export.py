@@ -57,14 +57,26 @@ def _check(points, faces):
     return points, faces
 
 
+def _write_rows(out: io.StringIO, line: str, rows: np.ndarray, block: int = 1 << 15) -> None:
+    """Write each row of ``rows`` formatted by ``line`` (one ``%`` field per column, ending in a newline).
+
+    One ``%`` operation per block of rows: ``np.savetxt`` formats row by row,
+    three times slower on a large patch; blocks keep the Python numbers made
+    for formatting to a few megabytes.
+    """
+    for start in range(0, len(rows), block):
+        part = rows[start : start + block]
+        out.write((line * len(part)) % tuple(part.ravel().tolist()))
+
+
 def obj_bytes(points, faces) -> bytes:
     """The mesh as Wavefront OBJ text (1-based ids)."""
     points, faces = _check(points, faces)
     out = io.StringIO()
     out.write(f"# quadfill quad mesh: {len(points)} vertices, {len(faces)} faces\n")
-    np.savetxt(out, points, fmt="v %.17g %.17g %.17g")
+    _write_rows(out, "v %.17g %.17g %.17g\n", points)
     if len(faces):
-        np.savetxt(out, faces + 1, fmt="f" + " %d" * faces.shape[1])
+        _write_rows(out, "f" + " %d" * faces.shape[1] + "\n", faces + 1)
     return out.getvalue().encode("ascii")
 
 
@@ -89,10 +101,9 @@ def ply_bytes(points, faces, *, binary: bool = True) -> bytes:
         face_block["ids"] = faces
         return header + vertex_block + face_block.tobytes()
     out = io.StringIO()
-    np.savetxt(out, points, fmt="%.17g %.17g %.17g")
+    _write_rows(out, "%.17g %.17g %.17g\n", points)
     if len(faces):
-        counted = np.hstack([np.full((len(faces), 1), faces.shape[1]), faces])
-        np.savetxt(out, counted, fmt="%d")
+        _write_rows(out, f"{faces.shape[1]}" + " %d" * faces.shape[1] + "\n", faces)
     return header + out.getvalue().encode("ascii")
 
 
