@@ -266,7 +266,7 @@ class Pattern:
         """Valid range of each control, the other controls held as they are."""
         ranges: dict[str, tuple[int, int]] = {}
         if self.has_free_alpha:
-            ranges["alpha"] = self.alpha_range(sides)
+            ranges["alpha"] = self._alpha_range_holding(sides, controls)
         params = self.solve(sides, controls.get("alpha"))
         for axis in self.axes:
             named = [p.control for p in axis.parts if p.control]
@@ -274,6 +274,29 @@ class Pattern:
                 others = sum(controls[k] for k in named if k != name)
                 ranges[name] = (0, params[axis.total] - others)
         return ranges
+
+    def _alpha_range_holding(self, sides: Sequence[int], controls: Mapping[str, int]) -> tuple[int, int]:
+        """The α values that keep every other control, held, within its range.
+
+        Each axis total is affine in α (a padding grows or shrinks by one per
+        step), so the α for which it still holds the controls named on it is
+        an interval, found from the totals at the two ends of α's own range.
+        """
+        lo, hi = self.alpha_range(sides)
+        if lo == hi:
+            return lo, hi
+        at_lo, at_hi = self.solve(sides, lo), self.solve(sides, hi)
+        first, last = lo, hi
+        for axis in self.axes:
+            held = sum([controls[name] for name in axis.controls])
+            slope, uneven = divmod(at_hi[axis.total] - at_lo[axis.total], hi - lo)
+            assert not uneven, "axis totals are affine in alpha"
+            spare = at_lo[axis.total] - held  # total minus held at alpha = lo
+            if slope < 0:
+                last = min(last, lo + spare // -slope)
+            elif slope > 0 and spare < 0:
+                first = max(first, lo + -(spare // slope))
+        return first, last
 
     def control_choices(self, sides: Sequence[int]):
         """Every valid, complete set of controls for these (pattern-frame) sides."""

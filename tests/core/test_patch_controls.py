@@ -99,3 +99,29 @@ def test_caller_side_names_the_callers_side_of_each_pattern_side(sides):
         assert sides[patch.caller_side(j)] == count
     # The pattern's B is its longest side: that is where its edge flows start.
     assert sides[patch.caller_side(0)] == max(sides)
+
+
+def _small_inputs(n, largest):
+    import itertools
+
+    return [list(s) for s in itertools.product(range(1, largest + 1), repeat=n) if sum(s) % 2 == 0]
+
+
+@pytest.mark.parametrize("n, largest", [(3, 10), (4, 6)], ids=["triangles", "rectangles"])
+def test_control_ranges_are_exactly_what_builds_with_the_other_controls_held(n, largest):
+    # What the editor's spinboxes are bounded by: every value in a range builds, and for the free
+    # alpha (whose own range is wider than what held inner paddings allow) the first value past
+    # either end is refused.
+    for sides in _small_inputs(n, largest):
+        for alternative in quadcore.alternatives(sides):
+            patch = alternative.build()
+            forced = dict(pattern=patch.pattern, rotation=patch.rotation, mirrored=patch.mirrored)
+            for name, (lo, hi) in patch.control_ranges.items():
+                for value in {lo, hi, (lo + hi) // 2}:
+                    quadcore.quadrangulate(sides, **forced, **{**patch.controls, name: value})
+                if name != "alpha":
+                    continue
+                paper_lo, paper_hi = quadcore.patterns.PATTERNS[patch.pattern].alpha_range(patch.pattern_sides)
+                for outside in {lo - 1, hi + 1} & set(range(paper_lo, paper_hi + 1)):
+                    with pytest.raises(quadcore.InvalidSides, match="out of range"):
+                        quadcore.quadrangulate(sides, **forced, **{**patch.controls, "alpha": outside})
