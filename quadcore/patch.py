@@ -343,12 +343,7 @@ def quadrangulate(
     s = _pattern_sides(sides, rotation, mirrored)
     resolved, params = chosen.resolve(s, controls)
     plan, counts = chosen.plan(s, resolved, params)
-    n_faces = plan.n_faces(counts)
-    if n_faces > MAX_FACES:
-        raise InvalidSides(
-            f"sides {list(sides)} would make {n_faces:,} quads, more than the limit of {MAX_FACES:,} "
-            "(quadcore.MAX_FACES); use fewer edges per side"
-        )
+    _check_size(sides, plan, counts)
     corners = plan.corners[_CORNER_SOURCE[n, rotation, mirrored]]
     fine = plan.realize(counts, _caller_polygon(n, rotation, mirrored), start=int(corners[0]), reverse=mirrored)
     return QuadPatch(
@@ -365,6 +360,16 @@ def quadrangulate(
         irregular=_irregular_vertices(plan),
         pattern_sides=s,
     )
+
+
+def _check_size(sides: tuple[int, ...], plan, counts: list[int]) -> None:
+    """Refuse a patch above :data:`MAX_FACES` quads, before anything is built for it."""
+    n_faces = plan.n_faces(counts)
+    if n_faces > MAX_FACES:
+        raise InvalidSides(
+            f"sides {list(sides)} would make {n_faces:,} quads, more than the limit of {MAX_FACES:,} "
+            "(quadcore.MAX_FACES); use fewer edges per side"
+        )
 
 
 def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozenset:
@@ -395,7 +400,14 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     ------
     Alternative
         The paper's choice first. Orientations that give a congruent patch
-        (symmetric sides) are listed once.
+        (symmetric sides) are listed once, and ways that would make more than
+        :data:`MAX_FACES` quads are left out.
+
+    Raises
+    ------
+    InvalidSides
+        As :func:`quadrangulate` does for these sides (the paper's choice
+        above the face limit included).
     """
     sides = check_sides(sides)
     n = len(sides)
@@ -407,12 +419,18 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
         for p in _family(n)
         if (p.name, r, m) != order[0] and p.feasible(_pattern_sides(sides, r, m))
     ]
+    # Refused as quadrangulate would refuse them (the paper's choice, default controls, too large).
+    name, r, m = order[0]
+    s = _pattern_sides(sides, r, m)
+    _check_size(sides, *PATTERNS[name].plan(s, PATTERNS[name].resolve_controls(s, {})))
     for name, r, m in order:
         pattern = PATTERNS[name]
         s = _pattern_sides(sides, r, m)
         choices = pattern.control_choices(s) if all_controls else [pattern.resolve_controls(s, {})]
         for controls in choices:
             plan, counts = pattern.plan(s, controls)
+            if plan.n_faces(counts) > MAX_FACES:
+                continue
             signature = (name, _signature(plan, counts, r, m))
             if signature in seen:
                 continue

@@ -299,21 +299,24 @@ class Pattern:
         return first, last
 
     def control_choices(self, sides: Sequence[int]):
-        """Every valid, complete set of controls for these (pattern-frame) sides."""
+        """Every valid, complete set of controls for these (pattern-frame) sides.
+
+        A generator that makes each choice only when asked for it: long sides
+        have millions of choices.
+        """
         span = self.alpha_range(sides) if self.has_free_alpha else None
         for alpha in range(span[0], span[1] + 1) if span else [None]:
             params = self.solve(sides, alpha)
-            per_axis = []
-            for axis in self.axes:
-                named = [p.control for p in axis.parts if p.control]
-                total = params[axis.total]
-                shares = (c for c in itertools.product(range(total + 1), repeat=len(named)) if sum(c) <= total)
-                per_axis.append([dict(zip(named, c)) for c in shares])
-            for combo in itertools.product(*per_axis):
-                controls = {} if alpha is None else {"alpha": alpha}
-                for amounts in combo:
-                    controls.update(amounts)
-                yield controls
+            yield from self._axis_choices(params, 0, {} if alpha is None else {"alpha": alpha})
+
+    def _axis_choices(self, params: Mapping[str, int], first_axis: int, chosen: dict[str, int]):
+        """Controls of axes ``first_axis`` on, added to ``chosen``, lexicographically."""
+        if first_axis == len(self.axes):
+            yield dict(chosen)
+            return
+        axis = self.axes[first_axis]
+        for amounts in _shares_within(params[axis.total], len(axis.controls)):
+            yield from self._axis_choices(params, first_axis + 1, {**chosen, **dict(zip(axis.controls, amounts))})
 
     def plan(self, sides: Sequence[int], controls: Mapping[str, int],
              params: Mapping[str, int] | None = None) -> tuple[FillPlan, list[int]]:
@@ -360,6 +363,16 @@ _TYPICAL_CORE_COUNT = 100
 _TYPICAL_STRIP_COUNT = 10
 _PARAMETERS = ("alpha", "beta", "pX", "pY", "pB", "pR", "pL")
 _INNER_CHORDS = ("q", "q1", "q2")
+
+
+def _shares_within(total: int, parts: int):
+    """Every tuple of ``parts`` amounts >= 0 adding up to at most ``total``, lexicographically."""
+    if parts == 0:
+        yield ()
+        return
+    for first in range(total + 1):
+        for rest in _shares_within(total - first, parts - 1):
+            yield (first, *rest)
 
 
 def _first_balanced(total: int, parts: int) -> list[int]:

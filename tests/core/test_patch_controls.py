@@ -125,3 +125,34 @@ def test_control_ranges_are_exactly_what_builds_with_the_other_controls_held(n, 
                 for outside in {lo - 1, hi + 1} & set(range(paper_lo, paper_hi + 1)):
                     with pytest.raises(quadcore.InvalidSides, match="out of range"):
                         quadcore.quadrangulate(sides, **forced, **{**patch.controls, "alpha": outside})
+
+
+def test_all_controls_makes_each_choice_only_when_asked():
+    import tracemalloc
+
+    # About 180,000 (pX_left, pX_middle) pairs for this rect-3: an eager list of them is tens of MB.
+    choices = quadcore.alternatives([1200, 10, 600, 10], all_controls=True)
+    tracemalloc.start()
+    try:
+        first, second = next(choices), next(choices)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert (first.pattern, first.controls) == ("rect-3", {"pX_left": 0, "pX_middle": 0, "pY_bottom": 0})
+    assert second.controls == {"pX_left": 0, "pX_middle": 0, "pY_bottom": 1}
+    assert peak < 5_000_000, f"{peak / 1e6:.0f} MB to list the first two choices"
+
+
+def test_alternatives_leave_out_ways_above_the_face_limit_and_refuse_as_quadrangulate_does(monkeypatch):
+    sides = [25, 10, 7]  # the paper's tri-3 has 150 quads, a tri-2 alternative 152, another tri-3 124
+    sizes = sorted(a.build().n_faces for a in quadcore.alternatives(sides))
+    limit = quadcore.quadrangulate(sides).n_faces
+    assert sizes[0] < limit < sizes[-1], sizes
+    monkeypatch.setattr(quadcore.patch, "MAX_FACES", limit)
+    assert sorted(a.build().n_faces for a in quadcore.alternatives(sides)) == [n for n in sizes if n <= limit]
+    monkeypatch.setattr(quadcore.patch, "MAX_FACES", limit - 1)  # the paper's choice is too large
+    with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
+        next(quadcore.alternatives(sides))
+    monkeypatch.undo()
+    with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
+        next(quadcore.alternatives([10**30, 2, 2, 2]))
