@@ -155,8 +155,14 @@ def check_sides(sides) -> tuple[int, ...]:
     InvalidSides
         With a message saying what is wrong and how to fix it.
     """
-    if isinstance(sides, (str, bytes)) or not hasattr(sides, "__len__"):
-        raise InvalidSides(f"sides must be a list of 3 or 4 edge counts, got {sides!r}")
+    # An ordered sequence only: a set has no order, a dict's len() counts its keys, a 0-d array has no len().
+    if (
+        isinstance(sides, (str, bytes, set, frozenset, dict))
+        or not hasattr(sides, "__len__")
+        or (isinstance(sides, np.ndarray) and sides.ndim != 1)
+    ):
+        got = f"an array of shape {sides.shape}" if isinstance(sides, np.ndarray) else repr(sides)
+        raise InvalidSides(f"sides must be a list of 3 or 4 edge counts, got {got}")
     if len(sides) not in (3, 4):
         raise InvalidSides(
             f"a patch has 3 or 4 sides, got {len(sides)}; split other polygons into triangles and rectangles"
@@ -219,7 +225,7 @@ def _family(n: int) -> list[Pattern]:
 def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     """Pick pattern and orientation: the paper's rule unless the caller forces them."""
     n = len(sides)
-    if pattern is not None and (pattern not in PATTERNS or PATTERNS[pattern].n_sides != n):
+    if pattern is not None and (not isinstance(pattern, str) or pattern not in PATTERNS or PATTERNS[pattern].n_sides != n):
         names = ", ".join(p.name for p in _family(n))
         raise InvalidSides(f"unknown pattern {pattern!r} for {n} sides; choose one of {names}")
     if rotation is not None:
@@ -250,11 +256,11 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
                 return feasible[0], r, m
         elif PATTERNS[pattern].feasible(s):
             return pattern, r, m
-    wanted = pattern or "any pattern"
-    orientation = "" if rotation is None and mirrored is None else f" with rotation={rotation}, mirrored={mirrored}"
-    options = sorted({a.pattern for a in alternatives(sides)})
+    forced = ", ".join(f"{key}={value}" for key, value in (("rotation", rotation), ("mirrored", mirrored)) if value is not None)
+    what = f"{pattern} cannot fill" if pattern else "no pattern can fill"
+    ways = [f"{a.pattern} (rotation={a.rotation}, mirrored={a.mirrored})" for a in alternatives(sides)]
     raise InvalidSides(
-        f"{wanted} cannot fill sides {list(sides)}{orientation}; patterns that can: {', '.join(options)}"
+        f"{what} sides {list(sides)}{' with ' + forced if forced else ''}; ways that can: {', '.join(ways)}"
     )
 
 

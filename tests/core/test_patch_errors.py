@@ -22,6 +22,10 @@ from quadcore import InvalidSides
         ([], ["3 or 4 sides", "got 0"]),
         ("2222", ["list of 3 or 4 edge counts"]),
         (7, ["list of 3 or 4 edge counts"]),
+        (np.array(4), ["list of 3 or 4 edge counts", "array of shape ()"]),
+        (np.full((2, 2), 2), ["list of 3 or 4 edge counts", "array of shape (2, 2)"]),
+        ({0: 2, 1: 2, 2: 2, 3: 2}, ["list of 3 or 4 edge counts"]),  # its len() and iteration are its keys
+        ({2, 4, 6}, ["list of 3 or 4 edge counts"]),  # no order to read sides in
     ],
 )
 def test_bad_sides(sides, words):
@@ -80,7 +84,9 @@ def test_a_control_range_depends_on_the_others():
     [
         ({"pattern": "rect-9"}, ["unknown pattern 'rect-9'", "rect-0, rect-1"]),
         ({"pattern": "tri-1"}, ["unknown pattern 'tri-1' for 4 sides"]),
-        ({"pattern": "rect-1"}, ["rect-1 cannot fill sides [10, 2, 2, 2]", "patterns that can"]),
+        ({"pattern": "rect-1"}, ["rect-1 cannot fill sides [10, 2, 2, 2]", "ways that can: rect-3 (rotation=0"]),
+        ({"pattern": ["rect-3"]}, ["unknown pattern ['rect-3']"]),
+        ({"rotation": 1}, ["no pattern can fill sides [10, 2, 2, 2] with rotation=1", "rect-3 (rotation=0"]),
         ({"rotation": 4}, ["rotation must be a whole number in 0..3"]),
         ({"mirrored": "yes"}, ["mirrored must be True or False"]),
     ],
