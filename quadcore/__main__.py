@@ -1,8 +1,9 @@
 """Command line: ``python -m quadcore B R [T] L [-o patch.obj] [--png patch.png] [--json]``.
 
 Prints the pattern the paper selects, its parameters, the face count and
-the irregular vertices; optionally writes the patch as OBJ (uv as x, y and
-z = 0) and a PNG drawing. Bad input gives a one-line error and exit code 2.
+the irregular vertices; optionally writes the patch as OBJ or PLY (uv as x,
+y and z = 0) and a PNG drawing. Bad input, the command's own syntax
+included, gives a one-line error and exit code 2.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from .errors import InvalidSides
 from .patch import QuadPatch, quadrangulate
@@ -17,18 +19,30 @@ from .patch import QuadPatch, quadrangulate
 EXIT_BAD_INPUT = 2
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line like every other error here (argparse prints the usage too)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_BAD_INPUT, f"error: {message} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m quadcore",
         description="Quadrangulate a 3- or 4-sided patch from its side edge counts (Takayama et al.).",
     )
     parser.add_argument("sides", nargs="+", help="edge counts counter-clockwise: B R T L, or B R L for a triangle")
-    parser.add_argument("-o", "--output", metavar="OBJ", help="write the patch as a Wavefront OBJ (uv as x, y; z = 0)")
-    parser.add_argument("--png", metavar="PNG", help="write a drawing of the patch")
+    parser.add_argument(
+        "-o", "--output", metavar="MESH", help="write the patch as .obj or .ply, by the name's suffix (uv as x, y; z = 0)"
+    )
+    parser.add_argument("--png", metavar="PNG", help="write a drawing of the patch (a .png file)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3)")
     parser.add_argument("--rotation", type=int, help="force which side is the pattern's B")
-    parser.add_argument("--mirrored", action="store_true", default=None, help="force the mirrored placement")
+    parser.add_argument(
+        "--mirrored", action=argparse.BooleanOptionalAction, default=None,
+        help="force the mirrored (or, with --no-mirrored, the unmirrored) placement",
+    )
     parser.add_argument(
         "--control", action="append", default=[], metavar="NAME=VALUE",
         help="a pattern control, e.g. pX_left=1 or alpha=2 (repeatable)",
@@ -89,17 +103,25 @@ def main(argv: list[str] | None = None) -> int:
             name, sep, value = item.partition("=")
             if not sep:
                 raise InvalidSides(f"a control is written NAME=VALUE, got {item!r}")
-            controls[name.strip()] = _parse_int(value.strip(), f"control {name.strip()!r}")
+            name = name.strip()
+            if name in controls:
+                raise InvalidSides(f"control {name!r} is given twice; give each control once")
+            controls[name] = _parse_int(value.strip(), f"control {name!r}")
+        # Names first: a wrong one should not cost the build.
+        if args.output and Path(args.output).suffix.lower() not in (".obj", ".ply"):
+            raise InvalidSides(f"-o writes .obj or .ply files, got {args.output!r}")
+        if args.png and Path(args.png).suffix.lower() != ".png":
+            raise InvalidSides(f"--png writes PNG images, so its file name ends in .png, got {args.png!r}")
         patch = quadrangulate(
             sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, **controls
         )
         if args.output:
             import numpy as np
 
-            from .export import write_obj
+            from .export import write_mesh
 
             points = np.column_stack((patch.uv, np.zeros(patch.n_vertices)))
-            _write(args.output, lambda: write_obj(args.output, points, patch.faces))
+            _write(args.output, lambda: write_mesh(args.output, points, patch.faces))
         if args.png:
             from .draw import draw_patch
 

@@ -48,6 +48,24 @@ def test_obj_holds_the_patch_with_uv_as_xy(tmp_path):
     assert np.array_equal(np.array(faces), patch.faces)
 
 
+def test_ply_output_is_chosen_by_the_suffix(tmp_path):
+    import pyvista
+
+    path = tmp_path / "patch.ply"
+    assert run(6, 2, 1, 1, "-o", path).returncode == 0
+    assert path.read_bytes().startswith(b"ply\n")
+    mesh, patch = pyvista.read(path), quadcore.quadrangulate([6, 2, 1, 1])
+    assert np.allclose(mesh.points[:, :2], patch.uv) and mesh.n_cells == patch.n_faces
+
+
+def test_no_mirrored_forces_the_unmirrored_placement():
+    # The paper's rule mirrors [3, 5, 12]; unmirrored, another pattern fills it.
+    default = json.loads(run(3, 5, 12, "--json").stdout)
+    forced = json.loads(run(3, 5, 12, "--no-mirrored", "--json").stdout)
+    assert default["mirrored"] is True and forced["mirrored"] is False
+    assert forced == json.loads(run(3, 5, 12, "--json", "--pattern", forced["pattern"], "--no-mirrored").stdout)
+
+
 def test_png_drawing_is_written(tmp_path):
     matplotlib = pytest.importorskip("matplotlib")  # noqa: F841 - a project dependency
     from matplotlib.image import imread
@@ -73,6 +91,14 @@ def test_png_drawing_is_written(tmp_path):
         ((10, 4, 4, "--control", "alpha=9"), "valid values for these sides are 0..3"),
         ((10, 4, 4, "--control", "alpha"), "NAME=VALUE"),
         ((10, 2, 2, 2, "-o", "/nonexistent-dir/p.obj"), "cannot write /nonexistent-dir/p.obj"),
+        ((4, -2, 2, 2), "side 1 has -2 edges"),
+        ((10, 2, 2, 2, "-o", "p.stl"), "-o writes .obj or .ply files, got 'p.stl'"),
+        ((10, 2, 2, 2, "--png", "p.jpg"), "ends in .png, got 'p.jpg'"),
+        ((10, 4, 4, "--control", "alpha=1", "--control", "alpha=2"), "'alpha' is given twice"),
+        # the command's own syntax too: argparse would print its usage text before the error
+        ((), "the following arguments are required: sides"),
+        ((10, 2, 2, 2, "--rotation", "x"), "invalid int value: 'x'"),
+        ((10, 2, 2, 2, "--bogus"), "unrecognized arguments: --bogus"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):
