@@ -7,8 +7,10 @@ sees half a file and a failed write leaves the old file as it was.
 
 from __future__ import annotations
 
+import errno
 import io
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -20,15 +22,31 @@ __all__ = ["atomic_write_bytes", "write_obj", "write_ply", "write_mesh"]
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Replace a file's content with ``data`` in one step.
 
+    The file gets the permissions of the file it replaces, or those a new
+    file gets under the process's umask (not the owner-only ones of a
+    temporary file).
+
     Parameters
     ----------
     path : path-like
         Destination; its folder must exist.
     data : bytes
+
+    Raises
+    ------
+    FileNotFoundError
+        If the folder does not exist (naming the destination, not a temporary file).
     """
     path = Path(path)
+    if not path.parent.is_dir():
+        raise FileNotFoundError(errno.ENOENT, f"folder {str(path.parent)!r} does not exist", str(path))
+    try:
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        mode = 0o666 & ~_umask()
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.chmod(temporary, mode)
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
             stream.flush()
@@ -37,6 +55,13 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     except BaseException:
         _remove_if_present(temporary)
         raise
+
+
+def _umask() -> int:
+    # The only way to read it is to set it; it is put back at once.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _remove_if_present(path: str) -> None:

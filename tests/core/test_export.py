@@ -35,3 +35,33 @@ def test_ascii_ply_round_trips_every_point_and_face(mesh):
     assert np.array_equal(np.array([line.split() for line in body[:ROWS]], dtype=np.float64), points)
     counted = np.array([line.split() for line in body[ROWS:]], dtype=np.int64)
     assert np.array_equal(counted[:, 0], np.full(len(faces), 4)) and np.array_equal(counted[:, 1:], faces)
+
+
+def test_written_files_get_the_umask_or_keep_the_replaced_files_mode(tmp_path):
+    import os
+    import stat
+
+    from quadcore.export import atomic_write_bytes
+
+    old_mask = os.umask(0o027)
+    try:
+        new = tmp_path / "new.obj"
+        atomic_write_bytes(new, b"v 0 0 0\n")
+        assert stat.S_IMODE(new.stat().st_mode) == 0o640  # 0o666 under umask 027, not a temp file's 0o600
+        kept = tmp_path / "kept.obj"
+        kept.write_bytes(b"old")
+        kept.chmod(0o604)
+        atomic_write_bytes(kept, b"new")
+        assert kept.read_bytes() == b"new" and stat.S_IMODE(kept.stat().st_mode) == 0o604
+    finally:
+        os.umask(old_mask)
+
+
+def test_a_missing_folder_is_named_with_the_destination(tmp_path):
+    from quadcore.export import atomic_write_bytes
+
+    target = tmp_path / "no-such-folder" / "mesh.obj"
+    with pytest.raises(FileNotFoundError) as error:
+        atomic_write_bytes(target, b"")
+    assert error.value.filename == str(target) and "no-such-folder" in error.value.strerror
+    assert not list(tmp_path.iterdir())
