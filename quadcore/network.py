@@ -36,7 +36,7 @@ from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed
 from .parity import minimal_parity_fix, odd_patches
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
-           "PatchMesh", "QuadMesh"]
+           "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS"]
 
 #: Distinct patch topologies whose precomputation is kept.
 TOPOLOGY_CACHE_SIZE = 512
@@ -45,6 +45,11 @@ TOPOLOGY_CACHE_SIZE = 512
 #: surface's diagonal and the point's largest coordinate) is kept as given
 #: rather than replaced by its closest point; see ``PatchNetwork._on_surface``.
 ON_SURFACE_TOLERANCE = 1e-12
+
+
+#: Most smoothing rounds a network takes: each costs about as much as the whole
+#: embedding does at the default, so more would only freeze the editor.
+MAX_SMOOTHING_ROUNDS = 100
 
 
 class NetworkError(ValueError):
@@ -274,7 +279,8 @@ class PatchNetwork:
         Length of quad edges that default counts aim at; by default 1/40 of
         the surface's bounding box diagonal.
     smoothing_rounds : int
-        Smoothing-then-projection rounds of the embedding.
+        Smoothing-then-projection rounds of the embedding, 0 to
+        :data:`MAX_SMOOTHING_ROUNDS`.
 
     Notes
     -----
@@ -287,8 +293,20 @@ class PatchNetwork:
         self.surface = surface
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
-        if not (np.isfinite(target_edge_length) and target_edge_length > 0):
-            raise NetworkError("the target edge length must be a positive number")
+        if (
+            isinstance(target_edge_length, bool)
+            or not isinstance(target_edge_length, (int, float, np.integer, np.floating))
+            or not (np.isfinite(target_edge_length) and target_edge_length > 0)
+        ):
+            raise NetworkError(f"the target edge length must be a positive number, got {target_edge_length!r}")
+        if (
+            isinstance(smoothing_rounds, bool)
+            or not isinstance(smoothing_rounds, (int, np.integer))
+            or not 0 <= smoothing_rounds <= MAX_SMOOTHING_ROUNDS
+        ):
+            raise NetworkError(
+                f"smoothing rounds must be a whole number in 0..{MAX_SMOOTHING_ROUNDS}, got {smoothing_rounds!r}"
+            )
         self.target_edge_length = float(target_edge_length)
         self.smoothing_rounds = int(smoothing_rounds)
         self._corners: dict[int, Corner] = {}
@@ -432,7 +450,10 @@ class PatchNetwork:
         is not idempotent to the last bit, and re-placing a corner where it
         was (undo, redo) must give back exactly the same corner.
         """
-        point = np.asarray(point, dtype=np.float64)
+        try:
+            point = np.asarray(point, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            raise NetworkError(f"a corner needs a finite 3D point, got {point!r}") from None
         if point.shape != (3,) or not np.isfinite(point).all():
             raise NetworkError(f"a corner needs a finite 3D point, got {point!r}")
         answer = self.surface.closest_points(point)

@@ -107,6 +107,8 @@ def _field(table: dict, key: str, kind, where: str):
 
 
 def _describe(kinds) -> str:
+    if set(kinds) == {int, float}:
+        return "a number"
     names = {int: "a whole number", float: "a number", str: "text", list: "a list", dict: "an object",
              bool: "true or false"}
     return " or ".join(names.get(k, k.__name__) for k in kinds)
@@ -126,6 +128,10 @@ def _parse(text: bytes, source: str) -> dict:
         _fail(f"{source} is not a text file: {error}")
     except json.JSONDecodeError as error:
         _fail(f"{source} is not valid JSON (truncated or damaged?): {error}")
+    except ValueError as error:  # e.g. a number longer than Python reads
+        _fail(f"{source} holds a value this quadfill cannot read: {error}")
+    except RecursionError:
+        _fail(f"{source} is nested too deeply to be a session")
     if not isinstance(data, dict):
         _fail(f"{source} does not hold a session object")
     if data.get("format") != SESSION_FORMAT:
@@ -180,10 +186,17 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         On any inconsistency; nothing outside the new network is touched.
     """
     target = _field(data, "target_edge_length", (int, float), "the session")
+    try:
+        target = float(target)
+    except OverflowError:
+        target = math.inf
     if not (math.isfinite(target) and target > 0):
-        _fail(f"the session's target edge length must be positive, got {target!r}")
+        _fail(f"the session's target edge length must be a positive finite number, got {target!r}")
     rounds = _whole(data, "smoothing_rounds", "the session", minimum=0)
-    network = PatchNetwork(surface, target_edge_length=float(target), smoothing_rounds=rounds)
+    try:
+        network = PatchNetwork(surface, target_edge_length=float(target), smoothing_rounds=rounds)
+    except (NetworkError, OverflowError) as error:
+        _fail(f"the session's settings cannot be used: {error}")
     tolerance = 1e-6 * surface.diagonal
 
     corners = {}
@@ -192,7 +205,10 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         if len(position) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
                                          for x in position):
             _fail(f"{where}: 'position' must be three numbers")
-        position = np.array(position, dtype=np.float64)
+        try:
+            position = np.array(position, dtype=np.float64)
+        except OverflowError:
+            _fail(f"{where}: 'position' must be finite")
         if not np.isfinite(position).all():
             _fail(f"{where}: 'position' must be finite")
         triangle = _whole(record, "triangle", where, minimum=0)
@@ -214,8 +230,10 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         sides[side_id] = (tuple(ends), _whole(record, "count", where, minimum=1))
 
     patches = {}
+    patch_places = []
     users = {s: [] for s in sides}
     for where, patch_id, record in _records(data, "patches", "patch"):
+        patch_places.append(where)
         loop = _field(record, "sides", list, where)
         forward = _field(record, "forward", list, where)
         controls = _field(record, "controls", dict, where)
@@ -253,7 +271,9 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             network._corner_sides[ends[0]].add(side_id)
             network._corner_sides[ends[1]].add(side_id)
             network._side_patches[side_id] = [p for p, _ in users[side_id]]
-        for patch in patches.values():
+        for where, patch in zip(patch_places, patches.values()):
+            if network._loop_normal_sign([network._sides[s] for s in patch.sides], patch.forward) < 0:
+                _fail(f"{where} runs clockwise about the surface normal; a patch's sides go counter-clockwise")
             _freeze_controls(patch.controls)
             network._patches[patch.id] = patch
             network._stale.add(patch.id)

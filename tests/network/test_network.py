@@ -268,6 +268,8 @@ def test_pattern_controls_regenerate_one_patch(surfaces):
     (lambda n, s: n.add_side(0, 0), "two different corners"),
     (lambda n, s: n.add_side(*n.side(s[0]).corners), "already joined"),
     (lambda n, s: n.remove_side(999), "no side"),
+    (lambda n, s: n.add_corner("abc"), "finite 3D point"),
+    (lambda n, s: n.add_corner([1e400, 0, 0]), "finite 3D point"),
 ])
 def test_invalid_edits_are_refused_and_change_nothing(surfaces, edit, message):
     network = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=4)
@@ -294,3 +296,16 @@ def test_export_writes_readable_obj_and_ply(networks, tmp_path):
     ascii_path = tmp_path / "ascii.ply"
     mesh.save(ascii_path, binary=False)
     assert pv.read(ascii_path).n_cells == mesh.n_faces
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"target_edge_length": "1"}, "positive number, got '1'"),
+    ({"target_edge_length": True}, "positive number"),
+    ({"target_edge_length": -1.0}, "positive number"),
+    ({"smoothing_rounds": -3}, "whole number in 0..100, got -3"),
+    ({"smoothing_rounds": 101}, "0..100"),
+    ({"smoothing_rounds": 2.5}, "whole number"),
+])
+def test_bad_network_settings_are_refused(surfaces, settings, message):
+    with pytest.raises(NetworkError, match=message):
+        PatchNetwork(surfaces["bunny"], **settings)

@@ -65,7 +65,19 @@ DAMAGES = {
     "surface hash": lambda d: d["surface"].update(sha256="0" * 64),
     "surface missing": lambda d: d["surface"].update(path="no-such-surface.obj"),
     "controls not an object": lambda d: d["patches"][0].update(controls=[1]),
+    "smoothing rounds past the maximum": lambda d: d.update(smoothing_rounds=10**9),
+    "target edge length too large for a float": lambda d: d.update(target_edge_length=10**400),
+    "target edge length as text": lambda d: d.update(target_edge_length="1"),
+    "corner coordinate too large for a float": lambda d: d["corners"][0].update(position=[10**400, 0, 0]),
+    "every patch clockwise": lambda d: [_reverse_loop(p) for p in d["patches"]],
 }
+
+
+def _reverse_loop(patch):
+    """The same patch walked the other way round from its side 0 (a consistent, mirrored network)."""
+    order = [0] + list(range(len(patch["sides"]) - 1, 0, -1))
+    patch["sides"] = [patch["sides"][i] for i in order]
+    patch["forward"] = [not patch["forward"][i] for i in order]
 
 
 @pytest.mark.parametrize("damage", sorted(DAMAGES))
@@ -89,6 +101,18 @@ def test_truncated_sessions_are_refused(saved, cut):
     text = path.read_bytes()
     path.write_bytes(text[:cut] if cut >= 0 else text[:len(text) + cut])
     with pytest.raises(SessionError, match="JSON|session"):
+        load_session(path)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['{"format": ' + "1" * 5000 + "}", "[" * 100_000 + "]" * 100_000],
+    ids=["a number longer than Python reads", "nested 100,000 deep"],
+)
+def test_unreadable_json_values_are_refused(saved, text):
+    _, path, _ = saved
+    path.write_text(text)
+    with pytest.raises(SessionError, match="cannot read|nested too deeply"):
         load_session(path)
 
 
