@@ -395,8 +395,10 @@ class Surface:
         import pyvista as pv
 
         path = Path(path)
-        if not path.is_file():
+        if not path.exists():
             raise SurfaceError(f"surface file {str(path)!r} does not exist")
+        if not path.is_file():
+            raise SurfaceError(f"{str(path)!r} is not a mesh file (a folder or a device?)")
         try:
             content_hash = file_sha256(path)
         except OSError as error:

@@ -139,6 +139,13 @@ def test_missing_file_is_rejected(tmp_path):
         Surface.load(tmp_path / "nothing.obj")
 
 
+@pytest.mark.parametrize("where", ["folder", "device"])
+def test_a_folder_or_device_is_not_taken_for_a_missing_file(tmp_path, where):
+    path = tmp_path if where == "folder" else "/dev/null"
+    with pytest.raises(SurfaceError, match="is not a mesh file"):
+        Surface.load(path)
+
+
 def test_real_meshes_load(surfaces):
     assert surfaces["bunny"].n_triangles == 69451
     assert surfaces["fandisk"].n_triangles == 12946
