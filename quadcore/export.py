@@ -10,8 +10,8 @@ from __future__ import annotations
 import errno
 import io
 import os
+import secrets
 import stat
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -40,14 +40,13 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     path = Path(path)
     if not path.parent.is_dir():
         raise FileNotFoundError(errno.ENOENT, f"folder {str(path.parent)!r} does not exist", str(path))
+    handle, temporary = _create_temporary(path)
     try:
-        mode = stat.S_IMODE(os.stat(path).st_mode)
-    except FileNotFoundError:
-        mode = 0o666 & ~_umask()
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.chmod(temporary, mode)
         with os.fdopen(handle, "wb") as stream:
+            try:
+                os.fchmod(stream.fileno(), stat.S_IMODE(os.stat(path).st_mode) & 0o777)
+            except OSError:
+                pass  # no file to take the mode of (it keeps the umask's), or a filesystem without modes
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
@@ -57,11 +56,19 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
         raise
 
 
-def _umask() -> int:
-    # The only way to read it is to set it; it is put back at once.
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+def _create_temporary(path: Path) -> tuple[int, str]:
+    """A new hidden file beside ``path``, made with mode 0666 so that the kernel applies the umask.
+
+    (``tempfile.mkstemp`` makes it 0600, and the mode stays with the file when it replaces ``path``.)
+    """
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        name = str(path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            return os.open(name, flags, 0o666), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no free temporary file name", str(path))
 
 
 def _remove_if_present(path: str) -> None:
