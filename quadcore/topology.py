@@ -49,6 +49,9 @@ def vertex_valences(faces: np.ndarray, n_vertices: int | None = None) -> np.ndar
     """Number of distinct edges at each vertex."""
     faces = np.asarray(faces)
     n = int(n_vertices if n_vertices is not None else faces.max() + 1)
+    if faces.size == 0:
+        return np.zeros(n, dtype=np.int64)
+    n = max(n, int(faces.max()) + 1)  # ids past n_vertices still get their own key
     # Sorted, not np.unique: without counts it hashes, ten times slower here on a million quads.
     keys = np.sort(_edge_keys(_half_edges(faces), n, directed=False))
     edges = keys[np.concatenate(([True], keys[1:] != keys[:-1]))]

@@ -40,3 +40,9 @@ def test_each_fault_is_named(faces, n_vertices, words):
     report = inspect_quad_mesh(faces, n_vertices)
     assert not report.is_valid_disk
     assert any(words in problem for problem in report.problems), report.problems
+
+
+def test_valences_of_no_faces_and_of_ids_past_the_vertex_count():
+    assert vertex_valences(np.empty((0, 4), dtype=np.int64), 5).tolist() == [0] * 5
+    # A caller's n_vertices too small must not make two edges share a key.
+    assert vertex_valences(grid(2, 2), 4).tolist() == vertex_valences(grid(2, 2)).tolist()
