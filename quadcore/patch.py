@@ -9,6 +9,7 @@ back so that the caller's side ``i`` gets exactly ``sides[i]`` edges.
 
 from __future__ import annotations
 
+import collections.abc
 import functools
 import operator
 from dataclasses import dataclass, field
@@ -157,7 +158,7 @@ def check_sides(sides) -> tuple[int, ...]:
     """
     # An ordered sequence only: a set has no order, a dict's len() counts its keys, a 0-d array has no len().
     if (
-        isinstance(sides, (str, bytes, set, frozenset, dict))
+        isinstance(sides, (str, bytes, collections.abc.Set, collections.abc.Mapping))
         or not hasattr(sides, "__len__")
         or (isinstance(sides, np.ndarray) and sides.ndim != 1)
     ):
@@ -258,10 +259,11 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
             return pattern, r, m
     forced = ", ".join(f"{key}={value}" for key, value in (("rotation", rotation), ("mirrored", mirrored)) if value is not None)
     what = f"{pattern} cannot fill" if pattern else "no pattern can fill"
-    ways = [f"{a.pattern} (rotation={a.rotation}, mirrored={a.mirrored})" for a in alternatives(sides)]
-    raise InvalidSides(
-        f"{what} sides {list(sides)}{' with ' + forced if forced else ''}; ways that can: {', '.join(ways)}"
-    )
+    try:
+        ways = ", ".join(f"{a.pattern} (rotation={a.rotation}, mirrored={a.mirrored})" for a in alternatives(sides))
+    except InvalidSides:  # every way is above the face limit: that is for the caller's next try to say
+        ways = "none within quadcore.MAX_FACES"
+    raise InvalidSides(f"{what} sides {list(sides)}{' with ' + forced if forced else ''}; ways that can: {ways}")
 
 
 def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:

@@ -96,3 +96,8 @@ def test_bad_forced_choices(kwargs, words):
         quadcore.quadrangulate([10, 2, 2, 2], **kwargs)
     for word in words:
         assert word in str(error.value)
+
+
+def test_a_forced_orientation_on_sides_above_the_face_limit_still_says_it_cannot_fill():
+    with pytest.raises(InvalidSides, match="no pattern can fill .* with rotation=1; ways that can: none within"):
+        quadcore.quadrangulate([10**7, 2, 2, 2], rotation=1)
