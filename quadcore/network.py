@@ -23,6 +23,8 @@ surface from :mod:`quadcore.embed`.
 
 from __future__ import annotations
 
+import math
+
 import contextlib
 import json
 from collections import OrderedDict
@@ -293,11 +295,12 @@ class PatchNetwork:
         self.surface = surface
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
-        if (
-            isinstance(target_edge_length, bool)
-            or not isinstance(target_edge_length, (int, float, np.integer, np.floating))
-            or not (np.isfinite(target_edge_length) and target_edge_length > 0)
-        ):
+        try:
+            # float() first: np.isfinite refuses a Python int beyond int64.
+            length = math.inf if isinstance(target_edge_length, (bool, str)) else float(target_edge_length)
+        except (TypeError, ValueError, OverflowError):
+            length = math.inf
+        if not (math.isfinite(length) and length > 0):
             raise NetworkError(f"the target edge length must be a positive number, got {target_edge_length!r}")
         if (
             isinstance(smoothing_rounds, bool)
@@ -307,7 +310,7 @@ class PatchNetwork:
             raise NetworkError(
                 f"smoothing rounds must be a whole number in 0..{MAX_SMOOTHING_ROUNDS}, got {smoothing_rounds!r}"
             )
-        self.target_edge_length = float(target_edge_length)
+        self.target_edge_length = length
         self.smoothing_rounds = int(smoothing_rounds)
         self._corners: dict[int, Corner] = {}
         self._sides: dict[int, Side] = {}

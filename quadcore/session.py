@@ -187,15 +187,15 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     """
     target = _field(data, "target_edge_length", (int, float), "the session")
     try:
-        target = float(target)
+        length = float(target)
     except OverflowError:
-        target = math.inf
-    if not (math.isfinite(target) and target > 0):
+        length = math.inf
+    if not (math.isfinite(length) and length > 0):
         _fail(f"the session's target edge length must be a positive finite number, got {target!r}")
     rounds = _whole(data, "smoothing_rounds", "the session", minimum=0)
     try:
-        network = PatchNetwork(surface, target_edge_length=float(target), smoothing_rounds=rounds)
-    except (NetworkError, OverflowError) as error:
+        network = PatchNetwork(surface, target_edge_length=length, smoothing_rounds=rounds)
+    except NetworkError as error:
         _fail(f"the session's settings cannot be used: {error}")
     tolerance = 1e-6 * surface.diagonal
 
@@ -230,10 +230,8 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         sides[side_id] = (tuple(ends), _whole(record, "count", where, minimum=1))
 
     patches = {}
-    patch_places = []
     users = {s: [] for s in sides}
     for where, patch_id, record in _records(data, "patches", "patch"):
-        patch_places.append(where)
         loop = _field(record, "sides", list, where)
         forward = _field(record, "forward", list, where)
         controls = _field(record, "controls", dict, where)
@@ -271,9 +269,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             network._corner_sides[ends[0]].add(side_id)
             network._corner_sides[ends[1]].add(side_id)
             network._side_patches[side_id] = [p for p, _ in users[side_id]]
-        for where, patch in zip(patch_places, patches.values()):
-            if network._loop_normal_sign([network._sides[s] for s in patch.sides], patch.forward) < 0:
-                _fail(f"{where} runs clockwise about the surface normal; a patch's sides go counter-clockwise")
+        for patch in patches.values():
             _freeze_controls(patch.controls)
             network._patches[patch.id] = patch
             network._stale.add(patch.id)

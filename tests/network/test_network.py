@@ -302,6 +302,7 @@ def test_export_writes_readable_obj_and_ply(networks, tmp_path):
     ({"target_edge_length": "1"}, "positive number, got '1'"),
     ({"target_edge_length": True}, "positive number"),
     ({"target_edge_length": -1.0}, "positive number"),
+    ({"target_edge_length": 10**400}, "positive number"),  # beyond float: np.isfinite raised TypeError
     ({"smoothing_rounds": -3}, "whole number in 0..100, got -3"),
     ({"smoothing_rounds": 101}, "0..100"),
     ({"smoothing_rounds": 2.5}, "whole number"),

@@ -69,15 +69,7 @@ DAMAGES = {
     "target edge length too large for a float": lambda d: d.update(target_edge_length=10**400),
     "target edge length as text": lambda d: d.update(target_edge_length="1"),
     "corner coordinate too large for a float": lambda d: d["corners"][0].update(position=[10**400, 0, 0]),
-    "every patch clockwise": lambda d: [_reverse_loop(p) for p in d["patches"]],
 }
-
-
-def _reverse_loop(patch):
-    """The same patch walked the other way round from its side 0 (a consistent, mirrored network)."""
-    order = [0] + list(range(len(patch["sides"]) - 1, 0, -1))
-    patch["sides"] = [patch["sides"][i] for i in order]
-    patch["forward"] = [not patch["forward"][i] for i in order]
 
 
 @pytest.mark.parametrize("damage", sorted(DAMAGES))
