@@ -156,8 +156,9 @@ def check_sides(sides) -> tuple[int, ...]:
     InvalidSides
         With a message saying what is wrong and how to fix it.
     """
-    # An ordered sequence only: a set has no order, a dict's len() counts its keys, a 0-d array has no len().
-    if (
+    # An ordered sequence only: a set has no order, a dict's len() counts its keys, a 0-d array has
+    # no len(). (A list or tuple, the common case, skips the abstract-class checks, which are slow.)
+    if type(sides) not in (list, tuple) and (
         isinstance(sides, (str, bytes, collections.abc.Set, collections.abc.Mapping))
         or not hasattr(sides, "__len__")
         or (isinstance(sides, np.ndarray) and sides.ndim != 1)
