@@ -23,10 +23,9 @@ surface from :mod:`quadcore.embed`.
 
 from __future__ import annotations
 
-import math
-
 import contextlib
 import json
+import math
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Sequence
@@ -49,8 +48,9 @@ TOPOLOGY_CACHE_SIZE = 512
 ON_SURFACE_TOLERANCE = 1e-12
 
 
-#: Most smoothing rounds a network takes: each costs about as much as the whole
-#: embedding does at the default, so more would only freeze the editor.
+#: Most smoothing rounds a network takes (the default is 2). Each round smooths
+#: and projects every vertex onto the surface, the costliest step of an update,
+#: so an unchecked count from a session file could freeze the editor.
 MAX_SMOOTHING_ROUNDS = 100
 
 
