@@ -227,7 +227,9 @@ def _family(n: int) -> list[Pattern]:
 def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     """Pick pattern and orientation: the paper's rule unless the caller forces them."""
     n = len(sides)
-    if pattern is not None and (not isinstance(pattern, str) or pattern not in PATTERNS or PATTERNS[pattern].n_sides != n):
+    if pattern is not None and (
+        not isinstance(pattern, str) or pattern not in PATTERNS or PATTERNS[pattern].n_sides != n
+    ):
         names = ", ".join(p.name for p in _family(n))
         raise InvalidSides(f"unknown pattern {pattern!r} for {n} sides; choose one of {names}")
     if rotation is not None:
@@ -258,7 +260,9 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
                 return feasible[0], r, m
         elif PATTERNS[pattern].feasible(s):
             return pattern, r, m
-    forced = ", ".join(f"{key}={value}" for key, value in (("rotation", rotation), ("mirrored", mirrored)) if value is not None)
+    forced = ", ".join(
+        f"{key}={value}" for key, value in (("rotation", rotation), ("mirrored", mirrored)) if value is not None
+    )
     what = f"{pattern} cannot fill" if pattern else "no pattern can fill"
     try:
         ways = ", ".join(f"{a.pattern} (rotation={a.rotation}, mirrored={a.mirrored})" for a in alternatives(sides))
