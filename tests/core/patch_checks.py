@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 import quadcore
 from quadcore.topology import inspect_quad_mesh, signed_corner_areas, vertex_valences
+
+def even_inputs(n: int, largest: int) -> list[tuple[int, ...]]:
+    """Every ``n``-sided input with each side in 1..``largest`` and an even total."""
+    return [s for s in itertools.product(range(1, largest + 1), repeat=n) if sum(s) % 2 == 0]
+
 
 #: Irregular vertices of each pattern once every side is padded (pattern atlas, last table).
 INTERIOR_IRREGULAR = {

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import quadcore
-from patch_checks import assert_valid_patch
+from patch_checks import assert_valid_patch, even_inputs
 
 
 def _interior(patch, valence=None):
@@ -101,18 +101,12 @@ def test_caller_side_names_the_callers_side_of_each_pattern_side(sides):
     assert sides[patch.caller_side(0)] == max(sides)
 
 
-def _small_inputs(n, largest):
-    import itertools
-
-    return [list(s) for s in itertools.product(range(1, largest + 1), repeat=n) if sum(s) % 2 == 0]
-
-
 @pytest.mark.parametrize("n, largest", [(3, 10), (4, 6)], ids=["triangles", "rectangles"])
 def test_control_ranges_are_exactly_what_builds_with_the_other_controls_held(n, largest):
     # What the editor's spinboxes are bounded by: every value in a range builds, and for the free
     # alpha (whose own range is wider than what held inner paddings allow) the first value past
     # either end is refused.
-    for sides in _small_inputs(n, largest):
+    for sides in map(list, even_inputs(n, largest)):
         for alternative in quadcore.alternatives(sides):
             patch = alternative.build()
             forced = dict(pattern=patch.pattern, rotation=patch.rotation, mirrored=patch.mirrored)

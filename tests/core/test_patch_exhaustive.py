@@ -7,11 +7,7 @@ import numpy as np
 import pytest
 
 import quadcore
-from patch_checks import assert_valid_patch, paper_pattern
-
-
-def _even(total_range, n):
-    return [s for s in itertools.product(total_range, repeat=n) if sum(s) % 2 == 0]
+from patch_checks import assert_valid_patch, even_inputs, paper_pattern
 
 
 # Rectangles with every side in 1..12 and triangles with every side in 1..20,
@@ -32,9 +28,9 @@ def test_every_even_input_in_range(n, top, first):
 
 def test_pattern_frequencies_match_the_atlas_sweep():
     """The pattern atlas counted the paper's choice over the same ranges."""
-    rect = collections.Counter(quadcore.quadrangulate(s).pattern for s in _even(range(1, 13), 4))
+    rect = collections.Counter(quadcore.quadrangulate(s).pattern for s in even_inputs(4, 12))
     assert rect == {"rect-0": 144, "rect-1": 2024, "rect-2": 7400, "rect-3": 160, "rect-4": 640}
-    tri = collections.Counter(quadcore.quadrangulate(s).pattern for s in _even(range(1, 21), 3))
+    tri = collections.Counter(quadcore.quadrangulate(s).pattern for s in even_inputs(3, 20))
     assert tri == {"tri-1": 2425, "tri-2": 135, "tri-3": 1440}
 
 
