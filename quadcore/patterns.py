@@ -122,7 +122,7 @@ class Pattern:
     @property
     def control_names(self) -> tuple[str, ...]:
         names = ["alpha"] if self.has_free_alpha else []
-        names += [p.control for axis in self.axes for p in axis.parts if p.control]
+        names += [name for axis in self.axes for name in axis.controls]
         return tuple(names)
 
     #: whether α is the user's to choose (tri 2 and 3)
@@ -269,9 +269,8 @@ class Pattern:
             ranges["alpha"] = self._alpha_range_holding(sides, controls)
         params = self.solve(sides, controls.get("alpha"))
         for axis in self.axes:
-            named = [p.control for p in axis.parts if p.control]
-            for name in named:
-                others = sum(controls[k] for k in named if k != name)
+            for name in axis.controls:
+                others = sum(controls[k] for k in axis.controls if k != name)
                 ranges[name] = (0, params[axis.total] - others)
         return ranges
 
