@@ -296,11 +296,10 @@ class PatchNetwork:
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
         try:
-            # float() first: np.isfinite refuses a Python int beyond int64.
-            length = math.inf if isinstance(target_edge_length, (bool, str)) else float(target_edge_length)
+            length = float(target_edge_length)  # first: np.isfinite refuses a Python int beyond int64
         except (TypeError, ValueError, OverflowError):
-            length = math.inf
-        if not (math.isfinite(length) and length > 0):
+            length = math.nan
+        if isinstance(target_edge_length, (bool, str)) or not (math.isfinite(length) and length > 0):
             raise NetworkError(f"the target edge length must be a positive number, got {target_edge_length!r}")
         if (
             isinstance(smoothing_rounds, bool)

@@ -15,7 +15,6 @@ changes nothing, in memory or on disk.
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 
@@ -185,16 +184,11 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     SessionError
         On any inconsistency; nothing outside the new network is touched.
     """
+    # Types here, for messages that name the field; values are PatchNetwork's to check.
     target = _field(data, "target_edge_length", (int, float), "the session")
+    rounds = _whole(data, "smoothing_rounds", "the session")
     try:
-        length = float(target)
-    except OverflowError:
-        length = math.inf
-    if not (math.isfinite(length) and length > 0):
-        _fail(f"the session's target edge length must be a positive finite number, got {target!r}")
-    rounds = _whole(data, "smoothing_rounds", "the session", minimum=0)
-    try:
-        network = PatchNetwork(surface, target_edge_length=length, smoothing_rounds=rounds)
+        network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds)
     except NetworkError as error:
         _fail(f"the session's settings cannot be used: {error}")
     tolerance = 1e-6 * surface.diagonal
