@@ -27,7 +27,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-MESHES = REPO / ".." / "shared" / "meshes"
+MESHES = REPO / "tests" / "data"
 BUNNY_GRID = dict(center=[-0.015, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.08, height=0.06)
 SIZE = (1280, 800)
 STEPS = 20

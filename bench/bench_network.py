@@ -14,7 +14,7 @@ from quadcore.builders import grid_network
 from quadcore.network import PatchNetwork
 from quadcore.surface import Surface
 
-MESHES = Path(__file__).resolve().parents[1] / ".." / "shared" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data"
 BUNNY_GRID = dict(center=[-0.015, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.08, height=0.06)
 
 

@@ -10,7 +10,7 @@ import pytest
 from quadcore.builders import grid_network
 from quadcore.surface import Surface
 
-MESHES = Path(__file__).resolve().parents[2] / ".." / "shared" / "meshes"
+MESHES = Path(__file__).resolve().parents[2] / "tests" / "data"
 
 # Grid placements (orthographic views) that hit each mesh everywhere.
 GRIDS = {
@@ -55,3 +55,14 @@ def check_welded(network):
     open_edges = undirected[uses == 1]
     assert np.bincount(open_edges.ravel(), minlength=mesh.n_vertices).max() <= 2
     return mesh
+
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+
+
+@pytest.fixture
+def demo_network_factory():
+    """A function giving a fresh copy of the demo session's network."""
+    from quadcore.session import load_session
+
+    return lambda: load_session(ASSETS / "demo_session.json")
