@@ -26,7 +26,7 @@ def side_state(net, side_id: int, selection=None) -> str:
     """``"selected"``, ``"odd"`` (a patch on it cannot be filled) or ``""``."""
     if selection == ("side", side_id):
         return "selected"
-    if any(net.problem(p) for p in net.side_patches(side_id)):
+    if any(net.patch_mesh(p) is None for p in net.side_patches(side_id)):
         return "odd"
     return ""
 

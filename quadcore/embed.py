@@ -260,6 +260,11 @@ class EmbeddedPatch:
         """Average quad of the patch."""
         return float(self.jacobians.mean()) if len(self.jacobians) else 1.0
 
+    @property
+    def folded_faces(self) -> np.ndarray:
+        """Ids of the quads that fold over or flip against the surface (scaled Jacobian <= 0)."""
+        return np.flatnonzero(self.jacobians <= 0)
+
 
 def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Scaled Jacobian of quads on a surface.

@@ -185,6 +185,10 @@ class PatchMesh:
     faces : ndarray of shape (n_faces, 4)
     min_scaled_jacobian, mean_scaled_jacobian : float
         Quality measured on the surface.
+    folded_faces : ndarray of int
+        Quads that fold over or flip against the surface normal (scaled
+        Jacobian <= 0); a patch with any is listed by
+        :meth:`PatchNetwork.problems`.
     """
 
     patch_id: int
@@ -226,6 +230,21 @@ class PatchMesh:
     def mean_scaled_jacobian(self) -> float:
         return self.embedded.mean_scaled_jacobian
 
+    @property
+    def folded_faces(self) -> np.ndarray:
+        return self.embedded.folded_faces
+
+    @property
+    def n_folded(self) -> int:
+        return len(self.folded_faces)
+
+
+def fold_reason(mesh: PatchMesh) -> str:
+    """Why a filled patch is not usable as it is: its folded quads, and what to do."""
+    return (f"{mesh.n_folded} of {mesh.n_faces} quads fold over or flip against the surface "
+            f"(scaled Jacobian down to {mesh.min_scaled_jacobian:.2f}); move its corners apart "
+            "or change its counts so that its sides do not cross")
+
 
 @dataclass
 class QuadMesh:
@@ -237,11 +256,19 @@ class QuadMesh:
     faces : ndarray of shape (n_faces, 4)
     face_patches : ndarray of shape (n_faces,)
         Patch id of every face.
+    folded_faces : ndarray of int
+        Faces that fold over or flip against the surface (scaled Jacobian
+        <= 0 in their patch); an exporter should warn when there are any.
     """
 
     points: np.ndarray
     faces: np.ndarray
     face_patches: np.ndarray
+    folded_faces: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+
+    @property
+    def n_folded(self) -> int:
+        return len(self.folded_faces)
 
     @property
     def n_faces(self) -> int:
@@ -789,7 +816,10 @@ class PatchNetwork:
             triangles.append(side_triangles if f else side_triangles[::-1])
         embedded = embed_patch(topology, points, self.surface, side_triangles=triangles,
                                rounds=self.smoothing_rounds)
-        self._meshes[patch_id] = PatchMesh(patch_id, embedded)
+        mesh = self._meshes[patch_id] = PatchMesh(patch_id, embedded)
+        if mesh.n_folded:
+            # Still drawn and exported (the artist sees where), but never silently.
+            self._problems[patch_id] = fold_reason(mesh)
 
     def update(self) -> list[int]:
         """Regenerate every out-of-date patch now.
@@ -815,12 +845,17 @@ class PatchNetwork:
         return self._meshes.get(patch_id)
 
     def problem(self, patch_id: int) -> str | None:
-        """Why a patch cannot be filled, or ``None`` if it can."""
+        """Why a patch cannot be filled or its quads are not usable, or ``None`` if all is well.
+
+        A patch that cannot be filled has no mesh (:meth:`patch_mesh` is
+        ``None``); one whose quads fold over or flip against the surface
+        has a mesh with :attr:`PatchMesh.folded_faces`.
+        """
         self.patch_mesh(patch_id)
         return self._problems.get(patch_id)
 
     def problems(self) -> dict:
-        """Patch id to the reason it cannot be filled, for every such patch."""
+        """Patch id to its :meth:`problem`, for every patch that has one."""
         self.update()
         return dict(self._problems)
 
@@ -844,7 +879,8 @@ class PatchNetwork:
                 side_offset[s] = next_index
                 points.append(side_points[1:-1])
                 next_index += side.count - 1
-        faces, face_patches = [], []
+        faces, face_patches, folded = [], [], []
+        n_faces = 0
         for p in sorted(self._meshes):
             mesh, patch = self._meshes[p], self._patches[p]
             topology = mesh.embedded.topology
@@ -862,6 +898,8 @@ class PatchNetwork:
             next_index += len(topology.interior)
             faces.append(local_to_global[mesh.faces])
             face_patches.append(np.full(mesh.n_faces, p, dtype=np.int64))
+            folded.append(n_faces + mesh.folded_faces)
+            n_faces += mesh.n_faces
         points = np.vstack(points) if points else np.empty((0, 3))
         faces = np.vstack(faces) if faces else np.empty((0, 4), dtype=np.int64)
         face_patches = np.concatenate(face_patches) if face_patches else np.empty(0, dtype=np.int64)
@@ -869,7 +907,8 @@ class PatchNetwork:
         used = np.zeros(len(points), dtype=bool)
         used[faces.ravel()] = True
         remap = np.cumsum(used) - 1
-        return QuadMesh(points[used], remap[faces], face_patches)
+        folded = np.concatenate(folded) if folded else np.empty(0, dtype=np.int64)
+        return QuadMesh(points[used], remap[faces], face_patches, folded)
 
     def predicted_face_count(self) -> int:
         """Total quads of all fillable patches (the welded mesh's face count)."""

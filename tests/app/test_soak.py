@@ -23,7 +23,10 @@ def check_invariants(doc):
         assert all(s in net.sides for s in patch.sides)
         mesh = net.patch_mesh(pid)
         odd = sum(net.patch_counts(pid)) % 2 == 1
-        assert (mesh is None) == (net.problem(pid) is not None)
+        if mesh is None:
+            assert net.problem(pid) is not None
+        else:  # filled: a problem only if some quad folds, and then it says so
+            assert (net.problem(pid) is not None) == (mesh.n_folded > 0)
         if odd:
             assert mesh is None
         if mesh is not None:
