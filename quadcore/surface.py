@@ -22,6 +22,7 @@ not the first, and picking needs one ray per click anyway.
 from __future__ import annotations
 
 import atexit
+import functools
 import hashlib
 import os
 import warnings
@@ -31,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy.sparse
+import scipy.sparse.csgraph
 from scipy.spatial import cKDTree
 
 __all__ = ["Surface", "SurfaceError", "ClosestPoints", "RayHits", "file_sha256"]
@@ -460,6 +462,27 @@ class Surface:
     def n_triangles(self) -> int:
         """Number of triangles."""
         return len(self.triangles)
+
+    @functools.cached_property
+    def boundary_edges(self) -> np.ndarray:
+        """Edges used by one triangle only (open boundaries: holes, a sheet's rim), ``(k, 2)`` vertex ids."""
+        t = self.triangles
+        edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+        keys = edges[:, 0] * np.int64(self.n_points) + edges[:, 1]
+        unique, first, uses = np.unique(keys, return_index=True, return_counts=True)
+        return edges[first[uses == 1]]
+
+    @functools.cached_property
+    def n_boundary_loops(self) -> int:
+        """How many separate open boundaries (holes, rims) the surface has; 0 for a closed surface."""
+        edges = self.boundary_edges
+        if len(edges) == 0:
+            return 0
+        vertices, local = np.unique(edges, return_inverse=True)
+        local = local.reshape(-1, 2)
+        graph = scipy.sparse.coo_matrix((np.ones(len(edges)), (local[:, 0], local[:, 1])),
+                                        shape=(len(vertices), len(vertices)))
+        return int(scipy.sparse.csgraph.connected_components(graph, directed=False)[0])
 
     @property
     def face_normals(self) -> np.ndarray:

@@ -188,3 +188,13 @@ def test_edge_graph_near_two_vertices_holds_their_shortest_path(surfaces):
         assert vertices[i] == a and vertices[j] == b
         local = dijkstra(graph, indices=i)[j]
         assert np.isclose(local, whole) if found else local > whole
+
+
+def test_open_boundaries_are_counted_as_loops(surfaces):
+    # The Stanford bunny scan has five holes in its base; Spot is closed.
+    assert surfaces["bunny"].n_boundary_loops == 5
+    assert surfaces["spot"].n_boundary_loops == 0 and len(surfaces["spot"].boundary_edges) == 0
+    # A square sheet of two triangles has one rim of four edges.
+    sheet = Surface(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2], [0, 2, 3]]))
+    assert sheet.n_boundary_loops == 1
+    assert sorted(map(tuple, sheet.boundary_edges)) == [(0, 1), (0, 3), (1, 2), (2, 3)]
