@@ -13,10 +13,19 @@ The query structures are compiled and are built at most once per surface,
 lazily, on first use.  Closest-point queries use libigl's AABB tree when the
 ``libigl`` wheel is importable (vectorised in C++, a few microseconds per
 query); otherwise they fall back to VTK's ``vtkStaticCellLocator``, which
-answers one query per Python call and is several times slower.  Rays always
-go to the VTK locator: libigl 2.6.3's ``AABB.intersect_ray_first`` was seen
-to miss rays that plainly hit the Stanford bunny and to return hits that are
-not the first, and picking needs one ray per click anyway.
+answers one query per Python call and is several times slower.  Rays go to
+Embree (``embreex``) for candidates and are decided by a watertight test in
+double precision (:func:`watertight_ray_triangle`): neither libigl's
+``intersect_ray_first`` nor VTK's locator is watertight (both let rays
+through mesh edges and vertices slip through to a far-side hit), and
+Embree's own single-precision test does so too, more rarely.
+
+A big surface (above :data:`SINGLE_STRUCTURE_MAX` triangles) gets one tree
+and one ray scene per spatial chunk, so that building them never holds the
+GIL for long; a query asks only the chunks that can hold its answer.
+
+Query points are refused (:class:`SurfaceError`) when they are not finite
+or lie beyond :data:`MAX_COORDINATE`, so that no query returns garbage.
 """
 
 from __future__ import annotations
@@ -24,6 +33,7 @@ from __future__ import annotations
 import atexit
 import functools
 import hashlib
+import math
 import os
 import warnings
 import weakref
@@ -39,7 +49,7 @@ __all__ = ["Surface", "SurfaceError", "ClosestPoints", "RayHits", "file_sha256"]
 
 
 class SurfaceError(ValueError):
-    """A surface could not be read or is not a usable triangle mesh."""
+    """A surface could not be read or is not a usable triangle mesh, or a query it cannot answer."""
 
 
 @dataclass(frozen=True)
@@ -104,6 +114,33 @@ def file_sha256(path: str | os.PathLike) -> str:
     return digest.hexdigest()
 
 
+def _query_points(values, name: str = "queries") -> np.ndarray:
+    """``values`` as a C-contiguous ``(n, 3)`` float array, or :class:`SurfaceError` saying what is wrong.
+
+    Refuses what no query can answer meaningfully: anything but 3D points,
+    non-finite coordinates and coordinates beyond :data:`MAX_COORDINATE`
+    (whose squared distances would overflow).
+    """
+    try:
+        points = np.ascontiguousarray(np.atleast_2d(values), dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise SurfaceError(f"{name} must be 3D points (numbers), got {_shown(values)}") from None
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise SurfaceError(f"{name} must have shape (n, 3) or (3,), got {np.shape(values)}")
+    if not np.isfinite(points).all():
+        raise SurfaceError(f"{name} must be finite, got {_shown(values)}")
+    if len(points) and np.abs(points).max() > MAX_COORDINATE:
+        raise SurfaceError(f"{name} must be within {MAX_COORDINATE:g} of the origin "
+                           f"(quadcore.surface.MAX_COORDINATE), got a coordinate of {np.abs(points).max():.3g}")
+    return points
+
+
+def _shown(value, limit: int = 80) -> str:
+    """A short repr of a value for an error message."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _weld(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Merge vertices with identical coordinates and drop collapsed triangles.
 
@@ -141,12 +178,20 @@ def _weld(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.nda
     return points[first], welded[keep]
 
 
-#: Above this many triangles libigl's closest-point tree is built as several
-#: trees of at most :data:`IGL_CHUNK` triangles each: ``AABB.init`` holds the
-#: GIL (about 2 s for a million triangles), which would freeze the editor's
-#: window while a worker thread loads a big surface.
-IGL_SINGLE_TREE_MAX = 1 << 17
-IGL_CHUNK = 1 << 15
+#: Above this many triangles the search structures (libigl's closest-point
+#: tree, Embree's ray scene) are built as several, one per spatially compact
+#: chunk of at most :data:`CHUNK_TRIANGLES` triangles: building either holds
+#: the GIL (libigl about 1 s per million triangles, Embree about 0.6 s), which
+#: would freeze the editor's window while its worker thread loads a big
+#: surface; one chunk holds it for some 30 ms.
+SINGLE_STRUCTURE_MAX = 1 << 17
+CHUNK_TRIANGLES = 1 << 15
+
+#: Largest coordinate magnitude of a surface vertex or a query point.  Far
+#: beyond any unit system in use, and small enough that every squared
+#: distance and cross product the queries form stays a finite float (at
+#: 1e155 a squared distance overflows and libigl returns uninitialised memory).
+MAX_COORDINATE = 1e50
 
 
 def _spatial_chunks(centroids: np.ndarray, size: int) -> list[np.ndarray]:
@@ -165,6 +210,15 @@ def _spatial_chunks(centroids: np.ndarray, size: int) -> list[np.ndarray]:
     return out
 
 
+def _group_by(keys: np.ndarray):
+    """``(key, positions)`` for every distinct key, positions in increasing order."""
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    cuts = np.flatnonzero(ordered[1:] != ordered[:-1]) + 1
+    for start, stop in zip(np.r_[0, cuts], np.r_[cuts, len(order)]):
+        yield int(ordered[start]), order[start:stop]
+
+
 #: Every live libigl query object, so that their trees can be freed at exit.
 _LIVE_IGL_QUERIES: "weakref.WeakSet[_IglQueries]" = weakref.WeakSet()
 
@@ -180,63 +234,85 @@ def _free_igl_trees() -> None:
 
 
 class _IglQueries:
-    """Closest point and ray queries through libigl's AABB tree.
+    """Closest points through libigl's AABB tree.
 
-    A big surface gets one tree per spatially compact chunk of triangles
-    (see :data:`IGL_SINGLE_TREE_MAX`); a query then asks only the chunks
-    whose bounding box is nearer than the nearest mesh vertex (an upper
-    bound on the distance to the surface).  Among equally near triangles
-    the first chunk's wins; the closest point on a given triangle is what
-    one tree gives.
+    A big surface gets one tree per spatial chunk of triangles (see
+    :data:`SINGLE_STRUCTURE_MAX`).  A query first asks the chunk of its
+    nearest mesh vertex, which almost always holds the answer; then only the
+    chunks whose bounding box is nearer than that answer.  So a batch of
+    queries costs a few tree calls, not one per chunk.  Among equally near
+    triangles the first chunk asked wins; the closest point on a given
+    triangle is what one tree gives.
     """
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray, vertex_tree=None) -> None:
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks, vertex_tree=None) -> None:
         import igl
 
         self._points = points
         self._triangles = triangles
         self._vertex_tree = vertex_tree
         _LIVE_IGL_QUERIES.add(self)
-        if len(triangles) <= IGL_SINGLE_TREE_MAX:
+        if chunks is None:
             self._tree = igl.AABB()
             self._tree.init(points, triangles)
             self._chunks = None
             return
         self._tree = None
         self._chunks = []
-        for ids in _spatial_chunks(points[triangles].mean(axis=1), IGL_CHUNK):
+        lows, highs = [], []
+        self._vertex_chunk = np.zeros(len(points), dtype=np.int64)
+        for k, ids in enumerate(chunks):
             sub = np.ascontiguousarray(triangles[ids])
             corners = points[sub.ravel()]
+            self._vertex_chunk[sub.ravel()] = k
             tree = igl.AABB()
             tree.init(points, sub)  # holds the GIL, but briefly
-            self._chunks.append((ids, sub, tree, corners.min(axis=0), corners.max(axis=0)))
+            self._chunks.append((ids, sub, tree))
+            lows.append(corners.min(axis=0))
+            highs.append(corners.max(axis=0))
+        self._lows, self._highs = np.array(lows), np.array(highs)
 
     def closest(self, queries: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self._chunks is None:
             squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
             return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
         n = len(queries)
-        bound, _ = self._vertex_tree().query(queries)
-        bound = bound * (1 + 1e-9) + 1e-12 * float(np.abs(queries).max() + 1.0)
         best = np.full(n, np.inf)
         faces = np.zeros(n, dtype=np.int64)
         closest = np.array(queries, dtype=np.float64)
-        for ids, sub, tree, low, high in self._chunks:
-            gap = np.linalg.norm(np.maximum(np.maximum(low - queries, queries - high), 0.0), axis=1)
-            ask = np.flatnonzero(gap <= bound)
-            if len(ask) == 0:
-                continue
-            squared, found, points = tree.squared_distance(self._points, sub, queries[ask])
-            better = squared < best[ask]
-            ask = ask[better]
-            best[ask] = squared[better]
-            faces[ask] = ids[found[better]]
-            closest[ask] = points[better]
+        _, nearest = self._vertex_tree().query(queries)
+        home = self._vertex_chunk[nearest]
+        for chunk, ask in _group_by(home):
+            self._ask(chunk, ask, queries, best, faces, closest)
+        # Other chunks can only do better where their box is nearer than the
+        # answer so far (in blocks, so that the query-by-chunk table stays small).
+        block = max(1, (1 << 18) // len(self._chunks))
+        pairs_q, pairs_c = [], []
+        for start in range(0, n, block):
+            q = queries[start:start + block, None, :]
+            gap = np.maximum(np.maximum(self._lows[None] - q, q - self._highs[None]), 0.0)
+            near = np.einsum("qcd,qcd->qc", gap, gap) < best[start:start + block, None]
+            near[np.arange(len(near)), home[start:start + block]] = False
+            rows, cols = np.nonzero(near)
+            pairs_q.append(rows + start)
+            pairs_c.append(cols)
+        pairs_q, pairs_c = np.concatenate(pairs_q), np.concatenate(pairs_c)
+        for chunk, where in _group_by(pairs_c):
+            self._ask(chunk, pairs_q[where], queries, best, faces, closest)
         return closest, faces, np.sqrt(np.maximum(best, 0.0))
+
+    def _ask(self, chunk, ask, queries, best, faces, closest) -> None:
+        ids, sub, tree = self._chunks[chunk]
+        squared, found, points = tree.squared_distance(self._points, sub, queries[ask])
+        better = squared < best[ask]
+        ask = ask[better]
+        best[ask] = squared[better]
+        faces[ask] = ids[found[better]]
+        closest[ask] = points[better]
 
 
 class _VtkQueries:
-    """Closest point and ray queries through VTK's static cell locator.
+    """Closest points through VTK's static cell locator.
 
     VTK answers one query per call, so this is the slow path; it exists so the
     package works without the libigl wheel.
@@ -268,29 +344,203 @@ class _VtkQueries:
             squared[i] = dist2.get()
         return closest, faces, np.sqrt(np.maximum(squared, 0.0))
 
-    def first_hits(self, origins: np.ndarray, directions: np.ndarray):
-        vtk = self._vtk
+
+#: Sideways offset, relative to the surface's diagonal, of the four nearby
+#: parallel rays cast with every pick (see :class:`_EmbreeRays`): some 70
+#: float32 rounding steps of Embree's coordinates, and far below any edge length.
+PROBE_OFFSET = 4e-6
+
+
+#: Rounding allowance of a sheared corner, relative to its distance from the ray's origin.
+_EDGE_SLACK = 64 * np.finfo(np.float64).eps
+
+
+def watertight_ray_triangle(origins, directions, a, b, c):
+    """Ray parameters at which rays meet triangles, by the watertight test of Woop, Benthin and Wald (2013).
+
+    In double precision.  A ray through an edge or a vertex shared by
+    triangles meets at least one of them (each edge's sign test is the exact
+    negation of its neighbour's), so no ray slips between triangles; a ray
+    within rounding of a triangle's edge meets it (so an open boundary's
+    edge is hit too).
+
+    Parameters
+    ----------
+    origins, directions : ndarray of shape (n, 3)
+        One ray per triangle.
+    a, b, c : ndarray of shape (n, 3)
+        The triangles' corners.
+
+    Returns
+    -------
+    ndarray of shape (n,)
+        The ray parameter ``t >= 0`` of each hit (in units of the direction's
+        length), ``inf`` where the ray misses; a degenerate triangle (no
+        area seen along the ray) is never hit.
+    """
+    n = len(origins)
+    rows = np.arange(n)
+    kz = np.abs(directions).argmax(axis=1)
+    kx = (kz + 1) % 3
+    ky = (kx + 1) % 3
+    flip = directions[rows, kz] < 0  # keep the winding: swap the other two axes
+    kx, ky = np.where(flip, ky, kx), np.where(flip, kx, ky)
+    dz = directions[rows, kz]
+    shear_x, shear_y, shear_z = directions[rows, kx] / dz, directions[rows, ky] / dz, 1.0 / dz
+    sheared = []
+    reach = np.zeros(n)
+    for corner in (a, b, c):
+        relative = corner - origins
+        reach = np.maximum(reach, np.abs(relative).max(axis=1))
+        rz = relative[rows, kz]
+        sheared.append((relative[rows, kx] - shear_x * rz, relative[rows, ky] - shear_y * rz, shear_z * rz))
+    (ax, ay, az), (bx, by, bz), (cx, cy, cz) = sheared
+    u = cx * by - cy * bx
+    v = ax * cy - ay * cx
+    w = bx * ay - by * ax
+    # Closed to within rounding: a ray along an open boundary's edge (no
+    # neighbour to take the tie) still hits it.  The sheared corners are
+    # off by about eps times their distance from the origin; each edge
+    # function by that times the size of its two corners.
+    blur = _EDGE_SLACK * reach
+    slack_u = blur * (np.abs(bx) + np.abs(by) + np.abs(cx) + np.abs(cy))
+    slack_v = blur * (np.abs(cx) + np.abs(cy) + np.abs(ax) + np.abs(ay))
+    slack_w = blur * (np.abs(ax) + np.abs(ay) + np.abs(bx) + np.abs(by))
+    outside = (((u < -slack_u) | (v < -slack_v) | (w < -slack_w))
+               & ((u > slack_u) | (v > slack_v) | (w > slack_w)))
+    det = u + v + w
+    scaled = u * az + v * bz + w * cz
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = scaled / det
+    hit = ~outside & (det != 0) & (t >= 0) & np.isfinite(t)
+    return np.where(hit, t, np.inf)
+
+
+class _EmbreeRays:
+    """First hits of rays: Embree finds candidates, a double-precision watertight test decides.
+
+    Embree (through ``embreex``) works in single precision, and even in its
+    robust mode it lets a ray through a mesh vertex or edge slip between the
+    triangles there now and then (then it reports a far-side hit or none).
+    So every ray is cast with four parallel neighbours :data:`PROBE_OFFSET`
+    away, which land inside the triangles around such a vertex or edge; the
+    triangles sharing a vertex with any triangle they hit are the candidates,
+    and :func:`watertight_ray_triangle` on the ray itself, in double
+    precision, picks the nearest.  Rays are started where they enter the
+    surface's bounding box and Embree sees coordinates centred and scaled to
+    it, so that single precision is spent on the surface's own extent.
+    """
+
+    #: Rounds of casting on from a candidate that the exact test refused.
+    ROUNDS = 4
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks) -> None:
+        from embreex import mesh_construction, rtcore_scene
+
+        self._points = points
+        self._triangles = triangles
+        low, high = points.min(axis=0), points.max(axis=0)
+        self._low, self._high = low, high
+        self._centre = 0.5 * (low + high)
+        diagonal = float(np.linalg.norm(high - low))
+        self._scale = 0.5 * diagonal if diagonal > 0 else 1.0
+        self._offset = PROBE_OFFSET * (diagonal if diagonal > 0 else 1.0)
+        local = ((points - self._centre) / self._scale).astype(np.float32)
+        self._scenes = []
+        for ids in [np.arange(len(triangles))] if chunks is None else chunks:
+            used, compact = np.unique(triangles[ids], return_inverse=True)
+            scene = rtcore_scene.EmbreeScene(robust=True)
+            mesh_construction.TriangleMesh(scene, local[used], compact.reshape(-1, 3).astype(np.int32))
+            # The first run builds the scene's tree: here (in the loading
+            # thread, a chunk at a time) rather than on the first click.
+            scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+            self._scenes.append((ids, scene))
+        # Triangles around each vertex, for the candidates' neighbourhoods.
+        corners = triangles.ravel()
+        self._ring_order = np.argsort(corners, kind="stable") // 3
+        self._ring_start = np.concatenate([[0], np.cumsum(np.bincount(corners, minlength=len(points)))])
+
+    def _embree_first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Embree's nearest triangle and ray parameter for every ray (-1 and inf for none)."""
+        local_origins = ((origins - self._centre) / self._scale).astype(np.float32)
+        local_directions = directions.astype(np.float32)
+        best = np.full(len(origins), np.inf)
+        faces = np.full(len(origins), -1, dtype=np.int64)
+        for ids, scene in self._scenes:
+            answer = scene.run(local_origins, local_directions, output=1)
+            found = answer["primID"] >= 0
+            t = np.where(found, answer["tfar"].astype(np.float64) * self._scale, np.inf)
+            nearer = t < best
+            best[nearer] = t[nearer]
+            faces[nearer] = ids[answer["primID"][nearer]]
+        return faces, best
+
+    def _ring(self, faces: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(owner, triangle)`` pairs for every triangle sharing a vertex with each owner's faces, deduplicated."""
+        vertices = self._triangles[faces].ravel()
+        owners = np.repeat(owners, 3)
+        counts = self._ring_start[vertices + 1] - self._ring_start[vertices]
+        starts = np.repeat(self._ring_start[vertices], counts)
+        steps = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        ring = self._ring_order[starts + steps]
+        keys = np.unique(np.repeat(owners, counts) * np.int64(len(self._triangles)) + ring)
+        return keys // len(self._triangles), keys % len(self._triangles)
+
+    def first_hits(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(origins)
         faces = np.full(n, -1, dtype=np.int64)
         distances = np.full(n, np.inf)
-        bounds = np.array(self._locator.GetDataSet().GetBounds()).reshape(3, 2)
-        center = bounds.mean(axis=1)
-        radius = 0.5 * np.linalg.norm(bounds[:, 1] - bounds[:, 0])
-        t = vtk.reference(0.0)
-        x = [0.0, 0.0, 0.0]
-        pcoords = [0.0, 0.0, 0.0]
-        sub_id = vtk.reference(0)
-        cell = vtk.reference(-1)
-        generic = vtk.vtkGenericCell()
-        for i in range(n):
-            # VTK intersects segments: cut the ray where it has surely left
-            # the bounding sphere of the surface.
-            reach = np.linalg.norm(origins[i] - center) + radius + 1e-9
-            end = origins[i] + directions[i] * reach
-            if self._locator.IntersectWithLine(origins[i].tolist(), end.tolist(), 0.0, t, x,
-                                               pcoords, sub_id, cell, generic):
-                faces[i] = cell.get()
-                distances[i] = t.get() * reach
+        # Where each ray enters the (slightly padded) bounding box, if it does.
+        pad = 2 * self._offset + 1e-9 * self._scale
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inverse = 1.0 / directions
+            t1 = (self._low - pad - origins) * inverse
+            t2 = (self._high + pad - origins) * inverse
+        t1 = np.where(np.isnan(t1), -np.inf, t1)  # a ray parallel to a slab, inside it
+        t2 = np.where(np.isnan(t2), np.inf, t2)
+        enter = np.minimum(t1, t2).max(axis=1)
+        leave = np.maximum(t1, t2).min(axis=1)
+        todo = np.flatnonzero((enter <= leave) & (leave >= 0))
+        start = np.maximum(enter[todo], 0.0)
+        # Two unit vectors across each ray, for its four neighbours.
+        d = directions[todo]
+        helper = np.where((np.abs(d[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+        across = np.cross(d, helper)
+        across /= np.linalg.norm(across, axis=1)[:, None]
+        across = [across, np.cross(d, across)]
+        offsets = [self._offset * sign * axis for axis in across for sign in (1.0, -1.0)]
+        for _ in range(self.ROUNDS):
+            if len(todo) == 0:
+                break
+            o, d = origins[todo], directions[todo]
+            base = o + start[:, None] * d
+            probe_origins = np.concatenate([base] + [base + offset for offset in offsets])
+            probe_faces, probe_t = self._embree_first(probe_origins, np.tile(d, (5, 1)))
+            owners = np.tile(np.arange(len(todo)), 5)
+            seen = probe_faces >= 0
+            if not seen.any():
+                break
+            owner, candidate = self._ring(probe_faces[seen], owners[seen])
+            t = watertight_ray_triangle(o[owner], d[owner], *(self._points[self._triangles[candidate, k]]
+                                                                for k in range(3)))
+            hit = np.isfinite(t) & (t >= start[owner])
+            owner, candidate, t = owner[hit], candidate[hit], t[hit]
+            # The nearest hit of each ray; equal distances go to the lowest triangle id.
+            order = np.lexsort((candidate, t, owner))
+            first = order[np.r_[True, owner[order][1:] != owner[order][:-1]]] if len(order) else order
+            done = owner[first]
+            faces[todo[done]] = candidate[first]
+            distances[todo[done]] = t[first]
+            # A ray whose probes hit something but whose exact test refused
+            # every candidate (a float32 graze): cast on from past that point.
+            retry = np.zeros(len(todo), dtype=bool)
+            retry[owners[seen]] = True
+            retry[done] = False
+            nearest = np.full(len(todo), np.inf)
+            np.minimum.at(nearest, owners[seen], probe_t[seen])
+            start = np.where(retry, start + nearest + pad, start)
+            keep = retry & (start <= leave[todo])
+            todo, start = todo[keep], start[keep]
         return faces, distances
 
 
@@ -320,18 +570,28 @@ class Surface:
     """
 
     def __init__(self, points, triangles, *, path=None, content_hash=None, backend="auto") -> None:
-        points = np.ascontiguousarray(points, dtype=np.float64)
-        triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+        try:
+            points = np.ascontiguousarray(points, dtype=np.float64)
+            given = np.asarray(triangles)
+        except (TypeError, ValueError, OverflowError) as error:
+            raise SurfaceError(f"surface points must be numbers and triangles vertex ids: {error}") from None
         if points.ndim != 2 or points.shape[1] != 3:
             raise SurfaceError(f"surface points must have shape (n, 3), got {points.shape}")
-        if triangles.ndim != 2 or triangles.shape[1] != 3 or len(triangles) == 0:
+        if given.ndim != 2 or given.shape[1] != 3 or len(given) == 0:
             raise SurfaceError("surface has no triangles")
+        if given.dtype.kind not in "iu":
+            # A float id would be truncated to another vertex without a word.
+            raise SurfaceError(f"surface triangles must be whole vertex ids, got {given.dtype} values")
+        triangles = np.ascontiguousarray(given, dtype=np.int64)
         if not np.isfinite(points).all():
             raise SurfaceError("surface has non-finite vertex coordinates")
+        if np.abs(points).max() > MAX_COORDINATE:
+            raise SurfaceError(f"surface coordinates reach {np.abs(points).max():.3g}, beyond "
+                               f"{MAX_COORDINATE:g} (quadcore.surface.MAX_COORDINATE): scale the mesh down")
         if triangles.min() < 0 or triangles.max() >= len(points):
             raise SurfaceError("surface triangles refer to vertices that do not exist")
         if backend not in ("auto", "igl", "vtk"):
-            raise ValueError(f"unknown query backend {backend!r}")
+            raise SurfaceError(f"unknown query backend {backend!r}: use 'auto', 'igl' or 'vtk'")
         used = np.zeros(len(points), dtype=bool)
         used[triangles.ravel()] = True
         if not used.all():
@@ -396,7 +656,10 @@ class Surface:
         """
         import pyvista as pv
 
-        path = Path(path)
+        try:
+            path = Path(path)
+        except TypeError:
+            raise SurfaceError(f"a surface file is named by a path, got {_shown(path)}") from None
         if not path.exists():
             raise SurfaceError(f"surface file {str(path)!r} does not exist")
         if not path.is_file():
@@ -514,17 +777,26 @@ class Surface:
             return
         if self._backend_name in ("auto", "igl"):
             try:
-                self._queries = _IglQueries(self.points, self.triangles, self._ensure_vertex_tree)
+                self._queries = _IglQueries(self.points, self.triangles, self._chunks, self._ensure_vertex_tree)
                 return
             except ImportError:
                 if self._backend_name == "igl":
                     raise
-        self._queries = self._ensure_ray_queries()
+        self._queries = _VtkQueries(self.to_polydata())
 
-    def _ensure_ray_queries(self) -> "_VtkQueries":
+    def _ensure_ray_queries(self) -> _EmbreeRays:
         if self._ray_queries is None:
-            self._ray_queries = _VtkQueries(self.to_polydata())
+            self._ray_queries = _EmbreeRays(self.points, self.triangles, self._chunks)
         return self._ray_queries
+
+    @functools.cached_property
+    def _chunks(self) -> list[np.ndarray] | None:
+        """Triangle ids of each spatial chunk of a big surface, or ``None`` below :data:`SINGLE_STRUCTURE_MAX`."""
+        if self.n_triangles <= SINGLE_STRUCTURE_MAX:
+            return None
+        t = self.triangles
+        centroids = self.points[t[:, 0]] + self.points[t[:, 1]] + self.points[t[:, 2]]
+        return _spatial_chunks(centroids, CHUNK_TRIANGLES)
 
     def _ensure_vertex_tree(self) -> cKDTree:
         if self._vertex_tree is None:
@@ -543,14 +815,15 @@ class Surface:
         -------
         ClosestPoints
             Arrays with a leading dimension of n (1 for a single point).
+
+        Raises
+        ------
+        SurfaceError
+            If a query is not a finite 3D point within :data:`MAX_COORDINATE`.
         """
-        queries = np.ascontiguousarray(np.atleast_2d(queries), dtype=np.float64)
-        if queries.shape[1] != 3:
-            raise ValueError(f"queries must have shape (n, 3), got {queries.shape}")
+        queries = _query_points(queries)
         if len(queries) == 0:
             return ClosestPoints(np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty(0))
-        if not np.isfinite(queries).all():
-            raise ValueError("queries must be finite")
         self._ensure_queries()
         points, triangles, distances = self._queries.closest(queries)
         return ClosestPoints(points, triangles, distances)
@@ -608,12 +881,22 @@ class Surface:
             Triangle hit, -1 where there is none.
         found : ndarray of bool, shape (n,)
         """
-        queries = np.ascontiguousarray(np.atleast_2d(queries), dtype=np.float64)
-        directions = np.asarray(directions, dtype=np.float64).reshape(queries.shape)
+        queries = _query_points(queries)
         n = len(queries)
+        try:
+            directions = np.asarray(directions, dtype=np.float64).reshape(queries.shape)
+            reach = np.broadcast_to(np.asarray(max_distance, dtype=np.float64), (n,))
+        except (TypeError, ValueError, OverflowError):
+            raise SurfaceError(f"project_along needs one direction and one distance per query ({n})") from None
+        if not np.isfinite(directions).all():
+            raise SurfaceError("project_along's directions must be finite")
+        if not (np.isfinite(reach).all() and (reach >= 0).all()):
+            raise SurfaceError("project_along's max_distance must be finite and not negative")
+        with np.errstate(over="ignore", under="ignore"):
+            largest = np.abs(directions).max(axis=1) if n else np.zeros(0)
+            directions = directions / np.where(largest > 0, largest, 1.0)[:, None]
         lengths = np.linalg.norm(directions, axis=1)
         unit = directions / np.where(lengths > 0, lengths, 1.0)[:, None]
-        reach = np.broadcast_to(np.asarray(max_distance, dtype=np.float64), (n,))
         reach = np.where(lengths > 0, reach, 0.0)
         points, triangles = queries.copy(), np.full(n, -1, dtype=np.int64)
         if n == 0:
@@ -664,32 +947,60 @@ class Surface:
     def ray_pick(self, origins, directions) -> RayHits:
         """First intersection of rays with the surface.
 
+        Exact at mesh edges and vertices: a ray through an edge or a vertex
+        hits a triangle there, never one behind it (see :class:`_EmbreeRays`).
+        Only hits at or beyond the origin count, so a ray starting inside a
+        closed surface hits its inside, and one starting behind the surface
+        and pointing away misses.  Degenerate (zero-area) triangles are never
+        hit; the triangles around them are.
+
         Parameters
         ----------
         origins, directions : array_like of shape (n, 3) or (3,)
-            Rays; directions need not be normalised.
+            Rays; directions need not be normalised.  One direction may serve
+            every origin.
 
         Returns
         -------
         RayHits
+
+        Raises
+        ------
+        SurfaceError
+            If an origin is not finite or beyond :data:`MAX_COORDINATE`, or
+            a direction is zero or not finite.
         """
-        origins = np.ascontiguousarray(np.atleast_2d(origins), dtype=np.float64)
-        directions = np.atleast_2d(np.asarray(directions, dtype=np.float64))
-        directions = np.broadcast_to(directions, origins.shape)
-        lengths = np.linalg.norm(directions, axis=1)
-        if (lengths == 0).any() or not np.isfinite(lengths).all():
-            raise ValueError("ray directions must be finite and non-zero")
-        directions = np.ascontiguousarray(directions / lengths[:, None])
+        origins = _query_points(origins, "ray origins")
+        try:
+            directions = np.atleast_2d(np.asarray(directions, dtype=np.float64))
+            directions = np.broadcast_to(directions, origins.shape)
+        except (TypeError, ValueError, OverflowError):
+            raise SurfaceError(f"ray directions must be {len(origins)} finite 3D vectors, one per origin "
+                               f"(or one for all)") from None
+        with np.errstate(invalid="ignore", over="ignore"):
+            largest = np.abs(directions).max(axis=1) if len(directions) else np.zeros(0)
+            if not (np.isfinite(largest).all() and (largest > 0).all()):
+                raise SurfaceError("ray directions must be finite and non-zero")
+            # Scaled first so that neither a huge nor a tiny direction over- or underflows.
+            directions = directions / largest[:, None]
+        directions = np.ascontiguousarray(directions / np.linalg.norm(directions, axis=1)[:, None])
+        if len(origins) == 0:
+            return RayHits(np.zeros(0, dtype=bool), np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty(0))
         faces, distances = self._ensure_ray_queries().first_hits(origins, directions)
-        hit = (faces >= 0) & np.isfinite(distances)
-        faces = np.where(hit, faces, -1)
-        distances = np.where(hit, distances, np.inf)
+        hit = faces >= 0
         points = np.where(hit[:, None], origins + directions * np.where(hit, distances, 0.0)[:, None], np.nan)
         return RayHits(hit, points, faces, distances)
 
     def nearest_vertices(self, queries) -> np.ndarray:
-        """Id of the mesh vertex nearest to each query point."""
-        _, ids = self._ensure_vertex_tree().query(np.atleast_2d(queries))
+        """Id of the mesh vertex nearest to each query point.
+
+        Raises
+        ------
+        SurfaceError
+            If a query is not a finite 3D point within :data:`MAX_COORDINATE`.
+        """
+        queries = _query_points(queries)
+        _, ids = self._ensure_vertex_tree().query(queries)
         return np.asarray(ids, dtype=np.int64)
 
     def nearest_triangle_vertices(self, queries) -> np.ndarray:
@@ -699,7 +1010,7 @@ class Surface:
         structure, not a vertex tree; for points on the surface it is the
         nearest vertex of the face they lie in.
         """
-        queries = np.atleast_2d(np.asarray(queries, dtype=np.float64))
+        queries = _query_points(queries)
         answer = self.closest_points(queries)
         corners = self.triangles[answer.triangles]
         distances = np.linalg.norm(self.points[corners] - queries[:, None], axis=2)
@@ -721,7 +1032,20 @@ class Surface:
             Symmetric edge lengths between the selected vertices.
         vertices : ndarray of int
             Mesh vertex id of each row of ``graph`` (increasing).
+
+        Raises
+        ------
+        SurfaceError
+            If ``a`` or ``b`` is not a vertex id or ``reach`` is not a finite
+            number of at least 0.
         """
+        a, b = self._vertex_id(a), self._vertex_id(b)
+        try:
+            reach = float(reach)
+        except (TypeError, ValueError, OverflowError):
+            reach = math.nan
+        if not (math.isfinite(reach) and reach >= 0):
+            raise SurfaceError(f"the reach must be a finite distance of at least 0, got {reach!r}")
         pa, pb = self.points[a], self.points[b]
         # The ellipsoid lies in the ball of radius reach / 2 about the midpoint.
         ball = np.asarray(self._ensure_vertex_tree().query_ball_point(0.5 * (pa + pb), 0.5 * reach * (1 + 1e-12)),
@@ -732,6 +1056,12 @@ class Surface:
         vertices = np.union1d(ball[inside], [a, b])
         graph = self.edge_graph[vertices][:, vertices].tocsr()
         return graph, vertices
+
+    def _vertex_id(self, value) -> int:
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+                or not 0 <= value < self.n_points:
+            raise SurfaceError(f"a vertex id is a whole number in 0..{self.n_points - 1}, got {_shown(value)}")
+        return int(value)
 
     def _length_graph(self, rows, cols, n, remap=None) -> scipy.sparse.csr_matrix:
         lengths = np.linalg.norm(self.points[rows] - self.points[cols], axis=1)

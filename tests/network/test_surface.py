@@ -41,8 +41,8 @@ def test_closest_points_through_chunked_trees_agree_with_one_tree(surfaces, monk
     from quadcore import surface as module
 
     one = surfaces["bunny"]
-    monkeypatch.setattr(module, "IGL_SINGLE_TREE_MAX", 10000)
-    monkeypatch.setattr(module, "IGL_CHUNK", 4096)
+    monkeypatch.setattr(module, "SINGLE_STRUCTURE_MAX", 10000)
+    monkeypatch.setattr(module, "CHUNK_TRIANGLES", 4096)
     chunked = Surface(one.points, one.triangles, backend="igl")
     chunked.build_queries()
     assert len(chunked._queries._chunks) > 10
@@ -198,3 +198,67 @@ def test_open_boundaries_are_counted_as_loops(surfaces):
     sheet = Surface(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2], [0, 2, 3]]))
     assert sheet.n_boundary_loops == 1
     assert sorted(map(tuple, sheet.boundary_edges)) == [(0, 1), (0, 3), (1, 2), (2, 3)]
+
+
+QUERIES = {
+    "closest_points": lambda s, q: s.closest_points(q),
+    "project": lambda s, q: s.project(q),
+    "nearest_vertices": lambda s, q: s.nearest_vertices(q),
+    "nearest_triangle_vertices": lambda s, q: s.nearest_triangle_vertices(q),
+    "project_along": lambda s, q: s.project_along(q, [[0.0, 0.0, 1.0]], 1.0),
+}
+
+
+@pytest.mark.parametrize("query", sorted(QUERIES))
+@pytest.mark.parametrize("point, message", [
+    ([1e155, 0.0, 0.0], "MAX_COORDINATE"),   # libigl squared 1e310 and answered with uninitialised memory
+    ([-1e60, 0.0, 1.0], "MAX_COORDINATE"),
+    ([np.nan, 0.0, 0.0], "finite"),
+    ([0.0, np.inf, 0.0], "finite"),
+    (["a", 0.0, 0.0], "3D points"),
+    ([0.0, 0.0], r"shape \(n, 3\)"),
+])
+def test_queries_refuse_points_they_cannot_answer(surfaces, query, point, message):
+    with pytest.raises(SurfaceError, match=message):
+        QUERIES[query](surfaces["spot"], [point])
+
+
+def test_far_but_sane_queries_get_points_on_the_surface(surfaces):
+    spot = surfaces["spot"]
+    # From far away the closest point is an extreme point of the surface.
+    answer = spot.closest_points([[1e6, 0.0, 0.0], [0.0, -1e6, 0.0]])
+    assert answer.points[0, 0] == spot.bounds[1, 0] and answer.points[1, 1] == spot.bounds[0, 1]
+    # Farther, every surface point is as near as rounding tells: still one of them, never garbage.
+    answer = spot.closest_points([[1e40, 0.0, 0.0], [0.0, -1e40, 0.0]])
+    assert (spot.bounds[0] <= answer.points).all() and (answer.points <= spot.bounds[1]).all()
+    np.testing.assert_allclose(answer.distances, 1e40, rtol=1e-15)
+    assert np.allclose(spot.closest_points(answer.points).distances, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("points, triangles, message", [
+    ([[0, 0, 0], [1, 0, 0], [0, 1e60, 0]], [[0, 1, 2]], "MAX_COORDINATE"),
+    ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0.0, 1.5, 2.0]], "whole vertex ids"),
+    ([[0, 0, 0], [1, 0, 0], ["x", 1, 0]], [[0, 1, 2]], "must be numbers"),
+    ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], "unknown query backend"),
+])
+def test_unusable_meshes_are_refused(points, triangles, message):
+    with pytest.raises(SurfaceError, match=message):
+        Surface(points, triangles, backend="embree" if message.startswith("unknown") else "auto")
+
+
+def test_a_surface_file_is_named_by_a_path():
+    with pytest.raises(SurfaceError, match="named by a path"):
+        Surface.load(5)
+
+
+@pytest.mark.parametrize("a, b, reach, message", [
+    (-1, 3, 1.0, "vertex id"),
+    (0, 10**9, 1.0, "vertex id"),
+    (True, 3, 1.0, "vertex id"),
+    (0.0, 3, 1.0, "vertex id"),
+    (0, 3, float("nan"), "reach"),
+    (0, 3, -1.0, "reach"),
+])
+def test_edge_graph_near_refuses_bad_arguments(surfaces, a, b, reach, message):
+    with pytest.raises(SurfaceError, match=message):
+        surfaces["spot"].edge_graph_near(a, b, reach)
