@@ -194,24 +194,98 @@ CHUNK_TRIANGLES = 1 << 15
 MAX_COORDINATE = 1e50
 
 
-def _spatial_chunks(centroids: np.ndarray, size: int) -> list[np.ndarray]:
-    """Triangle ids split by median cuts along the longest axis into groups of at most ``size``."""
-    out, todo = [], [np.arange(len(centroids))]
-    while todo:
-        ids = todo.pop()
-        if len(ids) <= size:
-            out.append(np.sort(ids))
-            continue
-        part = centroids[ids]
-        axis = int(np.argmax(part.max(axis=0) - part.min(axis=0)))
-        half = len(ids) // 2
-        order = np.argpartition(part[:, axis], half)
-        todo += [ids[order[half:]], ids[order[:half]]]
-    return out
+class _SpatialChunks:
+    """Triangles split by median cuts of their centroids, along the longest axis, into cells of at most ``size``.
+
+    The cells (kd-tree leaves) partition space, and every triangle lies
+    within :attr:`reach` of its cell (the largest distance from a centroid
+    to a corner): so a point deeper inside its cell than ``d + reach`` has
+    no triangle of another chunk within ``d``.
+
+    Attributes
+    ----------
+    triangles : list of ndarray
+        Triangle ids of each chunk (increasing).
+    reach : float
+    """
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, size: int) -> None:
+        corners = [points[triangles[:, k]] for k in range(3)]
+        centroids = (corners[0] + corners[1] + corners[2]) / 3.0
+        self.reach = float(max(np.linalg.norm(c - centroids, axis=1).max() for c in corners))
+        self.triangles = []
+        axes, values, children, lows, highs = [], [], [], [], []
+        # (triangle ids, cell low corner, cell high corner, parent node, which child)
+        todo = [(np.arange(len(centroids)), np.full(3, -np.inf), np.full(3, np.inf), -1, 0)]
+        while todo:
+            ids, low, high, parent, side = todo.pop()
+            if len(ids) <= size:
+                node = -len(self.triangles) - 1
+                self.triangles.append(np.sort(ids))
+                lows.append(low)
+                highs.append(high)
+            else:
+                part = centroids[ids]
+                axis = int(np.argmax(part.max(axis=0) - part.min(axis=0)))
+                half = len(ids) // 2
+                order = np.argpartition(part[:, axis], half)
+                value = float(part[order[half], axis])  # at most every lower one, at least every upper one
+                node = len(axes)
+                axes.append(axis)
+                values.append(value)
+                children.append([0, 0])
+                below, above = high.copy(), low.copy()
+                below[axis] = above[axis] = value
+                todo += [(ids[order[half:]], above, high, node, 1), (ids[order[:half]], low, below, node, 0)]
+            if parent >= 0:
+                children[parent][side] = node
+        self._axes = np.array(axes, dtype=np.int64)
+        self._values = np.array(values, dtype=np.float64)
+        self._children = np.array(children, dtype=np.int64).reshape(-1, 2)
+        self._lows, self._highs = np.array(lows), np.array(highs)
+        self._last_cell = 0
+        if len(axes) == 0:  # one chunk: no cut to descend
+            self._axes, self._values = np.zeros(1, dtype=np.int64), np.full(1, np.inf)
+            self._children = np.array([[-1, -1]])
+
+    def __len__(self) -> int:
+        return len(self.triangles)
+
+    def cells(self, points: np.ndarray) -> np.ndarray:
+        """The chunk whose cell holds each point (a cell holds its lower bounds, not its upper ones)."""
+        # Queries come in runs from one place (a curve, a patch): try the
+        # last cell asked first, and descend the tree only for the rest.
+        guess = self._last_cell
+        cells = np.full(len(points), guess, dtype=np.int64)
+        elsewhere = np.flatnonzero(~((self._lows[guess] <= points) & (points < self._highs[guess])).all(axis=1))
+        if len(elsewhere) == 0:
+            return cells
+        node = np.zeros(len(elsewhere), dtype=np.int64)
+        rows = points[elsewhere]
+        index = np.arange(len(elsewhere))
+        while True:
+            inner = np.flatnonzero(node >= 0)
+            if len(inner) == 0:
+                break
+            at = node[inner]
+            upper = rows[index[inner], self._axes[at]] >= self._values[at]
+            node[inner] = self._children[at, upper.astype(np.int64)]
+        cells[elsewhere] = -node - 1
+        self._last_cell = int(cells[elsewhere[-1]])
+        return cells
+
+    def depths(self, points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """How far inside its cell each point lies (inf for a cell unbounded all round)."""
+        return np.minimum(points - self._lows[cells], self._highs[cells] - points).min(axis=1)
 
 
 def _group_by(keys: np.ndarray):
     """``(key, positions)`` for every distinct key, positions in increasing order."""
+    if len(keys) == 0:
+        return
+    if (keys == keys[0]).all():
+        yield int(keys[0]), np.arange(len(keys))
+        return
     order = np.argsort(keys, kind="stable")
     ordered = keys[order]
     cuts = np.flatnonzero(ordered[1:] != ordered[:-1]) + 1
@@ -237,20 +311,20 @@ class _IglQueries:
     """Closest points through libigl's AABB tree.
 
     A big surface gets one tree per spatial chunk of triangles (see
-    :data:`SINGLE_STRUCTURE_MAX`).  A query first asks the chunk of its
-    nearest mesh vertex, which almost always holds the answer; then only the
-    chunks whose bounding box is nearer than that answer.  So a batch of
-    queries costs a few tree calls, not one per chunk.  Among equally near
+    :data:`SINGLE_STRUCTURE_MAX` and :class:`_SpatialChunks`).  A query asks
+    the chunk whose cell holds it; only a query that lies nearer its cell's
+    border than that answer (plus the chunks' reach) also asks the chunks
+    whose bounding box is nearer than the answer.  So a batch of queries
+    costs about one tree call per chunk it touches.  Among equally near
     triangles the first chunk asked wins; the closest point on a given
     triangle is what one tree gives.
     """
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks, vertex_tree=None) -> None:
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks: "_SpatialChunks | None") -> None:
         import igl
 
         self._points = points
         self._triangles = triangles
-        self._vertex_tree = vertex_tree
         _LIVE_IGL_QUERIES.add(self)
         if chunks is None:
             self._tree = igl.AABB()
@@ -258,18 +332,20 @@ class _IglQueries:
             self._chunks = None
             return
         self._tree = None
+        self._cells = chunks
         self._chunks = []
         lows, highs = [], []
-        self._vertex_chunk = np.zeros(len(points), dtype=np.int64)
-        for k, ids in enumerate(chunks):
-            sub = np.ascontiguousarray(triangles[ids])
-            corners = points[sub.ravel()]
-            self._vertex_chunk[sub.ravel()] = k
+        for ids in chunks.triangles:
+            # Each tree gets its own compact vertices: a chunk's queries then
+            # touch a small block of memory.
+            used, compact = np.unique(triangles[ids], return_inverse=True)
+            local_points = np.ascontiguousarray(points[used])
+            local_triangles = np.ascontiguousarray(compact.reshape(-1, 3))
             tree = igl.AABB()
-            tree.init(points, sub)  # holds the GIL, but briefly
-            self._chunks.append((ids, sub, tree))
-            lows.append(corners.min(axis=0))
-            highs.append(corners.max(axis=0))
+            tree.init(local_points, local_triangles)  # holds the GIL, but briefly
+            self._chunks.append((ids, local_points, local_triangles, tree))
+            lows.append(local_points.min(axis=0))
+            highs.append(local_points.max(axis=0))
         self._lows, self._highs = np.array(lows), np.array(highs)
 
     def closest(self, queries: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -277,38 +353,49 @@ class _IglQueries:
             squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
             return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
         n = len(queries)
-        best = np.full(n, np.inf)
-        faces = np.zeros(n, dtype=np.int64)
-        closest = np.array(queries, dtype=np.float64)
-        _, nearest = self._vertex_tree().query(queries)
-        home = self._vertex_chunk[nearest]
-        for chunk, ask in _group_by(home):
-            self._ask(chunk, ask, queries, best, faces, closest)
-        # Other chunks can only do better where their box is nearer than the
-        # answer so far (in blocks, so that the query-by-chunk table stays small).
-        block = max(1, (1 << 18) // len(self._chunks))
+        home = self._cells.cells(queries)
+        margin = self._cells.reach * (1 + 1e-9) + 1e-12 * float(np.abs(queries).max() + 1.0)
+        if (home == home[0]).all():
+            # The common case (a curve's or a patch's points): one chunk, one call.
+            ids, local_points, local_triangles, tree = self._chunks[home[0]]
+            best, found, closest = tree.squared_distance(local_points, local_triangles, queries)
+            faces = ids[found]
+        else:
+            best = np.full(n, np.inf)
+            faces = np.zeros(n, dtype=np.int64)
+            closest = np.array(queries, dtype=np.float64)
+            for chunk, ask in _group_by(home):
+                self._ask(chunk, ask, queries, best, faces, closest)
+        unsure = np.flatnonzero(self._cells.depths(queries, home) <= np.sqrt(best) * (1 + 1e-9) + margin)
+        if len(unsure) == 0:
+            return closest, faces, np.sqrt(np.maximum(best, 0.0))
+        # Near a cell's border: ask every other chunk whose box is nearer than
+        # the answer so far (in blocks, so that the query-by-chunk table stays small).
         pairs_q, pairs_c = [], []
-        for start in range(0, n, block):
-            q = queries[start:start + block, None, :]
+        block = max(1, (1 << 18) // len(self._chunks))
+        for start in range(0, len(unsure), block):
+            rows = unsure[start:start + block]
+            q = queries[rows, None, :]
             gap = np.maximum(np.maximum(self._lows[None] - q, q - self._highs[None]), 0.0)
-            near = np.einsum("qcd,qcd->qc", gap, gap) < best[start:start + block, None]
-            near[np.arange(len(near)), home[start:start + block]] = False
-            rows, cols = np.nonzero(near)
-            pairs_q.append(rows + start)
-            pairs_c.append(cols)
+            near = np.einsum("qcd,qcd->qc", gap, gap) < best[rows, None]
+            near[np.arange(len(rows)), home[rows]] = False
+            found_q, found_c = np.nonzero(near)
+            pairs_q.append(rows[found_q])
+            pairs_c.append(found_c)
         pairs_q, pairs_c = np.concatenate(pairs_q), np.concatenate(pairs_c)
         for chunk, where in _group_by(pairs_c):
             self._ask(chunk, pairs_q[where], queries, best, faces, closest)
         return closest, faces, np.sqrt(np.maximum(best, 0.0))
 
     def _ask(self, chunk, ask, queries, best, faces, closest) -> None:
-        ids, sub, tree = self._chunks[chunk]
-        squared, found, points = tree.squared_distance(self._points, sub, queries[ask])
+        ids, local_points, local_triangles, tree = self._chunks[chunk]
+        squared, found, points = tree.squared_distance(local_points, local_triangles, queries[ask])
         better = squared < best[ask]
-        ask = ask[better]
-        best[ask] = squared[better]
-        faces[ask] = ids[found[better]]
-        closest[ask] = points[better]
+        if not better.all():
+            ask, squared, found, points = ask[better], squared[better], found[better], points[better]
+        best[ask] = squared
+        faces[ask] = ids[found]
+        closest[ask] = points
 
 
 class _VtkQueries:
@@ -417,37 +504,39 @@ def watertight_ray_triangle(origins, directions, a, b, c):
 
 
 class _EmbreeRays:
-    """First hits of rays: Embree finds candidates, a double-precision watertight test decides.
+    """Rays through Embree: exact first hits for picks, nearest facing hits for projections.
 
     Embree (through ``embreex``) works in single precision, and even in its
     robust mode it lets a ray through a mesh vertex or edge slip between the
     triangles there now and then (then it reports a far-side hit or none).
-    So every ray is cast with four parallel neighbours :data:`PROBE_OFFSET`
+    So a pick is cast with four parallel neighbours :data:`PROBE_OFFSET`
     away, which land inside the triangles around such a vertex or edge; the
     triangles sharing a vertex with any triangle they hit are the candidates,
     and :func:`watertight_ray_triangle` on the ray itself, in double
-    precision, picks the nearest.  Rays are started where they enter the
-    surface's bounding box and Embree sees coordinates centred and scaled to
-    it, so that single precision is spent on the surface's own extent.
+    precision, picks the nearest.  Embree sees coordinates centred and scaled
+    to the surface's bounding box, and rays started where they enter it, so
+    that single precision is spent on the surface's own extent; a ray is
+    only given to the scenes (chunks) whose box it crosses.
     """
 
-    #: Rounds of casting on from a candidate that the exact test refused.
+    #: Rounds of casting on from a candidate that the exact test (or the facing test) refused.
     ROUNDS = 4
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks) -> None:
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, normals: np.ndarray, chunks) -> None:
         from embreex import mesh_construction, rtcore_scene
 
         self._points = points
         self._triangles = triangles
+        self._normals = normals
         low, high = points.min(axis=0), points.max(axis=0)
-        self._low, self._high = low, high
         self._centre = 0.5 * (low + high)
         diagonal = float(np.linalg.norm(high - low))
         self._scale = 0.5 * diagonal if diagonal > 0 else 1.0
         self._offset = PROBE_OFFSET * (diagonal if diagonal > 0 else 1.0)
+        self._pad = 2 * self._offset + 1e-9 * self._scale
         local = ((points - self._centre) / self._scale).astype(np.float32)
-        self._scenes = []
-        for ids in [np.arange(len(triangles))] if chunks is None else chunks:
+        self._scenes, lows, highs = [], [], []
+        for ids in [np.arange(len(triangles))] if chunks is None else chunks.triangles:
             used, compact = np.unique(triangles[ids], return_inverse=True)
             scene = rtcore_scene.EmbreeScene(robust=True)
             mesh_construction.TriangleMesh(scene, local[used], compact.reshape(-1, 3).astype(np.int32))
@@ -455,24 +544,57 @@ class _EmbreeRays:
             # thread, a chunk at a time) rather than on the first click.
             scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
             self._scenes.append((ids, scene))
+            lows.append(points[used].min(axis=0) - self._pad)
+            highs.append(points[used].max(axis=0) + self._pad)
+        self._lows, self._highs = np.array(lows), np.array(highs)
         # Triangles around each vertex, for the candidates' neighbourhoods.
         corners = triangles.ravel()
         self._ring_order = np.argsort(corners, kind="stable") // 3
         self._ring_start = np.concatenate([[0], np.cumsum(np.bincount(corners, minlength=len(points)))])
 
-    def _embree_first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Embree's nearest triangle and ray parameter for every ray (-1 and inf for none)."""
-        local_origins = ((origins - self._centre) / self._scale).astype(np.float32)
+    def _crossings(self, origins, directions, start, stop, short: bool = False) -> np.ndarray:
+        """Whether each ray's segment from ``start`` to ``stop`` may cross each scene's box, ``(n, scenes)``.
+
+        Exact by slabs; for ``short`` segments (projections) the cheaper
+        test of the segment's own bounding box, which may let a few more
+        through.
+        """
+        out = np.zeros((len(origins), len(self._scenes)), dtype=bool)
+        block = max(1, (1 << 17) // len(self._scenes))
+        for first in range(0, len(origins), block):
+            rows = slice(first, first + block)
+            if short:
+                ends = [origins[rows] + t[rows, None] * directions[rows] for t in (start, stop)]
+                low, high = np.minimum(*ends)[:, None], np.maximum(*ends)[:, None]
+                out[rows] = ((low <= self._highs[None]) & (high >= self._lows[None])).all(axis=2)
+                continue
+            with np.errstate(divide="ignore", invalid="ignore"):
+                o, inverse = origins[rows, None], 1.0 / directions[rows, None]
+                t1, t2 = (self._lows[None] - o) * inverse, (self._highs[None] - o) * inverse
+            # A ray parallel to a slab: inside it for good, or never.
+            t1, t2 = np.where(np.isnan(t1), -np.inf, t1), np.where(np.isnan(t2), np.inf, t2)
+            enter = np.minimum(t1, t2).max(axis=2)
+            leave = np.maximum(t1, t2).min(axis=2)
+            out[rows] = (enter <= leave) & (leave >= start[rows, None]) & (enter <= stop[rows, None])
+        return out
+
+    def _embree_nearest(self, origins, directions, start, stop, crossing) -> tuple[np.ndarray, np.ndarray]:
+        """Embree's nearest triangle between ``start`` and ``stop`` along each ray (-1 and inf for none)."""
+        base = origins + start[:, None] * directions
+        local_origins = ((base - self._centre) / self._scale).astype(np.float32)
         local_directions = directions.astype(np.float32)
+        length = ((stop - start) / self._scale).astype(np.float32)
         best = np.full(len(origins), np.inf)
         faces = np.full(len(origins), -1, dtype=np.int64)
-        for ids, scene in self._scenes:
-            answer = scene.run(local_origins, local_directions, output=1)
+        for k in np.flatnonzero(crossing.any(axis=0)):
+            ids, scene = self._scenes[k]
+            rows = np.flatnonzero(crossing[:, k])
+            answer = scene.run(local_origins[rows], local_directions[rows], dists=length[rows].copy(), output=1)
             found = answer["primID"] >= 0
-            t = np.where(found, answer["tfar"].astype(np.float64) * self._scale, np.inf)
-            nearer = t < best
-            best[nearer] = t[nearer]
-            faces[nearer] = ids[answer["primID"][nearer]]
+            t = np.where(found, start[rows] + answer["tfar"].astype(np.float64) * self._scale, np.inf)
+            nearer = t < best[rows]
+            best[rows[nearer]] = t[nearer]
+            faces[rows[nearer]] = ids[answer["primID"][nearer]]
         return faces, best
 
     def _ring(self, faces: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -486,43 +608,48 @@ class _EmbreeRays:
         keys = np.unique(np.repeat(owners, counts) * np.int64(len(self._triangles)) + ring)
         return keys // len(self._triangles), keys % len(self._triangles)
 
+    def _corners(self, faces: np.ndarray):
+        return tuple(self._points[self._triangles[faces, k]] for k in range(3))
+
+    def _segment_in_box(self, origins, directions, reach) -> tuple[np.ndarray, np.ndarray]:
+        """Where each ray is inside the surface's (padded) box, cut at ``reach``: ``start > stop`` for none."""
+        low, high = self._lows.min(axis=0), self._highs.max(axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inverse = 1.0 / directions
+            t1, t2 = (low - origins) * inverse, (high - origins) * inverse
+        t1, t2 = np.where(np.isnan(t1), -np.inf, t1), np.where(np.isnan(t2), np.inf, t2)
+        start = np.maximum(np.minimum(t1, t2).max(axis=1), 0.0)
+        stop = np.minimum(np.maximum(t1, t2).min(axis=1), reach)
+        return start, stop
+
     def first_hits(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The exact first hit of each ray at or beyond its origin: triangle (-1 for none) and distance."""
         n = len(origins)
         faces = np.full(n, -1, dtype=np.int64)
         distances = np.full(n, np.inf)
-        # Where each ray enters the (slightly padded) bounding box, if it does.
-        pad = 2 * self._offset + 1e-9 * self._scale
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inverse = 1.0 / directions
-            t1 = (self._low - pad - origins) * inverse
-            t2 = (self._high + pad - origins) * inverse
-        t1 = np.where(np.isnan(t1), -np.inf, t1)  # a ray parallel to a slab, inside it
-        t2 = np.where(np.isnan(t2), np.inf, t2)
-        enter = np.minimum(t1, t2).max(axis=1)
-        leave = np.maximum(t1, t2).min(axis=1)
-        todo = np.flatnonzero((enter <= leave) & (leave >= 0))
-        start = np.maximum(enter[todo], 0.0)
+        start, stop = self._segment_in_box(origins, directions, np.inf)
+        todo = np.flatnonzero(start <= stop)
+        start, stop = start[todo], stop[todo]
         # Two unit vectors across each ray, for its four neighbours.
         d = directions[todo]
         helper = np.where((np.abs(d[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
         across = np.cross(d, helper)
         across /= np.linalg.norm(across, axis=1)[:, None]
-        across = [across, np.cross(d, across)]
-        offsets = [self._offset * sign * axis for axis in across for sign in (1.0, -1.0)]
+        offsets = [self._offset * sign * axis for axis in (across, np.cross(d, across)) for sign in (1.0, -1.0)]
         for _ in range(self.ROUNDS):
             if len(todo) == 0:
                 break
             o, d = origins[todo], directions[todo]
-            base = o + start[:, None] * d
-            probe_origins = np.concatenate([base] + [base + offset for offset in offsets])
-            probe_faces, probe_t = self._embree_first(probe_origins, np.tile(d, (5, 1)))
+            crossing = np.tile(self._crossings(o, d, start - self._pad, stop + self._pad), (5, 1))
+            probe_faces, probe_t = self._embree_nearest(
+                np.concatenate([o] + [o + offset for offset in offsets]), np.tile(d, (5, 1)),
+                np.tile(start, 5), np.tile(stop + 2 * self._pad, 5), crossing)
             owners = np.tile(np.arange(len(todo)), 5)
             seen = probe_faces >= 0
             if not seen.any():
                 break
             owner, candidate = self._ring(probe_faces[seen], owners[seen])
-            t = watertight_ray_triangle(o[owner], d[owner], *(self._points[self._triangles[candidate, k]]
-                                                                for k in range(3)))
+            t = watertight_ray_triangle(o[owner], d[owner], *self._corners(candidate))
             hit = np.isfinite(t) & (t >= start[owner])
             owner, candidate, t = owner[hit], candidate[hit], t[hit]
             # The nearest hit of each ray; equal distances go to the lowest triangle id.
@@ -533,14 +660,58 @@ class _EmbreeRays:
             distances[todo[done]] = t[first]
             # A ray whose probes hit something but whose exact test refused
             # every candidate (a float32 graze): cast on from past that point.
-            retry = np.zeros(len(todo), dtype=bool)
-            retry[owners[seen]] = True
-            retry[done] = False
             nearest = np.full(len(todo), np.inf)
             np.minimum.at(nearest, owners[seen], probe_t[seen])
-            start = np.where(retry, start + nearest + pad, start)
-            keep = retry & (start <= leave[todo])
-            todo, start = todo[keep], start[keep]
+            retry = np.isfinite(nearest)
+            retry[done] = False
+            start = np.where(retry, nearest + self._pad, start)
+            keep = retry & (start <= stop)
+            todo, start, stop = todo[keep], start[keep], stop[keep]
+        return faces, distances
+
+    def nearest_facing(self, origins: np.ndarray, directions: np.ndarray, reach: np.ndarray,
+                       facing: float) -> tuple[np.ndarray, np.ndarray]:
+        """The nearest hit within ``reach`` on a triangle whose normal makes ``facing * cos`` > 0.1 with the ray.
+
+        For projections along lines rather than picks: no neighbour rays
+        (a generic line meets an edge exactly with probability zero, and
+        a miss only leaves the point to the caller's fallback); the hit
+        distance is recomputed in double precision on Embree's triangle.
+
+        Returns
+        -------
+        faces : ndarray of int
+            -1 where nothing facing lies within reach.
+        distances : ndarray
+        """
+        n = len(origins)
+        faces = np.full(n, -1, dtype=np.int64)
+        distances = np.full(n, np.inf)
+        start, stop = self._segment_in_box(origins, directions, reach)
+        todo = np.flatnonzero(start <= stop)
+        start, stop = start[todo], stop[todo]
+        for _ in range(self.ROUNDS):
+            if len(todo) == 0:
+                break
+            o, d = origins[todo], directions[todo]
+            crossing = self._crossings(o, d, start - self._pad, stop + self._pad, short=True)
+            found, t_embree = self._embree_nearest(o, d, start, stop + self._pad, crossing)
+            seen = found >= 0
+            t = np.full(len(todo), np.inf)
+            if seen.any():
+                a, b, c = self._corners(found[seen])
+                normal = np.cross(b - a, c - a)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t[seen] = ((a - o[seen]) * normal).sum(axis=1) / (d[seen] * normal).sum(axis=1)
+            facing_ok = np.zeros(len(todo), dtype=bool)
+            facing_ok[seen] = facing * (self._normals[found[seen]] * d[seen]).sum(axis=1) > 0.1
+            done = seen & facing_ok & np.isfinite(t) & (t >= 0) & (t <= reach[todo])
+            faces[todo[done]] = found[done]
+            distances[todo[done]] = t[done]
+            retry = seen & ~done
+            start = np.where(retry, t_embree + self._pad, start)
+            keep = retry & (start <= stop)
+            todo, start, stop = todo[keep], start[keep], stop[keep]
         return faces, distances
 
 
@@ -609,7 +780,6 @@ class Surface:
         self._queries = None
         self._ray_queries = None
         self._vertex_tree = None
-        self._triangle_tree = None
         self._edge_graph = None
         self._face_normals = None
         corners = points[triangles]
@@ -763,9 +933,11 @@ class Surface:
         """Build every query structure now instead of on first use.
 
         Useful before an interactive session so that the first click (ray
-        picking) and the first side traced (vertex tree and edge graph) do not
-        pay for it.  Each structure is otherwise built on the first query
-        that needs it, and only that one.
+        picking), the first side traced (vertex tree and edge graph) and the
+        first patch embedded (closest points; Embree's scenes serve
+        :meth:`project_along` too) do not pay for it: the editor calls it in
+        the thread that loads the surface.  Each structure is otherwise built on
+        the first query that needs it, and only that one.
         """
         self._ensure_queries()
         self._ensure_ray_queries()
@@ -777,7 +949,7 @@ class Surface:
             return
         if self._backend_name in ("auto", "igl"):
             try:
-                self._queries = _IglQueries(self.points, self.triangles, self._chunks, self._ensure_vertex_tree)
+                self._queries = _IglQueries(self.points, self.triangles, self._chunks)
                 return
             except ImportError:
                 if self._backend_name == "igl":
@@ -786,17 +958,15 @@ class Surface:
 
     def _ensure_ray_queries(self) -> _EmbreeRays:
         if self._ray_queries is None:
-            self._ray_queries = _EmbreeRays(self.points, self.triangles, self._chunks)
+            self._ray_queries = _EmbreeRays(self.points, self.triangles, self._face_normals, self._chunks)
         return self._ray_queries
 
     @functools.cached_property
-    def _chunks(self) -> list[np.ndarray] | None:
-        """Triangle ids of each spatial chunk of a big surface, or ``None`` below :data:`SINGLE_STRUCTURE_MAX`."""
+    def _chunks(self) -> "_SpatialChunks | None":
+        """The spatial chunks of a big surface's search structures, or ``None`` below :data:`SINGLE_STRUCTURE_MAX`."""
         if self.n_triangles <= SINGLE_STRUCTURE_MAX:
             return None
-        t = self.triangles
-        centroids = self.points[t[:, 0]] + self.points[t[:, 1]] + self.points[t[:, 2]]
-        return _spatial_chunks(centroids, CHUNK_TRIANGLES)
+        return _SpatialChunks(self.points, self.triangles, CHUNK_TRIANGLES)
 
     def _ensure_vertex_tree(self) -> cKDTree:
         if self._vertex_tree is None:
@@ -845,15 +1015,6 @@ class Surface:
         answer = self.closest_points(queries)
         return answer.points, answer.triangles
 
-    def _ensure_triangle_tree(self):
-        """KD-tree of triangle centroids and the largest centroid-to-corner distance."""
-        if self._triangle_tree is None:
-            corners = self.points[self.triangles]
-            centroids = corners.mean(axis=1)
-            reach = float(np.linalg.norm(corners - centroids[:, None], axis=2).max())
-            self._triangle_tree = (cKDTree(centroids), reach)
-        return self._triangle_tree
-
     def project_along(self, queries, directions, max_distance) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Move points onto the surface along given lines instead of to the closest point.
 
@@ -862,7 +1023,8 @@ class Surface:
         direction (the triangle's normal and the direction make an angle under
         about 84 degrees), no farther than ``max_distance``.  Near a crease
         this spreads points over both faces where closest points would pile
-        them up on the crease.
+        them up on the crease.  Cast through Embree's ray scenes, so its
+        cost does not grow with the distance or the mesh's density.
 
         Parameters
         ----------
@@ -897,51 +1059,35 @@ class Surface:
             directions = directions / np.where(largest > 0, largest, 1.0)[:, None]
         lengths = np.linalg.norm(directions, axis=1)
         unit = directions / np.where(lengths > 0, lengths, 1.0)[:, None]
-        reach = np.where(lengths > 0, reach, 0.0)
         points, triangles = queries.copy(), np.full(n, -1, dtype=np.int64)
         if n == 0:
             return points, triangles, np.zeros(0, dtype=bool)
-        tree, triangle_reach = self._ensure_triangle_tree()
-        candidates = tree.query_ball_point(queries, reach + triangle_reach)
-        counts = np.fromiter((len(c) for c in candidates), dtype=np.int64, count=n)
-        if counts.sum() == 0:
-            return points, triangles, np.zeros(n, dtype=bool)
-        faces = np.fromiter((f for c in candidates for f in c), dtype=np.int64, count=int(counts.sum()))
-        owners = np.repeat(np.arange(n), counts)
-        d = unit[owners]
-        facing = (self._face_normals[faces] * d).sum(axis=1) > 0.1
-        faces, owners, d = faces[facing], owners[facing], d[facing]
-        # Moeller-Trumbore, on the whole line through the query.
-        a, b, c = (self.points[self.triangles[faces, k]] for k in range(3))
-        e1, e2 = b - a, c - a
-        p = np.cross(d, e2)
-        det = (e1 * p).sum(axis=1)
-        ok = np.abs(det) > 1e-300
-        inverse = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        s = queries[owners] - a
-        u = (s * p).sum(axis=1) * inverse
-        q = np.cross(s, e1)
-        v = (d * q).sum(axis=1) * inverse
-        t = (e2 * q).sum(axis=1) * inverse
-        tolerance = 1e-9
-        hit = ok & (u >= -tolerance) & (v >= -tolerance) & (u + v <= 1 + tolerance) & (np.abs(t) <= reach[owners])
-        if not hit.any():
-            return points, triangles, np.zeros(n, dtype=bool)
-        faces, owners, u, v, t = faces[hit], owners[hit], u[hit], v[hit], t[hit]
-        # Nearest hit of every query along its line.
-        order = np.lexsort((np.abs(t), owners))
-        first = order[np.r_[True, owners[order][1:] != owners[order][:-1]]]
-        owner, face = owners[first], faces[first]
-        u, v = np.clip(u[first], 0.0, 1.0), np.clip(v[first], 0.0, 1.0)
-        total = u + v
-        scale = np.where(total > 1.0, 1.0 / np.where(total > 1.0, total, 1.0), 1.0)
-        u, v = u * scale, v * scale
-        corners = self.points[self.triangles[face]]
-        points[owner] = corners[:, 0] + u[:, None] * (corners[:, 1] - corners[:, 0]) \
-            + v[:, None] * (corners[:, 2] - corners[:, 0])
-        triangles[owner] = face
+        # Both ways along the line; the nearer hit wins (forward on a tie).
+        rays = self._ensure_ray_queries()
+        moving = np.flatnonzero(lengths > 0)
+        ahead, ahead_t = rays.nearest_facing(queries[moving], unit[moving], reach[moving], 1.0)
+        behind, behind_t = rays.nearest_facing(queries[moving], -unit[moving], reach[moving], -1.0)
+        back = behind_t < ahead_t
+        face = np.where(back, behind, ahead)
+        hit = face >= 0
+        owner, face = moving[hit], face[hit]
+        t = np.where(back, -behind_t, ahead_t)[hit]
         found = np.zeros(n, dtype=bool)
         found[owner] = True
+        # The hit point in its triangle's own coordinates, kept inside it.
+        a, b, c = (self.points[self.triangles[face, k]] for k in range(3))
+        e1, e2 = b - a, c - a
+        hit = queries[owner] + t[:, None] * unit[owner]
+        gram = np.stack([np.stack([(e1 * e1).sum(1), (e1 * e2).sum(1)], 1),
+                         np.stack([(e1 * e2).sum(1), (e2 * e2).sum(1)], 1)], 1)
+        rhs = np.stack([((hit - a) * e1).sum(1), ((hit - a) * e2).sum(1)], 1)
+        uv = np.linalg.solve(gram, rhs[..., None])[..., 0] if len(face) else np.zeros((0, 2))
+        u, v = np.clip(uv[:, 0], 0.0, 1.0), np.clip(uv[:, 1], 0.0, 1.0)
+        total = u + v
+        shrink = np.where(total > 1.0, 1.0 / np.where(total > 1.0, total, 1.0), 1.0)
+        u, v = u * shrink, v * shrink
+        points[owner] = a + u[:, None] * e1 + v[:, None] * e2
+        triangles[owner] = face
         return points, triangles, found
 
     def ray_pick(self, origins, directions) -> RayHits:
@@ -1054,7 +1200,19 @@ class Surface:
         inside = (np.linalg.norm(near - pa, axis=1) + np.linalg.norm(near - pb, axis=1)
                   <= reach * (1 + 1e-12) + 1e-12 * self.diagonal)
         vertices = np.union1d(ball[inside], [a, b])
-        graph = self.edge_graph[vertices][:, vertices].tocsr()
+        # The rows of the selected vertices, keeping the edges to selected
+        # vertices (by hand: scipy's column indexing costs ten times more).
+        whole = self.edge_graph
+        starts = whole.indptr[vertices]
+        counts = whole.indptr[vertices + 1] - starts
+        entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        neighbours = whole.indices[entries]
+        local = np.minimum(np.searchsorted(vertices, neighbours), len(vertices) - 1)
+        keep = vertices[local] == neighbours
+        rows = np.repeat(np.arange(len(vertices)), counts)[keep]
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=len(vertices)))])
+        graph = scipy.sparse.csr_matrix((whole.data[entries[keep]], local[keep], indptr),
+                                        shape=(len(vertices), len(vertices)))
         return graph, vertices
 
     def _vertex_id(self, value) -> int:

@@ -49,7 +49,12 @@ def test_closest_points_through_chunked_trees_agree_with_one_tree(surfaces, monk
     rng = np.random.default_rng(3)
     near = one.points[rng.integers(0, one.n_points, 500)] + rng.normal(0, 0.002, (500, 3))
     far = one.bounds.mean(axis=0) + rng.normal(0, 0.2, (50, 3))
-    for queries in (near, far):
+    # A point deep inside one chunk's cell: no other chunk is asked at all.
+    centroids = one.points[one.triangles[chunked._chunks.triangles[0]]].mean(axis=1)
+    depths = chunked._chunks.depths(centroids, chunked._chunks.cells(centroids))
+    inside = centroids[[depths.argmax()]]
+    assert depths.max() > chunked._chunks.reach
+    for queries in (near, far, inside):
         a, b = one.closest_points(queries), chunked.closest_points(queries)
         assert np.array_equal(a.distances, b.distances)
         same = a.triangles == b.triangles
@@ -262,3 +267,73 @@ def test_a_surface_file_is_named_by_a_path():
 def test_edge_graph_near_refuses_bad_arguments(surfaces, a, b, reach, message):
     with pytest.raises(SurfaceError, match=message):
         surfaces["spot"].edge_graph_near(a, b, reach)
+
+
+def _brute_force_along(surface, query, direction, reach):
+    """Nearest facing hit along the whole line (either way) within reach, by testing every triangle."""
+    a, b, c = (surface.points[surface.triangles[:, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = ((a - query) * normal).sum(axis=1) / (normal @ direction)
+    point = query + t[:, None] * direction
+    inside = np.ones(len(a), dtype=bool)
+    for p, q in ((a, b), (b, c), (c, a)):
+        inside &= (np.cross(q - p, point - p) * normal).sum(axis=1) >= -1e-12 * (normal ** 2).sum(axis=1)
+    facing = surface.face_normals @ direction > 0.1
+    usable = inside & facing & np.isfinite(t) & (np.abs(t) <= reach)
+    return np.abs(t[usable]).min() if usable.any() else np.inf
+
+
+@pytest.mark.parametrize("name", ["spot", "fandisk", "bunny"])
+def test_project_along_finds_the_nearest_facing_hit_either_way(surfaces, name):
+    surface = surfaces[name]
+    rng = np.random.default_rng(8)
+    on = surface.points[rng.integers(0, surface.n_points, 60)]
+    queries = on + rng.normal(scale=0.02 * surface.diagonal, size=on.shape)
+    directions = rng.normal(size=on.shape)
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    reach = 0.05 * surface.diagonal
+    points, triangles, found = surface.project_along(queries, directions, reach)
+    for i in range(len(queries)):
+        expected = _brute_force_along(surface, queries[i], directions[i], reach)
+        if not np.isfinite(expected):
+            assert not found[i] and triangles[i] == -1 and np.array_equal(points[i], queries[i])
+            continue
+        assert found[i]
+        assert abs(np.linalg.norm(points[i] - queries[i]) - expected) < 1e-9 * surface.diagonal
+        assert surface.face_normals[triangles[i]] @ directions[i] > 0.1
+        assert surface.closest_points(points[i]).distances[0] < 1e-12 * surface.diagonal
+
+
+def test_project_along_stays_on_the_near_wall_of_a_thin_shell():
+    # Two parallel sheets 1% of the size apart: a point just above the top
+    # sheet, looking down, lands on it and never on the one below.
+    import pyvista as pv
+
+    top = pv.Plane(i_resolution=30, j_resolution=30).triangulate()
+    bottom = top.copy().translate((0, 0, -0.01))
+    both = (top + bottom).clean()
+    sheets = Surface(np.asarray(both.points, dtype=np.float64), np.asarray(both.faces).reshape(-1, 4)[:, 1:])
+    rng = np.random.default_rng(2)
+    queries = np.column_stack([rng.uniform(-0.4, 0.4, (50, 2)), np.full(50, 0.002)])
+    points, _, found = sheets.project_along(queries, [[0.0, 0.0, 1.0]] * 50, 0.1)
+    assert found.all() and np.allclose(points[:, 2], 0.0, atol=1e-15)
+
+
+def test_project_along_with_zero_directions_or_reach_finds_nothing(surfaces):
+    spot = surfaces["spot"]
+    q = spot.points[:3] + 0.01
+    points, triangles, found = spot.project_along(q, np.zeros((3, 3)), 1.0)
+    assert not found.any() and (triangles == -1).all() and np.array_equal(points, q)
+    _, _, found = spot.project_along(q, [[0.0, 0.0, 1.0]] * 3, 0.0)
+    assert not found.any()
+
+
+def test_edge_graph_near_is_the_edge_graph_restricted_to_the_ellipsoid(surfaces):
+    bunny = surfaces["bunny"]
+    rng = np.random.default_rng(6)
+    for _ in range(30):
+        a, b = (int(v) for v in rng.integers(0, bunny.n_points, 2))
+        graph, vertices = bunny.edge_graph_near(a, b, rng.uniform(0.0, 0.05))
+        expected = bunny.edge_graph[vertices][:, vertices]
+        assert graph.shape == expected.shape and (graph != expected).nnz == 0
