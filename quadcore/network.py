@@ -28,6 +28,7 @@ import json
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from collections.abc import Mapping
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
@@ -35,9 +36,11 @@ import numpy as np
 from .curves import CurveError, curve_length, sample_curve, trace_curve
 from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_patch
 from .parity import minimal_parity_fix, odd_patches
+from .patch import MAX_FACES
+from .surface import MAX_COORDINATE, Surface
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
-           "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS"]
+           "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE", "MAX_SIDE_COUNT"]
 
 #: Distinct patch topologies whose precomputation is kept.
 TOPOLOGY_CACHE_SIZE = 512
@@ -47,6 +50,17 @@ TOPOLOGY_CACHE_SIZE = 512
 #: rather than replaced by its closest point; see ``PatchNetwork._on_surface``.
 ON_SURFACE_TOLERANCE = 1e-12
 
+
+#: How far from the surface a point given for a corner may be, relative to
+#: the surface's bounding-box diagonal: nearer points are moved to their
+#: closest surface point, farther ones refused (a point 2% of the model's
+#: size away is most likely in other units or meant for another model).
+MAX_CORNER_DISTANCE = 0.02
+
+#: Most edges a side may have: quadcore.MAX_FACES, since a patch with a side
+#: of n edges has at least n - 1 quads.  A count beyond any patch's reach
+#: would otherwise allocate its samples (10**9 edges: 7.45 GiB per array).
+MAX_SIDE_COUNT = MAX_FACES
 
 #: Most smoothing rounds a network takes (the default is 2). Each round smooths
 #: and projects every vertex onto the surface, the costliest step of an update,
@@ -298,6 +312,27 @@ def _freeze_controls(controls: dict) -> str:
     return json.dumps(controls, sort_keys=True, default=str)
 
 
+def _shown(value, limit: int = 60) -> str:
+    """A short repr for an error message (a 400-digit count is named by its size)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
+        return f"a number of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def _checked_controls(controls) -> dict:
+    """Pattern controls as a new dict, or NetworkError saying what a control must be."""
+    if controls is None:
+        return {}
+    if not isinstance(controls, Mapping):
+        raise NetworkError(f"pattern controls are a dict of control names to whole numbers "
+                           f"(e.g. {{'pX_left': 1}}), got {_shown(controls)}")
+    for name in controls:
+        if not isinstance(name, str):
+            raise NetworkError(f"pattern control names are text (e.g. 'pX_left'), got {_shown(name)}")
+    return dict(controls)
+
+
 class PatchNetwork:
     """Corners, sides and patches on one surface, and the quads they produce.
 
@@ -306,7 +341,8 @@ class PatchNetwork:
     surface : quadcore.surface.Surface
     target_edge_length : float, optional
         Length of quad edges that default counts aim at; by default 1/40 of
-        the surface's bounding box diagonal.
+        the surface's bounding box diagonal, and at least the diagonal over
+        :data:`MAX_SIDE_COUNT`.
     smoothing_rounds : int
         Smoothing-then-projection rounds of the embedding, 0 to
         :data:`MAX_SMOOTHING_ROUNDS`.
@@ -319,6 +355,9 @@ class PatchNetwork:
 
     def __init__(self, surface, *, target_edge_length: float | None = None,
                  smoothing_rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> None:
+        if not isinstance(surface, Surface):
+            raise NetworkError(f"a patch network lives on a quadcore.Surface (Surface.load(path)), "
+                               f"got {_shown(surface)}")
         self.surface = surface
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
@@ -327,7 +366,13 @@ class PatchNetwork:
         except (TypeError, ValueError, OverflowError):
             length = math.nan
         if isinstance(target_edge_length, (bool, str)) or not (math.isfinite(length) and length > 0):
-            raise NetworkError(f"the target edge length must be a positive number, got {target_edge_length!r}")
+            raise NetworkError(f"the target edge length must be a positive number, got {_shown(target_edge_length)}")
+        shortest = surface.diagonal / MAX_SIDE_COUNT
+        if length < shortest:
+            raise NetworkError(
+                f"the target edge length {length:g} would give sides of more than {MAX_SIDE_COUNT:,} edges "
+                f"(quadcore.network.MAX_SIDE_COUNT) on this surface: use at least {shortest:.3g}, "
+                f"its diagonal over {MAX_SIDE_COUNT:,}")
         if (
             isinstance(smoothing_rounds, bool)
             or not isinstance(smoothing_rounds, (int, np.integer))
@@ -400,10 +445,13 @@ class PatchNetwork:
 
     @staticmethod
     def _lookup(table, key, kind):
+        # A bool or a float would find the item of the equal whole number.
+        if isinstance(key, (bool, np.bool_)) or not isinstance(key, (int, np.integer)):
+            raise NetworkError(f"{kind} ids are whole numbers, got {_shown(key)}")
         try:
             return table[key]
-        except (KeyError, TypeError):
-            raise NetworkError(f"there is no {kind} {key!r}") from None
+        except KeyError:
+            raise NetworkError(f"there is no {kind} {_shown(key)}") from None
 
     # -------------------------------------------------------------- listeners
     def subscribe(self, listener: Callable[[NetworkChange], None]) -> Callable[[], None]:
@@ -456,7 +504,9 @@ class PatchNetwork:
     def add_corner(self, point) -> int:
         """Add a corner at the surface point closest to ``point``.
 
-        A point already on the surface (to rounding) is kept exactly.
+        A point already on the surface (to rounding) is kept exactly.  A
+        point farther from the surface than :data:`MAX_CORNER_DISTANCE` times
+        its diagonal is refused.
 
         Returns
         -------
@@ -477,17 +527,31 @@ class PatchNetwork:
         than rounding, :data:`ON_SURFACE_TOLERANCE` relative to the surface's
         size and the point's magnitude) is kept exactly as given: projecting
         is not idempotent to the last bit, and re-placing a corner where it
-        was (undo, redo) must give back exactly the same corner.
+        was (undo, redo) must give back exactly the same corner.  A point
+        farther than :data:`MAX_CORNER_DISTANCE` times the diagonal is
+        refused rather than snapped to wherever is closest.
         """
+        given = point
         try:
             point = np.asarray(point, dtype=np.float64)
         except (TypeError, ValueError, OverflowError):
-            raise NetworkError(f"a corner needs a finite 3D point, got {point!r}") from None
+            raise NetworkError(f"a corner needs a finite 3D point, got {_shown(given)}") from None
         if point.shape != (3,) or not np.isfinite(point).all():
-            raise NetworkError(f"a corner needs a finite 3D point, got {point!r}")
+            raise NetworkError(f"a corner needs a finite 3D point, got {_shown(given)}")
+        if np.abs(point).max() > MAX_COORDINATE:
+            raise NetworkError(f"a corner's coordinates must be within {MAX_COORDINATE:g} "
+                               f"(quadcore.surface.MAX_COORDINATE), got {_shown(given)}")
         answer = self.surface.closest_points(point)
+        distance = float(answer.distances[0])
+        limit = MAX_CORNER_DISTANCE * self.surface.diagonal
+        if distance > limit:
+            raise NetworkError(
+                f"the point {_shown(point.tolist())} is {distance:.3g} from the surface, farther than the "
+                f"{limit:.3g} a corner may be ({MAX_CORNER_DISTANCE:.0%} of the surface's size, "
+                "quadcore.network.MAX_CORNER_DISTANCE): place corners on the surface, for example with "
+                "Surface.project or Surface.ray_pick")
         scale = max(self.surface.diagonal, float(np.abs(point).max()))
-        if answer.distances[0] <= ON_SURFACE_TOLERANCE * scale:
+        if distance <= ON_SURFACE_TOLERANCE * scale:
             return point.copy(), int(answer.triangles[0])
         return answer.points[0].copy(), int(answer.triangles[0])
 
@@ -496,6 +560,8 @@ class PatchNetwork:
 
         A point already on the surface (to rounding) is kept exactly, so
         moving a corner back to a position it had restores it bit for bit.
+        A point farther from the surface than :data:`MAX_CORNER_DISTANCE`
+        times its diagonal is refused, and the corner stays.
 
         Its sides are traced again (counts kept) and their patches regenerated.
         """
@@ -529,8 +595,14 @@ class PatchNetwork:
             raise NetworkError(str(error)) from error
 
     def default_count(self, length: float) -> int:
-        """Edge count giving edges closest to the target edge length (at least 1)."""
-        return max(1, int(round(length / self.target_edge_length)))
+        """Edge count giving edges closest to the target edge length (1 to :data:`MAX_SIDE_COUNT`)."""
+        try:
+            length = float(length)
+        except (TypeError, ValueError, OverflowError):
+            length = math.nan
+        if not (math.isfinite(length) and length >= 0):
+            raise NetworkError(f"a side length is a finite number of at least 0, got {_shown(length)}")
+        return min(MAX_SIDE_COUNT, max(1, int(round(length / self.target_edge_length))))
 
     def add_side(self, start: int, end: int, count: int | None = None) -> int:
         """Join two corners with a side.
@@ -568,8 +640,12 @@ class PatchNetwork:
 
     @staticmethod
     def _check_count(count) -> int:
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-            raise NetworkError(f"an edge count is a whole number of at least 1, got {count!r}")
+        if isinstance(count, (bool, np.bool_)) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise NetworkError(f"an edge count is a whole number of at least 1, got {_shown(count)}")
+        if count > MAX_SIDE_COUNT:
+            raise NetworkError(
+                f"an edge count is at most {MAX_SIDE_COUNT:,} (quadcore.network.MAX_SIDE_COUNT: a patch with a "
+                f"longer side has more than quadcore.MAX_FACES quads), got {_shown(count)}; use fewer edges")
         return int(count)
 
     def set_count(self, side_id: int, count: int) -> None:
@@ -583,6 +659,8 @@ class PatchNetwork:
 
     def set_counts(self, counts: dict) -> None:
         """Set several counts at once (one change event)."""
+        if not isinstance(counts, Mapping):
+            raise NetworkError(f"counts are a dict of side ids to edge counts, got {_shown(counts)}")
         for side_id, count in counts.items():
             self.side(side_id)
             self._check_count(count)
@@ -644,9 +722,18 @@ class PatchNetwork:
         -------
         int
             The new patch's id.
+
+        Raises
+        ------
+        NetworkError
+            If ``side_ids`` is not a list of 3 or 4 existing side ids forming
+            a loop that fits beside the patches already there, or ``controls``
+            is not a dict of control names; the network is unchanged.
         """
-        side_ids = [int(s) for s in side_ids]
+        if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
+            raise NetworkError(f"a patch is made of a list of 3 or 4 side ids, got {_shown(side_ids)}")
         sides = [self.side(s) for s in side_ids]
+        side_ids = [s.id for s in sides]
         if len(sides) not in (3, 4):
             raise NetworkError(f"a patch has 3 or 4 sides, got {len(sides)}")
         if len(set(side_ids)) != len(side_ids):
@@ -671,7 +758,7 @@ class PatchNetwork:
                     raise NetworkError(
                         f"the patch would overlap patch {other} along side {s}: neighbouring "
                         "patches must lie on opposite sides of a side")
-        controls = dict(controls or {})
+        controls = _checked_controls(controls)
         _freeze_controls(controls)
         changed_counts = {}
         if make_even and sum(s.count for s in sides) % 2:
@@ -728,7 +815,7 @@ class PatchNetwork:
     def set_controls(self, patch_id: int, controls: dict) -> None:
         """Replace a patch's pattern controls; regenerates only that patch."""
         patch = self.patch(patch_id)
-        controls = dict(controls)
+        controls = _checked_controls(controls)
         _freeze_controls(controls)
         patch.controls = controls
         self._stale.add(patch_id)
