@@ -2,9 +2,17 @@
 
 A session file records the surface (its path, relative to the session file
 when possible, and the SHA-256 of its bytes), the network settings, and every
-corner, side and patch with its id, count and pattern controls.  Side curves
-are not stored: they are traced again from the corners, deterministically, so
-a loaded network produces exactly the quads of the saved one.
+corner, side and patch with its id, count and pattern controls.
+
+Version 2 (written since) also stores every side's curve, so opening a
+session does not trace the sides again (tracing is most of building a
+network); JSON floats round-trip exactly, so a loaded network produces
+bit for bit the quads of the saved one.  A stored curve is checked before
+use: finite, on the surface and ending at its corners, each within
+:data:`ON_SURFACE_TOLERANCE` of the surface's diagonal.  Version 1 files
+(no curves) still open: their sides are traced from the corners, as when
+they were written.  The file holds one record per line (corners, sides,
+patches), so that it stays readable and diffs well.
 
 Writing is atomic (:func:`quadcore.export.atomic_write_bytes`).  Loading
 validates everything before building anything: a malformed, truncated,
@@ -22,13 +30,27 @@ import numpy as np
 
 from .curves import curve_length
 from .export import atomic_write_bytes
-from .network import Corner, NetworkError, Patch, PatchNetwork, Side, _freeze_controls
-from .surface import Surface, SurfaceError, file_sha256
+from .network import MAX_SIDE_COUNT, Corner, NetworkError, Patch, PatchNetwork, Side, _freeze_controls
+from .surface import MAX_COORDINATE, Surface, SurfaceError, file_sha256
 
-__all__ = ["SessionError", "save_session", "load_session", "SESSION_FORMAT", "SESSION_VERSION"]
+__all__ = ["SessionError", "save_session", "load_session", "SESSION_FORMAT", "SESSION_VERSION",
+           "READABLE_VERSIONS"]
 
 SESSION_FORMAT = "quadfill-session"
-SESSION_VERSION = 1
+#: The version written: 2 stores side curves.
+SESSION_VERSION = 2
+#: The versions read: 1 (sides traced again on opening) and 2.
+READABLE_VERSIONS = (1, 2)
+
+#: How far a stored corner or curve sample may lie from the surface (and a
+#: curve's ends from its corners), relative to the surface's diagonal.
+ON_SURFACE_TOLERANCE = 1e-6
+
+#: Most samples a stored side curve may have (traced ones have at most 128).
+MAX_CURVE_SAMPLES = 1 << 20
+
+#: Ids are kept below this, so that they fit the int64 arrays meshes carry them in.
+MAX_ID = 2**63
 
 
 class SessionError(ValueError):
@@ -46,6 +68,8 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         Where the session will be written; the surface path is stored
         relative to its folder when it can be.
     """
+    if not isinstance(network, PatchNetwork):
+        raise SessionError(f"a session saves a PatchNetwork, got {type(network).__name__}")
     surface = network.surface
     if surface.path is None or surface.content_hash is None:
         raise SessionError("the network's surface was not loaded from a file, so a session cannot refer to it")
@@ -64,28 +88,63 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         "next_ids": dict(network._next_id),
         "corners": [{"id": c.id, "position": [float(x) for x in c.position], "triangle": int(c.triangle)}
                     for c in network._corners.values()],
-        "sides": [{"id": s.id, "corners": [int(c) for c in s.corners], "count": int(s.count)}
+        "sides": [{"id": s.id, "corners": [int(c) for c in s.corners], "count": int(s.count),
+                   "curve": np.asarray(s.curve, dtype=np.float64).tolist()}
                   for s in network._sides.values()],
         "patches": [{"id": p.id, "sides": [int(x) for x in p.sides], "forward": [bool(f) for f in p.forward], "controls": p.controls}
                     for p in network._patches.values()],
     }
 
 
-def save_session(network: PatchNetwork, path: str | os.PathLike) -> None:
-    """Write the network to a session file, atomically.
+def session_text(data: dict) -> str:
+    """A session dictionary as the text of a session file: one line per setting and per record.
+
+    Floats are written as Python's shortest repr, which reads back to the
+    same bits.
 
     Raises
     ------
     SessionError
-        If the network cannot be written (its surface has no file, or a
-        pattern control is not JSON data); the file on disk is untouched.
+        If a value is not JSON data (a pattern control, say) or not finite.
     """
-    data = session_dict(network, path)
+    def dump(value) -> str:
+        return json.dumps(value, separators=(",", ":"), allow_nan=False)
+
     try:
-        text = json.dumps(data, indent=1, allow_nan=False)
+        lines = []
+        for key, value in data.items():
+            if isinstance(value, list) and value:
+                records = ",\n  ".join(dump(record) for record in value)
+                lines.append(f" {dump(key)}: [\n  {records}\n ]")
+            else:
+                lines.append(f" {dump(key)}: {dump(value)}")
     except (TypeError, ValueError) as error:
         raise SessionError(f"the network cannot be saved as JSON: {error}") from error
-    atomic_write_bytes(path, text.encode("utf-8"))
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
+def save_session(network: PatchNetwork, path: str | os.PathLike) -> None:
+    """Write the network to a session file (version :data:`SESSION_VERSION`), atomically.
+
+    Raises
+    ------
+    SessionError
+        If the network cannot be written (its surface has no file, a
+        pattern control is not JSON data, the folder does not exist or the
+        file cannot be written); the file on disk is untouched.
+    """
+    try:
+        path = Path(path)
+    except TypeError:
+        raise SessionError(f"a session file is named by a path, got {path!r}") from None
+    text = session_text(session_dict(network, path))
+    if not path.parent.is_dir():
+        raise SessionError(f"cannot save the session to {str(path)!r}: the folder {str(path.parent)!r} does not "
+                           "exist; create it or choose another folder")
+    try:
+        atomic_write_bytes(path, text.encode("utf-8"))
+    except OSError as error:
+        raise SessionError(f"cannot write the session {str(path)!r}: {error.strerror or error}") from error
 
 
 # ------------------------------------------------------------------ loading
@@ -113,10 +172,13 @@ def _describe(kinds) -> str:
     return " or ".join(names.get(k, k.__name__) for k in kinds)
 
 
-def _whole(table, key, where, minimum=None) -> int:
+def _whole(table, key, where, minimum=None, maximum=None, limit_name=None) -> int:
     value = _field(table, key, int, where)
     if minimum is not None and value < minimum:
         _fail(f"{where}: {key!r} must be at least {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        shown = value if value < 10**15 else f"a number of {len(str(value))} digits"
+        _fail(f"{where}: {key!r} must be at most {limit_name or maximum}, got {shown}")
     return value
 
 
@@ -136,8 +198,9 @@ def _parse(text: bytes, source: str) -> dict:
     if data.get("format") != SESSION_FORMAT:
         _fail(f"{source} is not a quadfill session (format is {data.get('format')!r})")
     version = data.get("version")
-    if version != SESSION_VERSION or isinstance(version, bool):
-        _fail(f"{source} has session version {version!r}; this quadfill reads version {SESSION_VERSION}")
+    if version not in READABLE_VERSIONS or isinstance(version, bool):
+        readable = " and ".join(str(v) for v in READABLE_VERSIONS)
+        _fail(f"{source} has session version {version!r}; this quadfill reads versions {readable}")
     return data
 
 
@@ -146,11 +209,50 @@ def _records(data: dict, key: str, label: str):
     seen = set()
     for k, record in enumerate(_field(data, key, list, "the session")):
         where = f"{label} #{k}"
-        record_id = _whole(record, "id", where, minimum=0)
+        record_id = _whole(record, "id", where, minimum=0, maximum=MAX_ID - 1, limit_name="2**63 - 1 (below 2**63)")
         if record_id in seen:
             _fail(f"{where}: id {record_id} appears twice")
         seen.add(record_id)
         yield where, record_id, record
+
+
+def _curve(record: dict, where: str) -> np.ndarray:
+    """A side record's stored curve as an ``(m, 3)`` array: its shape and numbers checked, not its geometry."""
+    curve = _field(record, "curve", list, where)
+    if not 2 <= len(curve) <= MAX_CURVE_SAMPLES:
+        _fail(f"{where}: 'curve' must have 2 to {MAX_CURVE_SAMPLES:,} points, got {len(curve)}")
+    try:
+        values = np.array(curve)
+    except (ValueError, OverflowError):  # ragged, or an integer beyond any float
+        values = None
+    if values is None or values.shape != (len(curve), 3) or values.dtype.kind not in "if":
+        _fail(f"{where}: 'curve' must be a list of points of three numbers each")
+    if values.dtype.kind == "i" or not all(type(x) is float for point in curve for x in point):
+        # true/false and whole numbers pass numpy's conversion; a written curve holds floats only.
+        _fail(f"{where}: 'curve' must hold decimal numbers only (the file was edited or damaged)")
+    values = values.astype(np.float64)
+    if not np.isfinite(values).all() or np.abs(values).max() > MAX_COORDINATE:
+        _fail(f"{where}: 'curve' must be finite, within {MAX_COORDINATE:g}")
+    return values
+
+
+def _check_curves(sides: dict, corners: dict, surface: Surface, tolerance: float) -> None:
+    """Refuse stored curves that leave the surface or do not end at their corners."""
+    if not sides:
+        return
+    wheres = {}
+    for side_id, (ends, _, curve) in sides.items():
+        start, end = corners[ends[0]].position, corners[ends[1]].position
+        if np.linalg.norm(curve[0] - start) > tolerance or np.linalg.norm(curve[-1] - end) > tolerance:
+            _fail(f"side {side_id}: its curve does not run from corner {ends[0]} to corner {ends[1]}")
+        wheres[side_id] = len(curve)
+    samples = np.concatenate([curve for _, _, curve in sides.values()])
+    off = surface.closest_points(samples).distances > tolerance
+    if off.any():
+        owner = np.repeat(list(sides), list(wheres.values()))
+        _fail(f"side {int(owner[off][0])}: its curve leaves the surface (by "
+              f"{surface.closest_points(samples[off][:1]).distances[0]:.3g}, more than {tolerance:.3g}): "
+              "the session does not belong to this surface")
 
 
 def _resolve_surface(data: dict, session_path: Path, surface: Surface | None) -> Surface:
@@ -184,14 +286,20 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     SessionError
         On any inconsistency; nothing outside the new network is touched.
     """
+    version = _field(data, "version", int, "the session")
+    if version not in READABLE_VERSIONS:
+        _fail(f"the session has version {version}; this quadfill reads versions "
+              + " and ".join(str(v) for v in READABLE_VERSIONS))
     # Types here, for messages that name the field; values are PatchNetwork's to check.
+    # (Settings a later version adds are read here too, with the value a
+    # version-1 file means when it has none.)
     target = _field(data, "target_edge_length", (int, float), "the session")
     rounds = _whole(data, "smoothing_rounds", "the session")
     try:
         network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds)
     except NetworkError as error:
         _fail(f"the session's settings cannot be used: {error}")
-    tolerance = 1e-6 * surface.diagonal
+    tolerance = ON_SURFACE_TOLERANCE * surface.diagonal
 
     corners = {}
     for where, corner_id, record in _records(data, "corners", "corner"):
@@ -205,23 +313,37 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             _fail(f"{where}: 'position' must be finite")
         if not np.isfinite(position).all():
             _fail(f"{where}: 'position' must be finite")
+        if np.abs(position).max() > MAX_COORDINATE:
+            _fail(f"{where}: 'position' must be within {MAX_COORDINATE:g} (quadcore.surface.MAX_COORDINATE)")
         triangle = _whole(record, "triangle", where, minimum=0)
         if triangle >= surface.n_triangles:
             _fail(f"{where}: triangle {triangle} does not exist on the surface")
-        if surface.closest_points(position).distances[0] > tolerance:
+        corners[corner_id] = (where, Corner(corner_id, position, triangle))
+    if corners:
+        positions = np.array([corner.position for _, corner in corners.values()])
+        off = np.flatnonzero(surface.closest_points(positions).distances > tolerance)
+        if len(off):
+            where = list(corners.values())[off[0]][0]
             _fail(f"{where} is not on the surface: the session does not belong to this surface")
-        corners[corner_id] = Corner(corner_id, position, triangle)
+    corners = {corner_id: corner for corner_id, (_, corner) in corners.items()}
 
     sides = {}
+    joined = set()
     for where, side_id, record in _records(data, "sides", "side"):
         ends = _field(record, "corners", list, where)
         if len(ends) != 2 or not all(isinstance(c, int) and not isinstance(c, bool) for c in ends):
             _fail(f"{where}: 'corners' must be two corner ids")
         if ends[0] == ends[1] or any(c not in corners for c in ends):
             _fail(f"{where}: 'corners' must name two different existing corners, got {ends}")
-        if any(set(other_ends) == set(ends) for other_ends, _ in sides.values()):
+        if frozenset(ends) in joined:
             _fail(f"{where}: corners {ends} are joined twice")
-        sides[side_id] = (tuple(ends), _whole(record, "count", where, minimum=1))
+        joined.add(frozenset(ends))
+        count = _whole(record, "count", where, minimum=1, maximum=MAX_SIDE_COUNT,
+                       limit_name=f"{MAX_SIDE_COUNT:,} (quadcore.network.MAX_SIDE_COUNT)")
+        curve = _curve(record, where) if version >= 2 else None
+        sides[side_id] = (tuple(ends), count, curve)
+    if version >= 2:
+        _check_curves(sides, corners, surface, tolerance)
 
     patches = {}
     users = {s: [] for s in sides}
@@ -247,18 +369,20 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
 
     next_ids = _field(data, "next_ids", dict, "the session")
     for kind, table in (("corner", corners), ("side", sides), ("patch", patches)):
-        value = _whole(next_ids, kind, "'next_ids'", minimum=0)
+        value = _whole(next_ids, kind, "'next_ids'", minimum=0, maximum=MAX_ID - 1,
+                       limit_name="2**63 - 1 (below 2**63)")
         if table and value <= max(table):
             _fail(f"'next_ids': {kind} {value} would reuse an existing id")
         network._next_id[kind] = value
 
-    # Everything is consistent: build the network (curves traced anew).
+    # Everything is consistent: build the network (version 1: curves traced anew).
     try:
         for corner in corners.values():
             network._corners[corner.id] = corner
             network._corner_sides[corner.id] = set()
-        for side_id, (ends, count) in sides.items():
-            curve = network._trace(corners[ends[0]].position, corners[ends[1]].position)
+        for side_id, (ends, count, curve) in sides.items():
+            if curve is None:
+                curve = network._trace(corners[ends[0]].position, corners[ends[1]].position)
             network._sides[side_id] = Side(side_id, ends, count, curve, curve_length(curve))
             network._corner_sides[ends[0]].add(side_id)
             network._corner_sides[ends[1]].add(side_id)
@@ -294,7 +418,12 @@ def load_session(path: str | os.PathLike, surface: Surface | None = None) -> Pat
         For an unreadable, malformed, truncated, wrong-version or
         mismatched-surface file.
     """
-    path = Path(path)
+    try:
+        path = Path(path)
+    except TypeError:
+        _fail(f"a session file is named by a path, got {path!r}")
+    if surface is not None and not isinstance(surface, Surface):
+        _fail(f"the surface given must be a quadcore.Surface (Surface.load(path)), got {type(surface).__name__}")
     try:
         text = path.read_bytes()
     except OSError as error:

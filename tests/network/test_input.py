@@ -1,13 +1,17 @@
 """Bad input to the network and its sessions is refused with a message that says what to change, and loses nothing."""
 
+import json
+import shutil
+
 import numpy as np
 import pytest
 
 import quadcore
 from quadcore.network import MAX_CORNER_DISTANCE, MAX_SIDE_COUNT, NetworkError, PatchNetwork
+from quadcore.session import SessionError, load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import make_grid
+from conftest import MESHES, make_grid
 
 
 def state(network):
@@ -167,3 +171,64 @@ def test_default_counts_stay_within_the_maximum(grid):
 def test_network_settings_that_cannot_work_are_refused(surfaces, surface, target, message):
     with pytest.raises(NetworkError, match=message):
         PatchNetwork(surface if surface else surfaces["bunny"], target_edge_length=target)
+
+
+# ------------------------------------------------------------------ sessions
+@pytest.fixture
+def saved(tmp_path):
+    surface_file = tmp_path / "spot.obj"
+    shutil.copy(MESHES / "spot.obj", surface_file)
+    network = make_grid(Surface.load(surface_file), "spot", columns=2, rows=1, count=4)
+    path = tmp_path / "net.quadfill.json"
+    save_session(network, path)
+    return network, path
+
+
+def test_saving_into_a_missing_folder_names_the_folder(saved, tmp_path):
+    network, _ = saved
+    target = tmp_path / "no" / "such" / "folder" / "net.json"
+    with pytest.raises(SessionError, match=f"folder {str(target.parent)!r} does not exist"):
+        save_session(network, target)
+    assert not (tmp_path / "no").exists()
+
+
+def test_saving_over_a_folder_is_a_session_error(saved, tmp_path):
+    network, path = saved
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(SessionError, match="cannot write the session"):
+        save_session(network, tmp_path / "taken")
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda n, p: save_session("network", p), "a PatchNetwork"),
+    (lambda n, p: save_session(n, 5), "a path"),
+    (lambda n, p: load_session(5), "a path"),
+    (lambda n, p: load_session(p, surface="spot.obj"), "a quadcore.Surface"),
+])
+def test_session_functions_refuse_wrong_types(saved, call, message):
+    network, path = saved
+    text = path.read_text()
+    with pytest.raises(SessionError, match=message):
+        call(network, path)
+    assert path.read_text() == text
+
+
+SESSION_DAMAGES = {
+    "count beyond the maximum": (lambda d: d["sides"][0].update(count=10**9), "at most 10,000,000"),
+    "count of 400 digits": (lambda d: d["sides"][0].update(count=10**400 + 1), "at most 10,000,000"),
+    "corner at 1e155": (lambda d: d["corners"][0].update(position=[1e155, 0.0, 0.0]), "within 1e\\+50"),
+    "id beyond 64 bits": (lambda d: d["patches"][0].update(id=2**63), "below 2\\*\\*63"),
+    "next id beyond 64 bits": (lambda d: d["next_ids"].update(patch=2**64), "below 2\\*\\*63"),
+    "tiny target edge length": (lambda d: d.update(target_edge_length=1e-300), "more than 10,000,000 edges"),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(SESSION_DAMAGES))
+def test_sessions_with_absurd_numbers_are_refused(saved, damage):
+    _, path = saved
+    data = json.loads(path.read_text())
+    change, message = SESSION_DAMAGES[damage]
+    change(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(SessionError, match=message):
+        load_session(path)

@@ -9,7 +9,7 @@ import pytest
 from quadcore.session import SessionError, load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import MESHES, make_grid
+from conftest import ASSETS, MESHES, make_grid
 
 
 @pytest.fixture()
@@ -49,7 +49,7 @@ def test_saving_again_gives_the_same_file(saved, tmp_path):
 
 
 DAMAGES = {
-    "wrong version": lambda d: d.update(version=2),
+    "wrong version": lambda d: d.update(version=3),
     "not a session": lambda d: d.update(format="something-else"),
     "missing corners": lambda d: d.pop("corners"),
     "corner off the surface": lambda d: d["corners"][0].update(position=[9.0, 9.0, 9.0]),
@@ -139,3 +139,87 @@ def test_failed_save_leaves_the_old_file(saved):
         save_session(network, path)
     assert path.read_bytes() == on_disk
     assert [p.name for p in path.parent.iterdir() if p.name.endswith(".tmp")] == []
+
+
+# -------------------------------------------------------- format version 2
+def _as_version_1(data):
+    """A version-2 session dict as the version-1 file of the same network (no curves)."""
+    data = json.loads(json.dumps(data))
+    data["version"] = 1
+    for side in data["sides"]:
+        del side["curve"]
+    return data
+
+
+def test_sessions_store_side_curves_and_open_without_tracing(saved, monkeypatch):
+    from quadcore import network as network_module
+
+    network, path, _ = saved
+    data = json.loads(path.read_text())
+    assert data["version"] == 2
+    for record in data["sides"]:
+        assert np.array_equal(np.array(record["curve"]), network.side(record["id"]).curve)  # exact floats
+    monkeypatch.setattr(network_module, "trace_curve", lambda *a: pytest.fail("a side was traced on opening"))
+    loaded = load_session(path)
+    for s in network.sides:
+        assert np.array_equal(loaded.side(s).curve, network.side(s).curve)
+        assert loaded.side(s).length == network.side(s).length
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
+
+
+def test_the_file_holds_one_record_per_line(saved):
+    network, path, _ = saved
+    lines = path.read_text().splitlines()
+    assert len(lines) < 20 + len(network.corners) + len(network.sides) + len(network.patches)
+    assert sum('"curve":' in line for line in lines) == len(network.sides)
+
+
+def test_version_1_sessions_still_open_and_trace_their_sides(saved, tmp_path, demo_network_factory):
+    network, path, _ = saved
+    old = tmp_path / "old.quadfill.json"
+    old.write_text(json.dumps(_as_version_1(json.loads(path.read_text()))))
+    loaded = load_session(old)
+    # Traced again from the corners, as when it was written: the quads of the network that was saved.
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
+    # Saving it again writes version 2.
+    save_session(loaded, old)
+    assert json.loads(old.read_text())["version"] == 2
+    # The shipped demo session is a version-1 file.
+    assert json.loads((ASSETS / "demo_session.json").read_text())["version"] == 1
+    assert demo_network_factory().problems() == {}
+
+
+def _middle(curve):
+    return len(curve) // 2
+
+
+CURVE_DAMAGES = {
+    "no curve": (lambda s: s.pop("curve"), "no 'curve'"),
+    "curve not a list": (lambda s: s.update(curve="along the ear"), "'curve' must be a list"),
+    "one point": (lambda s: s.update(curve=s["curve"][:1]), "2 to 1,048,576 points"),
+    "ragged": (lambda s: s["curve"][_middle(s["curve"])].pop(), "points of three numbers"),
+    "text in a point": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(0, "x"), "points of three numbers"),
+    "true in a point": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(0, True), "decimal numbers only"),
+    "whole numbers": (lambda s: s.update(curve=[[0, 0, 0]] * len(s["curve"])), "decimal numbers only"),
+    "number beyond a float": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(0, 10**400),
+                              "points of three numbers"),
+    "not finite": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(0, float("nan")), "must be finite"),
+    "absurd magnitude": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(0, 1e155), "must be finite, within"),
+    "off the surface": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(2, s["curve"][_middle(s["curve"])][2] + 0.05),
+                        "leaves the surface"),
+    "reversed": (lambda s: s.update(curve=s["curve"][::-1]), "does not run from corner"),
+    "shortened": (lambda s: s.update(curve=s["curve"][:-3]), "does not run from corner"),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(CURVE_DAMAGES))
+def test_damaged_curves_are_refused(saved, damage):
+    network, path, _ = saved
+    data = json.loads(path.read_text())
+    change, message = CURVE_DAMAGES[damage]
+    change(data["sides"][1])
+    path.write_text(json.dumps(data))
+    with pytest.raises(SessionError, match=message):
+        load_session(path)
