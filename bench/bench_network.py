@@ -1,10 +1,22 @@
 """Benchmark of the patch network on the Stanford bunny (prints figures; asserts nothing).
 
-Run: .venv/bin/python bench/bench_network.py
+Run: .venv/bin/python bench/bench_network.py [SECTION ...]
+
+Sections: ``edits`` (a 42-patch network's edits and surface loading),
+``big`` (a 333-side network on the bunny and on the bunny cut into
+2.5M triangles), ``sessions`` (building against opening a session of 100 and
+of 5,000 patches on the demo pebble cut into 184k triangles).  All of them
+by default.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
+import functools
+import json
+import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -12,10 +24,16 @@ import numpy as np
 
 from quadcore.builders import grid_network
 from quadcore.network import PatchNetwork
+from quadcore.session import load_session, save_session
 from quadcore.surface import Surface
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data"
+ASSETS = Path(__file__).resolve().parents[1] / "assets"
 BUNNY_GRID = dict(center=[-0.015, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.08, height=0.06)
+#: The big network: 11 x 14 quads, 333 sides, about 6,000 quads on the bunny.
+BIG_NETWORK = dict(rows=11, columns=14, target_edge_length=0.00105, **BUNNY_GRID)
+#: The front of the demo pebble, for the session sizes.
+DEMO_GRID = dict(center=[0, 0, 0], view=[0, 1, 0], up=[0, 0, 1], width=1.8, height=0.9)
 
 
 def best_of(repeats, function):
@@ -27,7 +45,7 @@ def best_of(repeats, function):
     return min(times), float(np.median(times))
 
 
-def main() -> None:
+def edits() -> None:
     start = time.perf_counter()
     bunny = Surface.load(MESHES / "stanford-bunny.obj")
     bunny.build_queries()
@@ -151,6 +169,243 @@ def main() -> None:
               f"then a 0.1-diameter side {min(nexts) * 1e3:.1f} ms best, {np.median(nexts) * 1e3:.1f} ms median "
               f"(best of {repeats})")
         path.unlink()
+
+
+def split_triangles(points: np.ndarray, triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every triangle cut into ``n * n`` of the same shape (flat: the surface does not change).
+
+    Points on an edge are computed once from the edge's lower vertex id, so
+    the neighbours share them and the result is as welded as the input.
+    """
+    n_vertices = len(points)
+    keys = np.sort(np.stack([triangles, np.roll(triangles, -1, axis=1)], axis=2), axis=2)  # ab, bc, ca
+    edges, slot = np.unique(keys[..., 0] * n_vertices + keys[..., 1], return_inverse=True)
+    slot = slot.reshape(-1, 3)
+    low, high = edges // n_vertices, edges % n_vertices
+    steps = np.arange(1, n) / n
+    edge_points = points[low][:, None] + steps[None, :, None] * (points[high] - points[low])[:, None]
+    lattice = [(i, j) for i in range(n + 1) for j in range(n + 1 - i)]  # a + i/n (b - a) + j/n (c - a)
+    index = {p: k for k, p in enumerate(lattice)}
+    inner = [(i, j) for i, j in lattice if i and j and i + j < n]
+    ids = np.empty((len(triangles), len(lattice)), dtype=np.int64)
+    a, b, c = triangles.T
+
+    def on_edge(k, start, step):
+        e = slot[:, k]
+        along = np.where(low[e] == start, step, n - step)
+        return n_vertices + e * (n - 1) + along - 1
+
+    for (i, j), k in index.items():
+        if i + j in (0, n) and (i, j) in ((0, 0), (n, 0), (0, n)):
+            ids[:, k] = {(0, 0): a, (n, 0): b, (0, n): c}[i, j]
+        elif j == 0:
+            ids[:, k] = on_edge(0, a, i)
+        elif i + j == n:
+            ids[:, k] = on_edge(1, b, j)
+        elif i == 0:
+            ids[:, k] = on_edge(2, c, n - j)
+    first_inner = n_vertices + len(edges) * (n - 1)
+    for k, (i, j) in enumerate(inner):
+        ids[:, index[i, j]] = first_inner + np.arange(len(triangles)) * len(inner) + k
+    weights = np.array(inner, dtype=np.float64).reshape(-1, 2) / n
+    pa, pb, pc = points[a], points[b], points[c]
+    inner_points = pa[:, None] + weights[None, :, :1] * (pb - pa)[:, None] + weights[None, :, 1:] * (pc - pa)[:, None]
+    small = [(index[i, j], index[i + 1, j], index[i, j + 1]) for i in range(n) for j in range(n - i)]
+    small += [(index[i + 1, j], index[i + 1, j + 1], index[i, j + 1]) for i in range(n) for j in range(n - i - 1)]
+    faces = ids[:, np.array(small)].reshape(-1, 3)
+    return np.vstack([points, edge_points.reshape(-1, 3), inner_points.reshape(-1, 3)]), faces
+
+
+def cut_surface(source: Path, n: int, folder: Path) -> Path:
+    """A surface file with every triangle cut into n * n, written as PLY in ``folder``."""
+    import pyvista as pv
+
+    surface = Surface.load(source)
+    points, faces = split_triangles(surface.points, surface.triangles, n)
+    path = folder / f"{source.stem}-cut-{n}.ply"
+    cells = np.hstack([np.full((len(faces), 1), 3, dtype=np.int64), faces]).ravel()
+    pv.PolyData(points, cells).save(path)
+    return path
+
+
+class QueryClock:
+    """Time spent in a surface's closest-point, ray and vertex queries (wrapping its methods)."""
+
+    NAMES = ("closest_points", "project_along", "ray_pick", "nearest_vertices", "edge_graph_near")
+
+    def __init__(self, surface: Surface) -> None:
+        self.spent = dict.fromkeys(self.NAMES, 0.0)
+        self._surface = surface
+        for name in self.NAMES:
+            setattr(surface, name, self._timed(name, getattr(surface, name)))
+
+    def _timed(self, name, method):
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self.spent[name] += time.perf_counter() - start
+        return timed
+
+    @contextlib.contextmanager
+    def measure(self):
+        before = dict(self.spent)
+        start, cpu = time.perf_counter(), time.process_time()
+        result = {}
+        yield result
+        result["total"] = time.perf_counter() - start
+        result["cpu"] = time.process_time() - cpu
+        result.update({k: self.spent[k] - before[k] for k in self.NAMES})
+
+    @staticmethod
+    def describe(result) -> str:
+        queries = sum(result[k] for k in QueryClock.NAMES)
+        parts = ", ".join(f"{k} {result[k]:.2f}" for k in QueryClock.NAMES if result[k] >= 0.005)
+        return (f"{result['total']:.2f} s (CPU {result['cpu']:.2f} s; {queries / result['total']:.0%} in surface "
+                f"queries: {parts})")
+
+
+def best_edit(clock: QueryClock, repeats: int, edit) -> str:
+    """Run ``edit(k)`` for k in range(repeats); the fastest, and its time in surface queries."""
+    results = []
+    for k in range(repeats):
+        with clock.measure() as result:
+            edit(k)
+        results.append(result)
+    best = min(results, key=lambda r: r["total"])
+    return (f"best of {repeats}: {best['total'] * 1e3:.1f} ms (CPU {best['cpu'] * 1e3:.1f} ms), "
+            f"{sum(best[k] for k in QueryClock.NAMES) * 1e3:.1f} ms of it in surface queries")
+
+
+def longest_pause_while(work) -> tuple[float, float]:
+    """Run ``work`` in a thread while this one ticks every millisecond: (seconds, longest tick gap)."""
+    ticks = []
+    worker = threading.Thread(target=work)
+    start = time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    total = time.perf_counter() - start
+    ticks.append(time.perf_counter())
+    return total, float(np.diff([start] + ticks).max())
+
+
+def big() -> None:
+    """The 333-side network on the bunny (69k triangles) and on the bunny cut into 2.5M triangles."""
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        for label, path in (("bunny, 69,451 triangles", MESHES / "stanford-bunny.obj"),
+                            ("bunny cut 6 x 6, 2,500,236 triangles",
+                             cut_surface(MESHES / "stanford-bunny.obj", 6, folder))):
+            start = time.perf_counter()
+            surface = Surface.load(path)
+            loaded = time.perf_counter() - start
+            queries, pause = longest_pause_while(surface.build_queries)
+            print(f"{label}: load {loaded:.2f} s, every query structure {queries:.2f} s in a worker thread "
+                  f"(longest pause of the main thread {pause * 1e3:.0f} ms)")
+            clock = QueryClock(surface)
+            builds = []
+            for _ in range(3):
+                with clock.measure() as built:
+                    network = grid_network(surface, **BIG_NETWORK)
+                    network.update()
+                builds.append(built)
+            built = min(builds, key=lambda r: r["total"])
+            print(f"  build the network ({len(network.sides)} sides, {len(network.patches)} patches, "
+                  f"{network.predicted_face_count()} quads), best of 3: {QueryClock.describe(built)}")
+            # Edits away from the one patch that folds (its re-embedding along
+            # the normal field is another cost, measured below).
+            problems = network.problems()
+            clean = [s for s in sorted(network.sides) if len(network.side_patches(s)) == 2
+                     and not set(network.side_patches(s)) & set(problems)]
+            shared = clean[len(clean) // 2]
+            count = network.side(shared).count
+
+            def step_count(k, side=shared, count=count):
+                network.set_count(side, count + 2 * (k % 2 == 0))
+                network.update()
+
+            print(f"  one count change (2 patches regenerated), {best_edit(clock, 20, step_count)}")
+            corner = next(c for c in sorted(network.corners) if len(network.corner_sides(c)) == 4
+                          and not {p for s in network.corner_sides(c) for p in network.side_patches(s)} & set(problems))
+            home = network.corner(corner).position.copy()
+            step = network.side(network.corner_sides(corner)[0]).length * 0.1
+
+            def move(k):
+                target = home + (np.array([step, 0.0, 0.0]) if k % 2 == 0 else 0.0)
+                network.move_corner(corner, surface.project(target[None])[0][0])
+                network.update()
+
+            print(f"  one corner moved (4 sides traced, 4 patches regenerated), {best_edit(clock, 10, move)}")
+            if problems:
+                folded = next(s for s in sorted(network.sides) if set(network.side_patches(s)) & set(problems))
+                edit = functools.partial(step_count, side=folded, count=network.side(folded).count)
+                print(f"  one count change on a side of the folded patch (re-embedded along the normal field), "
+                      f"{best_edit(clock, 6, edit)}")
+            session = folder / "big.quadfill.json"
+            start = time.perf_counter()
+            save_session(network, session)
+            saved = time.perf_counter() - start
+            start = time.perf_counter()
+            opened = load_session(session)
+            reopened = time.perf_counter() - start
+            start = time.perf_counter()
+            opened.update()
+            meshed = time.perf_counter() - start
+            print(f"  session: save {saved:.2f} s ({session.stat().st_size / 1e6:.1f} MB), open {reopened:.2f} s "
+                  f"(surface load included) + {meshed:.2f} s meshing")
+
+
+def sessions() -> None:
+    """Building a network against opening its session (version 2, and version 1 for comparison)."""
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        path = cut_surface(ASSETS / "demo_surface.ply", 3, folder)
+        surface = Surface.load(path)
+        surface.build_queries()
+        for rows, columns, count in ((10, 10, 4), (50, 100, 2)):
+            start = time.perf_counter()
+            network = grid_network(surface, rows=rows, columns=columns, count=count, **DEMO_GRID)
+            traced = time.perf_counter() - start
+            network.update()
+            built = time.perf_counter() - start
+            session = folder / f"grid-{rows}x{columns}.quadfill.json"
+            save_session(network, session)
+            # The same network as a version-1 file (no curves: traced on opening).
+            old = json.loads(session.read_text())
+            old["version"] = 1
+            for side in old["sides"]:
+                del side["curve"]
+            old_session = folder / f"grid-{rows}x{columns}-v1.quadfill.json"
+            old_session.write_text(json.dumps(old))
+            opened = {}
+            for label, file in (("v2", session), ("v1", old_session)):
+                start = time.perf_counter()
+                loaded = load_session(file, surface)
+                read = time.perf_counter() - start
+                loaded.update()
+                opened[label] = (time.perf_counter() - start, read,
+                                 np.array_equal(loaded.welded_mesh().points, network.welded_mesh().points))
+            print(f"{len(network.patches)} patches ({len(network.sides)} sides, {network.predicted_face_count()} "
+                  f"quads, demo pebble cut 3 x 3, {surface.n_triangles} triangles): build {built:.2f} s "
+                  f"({traced:.2f} s corners and sides)")
+            for label, (total, read, same) in opened.items():
+                size = (session if label == "v2" else old_session).stat().st_size / 1e6
+                print(f"  open the {label} session: {total:.2f} s ({read:.2f} s reading it, {size:.1f} MB), "
+                      f"{total / built:.0%} of building; same quads: {same}")
+
+
+SECTIONS = {"edits": edits, "big": big, "sessions": sessions}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sections", nargs="*", choices=sorted(SECTIONS), help="what to run (default: all)")
+    for name in parser.parse_args().sections or SECTIONS:
+        SECTIONS[name]()
 
 
 if __name__ == "__main__":

@@ -461,7 +461,15 @@ class PatchNetwork:
         -------
         callable
             Call it to unsubscribe.
+
+        Raises
+        ------
+        NetworkError
+            If ``listener`` is not callable (it would fail every later edit
+            after the edit was made).
         """
+        if not callable(listener):
+            raise NetworkError(f"a listener is a function taking a NetworkChange, got {_shown(listener)}")
         self._listeners.append(listener)
 
         def unsubscribe() -> None:

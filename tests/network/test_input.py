@@ -159,6 +159,13 @@ def test_other_edits_refuse_wrong_types(grid, edit, message):
     assert state(grid) == before
 
 
+def test_a_listener_that_cannot_be_called_is_refused_before_it_breaks_an_edit(grid):
+    with pytest.raises(NetworkError, match="a listener is a function"):
+        grid.subscribe("print")
+    grid.set_count(grid.patch(0).sides[0], 6)  # raised TypeError after changing the count
+    assert grid.side(grid.patch(0).sides[0]).count == 6
+
+
 def test_default_counts_stay_within_the_maximum(grid):
     assert grid.default_count(1e300) == MAX_SIDE_COUNT
     assert grid.default_count(0.0) == 1
