@@ -199,22 +199,38 @@ class _SpatialChunks:
 
     The cells (kd-tree leaves) partition space, and every triangle lies
     within :attr:`reach` of its cell (the largest distance from a centroid
-    to a corner): so a point deeper inside its cell than ``d + reach`` has
-    no triangle of another chunk within ``d``.
+    to a corner).  Each chunk also has a wider set of triangles,
+    :attr:`near`: every triangle that comes within :attr:`margin` of its
+    cell.  So for a point in a cell, any triangle within ``margin`` of it
+    is in that cell's wider set, and a closest point found there no farther
+    than ``margin`` is the closest point on the whole surface.
 
     Attributes
     ----------
     triangles : list of ndarray
-        Triangle ids of each chunk (increasing).
-    reach : float
+        Triangle ids of each chunk (increasing), each triangle in one chunk.
+    near : list of ndarray
+        Triangle ids within :attr:`margin` of each chunk's cell (increasing).
+    reach, margin : float
     """
 
+    #: The margin, in units of the median triangle's size (centroid to
+    #: farthest corner): wide enough for the closest points of points near
+    #: the surface (side curves, smoothed patches), narrow enough that the
+    #: wider sets are some 20% larger than the chunks on a 2.5M-triangle scan.
+    MARGIN = 2.0
+
     def __init__(self, points: np.ndarray, triangles: np.ndarray, size: int) -> None:
-        corners = [points[triangles[:, k]] for k in range(3)]
-        centroids = (corners[0] + corners[1] + corners[2]) / 3.0
-        self.reach = float(max(np.linalg.norm(c - centroids, axis=1).max() for c in corners))
+        centroids = (points[triangles[:, 0]] + points[triangles[:, 1]] + points[triangles[:, 2]]) / 3.0
+        squared = np.zeros(len(triangles))
+        for k in range(3):
+            offset = points[triangles[:, k]] - centroids
+            np.maximum(squared, np.einsum("ij,ij->i", offset, offset), out=squared)
+        extents = np.sqrt(squared)
+        self.reach = float(extents.max())
         self.triangles = []
         axes, values, children, lows, highs = [], [], [], [], []
+        bottom, top = centroids.min(axis=0), centroids.max(axis=0)
         # (triangle ids, cell low corner, cell high corner, parent node, which child)
         todo = [(np.arange(len(centroids)), np.full(3, -np.inf), np.full(3, np.inf), -1, 0)]
         while todo:
@@ -225,11 +241,12 @@ class _SpatialChunks:
                 lows.append(low)
                 highs.append(high)
             else:
-                part = centroids[ids]
-                axis = int(np.argmax(part.max(axis=0) - part.min(axis=0)))
+                # Cut across the cell's longest side (within the centroids' range).
+                axis = int(np.argmax(np.minimum(high, top) - np.maximum(low, bottom)))
+                coordinate = centroids[ids, axis]
                 half = len(ids) // 2
-                order = np.argpartition(part[:, axis], half)
-                value = float(part[order[half], axis])  # at most every lower one, at least every upper one
+                order = np.argpartition(coordinate, half)
+                value = float(coordinate[order[half]])  # at most every lower one, at least every upper one
                 node = len(axes)
                 axes.append(axis)
                 values.append(value)
@@ -243,7 +260,29 @@ class _SpatialChunks:
         self._values = np.array(values, dtype=np.float64)
         self._children = np.array(children, dtype=np.int64).reshape(-1, 2)
         self._lows, self._highs = np.array(lows), np.array(highs)
-        self._last_cell = 0
+        # A triangle comes within the margin of a cell only if its centroid
+        # is within margin + reach of it: that is every triangle of the cell,
+        # and those of others whose centroid lies near their own cell's
+        # border, tested against the cells near that one.
+        self.margin = self.MARGIN * float(np.median(extents))
+        widen = self.margin + self.reach
+        own = np.empty(len(centroids), dtype=np.int64)
+        for k, ids in enumerate(self.triangles):
+            own[ids] = k
+        depth = np.minimum(centroids - self._lows[own], self._highs[own] - centroids).min(axis=1)
+        border = np.flatnonzero(depth <= widen)
+        cell_gaps = np.maximum(np.maximum(self._lows[:, None] - self._highs[None], self._lows[None] - self._highs[:, None]), 0.0)
+        neighbours = np.linalg.norm(cell_gaps, axis=2) <= widen
+        np.fill_diagonal(neighbours, False)
+        extra = [[] for _ in self.triangles]
+        for k, where in _group_by(own[border]):
+            ids = border[where]
+            for j in np.flatnonzero(neighbours[k]):
+                gap = np.maximum(np.maximum(self._lows[j] - centroids[ids], centroids[ids] - self._highs[j]), 0.0)
+                extra[j].append(ids[np.einsum("ij,ij->i", gap, gap) <= widen * widen])
+        self.near = [np.sort(np.concatenate([ids] + more)) for ids, more in zip(self.triangles, extra)]
+        #: The chunk the last query asked first (a hint for the next one).
+        self.last = 0
         if len(axes) == 0:  # one chunk: no cut to descend
             self._axes, self._values = np.zeros(1, dtype=np.int64), np.full(1, np.inf)
             self._children = np.array([[-1, -1]])
@@ -253,30 +292,24 @@ class _SpatialChunks:
 
     def cells(self, points: np.ndarray) -> np.ndarray:
         """The chunk whose cell holds each point (a cell holds its lower bounds, not its upper ones)."""
-        # Queries come in runs from one place (a curve, a patch): try the
-        # last cell asked first, and descend the tree only for the rest.
-        guess = self._last_cell
-        cells = np.full(len(points), guess, dtype=np.int64)
-        elsewhere = np.flatnonzero(~((self._lows[guess] <= points) & (points < self._highs[guess])).all(axis=1))
-        if len(elsewhere) == 0:
-            return cells
-        node = np.zeros(len(elsewhere), dtype=np.int64)
-        rows = points[elsewhere]
-        index = np.arange(len(elsewhere))
+        if len(points) * len(self.triangles) <= 1 << 12:
+            # A few points: every cell at once is cheaper than the descent.
+            inside = ((self._lows <= points[:, None]) & (points[:, None] < self._highs)).all(axis=2)
+            return inside.argmax(axis=1)
+        node = np.zeros(len(points), dtype=np.int64)
+        index = np.arange(len(points))
         while True:
             inner = np.flatnonzero(node >= 0)
             if len(inner) == 0:
-                break
+                return -node - 1
             at = node[inner]
-            upper = rows[index[inner], self._axes[at]] >= self._values[at]
+            upper = points[index[inner], self._axes[at]] >= self._values[at]
             node[inner] = self._children[at, upper.astype(np.int64)]
-        cells[elsewhere] = -node - 1
-        self._last_cell = int(cells[elsewhere[-1]])
-        return cells
 
-    def depths(self, points: np.ndarray, cells: np.ndarray) -> np.ndarray:
-        """How far inside its cell each point lies (inf for a cell unbounded all round)."""
-        return np.minimum(points - self._lows[cells], self._highs[cells] - points).min(axis=1)
+    def distances(self, points: np.ndarray, cell: int) -> np.ndarray:
+        """Distance from each point to one cell (0 inside it)."""
+        gap = np.maximum(np.maximum(self._lows[cell] - points, points - self._highs[cell]), 0.0)
+        return np.sqrt(np.einsum("ij,ij->i", gap, gap))
 
 
 def _group_by(keys: np.ndarray):
@@ -310,14 +343,15 @@ def _free_igl_trees() -> None:
 class _IglQueries:
     """Closest points through libigl's AABB tree.
 
-    A big surface gets one tree per spatial chunk of triangles (see
-    :data:`SINGLE_STRUCTURE_MAX` and :class:`_SpatialChunks`).  A query asks
-    the chunk whose cell holds it; only a query that lies nearer its cell's
-    border than that answer (plus the chunks' reach) also asks the chunks
-    whose bounding box is nearer than the answer.  So a batch of queries
-    costs about one tree call per chunk it touches.  Among equally near
-    triangles the first chunk asked wins; the closest point on a given
-    triangle is what one tree gives.
+    A big surface gets one tree per spatial chunk (see
+    :data:`SINGLE_STRUCTURE_MAX` and :class:`_SpatialChunks`), over the
+    chunk's wider set of triangles.  A query asks the chunk whose cell holds
+    it; an answer within the chunks' margin is final, and only a query
+    farther from the surface also asks the chunks whose bounding box is
+    nearer than its answer.  So a batch of queries near the surface costs
+    one tree call per cell it touches.  Among equally near triangles the
+    first chunk asked wins; the closest point on a given triangle is what
+    one tree gives.
     """
 
     def __init__(self, points: np.ndarray, triangles: np.ndarray, chunks: "_SpatialChunks | None") -> None:
@@ -335,7 +369,7 @@ class _IglQueries:
         self._cells = chunks
         self._chunks = []
         lows, highs = [], []
-        for ids in chunks.triangles:
+        for ids in chunks.near:
             # Each tree gets its own compact vertices: a chunk's queries then
             # touch a small block of memory.
             used, compact = np.unique(triangles[ids], return_inverse=True)
@@ -353,24 +387,38 @@ class _IglQueries:
             squared, faces, closest = self._tree.squared_distance(self._points, self._triangles, queries)
             return closest, faces.astype(np.int64), np.sqrt(np.maximum(squared, 0.0))
         n = len(queries)
-        home = self._cells.cells(queries)
-        margin = self._cells.reach * (1 + 1e-9) + 1e-12 * float(np.abs(queries).max() + 1.0)
-        if (home == home[0]).all():
-            # The common case (a curve's or a patch's points): one chunk, one call.
-            ids, local_points, local_triangles, tree = self._chunks[home[0]]
+        margin = self._cells.margin
+        # Queries come in runs from one place (a curve, a patch): first ask
+        # the chunk of the last call.  Its answer is final wherever the
+        # distance found plus the query's distance from that chunk's cell is
+        # within the margin (every nearer triangle is in the chunk's wider set).
+        guess = self._cells.last
+        offside = self._cells.distances(queries, guess)
+        if (offside < margin).all():
+            ids, local_points, local_triangles, tree = self._chunks[guess]
             best, found, closest = tree.squared_distance(local_points, local_triangles, queries)
             faces = ids[found]
+            settled = np.sqrt(np.maximum(best, 0.0)) + offside <= margin
+            if settled.all():
+                return closest, faces, np.sqrt(np.maximum(best, 0.0))
+            rest = np.flatnonzero(~settled)
         else:
             best = np.full(n, np.inf)
             faces = np.zeros(n, dtype=np.int64)
             closest = np.array(queries, dtype=np.float64)
-            for chunk, ask in _group_by(home):
-                self._ask(chunk, ask, queries, best, faces, closest)
-        unsure = np.flatnonzero(self._cells.depths(queries, home) <= np.sqrt(best) * (1 + 1e-9) + margin)
+            rest = np.arange(n)
+        # The others: the chunk whose cell holds them, final within the margin.
+        home = np.full(n, -1, dtype=np.int64)
+        home[rest] = self._cells.cells(queries[rest])
+        self._cells.last = int(home[rest[0]])
+        for chunk, where in _group_by(home[rest]):
+            self._ask(chunk, rest[where], queries, best, faces, closest)
+        # Farther from the surface than the margin: ask every other chunk
+        # whose box is nearer than the answer so far (in blocks, so that the
+        # query-by-chunk table stays small).
+        unsure = rest[best[rest] > margin ** 2]
         if len(unsure) == 0:
             return closest, faces, np.sqrt(np.maximum(best, 0.0))
-        # Near a cell's border: ask every other chunk whose box is nearer than
-        # the answer so far (in blocks, so that the query-by-chunk table stays small).
         pairs_q, pairs_c = [], []
         block = max(1, (1 << 18) // len(self._chunks))
         for start in range(0, len(unsure), block):
@@ -378,7 +426,7 @@ class _IglQueries:
             q = queries[rows, None, :]
             gap = np.maximum(np.maximum(self._lows[None] - q, q - self._highs[None]), 0.0)
             near = np.einsum("qcd,qcd->qc", gap, gap) < best[rows, None]
-            near[np.arange(len(rows)), home[rows]] = False
+            near[np.arange(len(rows)), home[rows]] = False  # asked already
             found_q, found_c = np.nonzero(near)
             pairs_q.append(rows[found_q])
             pairs_c.append(found_c)
@@ -560,14 +608,16 @@ class _EmbreeRays:
         through.
         """
         out = np.zeros((len(origins), len(self._scenes)), dtype=bool)
+        if short:
+            ends = [origins + t[:, None] * directions for t in (start, stop)]
+            low, high = np.minimum(*ends), np.maximum(*ends)
+            # First the scenes near the whole batch (usually a few), then each segment against those.
+            near = np.flatnonzero(((low.min(axis=0) <= self._highs) & (high.max(axis=0) >= self._lows)).all(axis=1))
+            out[:, near] = ((low[:, None] <= self._highs[near]) & (high[:, None] >= self._lows[near])).all(axis=2)
+            return out
         block = max(1, (1 << 17) // len(self._scenes))
         for first in range(0, len(origins), block):
             rows = slice(first, first + block)
-            if short:
-                ends = [origins[rows] + t[rows, None] * directions[rows] for t in (start, stop)]
-                low, high = np.minimum(*ends)[:, None], np.maximum(*ends)[:, None]
-                out[rows] = ((low <= self._highs[None]) & (high >= self._lows[None])).all(axis=2)
-                continue
             with np.errstate(divide="ignore", invalid="ignore"):
                 o, inverse = origins[rows, None], 1.0 / directions[rows, None]
                 t1, t2 = (self._lows[None] - o) * inverse, (self._highs[None] - o) * inverse
@@ -1199,10 +1249,11 @@ class Surface:
         near = self.points[ball]
         inside = (np.linalg.norm(near - pa, axis=1) + np.linalg.norm(near - pb, axis=1)
                   <= reach * (1 + 1e-12) + 1e-12 * self.diagonal)
-        vertices = np.union1d(ball[inside], [a, b])
+        whole = self.edge_graph
+        vertices = np.sort(np.concatenate([ball[inside], [a, b]]).astype(whole.indices.dtype))
+        vertices = vertices[np.r_[True, vertices[1:] != vertices[:-1]]]
         # The rows of the selected vertices, keeping the edges to selected
         # vertices (by hand: scipy's column indexing costs ten times more).
-        whole = self.edge_graph
         starts = whole.indptr[vertices]
         counts = whole.indptr[vertices + 1] - starts
         entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
@@ -1213,7 +1264,7 @@ class Surface:
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=len(vertices)))])
         graph = scipy.sparse.csr_matrix((whole.data[entries[keep]], local[keep], indptr),
                                         shape=(len(vertices), len(vertices)))
-        return graph, vertices
+        return graph, vertices.astype(np.int64)
 
     def _vertex_id(self, value) -> int:
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \

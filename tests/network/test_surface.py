@@ -49,12 +49,12 @@ def test_closest_points_through_chunked_trees_agree_with_one_tree(surfaces, monk
     rng = np.random.default_rng(3)
     near = one.points[rng.integers(0, one.n_points, 500)] + rng.normal(0, 0.002, (500, 3))
     far = one.bounds.mean(axis=0) + rng.normal(0, 0.2, (50, 3))
-    # A point deep inside one chunk's cell: no other chunk is asked at all.
-    centroids = one.points[one.triangles[chunked._chunks.triangles[0]]].mean(axis=1)
-    depths = chunked._chunks.depths(centroids, chunked._chunks.cells(centroids))
-    inside = centroids[[depths.argmax()]]
-    assert depths.max() > chunked._chunks.reach
-    for queries in (near, far, inside):
+    # A point on the surface: its cell's chunk answers alone.
+    inside = one.points[one.triangles[chunked._chunks.triangles[0][:1]]].mean(axis=1)
+    # Runs of small batches, as curves and patches ask (each call first tries the last one's chunk).
+    walks = [one.points[start] + np.cumsum(rng.normal(0, 0.001, (8, 3)), axis=0) * scale
+             for start in rng.integers(0, one.n_points, 40) for scale in (0.1, 1.0, 10.0)]
+    for queries in (near, far, inside, *walks):
         a, b = one.closest_points(queries), chunked.closest_points(queries)
         assert np.array_equal(a.distances, b.distances)
         same = a.triangles == b.triangles
@@ -62,6 +62,23 @@ def test_closest_points_through_chunked_trees_agree_with_one_tree(surfaces, monk
         assert np.array_equal(a.points[same], b.points[same])
         # Elsewhere an equally near triangle, so the same point up to rounding.
         np.testing.assert_allclose(a.points[~same], b.points[~same], rtol=0, atol=1e-12)
+
+
+def test_each_chunk_tree_holds_every_triangle_within_its_margin(surfaces, monkeypatch):
+    from quadcore import surface as module
+
+    monkeypatch.setattr(module, "SINGLE_STRUCTURE_MAX", 10000)
+    one = surfaces["bunny"]
+    chunks = module._SpatialChunks(one.points, one.triangles, 4096)
+    assert sorted(np.concatenate(chunks.triangles).tolist()) == list(range(one.n_triangles))
+    corners = one.points[one.triangles]
+    weights = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [0, 1, 1], [1, 0, 1], [1, 1, 1]]) / \
+        np.array([[1], [1], [1], [2], [2], [2], [3]])
+    samples = np.einsum("wk,tkd->twd", weights, corners)  # corners, edge midpoints, centroid
+    for k in range(0, len(chunks), 7):
+        gap = np.maximum(np.maximum(chunks._lows[k] - samples, samples - chunks._highs[k]), 0.0)
+        within = np.flatnonzero((np.linalg.norm(gap, axis=2) <= chunks.margin).any(axis=1))
+        assert np.isin(within, chunks.near[k]).all()
 
 
 def test_ray_pick_returns_the_first_hit(surfaces):
