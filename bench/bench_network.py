@@ -133,7 +133,7 @@ def edits() -> None:
             loads.append(time.perf_counter() - start)
             # Each structure on its own (build_queries builds all four).
             for name, build in (("closest-point AABB", surface._ensure_queries),
-                                ("ray locator", surface._ensure_ray_queries),
+                                ("ray scenes", surface._ensure_ray_queries),
                                 ("vertex tree", surface._ensure_vertex_tree),
                                 ("edge graph", lambda: surface.edge_graph)):
                 t0 = time.perf_counter()
@@ -151,13 +151,14 @@ def edits() -> None:
             rays.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             net = PatchNetwork(surface)
-            a = net.add_corner([0.3, 0.3, 0.3])
-            b = net.add_corner([0.3, -0.3, 0.3])
+            # Corners are placed on the surface (as clicks are): project the points first.
+            a = net.add_corner(surface.project([0.3, 0.3, 0.3])[0][0])
+            b = net.add_corner(surface.project([0.3, -0.3, 0.3])[0][0])
             net.add_side(a, b)
             firsts.append(time.perf_counter() - t0)
             # Sides of an editing session: a tenth of the sphere's diameter.
             for k in range(5):
-                c = net.add_corner([0.3, 0.3 - 0.1 * (k + 1), 0.3])
+                c = net.add_corner(surface.project([0.3, 0.3 - 0.1 * (k + 1), 0.3])[0][0])
                 t0 = time.perf_counter()
                 net.add_side(a if k == 0 else c - 1, c)
                 nexts.append(time.perf_counter() - t0)
