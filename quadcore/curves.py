@@ -1,39 +1,97 @@
-"""Side curves: polylines that lie on the surface between two corners.
+"""Side curves: geodesic paths on the surface between two corners.
 
-Choice: a *projected and relaxed polyline*.  The curve starts as the shortest
-path along mesh edges (Dijkstra on the edges near the two corners, so it cannot cut through
-the volume or jump across a gap the way a projected chord can), and is then
-relaxed coarse to fine: resampled uniformly by arc length at 8, 16, 32...
-samples, and at each level a few rounds of moving every inner sample towards
-the midpoint of its neighbours followed by projection onto the surface.  Relaxation removes the zig-zag of the edge path, so the
-result approximates a geodesic; it is not an exact geodesic (no exact
-geodesic solver is available without a further dependency).
+A side is traced as an exact geodesic of the triangle mesh (the straightest,
+locally shortest path) by potpourri3d's edge-flip solver (Sharp and Crane,
+"You can find geodesic paths in triangle meshes by just flipping edges",
+2020).  It starts from the shortest path along mesh edges, so it stays on
+the sheet of surface it was drawn on: a path along edges cannot jump a gap
+(the inner wall of a thin cylinder, the other finger of a hand) the way a
+projected chord can.
 
-Every sample of a curve, and every point :func:`sample_curve` returns, is a
-closest point of the surface, and both ends are exactly the corners.
+The solver runs on a small piece of the surface cut around the two corners
+(the vertices whose edge-path distances to both corners add up to little more
+than the edge path's length), never on the whole mesh, so tracing costs what
+the side's neighbourhood holds.  That piece is made manifold first: it is cut
+open along non-manifold edges and at non-manifold vertices, so a scan that is
+not manifold everywhere still gets geodesics (they treat such places as a
+boundary).  Corners lie inside triangles, so they are inserted into the piece
+as vertices.  If the solver fails anyway, the side is the edge path itself.
+
+A curve is a :class:`SurfacePath`: its points, and for each point the mesh
+element (vertex, edge or triangle) that holds it, so that every point and
+every segment between two points lies on a known triangle.  Points lie on the
+surface exactly (to rounding): nothing is projected.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
-__all__ = ["CurveError", "trace_curve", "sample_curve", "curve_length"]
+from .connectivity import connectivity
 
-#: Fewest and most samples of a traced curve.
-MIN_SAMPLES, MAX_SAMPLES = 16, 128
-#: Samples of the coarsest level of relaxation.
-COARSEST_SAMPLES = 8
-#: Relaxation rounds per level (each one projection of the inner samples);
-#: the coarsest level gets four times as many.
-RELAX_ROUNDS = 6
-#: Path lengths, in chords, that the edge path search tries before the whole
-#: edge graph (plus four mean edge lengths each, for very short sides).
+__all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
+
+#: Barycentric coordinates below this are zero: the point is on an edge or a vertex.
+SNAP = 1e-9
+#: A point of a given curve farther than this from the surface (relative to
+#: the mean edge length) is not on it.
+ON_SURFACE = 1e-6
+#: Edge-path lengths, in chords, that the search for the first path tries
+#: before the whole edge graph (plus four mean edge lengths each, for very
+#: short sides).
 SEARCH_LIMITS = (1.5, 4.0)
+#: The piece of surface given to the geodesic solver: vertices whose edge-path
+#: distances to the two corners add up to at most this many edge-path lengths
+#: (plus :data:`PIECE_MARGIN` mean edge lengths).  An edge path is at most a
+#: few tenths longer than the geodesic, so the geodesic lies well inside.
+PIECE_REACH = 1.3
+PIECE_MARGIN = 4.0
 
 
 class CurveError(ValueError):
-    """No curve can join two points on the surface."""
+    """No curve can join two points on the surface, or a given curve does not lie on it."""
+
+
+@dataclass(frozen=True, eq=False)
+class SurfacePath:
+    """A polyline on the surface whose points and segments each lie on a known triangle.
+
+    Attributes
+    ----------
+    points : ndarray of shape (m, 3)
+        From the start to the end, consecutive points distinct.
+    supports : ndarray of shape (m, 3)
+        The mesh vertices spanning the smallest element holding each point,
+        increasing and padded with -1: one vertex (the point is that vertex),
+        two (it lies inside that edge) or three (inside that triangle).
+    segment_faces : ndarray of shape (m - 1,)
+        A triangle holding each segment (the lowest-numbered one where a
+        segment runs along an edge).
+    """
+
+    points: np.ndarray
+    supports: np.ndarray
+    segment_faces: np.ndarray
+
+    @property
+    def length(self) -> float:
+        """Arc length."""
+        return curve_length(self.points)
+
+    @property
+    def point_faces(self) -> np.ndarray:
+        """A triangle holding each point (the face of the segment it starts, or ends for the last)."""
+        return np.r_[self.segment_faces, self.segment_faces[-1:]] if len(self.segment_faces) else \
+            np.empty(0, dtype=np.int64)
+
+    def reversed(self) -> "SurfacePath":
+        """The same path from its end to its start."""
+        return SurfacePath(self.points[::-1], self.supports[::-1], self.segment_faces[::-1])
 
 
 def curve_length(curve: np.ndarray) -> float:
@@ -41,31 +99,207 @@ def curve_length(curve: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum())
 
 
-def _resample(curve: np.ndarray, n_points: int) -> np.ndarray:
-    """Points at uniform arc length along a polyline (ends kept exactly)."""
-    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(steps)])
-    if arc[-1] <= 0:
-        return np.repeat(curve[:1], n_points, axis=0)
-    targets = np.linspace(0.0, arc[-1], n_points)
-    result = np.column_stack([np.interp(targets, arc, curve[:, k]) for k in range(3)])
-    result[0], result[-1] = curve[0], curve[-1]
-    return result
+def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates of points in triangles, after projection onto each triangle's plane.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+    corners : ndarray of shape (n, 3, 3)
+
+    Returns
+    -------
+    ndarray of shape (n, 3)
+        NaN for a degenerate triangle.
+    """
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    d = points - corners[:, 0]
+    d00 = (e1 * e1).sum(axis=1)
+    d01 = (e1 * e2).sum(axis=1)
+    d11 = (e2 * e2).sum(axis=1)
+    d20 = (d * e1).sum(axis=1)
+    d21 = (d * e2).sum(axis=1)
+    denominator = d00 * d11 - d01 * d01
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v = (d11 * d20 - d01 * d21) / denominator
+        w = (d00 * d21 - d01 * d20) / denominator
+    return np.stack([1.0 - v - w, v, w], axis=1)
 
 
-def trace_curve(surface, start, end) -> np.ndarray:
-    """A polyline on the surface from ``start`` to ``end``.
+def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The supports (see :class:`SurfacePath`) of points lying in the given faces."""
+    corners = surface.triangles[faces]
+    bary = barycentric(points, surface.points[corners])
+    # A degenerate triangle has no barycentric coordinates: its nearest corner holds the point.
+    broken = ~np.isfinite(bary).all(axis=1)
+    if broken.any():
+        nearest = np.linalg.norm(surface.points[corners[broken]] - points[broken, None], axis=2).argmin(axis=1)
+        bary[broken] = np.eye(3)[nearest]
+    keep = bary > SNAP
+    none = ~keep.any(axis=1)
+    keep[none, bary[none].argmax(axis=1)] = True
+    big = np.iinfo(np.int64).max
+    supports = np.sort(np.where(keep, corners, big), axis=1)
+    supports[supports == big] = -1
+    return supports
+
+
+def _contains(triangles: np.ndarray, faces: np.ndarray, supports: np.ndarray) -> np.ndarray:
+    """Whether each face has every vertex of the matching support."""
+    corners = triangles[faces]
+    return ((supports[:, :, None] == corners[:, None, :]).any(axis=2) | (supports < 0)).all(axis=1)
+
+
+def locate_path(surface, points) -> SurfacePath:
+    """The :class:`SurfacePath` through points that lie on the surface, consecutive ones on a common triangle.
+
+    Parameters
+    ----------
+    surface : quadcore.surface.Surface
+    points : array_like of shape (m, 3)
+        Repeated consecutive points are dropped; the first and last are kept
+        exactly.
+
+    Raises
+    ------
+    CurveError
+        If a point is off the surface or two consecutive points share no
+        triangle.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 2:
+        raise CurveError("a curve needs at least two points")
+    keep = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
+    if not keep[-1]:
+        keep[-1], keep[np.flatnonzero(keep)[-1]] = True, len(np.flatnonzero(keep)) == 1
+    points = points[keep]
+    if len(points) < 2:
+        raise CurveError("a curve joins two different points")
+    answer = surface.closest_points(points)
+    if answer.distances.max() > ON_SURFACE * surface.mean_edge_length:
+        raise CurveError("a side curve has points off the surface; trace the side again from its corners")
+    supports = _supports(surface, points, answer.triangles)
+    faces = answer.triangles
+    triangles = surface.triangles
+    segment_faces = np.where(_contains(triangles, faces[:-1], supports[1:]), faces[:-1], -1)
+    second = (segment_faces < 0) & _contains(triangles, faces[1:], supports[:-1])
+    segment_faces[second] = faces[1:][second]
+    # Where the two endpoints share more than one triangle (a segment along
+    # an edge, a point at a vertex), the lowest-numbered holds it: the
+    # choice must not depend on which triangle a closest-point query found.
+    along = (supports[:-1] >= 0).sum(axis=1) + (supports[1:] >= 0).sum(axis=1) < 6
+    topology = connectivity(surface)
+    for k in np.flatnonzero((segment_faces < 0) | along):
+        union = set(supports[k][supports[k] >= 0].tolist()) | set(supports[k + 1][supports[k + 1] >= 0].tolist())
+        face = topology.face_with(sorted(union)) if len(union) <= 3 else -1
+        if face < 0:
+            raise CurveError("a side curve leaves the surface between two of its points; "
+                             "trace the side again from its corners")
+        segment_faces[k] = face
+    return SurfacePath(points, supports, segment_faces)
+
+
+def _edge_path(surface, source: int, target: int) -> np.ndarray:
+    """Vertices of the shortest path along mesh edges, searched near the two vertices first."""
+    chord = float(np.linalg.norm(surface.points[target] - surface.points[source]))
+    for factor in SEARCH_LIMITS:
+        limit = factor * chord + 4.0 * surface.mean_edge_length
+        graph, vertices = surface.edge_graph_near(source, target, limit)
+        local_source, local_target = np.searchsorted(vertices, [source, target])
+        distances, predecessors = dijkstra(graph, indices=local_source, limit=limit, return_predecessors=True)
+        if np.isfinite(distances[local_target]):
+            break
+    else:
+        graph = surface.edge_graph
+        vertices = np.arange(surface.n_points)
+        local_source, local_target = source, target
+        distances, predecessors = dijkstra(graph, indices=source, return_predecessors=True)
+        if not np.isfinite(distances[target]):
+            raise CurveError("the two corners lie on parts of the surface that are not connected")
+    path = [local_target]
+    while path[-1] != local_source:
+        path.append(predecessors[path[-1]])
+    return graph, vertices, distances, np.asarray(path[::-1], dtype=np.int64)
+
+
+def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: int):
+    """Cut a small triangle mesh open into a manifold one; keep the connected part around ``source``.
+
+    Corners of triangles are glued across every edge that exactly two
+    triangles share in opposite directions; each glued class of corners is a
+    vertex of the result.
+
+    Returns
+    -------
+    points, faces : ndarray
+        The manifold piece.
+    source, target : int
+        Their new ids (``target`` -1 if it is not on the piece).
+    """
+    n = len(faces)
+    starts = faces.ravel()
+    ends = faces[:, [1, 2, 0]].ravel()
+    keys = np.minimum(starts, ends) * np.int64(len(points)) + np.maximum(starts, ends)
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    run_starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
+    run_lengths = np.diff(np.r_[run_starts, len(keys)])
+    pairs = run_starts[run_lengths == 2]
+    a, b = order[pairs], order[pairs + 1]
+    glued = starts[a] == ends[b]
+    a, b = a[glued], b[glued]
+    # Half-edge h = 3 f + j runs from corner h to corner 3 f + (j + 1) % 3.
+    next_a = 3 * (a // 3) + (a % 3 + 1) % 3
+    next_b = 3 * (b // 3) + (b % 3 + 1) % 3
+    corner_graph = scipy.sparse.coo_matrix((np.ones(2 * len(a)), (np.r_[a, next_a], np.r_[next_b, b])),
+                                           shape=(3 * n, 3 * n))
+    _, labels = scipy.sparse.csgraph.connected_components(corner_graph, directed=False)
+    face_graph = scipy.sparse.coo_matrix((np.ones(len(a)), (a // 3, b // 3)), shape=(n, n))
+    _, parts = scipy.sparse.csgraph.connected_components(face_graph, directed=False)
+    source_corner = int(np.flatnonzero(starts == source)[0])
+    kept = np.repeat(parts == parts[source_corner // 3], 3)
+    used, compact = np.unique(labels[kept], return_inverse=True)
+    corner_of_label = np.empty(len(used), dtype=np.int64)
+    corner_of_label[compact[::-1]] = np.flatnonzero(kept)[::-1]
+    target_corners = np.flatnonzero(kept & (starts == target))
+    new_target = int(np.searchsorted(used, labels[target_corners[0]])) if len(target_corners) else -1
+    return (points[starts[corner_of_label]], compact.reshape(-1, 3),
+            int(np.searchsorted(used, labels[source_corner])), new_target)
+
+
+def _insert_point(points: list, faces: np.ndarray, point: np.ndarray, support: list) -> tuple[np.ndarray, int]:
+    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (faces split)."""
+    if len(support) == 1:
+        return faces, support[0]
+    new = len(points)
+    points.append(point)
+    if len(support) == 3:
+        rows = np.flatnonzero(np.isin(faces, support).all(axis=1))
+        out = [faces[np.setdiff1d(np.arange(len(faces)), rows)]]
+        for a, b, c in faces[rows]:
+            out.append(np.array([[a, b, new], [b, c, new], [c, a, new]]))
+        return np.vstack(out), new
+    a, b = support
+    rows = np.flatnonzero((faces == a).any(axis=1) & (faces == b).any(axis=1))
+    out = [faces[np.setdiff1d(np.arange(len(faces)), rows)]]
+    for face in faces[rows]:
+        # Rotate so that the edge is the face's first, in its own direction.
+        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == {a, b})
+        x, y, z = face[j], face[(j + 1) % 3], face[(j + 2) % 3]
+        out.append(np.array([[x, new, z], [new, y, z]]))
+    return np.vstack(out), new
+
+
+def trace_path(surface, start, end) -> SurfacePath:
+    """The geodesic on the surface from ``start`` to ``end``.
 
     Parameters
     ----------
     surface : quadcore.surface.Surface
     start, end : array_like of shape (3,)
-        Points on the surface (corners).
-
-    Returns
-    -------
-    ndarray of shape (m, 3)
-        Samples from ``start`` to ``end`` inclusive.
+        Points on the surface (corners); the path begins and ends exactly
+        there.
 
     Raises
     ------
@@ -73,83 +307,81 @@ def trace_curve(surface, start, end) -> np.ndarray:
         If the two points lie on parts of the surface that no mesh edge path
         joins.
     """
+    import potpourri3d
+
     start = np.asarray(start, dtype=np.float64)
     end = np.asarray(end, dtype=np.float64)
-    source, target = surface.nearest_triangle_vertices(np.stack([start, end]))
-    path = [target]
-    if source != target:
-        chord = float(np.linalg.norm(end - start))
-        # The search radius bounds the work on large surfaces: only the edges
-        # that a path of the limit's length can use (a small graph, built for
-        # this side alone), the limit growing until a path is found; past the
-        # last, the whole edge graph.  Each limit finds the same shortest path
-        # if it finds one at all.
-        for factor in SEARCH_LIMITS:
-            limit = factor * chord + 4.0 * surface.mean_edge_length
-            graph, vertices = surface.edge_graph_near(source, target, limit)
-            local_source, local_target = np.searchsorted(vertices, [source, target])
-            distances, predecessors = dijkstra(graph, indices=local_source, limit=limit,
-                                               return_predecessors=True)
-            if np.isfinite(distances[local_target]):
-                break
-        if np.isfinite(distances[local_target]):
-            node = local_target
-            while node != local_source:
-                node = predecessors[node]
-                path.append(int(vertices[node]))
-        else:
-            distances, predecessors = dijkstra(surface.edge_graph, indices=source, return_predecessors=True)
-            if not np.isfinite(distances[target]):
-                raise CurveError("the two corners lie on parts of the surface that are not connected")
-            node = target
-            while node != source:
-                node = predecessors[node]
-                path.append(node)
-    path = np.array(path[::-1], dtype=np.int64)
-    polyline = np.vstack([start, surface.points[path], end])
-    n_samples = int(np.clip(2 * len(path), MIN_SAMPLES, MAX_SAMPLES))
-    # Coarse to fine: an edge path can be far from a geodesic (on a regular
-    # grid every staircase is a shortest path, an L shape included), and
-    # smoothing a fine polyline straightens it only at the scale of a few
-    # samples; relaxing a coarse polyline first straightens it globally.
-    curve = polyline
-    levels = []
-    n = n_samples
-    while n > COARSEST_SAMPLES:
-        levels.append(n)
-        n = (n + 1) // 2
-    levels.append(max(n, 3))
-    for level, n in enumerate(reversed(levels)):
-        curve = _resample(curve, n)
-        for _ in range(RELAX_ROUNDS if level else 4 * RELAX_ROUNDS):
-            inner = 0.5 * curve[1:-1] + 0.25 * (curve[:-2] + curve[2:])
-            curve[1:-1] = surface.project(inner)[0]
-    # Relaxation bunches samples slightly where the curve bends; a final
-    # uniform resampling with projection keeps arc-length sampling honest.
-    curve = _resample(curve, n_samples)
-    curve[1:-1] = surface.project(curve[1:-1])[0]
-    return curve
+    ends = np.stack([start, end])
+    answer = surface.closest_points(ends)
+    supports = _supports(surface, ends, answer.triangles)
+    support = [[int(v) for v in s if v >= 0] for s in supports]
+    topology = connectivity(surface)
+    union = sorted(set(support[0]) | set(support[1]))
+    if len(union) <= 3 and topology.face_with(union) >= 0:
+        return locate_path(surface, ends)  # one triangle holds both: the straight segment
+    # The edge path between the corners' nearest vertices (of the triangles they lie in).
+    nearest = []
+    for point, s in zip(ends, support):
+        nearest.append(min(s, key=lambda v: float(np.linalg.norm(surface.points[v] - point))))
+    graph, vertices, from_source, edge_path = _edge_path(surface, nearest[0], nearest[1])
+    local_target = edge_path[-1]
+    edge_length = from_source[local_target]
+    from_target = dijkstra(graph, indices=local_target,
+                           limit=PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length)
+    near = from_source + from_target <= PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length
+    piece_vertices = np.union1d(vertices[near], union)
+    piece_faces = topology.faces_within(piece_vertices)
+    extra = [topology.face_with(s) for s in support]
+    piece_faces = np.union1d(piece_faces, [f for f in extra if f >= 0])
+    fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
+    try:
+        mesh_vertices, local_faces = np.unique(surface.triangles[piece_faces], return_inverse=True)
+        local_faces = local_faces.reshape(-1, 3)
+        local_points = list(surface.points[mesh_vertices])
+        ids = []
+        for point, s in zip(ends, support):
+            local_support = [int(np.searchsorted(mesh_vertices, v)) for v in s]
+            local_faces, vertex = _insert_point(local_points, local_faces, point, local_support)
+            ids.append(vertex)
+        local_points = np.asarray(local_points)
+        piece_points, piece_mesh, source, target = _manifold_piece(local_points, local_faces, *ids)
+        if target < 0:
+            raise CurveError("the end corner is not on the piece around the start")
+        solver = potpourri3d.EdgeFlipGeodesicSolver(piece_points, piece_mesh)
+        polyline = np.asarray(solver.find_geodesic_path(source, target), dtype=np.float64)
+        if len(polyline) < 2 or not np.isfinite(polyline).all():
+            raise CurveError("the geodesic solver gave no path")
+        polyline[0], polyline[-1] = start, end
+        return locate_path(surface, polyline)
+    except (RuntimeError, ValueError, IndexError):
+        # A piece the solver cannot take (or whose path it cannot follow):
+        # the edge path is on the surface too, only not straightened.
+        return locate_path(surface, fallback)
 
 
-def sample_curve(surface, curve: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """``count + 1`` points at uniform arc length along a curve, on the surface.
+def sample_path(path: SurfacePath, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """``count + 1`` points at uniform arc length along a path, each on a known triangle.
 
     Parameters
     ----------
-    surface : quadcore.surface.Surface
-    curve : ndarray of shape (m, 3)
-        A traced curve.
+    path : SurfacePath
     count : int
         Number of edges.
 
     Returns
     -------
     points : ndarray of shape (count + 1, 3)
-        First and last are exactly the curve's ends.
+        First and last are exactly the path's ends.
     triangles : ndarray of shape (count + 1,)
-        Surface triangle of each point.
+        Surface triangle holding each point.
     """
-    points = _resample(curve, count + 1)
-    answer = surface.closest_points(points)
-    points[1:-1] = answer.points[1:-1]
-    return points, answer.triangles
+    points = path.points
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(steps)])
+    targets = np.linspace(0.0, arc[-1], count + 1)
+    segment = np.clip(np.searchsorted(arc, targets, side="right") - 1, 0, len(steps) - 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fraction = np.clip(np.where(steps[segment] > 0, (targets - arc[segment]) / steps[segment], 0.0), 0.0, 1.0)
+    samples = points[segment] + fraction[:, None] * (points[segment + 1] - points[segment])
+    samples[0], samples[-1] = points[0], points[-1]
+    return samples, path.segment_faces[segment].copy()

@@ -37,7 +37,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "scaled_jacobians",
+__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians",
            "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
 #: Number of smooth-then-project rounds after the initial projection.
@@ -395,3 +395,161 @@ def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndar
     normals = surface.face_normals[triangles][topology.faces].sum(axis=1)
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     return EmbeddedPatch(topology, positions, triangles, scaled_jacobians(positions, topology.faces, normals))
+
+
+#: Passes of the fold guard per smoothing round (each puts back the vertices
+#: of quads that the round folded).
+GUARD_PASSES = 8
+
+
+def embed_in_region(topology: PatchTopology, side_points, side_triangles, region, surface, *,
+                    rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
+    """Place a quad patch on the surface through its region's map onto the reference polygon.
+
+    The planar layout is carried through the inverse of the region's map
+    (:class:`quadcore.region.PatchRegion`), so every vertex lands in the
+    region: on the part of the surface the patch covers, never on another
+    sheet.  Smoothing moves vertices in the polygon (a displacement in space
+    turned into one in the plane by the map's local linear part), so they
+    stay in the region too, and a move that would fold a quad is taken back.
+
+    Parameters
+    ----------
+    topology : PatchTopology
+    side_points, side_triangles : sequence of ndarray
+        For each side i, its ``sides[i] + 1`` points on the surface and their
+        surface triangles, from corner i to corner i+1.
+    region : quadcore.region.PatchRegion
+        The region the sides enclose (its boundary through these points).
+    surface : quadcore.surface.Surface
+    rounds : int
+        Smoothing rounds.
+
+    Returns
+    -------
+    EmbeddedPatch
+    """
+    positions = np.empty((topology.n_vertices, 3))
+    triangles = np.full(topology.n_vertices, -1, dtype=np.int64)
+    for ids, points, side in zip(topology.side_vertices, side_points, side_triangles):
+        if len(points) != len(ids):
+            raise ValueError(f"side has {len(ids) - 1} edges in the patch but {len(points) - 1} points were given")
+        positions[ids] = points
+        triangles[ids] = side
+    interior = topology.interior
+    if not len(interior):
+        return _embedded(topology, positions, triangles, surface)
+    uv = np.asarray(topology.patch.uv, dtype=np.float64)[interior].copy()
+    faces, bary = region.locate(uv)
+    positions[interior] = region.evaluate(faces, bary)
+    triangles[interior] = region.parents[faces]
+    embedded = _embedded(topology, positions, triangles, surface)
+    jacobians = embedded.jacobians
+    rows = _interior_rows(topology)
+    for _ in range(rounds):
+        target = topology.smooth(positions)
+        step = np.einsum("nij,nj->ni", region.space_to_plane[faces], target - positions[interior])
+        new_uv = uv + step
+        new_faces, new_bary = region.locate(new_uv)
+        old = (uv.copy(), faces.copy(), bary.copy(), positions[interior].copy(), triangles[interior].copy())
+        uv, faces, bary = new_uv, new_faces, new_bary
+        positions[interior] = region.evaluate(faces, bary)
+        triangles[interior] = region.parents[faces]
+        for _ in range(GUARD_PASSES):
+            candidate = _embedded(topology, positions, triangles, surface).jacobians
+            worse = (candidate <= 0) & (candidate < jacobians)
+            if not worse.any():
+                break
+            back = np.unique(topology.faces[worse].ravel())
+            back = rows[back]
+            back = back[back >= 0]
+            uv[back], faces[back], bary[back] = old[0][back], old[1][back], old[2][back]
+            positions[interior[back]], triangles[interior[back]] = old[3][back], old[4][back]
+        else:
+            uv, faces, bary = old[0], old[1], old[2]
+            positions[interior], triangles[interior] = old[3], old[4]
+        jacobians = _embedded(topology, positions, triangles, surface).jacobians
+    if (jacobians <= 0).any():
+        _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians)
+    return _embedded(topology, positions, triangles, surface)
+
+
+#: Passes of the untangling search over the vertices of folded quads.
+UNTANGLE_PASSES = 12
+#: Candidate moves of a vertex per pass: directions, and step lengths in
+#: units of its quads' size in the polygon.
+UNTANGLE_DIRECTIONS = 12
+UNTANGLE_STEPS = (0.05, 0.15, 0.3, 0.6)
+#: Once a patch has a folded quad, the search goes on until every quad's
+#: scaled Jacobian is above this (or no move helps): a quad just short of
+#: folding is no better to an artist.
+UNTANGLE_TARGET = 0.2
+
+
+def _vertex_quads(topology: PatchTopology) -> tuple[np.ndarray, np.ndarray]:
+    """The quads around each layout vertex, as CSR offsets and quad ids."""
+    cached = getattr(topology, "_vertex_quads", None)
+    if cached is None:
+        flat = topology.faces.ravel()
+        order = np.argsort(flat, kind="stable")
+        offsets = np.r_[0, np.cumsum(np.bincount(flat, minlength=topology.n_vertices))]
+        cached = topology._vertex_quads = (offsets, order // 4)
+    return cached
+
+
+def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians) -> None:
+    """Move interior vertices of folded quads, one at a time, to where their quads fold least.
+
+    A derivative-free local search in the polygon (so every candidate stays
+    in the region): each vertex of a folded quad tries moves in several
+    directions and lengths and keeps the one that raises the smallest
+    scaled Jacobian of its quads the most.  Updates the arrays in place.
+    """
+    offsets, quad_ids = _vertex_quads(topology)
+    rows = _interior_rows(topology)
+    quad_faces = topology.faces
+    angles = np.arange(UNTANGLE_DIRECTIONS) * 2 * np.pi / UNTANGLE_DIRECTIONS
+    directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    layout = np.asarray(topology.patch.uv, dtype=np.float64)
+    for _ in range(UNTANGLE_PASSES):
+        folded = np.flatnonzero(jacobians < UNTANGLE_TARGET)
+        if not len(folded):
+            return
+        vertices = [v for v in np.unique(quad_faces[folded].ravel()).tolist() if rows[v] >= 0]
+        moved = False
+        for vertex in vertices:
+            row = rows[vertex]
+            quads = quad_ids[offsets[vertex]:offsets[vertex + 1]]
+            corners = quad_faces[quads]
+            size = np.linalg.norm(np.diff(layout[corners], axis=1), axis=2).mean()
+            candidates = uv[row] + (np.asarray(UNTANGLE_STEPS)[:, None, None] * size
+                                    * directions[None]).reshape(-1, 2)
+            cand_faces, cand_bary = region.locate(candidates)
+            cand_points = region.evaluate(cand_faces, cand_bary)
+            cand_triangles = region.parents[cand_faces]
+            # Every candidate's quads: corners with the vertex put at the candidate.
+            n_candidates = len(candidates)
+            points = np.broadcast_to(positions[corners], (n_candidates,) + corners.shape + (3,)).copy()
+            tris = np.broadcast_to(triangles[corners], (n_candidates,) + corners.shape).copy()
+            at = corners == vertex
+            points[:, at] = cand_points[:, None]
+            tris[:, at] = cand_triangles[:, None]
+            normals = surface.face_normals[tris].sum(axis=2).reshape(-1, 3)
+            values = scaled_jacobians(points.reshape(-1, 3), np.arange(points.shape[0] * points.shape[1] * 4)
+                                      .reshape(-1, 4), normals).reshape(n_candidates, len(quads))
+            scores = values.min(axis=1)
+            best = int(np.argmax(scores))
+            if scores[best] > jacobians[quads].min():
+                uv[row], faces[row], bary[row] = candidates[best], cand_faces[best], cand_bary[best]
+                positions[vertex], triangles[vertex] = cand_points[best], cand_triangles[best]
+                jacobians[quads] = values[best]
+                moved = True
+        if not moved:
+            return
+
+
+def _interior_rows(topology: PatchTopology) -> np.ndarray:
+    """For every layout vertex, its row among the interior vertices (-1 on the boundary)."""
+    rows = np.full(topology.n_vertices, -1, dtype=np.int64)
+    rows[topology.interior] = np.arange(len(topology.interior))
+    return rows

@@ -32,8 +32,10 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .curves import CurveError, curve_length, sample_curve, trace_curve
-from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_patch
+from .curves import CurveError, SurfacePath, locate_path, sample_path, trace_path
+from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_in_region, embed_patch
+from .layout import reference_polygon
+from .region import PatchRegion, RegionError, patch_region
 from .parity import minimal_parity_fix, odd_patches
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
@@ -141,6 +143,7 @@ class Side:
     curve: np.ndarray = field(repr=False)
     length: float = 0.0
     _samples: tuple | None = field(default=None, repr=False)
+    _path: SurfacePath | None = field(default=None, repr=False)
 
 
 @dataclass
@@ -246,6 +249,13 @@ def fold_reason(mesh: PatchMesh) -> str:
             "or change its counts so that its sides do not cross")
 
 
+def hole_reason(holes: int) -> str:
+    """Why a patch over an open boundary of the surface needs a look."""
+    what = "an open boundary (a hole)" if holes == 1 else f"{holes} open boundaries (holes)"
+    return (f"the patch covers {what} of the surface: its quads span the hole, off the surface there; "
+            "fill the hole in the surface or move the patch's sides around it")
+
+
 @dataclass
 class QuadMesh:
     """A welded quad mesh: one vertex per position shared by patches.
@@ -346,6 +356,7 @@ class PatchNetwork:
         self._next_id = {"corner": 0, "side": 0, "patch": 0}
         self._meshes: dict[int, PatchMesh] = {}
         self._problems: dict[int, str] = {}
+        self._regions: dict[int, tuple] = {}
         self._stale: set[int] = set()
         self._topologies: OrderedDict = OrderedDict()
         self._listeners: list[Callable[[NetworkChange], None]] = []
@@ -502,12 +513,12 @@ class PatchNetwork:
         corner = self.corner(corner_id)
         position, triangle = self._on_surface(point)
         sides = sorted(self._corner_sides[corner_id])
-        curves = {s: self._trace(*(position if c == corner_id else self._corners[c].position
-                                   for c in self._sides[s].corners)) for s in sides}
+        paths = {s: self._trace_path(*(position if c == corner_id else self._corners[c].position
+                                       for c in self._sides[s].corners)) for s in sides}
         corner.position, corner.triangle = position, triangle
-        for s, curve in curves.items():
+        for s, path in paths.items():
             side = self._sides[s]
-            side.curve, side.length, side._samples = curve, curve_length(curve), None
+            side.curve, side.length, side._samples, side._path = path.points, path.length, None, path
         touched = self._invalidate_sides(sides)
         self._emit(corners_moved={corner_id}, sides_changed=sides, patches_changed=touched)
 
@@ -522,11 +533,25 @@ class PatchNetwork:
             self._emit(corners_removed={corner_id})
 
     # ------------------------------------------------------------------ sides
-    def _trace(self, start, end) -> np.ndarray:
+    def _trace_path(self, start, end) -> SurfacePath:
         try:
-            return trace_curve(self.surface, start, end)
+            return trace_path(self.surface, start, end)
         except CurveError as error:
             raise NetworkError(str(error)) from error
+
+    def _trace(self, start, end) -> np.ndarray:
+        """The points of the side curve from ``start`` to ``end`` (see :func:`quadcore.curves.trace_path`)."""
+        return self._trace_path(start, end).points
+
+    def _side_path(self, side: Side) -> SurfacePath:
+        # A side made from stored points (a session) finds the mesh elements
+        # under them once; a traced side has them already.
+        if side._path is None:
+            try:
+                side._path = locate_path(self.surface, side.curve)
+            except CurveError as error:
+                raise NetworkError(f"side {side.id}: {error}") from error
+        return side._path
 
     def default_count(self, length: float) -> int:
         """Edge count giving edges closest to the target edge length (at least 1)."""
@@ -556,10 +581,11 @@ class PatchNetwork:
             raise NetworkError(f"corners {start} and {end} are already joined by side {s}")
         if count is not None:
             count = self._check_count(count)
-        curve = self._trace(a.position, b.position)
-        length = curve_length(curve)
+        path = self._trace_path(a.position, b.position)
+        length = path.length
         side_id = self._new_id("side")
-        self._sides[side_id] = Side(side_id, (start, end), count or self.default_count(length), curve, length)
+        self._sides[side_id] = Side(side_id, (start, end), count or self.default_count(length), path.points, length,
+                                    _path=path)
         self._corner_sides[start].add(side_id)
         self._corner_sides[end].add(side_id)
         self._side_patches[side_id] = []
@@ -610,7 +636,7 @@ class PatchNetwork:
         # Computed once per side and count, so that both patches on the side
         # get exactly the same points.
         if side._samples is None:
-            points, triangles = sample_curve(self.surface, side.curve, side.count)
+            points, triangles = sample_path(self._side_path(side), side.count)
             points[0] = self._corners[side.corners[0]].position
             points[-1] = self._corners[side.corners[1]].position
             points.setflags(write=False)
@@ -741,6 +767,7 @@ class PatchNetwork:
             self._side_patches[s].remove(patch_id)
         del self._patches[patch_id]
         self._meshes.pop(patch_id, None)
+        self._regions.pop(patch_id, None)
         self._problems.pop(patch_id, None)
         self._stale.discard(patch_id)
         self._emit(patches_removed={patch_id})
@@ -814,12 +841,44 @@ class PatchNetwork:
             side_points, side_triangles = self._side_samples(self._sides[s])
             points.append(side_points if f else side_points[::-1])
             triangles.append(side_triangles if f else side_triangles[::-1])
-        embedded = embed_patch(topology, points, self.surface, side_triangles=triangles,
-                               rounds=self.smoothing_rounds)
+        region = self._region(patch)
+        if isinstance(region, PatchRegion):
+            embedded = embed_in_region(topology, points, triangles, region, self.surface,
+                                       rounds=self.smoothing_rounds)
+        else:
+            # No region to map through: the sides cross or enclose no disk.
+            # The quads are still made (the artist sees where), by projection.
+            embedded = embed_patch(topology, points, self.surface, side_triangles=triangles,
+                                   rounds=self.smoothing_rounds)
         mesh = self._meshes[patch_id] = PatchMesh(patch_id, embedded)
+        reasons = []
+        if isinstance(region, RegionError):
+            reasons.append(str(region))
+        elif region.holes:
+            reasons.append(hole_reason(region.holes))
         if mesh.n_folded:
             # Still drawn and exported (the artist sees where), but never silently.
-            self._problems[patch_id] = fold_reason(mesh)
+            reasons.append(fold_reason(mesh))
+        if reasons:
+            self._problems[patch_id] = "; ".join(reasons)
+
+    def _region(self, patch: Patch):
+        """The patch's :class:`PatchRegion` (or the :class:`RegionError` saying why there is none).
+
+        Kept while the patch's side curves stay the same objects: a count
+        step reuses it, a moved corner (new curves) makes it again.
+        """
+        paths = tuple(self._side_path(self._sides[s]) for s in patch.sides)
+        cached = self._regions.get(patch.id)
+        if cached is not None and cached[1] == patch.forward and all(a is b for a, b in zip(cached[0], paths)):
+            return cached[2]
+        oriented = [p if f else p.reversed() for p, f in zip(paths, patch.forward)]
+        try:
+            region = patch_region(self.surface, oriented, reference_polygon(len(paths)))
+        except RegionError as error:
+            region = error
+        self._regions[patch.id] = (paths, patch.forward, region)
+        return region
 
     def update(self) -> list[int]:
         """Regenerate every out-of-date patch now.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ from quadcore.builders import grid_network
 from quadcore.surface import Surface
 
 MESHES = Path(__file__).resolve().parents[2] / "tests" / "data"
+# The analytic shapes of the generated meshes (tests/data/make_meshes.py).
+sys.path.insert(0, str(MESHES))
 
 # Grid placements (orthographic views) that hit each mesh everywhere.
 GRIDS = {

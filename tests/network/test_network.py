@@ -23,11 +23,7 @@ def networks(surfaces):
 
 @pytest.mark.parametrize("name", ["bunny", "spot", "fandisk"])
 @pytest.mark.parametrize("triangles", [False, True])
-def test_every_vertex_is_on_the_surface_and_the_mesh_is_welded(networks, name, triangles, request):
-    if (name, triangles) == ("spot", True):
-        # Now reported, no longer silent: one quad of patch 4 flips (scaled
-        # Jacobian -0.02). Until the embedding prevents it (issue 11, item 3).
-        request.applymarker(pytest.mark.xfail(strict=True, reason="a Spot triangle patch folds one quad"))
+def test_every_vertex_is_on_the_surface_and_the_mesh_is_welded(networks, name, triangles):
     network = networks[name, triangles]
     assert network.problems() == {}
     mesh = check_welded(network)
