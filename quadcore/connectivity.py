@@ -77,7 +77,7 @@ class Connectivity:
         # Scratch marks for walks: a walk stamps the faces it has seen with a
         # number of its own, so no per-walk array of the mesh's size is made
         # or cleared.
-        self._marks = np.zeros(n_faces, dtype=np.int64)
+        self._marks = np.zeros((2, n_faces), dtype=np.int64)
         self._generation = 0
         self._lock = threading.Lock()
 
@@ -116,7 +116,7 @@ class Connectivity:
         return candidates[(self.triangles[candidates] == b).any(axis=1)]
 
     def new_marks(self) -> tuple[np.ndarray, int]:
-        """The scratch mark array and a stamp no earlier walk used (see the class notes)."""
+        """Two scratch mark arrays of one entry per face, and a stamp no earlier walk used (see the class notes)."""
         with self._lock:
             self._generation += 1
             return self._marks, self._generation

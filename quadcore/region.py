@@ -30,7 +30,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from .connectivity import connectivity
+from .connectivity import EDGE_OPEN, connectivity
 from .curves import SurfacePath, barycentric
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
@@ -178,7 +178,7 @@ class _Loop:
     def __init__(self, surface, paths):
         self.surface = surface
         n_points = surface.n_points
-        ids, supports, positions, sides, arcs = [], [], [], [], []
+        ids, supports, positions, sides, arcs, hosts = [], [], [], [], [], []
         self.extra_points = []  # positions of new vertices (ids n_points + k)
         self._coordinates = {}
         keys = {}
@@ -198,11 +198,13 @@ class _Loop:
                         vertex = keys[key] = n_points + len(self.extra_points)
                         self.extra_points.append(point)
                 ids.append(vertex)
+                hosts.append(int(path.segment_faces[k]))
                 supports.append(support)
                 positions.append(point)
                 sides.append(side)
                 arcs.append(arc[k] / total)
         self.ids = ids
+        self.hosts = hosts  # a surface triangle holding each segment (from point k to k + 1)
         self.supports = supports
         self.positions = np.asarray(positions)
         self.sides = np.asarray(sides)
@@ -221,13 +223,12 @@ class _Loop:
         return found
 
 
-def _segment_host(topology, a: tuple, b: tuple):
+def _segment_host(a: tuple, b: tuple, face: int):
     """Where a loop segment between two supports runs: ('edge', (u, v)) along a mesh edge, or ('face', f)."""
-    union = sorted(set(a) | set(b))
+    union = set(a) | set(b)
     if len(union) <= 2:
-        return "edge", tuple(union)
-    face = topology.face_with(union) if len(union) == 3 else -1
-    if face < 0:
+        return "edge", tuple(sorted(union))
+    if len(union) > 3:
         raise RegionError("a side of the patch leaves the surface between two of its points; trace it again")
     return "face", face
 
@@ -249,6 +250,16 @@ def _triangulate(polygon: list, coords: dict) -> list:
     Plain Python arithmetic: the polygons are the few pieces of one triangle.
     """
     ring = list(polygon)
+    if len(ring) == 4:
+        # Two ways to split a quadrilateral: the valid one with the better worse triangle.
+        options = []
+        for first, second in (((0, 1, 2), (0, 2, 3)), ((1, 2, 3), (1, 3, 0))):
+            p1, p2 = [coords[ring[i]] for i in first], [coords[ring[i]] for i in second]
+            if _area2(*p1) > 0 and _area2(*p2) > 0:
+                options.append((min(_ear_quality(*p1), _ear_quality(*p2)), first, second))
+        if options:
+            _, first, second = max(options)
+            return [tuple(ring[i] for i in first), tuple(ring[i] for i in second)]
     out = []
     while len(ring) > 3:
         best, best_quality = -1, 0.0
@@ -381,13 +392,26 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     chords: dict = {}        # face -> [(u, v)] loop segments through its inside
     constraints = set()      # undirected loop edges of the cut mesh
     touched = set()
+    triangles = surface.triangles
     for k, (vertex, support) in enumerate(zip(loop.ids, loop.supports)):
         if len(support) == 2:
             u, v = support
-            pu, pv = surface.points[u], surface.points[v]
-            t = float((loop.positions[k] - pu) @ (pv - pu) / max((pv - pu) @ (pv - pu), 1e-300))
+            pu, pv, p = loop.coordinates(u), loop.coordinates(v), loop.coordinates(vertex)
+            d = (pv[0] - pu[0], pv[1] - pu[1], pv[2] - pu[2])
+            t = ((p[0] - pu[0]) * d[0] + (p[1] - pu[1]) * d[1] + (p[2] - pu[2]) * d[2]) / \
+                max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], 1e-300)
             edge_points.setdefault((u, v), []).append((t, vertex))
-            touched.update(int(f) for f in topology.faces_with_edge(u, v))
+            # Both triangles of the edge get the point (the one across through the face adjacency).
+            face = loop.hosts[k]
+            corners = triangles[face].tolist()
+            touched.add(face)
+            for j in range(3):
+                if {corners[j], corners[(j + 1) % 3]} == {u, v}:
+                    neighbour = int(topology.face_neighbours[face, j])
+                    if neighbour >= 0:
+                        touched.add(neighbour)
+                    elif topology.edge_kinds[face, j] != EDGE_OPEN:
+                        touched.update(int(f) for f in topology.faces_with_edge(u, v))
         elif len(support) == 3:
             face = topology.face_with(support)
             face_points.setdefault(face, []).append(vertex)
@@ -395,7 +419,7 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     for k in range(n_loop):
         a, b = loop.ids[k], loop.ids[(k + 1) % n_loop]
         constraints.add((min(a, b), max(a, b)))
-        kind, host = _segment_host(topology, loop.supports[k], loop.supports[(k + 1) % n_loop])
+        kind, host = _segment_host(loop.supports[k], loop.supports[(k + 1) % n_loop], loop.hosts[k])
         if kind == "face":
             chords.setdefault(host, []).append((a, b))
             touched.add(host)
@@ -427,9 +451,10 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
 
     # Walk inside: across piece edges that are not the loop, and out into
     # whole surface triangles across full edges of touched faces.
-    marks, stamp = topology.new_marks()
+    (marks, touched_marks), stamp = topology.new_marks()
     touched_array = np.fromiter(touched, dtype=np.int64, count=len(touched))
     marks[touched_array] = stamp
+    touched_marks[touched_array] = stamp
     full_edge_pieces: dict = {}  # (u, v) of an original edge -> piece holding it (touched face side)
     for key, owners in edge_owner.items():
         if key[0] < n_points and key[1] < n_points and len(owners) == 1:
@@ -471,7 +496,7 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
         while len(frontier):
             region_faces.append(frontier)
             neighbours = topology.face_neighbours[frontier]
-            into_touched = np.isin(neighbours, touched_array) & (neighbours >= 0)
+            into_touched = (neighbours >= 0) & (touched_marks[neighbours] == stamp)
             if into_touched.any():
                 rows, cols = np.nonzero(into_touched)
                 for face, local in zip(frontier[rows].tolist(), cols.tolist()):
