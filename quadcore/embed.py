@@ -1,5 +1,13 @@
 """Embedding a planar quad patch onto a triangle surface.
 
+The network embeds through the patch's region (:func:`embed_in_region`): the
+planar layout is carried through the inverse of the region's one-to-one map
+onto the reference polygon (:mod:`quadcore.region`), smoothing moves
+vertices within the polygon with a guard against folds, and an untangling
+search moves the vertices of any quad still folded.  :func:`embed_patch`,
+described below, projects onto the closest point anywhere; the network falls
+back on it only for a patch whose sides enclose no disk of the surface.
+
 A quad patch from :func:`quadcore.quadrangulate` is a planar layout in the
 reference square or triangle.  :class:`PatchTopology` precomputes, once per
 patch topology (side counts and pattern controls), everything that does not
