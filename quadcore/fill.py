@@ -372,6 +372,15 @@ class FillPlan:
         self.irregular = layout.irregular()
         chord_of = {e: k for k, members in enumerate(chords) for e in members}
         self.blocks = [tuple(f) for f in layout.faces]
+        corner_ids = np.array(self.blocks, dtype=np.int64).reshape(-1, 4)
+        #: every block corner, the corner after it and the one before it, as three flat gathers
+        self._block_corners = (corner_ids.ravel(), corner_ids[:, (1, 2, 3, 0)].ravel(), corner_ids[:, (3, 0, 1, 2)].ravel())
+        on_side = [v for v, valence, location in self.irregular if location != "interior"]
+        #: (flat side vertices, irregular vertices on the boundary): what a quality-first choice minimises
+        self.boundary_key = (
+            sum(1 for _, valence, location in self.irregular if location == "side" and valence == 2),
+            len(on_side),
+        )
         #: chord of each block's first edge and of its second
         self.block_chords = [(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in self.blocks]
         runs = _runs(self.blocks, chord_of, self.n_chords, sizes or [1] * self.n_chords)
@@ -578,6 +587,24 @@ class FillPlan:
                 raise ValueError(f"singular coarse Tutte system (lapack info {info}): a pattern bug")
             pos[self._free_at] = solution
         return pos
+
+    def layout_quality(self, counts: Sequence[int], polygon: np.ndarray) -> float:
+        """Smallest scaled Jacobian of the quads :meth:`realize` lays out, from the coarse layout alone.
+
+        Each block is filled by the bilinear map of its corners, and at a
+        grid point ``(s, t)`` the two edges of a fine quad are the map's
+        derivatives there, one a blend of the block's two sides along ``s``
+        and the other of its two sides along ``t``. The angle between two
+        such blends is extreme when both are at an end, so the smallest
+        scaled Jacobian of the fine quads is the smallest at the blocks'
+        corners: a few numpy calls, whatever the counts.
+        """
+        points = self.coarse_positions(counts, polygon).view(np.complex128).reshape(-1)
+        corner, after, before = self._block_corners
+        ahead = points[after] - points[corner]
+        behind = points[before] - points[corner]
+        # Im(conj(ahead) behind) is the cross product of the two edges.
+        return float(((ahead.conj() * behind).imag / (np.abs(ahead) * np.abs(behind))).min())
 
     def realize(self, counts: Sequence[int], polygon: np.ndarray, start: int, reverse: bool = False) -> FineMesh:
         """Build the fine mesh and its planar layout.

@@ -20,6 +20,7 @@ import numpy as np
 from .errors import InvalidSides
 from .layout import reference_polygon
 from .patterns import PATTERNS, Pattern, select_pattern
+from .selection import best_fill, check_selection
 
 __all__ = [
     "MAX_FACES",
@@ -224,9 +225,8 @@ def _family(n: int) -> list[Pattern]:
     return [p for p in PATTERNS.values() if p.n_sides == n]
 
 
-def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
-    """Pick pattern and orientation: the paper's rule unless the caller forces them."""
-    n = len(sides)
+def _check_forced(n: int, pattern, rotation, mirrored) -> None:
+    """Refuse a forced pattern, rotation or mirror that is not one for ``n`` sides."""
     if pattern is not None and (
         not isinstance(pattern, str) or pattern not in PATTERNS or PATTERNS[pattern].n_sides != n
     ):
@@ -237,6 +237,12 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
             raise InvalidSides(f"rotation must be a whole number in 0..{n - 1}, got {rotation!r}")
     if mirrored is not None and not isinstance(mirrored, (bool, np.bool_)):
         raise InvalidSides(f"mirrored must be True or False, got {mirrored!r}")
+
+
+def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
+    """Pick pattern and orientation: the paper's rule unless the caller forces them."""
+    n = len(sides)
+    _check_forced(n, pattern, rotation, mirrored)
 
     # Orientations in the paper's order come first: there the paper's rule applies.
     # Among them, the one with the largest pattern-frame sides: several
@@ -271,6 +277,31 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     raise InvalidSides(f"{what} sides {list(sides)}{' with ' + forced if forced else ''}; ways that can: {ways}")
 
 
+def _choose_quality(sides, pattern, rotation, mirrored, controls) -> tuple[str, int, bool, dict, dict]:
+    """Pick the quality-first fill (see :mod:`quadcore.selection`) among those the caller allows.
+
+    Returns the pattern name, rotation, mirror, complete controls and the
+    paper's parameters. When no fill can take the given controls, the paper's
+    choice is resolved instead, for its error to say what is wrong.
+    """
+    n = len(sides)
+    _check_forced(n, pattern, rotation, mirrored)
+    candidates = (
+        (p, to_pattern_frame(sides), r, m)
+        for r, m, to_pattern_frame in _ORIENTATIONS[n]
+        if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
+        for p in _family(n)
+        if pattern is None or p.name == pattern
+    )
+    fill = best_fill(candidates, controls, reference_polygon(n), MAX_FACES)
+    if fill is None:
+        name, r, m = _choose(sides, pattern, rotation, mirrored)
+        s = _pattern_sides(sides, r, m)
+        resolved, params = PATTERNS[name].resolve(s, controls)
+        return name, r, m, resolved, params  # above the face limit: _check_size says so
+    return fill.pattern.name, fill.rotation, fill.mirrored, fill.controls, fill.params
+
+
 def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
     """Caller corner that each pattern-frame corner becomes."""
     if mirrored:
@@ -303,6 +334,7 @@ def quadrangulate(
     pattern: str | None = None,
     rotation: int | None = None,
     mirrored: bool | None = None,
+    selection: str = "paper",
     **controls: int,
 ) -> QuadPatch:
     """Fill a 3- or 4-sided patch with quads, given the edge count of each side.
@@ -313,10 +345,18 @@ def quadrangulate(
         Edge counts counter-clockwise, starting with the paper's B:
         ``[B, R, T, L]`` or ``[B, R, L]``. Each at least 1, total even.
     pattern : str, optional
-        Force a pattern (see :func:`alternatives`); by default the paper's
-        selection rule (Section 2.2) chooses.
+        Force a pattern (see :func:`alternatives`); by default the
+        ``selection`` rule chooses.
     rotation, mirrored : int, bool, optional
         Force how the caller's sides map to the pattern's B, R, (T,) L.
+    selection : {"paper", "quality"}
+        How the pattern, orientation and default controls are chosen, among
+        those not forced: ``"paper"`` by the paper's rule (Sections 2.2 and
+        2.3, exactly); ``"quality"`` among every fill, the one with no flat
+        side vertex (valence 2 on a side) if any fill has none, then the
+        fewest irregular vertices on the boundary, then the planar layout
+        with the largest smallest scaled Jacobian (see
+        :mod:`quadcore.selection`).
     **controls : int
         Pattern controls (all optional; defaults keep irregular vertices off
         the boundary whenever the counts allow it):
@@ -340,21 +380,28 @@ def quadrangulate(
     InvalidSides
         For an odd total, a count below 1, a non-integer, a number of sides
         other than 3 or 4, a patch above :data:`MAX_FACES` quads, an unknown
-        or out-of-range control, or a forced pattern that cannot fill the
-        sides. The message says how to fix it.
+        or out-of-range control, a forced pattern that cannot fill the
+        sides, or an unknown selection. The message says how to fix it.
 
     Examples
     --------
     >>> patch = quadrangulate([10, 2, 2, 2])
     >>> patch.pattern, patch.n_faces
     ('rect-3', 16)
+    >>> quadrangulate([30, 20, 10]).pattern, quadrangulate([30, 20, 10], selection="quality").pattern
+    ('tri-1', 'tri-3')
     """
     sides = check_sides(sides)
     n = len(sides)
-    name, rotation, mirrored = _choose(sides, pattern, rotation, mirrored)
-    chosen = PATTERNS[name]
-    s = _pattern_sides(sides, rotation, mirrored)
-    resolved, params = chosen.resolve(s, controls)
+    if check_selection(selection) == "quality":
+        name, rotation, mirrored, resolved, params = _choose_quality(sides, pattern, rotation, mirrored, controls)
+        chosen = PATTERNS[name]
+        s = _pattern_sides(sides, rotation, mirrored)
+    else:
+        name, rotation, mirrored = _choose(sides, pattern, rotation, mirrored)
+        chosen = PATTERNS[name]
+        s = _pattern_sides(sides, rotation, mirrored)
+        resolved, params = chosen.resolve(s, controls)
     plan, counts = chosen.plan(s, resolved, params)
     _check_size(sides, plan, counts)
     corners = plan.corners[_CORNER_SOURCE[n, rotation, mirrored]]

@@ -128,6 +128,11 @@ class Pattern:
     #: whether α is the user's to choose (tri 2 and 3)
     has_free_alpha: bool = False
 
+    @functools.cached_property
+    def family_index(self) -> int:
+        """Place among the patterns with as many sides (their order of fewest irregular vertices first)."""
+        return [p.name for p in PATTERNS.values() if p.n_sides == self.n_sides].index(self.name)
+
     def feasible(self, sides: Sequence[int]) -> bool:
         """Whether some choice of controls realises these sides."""
         if self.has_free_alpha:

@@ -1,0 +1,116 @@
+"""Quality-first choice of a fill: among every way of filling the sides, the one that looks best.
+
+The paper's rule (Section 2.2) picks one pattern per input by the side
+counts alone, and sometimes leaves a side vertex of valence 2 (a quad with a
+straight angle) or an irregular vertex on the boundary where another fill of
+the same sides puts every irregular vertex inside. ``selection="quality"``
+ranks every fill (pattern, rotation, mirror and controls) by
+
+1. the number of flat side vertices (valence 2 on a side),
+2. the number of irregular vertices on the boundary,
+3. the best layout: first the fewest irregular vertices in all (each one
+   bends the edge flow), then the largest smallest scaled Jacobian of the
+   planar layout's quads,
+
+and then, for a deterministic choice that only depends on the sides up to
+rotation and mirror, the pattern's place in its family and the larger
+pattern-frame sides. (Ranking the scaled Jacobian before the number of
+irregular vertices would trade tri-1's single valence-3 vertex for tri-3's
+three in about one triangle in forty, for a median gain of 0.14 in the
+smallest scaled Jacobian.)
+
+It stays cheap: each feasible pattern and orientation is tried with its
+default controls only, since those already leave the fewest boundary
+irregular vertices of any control choice (the defaults of
+:meth:`quadcore.patterns.Pattern.resolve`: α in the middle of its range
+maximises the smallest padding, and the strip shares are chosen for the
+boundary; ``tests/core/test_quality_selection.py`` checks this against every
+control choice). The key is read off the compiled plan, and only the
+candidates tied on it have their layout scored, from the coarse layout
+(:meth:`quadcore.fill.FillPlan.layout_quality`), never by building a fine
+mesh.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Mapping
+
+import numpy as np
+
+from .errors import InvalidSides
+
+__all__ = ["SELECTIONS", "Fill", "check_selection", "best_fill"]
+
+#: The selection rules :func:`quadcore.quadrangulate` knows.
+SELECTIONS = ("paper", "quality")
+
+
+def check_selection(selection) -> str:
+    """Return ``selection`` if it names a rule, else raise :class:`InvalidSides`."""
+    if not isinstance(selection, str) or selection not in SELECTIONS:
+        raise InvalidSides(f"selection must be 'paper' or 'quality', got {selection!r}")
+    return selection
+
+
+@dataclass(frozen=True)
+class Fill:
+    """One fill of a patch: pattern, orientation, complete controls and the paper's parameters."""
+
+    pattern: object  # quadcore.patterns.Pattern
+    sides: tuple[int, ...]  # in the pattern's frame
+    rotation: int
+    mirrored: bool
+    controls: dict[str, int]
+    params: dict[str, int]
+
+
+def best_fill(
+    candidates: Iterable[tuple[object, tuple[int, ...], int, bool]],
+    given: Mapping[str, int],
+    polygon: np.ndarray,
+    max_faces: int,
+) -> Fill | None:
+    """The best-ranked fill among ``candidates``, or ``None`` if none can take ``given``.
+
+    Parameters
+    ----------
+    candidates : iterable of (Pattern, tuple of int, int, bool)
+        Pattern, pattern-frame sides, rotation and mirror of each way to try;
+        infeasible ones are skipped, and of two with the same pattern and
+        pattern-frame sides (congruent patches) the first is kept.
+    given : mapping
+        Controls the caller fixed; only patterns that have them, with the
+        values in range, are candidates.
+    polygon : numpy.ndarray
+        The reference polygon, in which layouts are scored.
+    max_faces : int
+        Fills with more quads are left out.
+    """
+    scored = []
+    seen = set()
+    for order, (pattern, sides, rotation, mirrored) in enumerate(candidates):
+        if (pattern.name, sides) in seen or not pattern.feasible(sides):
+            continue
+        seen.add((pattern.name, sides))
+        if given and not set(given) <= set(pattern.control_names):
+            continue
+        try:
+            controls, params = pattern.resolve(sides, given)
+        except InvalidSides:  # a given control out of range in this orientation
+            continue
+        plan, counts = pattern.plan(sides, controls, params)
+        if plan.n_faces(counts) > max_faces:
+            continue
+        fill = Fill(pattern, sides, rotation, mirrored, controls, params)
+        scored.append([(*plan.boundary_key, len(plan.irregular)), 0.0, pattern.family_index,
+                       tuple(-x for x in sides), order, fill, plan, counts])
+    if not scored:
+        return None
+    best_key = min(entry[0] for entry in scored)
+    tied = [entry for entry in scored if entry[0] == best_key]
+    if len(tied) > 1:
+        for entry in tied:
+            # Rounded: the same layout in two orientations differs in the last bits.
+            entry[1] = -round(entry[6].layout_quality(entry[7], polygon), 9)
+    return min(tied, key=lambda entry: entry[:5])[5]
