@@ -1,6 +1,7 @@
 """Command line: ``python -m quadcore B R [T] L [-o patch.obj] [--png patch.png] [--json]``.
 
-Prints the pattern the paper selects, its parameters, the face count and
+Prints the pattern the paper selects (or, with ``--selection quality``, the
+quality-first fill), its parameters, the face count and
 the irregular vertices; optionally writes the patch as OBJ or PLY (uv as x,
 y and z = 0) and a PNG drawing. Bad input, the command's own syntax
 included, gives a one-line error and exit code 2.
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from .errors import InvalidSides
 from .patch import QuadPatch, quadrangulate
+from .selection import SELECTIONS
 
 EXIT_BAD_INPUT = 2
 
@@ -37,6 +39,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--png", metavar="PNG", help="write a drawing of the patch (a .png file)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument(
+        "--selection", choices=SELECTIONS, default="paper",
+        help="how the fill is chosen: the paper's rule (default) or quality first (no flat side vertex, "
+        "fewest irregular vertices on the boundary, then the best layout)",
+    )
     parser.add_argument("--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3)")
     parser.add_argument("--rotation", type=int, help="force which side is the pattern's B")
     parser.add_argument(
@@ -113,7 +120,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.png and Path(args.png).suffix.lower() != ".png":
             raise InvalidSides(f"--png writes PNG images, so its file name ends in .png, got {args.png!r}")
         patch = quadrangulate(
-            sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, **controls
+            sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, selection=args.selection,
+            **controls,
         )
         if args.output:
             import numpy as np

@@ -66,6 +66,14 @@ def test_no_mirrored_forces_the_unmirrored_placement():
     assert forced == json.loads(run(3, 5, 12, "--json", "--pattern", forced["pattern"], "--no-mirrored").stdout)
 
 
+def test_selection_quality_picks_the_fill_with_every_irregular_vertex_inside():
+    paper = json.loads(run(30, 20, 10, "--json").stdout)
+    quality = json.loads(run(30, 20, 10, "--selection", "quality", "--json").stdout)
+    assert paper["pattern"] == "tri-1" and any(v["location"] != "interior" for v in paper["irregular"])
+    assert quality["pattern"] == quadcore.quadrangulate([30, 20, 10], selection="quality").pattern
+    assert all(v["location"] == "interior" for v in quality["irregular"])
+
+
 def test_png_drawing_is_written(tmp_path):
     matplotlib = pytest.importorskip("matplotlib")  # noqa: F841 - a project dependency
     from matplotlib.image import imread
@@ -99,6 +107,7 @@ def test_png_drawing_is_written(tmp_path):
         ((), "the following arguments are required: sides"),
         ((10, 2, 2, 2, "--rotation", "x"), "invalid int value: 'x'"),
         ((10, 2, 2, 2, "--bogus"), "unrecognized arguments: --bogus"),
+        ((10, 2, 2, 2, "--selection", "best"), "argument --selection: invalid choice: 'best'"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):
