@@ -90,7 +90,7 @@ def make_demo_network(surface_path: Path):
     from quadcore.surface import Surface
 
     surface = Surface.load(surface_path)
-    net = PatchNetwork(surface)
+    net = PatchNetwork(surface, selection="paper")  # the demo shows every pattern of the paper's rule
 
     def on_front(x: float, z: float):
         # Shoot a ray from in front (-y) as a click in a front view would;

@@ -35,6 +35,7 @@ import numpy as np
 from .curves import CurveError, curve_length, sample_curve, trace_curve
 from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_patch
 from .parity import minimal_parity_fix, odd_patches
+from .selection import SELECTIONS
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
            "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS"]
@@ -310,6 +311,9 @@ class PatchNetwork:
     smoothing_rounds : int
         Smoothing-then-projection rounds of the embedding, 0 to
         :data:`MAX_SMOOTHING_ROUNDS`.
+    selection : {"quality", "paper"}
+        How each patch's fill is chosen (see :func:`quadcore.quadrangulate`):
+        by default quality first, or the paper's rule.
 
     Notes
     -----
@@ -318,7 +322,7 @@ class PatchNetwork:
     """
 
     def __init__(self, surface, *, target_edge_length: float | None = None,
-                 smoothing_rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> None:
+                 smoothing_rounds: int = DEFAULT_SMOOTHING_ROUNDS, selection: str = "quality") -> None:
         self.surface = surface
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
@@ -336,8 +340,11 @@ class PatchNetwork:
             raise NetworkError(
                 f"smoothing rounds must be a whole number in 0..{MAX_SMOOTHING_ROUNDS}, got {smoothing_rounds!r}"
             )
+        if not isinstance(selection, str) or selection not in SELECTIONS:
+            raise NetworkError(f"selection must be 'quality' or 'paper', got {selection!r}")
         self.target_edge_length = length
         self.smoothing_rounds = int(smoothing_rounds)
+        self.selection = selection
         self._corners: dict[int, Corner] = {}
         self._sides: dict[int, Side] = {}
         self._patches: dict[int, Patch] = {}
@@ -783,7 +790,7 @@ class PatchNetwork:
         key = (tuple(counts), _freeze_controls(controls))
         topology = self._topologies.get(key)
         if topology is None:
-            topology = PatchTopology(quadcore.quadrangulate(list(counts), **controls))
+            topology = PatchTopology(quadcore.quadrangulate(list(counts), selection=self.selection, **controls))
             self._topologies[key] = topology
             if len(self._topologies) > TOPOLOGY_CACHE_SIZE:
                 self._topologies.popitem(last=False)

@@ -61,6 +61,7 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         "surface": {"path": surface_path, "sha256": surface.content_hash},
         "target_edge_length": network.target_edge_length,
         "smoothing_rounds": network.smoothing_rounds,
+        "selection": network.selection,
         "next_ids": dict(network._next_id),
         "corners": [{"id": c.id, "position": [float(x) for x in c.position], "triangle": int(c.triangle)}
                     for c in network._corners.values()],
@@ -187,8 +188,10 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     # Types here, for messages that name the field; values are PatchNetwork's to check.
     target = _field(data, "target_edge_length", (int, float), "the session")
     rounds = _whole(data, "smoothing_rounds", "the session")
+    # Files from before quality-first fills chose by the paper's rule: they keep their quads.
+    selection = _field(data, "selection", str, "the session") if "selection" in data else "paper"
     try:
-        network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds)
+        network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds, selection=selection)
     except NetworkError as error:
         _fail(f"the session's settings cannot be used: {error}")
     tolerance = 1e-6 * surface.diagonal
