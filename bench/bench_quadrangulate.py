@@ -6,7 +6,9 @@ timed in the same run, so the ratio says what our topology *and* layout
 cost on top of the cheapest possible face array.
 
 ``quadcore`` is the whole public call (checks, pattern selection, controls,
-coarse layout, build); ``build`` is the compiled builder alone
+coarse layout, build) with the paper's selection; ``quality`` the same call
+with ``selection="quality"`` (every fill scored, then the best built);
+``build`` is the compiled builder alone
 (:meth:`quadcore.fill.FillPlan.realize`, which includes the coarse layout's
 solve). Nothing is memoised per input: the only caches are one compiled
 plan per pattern topology, so repeating one input measures a cold build.
@@ -99,18 +101,21 @@ def main() -> None:
     args = parser.parse_args()
     budget = 0.45 if args.quick else 1.8
     print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
-          f"{'ratio':>6} {'build':>6} {'ns/face':>8}")
+          f"{'ratio':>6} {'build':>6} {'ns/face':>8} {'quality':>11} {'choice':>7}")
     for sides in CASES:
         patch = quadcore.quadrangulate(sides)
+        chosen = quadcore.quadrangulate(sides, selection="quality")
         faces = patch.n_faces
         rows = max(1, int(round(np.sqrt(faces))))
         columns = max(1, faces // rows)
-        ours, built, base = best_times(
-            [lambda: quadcore.quadrangulate(sides), _builder(patch), lambda: grid_faces(rows, columns)], budget
+        ours, built, base, quality = best_times(
+            [lambda: quadcore.quadrangulate(sides), _builder(patch), lambda: grid_faces(rows, columns),
+             lambda: quadcore.quadrangulate(sides, selection="quality")], budget
         )
         print(
             f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
-            f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f}"
+            f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f} "
+            f"{quality * 1e3:>9.3f}ms {chosen.pattern:>7}"
         )
 
 
