@@ -2,7 +2,8 @@
 
 Quadrangulate 3- and 4-sided patches with the patterns of Takayama et al.,
 "Robust and Controllable Quadrangulation of Triangular and Rectangular
-Regions": any even number of boundary edges gives a valid pure-quad patch
+Regions", and 2-, 5- and 6-sided ones with those of their SGP 2014
+follow-up: any even number of boundary edges gives a valid pure-quad patch
 with a fixed number of irregular vertices per pattern.
 
 >>> import quadcore
@@ -23,6 +24,7 @@ from .patch import (
     quadrangulate,
 )
 from .patterns import PATTERN_NAMES
+from .shapes import SHAPES
 from .surface import Surface, SurfaceError
 from .network import NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh
 from .parity import ParityError, minimal_parity_fix
@@ -40,6 +42,7 @@ __all__ = [
     "check_sides",
     "quadrangulate",
     "reference_polygon",
+    "SHAPES",
     "Surface",
     "SurfaceError",
     "PatchNetwork",

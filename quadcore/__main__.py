@@ -1,4 +1,7 @@
-"""Command line: ``python -m quadcore B R [T] L [-o patch.obj] [--png patch.png] [--json]``.
+"""Command line: ``python -m quadcore L0 L1 [L2 ...] [-o patch.obj] [--png patch.png] [--json]``.
+
+Two to six edge counts, counter-clockwise: ``B R T L`` for a rectangle, ``B R L``
+for a triangle, sides 0 to N-1 for the other shapes.
 
 Prints the pattern the paper selects (or, with ``--selection quality``, the
 quality-first fill), its parameters, the face count and
@@ -31,9 +34,13 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="python -m quadcore",
-        description="Quadrangulate a 3- or 4-sided patch from its side edge counts (Takayama et al.).",
+        description="Quadrangulate a 2- to 6-sided patch from its side edge counts (Takayama et al., "
+        "and their SGP 2014 follow-up for 2, 5 and 6 sides).",
     )
-    parser.add_argument("sides", nargs="+", help="edge counts counter-clockwise: B R T L, or B R L for a triangle")
+    parser.add_argument(
+        "sides", nargs="+",
+        help="2 to 6 edge counts counter-clockwise: B R T L for a rectangle, B R L for a triangle",
+    )
     parser.add_argument(
         "-o", "--output", metavar="MESH", help="write the patch as .obj or .ply, by the name's suffix (uv as x, y; z = 0)"
     )
@@ -44,7 +51,9 @@ def _parser() -> argparse.ArgumentParser:
         help="how the fill is chosen: the paper's rule (default) or quality first (no flat side vertex, "
         "fewest irregular vertices on the boundary, then the best layout)",
     )
-    parser.add_argument("--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3)")
+    parser.add_argument(
+        "--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3, digon-0, digon-1, pent-0..pent-3, hex-0..hex-3)"
+    )
     parser.add_argument("--rotation", type=int, help="force which side is the pattern's B")
     parser.add_argument(
         "--mirrored", action=argparse.BooleanOptionalAction, default=None,
@@ -71,6 +80,7 @@ def _summary(patch: QuadPatch) -> dict:
         "params": patch.params,
         "controls": patch.controls,
         "control_ranges": {k: list(v) for k, v in patch.control_ranges.items()},
+        "control_steps": patch.control_steps,
         "rotation": patch.rotation,
         "mirrored": patch.mirrored,
         "faces": patch.n_faces,

@@ -3,7 +3,8 @@
 Corners are red circles; interior irregular vertices of valence 3 are orange
 and of valence 5 blue; a side vertex of valence 2 is an orange square and a
 corner of valence 3 gets a blue ring. Each side has its own colour (B green,
-R purple, T brown, L cyan) and a label with its edge count.
+R purple, T brown, L cyan for a rectangle; see :mod:`quadcore.shapes`) and a
+label with its name and edge count.
 """
 
 from __future__ import annotations
@@ -14,11 +15,9 @@ import numpy as np
 
 from .layout import REGULAR_VALENCE
 from .patch import QuadPatch
+from .shapes import SHAPES
 
-__all__ = ["draw_patch", "draw_patches", "SIDE_COLOURS", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
-
-SIDE_COLOURS = {4: ("#2ca02c", "#9467bd", "#8c564b", "#17becf"), 3: ("#2ca02c", "#9467bd", "#17becf")}
-SIDE_NAMES = {4: "BRTL", 3: "BRL"}
+__all__ = ["draw_patch", "draw_patches", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
 #: Fill colours of the paper's figures: orange for a vertex with fewer edges
 #: than a regular one in its place (valence 3 inside, 2 on a side), blue for
 #: more (valence 5 inside, 4 on a side, 3 at a corner).
@@ -66,18 +65,18 @@ def _draw(axes, patch: QuadPatch, title: str | None) -> None:
         PolyCollection(uv[patch.faces], facecolors="#f4f1ea", edgecolors="#333333", linewidths=0.6)
     )
     n = patch.n_sides
-    names = SIDE_NAMES[n]
+    shape = SHAPES[n]
     centre = uv[patch.corners].mean(axis=0)
     for side in range(n):
         run = uv[patch.side_vertices(side)]
-        colour = SIDE_COLOURS[n][side]
+        colour = shape.side_colours[side]
         axes.plot(run[:, 0], run[:, 1], color=colour, linewidth=3, solid_capstyle="round", zorder=3)
         axes.scatter(run[1:-1, 0], run[1:-1, 1], s=8, color=colour, zorder=4)
         middle = run[len(run) // 2] if len(run) % 2 else run[len(run) // 2 - 1 : len(run) // 2 + 1].mean(axis=0)
         offset = middle - centre
         offset = offset / (np.linalg.norm(offset) or 1.0) * 0.06
         axes.annotate(
-            f"{names[side]}={patch.sides[side]}", middle + offset, color=colour, fontsize=12,
+            f"{shape.side_names[side]}={patch.sides[side]}", middle + offset, color=colour, fontsize=12,
             fontweight="bold", ha="center", va="center",
         )
     corners = uv[patch.corners]

@@ -251,12 +251,21 @@ def _rotations(block: tuple[int, int, int, int]):
         yield block[r:] + block[:r]
 
 
-def _chains(blocks, chord_of, assigned) -> list[tuple[int, list[tuple[int, int, int, int]]]]:
+def _chains(blocks, chord_of, assigned, cache: dict | None = None) -> list[tuple[int, list[tuple[int, int, int, int]]]]:
     """Chains of the blocks assigned to each chord, each block oriented so the
-    chord crosses it from its edge ``(d, a)`` to its edge ``(b, c)``."""
+    chord crosses it from its edge ``(d, a)`` to its edge ``(b, c)``.
+
+    ``cache`` keeps each chord's chains by its set of blocks, for a search
+    that tries many assignments differing in a few blocks.
+    """
     runs = []
     for chord in sorted(set(assigned)):
         members = [k for k, c in enumerate(assigned) if c == chord]
+        key = (chord, tuple(members))
+        if cache is not None and key in cache:
+            runs.extend(cache[key])
+            continue
+        start = len(runs)
         crossing = {}
         for k in members:
             a, b, c, d = blocks[k]
@@ -287,11 +296,15 @@ def _chains(blocks, chord_of, assigned) -> list[tuple[int, list[tuple[int, int, 
                 chain.append(turned[0])
                 left.discard(k)
             runs.append((chord, chain))
+        if cache is not None:
+            cache[key] = runs[start:]
     return runs
 
 
 #: Cost of one more run, in entries of the ragged arrays (a run's few numpy calls).
 _RUN_COST = 200
+#: Block assignments tried per minimum cover before the moves (more than any 3- or 4-sided pattern has).
+_MAX_ASSIGNMENTS = 400
 
 
 def _volume(runs, blocks, chord_of, sizes) -> int:
@@ -312,6 +325,7 @@ def _runs(blocks, chord_of, n_chords, sizes):
     cross it than made a long run of its own.
     """
     pairs = [(chord_of[_key(a, b)], chord_of[_key(b, c)]) for a, b, c, _ in blocks]
+    cache: dict = {}
     best = None
     for size in range(1, n_chords + 1):
         for cover in itertools.combinations(range(n_chords), size):
@@ -319,8 +333,9 @@ def _runs(blocks, chord_of, n_chords, sizes):
             if not all(u in chosen or v in chosen for u, v in pairs):
                 continue
             options = [[c for c in (v, u) if c in chosen] for u, v in pairs]
-            for assigned in itertools.product(*options):
-                runs = _chains(blocks, chord_of, assigned)
+            # Capped: the moves below improve on any start, and a many-block core has thousands.
+            for assigned in itertools.islice(itertools.product(*options), _MAX_ASSIGNMENTS):
+                runs = _chains(blocks, chord_of, assigned, cache)
                 if best is None or len(runs) < len(best[1]):
                     best = (list(assigned), runs)
         if best is not None:
@@ -340,7 +355,7 @@ def _runs(blocks, chord_of, n_chords, sizes):
             for k in move:
                 u, v = pairs[k]
                 trial[k] = u if assigned[k] == v else v
-            trial_runs = _chains(blocks, chord_of, trial)
+            trial_runs = _chains(blocks, chord_of, trial, cache)
             trial_cost = _volume(trial_runs, blocks, chord_of, sizes)
             if trial_cost < cost:
                 assigned, runs, cost, improved = trial, trial_runs, trial_cost, True
@@ -507,6 +522,11 @@ class FillPlan:
         fixed.sort(key=lambda f: f[0])
         self._fixed = np.array([v for v, _, _ in fixed], dtype=np.int64)
         self._fixed_side = np.array([side for _, side, _ in fixed], dtype=np.int64)
+        side_of = dict(zip(self._fixed.tolist(), self._fixed_side.tolist()))
+        #: sides with a flat vertex (valence 2): on a straight side its quad has a straight angle
+        self.flat_sides = frozenset(
+            side_of[v] for v, valence, location in self.irregular if location == "side" and valence == 2
+        )
         self._fixed_table = prog.emit([done for *_, done in fixed] + [side_len[side] for _, side, _ in fixed])
         self._frames: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         free = sorted(set(range(n_c)) - set(self._fixed.tolist()))
@@ -553,30 +573,40 @@ class FillPlan:
 
     # -------------------------------------------------------------- geometry
     def coarse_positions(
-        self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None, out: np.ndarray | None = None
+        self, counts: Sequence[int], polygon: np.ndarray, values: np.ndarray | None = None,
+        out: np.ndarray | None = None, arcs: np.ndarray | None = None,
     ) -> np.ndarray:
         """Positions of the coarse vertices, the boundary on ``polygon`` (written to ``out`` if given).
 
         ``polygon`` gives the position of each pattern corner; any affine
         image of the reference polygon gives the same affine image of the
         layout (both the side fractions and the Tutte system are affine
-        invariant).
+        invariant). ``arcs``, if given, bends each side into a circular arc
+        that leaves the straight line between its corners at that angle
+        (radians; positive to the right of the side's direction, as outwards
+        on a counter-clockwise outline): a boundary vertex then sits on the
+        arc at the fraction of its side's edges before it (of the angle the
+        arc turns through), and the boundary between coarse vertices is
+        straight.
         """
         if values is None:
             values = self._evaluate(counts)
         fractions = values[self._fixed_table]
         t = fractions[: self._fixed.size] / fractions[self._fixed.size :]
-        key = polygon.tobytes()
+        key = polygon.tobytes() if arcs is None else polygon.tobytes() + arcs.tobytes()
         frame = self._frames.get(key)
         if frame is None:
-            # Per orientation of the pattern: where each boundary vertex's side starts and runs.
-            side = self._fixed_side
-            start = polygon[side]
-            frame = (start, polygon[(side + 1) % self.n_sides] - start)
+            frame = self._frame(polygon, arcs)
             if len(self._frames) < 2 * self.n_sides:
                 self._frames[key] = frame
         pos = np.empty((self.n_coarse, 2)) if out is None else out
-        fixed = frame[0] + t[:, None] * frame[1]
+        if len(frame) == 2:
+            fixed = frame[0] + t[:, None] * frame[1]
+        else:
+            centre, spoke, turn = frame
+            # A straight side (turn 0) is the lerp centre + t spoke, its start and its run.
+            points = centre + spoke * np.where(turn == 0.0, t, np.exp(1j * turn * t))
+            fixed = np.column_stack((points.real, points.imag))
         pos[self._fixed_at] = fixed
         if self._free.size:
             n_free = self._free.size
@@ -588,7 +618,27 @@ class FillPlan:
             pos[self._free_at] = solution
         return pos
 
-    def layout_quality(self, counts: Sequence[int], polygon: np.ndarray) -> float:
+    def _frame(self, polygon: np.ndarray, arcs: np.ndarray | None) -> tuple:
+        """Per orientation of the pattern: where each boundary vertex's side starts and how it runs.
+
+        Straight sides: start and run. Arcs: per vertex the arc's centre, the
+        spoke from the centre to the side's start and the angle the arc turns
+        through, as complex numbers.
+        """
+        side = self._fixed_side
+        start, end = polygon[side], polygon[(side + 1) % self.n_sides]
+        if arcs is None or not np.any(arcs):
+            return start, end - start
+        a, b = start[:, 0] + 1j * start[:, 1], end[:, 0] + 1j * end[:, 1]
+        bend = arcs[side]
+        straight = bend == 0.0
+        # The centre is left of the run (1j * run) by half the run over tan(bend).
+        half_cot = np.where(straight, 0.0, 0.5 / np.tan(np.where(straight, 1.0, bend)))
+        centre = np.where(straight, a, (a + b) / 2 + 1j * (b - a) * half_cot)
+        spoke = np.where(straight, b - a, a - centre)
+        return centre, spoke, 2.0 * bend
+
+    def layout_quality(self, counts: Sequence[int], polygon: np.ndarray, arcs: np.ndarray | None = None) -> float:
         """Smallest scaled Jacobian of the quads :meth:`realize` lays out, from the coarse layout alone.
 
         Each block is filled by the bilinear map of its corners, and at a
@@ -599,14 +649,51 @@ class FillPlan:
         scaled Jacobian of the fine quads is the smallest at the blocks'
         corners: a few numpy calls, whatever the counts.
         """
-        points = self.coarse_positions(counts, polygon).view(np.complex128).reshape(-1)
+        points = self.coarse_positions(counts, polygon, arcs=arcs).view(np.complex128).reshape(-1)
         corner, after, before = self._block_corners
         ahead = points[after] - points[corner]
         behind = points[before] - points[corner]
         # Im(conj(ahead) behind) is the cross product of the two edges.
         return float(((ahead.conj() * behind).imag / (np.abs(ahead) * np.abs(behind))).min())
 
-    def realize(self, counts: Sequence[int], polygon: np.ndarray, start: int, reverse: bool = False) -> FineMesh:
+    def layout_qualities(self, counts: np.ndarray, polygon: np.ndarray, arcs: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`layout_quality` for each row of ``counts`` (``(O, n_chords)``), all in one pass.
+
+        A selection scores several fills that share a plan: their sizes,
+        boundary positions, Tutte systems (one batched solve) and block
+        corners are each one numpy call for all of them.
+        """
+        counts = np.asarray(counts, dtype=np.float64).reshape(-1, self.n_chords)
+        c = np.hstack((counts, np.ones((counts.shape[0], 1))))
+        distinct = (c[:, self._monomials[0]] * c[:, self._monomials[1]]) @ self._matrix.T
+        fractions = distinct[:, self._outputs[self._fixed_table]]
+        n_fixed = self._fixed.size
+        t = fractions[:, :n_fixed] / fractions[:, n_fixed:]
+        frame = self._frame(polygon, arcs)
+        if len(frame) == 2:
+            fixed = frame[0][..., 0] + 1j * frame[0][..., 1] + t * (frame[1][..., 0] + 1j * frame[1][..., 1])
+        else:
+            centre, spoke, turn = frame
+            fixed = centre + spoke * np.where(turn == 0.0, t, np.exp(1j * turn * t))
+        points = np.empty((counts.shape[0], self.n_coarse), dtype=np.complex128)
+        points[:, self._fixed_at] = fixed
+        if self._free.size:
+            n_free = self._free.size
+            system = (1.0 / counts) @ self._chord_systems
+            laplacian = system[:, : n_free * n_free].reshape(-1, n_free, n_free)
+            pull = system[:, n_free * n_free :].reshape(-1, n_free, n_fixed)
+            right = pull @ np.stack((fixed.real, fixed.imag), axis=-1)
+            solution = np.linalg.solve(laplacian, right)
+            points[:, self._free_at] = solution[..., 0] + 1j * solution[..., 1]
+        corner, after, before = self._block_corners
+        ahead = points[:, after] - points[:, corner]
+        behind = points[:, before] - points[:, corner]
+        return ((ahead.conj() * behind).imag / (np.abs(ahead) * np.abs(behind))).min(axis=1)
+
+    def realize(
+        self, counts: Sequence[int], polygon: np.ndarray, start: int, reverse: bool = False,
+        arcs: np.ndarray | None = None,
+    ) -> FineMesh:
         """Build the fine mesh and its planar layout.
 
         Parameters
@@ -620,12 +707,14 @@ class FillPlan:
         reverse : bool
             Emit every face (and the boundary) clockwise in the pattern's
             frame: what a mirrored placement needs to be counter-clockwise.
+        arcs : numpy.ndarray, optional
+            Bend the sides into arcs (see :meth:`coarse_positions`).
         """
         values = self._evaluate(counts)
         n_vertices, n_edge_inner = values[self._totals].tolist()
         n_c = self.n_coarse
         uv = np.empty((n_vertices, 2))
-        self.coarse_positions(counts, polygon, values, out=uv[:n_c])
+        self.coarse_positions(counts, polygon, values, out=uv[:n_c], arcs=arcs)
 
         # Pieces: each run's border, then the patch boundary, as directed coarse edges laid
         # end to end; entry k of this ragged array is affine in k within its piece.

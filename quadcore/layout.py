@@ -43,18 +43,21 @@ def reference_polygon(n_sides: int) -> np.ndarray:
     Parameters
     ----------
     n_sides : int
-        3 for the equilateral unit triangle, 4 for the unit square.
+        2 for the lens (two tips one unit apart; its sides are circular arcs
+        leaving the line between them at 60 degrees), 3 for the equilateral
+        unit triangle, 4 for the unit square, 5 and 6 for the regular polygons
+        with unit sides, corner 0 at the origin and side 0 along +x.
 
     Returns
     -------
     numpy.ndarray
         ``(n_sides, 2)`` corner positions, counter-clockwise, corner 0 first.
     """
-    if n_sides == 4:
-        return np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    if n_sides == 3:
-        return np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
-    raise ValueError(f"a reference polygon has 3 or 4 sides, not {n_sides}")
+    from .shapes import SHAPES
+
+    if n_sides not in SHAPES:
+        raise ValueError(f"a reference polygon has {min(SHAPES)} to {max(SHAPES)} sides, not {n_sides}")
+    return SHAPES[n_sides].corners.copy()
 
 
 def chord_members(faces: Sequence[tuple[int, int, int, int]], representatives: Sequence[Edge]) -> list[list[Edge]]:
@@ -98,7 +101,7 @@ class CoarseLayout:
     Parameters
     ----------
     n_sides : int
-        Number of patch sides (3 or 4).
+        Number of patch sides.
     faces : sequence of 4-tuples of int
         Coarse blocks, vertex ids counter-clockwise.
     boundary : sequence of int

@@ -1,26 +1,27 @@
-"""Quadrangulating one 3- or 4-sided patch: the public entry point.
+"""Quadrangulating one patch of 2 to 6 sides: the public entry point.
 
 The caller gives the edge count of each side in its own order. The paper
 works in a normalised order ("without loss of generality ``B - T >= R - L >=
 0``"); here that normalisation is an explicit rotation and mirror of the
 sides, the patch is built in the pattern's frame, and the result is mapped
-back so that the caller's side ``i`` gets exactly ``sides[i]`` edges.
+back so that the caller's side ``i`` gets exactly ``sides[i]`` edges. What
+depends on the number of sides is in :mod:`quadcore.shapes`.
 """
 
 from __future__ import annotations
 
 import collections.abc
 import functools
-import operator
+import itertools
 from dataclasses import dataclass, field
 from typing import Iterator, Sequence
 
 import numpy as np
 
 from .errors import InvalidSides
-from .layout import reference_polygon
 from .patterns import PATTERNS, Pattern, select_pattern
-from .selection import best_fill, check_selection
+from .selection import Fill, best_fill, check_selection
+from .shapes import MAX_SIDES, MIN_SIDES, SHAPES
 
 __all__ = [
     "MAX_FACES",
@@ -124,12 +125,18 @@ class QuadPatch:
         The pattern's sides are numbered B = 0, R = 1, T = 2, L = 3 (B, R, L
         for triangles); ``params`` and ``controls`` speak of these.
         """
-        return _caller_side(len(self.sides), self.rotation, self.mirrored, pattern_side)
+        return SHAPES[len(self.sides)].caller_side(self.rotation, self.mirrored, pattern_side)
 
     @property
     def control_ranges(self) -> dict[str, tuple[int, int]]:
         """Valid range of each control, the others held at their current values."""
         return PATTERNS[self.pattern].control_ranges(self.pattern_sides, self.controls)
+
+    @property
+    def control_steps(self) -> dict[str, int]:
+        """Step of each control in its range: 1, or 2 for an edge loop whose other end is held
+        (the values that build are ``lo, lo + step, .., hi``)."""
+        return PATTERNS[self.pattern].control_steps(self.pattern_sides, self.controls)
 
 
 @dataclass(frozen=True)
@@ -165,10 +172,12 @@ def check_sides(sides) -> tuple[int, ...]:
         or (isinstance(sides, np.ndarray) and sides.ndim != 1)
     ):
         got = f"an array of shape {sides.shape}" if isinstance(sides, np.ndarray) else repr(sides)
-        raise InvalidSides(f"sides must be a list of 3 or 4 edge counts, got {got}")
-    if len(sides) not in (3, 4):
+        raise InvalidSides(f"sides must be a list of {MIN_SIDES} to {MAX_SIDES} edge counts, got {got}")
+    if len(sides) not in SHAPES:
         raise InvalidSides(
-            f"a patch has 3 or 4 sides, got {len(sides)}; split other polygons into triangles and rectangles"
+            f"a patch has {MIN_SIDES} to {MAX_SIDES} sides, got {len(sides)}; "
+            + ("split it into patches of at most six sides" if len(sides) > MAX_SIDES
+               else "a one-sided loop cannot be filled with quads: add a corner on it to make two sides")
         )
     counts = []
     for i, value in enumerate(sides):
@@ -189,40 +198,22 @@ def check_sides(sides) -> tuple[int, ...]:
     return tuple(counts)
 
 
-def _symmetries(n: int) -> list[tuple[int, bool]]:
-    return [(r, False) for r in range(n)] + [(r, True) for r in range(n)]
-
-
-def _caller_side(n: int, rotation: int, mirrored: bool, pattern_side: int) -> int:
-    """The caller's side that is side ``pattern_side`` of the pattern frame."""
-    return (rotation - pattern_side) % n if mirrored else (pattern_side + rotation) % n
-
-
-#: For every orientation (n, rotation, mirrored), the caller side of each pattern side.
-_SIDE_ORDER = {
-    (n, r, m): tuple(_caller_side(n, r, m, j) for j in range(n)) for n in (3, 4) for r, m in _symmetries(n)
-}
-
-
-#: For every orientation, a function taking the caller's sides to the pattern frame's.
-_TO_PATTERN_FRAME = {key: operator.itemgetter(*order) for key, order in _SIDE_ORDER.items()}
-#: Per number of sides, every orientation with its function, in the order of :func:`_symmetries`.
-_ORIENTATIONS = {n: [(r, m, _TO_PATTERN_FRAME[n, r, m]) for r, m in _symmetries(n)] for n in (3, 4)}
-
-
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
-    """Sides in the pattern frame: pattern side ``j`` is the caller's side ``_caller_side(j)``."""
-    return _TO_PATTERN_FRAME[len(sides), rotation, mirrored](sides)
-
-
-def _in_paper_order(s: tuple[int, ...]) -> bool:
-    if len(s) == 4:
-        return s[0] - s[2] >= s[1] - s[3] >= 0
-    return s[0] >= s[1] >= s[2]
+    """Sides in the pattern frame: pattern side ``j`` is the caller's side ``caller_side(j)``."""
+    return SHAPES[len(sides)].to_pattern_frame(rotation, mirrored)(sides)
 
 
 def _family(n: int) -> list[Pattern]:
-    return [p for p in PATTERNS.values() if p.n_sides == n]
+    return [PATTERNS[name] for name in SHAPES[n].family]
+
+
+def _allowed(n: int, rotation, mirrored):
+    """The orientations ``(rotation, mirrored, to_pattern_frame)`` the caller has not ruled out."""
+    return [
+        (r, m, to_pattern_frame)
+        for r, m, to_pattern_frame in SHAPES[n].orientations
+        if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
+    ]
 
 
 def _check_forced(n: int, pattern, rotation, mirrored) -> None:
@@ -240,9 +231,21 @@ def _check_forced(n: int, pattern, rotation, mirrored) -> None:
 
 
 def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
-    """Pick pattern and orientation: the paper's rule unless the caller forces them."""
+    """Pick pattern and orientation: the paper's rule unless the caller forces them.
+
+    For the shapes the seed paper does not cover (two, five and six sides),
+    its follow-up's order stands in for the rule: the first pattern of the
+    family that fills the sides, in its best orientation (see :func:`_first_pattern_fill`).
+    """
     n = len(sides)
     _check_forced(n, pattern, rotation, mirrored)
+    shape = SHAPES[n]
+    if shape.paper_order is None:
+        # Above the face limit too: refusing that is for the size check, with its own message.
+        fill = _first_pattern_fill(sides, pattern, rotation, mirrored, {}, any_size=True)
+        if fill is not None:
+            return fill.pattern.name, fill.rotation, fill.mirrored
+        _refuse_unfillable(sides, pattern, rotation, mirrored)
 
     # Orientations in the paper's order come first: there the paper's rule applies.
     # Among them, the one with the largest pattern-frame sides: several
@@ -250,10 +253,9 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     # choosing by the sides alone, not by the caller's order, makes every
     # rotation and mirror of the same input give the same (moved) patch.
     in_order, others = [], []
-    for r, m, to_pattern_frame in _ORIENTATIONS[n]:
-        if (rotation is None or r == rotation) and (mirrored is None or m == mirrored):
-            s = to_pattern_frame(sides)
-            (in_order if _in_paper_order(s) else others).append((s, r, m))
+    for r, m, to_pattern_frame in _allowed(n, rotation, mirrored):
+        s = to_pattern_frame(sides)
+        (in_order if shape.paper_order(s) else others).append((s, r, m))
     if len(in_order) > 1:
         in_order.sort(key=lambda candidate: candidate[0], reverse=True)
     if pattern is None and in_order:
@@ -266,10 +268,29 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
                 return feasible[0], r, m
         elif PATTERNS[pattern].feasible(s):
             return pattern, r, m
+    _refuse_unfillable(sides, pattern, rotation, mirrored)
+
+
+def _refuse_unfillable(sides, pattern, rotation, mirrored) -> None:
+    """Raise for sides that no (allowed) pattern fills, saying what would."""
     forced = ", ".join(
         f"{key}={value}" for key, value in (("rotation", rotation), ("mirrored", mirrored)) if value is not None
     )
     what = f"{pattern} cannot fill" if pattern else "no pattern can fill"
+    if pattern is None and not forced:
+        # Nothing fills these sides at all (only [1, 1] among two-sided inputs): name close ones that fill.
+        n = len(sides)
+        nearby = []
+        for i, j in itertools.combinations_with_replacement(range(n), 2):
+            grown = list(sides)
+            grown[i] += 1
+            grown[j] += 1
+            if grown not in nearby and any(p.feasible(f(grown)) for p in _family(n) for _, _, f in _allowed(n, None, None)):
+                nearby.append(grown)
+        raise InvalidSides(
+            f"no quad mesh fills sides {list(sides)}; add edges, for example "
+            + " or ".join(map(str, nearby[:3]))
+        )
     try:
         ways = ", ".join(f"{a.pattern} (rotation={a.rotation}, mirrored={a.mirrored})" for a in alternatives(sides))
     except InvalidSides:  # every way is above the face limit: that is for the caller's next try to say
@@ -277,55 +298,64 @@ def _choose(sides, pattern, rotation, mirrored) -> tuple[str, int, bool]:
     raise InvalidSides(f"{what} sides {list(sides)}{' with ' + forced if forced else ''}; ways that can: {ways}")
 
 
-def _choose_quality(sides, pattern, rotation, mirrored, controls) -> tuple[str, int, bool, dict, dict]:
+def _first_pattern_fill(sides, pattern, rotation, mirrored, controls, any_size: bool = False) -> Fill | None:
+    """The best fill (see :mod:`quadcore.selection`) of the first pattern in the family that has one.
+
+    The family is ordered by fewest irregular vertices, as the SGP 2014
+    follow-up's selection is, so this fill has as few irregular vertices as
+    that selection's, and among the orientations and controls of that
+    pattern the fewest on the boundary. Fills above :data:`MAX_FACES` are
+    left out unless ``any_size``.
+    """
+    n = len(sides)
+    orientations = _allowed(n, rotation, mirrored)
+    shape = SHAPES[n]
+    limit = None if any_size else MAX_FACES
+    for p in _family(n):
+        if pattern is not None and p.name != pattern:
+            continue
+        candidates = [(p, to_pattern_frame(sides), r, m) for r, m, to_pattern_frame in orientations]
+        fill = best_fill(candidates, controls, shape, limit)
+        if fill is not None:
+            return fill
+    return None
+
+
+def _choose_quality(sides, pattern, rotation, mirrored, controls) -> Fill:
     """Pick the quality-first fill (see :mod:`quadcore.selection`) among those the caller allows.
 
-    Returns the pattern name, rotation, mirror, complete controls and the
-    paper's parameters. When no fill can take the given controls, the paper's
-    choice is resolved instead, for its error to say what is wrong.
+    When no fill can take the given controls, the default choice is resolved
+    with them instead, for its error to say what is wrong.
     """
     n = len(sides)
     _check_forced(n, pattern, rotation, mirrored)
     candidates = (
         (p, to_pattern_frame(sides), r, m)
-        for r, m, to_pattern_frame in _ORIENTATIONS[n]
-        if (rotation is None or r == rotation) and (mirrored is None or m == mirrored)
+        for r, m, to_pattern_frame in _allowed(n, rotation, mirrored)
         for p in _family(n)
         if pattern is None or p.name == pattern
     )
-    fill = best_fill(candidates, controls, reference_polygon(n), MAX_FACES)
-    if fill is None:
-        name, r, m = _choose(sides, pattern, rotation, mirrored)
-        s = _pattern_sides(sides, r, m)
-        resolved, params = PATTERNS[name].resolve(s, controls)
-        return name, r, m, resolved, params  # above the face limit: _check_size says so
-    return fill.pattern.name, fill.rotation, fill.mirrored, fill.controls, fill.params
+    fill = best_fill(candidates, controls, SHAPES[n], MAX_FACES)
+    return _default_fill(sides, pattern, rotation, mirrored, controls) if fill is None else fill
 
 
-def _corner_map(n: int, rotation: int, mirrored: bool) -> list[int]:
-    """Caller corner that each pattern-frame corner becomes."""
-    if mirrored:
-        return [(rotation - k + 1) % n for k in range(n)]
-    return [(k + rotation) % n for k in range(n)]
-
-
-#: For every orientation, the pattern-frame corner that each caller corner is.
-_CORNER_SOURCE = {
-    (n, r, m): np.argsort(_corner_map(n, r, m)) for n in (3, 4) for r, m in _symmetries(n)
-}
+def _default_fill(sides, pattern, rotation, mirrored, controls) -> Fill:
+    """The default selection's fill: the paper's rule, or the follow-up's order for other shapes."""
+    if SHAPES[len(sides)].paper_order is None:
+        fill = _first_pattern_fill(sides, pattern, rotation, mirrored, controls)
+        if fill is not None:
+            return fill
+    # The paper's choice (or, with controls no fill takes, the choice without them, whose
+    # resolve then names the control that is out of range; above the face limit, _check_size says so).
+    name, r, m = _choose(sides, pattern, rotation, mirrored)
+    s = _pattern_sides(sides, r, m)
+    resolved, params = PATTERNS[name].resolve(s, controls)
+    return Fill(PATTERNS[name], s, r, m, resolved, params)
 
 
 @functools.lru_cache(maxsize=None)
 def _irregular_vertices(plan) -> tuple[IrregularVertex, ...]:
     return tuple(IrregularVertex(v, valence, where) for v, valence, where in plan.irregular)
-
-
-@functools.lru_cache(maxsize=None)
-def _caller_polygon(n: int, rotation: int, mirrored: bool) -> np.ndarray:
-    """Where each pattern-frame corner goes in the caller's reference polygon."""
-    polygon = reference_polygon(n)[_corner_map(n, rotation, mirrored)]
-    polygon.flags.writeable = False
-    return polygon
 
 
 def quadrangulate(
@@ -337,22 +367,25 @@ def quadrangulate(
     selection: str = "paper",
     **controls: int,
 ) -> QuadPatch:
-    """Fill a 3- or 4-sided patch with quads, given the edge count of each side.
+    """Fill a patch of 2 to 6 sides with quads, given the edge count of each side.
 
     Parameters
     ----------
     sides : sequence of int
-        Edge counts counter-clockwise, starting with the paper's B:
-        ``[B, R, T, L]`` or ``[B, R, L]``. Each at least 1, total even.
+        Edge counts counter-clockwise: ``[B, R, T, L]``, ``[B, R, L]``, or
+        two, five or six sides. Each at least 1, total even.
     pattern : str, optional
         Force a pattern (see :func:`alternatives`); by default the
         ``selection`` rule chooses.
     rotation, mirrored : int, bool, optional
-        Force how the caller's sides map to the pattern's B, R, (T,) L.
+        Force how the caller's sides map to the pattern's B, R, (T,) L (its
+        sides 0 to N-1 for the other shapes).
     selection : {"paper", "quality"}
         How the pattern, orientation and default controls are chosen, among
         those not forced: ``"paper"`` by the paper's rule (Sections 2.2 and
-        2.3, exactly); ``"quality"`` among every fill, the one with no flat
+        2.3, exactly; for two, five and six sides the SGP 2014 follow-up's
+        order: the first pattern of the family that fits, in its best
+        orientation); ``"quality"`` among every fill, the one with no flat
         side vertex (valence 2 on a side) if any fill has none, then the
         fewest irregular vertices on the boundary, then the planar layout
         with the largest smallest scaled Jacobian (see
@@ -370,6 +403,9 @@ def quadrangulate(
           of the paper.
         - ``pR_inner``, ``pL_inner`` (tri 2; tri 3 has ``pL_inner``): padding
           put through the middle of the pattern instead of along R (L).
+        - ``x``, ``y``, ``z``, ``w`` (2-, 5- and 6-sided patterns): the
+          pattern's edge loops; ``q0``..``q5``: part of padding ``p_i`` put
+          through the middle.
 
     Returns
     -------
@@ -378,8 +414,8 @@ def quadrangulate(
     Raises
     ------
     InvalidSides
-        For an odd total, a count below 1, a non-integer, a number of sides
-        other than 3 or 4, a patch above :data:`MAX_FACES` quads, an unknown
+        For an odd total, a count below 1, a non-integer, fewer than 2 or
+        more than 6 sides, ``[1, 1]``, a patch above :data:`MAX_FACES` quads, an unknown
         or out-of-range control, a forced pattern that cannot fill the
         sides, or an unknown selection. The message says how to fix it.
 
@@ -390,22 +426,22 @@ def quadrangulate(
     ('rect-3', 16)
     >>> quadrangulate([30, 20, 10]).pattern, quadrangulate([30, 20, 10], selection="quality").pattern
     ('tri-1', 'tri-3')
+    >>> quadrangulate([12, 8]).pattern, quadrangulate([10, 8, 6, 7, 9]).pattern
+    ('digon-0', 'pent-0')
     """
     sides = check_sides(sides)
-    n = len(sides)
+    shape = SHAPES[len(sides)]
     if check_selection(selection) == "quality":
-        name, rotation, mirrored, resolved, params = _choose_quality(sides, pattern, rotation, mirrored, controls)
-        chosen = PATTERNS[name]
-        s = _pattern_sides(sides, rotation, mirrored)
+        fill = _choose_quality(sides, pattern, rotation, mirrored, controls)
     else:
-        name, rotation, mirrored = _choose(sides, pattern, rotation, mirrored)
-        chosen = PATTERNS[name]
-        s = _pattern_sides(sides, rotation, mirrored)
-        resolved, params = chosen.resolve(s, controls)
+        fill = _default_fill(sides, pattern, rotation, mirrored, controls)
+    chosen, s, rotation, mirrored = fill.pattern, fill.sides, fill.rotation, fill.mirrored
+    name, resolved, params = chosen.name, fill.controls, fill.params
     plan, counts = chosen.plan(s, resolved, params)
     _check_size(sides, plan, counts)
-    corners = plan.corners[_CORNER_SOURCE[n, rotation, mirrored]]
-    fine = plan.realize(counts, _caller_polygon(n, rotation, mirrored), start=int(corners[0]), reverse=mirrored)
+    corners = plan.corners[shape.corner_source(rotation, mirrored)]
+    fine = plan.realize(counts, shape.caller_polygon(rotation, mirrored), start=int(corners[0]), reverse=mirrored,
+                        arcs=shape.caller_arcs(rotation, mirrored, plan.flat_sides))
     return QuadPatch(
         sides=sides,
         faces=fine.faces,
@@ -434,7 +470,9 @@ def _check_size(sides: tuple[int, ...], plan, counts: list[int]) -> None:
 
 def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozenset:
     """What an arrangement looks like in the caller's frame, to spot congruent twins."""
-    pos = plan.coarse_positions(counts, _caller_polygon(plan.n_sides, rotation, mirrored))
+    shape = SHAPES[plan.n_sides]
+    pos = plan.coarse_positions(counts, shape.caller_polygon(rotation, mirrored),
+                                arcs=shape.caller_arcs(rotation, mirrored, plan.flat_sides))
     blocks = []
     for block, (u, v) in zip(plan.blocks, plan.block_chords):
         corners = tuple(sorted(tuple(np.round(pos[w], 9)) for w in block))
@@ -475,7 +513,7 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     order = [_choose(sides, None, None, None)]  # the paper's choice, without building it
     order += [
         (p.name, r, m)
-        for r, m in _symmetries(n)
+        for r, m in SHAPES[n].symmetries
         for p in _family(n)
         if (p.name, r, m) != order[0] and p.feasible(_pattern_sides(sides, r, m))
     ]

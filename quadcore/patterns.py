@@ -1,5 +1,8 @@
 """The seven patterns of Takayama et al. and the regular grid, as coarse layouts.
 
+(The patterns for two, five and six sides are in :mod:`quadcore.nsided`;
+:data:`PATTERNS` holds them all.)
+
 Each pattern is the paper's "minimal instance" written as a few blocks, with
 the count of every chord (see :mod:`quadcore.layout`) a linear function of the
 parameters. Vertex names below: ``c0..c3`` are the corners (``c0`` between L
@@ -129,6 +132,11 @@ class Pattern:
     has_free_alpha: bool = False
 
     @functools.cached_property
+    def n_irregular(self) -> int:
+        """Irregular vertices of every fill of the pattern (padding moves them, never adds any)."""
+        return len(self.topology.layout(self.n_sides, [1] * len(self.topology.chords)).irregular())
+
+    @functools.cached_property
     def family_index(self) -> int:
         """Place among the patterns with as many sides (their order of fewest irregular vertices first)."""
         return [p.name for p in PATTERNS.values() if p.n_sides == self.n_sides].index(self.name)
@@ -160,6 +168,18 @@ class Pattern:
             elif location == "side":
                 needs.append(frozenset({side_of[v]}))
         return needs
+
+    def best_fills(self, frames: Sequence[Sequence[int]], given: Mapping[str, int], worse_than=None) -> list:
+        """Complete controls and parameters for each of several pattern-frame sides, ``None`` where
+        the pattern cannot fill them with ``given`` held (see :func:`quadcore.selection.best_fill`;
+        ``worse_than`` is for patterns that can tell a fill's boundary before solving for it)."""
+        found = []
+        for sides in frames:
+            try:
+                found.append(self.resolve(sides, given) if self.feasible(sides) else None)
+            except InvalidSides:  # a given control out of range in this orientation
+                found.append(None)
+        return found
 
     def resolve_controls(self, sides: Sequence[int], given: Mapping[str, int]) -> dict[str, int]:
         """Complete and check the controls for these (pattern-frame) sides (see :meth:`resolve`)."""
@@ -267,6 +287,10 @@ class Pattern:
                     inner[part.inner] = amount
         return strips, inner
 
+    def control_steps(self, sides: Sequence[int], controls: Mapping[str, int]) -> dict[str, int]:
+        """Step of each control within its range (1 here: every value in range builds)."""
+        return dict.fromkeys(self.control_ranges(sides, controls), 1)
+
     def control_ranges(self, sides: Sequence[int], controls: Mapping[str, int]) -> dict[str, tuple[int, int]]:
         """Valid range of each control, the other controls held as they are."""
         ranges: dict[str, tuple[int, int]] = {}
@@ -354,12 +378,14 @@ class Pattern:
             rungs.append((layout.side_vertices(side)[0], layout.n_vertices))
             layout = layout.with_strip(side, 1)
         core_edges = [members[0] for members in self.topology.chords]
-        # Runs are chosen for long core chords (but the chords a pattern fixes at 1) and thin strips.
+        sizes = self._typical_core_counts() + [_TYPICAL_STRIP_COUNT] * len(rungs)
+        return FillPlan(layout, chord_members(layout.faces, core_edges + rungs), sizes)
+
+    def _typical_core_counts(self) -> list[int]:
+        """Core chord counts the builder's runs are chosen for: long, but where the pattern fixes them."""
         some = self.chord_counts(dict.fromkeys(_PARAMETERS, 0), {})
         other = self.chord_counts(dict.fromkeys(_PARAMETERS, 1), dict.fromkeys(_INNER_CHORDS, 1))
-        core = [a if a == b else _TYPICAL_CORE_COUNT for a, b in zip(some, other)]
-        sizes = core + [_TYPICAL_STRIP_COUNT] * len(rungs)
-        return FillPlan(layout, chord_members(layout.faces, core_edges + rungs), sizes)
+        return [a if a == b else _TYPICAL_CORE_COUNT for a, b in zip(some, other)]
 
 
 #: Chord counts the builder's runs are chosen for (they change speed, never the patch).
@@ -674,11 +700,15 @@ class TriPattern3(_TriWithFreeAlpha):
         return (1 + params["alpha"], 1 + inner.get("q2", 0), 1)
 
 
+# The two-, five- and six-sided patterns are data for the same machinery (imported here, at the
+# end, because they build on the classes above).
+from .nsided import NSIDED_PATTERNS  # noqa: E402
+
 PATTERNS: dict[str, Pattern] = {
     p.name: p
     for p in (
         RegularGrid(), RectPattern1(), RectPattern2(), RectPattern3(), RectPattern4(),
-        TriPattern1(), TriPattern2(), TriPattern3(),
+        TriPattern1(), TriPattern2(), TriPattern3(), *NSIDED_PATTERNS,
     )
 }
 PATTERN_NAMES = tuple(PATTERNS)

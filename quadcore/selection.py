@@ -36,7 +36,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-import numpy as np
 
 from .errors import InvalidSides
 
@@ -68,8 +67,8 @@ class Fill:
 def best_fill(
     candidates: Iterable[tuple[object, tuple[int, ...], int, bool]],
     given: Mapping[str, int],
-    polygon: np.ndarray,
-    max_faces: int,
+    shape,
+    max_faces: int | None,
 ) -> Fill | None:
     """The best-ranked fill among ``candidates``, or ``None`` if none can take ``given``.
 
@@ -82,35 +81,53 @@ def best_fill(
     given : mapping
         Controls the caller fixed; only patterns that have them, with the
         values in range, are candidates.
-    polygon : numpy.ndarray
-        The reference polygon, in which layouts are scored.
-    max_faces : int
-        Fills with more quads are left out.
+    shape : quadcore.shapes.Shape
+        The patch's shape, in whose reference outline layouts are scored.
+    max_faces : int or None
+        Fills with more quads are left out (``None``: none is).
     """
-    scored = []
+    groups: dict[object, list] = {}  # each pattern's candidates, scored together
     seen = set()
     for order, (pattern, sides, rotation, mirrored) in enumerate(candidates):
-        if (pattern.name, sides) in seen or not pattern.feasible(sides):
-            continue
-        seen.add((pattern.name, sides))
+        if (pattern.name, sides) not in seen:
+            seen.add((pattern.name, sides))
+            groups.setdefault(pattern, []).append((order, sides, rotation, mirrored))
+    scored = []
+    best = None  # (boundary key, irregular vertices) of the best fill so far
+    # Fewest irregular vertices first: a pattern with more only wins with a better boundary.
+    for pattern, members in sorted(groups.items(), key=lambda item: (item[0].n_irregular, item[0].family_index)):
         if given and not set(given) <= set(pattern.control_names):
             continue
+        bound = None if best is None else best[0] if pattern.n_irregular > best[1] else (*best[0][:1], best[0][1] + 1)
         try:
-            controls, params = pattern.resolve(sides, given)
-        except InvalidSides:  # a given control out of range in this orientation
+            results = pattern.best_fills([sides for _, sides, _, _ in members], given, bound)
+        except InvalidSides:  # a given control no fill of this pattern takes
             continue
-        plan, counts = pattern.plan(sides, controls, params)
-        if plan.n_faces(counts) > max_faces:
-            continue
-        fill = Fill(pattern, sides, rotation, mirrored, controls, params)
-        scored.append([(*plan.boundary_key, len(plan.irregular)), 0.0, pattern.family_index,
-                       tuple(-x for x in sides), order, fill, plan, counts])
+        for (order, sides, rotation, mirrored), result in zip(members, results):
+            if result is None:
+                continue
+            controls, params = result
+            plan, counts = pattern.plan(sides, controls, params)
+            if max_faces is not None and plan.n_faces(counts) > max_faces:
+                continue
+            fill = Fill(pattern, sides, rotation, mirrored, controls, params)
+            key = (*plan.boundary_key, len(plan.irregular))
+            scored.append([key, 0.0, pattern.family_index, tuple(-x for x in sides), order, fill, plan, counts])
+            if best is None or (plan.boundary_key, len(plan.irregular)) < best:
+                best = (plan.boundary_key, len(plan.irregular))
     if not scored:
         return None
     best_key = min(entry[0] for entry in scored)
     tied = [entry for entry in scored if entry[0] == best_key]
     if len(tied) > 1:
+        by_plan: dict[int, list] = {}
         for entry in tied:
-            # Rounded: the same layout in two orientations differs in the last bits.
-            entry[1] = -round(entry[6].layout_quality(entry[7], polygon), 9)
+            by_plan.setdefault(id(entry[6]), []).append(entry)
+        for entries in by_plan.values():
+            plan = entries[0][6]
+            arcs = shape.caller_arcs(0, False, plan.flat_sides)
+            scores = plan.layout_qualities([entry[7] for entry in entries], shape.corners, arcs)
+            for entry, score in zip(entries, scores.tolist()):
+                # Rounded: the same layout in two orientations differs in the last bits.
+                entry[1] = -round(score, 9)
     return min(tied, key=lambda entry: entry[:5])[5]

@@ -557,4 +557,6 @@ def test_every_pattern_control_has_a_readable_label():
     from app.inspector import CONTROL_LABELS
     from quadcore.patterns import PATTERNS
 
-    assert {name for p in PATTERNS.values() for name in p.control_names} == set(CONTROL_LABELS)
+    # The editor makes 3- and 4-sided patches; the other shapes' labels are in quadcore.shapes
+    # until the inspector reads them from there (issue 13, editor half).
+    assert {name for p in PATTERNS.values() if p.n_sides in (3, 4) for name in p.control_names} == set(CONTROL_LABELS)

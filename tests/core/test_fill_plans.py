@@ -23,12 +23,22 @@ import quadcore
 from patch_checks import assert_valid_patch
 from quadcore import reference_polygon
 from quadcore.patterns import PATTERNS
+from quadcore.shapes import SHAPES
+
+
+def _outline(pattern, plan):
+    """The reference polygon and side arcs a patch of this plan is laid out in (pattern frame)."""
+    shape = SHAPES[pattern.n_sides]
+    return shape.corners, shape.caller_arcs(0, False, plan.flat_sides)
 
 
 def _plans():
     for name, pattern in PATTERNS.items():
         order = pattern.strip_order
-        for k in range(len(order) + 1):
+        # Every combination of strips up to four sides; beyond, none, one, all but one and all
+        # (64 combinations of a hexagon's strips would add seconds, not cases the builder treats apart).
+        sizes = range(len(order) + 1) if len(order) <= 4 else (0, 1, len(order) - 1, len(order))
+        for k in sizes:
             for present in itertools.combinations(order, k):
                 yield name, tuple(side for side in order if side in present)
 
@@ -64,14 +74,15 @@ def test_plan_builds_what_a_per_block_fill_builds(name, present, reverse):
     pattern = PATTERNS[name]
     plan = pattern._compile(present)
     counts = [2 + (5 * k) % 7 for k in range(plan.n_chords)]  # lopsided: 2, 7, 5, 3, 8, ...
-    polygon = reference_polygon(pattern.n_sides)
-    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]), reverse=reverse)
+    polygon, arcs = _outline(pattern, plan)
+    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]), reverse=reverse, arcs=arcs)
 
     assert mesh.faces.shape == (plan.n_faces(counts), 4)
     assert np.unique(mesh.faces).size == mesh.uv.shape[0], "every vertex is used by some face"
-    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
+    coarse = plan.coarse_positions(counts, polygon, arcs=arcs)
+    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, coarse))
     # Coarse vertices keep their ids (irregular vertices are named by them).
-    assert np.allclose(mesh.uv[: plan.n_coarse], plan.coarse_positions(counts, polygon))
+    assert np.allclose(mesh.uv[: plan.n_coarse], coarse)
 
 
 @pytest.mark.parametrize("name", ["rect-0", "rect-4"])
@@ -149,10 +160,11 @@ def test_any_counts_build_what_a_per_block_fill_builds(data):
     plan = pattern._compile(present)
     counts = data.draw(st.lists(st.integers(1, 9), min_size=plan.n_chords, max_size=plan.n_chords), label="counts")
     reverse = data.draw(st.booleans(), label="reverse")
-    polygon = reference_polygon(pattern.n_sides)
-    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]), reverse=reverse)
+    polygon, arcs = _outline(pattern, plan)
+    mesh = plan.realize(counts, polygon, start=int(plan.corners[0]), reverse=reverse, arcs=arcs)
     assert mesh.faces.shape[0] == plan.n_faces(counts)
-    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, plan.coarse_positions(counts, polygon)))
+    coarse = plan.coarse_positions(counts, polygon, arcs=arcs)
+    assert_same_quads(mesh.uv[mesh.faces], _quads_per_block(plan, counts, coarse))
     assert np.unique(mesh.faces).size == mesh.uv.shape[0]
     assert np.unique(mesh.boundary).size == mesh.boundary.size == sum(
         counts[c] for c in _boundary_chords(plan)

@@ -89,13 +89,50 @@ def test_png_drawing_is_written(tmp_path):
     assert orange.sum() > 50 and blue.sum() > 50
 
 
+def test_the_issues_pentagon_has_an_odd_total_and_says_so():
+    result = run(5, 1, 1, 1, 1)  # 9 edges: no quad mesh has an odd boundary
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert "add up to 9 edges, an odd number" in result.stderr
+    lines = run(6, 1, 1, 1, 1).stdout.splitlines()
+    assert "pattern: pent-2" in lines and "sides: 6 1 1 1 1" in lines and "irregular vertices: 5" in lines
+
+
+def _marker_pixels(path):
+    from matplotlib.image import imread
+
+    rgb = imread(path)[..., :3]
+    orange = (rgb[..., 0] > 0.9) & (np.abs(rgb[..., 1] - 0.5) < 0.1) & (rgb[..., 2] < 0.2)
+    blue = (rgb[..., 2] > 0.7) & (rgb[..., 0] < 0.25) & (np.abs(rgb[..., 1] - 0.37) < 0.1)
+    return int(orange.sum()), int(blue.sum())
+
+
+@pytest.mark.parametrize(
+    "sides, deficit, excess",
+    [((12, 8), True, False), ((5, 4, 3), True, False), ((13, 4, 4, 3), True, True),
+     ((10, 8, 6, 7, 9), False, True), ((8, 5, 3, 5, 3), True, True), ((9, 3, 2, 5, 7, 4), False, True)],
+    ids=["two", "three", "four", "five", "five-3", "six"],
+)
+def test_every_shape_prints_its_summary_and_draws_its_png(tmp_path, sides, deficit, excess):
+    path = tmp_path / "patch.png"
+    result = run(*sides, "--png", path, "--json")
+    assert result.returncode == 0, result.stderr
+    summary, patch = json.loads(result.stdout), quadcore.quadrangulate(list(sides))
+    assert (summary["pattern"], summary["faces"], summary["params"]) == (patch.pattern, patch.n_faces, patch.params)
+    assert summary["control_steps"] == patch.control_steps
+    # The paper's colours: orange for valence 3 (inside), blue for valence 5.
+    orange, blue = _marker_pixels(path)
+    assert (orange > 50) == deficit and (blue > 50) == excess, (orange, blue)
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
         ((10, 2, 2, 1), "odd number"),
         ((10, 2, "x", 2), "whole number"),
         ((4, 0, 2, 2), "at least 1"),
-        ((2, 2), "3 or 4 sides"),
+        ((2,), "2 to 6 sides"),
+        ((2, 2, 2, 2, 2, 2, 2), "2 to 6 sides"),
+        ((1, 1), "no quad mesh fills sides [1, 1]"),
         ((10, 4, 4, "--control", "alpha=9"), "valid values for these sides are 0..3"),
         ((10, 4, 4, "--control", "alpha"), "NAME=VALUE"),
         ((10, 2, 2, 2, "-o", "/nonexistent-dir/p.obj"), "cannot write /nonexistent-dir/p.obj"),

@@ -17,15 +17,16 @@ from quadcore import InvalidSides
         ([2, 2.0, 2, 2], ["side 1", "2.0", "whole numbers"]),
         ([2, True, 1], ["side 1", "True", "whole numbers"]),
         ([2, "2", 2, 2], ["side 1", "'2'", "whole numbers"]),
-        ([2, 2], ["3 or 4 sides", "got 2"]),
-        ([2, 2, 2, 2, 2], ["3 or 4 sides", "got 5"]),
-        ([], ["3 or 4 sides", "got 0"]),
-        ("2222", ["list of 3 or 4 edge counts"]),
-        (7, ["list of 3 or 4 edge counts"]),
-        (np.array(4), ["list of 3 or 4 edge counts", "array of shape ()"]),
-        (np.full((2, 2), 2), ["list of 3 or 4 edge counts", "array of shape (2, 2)"]),
-        ({0: 2, 1: 2, 2: 2, 3: 2}, ["list of 3 or 4 edge counts"]),  # its len() and iteration are its keys
-        ({2, 4, 6}, ["list of 3 or 4 edge counts"]),  # no order to read sides in
+        ([2], ["2 to 6 sides", "got 1", "add a corner"]),
+        ([2] * 7, ["2 to 6 sides", "got 7", "split it"]),
+        ([], ["2 to 6 sides", "got 0"]),
+        ([1, 1], ["no quad mesh fills sides [1, 1]", "add edges", "[3, 1]", "[2, 2]"]),
+        ("2222", ["list of 2 to 6 edge counts"]),
+        (7, ["list of 2 to 6 edge counts"]),
+        (np.array(4), ["list of 2 to 6 edge counts", "array of shape ()"]),
+        (np.full((2, 2), 2), ["list of 2 to 6 edge counts", "array of shape (2, 2)"]),
+        ({0: 2, 1: 2, 2: 2, 3: 2}, ["list of 2 to 6 edge counts"]),  # its len() and iteration are its keys
+        ({2, 4, 6}, ["list of 2 to 6 edge counts"]),  # no order to read sides in
     ],
 )
 def test_bad_sides(sides, words):
