@@ -92,6 +92,18 @@ CASES = [
     [1000, 1000, 1000, 1000],
     [1800, 900, 500, 300],
     [2000, 900, 700],
+    # about 10k quads, one of each two-, five- and six-sided pattern (digon-1, the default only for
+    # [2, 2], forced)
+    [70, 292],
+    ([100, 100], "digon-1"),
+    [129, 11, 137, 104, 109],
+    [44, 163, 128, 19, 88],
+    [69, 23, 89, 109, 94],
+    [32, 72, 145, 119, 58],
+    [75, 149, 8, 44, 113, 111],
+    [133, 76, 53, 37, 16, 137],
+    [125, 145, 26, 37, 11, 122],
+    [74, 10, 55, 33, 178, 56],
 ]
 
 
@@ -100,20 +112,22 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     args = parser.parse_args()
     budget = 0.45 if args.quick else 1.8
-    print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
+    print(f"{'sides':>28} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
           f"{'ratio':>6} {'build':>6} {'ns/face':>8} {'quality':>11} {'choice':>7}")
-    for sides in CASES:
-        patch = quadcore.quadrangulate(sides)
-        chosen = quadcore.quadrangulate(sides, selection="quality")
+    for case in CASES:
+        sides, forced = case if isinstance(case, tuple) else (case, {})
+        forced = {"pattern": forced} if forced else {}
+        patch = quadcore.quadrangulate(sides, **forced)
+        chosen = quadcore.quadrangulate(sides, selection="quality", **forced)
         faces = patch.n_faces
         rows = max(1, int(round(np.sqrt(faces))))
         columns = max(1, faces // rows)
         ours, built, base, quality = best_times(
-            [lambda: quadcore.quadrangulate(sides), _builder(patch), lambda: grid_faces(rows, columns),
-             lambda: quadcore.quadrangulate(sides, selection="quality")], budget
+            [lambda: quadcore.quadrangulate(sides, **forced), _builder(patch), lambda: grid_faces(rows, columns),
+             lambda: quadcore.quadrangulate(sides, selection="quality", **forced)], budget
         )
         print(
-            f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
+            f"{str(sides):>28} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
             f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f} "
             f"{quality * 1e3:>9.3f}ms {chosen.pattern:>7}"
         )
@@ -121,14 +135,15 @@ def main() -> None:
 
 def _builder(patch):
     """The build step of ``patch`` alone, as :func:`quadcore.quadrangulate` runs it."""
-    from quadcore.patch import _CORNER_SOURCE, _caller_polygon
     from quadcore.patterns import PATTERNS
+    from quadcore.shapes import SHAPES
 
     plan, counts = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
-    n = patch.n_sides
-    polygon = _caller_polygon(n, patch.rotation, patch.mirrored)
-    start = int(plan.corners[_CORNER_SOURCE[n, patch.rotation, patch.mirrored][0]])
-    return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored)
+    shape = SHAPES[patch.n_sides]
+    polygon = shape.caller_polygon(patch.rotation, patch.mirrored)
+    arcs = shape.caller_arcs(patch.rotation, patch.mirrored)
+    start = int(plan.corners[shape.corner_source(patch.rotation, patch.mirrored)[0]])
+    return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored, arcs=arcs)
 
 
 if __name__ == "__main__":

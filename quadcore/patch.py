@@ -63,9 +63,11 @@ class QuadPatch:
     faces : numpy.ndarray
         ``(F, 4)`` vertex ids of each quad, counter-clockwise in ``uv``.
     uv : numpy.ndarray
-        ``(V, 2)`` planar layout inside the reference polygon (see
+        ``(V, 2)`` planar layout in the reference polygon (see
         :func:`quadcore.reference_polygon`); corner ``i`` sits on reference
-        corner ``i`` and no face is flipped.
+        corner ``i`` and no face is flipped. A two-sided patch's sides bulge
+        into a lens, and a five- or six-sided patch's side with a flat vertex
+        bulges out of the polygon (see :mod:`quadcore.shapes`).
     boundary : numpy.ndarray
         Boundary vertex loop, counter-clockwise, starting at ``corners[0]``.
     corners : numpy.ndarray
@@ -73,12 +75,16 @@ class QuadPatch:
         ``corners[i]`` to ``corners[(i + 1) % N]``.
     pattern : str
         ``"rect-0"`` (regular grid), ``"rect-1"`` .. ``"rect-4"``,
-        ``"tri-1"`` .. ``"tri-3"``, numbered as in the paper.
+        ``"tri-1"`` .. ``"tri-3"``, numbered as in the paper; ``"digon-0"``,
+        ``"digon-1"``, ``"pent-0"`` .. ``"pent-3"``, ``"hex-0"`` .. ``"hex-3"``
+        as in its SGP 2014 follow-up.
     params : dict
         The paper's parameters (``alpha``, ``beta``, ``pX``, ``pY`` for
-        rectangles, ``alpha``, ``pB``, ``pR``, ``pL`` for triangles) in the
-        pattern's frame, whose side B is the caller's side ``rotation`` (or,
-        if ``mirrored``, the side ``rotation`` read backwards).
+        rectangles, ``alpha``, ``pB``, ``pR``, ``pL`` for triangles; the
+        paddings ``p0`` .., loops ``x`` .. and inner paddings ``q_i`` of the
+        follow-up for the other shapes) in the pattern's frame, whose side B
+        (side 0) is the caller's side ``rotation`` (or, if ``mirrored``, the
+        side ``rotation`` read backwards).
     controls : dict
         The resolved pattern controls; passing them back to
         :func:`quadrangulate` (with ``pattern``, ``rotation`` and

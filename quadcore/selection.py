@@ -24,18 +24,23 @@ default controls only, since those already leave the fewest boundary
 irregular vertices of any control choice (the defaults of
 :meth:`quadcore.patterns.Pattern.resolve`: α in the middle of its range
 maximises the smallest padding, and the strip shares are chosen for the
-boundary; ``tests/core/test_quality_selection.py`` checks this against every
-control choice). The key is read off the compiled plan, and only the
-candidates tied on it have their layout scored, from the coarse layout
-(:meth:`quadcore.fill.FillPlan.layout_quality`), never by building a fine
-mesh.
+boundary; for the two-, five- and six-sided patterns the strips asked for are
+searched best first, see :mod:`quadcore.nsided`; the tests check both against
+every control choice). Patterns are tried fewest irregular vertices first,
+and a pattern with more is only solved for a better boundary. The key is
+read off the compiled plan, and only the candidates tied on it have their
+layout scored, from the coarse layout
+(:meth:`quadcore.fill.FillPlan.layout_qualities`, one batch per plan), never
+by building a fine mesh.
+
+The default selection uses the same ranking for the shapes the paper does not
+cover, among the orientations and controls of the first pattern that fits.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Iterable, Mapping
-
 
 from .errors import InvalidSides
 
