@@ -6,7 +6,9 @@ timed in the same run, so the ratio says what our topology *and* layout
 cost on top of the cheapest possible face array.
 
 ``quadcore`` is the whole public call (checks, pattern selection, controls,
-coarse layout, build); ``build`` is the compiled builder alone
+coarse layout, build) with the paper's selection; ``quality`` the same call
+with ``selection="quality"`` (every fill scored, then the best built);
+``build`` is the compiled builder alone
 (:meth:`quadcore.fill.FillPlan.realize`, which includes the coarse layout's
 solve). Nothing is memoised per input: the only caches are one compiled
 plan per pattern topology, so repeating one input measures a cold build.
@@ -90,6 +92,18 @@ CASES = [
     [1000, 1000, 1000, 1000],
     [1800, 900, 500, 300],
     [2000, 900, 700],
+    # about 10k quads, one of each two-, five- and six-sided pattern (digon-1, the default only for
+    # [2, 2], forced)
+    [70, 292],
+    ([100, 100], "digon-1"),
+    [129, 11, 137, 104, 109],
+    [44, 163, 128, 19, 88],
+    [69, 23, 89, 109, 94],
+    [32, 72, 145, 119, 58],
+    [75, 149, 8, 44, 113, 111],
+    [133, 76, 53, 37, 16, 137],
+    [125, 145, 26, 37, 11, 122],
+    [74, 10, 55, 33, 178, 56],
 ]
 
 
@@ -98,32 +112,38 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     args = parser.parse_args()
     budget = 0.45 if args.quick else 1.8
-    print(f"{'sides':>26} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
-          f"{'ratio':>6} {'build':>6} {'ns/face':>8}")
-    for sides in CASES:
-        patch = quadcore.quadrangulate(sides)
+    print(f"{'sides':>28} {'pattern':>7} {'faces':>9} {'quadcore':>11} {'build':>11} {'numpy grid':>11} "
+          f"{'ratio':>6} {'build':>6} {'ns/face':>8} {'quality':>11} {'choice':>7}")
+    for case in CASES:
+        sides, forced = case if isinstance(case, tuple) else (case, {})
+        forced = {"pattern": forced} if forced else {}
+        patch = quadcore.quadrangulate(sides, **forced)
+        chosen = quadcore.quadrangulate(sides, selection="quality", **forced)
         faces = patch.n_faces
         rows = max(1, int(round(np.sqrt(faces))))
         columns = max(1, faces // rows)
-        ours, built, base = best_times(
-            [lambda: quadcore.quadrangulate(sides), _builder(patch), lambda: grid_faces(rows, columns)], budget
+        ours, built, base, quality = best_times(
+            [lambda: quadcore.quadrangulate(sides, **forced), _builder(patch), lambda: grid_faces(rows, columns),
+             lambda: quadcore.quadrangulate(sides, selection="quality", **forced)], budget
         )
         print(
-            f"{str(sides):>26} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
-            f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f}"
+            f"{str(sides):>28} {patch.pattern:>7} {faces:>9} {ours * 1e3:>9.3f}ms {built * 1e3:>9.3f}ms "
+            f"{base * 1e3:>9.3f}ms {ours / base:>6.2f} {built / base:>6.2f} {ours / faces * 1e9:>8.1f} "
+            f"{quality * 1e3:>9.3f}ms {chosen.pattern:>7}"
         )
 
 
 def _builder(patch):
     """The build step of ``patch`` alone, as :func:`quadcore.quadrangulate` runs it."""
-    from quadcore.patch import _CORNER_SOURCE, _caller_polygon
     from quadcore.patterns import PATTERNS
+    from quadcore.shapes import SHAPES
 
     plan, counts = PATTERNS[patch.pattern].plan(patch.pattern_sides, patch.controls)
-    n = patch.n_sides
-    polygon = _caller_polygon(n, patch.rotation, patch.mirrored)
-    start = int(plan.corners[_CORNER_SOURCE[n, patch.rotation, patch.mirrored][0]])
-    return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored)
+    shape = SHAPES[patch.n_sides]
+    polygon = shape.caller_polygon(patch.rotation, patch.mirrored)
+    arcs = shape.caller_arcs(patch.rotation, patch.mirrored)
+    start = int(plan.corners[shape.corner_source(patch.rotation, patch.mirrored)[0]])
+    return lambda: plan.realize(counts, polygon, start=start, reverse=patch.mirrored, arcs=arcs)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,10 @@
-"""Command line: ``python -m quadcore B R [T] L [-o patch.obj] [--png patch.png] [--json]``.
+"""Command line: ``python -m quadcore L0 L1 [L2 ...] [-o patch.obj] [--png patch.png] [--json]``.
 
-Prints the pattern the paper selects, its parameters, the face count and
+Two to six edge counts, counter-clockwise: ``B R T L`` for a rectangle, ``B R L``
+for a triangle, sides 0 to N-1 for the other shapes.
+
+Prints the pattern the paper selects (or, with ``--selection quality``, the
+quality-first fill), its parameters, the face count and
 the irregular vertices; optionally writes the patch as OBJ or PLY (uv as x,
 y and z = 0) and a PNG drawing. Bad input, the command's own syntax
 included, gives a one-line error and exit code 2.
@@ -15,6 +19,7 @@ from pathlib import Path
 
 from .errors import InvalidSides
 from .patch import QuadPatch, quadrangulate
+from .selection import SELECTIONS
 
 EXIT_BAD_INPUT = 2
 
@@ -29,15 +34,26 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="python -m quadcore",
-        description="Quadrangulate a 3- or 4-sided patch from its side edge counts (Takayama et al.).",
+        description="Quadrangulate a 2- to 6-sided patch from its side edge counts (Takayama et al., "
+        "and their SGP 2014 follow-up for 2, 5 and 6 sides).",
     )
-    parser.add_argument("sides", nargs="+", help="edge counts counter-clockwise: B R T L, or B R L for a triangle")
+    parser.add_argument(
+        "sides", nargs="+",
+        help="2 to 6 edge counts counter-clockwise: B R T L for a rectangle, B R L for a triangle",
+    )
     parser.add_argument(
         "-o", "--output", metavar="MESH", help="write the patch as .obj or .ply, by the name's suffix (uv as x, y; z = 0)"
     )
     parser.add_argument("--png", metavar="PNG", help="write a drawing of the patch (a .png file)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
-    parser.add_argument("--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3)")
+    parser.add_argument(
+        "--selection", choices=SELECTIONS, default="paper",
+        help="how the fill is chosen: the paper's rule (default) or quality first (no flat side vertex, "
+        "fewest irregular vertices on the boundary, then the best layout)",
+    )
+    parser.add_argument(
+        "--pattern", help="force a pattern (rect-0..rect-4, tri-1..tri-3, digon-0, digon-1, pent-0..pent-3, hex-0..hex-3)"
+    )
     parser.add_argument("--rotation", type=int, help="force which side is the pattern's B")
     parser.add_argument(
         "--mirrored", action=argparse.BooleanOptionalAction, default=None,
@@ -64,6 +80,7 @@ def _summary(patch: QuadPatch) -> dict:
         "params": patch.params,
         "controls": patch.controls,
         "control_ranges": {k: list(v) for k, v in patch.control_ranges.items()},
+        "control_steps": patch.control_steps,
         "rotation": patch.rotation,
         "mirrored": patch.mirrored,
         "faces": patch.n_faces,
@@ -113,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.png and Path(args.png).suffix.lower() != ".png":
             raise InvalidSides(f"--png writes PNG images, so its file name ends in .png, got {args.png!r}")
         patch = quadrangulate(
-            sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, **controls
+            sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, selection=args.selection,
+            **controls,
         )
         if args.output:
             import numpy as np

@@ -46,7 +46,7 @@ READABLE_VERSIONS = (1, 2)
 #: curve's ends from its corners), relative to the surface's diagonal.
 ON_SURFACE_TOLERANCE = 1e-6
 
-#: Most samples a stored side curve may have (traced ones have at most 128).
+#: Most points a stored side curve may have (a geodesic has one per mesh edge it crosses).
 MAX_CURVE_SAMPLES = 1 << 20
 
 #: Ids are kept below this, so that they fit the int64 arrays meshes carry them in.
@@ -85,6 +85,7 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         "surface": {"path": surface_path, "sha256": surface.content_hash},
         "target_edge_length": network.target_edge_length,
         "smoothing_rounds": network.smoothing_rounds,
+        "selection": network.selection,
         "next_ids": dict(network._next_id),
         "corners": [{"id": c.id, "position": [float(x) for x in c.position], "triangle": int(c.triangle)}
                     for c in network._corners.values()],
@@ -295,8 +296,10 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
     # version-1 file means when it has none.)
     target = _field(data, "target_edge_length", (int, float), "the session")
     rounds = _whole(data, "smoothing_rounds", "the session")
+    # Files from before quality-first fills chose by the paper's rule: they keep their quads.
+    selection = _field(data, "selection", str, "the session") if "selection" in data else "paper"
     try:
-        network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds)
+        network = PatchNetwork(surface, target_edge_length=target, smoothing_rounds=rounds, selection=selection)
     except NetworkError as error:
         _fail(f"the session's settings cannot be used: {error}")
     tolerance = ON_SURFACE_TOLERANCE * surface.diagonal
@@ -382,8 +385,13 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             network._corner_sides[corner.id] = set()
         for side_id, (ends, count, curve) in sides.items():
             if curve is None:
-                curve = network._trace(corners[ends[0]].position, corners[ends[1]].position)
-            network._sides[side_id] = Side(side_id, ends, count, curve, curve_length(curve))
+                path = network._trace_path(corners[ends[0]].position, corners[ends[1]].position)
+                network._sides[side_id] = Side(side_id, ends, count, path.points, path.length, _path=path)
+            else:
+                side = network._sides[side_id] = Side(side_id, ends, count, curve, curve_length(curve))
+                # The mesh elements under a stored curve, found once: a curve
+                # that jumps between triangles is refused here, not at the first edit.
+                network._side_path(side)
             network._corner_sides[ends[0]].add(side_id)
             network._corner_sides[ends[1]].add(side_id)
             network._side_patches[side_id] = [p for p, _ in users[side_id]]

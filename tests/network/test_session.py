@@ -159,7 +159,7 @@ def test_sessions_store_side_curves_and_open_without_tracing(saved, monkeypatch)
     assert data["version"] == 2
     for record in data["sides"]:
         assert np.array_equal(np.array(record["curve"]), network.side(record["id"]).curve)  # exact floats
-    monkeypatch.setattr(network_module, "trace_curve", lambda *a: pytest.fail("a side was traced on opening"))
+    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
     loaded = load_session(path)
     for s in network.sides:
         assert np.array_equal(loaded.side(s).curve, network.side(s).curve)
@@ -210,6 +210,8 @@ CURVE_DAMAGES = {
     "off the surface": (lambda s: s["curve"][_middle(s["curve"])].__setitem__(2, s["curve"][_middle(s["curve"])][2] + 0.05),
                         "leaves the surface"),
     "reversed": (lambda s: s.update(curve=s["curve"][::-1]), "does not run from corner"),
+    "skips across triangles": (lambda s: s.update(curve=[s["curve"][0], s["curve"][_middle(s["curve"])], s["curve"][-1]]),
+                               "leaves the surface between two of its points"),
     "shortened": (lambda s: s.update(curve=s["curve"][:-3]), "does not run from corner"),
 }
 
