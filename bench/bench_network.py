@@ -379,7 +379,7 @@ def sessions() -> None:
             old = json.loads(session.read_text())
             old["version"] = 1
             for side in old["sides"]:
-                del side["curve"]
+                side.pop("curve", None)
             old_session = folder / f"grid-{rows}x{columns}-v1.quadfill.json"
             old_session.write_text(json.dumps(old))
             opened = {}
