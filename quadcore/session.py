@@ -4,15 +4,19 @@ A session file records the surface (its path, relative to the session file
 when possible, and the SHA-256 of its bytes), the network settings, and every
 corner, side and patch with its id, count and pattern controls.
 
-Version 2 (written since) also stores every side's curve, so opening a
-session does not trace the sides again (tracing is most of building a
-network); JSON floats round-trip exactly, so a loaded network produces
-bit for bit the quads of the saved one.  A stored curve is checked before
-use: finite, on the surface and ending at its corners, each within
-:data:`ON_SURFACE_TOLERANCE` of the surface's diagonal.  Version 1 files
-(no curves) still open: their sides are traced from the corners, as when
-they were written.  The file holds one record per line (corners, sides,
-patches), so that it stays readable and diffs well.
+Version 2 (written since) also stores every side's curve, and every patch
+whose quads are up to date its quads (interior vertices, the surface
+triangle under each vertex, and its problem, if any), so opening a session
+neither traces the sides again nor cuts and embeds the patches (together
+nearly all of building a network); JSON floats round-trip exactly, so a
+loaded network produces bit for bit the quads of the saved one, and edits
+it as the saved one would.  Stored data is checked before use: curves
+finite, on the surface and ending at their corners, each within
+:data:`ON_SURFACE_TOLERANCE` of the surface's diagonal, and located on the
+mesh; quads fitting their patch's layout, on the surface and in their
+triangles.  Version 1 files (no curves, no quads) still open: their sides
+are traced from the corners, as when they were written.  The file holds one
+record per line (corners, sides, patches), so that it stays readable.
 
 Writing is atomic (:func:`quadcore.export.atomic_write_bytes`).  Loading
 validates everything before building anything: a malformed, truncated,
@@ -30,7 +34,7 @@ import numpy as np
 
 from .curves import curve_length
 from .export import atomic_write_bytes
-from .network import MAX_SIDE_COUNT, Corner, NetworkError, Patch, PatchNetwork, Side, _freeze_controls
+from .network import MAX_SIDE_COUNT, Corner, NetworkError, Patch, PatchMesh, PatchNetwork, Side, _freeze_controls
 from .surface import MAX_COORDINATE, Surface, SurfaceError, file_sha256
 
 __all__ = ["SessionError", "save_session", "load_session", "SESSION_FORMAT", "SESSION_VERSION",
@@ -92,9 +96,26 @@ def session_dict(network: PatchNetwork, session_path: str | os.PathLike | None =
         "sides": [{"id": s.id, "corners": [int(c) for c in s.corners], "count": int(s.count),
                    "curve": np.asarray(s.curve, dtype=np.float64).tolist()}
                   for s in network._sides.values()],
-        "patches": [{"id": p.id, "sides": [int(x) for x in p.sides], "forward": [bool(f) for f in p.forward], "controls": p.controls}
-                    for p in network._patches.values()],
+        "patches": [_patch_record(network, p) for p in network._patches.values()],
     }
+
+
+def _patch_record(network: PatchNetwork, patch: Patch) -> dict:
+    """A patch as a session record; with its quads when they are up to date.
+
+    The quads are the interior vertices and the surface triangle under every
+    vertex (the boundary ones are the side samples, made again from the
+    stored curves), with the patch's problem, so that opening needs no
+    region cut or embedding for it.
+    """
+    record = {"id": patch.id, "sides": [int(x) for x in patch.sides], "forward": [bool(f) for f in patch.forward],
+              "controls": patch.controls}
+    mesh = network._meshes.get(patch.id)
+    if mesh is not None and patch.id not in network._stale:
+        record["quads"] = {"interior": np.asarray(mesh.points[mesh.embedded.topology.interior], dtype=np.float64).tolist(),
+                           "triangles": [int(t) for t in mesh.embedded.triangles],
+                           "problem": network._problems.get(patch.id)}
+    return record
 
 
 def session_text(data: dict) -> str:
@@ -219,22 +240,28 @@ def _records(data: dict, key: str, label: str):
 
 def _curve(record: dict, where: str) -> np.ndarray:
     """A side record's stored curve as an ``(m, 3)`` array: its shape and numbers checked, not its geometry."""
-    curve = _field(record, "curve", list, where)
-    if not 2 <= len(curve) <= MAX_CURVE_SAMPLES:
-        _fail(f"{where}: 'curve' must have 2 to {MAX_CURVE_SAMPLES:,} points, got {len(curve)}")
+    return _points(_field(record, "curve", list, where), f"{where}: 'curve'", minimum=2)
+
+
+def _points(values: list, what: str, minimum: int) -> np.ndarray:
+    """Stored points as an ``(m, 3)`` float array: a list of ``minimum`` to :data:`MAX_CURVE_SAMPLES` points."""
+    if not minimum <= len(values) <= MAX_CURVE_SAMPLES:
+        _fail(f"{what} must have {minimum} to {MAX_CURVE_SAMPLES:,} points, got {len(values)}")
+    if not values:
+        return np.empty((0, 3))
     try:
-        values = np.array(curve)
+        array = np.array(values)
     except (ValueError, OverflowError):  # ragged, or an integer beyond any float
-        values = None
-    if values is None or values.shape != (len(curve), 3) or values.dtype.kind not in "if":
-        _fail(f"{where}: 'curve' must be a list of points of three numbers each")
-    if values.dtype.kind == "i" or not all(type(x) is float for point in curve for x in point):
-        # true/false and whole numbers pass numpy's conversion; a written curve holds floats only.
-        _fail(f"{where}: 'curve' must hold decimal numbers only (the file was edited or damaged)")
-    values = values.astype(np.float64)
-    if not np.isfinite(values).all() or np.abs(values).max() > MAX_COORDINATE:
-        _fail(f"{where}: 'curve' must be finite, within {MAX_COORDINATE:g}")
-    return values
+        array = None
+    if array is None or array.shape != (len(values), 3) or array.dtype.kind not in "if":
+        _fail(f"{what} must be a list of points of three numbers each")
+    if array.dtype.kind == "i" or not all(type(x) is float for point in values for x in point):
+        # true/false and whole numbers pass numpy's conversion; a written file holds floats only.
+        _fail(f"{what} must hold decimal numbers only (the file was edited or damaged)")
+    array = array.astype(np.float64)
+    if not np.isfinite(array).all() or np.abs(array).max() > MAX_COORDINATE:
+        _fail(f"{what} must be finite, within {MAX_COORDINATE:g}")
+    return array
 
 
 def _check_curves(sides: dict, corners: dict, surface: Surface, tolerance: float) -> None:
@@ -349,6 +376,7 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         _check_curves(sides, corners, surface, tolerance)
 
     patches = {}
+    stored_quads = {}
     users = {s: [] for s in sides}
     for where, patch_id, record in _records(data, "patches", "patch"):
         loop = _field(record, "sides", list, where)
@@ -369,6 +397,8 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
                 _fail(f"{where}: side {s} would border more than two patches, or two patches on the same side")
             users[s].append((patch_id, f))
         patches[patch_id] = Patch(patch_id, tuple(loop), tuple(forward), dict(controls))
+        if version >= 2 and "quads" in record:
+            stored_quads[patch_id] = _quads(record, where, surface)
 
     next_ids = _field(data, "next_ids", dict, "the session")
     for kind, table in (("corner", corners), ("side", sides), ("patch", patches)):
@@ -401,7 +431,73 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
             network._stale.add(patch.id)
     except NetworkError as error:
         _fail(f"the session's network cannot be rebuilt: {error}")
+    _install_quads(network, stored_quads, surface, tolerance)
     return network
+
+
+def _quads(record: dict, where: str, surface: Surface) -> tuple:
+    """A patch record's stored quads: interior points, triangles and problem, their shapes and numbers checked."""
+    quads = _field(record, "quads", dict, where)
+    interior = _points(_field(quads, "interior", list, f"{where}'s quads"), f"{where}'s quads: 'interior'",
+                       minimum=0)
+    triangles = _field(quads, "triangles", list, f"{where}'s quads")
+    if not all(type(t) is int for t in triangles) or not all(0 <= t < surface.n_triangles for t in triangles):
+        _fail(f"{where}'s quads: 'triangles' must be triangle ids of the surface (0 to {surface.n_triangles - 1})")
+    if "problem" not in quads:
+        _fail(f"{where}'s quads have no 'problem' (null when there is none)")
+    problem = quads["problem"]
+    if problem is not None and not isinstance(problem, str):
+        _fail(f"{where}'s quads: 'problem' must be text or null")
+    return interior, np.array(triangles, dtype=np.int64).reshape(-1), problem
+
+
+def _install_quads(network: PatchNetwork, stored: dict, surface: Surface, tolerance: float) -> None:
+    """Give the patches their stored quads, after checking them against their layouts and the surface."""
+    from .curves import barycentric
+    from .embed import _embedded
+    from .errors import InvalidSides
+
+    checked = []
+    for patch_id, (interior, triangles, problem) in stored.items():
+        patch = network._patches[patch_id]
+        where = f"patch {patch_id}'s stored quads"
+        counts = [network._sides[s].count for s in patch.sides]
+        try:
+            topology = None if sum(counts) % 2 else network._topology(counts, patch.controls)
+        except (InvalidSides, TypeError):
+            topology = None
+        if topology is None:
+            _fail(f"{where} do not fit its sides: counts {counts} with its controls make no patch")
+        if len(interior) != len(topology.interior) or len(triangles) != topology.n_vertices:
+            _fail(f"{where} do not fit its sides: {len(interior)} inner vertices and {len(triangles)} "
+                  f"triangles where its layout has {len(topology.interior)} and {topology.n_vertices}")
+        points = np.empty((topology.n_vertices, 3))
+        try:
+            for ids, s, f in zip(topology.side_vertices, patch.sides, patch.forward):
+                side_points = network._side_samples(network._sides[s])[0]
+                points[ids] = side_points if f else side_points[::-1]
+        except NetworkError as error:
+            _fail(f"the session's network cannot be rebuilt: {error}")
+        points[topology.interior] = interior
+        checked.append((patch_id, topology, points, triangles, problem))
+    if not checked:
+        return
+    # Every vertex on the surface, and in (the closure of) the triangle stored for it.
+    points = np.concatenate([c[2] for c in checked])
+    triangles = np.concatenate([c[3] for c in checked])
+    owners = np.repeat([c[0] for c in checked], [len(c[2]) for c in checked])
+    off = surface.closest_points(points).distances > tolerance
+    weights = barycentric(points, surface.points[surface.triangles[triangles]])
+    outside = ~(weights >= -1e-6).all(axis=1)
+    if (off | outside).any():
+        _fail(f"patch {int(owners[off | outside][0])}'s stored quads leave the surface or their triangles: "
+              "the session does not belong to this surface")
+    for patch_id, topology, points, triangles, problem in checked:
+        points.setflags(write=False)
+        network._meshes[patch_id] = PatchMesh(patch_id, _embedded(topology, points, triangles, surface))
+        if problem is not None:
+            network._problems[patch_id] = problem
+        network._stale.discard(patch_id)
 
 
 def load_session(path: str | os.PathLike, surface: Surface | None = None) -> PatchNetwork:

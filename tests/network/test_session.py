@@ -225,3 +225,85 @@ def test_damaged_curves_are_refused(saved, damage):
     path.write_text(json.dumps(data))
     with pytest.raises(SessionError, match=message):
         load_session(path)
+
+
+@pytest.fixture()
+def meshed(saved, tmp_path):
+    """The saved network meshed (one patch with a fold problem made up) and saved again: with its quads."""
+    network, path, _ = saved
+    network.update()
+    network._problems[0] = "made-up problem text, kept as it was"
+    save_session(network, path)
+    return network, path
+
+
+def test_sessions_store_up_to_date_quads_and_open_without_meshing(meshed, monkeypatch):
+    from quadcore import network as network_module
+
+    network, path = meshed
+    data = json.loads(path.read_text())
+    assert all("quads" in p for p in data["patches"])
+    monkeypatch.setattr(network_module, "patch_region", lambda *a: pytest.fail("a region was cut on opening"))
+    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
+    loaded = load_session(path)
+    assert loaded.update() == []  # nothing left to regenerate
+    assert loaded.problems() == network.problems()
+    for p in network.patches:
+        a, b = network.patch_mesh(p), loaded.patch_mesh(p)
+        assert np.array_equal(a.points, b.points) and np.array_equal(a.faces, b.faces)
+        assert np.array_equal(a.embedded.triangles, b.embedded.triangles)
+        assert np.array_equal(a.embedded.jacobians, b.embedded.jacobians)
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
+
+
+def test_a_loaded_network_edits_as_the_saved_one_does(meshed):
+    network, path = meshed
+    loaded = load_session(path)
+    side = network.patch(0).sides[0]
+    for net in (network, loaded):
+        net.set_count(side, net.side(side).count + 2)
+        net.update()
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
+
+
+def test_stale_patches_are_saved_without_quads_and_meshed_on_opening(meshed):
+    network, path = meshed
+    network.set_count(network.patch(1).sides[0], network.side(network.patch(1).sides[0]).count + 2)
+    save_session(network, path)
+    stored = {p["id"]: "quads" in p for p in json.loads(path.read_text())["patches"]}
+    assert stored[0] and not stored[1]
+    loaded = load_session(path)
+    assert loaded.update() == [1]
+    assert np.array_equal(loaded.welded_mesh().points, network.welded_mesh().points)
+
+
+QUAD_DAMAGES = {
+    "one inner vertex too few": (lambda q, d: q.update(interior=q["interior"][:-1]), "do not fit its sides"),
+    "one triangle too many": (lambda q, d: q.update(triangles=q["triangles"] + [0]), "do not fit its sides"),
+    "inner vertex off the surface": (lambda q, d: q["interior"][0].__setitem__(2, q["interior"][0][2] + 0.05),
+                                     "leave the surface or their triangles"),
+    "wrong triangle under a vertex": (lambda q, d: q["triangles"].__setitem__(-1, (q["triangles"][-1] + 999) % 5856),
+                                      "leave the surface or their triangles"),
+    "triangle that does not exist": (lambda q, d: q["triangles"].__setitem__(0, 10**6), "triangle ids of the surface"),
+    "triangle as text": (lambda q, d: q["triangles"].__setitem__(0, "7"), "triangle ids of the surface"),
+    "problem not text": (lambda q, d: q.update(problem=5), "'problem' must be text or null"),
+    "no problem entry": (lambda q, d: q.pop("problem"), "no 'problem'"),
+    "inner vertex as whole numbers": (lambda q, d: q["interior"].__setitem__(0, [0, 0, 0]), "decimal numbers only"),
+    "counts changed under the quads": (lambda q, d: d["sides"][0].update(count=d["sides"][0]["count"] + 1),
+                                       "do not fit its sides"),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(QUAD_DAMAGES))
+def test_damaged_stored_quads_are_refused(meshed, damage):
+    _, path = meshed
+    data = json.loads(path.read_text())
+    change, message = QUAD_DAMAGES[damage]
+    patch = next(p for p in data["patches"] if data["sides"][0]["id"] in p["sides"])
+    assert patch["quads"]["interior"], "the test needs a patch with inner vertices"
+    change(patch["quads"], data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(SessionError, match=message):
+        load_session(path)
