@@ -13,8 +13,9 @@ loaded network produces bit for bit the quads of the saved one, and edits
 it as the saved one would.  Stored data is checked before use: curves
 finite, on the surface and ending at their corners, each within
 :data:`ON_SURFACE_TOLERANCE` of the surface's diagonal, and located on the
-mesh; quads fitting their patch's layout, on the surface and in their
-triangles.  Version 1 files (no curves, no quads) still open: their sides
+mesh.  Stored quads are used where they fit their patch's layout and lie
+on the surface in their triangles; elsewhere (counts edited, a patch that
+spans a hole) the patch is meshed again from its sides.  Version 1 files (no curves, no quads) still open: their sides
 are traced from the corners, as when they were written.  The file holds one
 record per line (corners, sides, patches), so that it stays readable.
 
@@ -452,25 +453,27 @@ def _quads(record: dict, where: str, surface: Surface) -> tuple:
 
 
 def _install_quads(network: PatchNetwork, stored: dict, surface: Surface, tolerance: float) -> None:
-    """Give the patches their stored quads, after checking them against their layouts and the surface."""
+    """Give the patches their stored quads where those fit their layout and lie on the surface in their triangles.
+
+    Stored quads are derived data: where they do not fit (counts edited,
+    another surface, a patch spanning a hole whose quads leave the surface
+    by design), the patch is left out of date and is meshed again from its
+    sides, which are checked already.
+    """
     from .curves import barycentric
     from .embed import _embedded
     from .errors import InvalidSides
 
-    checked = []
+    fitting = []
     for patch_id, (interior, triangles, problem) in stored.items():
         patch = network._patches[patch_id]
-        where = f"patch {patch_id}'s stored quads"
         counts = [network._sides[s].count for s in patch.sides]
         try:
             topology = None if sum(counts) % 2 else network._topology(counts, patch.controls)
         except (InvalidSides, TypeError):
             topology = None
-        if topology is None:
-            _fail(f"{where} do not fit its sides: counts {counts} with its controls make no patch")
-        if len(interior) != len(topology.interior) or len(triangles) != topology.n_vertices:
-            _fail(f"{where} do not fit its sides: {len(interior)} inner vertices and {len(triangles)} "
-                  f"triangles where its layout has {len(topology.interior)} and {topology.n_vertices}")
+        if topology is None or len(interior) != len(topology.interior) or len(triangles) != topology.n_vertices:
+            continue
         points = np.empty((topology.n_vertices, 3))
         try:
             for ids, s, f in zip(topology.side_vertices, patch.sides, patch.forward):
@@ -479,20 +482,19 @@ def _install_quads(network: PatchNetwork, stored: dict, surface: Surface, tolera
         except NetworkError as error:
             _fail(f"the session's network cannot be rebuilt: {error}")
         points[topology.interior] = interior
-        checked.append((patch_id, topology, points, triangles, problem))
-    if not checked:
+        fitting.append((patch_id, topology, points, triangles, problem))
+    if not fitting:
         return
     # Every vertex on the surface, and in (the closure of) the triangle stored for it.
-    points = np.concatenate([c[2] for c in checked])
-    triangles = np.concatenate([c[3] for c in checked])
-    owners = np.repeat([c[0] for c in checked], [len(c[2]) for c in checked])
-    off = surface.closest_points(points).distances > tolerance
-    weights = barycentric(points, surface.points[surface.triangles[triangles]])
-    outside = ~(weights >= -1e-6).all(axis=1)
-    if (off | outside).any():
-        _fail(f"patch {int(owners[off | outside][0])}'s stored quads leave the surface or their triangles: "
-              "the session does not belong to this surface")
-    for patch_id, topology, points, triangles, problem in checked:
+    points = np.concatenate([f[2] for f in fitting])
+    triangles = np.concatenate([f[3] for f in fitting])
+    on = surface.closest_points(points).distances <= tolerance
+    with np.errstate(invalid="ignore"):
+        on &= (barycentric(points, surface.points[surface.triangles[triangles]]) >= -1e-6).all(axis=1)
+    ends = np.cumsum([len(f[2]) for f in fitting])
+    for (patch_id, topology, points, triangles, problem), end in zip(fitting, ends):
+        if not on[end - len(points):end].all():
+            continue
         points.setflags(write=False)
         network._meshes[patch_id] = PatchMesh(patch_id, _embedded(topology, points, triangles, surface))
         if problem is not None:

@@ -9,7 +9,7 @@ import pytest
 from quadcore.session import SessionError, load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import ASSETS, MESHES, make_grid
+from conftest import ASSETS, GRIDS, MESHES, make_grid
 
 
 @pytest.fixture()
@@ -280,30 +280,68 @@ def test_stale_patches_are_saved_without_quads_and_meshed_on_opening(meshed):
 
 
 QUAD_DAMAGES = {
-    "one inner vertex too few": (lambda q, d: q.update(interior=q["interior"][:-1]), "do not fit its sides"),
-    "one triangle too many": (lambda q, d: q.update(triangles=q["triangles"] + [0]), "do not fit its sides"),
-    "inner vertex off the surface": (lambda q, d: q["interior"][0].__setitem__(2, q["interior"][0][2] + 0.05),
-                                     "leave the surface or their triangles"),
-    "wrong triangle under a vertex": (lambda q, d: q["triangles"].__setitem__(-1, (q["triangles"][-1] + 999) % 5856),
-                                      "leave the surface or their triangles"),
     "triangle that does not exist": (lambda q, d: q["triangles"].__setitem__(0, 10**6), "triangle ids of the surface"),
     "triangle as text": (lambda q, d: q["triangles"].__setitem__(0, "7"), "triangle ids of the surface"),
     "problem not text": (lambda q, d: q.update(problem=5), "'problem' must be text or null"),
     "no problem entry": (lambda q, d: q.pop("problem"), "no 'problem'"),
     "inner vertex as whole numbers": (lambda q, d: q["interior"].__setitem__(0, [0, 0, 0]), "decimal numbers only"),
-    "counts changed under the quads": (lambda q, d: d["sides"][0].update(count=d["sides"][0]["count"] + 1),
-                                       "do not fit its sides"),
+    "quads not an object": (lambda q, d: q.update(interior="inside"), "must be a list"),
 }
+
+#: Stored quads that do not fit: the patch is meshed again from its (checked) sides instead.
+QUAD_MISFITS = {
+    "one inner vertex too few": lambda q, d: q.update(interior=q["interior"][:-1]),
+    "one triangle too many": lambda q, d: q.update(triangles=q["triangles"] + [0]),
+    "inner vertex off the surface": lambda q, d: q["interior"][0].__setitem__(2, q["interior"][0][2] + 0.05),
+    "wrong triangle under a vertex": lambda q, d: q["triangles"].__setitem__(-1, (q["triangles"][-1] + 999) % 5856),
+    "counts changed under the quads": lambda q, d: d["sides"][0].update(count=d["sides"][0]["count"] + 2),
+}
+
+
+def _damage_first_patch(path, change):
+    data = json.loads(path.read_text())
+    patch = next(p for p in data["patches"] if data["sides"][0]["id"] in p["sides"])
+    assert patch["quads"]["interior"], "the test needs a patch with inner vertices"
+    change(patch["quads"], data)
+    path.write_text(json.dumps(data))
+    return patch["id"], data
 
 
 @pytest.mark.parametrize("damage", sorted(QUAD_DAMAGES))
 def test_damaged_stored_quads_are_refused(meshed, damage):
     _, path = meshed
-    data = json.loads(path.read_text())
     change, message = QUAD_DAMAGES[damage]
-    patch = next(p for p in data["patches"] if data["sides"][0]["id"] in p["sides"])
-    assert patch["quads"]["interior"], "the test needs a patch with inner vertices"
-    change(patch["quads"], data)
-    path.write_text(json.dumps(data))
+    _damage_first_patch(path, change)
     with pytest.raises(SessionError, match=message):
         load_session(path)
+
+
+@pytest.mark.parametrize("misfit", sorted(QUAD_MISFITS))
+def test_stored_quads_that_do_not_fit_are_made_again(meshed, misfit):
+    network, path = meshed
+    patch_id, data = _damage_first_patch(path, QUAD_MISFITS[misfit])
+    loaded = load_session(path)
+    assert loaded.update() == [patch_id]
+    if misfit.startswith("counts"):
+        side = data["sides"][0]["id"]
+        network.set_count(side, data["sides"][0]["count"])
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
+
+
+def test_a_patch_spanning_a_hole_opens_with_the_quads_it_had(tmp_path):
+    # The bunny's base has holes; one patch of this grid (bench_network.py's big one) covers one,
+    # and its quads leave the surface there.
+    from quadcore.builders import grid_network
+
+    surface_file = tmp_path / "bunny.obj"
+    shutil.copy(MESHES / "stanford-bunny.obj", surface_file)
+    network = grid_network(Surface.load(surface_file), rows=11, columns=14, target_edge_length=0.00105,
+                           **GRIDS["bunny"])
+    problems = network.problems()
+    assert any("hole" in text for text in problems.values())
+    save_session(network, tmp_path / "bunny.quadfill.json")
+    loaded = load_session(tmp_path / "bunny.quadfill.json")
+    assert loaded.problems() == problems
+    original, again = network.welded_mesh(), loaded.welded_mesh()
+    assert np.array_equal(original.points, again.points) and np.array_equal(original.faces, again.faces)
