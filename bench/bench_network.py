@@ -317,8 +317,8 @@ def big() -> None:
             built = min(builds, key=lambda r: r["total"])
             print(f"  build the network ({len(network.sides)} sides, {len(network.patches)} patches, "
                   f"{network.predicted_face_count()} quads), best of 3: {QueryClock.describe(built)}")
-            # Edits away from the one patch that folds (its re-embedding along
-            # the normal field is another cost, measured below).
+            # Edits away from patches with a problem (a fold or a hole: their
+            # embedding costs otherwise, measured below).
             problems = network.problems()
             clean = [s for s in sorted(network.sides) if len(network.side_patches(s)) == 2
                      and not set(network.side_patches(s)) & set(problems)]
@@ -342,9 +342,10 @@ def big() -> None:
 
             print(f"  one corner moved (4 sides traced, 4 patches regenerated), {best_edit(clock, 10, move)}")
             if problems:
-                folded = next(s for s in sorted(network.sides) if set(network.side_patches(s)) & set(problems))
-                edit = functools.partial(step_count, side=folded, count=network.side(folded).count)
-                print(f"  one count change on a side of the folded patch (re-embedded along the normal field), "
+                troubled = next(s for s in sorted(network.sides) if set(network.side_patches(s)) & set(problems))
+                patch = next(p for p in network.side_patches(troubled) if p in problems)
+                edit = functools.partial(step_count, side=troubled, count=network.side(troubled).count)
+                print(f"  one count change on a side of patch {patch} ({problems[patch].split(':')[0].split(';')[0]}), "
                       f"{best_edit(clock, 6, edit)}")
             session = folder / "big.quadfill.json"
             start = time.perf_counter()
