@@ -1,10 +1,13 @@
-"""Which triangles of a surface meet which: face neighbours across edges and the faces around each vertex.
+"""Which triangles of a surface meet which: the faces around each vertex, and face neighbours across edges.
 
 Side curves and patch regions walk the surface triangle by triangle, so they
-need its connectivity: :class:`Connectivity` holds it as flat arrays, built
-once per surface (one sort of the half-edges, linear in the mesh) and found
-again through :func:`connectivity`.  Everything that uses it afterwards
-touches only the triangles it walks over, never the whole mesh.
+need its connectivity.  :class:`Connectivity` holds it and is found again
+through :func:`connectivity`.  Only one thing is built for the whole mesh,
+on first use: the faces around every vertex, as compressed rows (a counting
+sort of the corners, linear in the mesh: about 50 ms per million
+triangles).  Face neighbours are worked out only for the faces a walk asks
+about, from those rows, and remembered; so a walk costs what it touches,
+never the whole mesh.
 
 An edge joins its two triangles only if it has exactly two, running in
 opposite directions (a consistently oriented manifold edge).  An open
@@ -19,87 +22,109 @@ import threading
 import weakref
 
 import numpy as np
+import scipy.sparse
 
-__all__ = ["Connectivity", "connectivity", "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
+__all__ = ["Connectivity", "connectivity", "gather_rows", "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
 
-#: Kinds of triangle edge (:attr:`Connectivity.edge_kinds`).
+#: Kinds of triangle edge (:meth:`Connectivity.edge_kinds`).
 EDGE_INTERIOR, EDGE_OPEN, EDGE_NON_MANIFOLD = 0, 1, 2
+
+# Stored neighbour codes: 0 not worked out yet, 1 open, 2 non-manifold, 3 + f face f.
+_UNKNOWN, _OPEN, _NON_MANIFOLD, _FACE = 0, 1, 2, 3
+
+
+def gather_rows(offsets: np.ndarray, values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The entries of several rows of a compressed-row table, concatenated.
+
+    Parameters
+    ----------
+    offsets : ndarray of shape (n_rows + 1,)
+        Row ``r`` is ``values[offsets[r]:offsets[r + 1]]``.
+    values : ndarray
+    rows : ndarray of int
+
+    Returns
+    -------
+    entries : ndarray
+        The rows' entries, row after row.
+    owners : ndarray of int
+        For each entry, its position in ``rows``.
+    """
+    starts = offsets[rows]
+    counts = offsets[rows + 1] - starts
+    owners = np.repeat(np.arange(len(rows)), counts)
+    index = np.arange(len(owners)) + np.repeat(starts - (np.cumsum(counts) - counts), counts)
+    return values[index], owners
 
 
 class Connectivity:
-    """Face adjacency and vertex fans of a triangle mesh.
+    """The faces around each vertex of a triangle mesh, and face neighbours worked out on demand.
 
     Parameters
     ----------
     triangles : ndarray of shape (n_faces, 3)
     n_points : int
 
-    Attributes
-    ----------
-    face_neighbours : ndarray of shape (n_faces, 3)
-        The face across edge j of face f (from corner j to corner j+1), -1
-        where there is none (see the module notes).
-    edge_kinds : ndarray of shape (n_faces, 3)
-        :data:`EDGE_INTERIOR`, :data:`EDGE_OPEN` or :data:`EDGE_NON_MANIFOLD`.
-    vertex_face_offsets, vertex_face_ids : ndarray
-        The faces around vertex v are
-        ``vertex_face_ids[vertex_face_offsets[v]:vertex_face_offsets[v + 1]]``
-        (increasing).
+    Notes
+    -----
+    Safe to share between threads: tables are built under a lock, and the
+    neighbour cache only ever gains entries that any thread would compute
+    alike.
     """
 
     def __init__(self, triangles: np.ndarray, n_points: int) -> None:
-        t = np.asarray(triangles, dtype=np.int64)
-        n_faces = len(t)
-        self.triangles = t
-        starts = t.ravel()
-        ends = t[:, [1, 2, 0]].ravel()
-        keys = np.minimum(starts, ends) * np.int64(n_points) + np.maximum(starts, ends)
-        order = np.argsort(keys)
-        ordered = keys[order]
-        run_starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
-        run_lengths = np.diff(np.r_[run_starts, len(keys)])
-        kinds = np.full(3 * n_faces, EDGE_NON_MANIFOLD, dtype=np.int8)
-        kinds[order[run_starts[run_lengths == 1]]] = EDGE_OPEN
-        pairs = run_starts[run_lengths == 2]
-        first, second = order[pairs], order[pairs + 1]
-        opposite = starts[first] == ends[second]
-        first, second = first[opposite], second[opposite]
-        neighbours = np.full(3 * n_faces, -1, dtype=np.int64)
-        neighbours[first] = second // 3
-        neighbours[second] = first // 3
-        kinds[first] = EDGE_INTERIOR
-        kinds[second] = EDGE_INTERIOR
-        self.face_neighbours = neighbours.reshape(n_faces, 3)
-        self.edge_kinds = kinds.reshape(n_faces, 3)
-        by_vertex = np.argsort(starts, kind="stable")
-        self.vertex_face_ids = by_vertex // 3
-        self.vertex_face_offsets = np.r_[0, np.cumsum(np.bincount(starts, minlength=n_points))]
-        # Scratch marks for walks: a walk stamps the faces it has seen with a
-        # number of its own, so no per-walk array of the mesh's size is made
-        # or cleared.
-        self._marks = np.zeros((2, n_faces), dtype=np.int64)
+        self.triangles = np.asarray(triangles, dtype=np.int64)
+        self.n_points = int(n_points)
+        self.n_faces = len(self.triangles)
+        self._vertex_faces = None
+        # Zero-filled scratch is allocated lazily by the system (pages on first
+        # touch), so these cost nothing until a walk reaches their parts.
+        self._neighbour_codes = None
+        self._marks = None
         self._generation = 0
         self._lock = threading.Lock()
 
+    # ------------------------------------------------------------ vertex fans
+    @property
+    def vertex_face_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(offsets, face_ids)``: the faces around vertex v are ``face_ids[offsets[v]:offsets[v + 1]]``, increasing."""
+        table = self._vertex_faces
+        if table is None:
+            with self._lock:
+                if self._vertex_faces is None:
+                    # 32-bit ids where they fit: the sparse constructor then
+                    # neither converts nor checks them (three times faster).
+                    small = max(self.n_points, self.n_faces) < 2 ** 31
+                    kind = np.int32 if small else np.int64
+                    corners = self.triangles.ravel().astype(kind)
+                    faces = np.repeat(np.arange(self.n_faces, dtype=kind), 3)
+                    # The sparse constructor's row conversion is a counting
+                    # sort that keeps each row's entries in input order
+                    # (increasing face ids); a face repeating a vertex is
+                    # summed into one entry.
+                    incidence = scipy.sparse.csr_matrix(
+                        (np.ones(len(corners), dtype=np.int8), (corners, faces)),
+                        shape=(self.n_points, self.n_faces))
+                    self._vertex_faces = (incidence.indptr, incidence.indices)
+                table = self._vertex_faces
+        return table
+
     def vertex_faces(self, vertex: int) -> np.ndarray:
         """Faces around one vertex, increasing."""
-        return self.vertex_face_ids[self.vertex_face_offsets[vertex]:self.vertex_face_offsets[vertex + 1]]
+        offsets, ids = self.vertex_face_table
+        return ids[offsets[vertex]:offsets[vertex + 1]]
 
     def faces_of_vertices(self, vertices: np.ndarray) -> np.ndarray:
         """Every face touching any of the vertices, each once, increasing."""
-        vertices = np.asarray(vertices, dtype=np.int64)
-        starts = self.vertex_face_offsets[vertices]
-        counts = self.vertex_face_offsets[vertices + 1] - starts
-        index = np.repeat(starts - np.cumsum(np.r_[0, counts[:-1]]), counts) + np.arange(counts.sum())
-        return np.unique(self.vertex_face_ids[index])
+        offsets, ids = self.vertex_face_table
+        faces, _ = gather_rows(offsets, ids, np.asarray(vertices, dtype=np.int64))
+        return np.unique(faces)
 
     def faces_within(self, vertices: np.ndarray) -> np.ndarray:
         """Faces whose three corners are all among ``vertices`` (which must be unique), increasing."""
-        vertices = np.asarray(vertices, dtype=np.int64)
-        starts = self.vertex_face_offsets[vertices]
-        counts = self.vertex_face_offsets[vertices + 1] - starts
-        index = np.repeat(starts - np.cumsum(np.r_[0, counts[:-1]]), counts) + np.arange(counts.sum())
-        faces, uses = np.unique(self.vertex_face_ids[index], return_counts=True)
+        offsets, ids = self.vertex_face_table
+        faces, _ = gather_rows(offsets, ids, np.asarray(vertices, dtype=np.int64))
+        faces, uses = np.unique(faces, return_counts=True)
         return faces[uses == 3]
 
     def face_with(self, vertices) -> int:
@@ -115,9 +140,77 @@ class Connectivity:
         candidates = self.vertex_faces(a)
         return candidates[(self.triangles[candidates] == b).any(axis=1)]
 
+    # ------------------------------------------------------------- neighbours
+    def neighbours(self, faces: np.ndarray) -> np.ndarray:
+        """The face across each edge of the given faces, -1 where there is none (see the module notes).
+
+        Parameters
+        ----------
+        faces : ndarray of int, shape (k,)
+
+        Returns
+        -------
+        ndarray of shape (k, 3)
+            Column j is the face across the edge from corner j to corner j + 1.
+        """
+        codes = self._codes(faces)
+        return np.where(codes >= _FACE, codes - _FACE, -1)
+
+    def edge_kinds(self, faces: np.ndarray) -> np.ndarray:
+        """:data:`EDGE_INTERIOR`, :data:`EDGE_OPEN` or :data:`EDGE_NON_MANIFOLD` for each edge of the faces, (k, 3)."""
+        codes = self._codes(faces)
+        return np.where(codes >= _FACE, EDGE_INTERIOR, np.where(codes == _OPEN, EDGE_OPEN, EDGE_NON_MANIFOLD))
+
+    def _codes(self, faces: np.ndarray) -> np.ndarray:
+        faces = np.asarray(faces, dtype=np.int64)
+        if self._neighbour_codes is None:
+            with self._lock:
+                if self._neighbour_codes is None:
+                    self._neighbour_codes = np.zeros((self.n_faces, 3), dtype=np.int64)
+        store = self._neighbour_codes
+        codes = store[faces]
+        unknown = (codes == _UNKNOWN).any(axis=1)
+        if unknown.any():
+            todo = np.unique(faces[unknown])
+            store[todo] = self._work_out(todo)
+            codes = store[faces]
+        return codes
+
+    def _work_out(self, faces: np.ndarray) -> np.ndarray:
+        """Neighbour codes of the faces' edges, from the faces around each edge's start."""
+        offsets, ids = self.vertex_face_table
+        corners = self.triangles[faces]
+        starts = corners.ravel()
+        ends = corners[:, [1, 2, 0]].ravel()
+        owners_face = np.repeat(faces, 3)
+        others, edge = gather_rows(offsets, ids, starts)
+        other_corners = self.triangles[others]
+        has_end = (other_corners == ends[edge, None]).any(axis=1) & (others != owners_face[edge])
+        others, edge, other_corners = others[has_end], edge[has_end], other_corners[has_end]
+        # The other face runs the edge the opposite way if the end comes right
+        # before the start in its corner order.
+        at_start = np.argmax(other_corners == starts[edge, None], axis=1)
+        opposite = other_corners[np.arange(len(others)), (at_start + 2) % 3] == ends[edge]
+        sharing = np.bincount(edge, minlength=len(starts))
+        codes = np.full(len(starts), _NON_MANIFOLD, dtype=np.int64)
+        codes[sharing == 0] = _OPEN
+        single = sharing[edge] == 1
+        glued = single & opposite
+        codes[edge[glued]] = _FACE + others[glued]
+        # A degenerate edge (both ends one vertex) joins nothing.
+        codes[starts == ends] = _NON_MANIFOLD
+        return codes.reshape(-1, 3)
+
+    # ------------------------------------------------------------------ marks
     def new_marks(self) -> tuple[np.ndarray, int]:
-        """Two scratch mark arrays of one entry per face, and a stamp no earlier walk used (see the class notes)."""
+        """Two scratch mark arrays of one entry per face, and a stamp no earlier walk used.
+
+        A walk stamps the faces it has seen with a number of its own, so no
+        per-walk array of the mesh's size is made or cleared.
+        """
         with self._lock:
+            if self._marks is None:
+                self._marks = np.zeros((2, self.n_faces), dtype=np.int64)
             self._generation += 1
             return self._marks, self._generation
 
@@ -127,7 +220,7 @@ _CACHE_LOCK = threading.Lock()
 
 
 def connectivity(surface) -> Connectivity:
-    """The :class:`Connectivity` of a surface, built on first use and kept as long as the surface lives."""
+    """The :class:`Connectivity` of a surface, made on first use and kept as long as the surface lives."""
     with _CACHE_LOCK:
         found = _CACHE.get(surface)
         if found is None:

@@ -39,6 +39,7 @@ fold, nearly all on smooth surfaces, pay nothing for this.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -140,9 +141,50 @@ class PatchTopology:
         self.interior = np.flatnonzero(~is_boundary)
         self.boundary_mask = is_boundary
         n_interior = len(self.interior)
+        self._side_params = side_params
+        self._corners = corners
+        self._layout = uv
+        #: Each quad's corners rotated by one either way (for scaled Jacobians).
+        self.next_corners = faces[:, [1, 2, 3, 0]]
+        self.previous_corners = faces[:, [3, 0, 1, 2]]
+        #: For every layout vertex, its row among the interior vertices (-1 on the boundary).
+        self.interior_rows = np.full(n_vertices, -1, dtype=np.int64)
+        self.interior_rows[self.interior] = np.arange(n_interior)
 
-        # Transfinite interpolation, written as sparse weights on layout vertices.
-        p = uv[self.interior]
+        # Uniform graph Laplacian over quad edges.
+        ends = np.concatenate([faces, self.next_corners], axis=0).reshape(2, -1)
+        low, high = np.minimum(ends[0], ends[1]), np.maximum(ends[0], ends[1])
+        keys = np.unique(low * n_vertices + high)
+        low, high = keys // n_vertices, keys % n_vertices
+        adjacency = scipy.sparse.csr_matrix(
+            (np.ones(2 * len(keys)), (np.concatenate([low, high]), np.concatenate([high, low]))),
+            shape=(n_vertices, n_vertices))
+        degree = np.asarray(adjacency.sum(axis=1)).ravel()
+        self.step = float(step)
+        self._degree_interior = degree[self.interior][:, None]
+        rows_interior = adjacency[self.interior]
+        keep_boundary = scipy.sparse.diags(is_boundary.astype(np.float64))
+        # Interior-to-boundary couplings, applied to full position arrays.
+        self._coupling_boundary = (rows_interior @ keep_boundary).tocsr() * self.step
+        if n_interior:
+            system = (scipy.sparse.diags((1.0 + self.step) * degree[self.interior])
+                      - self.step * rows_interior[:, self.interior]).tocsc()
+            self._factor = scipy.sparse.linalg.splu(system)
+        else:
+            self._factor = None
+
+    @functools.cached_property
+    def interpolation(self) -> scipy.sparse.csr_matrix:
+        """Sparse map from boundary positions to initial interior positions (a transfinite interpolant).
+
+        The Coons patch for rectangles, Nielson's side-vertex interpolant
+        for triangles; rows are interior vertices, columns layout vertices.
+        Built on first use (only the projection embedding needs it).
+        """
+        n_interior = len(self.interior)
+        corners = self._corners
+        side_params = self._side_params
+        p = self._layout[self.interior]
         rows, cols, weights = [], [], []
 
         def add(columns, w):
@@ -151,7 +193,7 @@ class PatchTopology:
             cols.append(columns.ravel())
             weights.append(w.ravel())
 
-        if n_sides == 4:
+        if len(corners) == 4:
             u, v = p[:, 0], p[:, 1]
             lookups = [(0, u, 1.0 - v), (1, v, u), (2, 1.0 - u, v), (3, 1.0 - v, 1.0 - u)]
             for side, t, blend in lookups:
@@ -183,30 +225,9 @@ class PatchTopology:
                 c, w = _side_lookup(side_params[side], self.side_vertices[side], t)
                 add(c, w * (blend[:, k] * (1.0 - b_k))[:, None])
                 add(np.full((n_interior, 1), corners[k]), (blend[:, k] * b_k)[:, None])
-        self.interpolation = scipy.sparse.csr_matrix(
+        return scipy.sparse.csr_matrix(
             (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(n_interior, n_vertices))
-
-        # Uniform graph Laplacian over quad edges.
-        edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 3]], faces[:, [3, 0]]])
-        edges = np.unique(np.sort(edges, axis=1), axis=0)
-        adjacency = scipy.sparse.coo_matrix(
-            (np.ones(2 * len(edges)), (np.concatenate([edges[:, 0], edges[:, 1]]),
-                                       np.concatenate([edges[:, 1], edges[:, 0]]))),
-            shape=(n_vertices, n_vertices)).tocsr()
-        degree = np.asarray(adjacency.sum(axis=1)).ravel()
-        self.step = float(step)
-        self._degree_interior = degree[self.interior][:, None]
-        rows_interior = adjacency[self.interior]
-        keep_boundary = scipy.sparse.diags(is_boundary.astype(np.float64))
-        # Interior-to-boundary couplings, applied to full position arrays.
-        self._coupling_boundary = (rows_interior @ keep_boundary).tocsr() * self.step
-        if n_interior:
-            system = (scipy.sparse.diags((1.0 + self.step) * degree[self.interior])
-                      - self.step * rows_interior[:, self.interior]).tocsc()
-            self._solve = scipy.sparse.linalg.factorized(system)
-        else:
-            self._solve = None
+            shape=(n_interior, self.n_vertices))
 
     @property
     def n_faces(self) -> int:
@@ -228,7 +249,7 @@ class PatchTopology:
             New interior positions.
         """
         rhs = self._degree_interior * positions[self.interior] + self._coupling_boundary @ positions
-        return np.column_stack([self._solve(np.ascontiguousarray(rhs[:, k])) for k in range(3)])
+        return self._factor.solve(rhs)
 
 
 @dataclass
@@ -274,7 +295,8 @@ class EmbeddedPatch:
         return np.flatnonzero(self.jacobians <= 0)
 
 
-def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray, *, next_corners=None,
+                     previous_corners=None) -> np.ndarray:
     """Scaled Jacobian of quads on a surface.
 
     At each corner, the sine of the angle between its two edges, signed by
@@ -286,6 +308,8 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray)
     faces : ndarray of shape (f, 4)
     normals : ndarray of shape (f, 3)
         Surface normal to measure each quad against.
+    next_corners, previous_corners : ndarray of shape (f, 4), optional
+        ``faces`` rotated by one corner either way, if already at hand.
 
     Returns
     -------
@@ -294,18 +318,19 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray)
     """
     if len(faces) == 0:
         return np.empty(0)
-    corners = points[faces]
-    following = np.roll(corners, -1, axis=1) - corners
-    preceding = np.roll(corners, 1, axis=1) - corners
-    # Triple product (following x preceding) . normal, written out: np.cross
-    # on small trailing axes is several times slower.
-    fx, fy, fz = following[..., 0], following[..., 1], following[..., 2]
-    px, py, pz = preceding[..., 0], preceding[..., 1], preceding[..., 2]
+    if next_corners is None:
+        next_corners, previous_corners = faces[:, [1, 2, 3, 0]], faces[:, [3, 0, 1, 2]]
+    # Coordinates one at a time on (f, 4) arrays: several times faster than
+    # np.cross on (f, 4, 3) ones.
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    cx, cy, cz = x[faces], y[faces], z[faces]
+    fx, fy, fz = x[next_corners] - cx, y[next_corners] - cy, z[next_corners] - cz
+    px, py, pz = x[previous_corners] - cx, y[previous_corners] - cy, z[previous_corners] - cz
     nx, ny, nz = normals[:, 0:1], normals[:, 1:2], normals[:, 2:3]
     signed = (fy * pz - fz * py) * nx + (fz * px - fx * pz) * ny + (fx * py - fy * px) * nz
-    lengths = np.sqrt((following * following).sum(axis=2) * (preceding * preceding).sum(axis=2))
+    squared = (fx * fx + fy * fy + fz * fz) * (px * px + py * py + pz * pz)
     with np.errstate(invalid="ignore", divide="ignore"):
-        values = np.where(lengths > 0, signed / lengths, -1.0)
+        values = np.where(squared > 0, signed / np.sqrt(squared), -1.0)
     return values.min(axis=1)
 
 
@@ -399,10 +424,16 @@ def _project_along(surface, points: np.ndarray, directions: np.ndarray):
     return along, triangles
 
 
+def _jacobians(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
+    """Scaled Jacobians of the patch's quads against the mean surface normal under each quad's corners."""
+    normals = surface.face_normals[triangles[topology.faces]].sum(axis=1)
+    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1, keepdims=True)), 1e-300)
+    return scaled_jacobians(positions, topology.faces, normals, next_corners=topology.next_corners,
+                            previous_corners=topology.previous_corners)
+
+
 def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
-    normals = surface.face_normals[triangles][topology.faces].sum(axis=1)
-    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-    return EmbeddedPatch(topology, positions, triangles, scaled_jacobians(positions, topology.faces, normals))
+    return EmbeddedPatch(topology, positions, triangles, _jacobians(topology, positions, triangles, surface))
 
 
 #: Passes of the fold guard per smoothing round (each puts back the vertices
@@ -447,39 +478,38 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
     interior = topology.interior
     if not len(interior):
         return _embedded(topology, positions, triangles, surface)
-    uv = np.asarray(topology.patch.uv, dtype=np.float64)[interior].copy()
+    uv = topology._layout[interior].copy()
     faces, bary = region.locate(uv)
     positions[interior] = region.evaluate(faces, bary)
     triangles[interior] = region.parents[faces]
-    embedded = _embedded(topology, positions, triangles, surface)
-    jacobians = embedded.jacobians
-    rows = _interior_rows(topology)
+    jacobians = _jacobians(topology, positions, triangles, surface)
+    rows = topology.interior_rows
     for _ in range(rounds):
         target = topology.smooth(positions)
-        step = np.einsum("nij,nj->ni", region.space_to_plane[faces], target - positions[interior])
-        new_uv = uv + step
-        new_faces, new_bary = region.locate(new_uv)
-        old = (uv.copy(), faces.copy(), bary.copy(), positions[interior].copy(), triangles[interior].copy())
-        uv, faces, bary = new_uv, new_faces, new_bary
+        step = np.einsum("nij,nj->ni", region.space_to_plane(faces), target - positions[interior])
+        old = (uv, faces, bary, positions[interior], triangles[interior])
+        uv = uv + step
+        faces, bary = region.locate(uv, hint=faces)
         positions[interior] = region.evaluate(faces, bary)
         triangles[interior] = region.parents[faces]
         for _ in range(GUARD_PASSES):
-            candidate = _embedded(topology, positions, triangles, surface).jacobians
+            candidate = _jacobians(topology, positions, triangles, surface)
             worse = (candidate <= 0) & (candidate < jacobians)
             if not worse.any():
+                jacobians = candidate
                 break
-            back = np.unique(topology.faces[worse].ravel())
-            back = rows[back]
+            # Take back the moves of every vertex of a quad the round folded.
+            back = rows[np.unique(topology.faces[worse].ravel())]
             back = back[back >= 0]
             uv[back], faces[back], bary[back] = old[0][back], old[1][back], old[2][back]
             positions[interior[back]], triangles[interior[back]] = old[3][back], old[4][back]
         else:
             uv, faces, bary = old[0], old[1], old[2]
             positions[interior], triangles[interior] = old[3], old[4]
-        jacobians = _embedded(topology, positions, triangles, surface).jacobians
     if (jacobians <= 0).any():
         _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians)
-    return _embedded(topology, positions, triangles, surface)
+        return _embedded(topology, positions, triangles, surface)
+    return EmbeddedPatch(topology, positions, triangles, jacobians)
 
 
 #: Passes of the untangling search over the vertices of folded quads.
@@ -514,7 +544,7 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
     scaled Jacobian of its quads the most.  Updates the arrays in place.
     """
     offsets, quad_ids = _vertex_quads(topology)
-    rows = _interior_rows(topology)
+    rows = topology.interior_rows
     quad_faces = topology.faces
     angles = np.arange(UNTANGLE_DIRECTIONS) * 2 * np.pi / UNTANGLE_DIRECTIONS
     directions = np.column_stack([np.cos(angles), np.sin(angles)])
@@ -532,7 +562,7 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
             size = np.linalg.norm(np.diff(layout[corners], axis=1), axis=2).mean()
             candidates = uv[row] + (np.asarray(UNTANGLE_STEPS)[:, None, None] * size
                                     * directions[None]).reshape(-1, 2)
-            cand_faces, cand_bary = region.locate(candidates)
+            cand_faces, cand_bary = region.locate(candidates, hint=np.full(len(candidates), faces[row]))
             cand_points = region.evaluate(cand_faces, cand_bary)
             cand_triangles = region.parents[cand_faces]
             # Every candidate's quads: corners with the vertex put at the candidate.
@@ -554,10 +584,3 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
                 moved = True
         if not moved:
             return
-
-
-def _interior_rows(topology: PatchTopology) -> np.ndarray:
-    """For every layout vertex, its row among the interior vertices (-1 on the boundary)."""
-    rows = np.full(topology.n_vertices, -1, dtype=np.int64)
-    rows[topology.interior] = np.arange(len(topology.interior))
-    return rows

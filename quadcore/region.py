@@ -5,7 +5,15 @@ curves on the surface.  :func:`patch_region` cuts the surface open along that
 loop and keeps what lies on its left (the loop runs counter-clockwise about
 the surface normal): the triangles the loop crosses are split along it, and
 the triangles inside are found by a walk from the loop that never crosses it.
-The work is proportional to the region, not to the surface.
+
+The cut is array work, not work per triangle: a triangle that the loop
+crosses once (in through one edge and out through another, or from a corner
+to the opposite edge, nearly every crossed triangle) is split by a few
+whole-array operations along with all the others; only the few triangles
+that hold a patch corner or that the loop crosses twice are split one by
+one.  The walk goes a ring of triangles at a time.  So the cost grows with
+the region's triangles (the walk and the map) plus the loop's length in
+triangles, and not with the surface.
 
 The region is then mapped one-to-one onto the reference polygon: its boundary
 by arc length (side i onto polygon side i, corner i onto polygon corner i),
@@ -24,16 +32,22 @@ lie on that fan, off the surface.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse
+import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
-from .connectivity import EDGE_OPEN, connectivity
-from .curves import SurfacePath, barycentric
+from .connectivity import connectivity, gather_rows
+from .curves import SurfacePath
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
+
+#: Barycentric coordinates down to minus this count as inside a face when locating points in the polygon.
+INSIDE = 1e-9
+#: Steps a point may walk from face to face towards its new position before the grid is asked instead.
+WALK_STEPS = 6
 
 
 class RegionError(ValueError):
@@ -67,31 +81,46 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
-
-    def __post_init__(self) -> None:
-        corners = self.uv[self.faces]
-        e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-        self.uv_areas = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-        self._build_grid()
-        # The linear map of each face from space to the plane (for moving a
-        # point by a displacement in space): M with M @ [x1 - x0, x2 - x0] = [u1 - u0, u2 - u0].
-        p = self.points[self.faces]
-        edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2)  # (f, 3, 2)
-        images = np.stack([e1, e2], axis=2)  # (f, 2, 2)
-        gram = np.einsum("fki,fkj->fij", edges, edges)
-        det = gram[:, 0, 0] * gram[:, 1, 1] - gram[:, 0, 1] ** 2
-        safe = np.where(np.abs(det) > 0, det, 1.0)
-        inverse = np.stack([np.stack([gram[:, 1, 1], -gram[:, 0, 1]], axis=1),
-                            np.stack([-gram[:, 1, 0], gram[:, 0, 0]], axis=1)], axis=1) / safe[:, None, None]
-        inverse[np.abs(det) == 0] = 0.0
-        self.space_to_plane = np.einsum("fij,fjk,flk->fil", images, inverse, edges)  # (f, 2, 3)
+    # Built on first use by locate(): the bucket grid, the faces across each
+    # face's edges, the faces on the polygon's boundary.
+    _grid: tuple | None = field(default=None, init=False, repr=False)
+    _across: np.ndarray | None = field(default=None, init=False, repr=False)
+    _rim: np.ndarray | None = field(default=None, init=False, repr=False)
+    _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
 
     @property
     def n_faces(self) -> int:
         return len(self.faces)
 
-    def _build_grid(self) -> None:
-        """Bucket the faces by a uniform grid over the polygon, for :meth:`locate`."""
+    def space_to_plane(self, faces: np.ndarray) -> np.ndarray:
+        """The linear part of the map from space to the polygon on each given face, (k, 2, 3).
+
+        ``M @ d`` is the displacement in the polygon of a displacement ``d``
+        in space (its component off the face's plane is ignored).
+        """
+        if self._to_plane is None:
+            self._to_plane = np.zeros((len(self.faces), 2, 3))
+            self._known = np.zeros(len(self.faces), dtype=bool)
+        faces = np.asarray(faces, dtype=np.int64)
+        todo = np.unique(faces[~self._known[faces]])
+        if len(todo):
+            p = self.points[self.faces[todo]]
+            q = self.uv[self.faces[todo]]
+            edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2)  # (k, 3, 2)
+            images = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)  # (k, 2, 2)
+            gram = np.einsum("fki,fkj->fij", edges, edges)
+            det = gram[:, 0, 0] * gram[:, 1, 1] - gram[:, 0, 1] ** 2
+            safe = np.where(np.abs(det) > 0, det, 1.0)
+            inverse = np.stack([np.stack([gram[:, 1, 1], -gram[:, 0, 1]], axis=1),
+                                np.stack([-gram[:, 1, 0], gram[:, 0, 0]], axis=1)], axis=1) / safe[:, None, None]
+            inverse[np.abs(det) == 0] = 0.0
+            self._to_plane[todo] = np.einsum("fij,fjk,flk->fil", images, inverse, edges)
+            self._known[todo] = True
+        return self._to_plane[faces]
+
+    # ------------------------------------------------------------- locating
+    def _build_grid(self) -> tuple:
+        """Bucket the faces by a uniform grid over the polygon."""
         low = self.uv.min(axis=0)
         high = self.uv.max(axis=0)
         cells = max(1, int(np.sqrt(len(self.faces) / 2.0)))
@@ -104,61 +133,126 @@ class PatchRegion:
         owner = np.repeat(np.arange(len(self.faces)), counts)
         offset = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         width = spans[owner, 0]
-        cx = first[owner, 0] + offset % width
-        cy = first[owner, 1] + offset // width
-        cell = cy * cells + cx
+        cell = (first[owner, 1] + offset // width) * cells + first[owner, 0] + offset % width
         order = np.argsort(cell, kind="stable")
-        self._grid_faces = owner[order]
-        self._grid_offsets = np.r_[0, np.cumsum(np.bincount(cell, minlength=cells * cells))]
-        self._grid = (low, size, cells)
+        offsets = np.r_[0, np.cumsum(np.bincount(cell, minlength=cells * cells))]
+        return low, size, cells, offsets, owner[order]
 
-    def locate(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _build_across(self) -> np.ndarray:
+        """The face across edge j (corner j to j + 1) of every face, -1 on the boundary."""
+        n = len(self.uv)
+        f = self.faces
+        starts, ends = f.ravel(), f[:, [1, 2, 0]].ravel()
+        keys = starts * n + ends
+        order = np.argsort(keys)
+        twins = np.searchsorted(keys, ends * n + starts, sorter=order)
+        twins = np.minimum(twins, len(keys) - 1)
+        found = keys[order[twins]] == ends * n + starts
+        across = np.where(found, order[twins] // 3, -1)
+        return across.reshape(-1, 3)
+
+    def locate(self, uv: np.ndarray, hint: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The face of the region under each point of the polygon, and the point's barycentric coordinates there.
 
-        Points outside the polygon get the face nearest to containing them
-        (barycentric coordinates clipped onto it).
+        Parameters
+        ----------
+        uv : ndarray of shape (n, 2)
+        hint : ndarray of shape (n,), optional
+            A face near each point (where it was before a small move): the
+            search walks from there, and asks the bucket grid only for points
+            it does not reach in a few steps.
 
         Returns
         -------
         faces : ndarray of shape (n,)
         bary : ndarray of shape (n, 3)
+            A point outside the polygon gets the nearest point of the
+            polygon's boundary.
         """
         uv = np.asarray(uv, dtype=np.float64)
-        low, size, cells = self._grid
+        n = len(uv)
+        faces = np.full(n, -1, dtype=np.int64)
+        bary = np.zeros((n, 3))
+        todo = np.arange(n)
+        if hint is not None and n:
+            if self._across is None:
+                self._across = self._build_across()
+            current = np.asarray(hint, dtype=np.int64).copy()
+            for _ in range(WALK_STEPS):
+                b = _planar_barycentric(uv[todo], self.uv[self.faces[current]])
+                worst = b.argmin(axis=1)
+                inside = b[np.arange(len(todo)), worst] >= -INSIDE
+                faces[todo[inside]] = current[inside]
+                bary[todo[inside]] = b[inside]
+                # Across the edge facing the most negative coordinate's corner.
+                nxt = self._across[current[~inside], (worst[~inside] + 1) % 3]
+                moving = nxt >= 0
+                todo, current = todo[~inside][moving], nxt[moving]
+                if not len(todo):
+                    break
+            todo = np.flatnonzero(faces < 0)
+        if len(todo):
+            found, found_bary = self._locate_by_grid(uv[todo])
+            faces[todo], bary[todo] = found, found_bary
+        bary = np.clip(bary, 0.0, None)
+        bary /= np.maximum(bary.sum(axis=1, keepdims=True), 1e-300)
+        return faces, bary
+
+    def _locate_by_grid(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._grid is None:
+            self._grid = self._build_grid()
+        low, size, cells, offsets, cell_faces = self._grid
         cell = np.clip(((uv - low) / size).astype(np.int64), 0, cells - 1)
-        index = cell[:, 1] * cells + cell[:, 0]
-        starts = self._grid_offsets[index]
-        counts = self._grid_offsets[index + 1] - starts
-        owner = np.repeat(np.arange(len(uv)), counts)
-        candidate = self._grid_faces[np.repeat(starts - np.cumsum(np.r_[0, counts[:-1]]), counts)
-                                     + np.arange(counts.sum())]
-        bary = _planar_barycentric(uv[owner], self.uv[self.faces[candidate]])
-        score = bary.min(axis=1)
-        score = np.where(np.isfinite(score), score, -np.inf)
-        # Best candidate of each point: highest smallest coordinate.
-        order = np.lexsort((-score, owner))
-        first = order[np.r_[True, owner[order][1:] != owner[order][:-1]]] if len(order) else order
-        faces = np.full(len(uv), -1, dtype=np.int64)
-        result = np.zeros((len(uv), 3))
-        faces[owner[first]] = candidate[first]
-        result[owner[first]] = bary[first]
-        missing = faces < 0
-        if missing.any() or (score[first] < -1e-9).any():
-            # Outside the polygon (or in an empty cell): the nearest face over all.
-            far = np.flatnonzero(missing)
-            far = np.union1d(far, owner[first][score[first] < -1e-9])
-            for k in far:
-                b = _planar_barycentric(np.repeat(uv[k:k + 1], len(self.faces), axis=0), self.uv[self.faces])
-                s = np.where(np.isfinite(b.min(axis=1)), b.min(axis=1), -np.inf)
-                best = int(np.argmax(s))
-                faces[k], result[k] = best, b[best]
-        result = np.clip(result, 0.0, None)
-        result /= np.maximum(result.sum(axis=1, keepdims=True), 1e-300)
-        return faces, result
+        candidate, owner = gather_rows(offsets, cell_faces, cell[:, 1] * cells + cell[:, 0])
+        faces, bary, score = _best_candidates(uv, self.uv[self.faces], candidate, owner, len(uv))
+        outside = score < -INSIDE
+        if outside.any():
+            # Outside the polygon (or in a cell no face reaches): the nearest
+            # point of the polygon's boundary, on the face along it.
+            if self._rim is None:
+                if self._across is None:
+                    self._across = self._build_across()
+                self._rim = np.argwhere(self._across < 0)  # (face, edge) pairs
+            far = np.flatnonzero(outside)
+            rim_faces, rim_edges = self._rim[:, 0], self._rim[:, 1]
+            a = self.uv[self.faces[rim_faces, rim_edges]]
+            b = self.uv[self.faces[rim_faces, (rim_edges + 1) % 3]]
+            d = b - a
+            relative = uv[far, None, :] - a[None]
+            t = np.clip((relative * d[None]).sum(axis=2) / np.maximum((d * d).sum(axis=1), 1e-300)[None], 0.0, 1.0)
+            gap = ((relative - t[..., None] * d[None]) ** 2).sum(axis=2)
+            nearest = gap.argmin(axis=1)
+            t = t[np.arange(len(far)), nearest]
+            faces[far] = rim_faces[nearest]
+            bary[far] = 0.0
+            bary[far, rim_edges[nearest]] = 1.0 - t
+            bary[far, (rim_edges[nearest] + 1) % 3] = t
+        return faces, bary
 
     def evaluate(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
         """Points in space at barycentric coordinates of region faces."""
         return np.einsum("nk,nkd->nd", bary, self.points[self.faces[faces]])
+
+
+def _best_candidates(uv, corners_uv, candidate, owner, n):
+    """For each point, the candidate face nearest to containing it (highest smallest barycentric coordinate)."""
+    faces = np.full(n, -1, dtype=np.int64)
+    bary = np.zeros((n, 3))
+    score = np.full(n, -np.inf)
+    if not len(candidate):
+        return faces, bary, score
+    b = _planar_barycentric(uv[owner], corners_uv[candidate])
+    s = b.min(axis=1)
+    s = np.where(np.isfinite(s), s, -np.inf)
+    # Candidates come grouped by point (owner non-decreasing): the best of each group.
+    new_group = np.r_[True, owner[1:] != owner[:-1]]
+    best = np.maximum.reduceat(s, np.flatnonzero(new_group))
+    hits = np.flatnonzero(s == best[np.cumsum(new_group) - 1])
+    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]]
+    faces[owner[first]] = candidate[first]
+    bary[owner[first]] = b[first]
+    score[owner[first]] = s[first]
+    return faces, bary, score
 
 
 def _planar_barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
@@ -173,64 +267,269 @@ def _planar_barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 # ------------------------------------------------------------ cutting the loop in
 class _Loop:
-    """The loop's points as vertices of the cut mesh, and its segments."""
+    """The loop's points as vertices of the cut mesh (surface vertices keep their ids, others are numbered after them).
+
+    Attributes
+    ----------
+    ids : ndarray of shape (m,)
+        Cut-mesh vertex of each loop point, in loop order.
+    supports : ndarray of shape (m, 3)
+        As in :class:`~quadcore.curves.SurfacePath`.
+    hosts : ndarray of shape (m,)
+        A surface triangle holding the segment from point k to point k + 1.
+    sides, arcs : ndarray of shape (m,)
+        The patch side each point is on, and its arc length along it (0 to 1).
+    extra_points : ndarray of shape (k, 3)
+        Positions of the new vertices ``n_points .. n_points + k - 1``.
+    """
 
     def __init__(self, surface, paths):
         self.surface = surface
         n_points = surface.n_points
-        ids, supports, positions, sides, arcs, hosts = [], [], [], [], [], []
-        self.extra_points = []  # positions of new vertices (ids n_points + k)
-        self._coordinates = {}
-        keys = {}
+        positions, supports, hosts, sides, arcs = [], [], [], [], []
         for side, path in enumerate(paths):
             steps = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
             arc = np.concatenate([[0.0], np.cumsum(steps)])
             total = arc[-1] if arc[-1] > 0 else 1.0
-            for k in range(len(path.points) - 1):
-                support = tuple(int(v) for v in path.supports[k] if v >= 0)
-                point = path.points[k]
-                if len(support) == 1:
-                    vertex = support[0]
-                else:
-                    key = (support, point.tobytes())
-                    vertex = keys.get(key)
-                    if vertex is None:
-                        vertex = keys[key] = n_points + len(self.extra_points)
-                        self.extra_points.append(point)
-                ids.append(vertex)
-                hosts.append(int(path.segment_faces[k]))
-                supports.append(support)
-                positions.append(point)
-                sides.append(side)
-                arcs.append(arc[k] / total)
-        self.ids = ids
-        self.hosts = hosts  # a surface triangle holding each segment (from point k to k + 1)
-        self.supports = supports
-        self.positions = np.asarray(positions)
-        self.sides = np.asarray(sides)
-        self.arcs = np.asarray(arcs)
-        if len(set(ids)) != len(ids):
-            raise RegionError("the patch's sides touch or cross each other; move its corners so that its sides "
-                              "only meet at its corners")
+            positions.append(path.points[:-1])
+            supports.append(path.supports[:-1])
+            hosts.append(np.asarray(path.segment_faces, dtype=np.int64))
+            sides.append(np.full(len(path.points) - 1, side))
+            arcs.append(arc[:-1] / total)
+        self.positions = np.vstack(positions)
+        self.supports = np.vstack(supports).astype(np.int64)
+        self.hosts = np.concatenate(hosts)
+        self.sides = np.concatenate(sides)
+        self.arcs = np.concatenate(arcs)
+        self.n_support = (self.supports >= 0).sum(axis=1)
+        new = self.n_support > 1
+        self.ids = self.supports[:, 0].copy()
+        self.ids[new] = n_points + np.arange(int(new.sum()))
+        self.extra_points = self.positions[new]
+        touching = RegionError("the patch's sides touch or cross each other; move its corners so that its sides "
+                               "only meet at its corners")
+        on_vertices = self.ids[~new]
+        if len(np.unique(on_vertices)) != len(on_vertices):
+            raise touching
+        if new.any():
+            keys = np.hstack([self.supports[new], np.ascontiguousarray(self.extra_points).view(np.int64)])
+            if len(np.unique(keys, axis=0)) != len(keys):
+                raise touching
+        self.n_vertices = n_points + len(self.extra_points)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def point_array(self, vertices: np.ndarray) -> np.ndarray:
+        """Positions of cut-mesh vertices."""
+        vertices = np.asarray(vertices, dtype=np.int64)
+        n = self.surface.n_points
+        out = np.empty(vertices.shape + (3,))
+        original = vertices < n
+        out[original] = self.surface.points[vertices[original]]
+        out[~original] = self.extra_points[vertices[~original] - n]
+        return out
 
     def coordinates(self, vertex: int) -> tuple:
         """Position of a vertex of the cut mesh as three floats."""
-        found = self._coordinates.get(vertex)
-        if found is None:
-            n = self.surface.n_points
-            point = self.surface.points[vertex] if vertex < n else self.extra_points[vertex - n]
-            found = self._coordinates[vertex] = tuple(point.tolist())
-        return found
+        n = self.surface.n_points
+        point = self.surface.points[vertex] if vertex < n else self.extra_points[vertex - n]
+        return tuple(point.tolist())
 
 
-def _segment_host(a: tuple, b: tuple, face: int):
-    """Where a loop segment between two supports runs: ('edge', (u, v)) along a mesh edge, or ('face', f)."""
-    union = set(a) | set(b)
-    if len(union) <= 2:
-        return "edge", tuple(sorted(union))
-    if len(union) > 3:
+def _distinct_union(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct vertices of two supports per row: their number and the two smallest-and-largest of them.
+
+    Returns
+    -------
+    count : ndarray of shape (m,)
+    ends : ndarray of shape (m, 2)
+        The smallest and the largest vertex of each union.
+    """
+    big = np.iinfo(np.int64).max
+    both = np.concatenate([first, second], axis=1)
+    both = np.sort(np.where(both < 0, big, both), axis=1)
+    present = both != big
+    count = present[:, 0].astype(np.int64) + ((both[:, 1:] != both[:, :-1]) & present[:, 1:]).sum(axis=1)
+    last = np.take_along_axis(both, np.maximum(present.sum(axis=1) - 1, 0)[:, None], axis=1)[:, 0]
+    return count, np.column_stack([both[:, 0], last])
+
+
+def _faces_with_edges(topology, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every face having each edge (u, v): the faces and, for each, the row of ``edges`` it belongs to."""
+    offsets, ids = topology.vertex_face_table
+    faces, owners = gather_rows(offsets, ids, edges[:, 0])
+    keep = (topology.triangles[faces] == edges[owners, 1][:, None]).any(axis=1)
+    return faces[keep], owners[keep]
+
+
+@dataclass
+class _Band:
+    """The surface triangles the loop touches, split along it."""
+
+    touched: np.ndarray  # increasing surface face ids
+    pieces: np.ndarray  # (p, 3) cut-mesh vertex ids, counter-clockwise like their face
+    parents: np.ndarray  # (p,) surface face of each piece
+    segments: np.ndarray  # (m, 2) the loop's directed segments as cut-mesh vertex ids
+
+
+def _cut_band(surface, topology, loop: _Loop) -> _Band:
+    """Split every surface triangle the loop touches along the loop."""
+    n = surface.n_points
+    m = len(loop)
+    following = np.r_[np.arange(1, m), 0]
+    segments = np.column_stack([loop.ids, loop.ids[following]])
+    union, ends = _distinct_union(loop.supports, loop.supports[following])
+    if (union > 3).any():
         raise RegionError("a side of the patch leaves the surface between two of its points; trace it again")
-    return "face", face
+    along = union <= 2  # the segment runs along a mesh edge (or from a vertex to a point of its edge)
+    chords = np.flatnonzero(~along)
+    chord_faces = loop.hosts[chords]
+
+    # Loop points inside edges: the edge, and where along it (0 at its smaller vertex).
+    on_edge = np.flatnonzero(loop.n_support == 2)
+    edge_ends = loop.supports[on_edge, :2]
+    start = surface.points[edge_ends[:, 0]]
+    direction = surface.points[edge_ends[:, 1]] - start
+    edge_t = ((loop.positions[on_edge] - start) * direction).sum(axis=1) / np.maximum(
+        (direction * direction).sum(axis=1), 1e-300)
+    edge_keys = edge_ends[:, 0] * n + edge_ends[:, 1]
+    # Loop points inside triangles (patch corners): the segment leaving one lies in its triangle.
+    in_face = np.flatnonzero(loop.n_support == 3)
+    in_face_faces = loop.hosts[in_face]
+    corners = surface.triangles[in_face_faces]
+    wrong = ~(np.sort(corners, axis=1) == loop.supports[in_face]).all(axis=1)
+    for k in np.flatnonzero(wrong):
+        in_face_faces[k] = topology.face_with(loop.supports[in_face[k]])
+
+    # Touched: hosts of chords, triangles holding a loop point, every triangle along an edge the loop uses.
+    along_edges = ends[along & (union == 2)]
+    touch_edges = np.vstack([edge_ends, along_edges]) if len(along_edges) else edge_ends
+    by_edge, _ = _faces_with_edges(topology, touch_edges) if len(touch_edges) else (np.empty(0, np.int64), None)
+    touched = np.unique(np.concatenate([chord_faces, in_face_faces, by_edge]))
+
+    tri = surface.triangles[touched]
+    n_touched = len(touched)
+    # Loop points on each edge of each touched face (edge j from corner j to j + 1).
+    edge_order = np.argsort(edge_keys, kind="stable")
+    sorted_edge_keys = edge_keys[edge_order]
+    lo = np.minimum(tri, np.roll(tri, -1, axis=1))
+    hi = np.maximum(tri, np.roll(tri, -1, axis=1))
+    face_edge_keys = lo * n + hi
+    first_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="left")
+    points_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="right") - first_on_edge
+    chord_order = np.argsort(chord_faces, kind="stable")
+    position = np.searchsorted(touched, chord_faces[chord_order])
+    chords_per_face = np.bincount(position, minlength=n_touched)
+    first_chord = np.r_[0, np.cumsum(chords_per_face)[:-1]]
+    corners_per_face = np.bincount(np.searchsorted(touched, in_face_faces), minlength=n_touched)
+    total_on_edges = points_on_edge.sum(axis=1)
+
+    plain = (total_on_edges == 0) & (chords_per_face == 0) & (corners_per_face == 0)
+    single = (chords_per_face == 1) & (corners_per_face == 0)
+    chord_of_face = chords[chord_order[np.minimum(first_chord, max(len(chords) - 1, 0))]] if len(chords) else \
+        np.zeros(n_touched, dtype=np.int64)
+    chord_ends = segments[chord_of_face] if len(chords) else np.zeros((n_touched, 2), dtype=np.int64)
+    point_id = loop.ids[on_edge[edge_order[np.minimum(first_on_edge, max(len(on_edge) - 1, 0))]]] \
+        if len(on_edge) else np.full((n_touched, 3), -1, dtype=np.int64)
+    point_id = np.where(points_on_edge == 1, point_id, -1)
+
+    pieces, parents = [tri[plain]], [touched[plain]]
+    done = plain.copy()
+
+    # In through one edge, out through another: a corner triangle and a quadrilateral.
+    across = single & (total_on_edges == 2) & (points_on_edge.max(axis=1) == 1)
+    if across.any():
+        rows = np.flatnonzero(across)
+        missing = np.argmin(points_on_edge[rows], axis=1)
+        k = (missing + 1) % 3  # edge k holds x1, edge k + 1 holds x2, corner k + 1 between them
+        r = np.arange(len(rows))
+        x1 = point_id[rows, k]
+        x2 = point_id[rows, (k + 1) % 3]
+        ends_match = (np.sort(chord_ends[rows], axis=1) == np.sort(np.column_stack([x1, x2]), axis=1)).all(axis=1)
+        c = tri[rows]
+        shared, after, before = c[r, (k + 1) % 3], c[r, (k + 2) % 3], c[r, k]
+        corner_piece = np.column_stack([x1, shared, x2])
+        quad = np.column_stack([x2, after, before, x1])
+        split, ok = _split_quads(loop, quad, surface.face_normals[touched[rows]])
+        ok &= ends_match
+        rows, r = rows[ok], np.flatnonzero(ok)
+        pieces += [corner_piece[r], split[0][r], split[1][r]]
+        parents += [touched[rows]] * 3
+        done[rows] = True
+
+    # From a corner of the triangle to its opposite edge: two triangles.
+    apex = single & (total_on_edges == 1)
+    if apex.any():
+        rows = np.flatnonzero(apex)
+        e = np.argmax(points_on_edge[rows], axis=1)
+        r = np.arange(len(rows))
+        c = tri[rows]
+        x = point_id[rows, e]
+        opposite = c[r, (e + 2) % 3]
+        ok = (np.sort(chord_ends[rows], axis=1) == np.sort(np.column_stack([opposite, x]), axis=1)).all(axis=1)
+        rows, r, x, opposite = rows[ok], np.flatnonzero(ok), x[ok], opposite[ok]
+        pieces += [np.column_stack([opposite, c[r, e[r]], x]), np.column_stack([opposite, x, c[r, (e[r] + 1) % 3]])]
+        parents += [touched[rows]] * 2
+        done[rows] = True
+
+    rest = np.flatnonzero(~done)
+    if len(rest):
+        extra, extra_parents = _cut_one_by_one(surface, loop, touched[rest], on_edge, edge_ends, edge_t,
+                                               in_face, in_face_faces, chords, chord_faces, segments)
+        pieces.append(extra)
+        parents.append(extra_parents)
+    return _Band(touched, np.vstack(pieces).astype(np.int64), np.concatenate(parents).astype(np.int64), segments)
+
+
+def _split_quads(loop: _Loop, quads: np.ndarray, normals: np.ndarray):
+    """Split planar quadrilaterals (counter-clockwise about ``normals``) by the diagonal whose worse triangle is better.
+
+    Returns
+    -------
+    (first, second) : ndarray of shape (k, 3) each
+    ok : ndarray of bool
+        False where neither diagonal gives two triangles facing along the normal.
+    """
+    p = loop.point_array(quads)  # (k, 4, 3)
+
+    def quality(a, b, c):
+        pa, pb, pc = p[:, a], p[:, b], p[:, c]
+        signed = (np.cross(pb - pa, pc - pa) * normals).sum(axis=1)
+        longest = np.maximum.reduce([((pb - pa) ** 2).sum(axis=1), ((pc - pb) ** 2).sum(axis=1),
+                                     ((pa - pc) ** 2).sum(axis=1)])
+        return np.where(longest > 0, signed / np.where(longest > 0, longest, 1.0), 0.0)
+
+    first = np.minimum(quality(0, 1, 2), quality(0, 2, 3))
+    second = np.minimum(quality(1, 2, 3), quality(1, 3, 0))
+    use_second = second > first
+    ok = np.maximum(first, second) > 0
+    a = np.where(use_second[:, None], quads[:, [1, 2, 3]], quads[:, [0, 1, 2]])
+    b = np.where(use_second[:, None], quads[:, [1, 3, 0]], quads[:, [0, 2, 3]])
+    return (a, b), ok
+
+
+def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, in_face_faces, chords, chord_faces,
+                    segments):
+    """Split the few touched triangles that are not crossed once (a corner inside, several crossings), in Python."""
+    wanted = set(faces.tolist())
+    edge_points: dict = {}
+    for k, (u, v), t in zip(on_edge.tolist(), edge_ends.tolist(), edge_t.tolist()):
+        edge_points.setdefault((u, v), []).append((t, int(loop.ids[k])))
+    face_points: dict = {}
+    for k, face in zip(in_face.tolist(), in_face_faces.tolist()):
+        if face in wanted:
+            face_points.setdefault(face, []).append(int(loop.ids[k]))
+    face_chords: dict = {}
+    for k, face in zip(chords.tolist(), chord_faces.tolist()):
+        if face in wanted:
+            face_chords.setdefault(face, []).append(tuple(int(v) for v in segments[k]))
+    pieces, parents = [], []
+    for face in faces.tolist():
+        for tri in _cut_face(surface, face, edge_points, face_points.get(face, []), face_chords.get(face, []), loop):
+            pieces.append(tri)
+            parents.append(face)
+    return np.asarray(pieces, dtype=np.int64).reshape(-1, 3), np.asarray(parents, dtype=np.int64)
 
 
 def _area2(pa, pb, pc) -> float:
@@ -362,6 +661,122 @@ def _cut_face(surface, face: int, edge_points: dict, face_points: list, chords: 
     return out
 
 
+def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarray, np.ndarray]:
+    """The pieces of the band on the loop's left, and the whole surface triangles beyond them inside the loop.
+
+    The pieces fall into connected groups (joined across piece edges that
+    are not the loop); a group holding a piece with a loop segment on its
+    left is inside, and so is every group that a walk over whole triangles
+    from an inside group reaches (walks go across manifold edges only, and
+    never into a touched triangle but through the piece along that edge).
+
+    Returns
+    -------
+    pieces : ndarray of int
+        Rows of ``band.pieces`` inside.
+    whole : ndarray of int
+        Surface faces inside, none of them touched.
+    """
+    n_vertices = loop.n_vertices
+    n_points = surface.n_points
+    pieces = band.pieces
+    n_pieces = len(pieces)
+    starts = pieces.ravel()
+    ends = pieces[:, [1, 2, 0]].ravel()
+    owner = np.repeat(np.arange(n_pieces), 3)
+    keys = np.minimum(starts, ends) * n_vertices + np.maximum(starts, ends)
+    a, b = band.segments[:, 0], band.segments[:, 1]
+    loop_keys = np.sort(a * n_vertices + b)
+    directed = starts * n_vertices + ends
+    reverse = ends * n_vertices + starts
+    left = _member(directed, loop_keys)
+    right = _member(reverse, loop_keys)
+    if not left.any():
+        raise RegionError("the patch's sides enclose nothing on the surface")
+    constraint = left | right
+
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    run_starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
+    run_lengths = np.diff(np.r_[run_starts, len(keys)])
+    pairs = run_starts[run_lengths == 2]
+    first, second = order[pairs], order[pairs + 1]
+    joined = ~constraint[first]
+    first, second = first[joined], second[joined]
+    graph = scipy.sparse.coo_matrix((np.ones(len(first)), (owner[first], owner[second])), shape=(n_pieces, n_pieces))
+    n_groups, group = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    inside = np.zeros(n_groups, dtype=bool)
+    outside = np.zeros(n_groups, dtype=bool)
+    inside[group[owner[left]]] = True
+    outside[group[owner[right]]] = True
+    crossing = RegionError("the patch's sides cross each other, so they enclose no single region; move its corners "
+                           "so that its sides only meet at its corners")
+    if (inside & outside).any():
+        raise crossing
+
+    # Whole edges of touched triangles that no other piece has: the way out into untouched triangles.
+    singles = order[run_starts[run_lengths == 1]]
+    singles = singles[(starts[singles] < n_points) & (ends[singles] < n_points)]
+    parent = band.parents[owner[singles]]
+    corners = surface.triangles[parent]
+    local = np.argmax((corners == starts[singles, None]) & (np.roll(corners, -1, axis=1) == ends[singles, None]),
+                      axis=1)
+    beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
+    (marks, touched_marks), stamp = topology.new_marks()
+    marks[band.touched] = stamp
+    touched_marks[band.touched] = stamp
+    exits = beyond >= 0
+    exits[exits] = touched_marks[beyond[exits]] != stamp
+    exit_group, exit_face = group[owner[singles[exits]]], beyond[exits]
+    # Entries back: a whole triangle's edge, as the key of the touched triangle's piece edge.
+    single_keys = keys[singles]
+    entry_order = np.argsort(single_keys)
+    entry_keys = single_keys[entry_order]
+    entry_groups = group[owner[singles[entry_order]]]
+
+    whole = []
+    fresh = np.flatnonzero(inside)
+    while len(fresh):
+        frontier = exit_face[np.isin(exit_group, fresh)]
+        frontier = np.unique(frontier[marks[frontier] != stamp])
+        marks[frontier] = stamp
+        reached = []
+        while len(frontier):
+            whole.append(frontier)
+            across = topology.neighbours(frontier).ravel()
+            valid = across >= 0
+            into = valid & (touched_marks[np.where(valid, across, 0)] == stamp)
+            if into.any():
+                rows = np.flatnonzero(into)
+                face = frontier[rows // 3]
+                j = rows % 3
+                u = surface.triangles[face, j]
+                v = surface.triangles[face, (j + 1) % 3]
+                key = np.minimum(u, v) * n_vertices + np.maximum(u, v)
+                at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
+                if len(entry_keys):
+                    reached.append(entry_groups[at[entry_keys[at] == key]])
+            candidates = across[valid & ~into]
+            candidates = np.unique(candidates[marks[candidates] != stamp])
+            marks[candidates] = stamp
+            frontier = candidates
+        fresh = np.unique(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
+        fresh = fresh[~inside[fresh]]
+        inside[fresh] = True
+        if (inside & outside).any():
+            raise crossing
+    whole = np.concatenate(whole) if whole else np.empty(0, dtype=np.int64)
+    return np.flatnonzero(inside[group]), whole
+
+
+def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
+    """Whether each value is in a sorted array."""
+    if not len(sorted_set):
+        return np.zeros(len(values), dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_set, values), len(sorted_set) - 1)
+    return sorted_set[at] == values
+
+
 def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     """Cut out the surface a patch covers and map it onto its reference polygon.
 
@@ -383,180 +798,43 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     """
     topology = connectivity(surface)
     loop = _Loop(surface, paths)
-    n_loop = len(loop.ids)
-    n_points = surface.n_points
-
-    # Where each loop point and segment lies.
-    edge_points: dict = {}   # (u, v) -> [(t from min to max, vertex)]
-    face_points: dict = {}   # face -> [vertex]
-    chords: dict = {}        # face -> [(u, v)] loop segments through its inside
-    constraints = set()      # undirected loop edges of the cut mesh
-    touched = set()
-    triangles = surface.triangles
-    for k, (vertex, support) in enumerate(zip(loop.ids, loop.supports)):
-        if len(support) == 2:
-            u, v = support
-            pu, pv, p = loop.coordinates(u), loop.coordinates(v), loop.coordinates(vertex)
-            d = (pv[0] - pu[0], pv[1] - pu[1], pv[2] - pu[2])
-            t = ((p[0] - pu[0]) * d[0] + (p[1] - pu[1]) * d[1] + (p[2] - pu[2]) * d[2]) / \
-                max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], 1e-300)
-            edge_points.setdefault((u, v), []).append((t, vertex))
-            # Both triangles of the edge get the point (the one across through the face adjacency).
-            face = loop.hosts[k]
-            corners = triangles[face].tolist()
-            touched.add(face)
-            for j in range(3):
-                if {corners[j], corners[(j + 1) % 3]} == {u, v}:
-                    neighbour = int(topology.face_neighbours[face, j])
-                    if neighbour >= 0:
-                        touched.add(neighbour)
-                    elif topology.edge_kinds[face, j] != EDGE_OPEN:
-                        touched.update(int(f) for f in topology.faces_with_edge(u, v))
-        elif len(support) == 3:
-            face = topology.face_with(support)
-            face_points.setdefault(face, []).append(vertex)
-            touched.add(face)
-    for k in range(n_loop):
-        a, b = loop.ids[k], loop.ids[(k + 1) % n_loop]
-        constraints.add((min(a, b), max(a, b)))
-        kind, host = _segment_host(loop.supports[k], loop.supports[(k + 1) % n_loop], loop.hosts[k])
-        if kind == "face":
-            chords.setdefault(host, []).append((a, b))
-            touched.add(host)
-        else:
-            touched.update(int(f) for f in topology.faces_with_edge(*host) if len(host) == 2)
-
-    # Split every touched face.
-    pieces, piece_parents = [], []
-    for face in sorted(touched):
-        for tri in _cut_face(surface, face, edge_points, face_points.get(face, []), chords.get(face, []), loop):
-            pieces.append(tri)
-            piece_parents.append(face)
-    pieces = np.asarray(pieces, dtype=np.int64).reshape(-1, 3)
-    piece_parents = np.asarray(piece_parents, dtype=np.int64)
-
-    # Edges of the pieces: who is on either side.
-    edge_owner: dict = {}
-    for index, tri in enumerate(pieces.tolist()):
-        for j in range(3):
-            u, v = tri[j], tri[(j + 1) % 3]
-            edge_owner.setdefault((min(u, v), max(u, v)), []).append((index, u, v))
-    left_seeds, right_seeds = set(), set()
-    for k in range(n_loop):
-        a, b = loop.ids[k], loop.ids[(k + 1) % n_loop]
-        for index, u, v in edge_owner.get((min(a, b), max(a, b)), []):
-            (left_seeds if (u, v) == (a, b) else right_seeds).add(index)
-    if not left_seeds:
-        raise RegionError("the patch's sides enclose nothing on the surface")
-
-    # Walk inside: across piece edges that are not the loop, and out into
-    # whole surface triangles across full edges of touched faces.
-    (marks, touched_marks), stamp = topology.new_marks()
-    touched_array = np.fromiter(touched, dtype=np.int64, count=len(touched))
-    marks[touched_array] = stamp
-    touched_marks[touched_array] = stamp
-    full_edge_pieces: dict = {}  # (u, v) of an original edge -> piece holding it (touched face side)
-    for key, owners in edge_owner.items():
-        if key[0] < n_points and key[1] < n_points and len(owners) == 1:
-            full_edge_pieces[key] = owners[0][0]
-    visited = np.zeros(len(pieces), dtype=bool)
-    stack = sorted(left_seeds)
-    region_faces = []
-    while stack:
-        entries = []
-        while stack:
-            index = stack.pop()
-            if visited[index]:
-                continue
-            visited[index] = True
-            tri = pieces[index].tolist()
-            for j in range(3):
-                u, v = tri[j], tri[(j + 1) % 3]
-                key = (min(u, v), max(u, v))
-                if key in constraints:
-                    continue
-                owners = edge_owner[key]
-                if len(owners) == 2:
-                    other = owners[0][0] if owners[0][0] != index else owners[1][0]
-                    if not visited[other]:
-                        stack.append(other)
-                elif len(owners) == 1 and u < n_points and v < n_points:
-                    face = int(piece_parents[index])
-                    corners = surface.triangles[face].tolist()
-                    local = next(i for i in range(3) if {corners[i], corners[(i + 1) % 3]} == {u, v})
-                    neighbour = int(topology.face_neighbours[face, local])
-                    if neighbour >= 0 and marks[neighbour] != stamp:
-                        entries.append(neighbour)
-        if not entries:
-            break
-        # Flood whole triangles, vectorised, until touched faces are reached.
-        frontier = np.unique(np.asarray(entries, dtype=np.int64))
-        frontier = frontier[marks[frontier] != stamp]
-        marks[frontier] = stamp
-        while len(frontier):
-            region_faces.append(frontier)
-            neighbours = topology.face_neighbours[frontier]
-            into_touched = (neighbours >= 0) & (touched_marks[neighbours] == stamp)
-            if into_touched.any():
-                rows, cols = np.nonzero(into_touched)
-                for face, local in zip(frontier[rows].tolist(), cols.tolist()):
-                    corners = surface.triangles[face]
-                    u, v = int(corners[local]), int(corners[(local + 1) % 3])
-                    index = full_edge_pieces.get((min(u, v), max(u, v)))
-                    if index is not None and not visited[index]:
-                        stack.append(index)
-            candidates = neighbours.ravel()
-            candidates = candidates[candidates >= 0]
-            candidates = np.unique(candidates[marks[candidates] != stamp])
-            marks[candidates] = stamp
-            frontier = candidates
-    if visited[sorted(right_seeds)].any() if right_seeds else False:
-        raise RegionError("the patch's sides cross each other, so they enclose no single region; move its "
-                          "corners so that its sides only meet at its corners")
-    whole = np.concatenate(region_faces) if region_faces else np.empty(0, dtype=np.int64)
-    inside_pieces = np.flatnonzero(visited)
-    faces = np.vstack([pieces[inside_pieces], surface.triangles[whole]])
-    parents = np.concatenate([piece_parents[inside_pieces], whole])
+    band = _cut_band(surface, topology, loop)
+    inside_pieces, whole = _inside_faces(surface, topology, loop, band)
+    faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
+    parents = np.concatenate([band.parents[inside_pieces], whole])
     return _mapped_region(surface, loop, faces, parents, polygon)
 
 
 def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray, polygon: np.ndarray) -> PatchRegion:
-    n_points = surface.n_points
     vertex_ids, local = np.unique(faces, return_inverse=True)
     local = local.reshape(-1, 3)
-    points = np.empty((len(vertex_ids), 3))
-    original = vertex_ids < n_points
-    points[original] = surface.points[vertex_ids[original]]
-    if (~original).any():
-        extra = np.asarray(loop.extra_points)
-        points[~original] = extra[vertex_ids[~original] - n_points]
-    # Boundary: directed edges with no opposite.
-    directed = np.concatenate([local[:, [0, 1]], local[:, [1, 2]], local[:, [2, 0]]])
+    points = loop.point_array(vertex_ids)
     n = len(vertex_ids)
-    forward_keys = directed[:, 0] * n + directed[:, 1]
-    backward_keys = directed[:, 1] * n + directed[:, 0]
-    open_edges = directed[~np.isin(forward_keys, backward_keys)]
+    n_faces = len(local)
+    # Boundary: directed edges with no opposite.
+    starts = local.ravel()
+    ends = local[:, [1, 2, 0]].ravel()
+    forward = starts * n + ends
+    forward_sorted = np.sort(forward)
+    open_rows = np.flatnonzero(~_member(ends * n + starts, forward_sorted))
     loop_local = np.searchsorted(vertex_ids, loop.ids)
-    loop_keys = set(zip(loop_local.tolist(), np.roll(loop_local, -1).tolist()))
-    other = [tuple(e) for e in open_edges.tolist() if tuple(e) not in loop_keys]
+    loop_keys = np.sort(loop_local * n + np.roll(loop_local, -1))
+    on_loop = _member(forward[open_rows], loop_keys)
+    other = open_rows[~on_loop]
     crossing = RegionError("the patch's sides cross an open boundary of the surface (a hole or its rim); move its "
                            "corners so that the hole lies wholly inside the patch or outside it")
-    if len(open_edges) - len(other) != len(loop_keys):
-        raise crossing if other else RegionError("the patch's sides do not enclose a region of the surface")
-    n_surface_faces = len(local)
+    if int(on_loop.sum()) != len(loop_keys):
+        raise crossing if len(other) else RegionError("the patch's sides do not enclose a region of the surface")
     holes = 0
-    if other:
+    if len(other):
         following = {}
-        for u, v in other:
+        for u, v in zip(starts[other].tolist(), ends[other].tolist()):
             if u in following:
                 raise RegionError("the surface is pinched inside the patch (a non-manifold vertex)")
             following[u] = v
+        edge_face = dict(zip(zip(starts[other].tolist(), ends[other].tolist()), (other // 3).tolist()))
         seen = set()
         new_points, new_faces, new_parents = [], [], []
-        edge_face = {}
-        for f, tri in enumerate(local.tolist()):
-            for j in range(3):
-                edge_face[(tri[j], tri[(j + 1) % 3])] = f
         for start in list(following):
             if start in seen:
                 continue
@@ -578,52 +856,67 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
         points = np.vstack([points, np.asarray(new_points)])
         local = np.vstack([local, np.asarray(new_faces, dtype=np.int64)])
         parents = np.concatenate([parents, np.asarray(new_parents, dtype=np.int64)])
-    n = len(points)
-    n_edges = len(np.unique(np.sort(np.concatenate([local[:, [0, 1]], local[:, [1, 2]], local[:, [2, 0]]]), axis=1),
-                            axis=0))
+        n = len(points)
+    lo = np.minimum(local, local[:, [1, 2, 0]]).ravel()
+    hi = np.maximum(local, local[:, [1, 2, 0]]).ravel()
+    n_edges = len(np.unique(lo * n + hi))
     if n - n_edges + len(local) != 1:
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
     uv = _mean_value_map(points, local, loop_local, loop, polygon)
-    return PatchRegion(points, local, parents, uv, holes, n_surface_faces)
+    return PatchRegion(points, local, parents, uv, holes, n_faces)
 
 
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
                     polygon: np.ndarray) -> np.ndarray:
-    """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side."""
+    """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side.
+
+    One sparse LU factorisation of the interior's system, built straight
+    from the triangles' corner weights (the matrix has a row per interior
+    vertex and one entry per interior neighbour).
+    """
     n = len(points)
     n_sides = len(polygon)
     uv = np.zeros((n, 2))
     start = polygon[loop.sides]
     end = polygon[(loop.sides + 1) % n_sides]
     uv[boundary] = start + loop.arcs[:, None] * (end - start)
+    row_of = np.arange(n)
     is_boundary = np.zeros(n, dtype=bool)
     is_boundary[boundary] = True
-    rows, cols, weights = [], [], []
+    n_interior = n - int(is_boundary.sum())
+    if not n_interior:
+        return uv
+    row_of[~is_boundary] = np.arange(n_interior)
+    row_of[is_boundary] = -1
     corners = points[faces]
+    rows, cols, weights = [], [], []
     for j in range(3):
-        i, k, m = faces[:, j], faces[:, (j + 1) % 3], faces[:, (j + 2) % 3]
         a = corners[:, (j + 1) % 3] - corners[:, j]
         b = corners[:, (j + 2) % 3] - corners[:, j]
-        la = np.linalg.norm(a, axis=1)
-        lb = np.linalg.norm(b, axis=1)
-        cross = np.linalg.norm(np.cross(a, b), axis=1)
+        la = np.sqrt((a * a).sum(axis=1))
+        lb = np.sqrt((b * b).sum(axis=1))
+        cross = np.sqrt(((np.roll(a, -1, axis=1) * np.roll(b, -2, axis=1)
+                          - np.roll(a, -2, axis=1) * np.roll(b, -1, axis=1)) ** 2).sum(axis=1))
         dot = (a * b).sum(axis=1)
         # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
-        half = cross / np.maximum(la * lb + dot, 1e-30 * np.maximum(la * lb, 1e-300))
-        half = np.minimum(half, 1e12)
-        rows += [i, i]
-        cols += [k, m]
+        half = np.minimum(cross / np.maximum(la * lb + dot, 1e-30 * np.maximum(la * lb, 1e-300)), 1e12)
+        rows += [faces[:, j], faces[:, j]]
+        cols += [faces[:, (j + 1) % 3], faces[:, (j + 2) % 3]]
         weights += [half / np.maximum(la, 1e-300), half / np.maximum(lb, 1e-300)]
     rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
     weights = np.where(np.isfinite(weights), weights, 0.0)
-    matrix = scipy.sparse.coo_matrix((weights, (rows, cols)), shape=(n, n)).tocsr()
-    totals = np.asarray(matrix.sum(axis=1)).ravel()
-    interior = np.flatnonzero(~is_boundary)
-    if len(interior):
-        inner = matrix[interior]
-        system = (scipy.sparse.diags(totals[interior]) - inner[:, interior]).tocsc()
-        rhs = inner[:, boundary] @ uv[boundary]
-        solve = scipy.sparse.linalg.factorized(system)
-        uv[interior] = np.column_stack([solve(np.ascontiguousarray(rhs[:, 0])), solve(np.ascontiguousarray(rhs[:, 1]))])
+    inner = ~is_boundary[rows]
+    rows, cols, weights = row_of[rows[inner]], cols[inner], weights[inner]
+    totals = np.bincount(rows, weights, minlength=n_interior)
+    to_boundary = is_boundary[cols]
+    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[cols[to_boundary], k],
+                                       minlength=n_interior) for k in range(2)])
+    free = ~to_boundary
+    diagonal = np.arange(n_interior)
+    system = scipy.sparse.csc_matrix(
+        (np.concatenate([totals, -weights[free]]),
+         (np.concatenate([diagonal, rows[free]]), np.concatenate([diagonal, row_of[cols[free]]]))),
+        shape=(n_interior, n_interior))
+    uv[~is_boundary] = scipy.sparse.linalg.splu(system).solve(rhs)
     return uv

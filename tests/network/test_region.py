@@ -1,0 +1,167 @@
+"""The cut region of a patch and the surface connectivity it walks, checked against the surface itself.
+
+A region must be exactly the part of the surface inside the patch's loop:
+its faces lie in their parent triangles and face the same way, its boundary
+is the loop and nothing else, and a loop and its reverse cut a closed
+surface into two parts whose areas add up to the surface's.  The map onto
+the reference polygon must be one-to-one (every face keeps its orientation
+in the plane), and locating a point of the polygon must find the face that
+holds it.
+"""
+
+import numpy as np
+import pytest
+
+from quadcore.connectivity import EDGE_INTERIOR, EDGE_NON_MANIFOLD, EDGE_OPEN, Connectivity
+from quadcore.layout import reference_polygon
+from quadcore.region import RegionError, patch_region
+from quadcore.surface import Surface
+
+from conftest import MESHES, make_grid
+
+
+def _brute_force_neighbours(triangles):
+    """Face across every edge by a dictionary of directed edges, and the edge kinds."""
+    uses = {}
+    for f, tri in enumerate(triangles.tolist()):
+        for j in range(3):
+            uses.setdefault(frozenset((tri[j], tri[(j + 1) % 3])), []).append((f, tri[j], tri[(j + 1) % 3]))
+    neighbours = np.full(triangles.shape, -1)
+    kinds = np.full(triangles.shape, EDGE_NON_MANIFOLD)
+    for f, tri in enumerate(triangles.tolist()):
+        for j in range(3):
+            a, b = tri[j], tri[(j + 1) % 3]
+            users = uses[frozenset((a, b))]
+            if a == b:
+                continue
+            if len(users) == 1:
+                kinds[f, j] = EDGE_OPEN
+            elif len(users) == 2:
+                (g, c, d), = [u for u in users if u[0] != f] or [(f, a, b)]
+                if (c, d) == (b, a) and g != f:
+                    neighbours[f, j], kinds[f, j] = g, EDGE_INTERIOR
+    return neighbours, kinds
+
+
+@pytest.mark.parametrize("name", ["holed_sheet.ply", "two_fingers.ply", "folded_sheet.ply"])
+def test_face_neighbours_worked_out_on_demand_match_a_brute_force_count(name):
+    surface = Surface.load(MESHES / name)
+    triangles = surface.triangles
+    # Non-manifold on purpose: a triangle repeated, one repeated the wrong way round.
+    triangles = np.vstack([triangles, triangles[:1], triangles[7:8, ::-1]])
+    expected, kinds = _brute_force_neighbours(triangles)
+    topology = Connectivity(triangles, surface.n_points)
+    rng = np.random.default_rng(1)
+    # Asked in scattered batches, as walks ask, then all at once from the cache.
+    for batch in np.array_split(rng.permutation(len(triangles)), 7):
+        assert (topology.neighbours(batch) == expected[batch]).all()
+    everything = np.arange(len(triangles))
+    assert (topology.neighbours(everything) == expected).all()
+    assert (topology.edge_kinds(everything) == kinds).all()
+    assert (kinds == EDGE_NON_MANIFOLD).any()
+    assert (kinds == EDGE_OPEN).any() == (surface.n_boundary_loops > 0)
+
+
+def _region_of(network, patch_id, reverse=False):
+    patch = network.patch(patch_id)
+    paths = [network._side_path(network.side(s)) for s in patch.sides]
+    loop = [p if f else p.reversed() for p, f in zip(paths, patch.forward)]
+    if reverse:
+        loop = [p.reversed() for p in loop[::-1]]
+    return loop, patch_region(network.surface, loop, reference_polygon(len(loop)))
+
+
+def _areas(points, faces):
+    corners = points[faces]
+    return np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+
+
+def _check_region(surface, loop, region):
+    """Faces in their parents, facing as they do; the boundary is the loop, in its direction."""
+    faces = region.faces[:region.n_surface_faces]
+    parents = region.parents[:region.n_surface_faces]
+    normals = _areas(region.points, faces)
+    assert (np.einsum("ij,ij->i", normals, surface.face_normals[parents]) > 0).all(), "a face is flipped"
+    # Every corner of a face lies in its parent triangle (barycentric coordinates in [0, 1], on its plane).
+    corners = surface.points[surface.triangles[parents]]
+    for k in range(3):
+        point = region.points[faces[:, k]]
+        offset = ((point - corners[:, 0]) * surface.face_normals[parents]).sum(axis=1)
+        assert np.abs(offset).max() < 1e-9 * surface.diagonal
+        e1, e2, d = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], point - corners[:, 0]
+        gram = np.stack([np.stack([(e1 * e1).sum(1), (e1 * e2).sum(1)], 1),
+                         np.stack([(e1 * e2).sum(1), (e2 * e2).sum(1)], 1)], 1)
+        st = np.linalg.solve(gram, np.stack([(d * e1).sum(1), (d * e2).sum(1)], 1)[..., None])[..., 0]
+        bary = np.column_stack([1 - st.sum(1), st])
+        assert bary.min() > -1e-7, "a face of the region sticks out of its parent triangle"
+    # The open edges are the loop's segments, in the loop's direction.
+    directed = {(a, b) for tri in region.faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1])}
+    open_edges = {(a, b) for a, b in directed if (b, a) not in directed}
+    loop_points = np.vstack([p.points[:-1] for p in loop])
+    index = {tuple(p): i for i, p in enumerate(region.points.tolist())}
+    ids = [index[tuple(p)] for p in loop_points.tolist()]
+    assert open_edges == set(zip(ids, ids[1:] + ids[:1]))
+    # One-to-one onto the polygon: every face keeps its orientation there.
+    uv = region.uv[region.faces]
+    signed = (uv[:, 1, 0] - uv[:, 0, 0]) * (uv[:, 2, 1] - uv[:, 0, 1]) \
+        - (uv[:, 1, 1] - uv[:, 0, 1]) * (uv[:, 2, 0] - uv[:, 0, 0])
+    assert (signed > 0).all()
+
+
+@pytest.mark.parametrize("name", ["spot", "fandisk"])
+@pytest.mark.parametrize("triangles", [False, True])
+def test_a_loop_and_its_reverse_cut_a_closed_surface_into_two_exact_parts(surfaces, name, triangles):
+    surface = surfaces[name]
+    network = make_grid(surface, name, columns=3, rows=2, count=5, triangles=triangles)
+    total = 0.5 * np.linalg.norm(_areas(surface.points, surface.triangles), axis=1).sum()
+    # A patch whose sides touch (two geodesics through one saddle vertex of Fandisk) has no region;
+    # the network says so, and the rest are checked.
+    touching = {p for p, reason in network.problems().items() if "touch" in reason}
+    assert len(touching) <= 1
+    for p in sorted(set(network.patches) - touching):
+        loop, inside = _region_of(network, p)
+        back, outside = _region_of(network, p, reverse=True)
+        _check_region(surface, loop, inside)
+        _check_region(surface, back, outside)
+        area = sum(0.5 * np.linalg.norm(_areas(r.points, r.faces), axis=1).sum() for r in (inside, outside))
+        assert area == pytest.approx(total, rel=1e-9)
+        # Each surface triangle is covered exactly once by the two parts together.
+        covered = np.zeros(surface.n_triangles)
+        for r in (inside, outside):
+            np.add.at(covered, r.parents, 0.5 * np.linalg.norm(_areas(r.points, r.faces), axis=1))
+        whole = 0.5 * np.linalg.norm(_areas(surface.points, surface.triangles), axis=1)
+        assert np.allclose(covered, whole, rtol=1e-7, atol=1e-15 * whole.max())
+
+
+def test_regions_of_lopsided_patches_on_the_bunny_are_exact(bunny):
+    network = make_grid(bunny, "bunny", columns=3, rows=2, count=3, triangles=True)
+    for p in network.patches:
+        loop, region = _region_of(network, p)
+        _check_region(bunny, loop, region)
+
+
+def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
+    network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
+    _, region = _region_of(network, 0)
+    rng = np.random.default_rng(3)
+    uv = rng.uniform(0.0, 1.0, size=(2000, 2))
+    faces, bary = region.locate(uv)
+    corners = region.uv[region.faces[faces]]
+    assert np.abs(np.einsum("nk,nkd->nd", bary, corners) - uv).max() < 1e-9
+    assert bary.min() >= 0.0
+    # Walking from a face nearby finds the same point.
+    start, _ = region.locate(np.clip(uv + rng.normal(scale=0.05, size=uv.shape), 0.0, 1.0))
+    walked, walked_bary = region.locate(uv, hint=start)
+    assert np.abs(np.einsum("nk,nkd->nd", walked_bary, region.uv[region.faces[walked]]) - uv).max() < 1e-9
+    # A point outside the polygon gets the nearest boundary point's face.
+    faces, bary = region.locate(np.array([[1.5, 0.5], [-0.2, -0.2]]), hint=faces[:2])
+    points = np.einsum("nk,nkd->nd", bary, region.uv[region.faces[faces]])
+    assert np.allclose(points, [[1.0, 0.5], [0.0, 0.0]], atol=1e-3)
+
+
+def test_a_loop_whose_sides_cross_is_refused(bunny):
+    network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
+    loop, _ = _region_of(network, 0)
+    # Swap two sides' order: the loop then runs into itself.
+    with pytest.raises(RegionError):
+        patch_region(bunny, [loop[0], loop[2].reversed(), loop[1].reversed(), loop[3]], reference_polygon(4))
