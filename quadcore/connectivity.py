@@ -18,13 +18,14 @@ walks stop there.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import weakref
 
 import numpy as np
 import scipy.sparse
 
-__all__ = ["Connectivity", "connectivity", "gather_rows", "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
+__all__ = ["Connectivity", "Scratch", "connectivity", "gather_rows", "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
 
 #: Kinds of triangle edge (:meth:`Connectivity.edge_kinds`).
 EDGE_INTERIOR, EDGE_OPEN, EDGE_NON_MANIFOLD = 0, 1, 2
@@ -67,9 +68,9 @@ class Connectivity:
 
     Notes
     -----
-    Safe to share between threads: tables are built under a lock, and the
+    Safe to share between threads: tables are built under a lock, the
     neighbour cache only ever gains entries that any thread would compute
-    alike.
+    alike, and the scratch arrays are lent to one walk at a time.
     """
 
     def __init__(self, triangles: np.ndarray, n_points: int) -> None:
@@ -80,9 +81,9 @@ class Connectivity:
         # Zero-filled scratch is allocated lazily by the system (pages on first
         # touch), so these cost nothing until a walk reaches their parts.
         self._neighbour_codes = None
-        self._marks = None
-        self._generation = 0
+        self._scratch = None
         self._lock = threading.Lock()
+        self._scratch_lock = threading.Lock()
 
     # ------------------------------------------------------------ vertex fans
     @property
@@ -115,17 +116,58 @@ class Connectivity:
         return ids[offsets[vertex]:offsets[vertex + 1]]
 
     def faces_of_vertices(self, vertices: np.ndarray) -> np.ndarray:
-        """Every face touching any of the vertices, each once, increasing."""
+        """Every face touching any of the (distinct) vertices, each once."""
+        vertices = np.asarray(vertices, dtype=np.int64)
         offsets, ids = self.vertex_face_table
-        faces, _ = gather_rows(offsets, ids, np.asarray(vertices, dtype=np.int64))
-        return np.unique(faces)
+        faces, owner = gather_rows(offsets, ids, vertices)
+        with self.scratch() as work:
+            stamp = work.stamp()
+            work.vertex_marks[vertices] = stamp
+            corners = self.triangles[faces]
+            marked = work.vertex_marks[corners] == stamp
+            # Each face once: from its first corner among the vertices.
+            first = corners[np.arange(len(faces)), np.argmax(marked, axis=1)]
+            return faces[first == vertices[owner]]
 
     def faces_within(self, vertices: np.ndarray) -> np.ndarray:
-        """Faces whose three corners are all among ``vertices`` (which must be unique), increasing."""
+        """Faces whose three corners are all among the (distinct) vertices, each once."""
+        vertices = np.asarray(vertices, dtype=np.int64)
         offsets, ids = self.vertex_face_table
-        faces, _ = gather_rows(offsets, ids, np.asarray(vertices, dtype=np.int64))
-        faces, uses = np.unique(faces, return_counts=True)
-        return faces[uses == 3]
+        faces, owner = gather_rows(offsets, ids, vertices)
+        with self.scratch() as work:
+            stamp = work.stamp()
+            work.vertex_marks[vertices] = stamp
+            corners = self.triangles[faces]
+            # Each face once: from its corner 0.
+            keep = ((corners[:, 0] == vertices[owner]) & (work.vertex_marks[corners[:, 1]] == stamp)
+                    & (work.vertex_marks[corners[:, 2]] == stamp))
+            return faces[keep]
+
+    def edges_among(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The directed edges of faces between the (distinct) vertices, as positions in ``vertices``.
+
+        Every face around a vertex gives the edge from it to the face's next
+        corner; so an edge between two of the vertices comes once for each
+        face along it and direction it runs in there (twice, once each way,
+        for an edge inside a manifold surface).
+
+        Returns
+        -------
+        starts, ends : ndarray of int
+            Grouped by start, in the order of ``vertices``.
+        """
+        vertices = np.asarray(vertices, dtype=np.int64)
+        offsets, ids = self.vertex_face_table
+        faces, owner = gather_rows(offsets, ids, vertices)
+        corners = self.triangles[faces]
+        at = np.argmax(corners == vertices[owner, None], axis=1)
+        following = corners[np.arange(len(faces)), (at + 1) % 3]
+        with self.scratch() as work:
+            stamp = work.stamp()
+            work.vertex_marks[vertices] = stamp
+            work.vertex_slots[vertices] = np.arange(len(vertices))
+            keep = work.vertex_marks[following] == stamp
+            return owner[keep], work.vertex_slots[following[keep]]
 
     def face_with(self, vertices) -> int:
         """The lowest-numbered face having all the given vertices (one to three), or -1."""
@@ -201,18 +243,43 @@ class Connectivity:
         codes[starts == ends] = _NON_MANIFOLD
         return codes.reshape(-1, 3)
 
-    # ------------------------------------------------------------------ marks
-    def new_marks(self) -> tuple[np.ndarray, int]:
-        """Two scratch mark arrays of one entry per face, and a stamp no earlier walk used.
+    # ---------------------------------------------------------------- scratch
+    @contextlib.contextmanager
+    def scratch(self):
+        """Exclusive use of the mesh-sized scratch arrays (see :class:`Scratch`) while the block runs."""
+        with self._scratch_lock:
+            if self._scratch is None:
+                self._scratch = Scratch(self.n_faces, self.n_points)
+            yield self._scratch
 
-        A walk stamps the faces it has seen with a number of its own, so no
-        per-walk array of the mesh's size is made or cleared.
-        """
-        with self._lock:
-            if self._marks is None:
-                self._marks = np.zeros((2, self.n_faces), dtype=np.int64)
-            self._generation += 1
-            return self._marks, self._generation
+
+class Scratch:
+    """Mesh-sized mark arrays for walks, and stamps to mark with.
+
+    A walk stamps the faces and vertices it has seen with a number no
+    earlier walk used (:meth:`stamp`), so no array of the mesh's size is
+    made or cleared per walk.  The arrays are zero-filled on creation, which
+    the system does lazily, page by page, as walks reach them.
+
+    Attributes
+    ----------
+    face_marks, touched_marks : ndarray of shape (n_faces,)
+    vertex_marks, vertex_slots : ndarray of shape (n_points,)
+        ``vertex_slots`` holds any per-vertex number a walk needs (valid
+        where ``vertex_marks`` carries its stamp).
+    """
+
+    def __init__(self, n_faces: int, n_points: int) -> None:
+        self.face_marks = np.zeros(n_faces, dtype=np.int64)
+        self.touched_marks = np.zeros(n_faces, dtype=np.int64)
+        self.vertex_marks = np.zeros(n_points, dtype=np.int64)
+        self.vertex_slots = np.zeros(n_points, dtype=np.int64)
+        self._generation = 0
+
+    def stamp(self) -> int:
+        """A number no earlier mark used."""
+        self._generation += 1
+        return self._generation
 
 
 _CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()

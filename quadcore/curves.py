@@ -32,7 +32,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
-from .connectivity import connectivity
+from .connectivity import connectivity, gather_rows
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
 
@@ -51,6 +51,8 @@ SEARCH_LIMITS = (1.5, 4.0)
 #: few tenths longer than the geodesic, so the geodesic lies well inside.
 PIECE_REACH = 1.3
 PIECE_MARGIN = 4.0
+#: Faces (by nearest centroid) tried for each point of a traced path when finding the face holding it.
+MAX_HOLDING_CANDIDATES = 8
 
 
 class CurveError(ValueError):
@@ -151,7 +153,7 @@ def _contains(triangles: np.ndarray, faces: np.ndarray, supports: np.ndarray) ->
     return ((supports[:, :, None] == corners[:, None, :]).any(axis=2) | (supports < 0)).all(axis=1)
 
 
-def locate_path(surface, points) -> SurfacePath:
+def locate_path(surface, points, faces=None) -> SurfacePath:
     """The :class:`SurfacePath` through points that lie on the surface, consecutive ones on a common triangle.
 
     Parameters
@@ -160,6 +162,9 @@ def locate_path(surface, points) -> SurfacePath:
     points : array_like of shape (m, 3)
         Repeated consecutive points are dropped; the first and last are kept
         exactly.
+    faces : array_like of shape (m,), optional
+        A surface triangle holding each point, if known (then no
+        closest-point query is made; the points must lie in them).
 
     Raises
     ------
@@ -176,47 +181,113 @@ def locate_path(surface, points) -> SurfacePath:
     points = points[keep]
     if len(points) < 2:
         raise CurveError("a curve joins two different points")
-    answer = surface.closest_points(points)
-    if answer.distances.max() > ON_SURFACE * surface.mean_edge_length:
-        raise CurveError("a side curve has points off the surface; trace the side again from its corners")
-    supports = _supports(surface, points, answer.triangles)
-    faces = answer.triangles
-    triangles = surface.triangles
-    segment_faces = np.where(_contains(triangles, faces[:-1], supports[1:]), faces[:-1], -1)
-    second = (segment_faces < 0) & _contains(triangles, faces[1:], supports[:-1])
-    segment_faces[second] = faces[1:][second]
-    # Where the two endpoints share more than one triangle (a segment along
-    # an edge, a point at a vertex), the lowest-numbered holds it: the
-    # choice must not depend on which triangle a closest-point query found.
-    along = (supports[:-1] >= 0).sum(axis=1) + (supports[1:] >= 0).sum(axis=1) < 6
-    topology = connectivity(surface)
-    for k in np.flatnonzero((segment_faces < 0) | along):
-        union = set(supports[k][supports[k] >= 0].tolist()) | set(supports[k + 1][supports[k + 1] >= 0].tolist())
-        face = topology.face_with(sorted(union)) if len(union) <= 3 else -1
-        if face < 0:
-            raise CurveError("a side curve leaves the surface between two of its points; "
-                             "trace the side again from its corners")
-        segment_faces[k] = face
+    if faces is None:
+        answer = surface.closest_points(points)
+        if answer.distances.max() > ON_SURFACE * surface.mean_edge_length:
+            raise CurveError("a side curve has points off the surface; trace the side again from its corners")
+        faces = answer.triangles
+    else:
+        faces = np.asarray(faces, dtype=np.int64)[keep]
+    supports = _supports(surface, points, faces)
+    # A triangle holding each segment: the lowest-numbered one having every
+    # vertex of both ends' supports, so that the choice does not depend on
+    # which of several triangles (along an edge, at a vertex) a query found.
+    union = np.concatenate([supports[:-1], supports[1:]], axis=1)
+    segment_faces = _lowest_faces_with(connectivity(surface), union)
+    if (segment_faces < 0).any():
+        raise CurveError("a side curve leaves the surface between two of its points; "
+                         "trace the side again from its corners")
     return SurfacePath(points, supports, segment_faces)
 
 
-def _edge_path(surface, source: int, target: int) -> np.ndarray:
-    """Vertices of the shortest path along mesh edges, searched near the two vertices first."""
-    chord = float(np.linalg.norm(surface.points[target] - surface.points[source]))
-    for factor in SEARCH_LIMITS:
-        limit = factor * chord + 4.0 * surface.mean_edge_length
-        graph, vertices = surface.edge_graph_near(source, target, limit)
-        local_source, local_target = np.searchsorted(vertices, [source, target])
-        distances, predecessors = dijkstra(graph, indices=local_source, limit=limit, return_predecessors=True)
+def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
+    """For each row of vertex ids (-1 ignored, repeats allowed), the lowest-numbered face having them all, or -1."""
+    big = np.iinfo(np.int64).max
+    ordered = np.sort(np.where(vertex_sets < 0, big, vertex_sets), axis=1)
+    first_of_value = np.concatenate([np.ones((len(ordered), 1), dtype=bool), ordered[:, 1:] != ordered[:, :-1]],
+                                    axis=1)
+    distinct = np.where(first_of_value & (ordered != big), ordered, -1)
+    distinct = -np.sort(-distinct, axis=1)  # distinct vertices first, -1 after
+    out = np.full(len(vertex_sets), -1, dtype=np.int64)
+    if distinct.shape[1] > 3:
+        too_many = distinct[:, 3] >= 0
+        distinct = distinct[:, :3]
+    else:
+        too_many = np.zeros(len(vertex_sets), dtype=bool)
+    offsets, ids = topology.vertex_face_table
+    rows = np.flatnonzero(~too_many & (distinct[:, 0] >= 0))
+    candidates, owner = gather_rows(offsets, ids, distinct[rows, 0])
+    corners = topology.triangles[candidates]
+    wanted = distinct[rows][owner]
+    has_all = ((corners[:, None, :] == wanted[:, :, None]).any(axis=2) | (wanted < 0)).all(axis=1)
+    hits = np.flatnonzero(has_all)
+    # Candidates of each row come in increasing face order: the first hit is the lowest.
+    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]] if len(hits) else hits
+    out[rows[owner[first]]] = candidates[first]
+    return out
+
+
+def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.csr_matrix:
+    """Edge lengths between the given (distinct) mesh vertices, rows and columns in their order.
+
+    Each edge is there in the direction each of its faces runs it (both
+    ways inside a manifold surface, one way along a boundary): search it as
+    an undirected graph.
+    """
+    starts, ends = topology.edges_among(vertices)
+    lengths = np.linalg.norm(surface.points[vertices[starts]] - surface.points[vertices[ends]], axis=1)
+    # Zero-length edges would read as "no edge" in a sparse matrix.
+    lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
+    n = len(vertices)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(starts, minlength=n), out=offsets[1:])
+    return scipy.sparse.csr_matrix((lengths, ends, offsets), shape=(n, n))
+
+
+def _edge_path(surface, topology, source: int, target: int):
+    """The shortest path along mesh edges, searched among the vertices near the two ends first.
+
+    Every point of a path no longer than ``reach`` lies in the ellipsoid
+    ``|x - source| + |x - target| <= reach``; the search takes the vertices
+    in it (through the surface's vertex tree) and the edges between them,
+    and widens the ellipsoid if the path is longer.
+
+    Returns
+    -------
+    graph : scipy.sparse.csr_matrix
+        The edge graph searched (undirected, see :func:`_local_edge_graph`).
+    vertices : ndarray
+        Mesh vertex of each row of ``graph``.
+    distances : ndarray
+        Edge-path distance of every row's vertex from the source.
+    path : ndarray
+        Rows of ``graph`` along the path, source first.
+    """
+    a, b = surface.points[source], surface.points[target]
+    chord = float(np.linalg.norm(b - a))
+    tree = surface._ensure_vertex_tree()
+    for factor in SEARCH_LIMITS + (None,):
+        if factor is None:
+            vertices = np.arange(surface.n_points)
+            limit = np.inf
+        else:
+            limit = factor * chord + 4.0 * surface.mean_edge_length
+            ball = np.asarray(tree.query_ball_point(0.5 * (a + b), 0.5 * limit * (1 + 1e-12)), dtype=np.int64)
+            near = surface.points[ball]
+            inside = (np.linalg.norm(near - a, axis=1) + np.linalg.norm(near - b, axis=1)
+                      <= limit * (1 + 1e-12) + 1e-12 * surface.diagonal)
+            vertices = ball[inside]
+            ends = np.array([source, target])
+            vertices = np.r_[vertices, ends[~(vertices[:, None] == ends).any(axis=0)]]
+        graph = _local_edge_graph(surface, topology, vertices)
+        local_source = int(np.flatnonzero(vertices == source)[0])
+        local_target = int(np.flatnonzero(vertices == target)[0])
+        distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
+                                           return_predecessors=True)
         if np.isfinite(distances[local_target]):
             break
     else:
-        graph = surface.edge_graph
-        vertices = np.arange(surface.n_points)
-        local_source, local_target = source, target
-        distances, predecessors = dijkstra(graph, indices=source, return_predecessors=True)
-        if not np.isfinite(distances[target]):
-            raise CurveError("the two corners lie on parts of the surface that are not connected")
+        raise CurveError("the two corners lie on parts of the surface that are not connected")
     path = [local_target]
     while path[-1] != local_source:
         path.append(predecessors[path[-1]])
@@ -269,29 +340,54 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
 
 
 def _insert_point(points: list, faces: np.ndarray, point: np.ndarray, support: list) -> tuple[np.ndarray, int]:
-    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (faces split)."""
+    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split)."""
     if len(support) == 1:
         return faces, support[0]
     new = len(points)
     points.append(point)
     if len(support) == 3:
-        rows = np.flatnonzero(np.isin(faces, support).all(axis=1))
-        out = [faces[np.setdiff1d(np.arange(len(faces)), rows)]]
-        for a, b, c in faces[rows]:
-            out.append(np.array([[a, b, new], [b, c, new], [c, a, new]]))
-        return np.vstack(out), new
+        split = np.isin(faces, support).all(axis=1)
+        a, b, c = faces[split].T
+        centre = np.full_like(a, new)
+        fan = np.stack([np.column_stack([a, b, centre]), np.column_stack([b, c, centre]),
+                        np.column_stack([c, a, centre])], axis=1).reshape(-1, 3)
+        return np.vstack([faces[~split], fan]), new
     a, b = support
-    rows = np.flatnonzero((faces == a).any(axis=1) & (faces == b).any(axis=1))
-    out = [faces[np.setdiff1d(np.arange(len(faces)), rows)]]
-    for face in faces[rows]:
+    split = (faces == a).any(axis=1) & (faces == b).any(axis=1)
+    halves = []
+    for face in faces[split]:
         # Rotate so that the edge is the face's first, in its own direction.
         j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == {a, b})
         x, y, z = face[j], face[(j + 1) % 3], face[(j + 2) % 3]
-        out.append(np.array([[x, new, z], [new, y, z]]))
-    return np.vstack(out), new
+        halves.append([[x, new, z], [new, y, z]])
+    return np.vstack([faces[~split], np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
 
 
-def trace_path(surface, start, end) -> SurfacePath:
+def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
+    """For points on the surface, a triangle holding each: one around its nearest vertex (-1 where none does).
+
+    A point lies on the surface to rounding if it is within
+    :data:`ON_SURFACE` mean edge lengths of a triangle's plane and inside
+    it.  The nearest vertex is nearly always a corner of the triangle
+    holding the point; the few others get -1 (the caller asks a
+    closest-point query for those).
+    """
+    _, nearest = surface._ensure_vertex_tree().query(points)
+    offsets, ids = topology.vertex_face_table
+    candidates, owner = gather_rows(offsets, ids, np.asarray(nearest, dtype=np.int64))
+    corners = surface.points[surface.triangles[candidates]]
+    bary = barycentric(points[owner], corners)
+    inside = np.where(np.isfinite(bary).all(axis=1), bary.min(axis=1), -np.inf) >= -1e-7
+    projected = np.einsum("nk,nkd->nd", np.nan_to_num(bary), corners)
+    near = np.linalg.norm(projected - points[owner], axis=1) <= ON_SURFACE * surface.mean_edge_length
+    hits = np.flatnonzero(inside & near)
+    out = np.full(len(points), -1, dtype=np.int64)
+    # Reversed, so that the first hit of each point is the one written last.
+    out[owner[hits[::-1]]] = candidates[hits[::-1]]
+    return out
+
+
+def trace_path(surface, start, end, *, start_face: int | None = None, end_face: int | None = None) -> SurfacePath:
     """The geodesic on the surface from ``start`` to ``end``.
 
     Parameters
@@ -300,6 +396,9 @@ def trace_path(surface, start, end) -> SurfacePath:
     start, end : array_like of shape (3,)
         Points on the surface (corners); the path begins and ends exactly
         there.
+    start_face, end_face : int, optional
+        A surface triangle holding each point, if known (saves a
+        closest-point query).
 
     Raises
     ------
@@ -312,51 +411,71 @@ def trace_path(surface, start, end) -> SurfacePath:
     start = np.asarray(start, dtype=np.float64)
     end = np.asarray(end, dtype=np.float64)
     ends = np.stack([start, end])
-    answer = surface.closest_points(ends)
-    supports = _supports(surface, ends, answer.triangles)
+    if start_face is None or end_face is None:
+        end_faces = surface.closest_points(ends).triangles
+    else:
+        end_faces = np.array([start_face, end_face], dtype=np.int64)
+    supports = _supports(surface, ends, end_faces)
     support = [[int(v) for v in s if v >= 0] for s in supports]
     topology = connectivity(surface)
     union = sorted(set(support[0]) | set(support[1]))
     if len(union) <= 3 and topology.face_with(union) >= 0:
-        return locate_path(surface, ends)  # one triangle holds both: the straight segment
+        return locate_path(surface, ends, end_faces)  # one triangle holds both: the straight segment
     # The edge path between the corners' nearest vertices (of the triangles they lie in).
     nearest = []
     for point, s in zip(ends, support):
         nearest.append(min(s, key=lambda v: float(np.linalg.norm(surface.points[v] - point))))
-    graph, vertices, from_source, edge_path = _edge_path(surface, nearest[0], nearest[1])
+    graph, vertices, from_source, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
     local_target = edge_path[-1]
     edge_length = from_source[local_target]
-    from_target = dijkstra(graph, indices=local_target,
-                           limit=PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length)
-    near = from_source + from_target <= PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length
-    piece_vertices = np.union1d(vertices[near], union)
+    reach = PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length
+    from_target = dijkstra(graph, directed=False, indices=local_target, limit=reach)
+    near = from_source + from_target <= reach
+    piece_vertices = vertices[near]
+    # The corners' own triangles are in the piece whole, whatever the distances say.
+    extra = np.unique(surface.triangles[end_faces])
+    piece_vertices = np.r_[piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]]
     piece_faces = topology.faces_within(piece_vertices)
-    extra = [topology.face_with(s) for s in support]
-    piece_faces = np.union1d(piece_faces, [f for f in extra if f >= 0])
+    piece_faces = np.r_[piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]]
     fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
+    fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
+        topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]
     try:
-        mesh_vertices, local_faces = np.unique(surface.triangles[piece_faces], return_inverse=True)
-        local_faces = local_faces.reshape(-1, 3)
-        local_points = list(surface.points[mesh_vertices])
+        with topology.scratch() as work:
+            # Piece vertex ids: the surface's, renumbered in piece order.
+            work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
+            local_faces = work.vertex_slots[surface.triangles[piece_faces]]
+            local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
+        local_points = list(surface.points[piece_vertices])
         ids = []
-        for point, s in zip(ends, support):
-            local_support = [int(np.searchsorted(mesh_vertices, v)) for v in s]
-            local_faces, vertex = _insert_point(local_points, local_faces, point, local_support)
+        for point, s in zip(ends, local_support):
+            local_faces, vertex = _insert_point(local_points, local_faces, point, s)
             ids.append(vertex)
         local_points = np.asarray(local_points)
-        piece_points, piece_mesh, source, target = _manifold_piece(local_points, local_faces, *ids)
-        if target < 0:
-            raise CurveError("the end corner is not on the piece around the start")
-        solver = potpourri3d.EdgeFlipGeodesicSolver(piece_points, piece_mesh)
+        try:
+            # Most pieces are manifold already: geometry-central checks that
+            # itself (and refuses the rest), so the cut is made only when needed.
+            solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
+            source, target = ids
+        except RuntimeError:
+            local_points, local_faces, source, target = _manifold_piece(local_points, local_faces, *ids)
+            if target < 0:
+                raise CurveError("the end corner is not on the piece around the start") from None
+            solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
         polyline = np.asarray(solver.find_geodesic_path(source, target), dtype=np.float64)
         if len(polyline) < 2 or not np.isfinite(polyline).all():
             raise CurveError("the geodesic solver gave no path")
         polyline[0], polyline[-1] = start, end
-        return locate_path(surface, polyline)
+        faces = _faces_holding(surface, topology, polyline)
+        faces[0], faces[-1] = end_faces
+        missing = np.flatnonzero(faces < 0)
+        if len(missing):
+            faces[missing] = surface.closest_points(polyline[missing]).triangles
+        return locate_path(surface, polyline, faces)
     except (RuntimeError, ValueError, IndexError):
         # A piece the solver cannot take (or whose path it cannot follow):
         # the edge path is on the surface too, only not straightened.
-        return locate_path(surface, fallback)
+        return locate_path(surface, fallback, fallback_faces)
 
 
 def sample_path(path: SurfacePath, count: int) -> tuple[np.ndarray, np.ndarray]:

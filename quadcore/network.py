@@ -513,8 +513,11 @@ class PatchNetwork:
         corner = self.corner(corner_id)
         position, triangle = self._on_surface(point)
         sides = sorted(self._corner_sides[corner_id])
-        paths = {s: self._trace_path(*(position if c == corner_id else self._corners[c].position
-                                       for c in self._sides[s].corners)) for s in sides}
+        paths = {}
+        for s in sides:
+            ends = [(position, triangle) if c == corner_id else (self._corners[c].position, self._corners[c].triangle)
+                    for c in self._sides[s].corners]
+            paths[s] = self._trace_path(ends[0][0], ends[1][0], ends[0][1], ends[1][1])
         corner.position, corner.triangle = position, triangle
         for s, path in paths.items():
             side = self._sides[s]
@@ -533,9 +536,9 @@ class PatchNetwork:
             self._emit(corners_removed={corner_id})
 
     # ------------------------------------------------------------------ sides
-    def _trace_path(self, start, end) -> SurfacePath:
+    def _trace_path(self, start, end, start_face=None, end_face=None) -> SurfacePath:
         try:
-            return trace_path(self.surface, start, end)
+            return trace_path(self.surface, start, end, start_face=start_face, end_face=end_face)
         except CurveError as error:
             raise NetworkError(str(error)) from error
 
@@ -581,7 +584,7 @@ class PatchNetwork:
             raise NetworkError(f"corners {start} and {end} are already joined by side {s}")
         if count is not None:
             count = self._check_count(count)
-        path = self._trace_path(a.position, b.position)
+        path = self._trace_path(a.position, b.position, a.triangle, b.triangle)
         length = path.length
         side_id = self._new_id("side")
         self._sides[side_id] = Side(side_id, (start, end), count or self.default_count(length), path.points, length,

@@ -312,8 +312,8 @@ class _Loop:
         if len(np.unique(on_vertices)) != len(on_vertices):
             raise touching
         if new.any():
-            keys = np.hstack([self.supports[new], np.ascontiguousarray(self.extra_points).view(np.int64)])
-            if len(np.unique(keys, axis=0)) != len(keys):
+            keys = np.ascontiguousarray(np.hstack([self.supports[new], self.extra_points.view(np.int64)]))
+            if len(np.unique(keys.view(np.dtype((np.void, keys.itemsize * keys.shape[1]))))) != len(keys):
                 raise touching
         self.n_vertices = n_points + len(self.extra_points)
 
@@ -492,16 +492,29 @@ def _split_quads(loop: _Loop, quads: np.ndarray, normals: np.ndarray):
         False where neither diagonal gives two triangles facing along the normal.
     """
     p = loop.point_array(quads)  # (k, 4, 3)
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+    nx, ny, nz = normals[:, 0], normals[:, 1], normals[:, 2]
+    # Squared lengths of the four sides and two diagonals.
+    def squared(i, j):
+        return (x[:, j] - x[:, i]) ** 2 + (y[:, j] - y[:, i]) ** 2 + (z[:, j] - z[:, i]) ** 2
 
-    def quality(a, b, c):
-        pa, pb, pc = p[:, a], p[:, b], p[:, c]
-        signed = (np.cross(pb - pa, pc - pa) * normals).sum(axis=1)
-        longest = np.maximum.reduce([((pb - pa) ** 2).sum(axis=1), ((pc - pb) ** 2).sum(axis=1),
-                                     ((pa - pc) ** 2).sum(axis=1)])
+    sides = [squared(0, 1), squared(1, 2), squared(2, 3), squared(3, 0)]
+    diagonal_02, diagonal_13 = squared(0, 2), squared(1, 3)
+
+    def area(i, j, k):
+        # Twice the signed area of triangle i j k along the normal.
+        ax, ay, az = x[:, j] - x[:, i], y[:, j] - y[:, i], z[:, j] - z[:, i]
+        bx, by, bz = x[:, k] - x[:, i], y[:, k] - y[:, i], z[:, k] - z[:, i]
+        return (ay * bz - az * by) * nx + (az * bx - ax * bz) * ny + (ax * by - ay * bx) * nz
+
+    def quality(signed, longest):
+        # Twice the area over the longest edge squared: 0 for a sliver, largest for an equilateral triangle.
         return np.where(longest > 0, signed / np.where(longest > 0, longest, 1.0), 0.0)
 
-    first = np.minimum(quality(0, 1, 2), quality(0, 2, 3))
-    second = np.minimum(quality(1, 2, 3), quality(1, 3, 0))
+    first = np.minimum(quality(area(0, 1, 2), np.maximum.reduce([sides[0], sides[1], diagonal_02])),
+                       quality(area(0, 2, 3), np.maximum.reduce([diagonal_02, sides[2], sides[3]])))
+    second = np.minimum(quality(area(1, 2, 3), np.maximum.reduce([sides[1], sides[2], diagonal_13])),
+                        quality(area(1, 3, 0), np.maximum.reduce([diagonal_13, sides[3], sides[0]])))
     use_second = second > first
     ok = np.maximum(first, second) > 0
     a = np.where(use_second[:, None], quads[:, [1, 2, 3]], quads[:, [0, 1, 2]])
@@ -512,24 +525,52 @@ def _split_quads(loop: _Loop, quads: np.ndarray, normals: np.ndarray):
 def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, in_face_faces, chords, chord_faces,
                     segments):
     """Split the few touched triangles that are not crossed once (a corner inside, several crossings), in Python."""
-    wanted = set(faces.tolist())
+    # Only the loop points and chords of these faces, looked up by array before any Python loop.
+    corners = surface.triangles[faces]
+    n = surface.n_points
+    keys = np.sort(np.minimum(corners, np.roll(corners, -1, axis=1)) * n
+                   + np.maximum(corners, np.roll(corners, -1, axis=1)), axis=None)
+    on_these = _member(edge_ends[:, 0] * n + edge_ends[:, 1], keys)
     edge_points: dict = {}
-    for k, (u, v), t in zip(on_edge.tolist(), edge_ends.tolist(), edge_t.tolist()):
+    for k, (u, v), t in zip(on_edge[on_these].tolist(), edge_ends[on_these].tolist(), edge_t[on_these].tolist()):
         edge_points.setdefault((u, v), []).append((t, int(loop.ids[k])))
+    ordered = np.sort(faces)
     face_points: dict = {}
-    for k, face in zip(in_face.tolist(), in_face_faces.tolist()):
-        if face in wanted:
-            face_points.setdefault(face, []).append(int(loop.ids[k]))
+    keep = _member(in_face_faces, ordered)
+    for k, face in zip(in_face[keep].tolist(), in_face_faces[keep].tolist()):
+        face_points.setdefault(face, []).append(int(loop.ids[k]))
     face_chords: dict = {}
-    for k, face in zip(chords.tolist(), chord_faces.tolist()):
-        if face in wanted:
-            face_chords.setdefault(face, []).append(tuple(int(v) for v in segments[k]))
+    keep = _member(chord_faces, ordered)
+    for k, face in zip(chords[keep].tolist(), chord_faces[keep].tolist()):
+        face_chords.setdefault(face, []).append(tuple(int(v) for v in segments[k]))
     pieces, parents = [], []
     for face in faces.tolist():
-        for tri in _cut_face(surface, face, edge_points, face_points.get(face, []), face_chords.get(face, []), loop):
-            pieces.append(tri)
-            parents.append(face)
+        inside, chords_here = face_points.get(face, []), face_chords.get(face, [])
+        if len(inside) == 1 and all(inside[0] in chord for chord in chords_here):
+            # A patch corner inside the triangle, and the loop only passing
+            # through it: every chord ends there, so the fan from it over the
+            # triangle's rim (corners and points on its edges, in order) holds
+            # them all, and the triangle is convex, so the fan is valid.
+            ring = _rim(surface, face, edge_points)
+            centre = inside[0]
+            triangles = [(centre, ring[i], ring[(i + 1) % len(ring)]) for i in range(len(ring))]
+        else:
+            triangles = _cut_face(surface, face, edge_points, inside, chords_here, loop)
+        pieces += triangles
+        parents += [face] * len(triangles)
     return np.asarray(pieces, dtype=np.int64).reshape(-1, 3), np.asarray(parents, dtype=np.int64)
+
+
+def _rim(surface, face: int, edge_points: dict) -> list:
+    """A triangle's corners and the loop points on its edges, counter-clockwise."""
+    a, b, c = (int(v) for v in surface.triangles[face])
+    ring = []
+    for u, v in ((a, b), (b, c), (c, a)):
+        ring.append(u)
+        inner = edge_points.get((u, v) if u < v else (v, u))
+        if inner:
+            ring.extend(vertex for _, vertex in sorted(inner, key=lambda item: item[0] if u < v else -item[0]))
+    return ring
 
 
 def _area2(pa, pb, pc) -> float:
@@ -589,13 +630,7 @@ def _cut_face(surface, face: int, edge_points: dict, face_points: list, chords: 
     Returns the sub-triangles as vertex-id triples (counter-clockwise like the face).
     """
     a, b, c = (int(v) for v in surface.triangles[face])
-    ring = []
-    for u, v in ((a, b), (b, c), (c, a)):
-        ring.append(u)
-        inner = edge_points.get((u, v) if u < v else (v, u))
-        if inner:
-            ordered = sorted(inner, key=lambda item: item[0] if u < v else -item[0])
-            ring.extend(vertex for _, vertex in ordered)
+    ring = _rim(surface, face, edge_points)
     if len(ring) == 3 and not chords:
         return [(a, b, c)]
     # 2D coordinates in the face's plane, in plain floats.
@@ -703,8 +738,13 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     first, second = order[pairs], order[pairs + 1]
     joined = ~constraint[first]
     first, second = first[joined], second[joined]
-    graph = scipy.sparse.coo_matrix((np.ones(len(first)), (owner[first], owner[second])), shape=(n_pieces, n_pieces))
-    n_groups, group = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    # Joined pieces as a one-way graph in compressed rows (its weak components are the groups).
+    sources, targets = owner[first], owner[second]
+    by_source = np.argsort(sources, kind="stable")
+    offsets = np.zeros(n_pieces + 1, dtype=np.int64)
+    np.cumsum(np.bincount(sources, minlength=n_pieces), out=offsets[1:])
+    graph = scipy.sparse.csr_matrix((np.ones(len(sources)), targets[by_source], offsets), shape=(n_pieces, n_pieces))
+    n_groups, group = scipy.sparse.csgraph.connected_components(graph, directed=True, connection="weak")
     inside = np.zeros(n_groups, dtype=bool)
     outside = np.zeros(n_groups, dtype=bool)
     inside[group[owner[left]]] = True
@@ -722,49 +762,50 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     local = np.argmax((corners == starts[singles, None]) & (np.roll(corners, -1, axis=1) == ends[singles, None]),
                       axis=1)
     beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
-    (marks, touched_marks), stamp = topology.new_marks()
-    marks[band.touched] = stamp
-    touched_marks[band.touched] = stamp
-    exits = beyond >= 0
-    exits[exits] = touched_marks[beyond[exits]] != stamp
-    exit_group, exit_face = group[owner[singles[exits]]], beyond[exits]
-    # Entries back: a whole triangle's edge, as the key of the touched triangle's piece edge.
-    single_keys = keys[singles]
-    entry_order = np.argsort(single_keys)
-    entry_keys = single_keys[entry_order]
-    entry_groups = group[owner[singles[entry_order]]]
+    with topology.scratch() as work:
+        marks, touched_marks, stamp = work.face_marks, work.touched_marks, work.stamp()
+        marks[band.touched] = stamp
+        touched_marks[band.touched] = stamp
+        exits = beyond >= 0
+        exits[exits] = touched_marks[beyond[exits]] != stamp
+        exit_group, exit_face = group[owner[singles[exits]]], beyond[exits]
+        # Entries back: a whole triangle's edge, as the key of the touched triangle's piece edge.
+        single_keys = keys[singles]
+        entry_order = np.argsort(single_keys)
+        entry_keys = single_keys[entry_order]
+        entry_groups = group[owner[singles[entry_order]]]
 
-    whole = []
-    fresh = np.flatnonzero(inside)
-    while len(fresh):
-        frontier = exit_face[np.isin(exit_group, fresh)]
-        frontier = np.unique(frontier[marks[frontier] != stamp])
-        marks[frontier] = stamp
-        reached = []
-        while len(frontier):
-            whole.append(frontier)
-            across = topology.neighbours(frontier).ravel()
-            valid = across >= 0
-            into = valid & (touched_marks[np.where(valid, across, 0)] == stamp)
-            if into.any():
-                rows = np.flatnonzero(into)
-                face = frontier[rows // 3]
-                j = rows % 3
-                u = surface.triangles[face, j]
-                v = surface.triangles[face, (j + 1) % 3]
-                key = np.minimum(u, v) * n_vertices + np.maximum(u, v)
-                at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
-                if len(entry_keys):
-                    reached.append(entry_groups[at[entry_keys[at] == key]])
-            candidates = across[valid & ~into]
-            candidates = np.unique(candidates[marks[candidates] != stamp])
-            marks[candidates] = stamp
-            frontier = candidates
-        fresh = np.unique(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
-        fresh = fresh[~inside[fresh]]
-        inside[fresh] = True
-        if (inside & outside).any():
-            raise crossing
+        whole = []
+        fresh = np.flatnonzero(inside)
+        while len(fresh):
+            frontier = exit_face[np.isin(exit_group, fresh)]
+            frontier = np.unique(frontier[marks[frontier] != stamp])
+            marks[frontier] = stamp
+            reached = []
+            while len(frontier):
+                whole.append(frontier)
+                across = topology.neighbours(frontier).ravel()
+                valid = across >= 0
+                into = valid & (touched_marks[np.where(valid, across, 0)] == stamp)
+                if into.any():
+                    rows = np.flatnonzero(into)
+                    face = frontier[rows // 3]
+                    j = rows % 3
+                    u = surface.triangles[face, j]
+                    v = surface.triangles[face, (j + 1) % 3]
+                    key = np.minimum(u, v) * n_vertices + np.maximum(u, v)
+                    at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
+                    if len(entry_keys):
+                        reached.append(entry_groups[at[entry_keys[at] == key]])
+                candidates = across[valid & ~into]
+                candidates = np.unique(candidates[marks[candidates] != stamp])
+                marks[candidates] = stamp
+                frontier = candidates
+            fresh = np.unique(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
+            fresh = fresh[~inside[fresh]]
+            inside[fresh] = True
+            if (inside & outside).any():
+                raise crossing
     whole = np.concatenate(whole) if whole else np.empty(0, dtype=np.int64)
     return np.flatnonzero(inside[group]), whole
 
@@ -896,8 +937,8 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         b = corners[:, (j + 2) % 3] - corners[:, j]
         la = np.sqrt((a * a).sum(axis=1))
         lb = np.sqrt((b * b).sum(axis=1))
-        cross = np.sqrt(((np.roll(a, -1, axis=1) * np.roll(b, -2, axis=1)
-                          - np.roll(a, -2, axis=1) * np.roll(b, -1, axis=1)) ** 2).sum(axis=1))
+        cross = np.sqrt((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]) ** 2 + (a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]) ** 2
+                        + (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) ** 2)
         dot = (a * b).sum(axis=1)
         # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
         half = np.minimum(cross / np.maximum(la * lb + dot, 1e-30 * np.maximum(la * lb, 1e-300)), 1e12)
