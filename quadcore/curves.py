@@ -48,8 +48,11 @@ SEARCH_LIMITS = (1.5, 4.0)
 #: The piece of surface given to the geodesic solver: vertices whose edge-path
 #: distances to the two corners add up to at most this many edge-path lengths
 #: (plus :data:`PIECE_MARGIN` mean edge lengths).  An edge path is at most a
-#: few tenths longer than the geodesic, so the geodesic lies well inside.
-PIECE_REACH = 1.3
+#: few tenths longer than the geodesic, so the geodesic lies inside the
+#: widest; the narrower piece is tried first (the solver's cost is its number
+#: of triangles, and the narrow one has about half), and kept unless the path
+#: runs along its rim.
+PIECE_REACHES = (1.1, 1.3)
 PIECE_MARGIN = 4.0
 #: Faces (by nearest centroid) tried for each point of a traced path when finding the face holding it.
 MAX_HOLDING_CANDIDATES = 8
@@ -406,8 +409,6 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
         If the two points lie on parts of the surface that no mesh edge path
         joins.
     """
-    import potpourri3d
-
     start = np.asarray(start, dtype=np.float64)
     end = np.asarray(end, dtype=np.float64)
     ends = np.stack([start, end])
@@ -428,54 +429,84 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     graph, vertices, from_source, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
     local_target = edge_path[-1]
     edge_length = from_source[local_target]
-    reach = PIECE_REACH * edge_length + PIECE_MARGIN * surface.mean_edge_length
-    from_target = dijkstra(graph, directed=False, indices=local_target, limit=reach)
-    near = from_source + from_target <= reach
-    piece_vertices = vertices[near]
+    widest = PIECE_REACHES[-1] * edge_length + PIECE_MARGIN * surface.mean_edge_length
+    from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
+    fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
+    fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
+        topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]
+    try:
+        for factor in PIECE_REACHES:
+            reach = factor * edge_length + PIECE_MARGIN * surface.mean_edge_length
+            path, pressed = _geodesic_in_piece(surface, topology, vertices[from_source + from_target <= reach],
+                                               ends, end_faces, support)
+            if not pressed:
+                break
+        return path
+    except (RuntimeError, ValueError, IndexError):
+        # A piece the solver cannot take (or whose path it cannot follow):
+        # the edge path is on the surface too, only not straightened.
+        return locate_path(surface, fallback, fallback_faces)
+
+
+def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.ndarray, end_faces: np.ndarray,
+                       support: list) -> tuple[SurfacePath, bool]:
+    """The geodesic between the two ends on the piece of surface the vertices span.
+
+    Returns
+    -------
+    path : SurfacePath
+    pressed : bool
+        Whether the path runs through a vertex where the piece was cut out
+        of the surface (a vertex with triangles outside the piece): there
+        the piece's rim may have held the path back, and a wider piece may
+        give a shorter one.
+    """
+    import potpourri3d
+
     # The corners' own triangles are in the piece whole, whatever the distances say.
     extra = np.unique(surface.triangles[end_faces])
     piece_vertices = np.r_[piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]]
     piece_faces = topology.faces_within(piece_vertices)
     piece_faces = np.r_[piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]]
-    fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
-    fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
-        topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]
+    with topology.scratch() as work:
+        # Piece vertex ids: the surface's, renumbered in piece order.
+        work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
+        local_faces = work.vertex_slots[surface.triangles[piece_faces]]
+        local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
+    local_points = list(surface.points[piece_vertices])
+    ids = []
+    for point, s in zip(ends, local_support):
+        local_faces, vertex = _insert_point(local_points, local_faces, point, s)
+        ids.append(vertex)
+    local_points = np.asarray(local_points)
     try:
-        with topology.scratch() as work:
-            # Piece vertex ids: the surface's, renumbered in piece order.
-            work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
-            local_faces = work.vertex_slots[surface.triangles[piece_faces]]
-            local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
-        local_points = list(surface.points[piece_vertices])
-        ids = []
-        for point, s in zip(ends, local_support):
-            local_faces, vertex = _insert_point(local_points, local_faces, point, s)
-            ids.append(vertex)
-        local_points = np.asarray(local_points)
-        try:
-            # Most pieces are manifold already: geometry-central checks that
-            # itself (and refuses the rest), so the cut is made only when needed.
-            solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
-            source, target = ids
-        except RuntimeError:
-            local_points, local_faces, source, target = _manifold_piece(local_points, local_faces, *ids)
-            if target < 0:
-                raise CurveError("the end corner is not on the piece around the start") from None
-            solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
-        polyline = np.asarray(solver.find_geodesic_path(source, target), dtype=np.float64)
-        if len(polyline) < 2 or not np.isfinite(polyline).all():
-            raise CurveError("the geodesic solver gave no path")
-        polyline[0], polyline[-1] = start, end
-        faces = _faces_holding(surface, topology, polyline)
-        faces[0], faces[-1] = end_faces
-        missing = np.flatnonzero(faces < 0)
-        if len(missing):
-            faces[missing] = surface.closest_points(polyline[missing]).triangles
-        return locate_path(surface, polyline, faces)
-    except (RuntimeError, ValueError, IndexError):
-        # A piece the solver cannot take (or whose path it cannot follow):
-        # the edge path is on the surface too, only not straightened.
-        return locate_path(surface, fallback, fallback_faces)
+        # Most pieces are manifold already: geometry-central checks that
+        # itself (and refuses the rest), so the cut is made only when needed.
+        solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
+        source, target = ids
+    except RuntimeError:
+        local_points, local_faces, source, target = _manifold_piece(local_points, local_faces, *ids)
+        if target < 0:
+            raise CurveError("the end corner is not on the piece around the start") from None
+        solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
+    polyline = np.asarray(solver.find_geodesic_path(source, target), dtype=np.float64)
+    if len(polyline) < 2 or not np.isfinite(polyline).all():
+        raise CurveError("the geodesic solver gave no path")
+    polyline[0], polyline[-1] = ends
+    faces = _faces_holding(surface, topology, polyline)
+    faces[0], faces[-1] = end_faces
+    missing = np.flatnonzero(faces < 0)
+    if len(missing):
+        faces[missing] = surface.closest_points(polyline[missing]).triangles
+    path = locate_path(surface, polyline, faces)
+    touched = np.unique(path.supports[path.supports >= 0])
+    offsets, ids = topology.vertex_face_table
+    around, _ = gather_rows(offsets, ids, touched)
+    with topology.scratch() as work:
+        stamp = work.stamp()
+        work.face_marks[piece_faces] = stamp
+        pressed = bool((work.face_marks[around] != stamp).any())
+    return path, pressed
 
 
 def sample_path(path: SurfacePath, count: int) -> tuple[np.ndarray, np.ndarray]:

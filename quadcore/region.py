@@ -87,6 +87,7 @@ class PatchRegion:
     _across: np.ndarray | None = field(default=None, init=False, repr=False)
     _rim: np.ndarray | None = field(default=None, init=False, repr=False)
     _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
+    _affine: tuple | None = field(default=None, init=False, repr=False)
 
     @property
     def n_faces(self) -> int:
@@ -123,7 +124,8 @@ class PatchRegion:
         """Bucket the faces by a uniform grid over the polygon."""
         low = self.uv.min(axis=0)
         high = self.uv.max(axis=0)
-        cells = max(1, int(np.sqrt(len(self.faces) / 2.0)))
+        # About two cells per face: a cell then holds two or three candidates.
+        cells = max(1, int(np.sqrt(2.0 * len(self.faces))))
         size = np.maximum((high - low) / cells, 1e-300)
         corners = self.uv[self.faces]
         first = np.clip(((corners.min(axis=1) - low) / size).astype(np.int64), 0, cells - 1)
@@ -150,6 +152,26 @@ class PatchRegion:
         found = keys[order[twins]] == ends * n + starts
         across = np.where(found, order[twins] // 3, -1)
         return across.reshape(-1, 3)
+
+    def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """Barycentric coordinates of polygon points in the given faces (each face's inverse map kept from first use)."""
+        if self._affine is None:
+            corners = self.uv[self.faces]
+            origin = corners[:, 0]
+            e1, e2 = corners[:, 1] - origin, corners[:, 2] - origin
+            det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                inverse = 1.0 / det
+            # Rows of the inverse of [e1 e2], so that (s, t) = rows @ (p - origin);
+            # a degenerate face gets NaN and never holds a point.
+            self._affine = (origin[:, 0].copy(), origin[:, 1].copy(), e2[:, 1] * inverse, -e2[:, 0] * inverse,
+                            -e1[:, 1] * inverse, e1[:, 0] * inverse)
+        ox, oy, a, b, c, d = self._affine
+        dx = uv[:, 0] - ox[faces]
+        dy = uv[:, 1] - oy[faces]
+        s = a[faces] * dx + b[faces] * dy
+        t = c[faces] * dx + d[faces] * dy
+        return np.stack([1.0 - s - t, s, t], axis=1)
 
     def locate(self, uv: np.ndarray, hint: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The face of the region under each point of the polygon, and the point's barycentric coordinates there.
@@ -179,7 +201,7 @@ class PatchRegion:
                 self._across = self._build_across()
             current = np.asarray(hint, dtype=np.int64).copy()
             for _ in range(WALK_STEPS):
-                b = _planar_barycentric(uv[todo], self.uv[self.faces[current]])
+                b = self._barycentric(uv[todo], current)
                 worst = b.argmin(axis=1)
                 inside = b[np.arange(len(todo)), worst] >= -INSIDE
                 faces[todo[inside]] = current[inside]
@@ -204,7 +226,7 @@ class PatchRegion:
         low, size, cells, offsets, cell_faces = self._grid
         cell = np.clip(((uv - low) / size).astype(np.int64), 0, cells - 1)
         candidate, owner = gather_rows(offsets, cell_faces, cell[:, 1] * cells + cell[:, 0])
-        faces, bary, score = _best_candidates(uv, self.uv[self.faces], candidate, owner, len(uv))
+        faces, bary, score = _best_candidates(self._barycentric(uv[owner], candidate), candidate, owner, len(uv))
         outside = score < -INSIDE
         if outside.any():
             # Outside the polygon (or in a cell no face reaches): the nearest
@@ -234,35 +256,26 @@ class PatchRegion:
         return np.einsum("nk,nkd->nd", bary, self.points[self.faces[faces]])
 
 
-def _best_candidates(uv, corners_uv, candidate, owner, n):
-    """For each point, the candidate face nearest to containing it (highest smallest barycentric coordinate)."""
+def _best_candidates(bary: np.ndarray, candidate: np.ndarray, owner: np.ndarray, n: int):
+    """For each of n points, the candidate face nearest to containing it (highest smallest barycentric coordinate).
+
+    ``bary`` holds each candidate's coordinates; candidates come grouped by point (``owner`` non-decreasing).
+    """
     faces = np.full(n, -1, dtype=np.int64)
-    bary = np.zeros((n, 3))
+    result = np.zeros((n, 3))
     score = np.full(n, -np.inf)
     if not len(candidate):
-        return faces, bary, score
-    b = _planar_barycentric(uv[owner], corners_uv[candidate])
-    s = b.min(axis=1)
+        return faces, result, score
+    s = bary.min(axis=1)
     s = np.where(np.isfinite(s), s, -np.inf)
-    # Candidates come grouped by point (owner non-decreasing): the best of each group.
     new_group = np.r_[True, owner[1:] != owner[:-1]]
     best = np.maximum.reduceat(s, np.flatnonzero(new_group))
     hits = np.flatnonzero(s == best[np.cumsum(new_group) - 1])
     first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]]
     faces[owner[first]] = candidate[first]
-    bary[owner[first]] = b[first]
+    result[owner[first]] = bary[first]
     score[owner[first]] = s[first]
-    return faces, bary, score
-
-
-def _planar_barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-    v0, v1, v2 = b - a, c - a, points - a
-    det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = (v2[:, 0] * v1[:, 1] - v2[:, 1] * v1[:, 0]) / det
-        t = (v0[:, 0] * v2[:, 1] - v0[:, 1] * v2[:, 0]) / det
-    return np.stack([1.0 - s - t, s, t], axis=1)
+    return faces, result, score
 
 
 # ------------------------------------------------------------ cutting the loop in
