@@ -972,5 +972,13 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         (np.concatenate([totals, -weights[free]]),
          (np.concatenate([diagonal, rows[free]]), np.concatenate([diagonal, row_of[cols[free]]]))),
         shape=(n_interior, n_interior))
-    uv[~is_boundary] = scipy.sparse.linalg.splu(system).solve(rhs)
+    # The matrix is diagonally dominant with a symmetric pattern: no pivoting
+    # is needed, and minimum degree on that pattern, after a bandwidth-reducing
+    # renumbering, fills in about half as much as the default column ordering.
+    order = scipy.sparse.csgraph.reverse_cuthill_mckee(system.tocsr(), symmetric_mode=True)
+    factor = scipy.sparse.linalg.splu(system[order][:, order].tocsc(), permc_spec="MMD_AT_PLUS_A",
+                                      diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    solution = np.empty_like(rhs)
+    solution[order] = factor.solve(rhs[order])
+    uv[~is_boundary] = solution
     return uv
