@@ -10,8 +10,28 @@ normal) and the smallest scaled Jacobian are printed, with how many patches
 problems() lists.  The last line drags a corner of the demo session past its
 neighbour, where the sides cross and no fold-free fill exists.
 
-Only public API is used, so the same script measures an older checkout
-(run it with that checkout first on PYTHONPATH, from its folder).
+Each folded quad is then put in one of three kinds:
+
+* pinned by the boundary: it folds at a corner whose three vertices are all
+  on the patch's boundary (a side vertex of valence 2, where the layout
+  puts two edges of one quad along a side: a 180 degree corner, whose sign
+  is rounding and curvature; or a quad of boundary vertices only, as the
+  one quad of a 1/1/2 triangle).  No embedding of that layout with those
+  boundary points avoids it;
+* of those, avoidable by the layout: another fill of the same counts
+  (``quadcore.alternatives``) has no side vertex of valence 2;
+* the rest: the embedding's.
+
+A second figure re-embeds every patch whose layout has a side vertex of
+valence 2 with the first alternative fill that has none (fewest irregular
+vertices on the boundary first), through the same region and boundary
+points, as ``selection="quality"`` will choose: the folds that remain
+"avoidable by the layout" removed.
+
+The fold counts use only public API, so the same script measures an older
+checkout (run it with that checkout first on PYTHONPATH, from its folder);
+the kinds and the second figure need this checkout's internals and are left
+out where those are missing.
 """
 
 from __future__ import annotations
@@ -75,8 +95,65 @@ def summary(network):
     return mesh.n_folded, mesh.n_faces, worst, len(network.problems()), seconds
 
 
+def flat_side_vertices(quad) -> int:
+    """Side vertices (not corners) of a planar patch that only one quad uses: 180 degree corners on a straight side."""
+    uses = np.bincount(np.asarray(quad.faces).ravel(), minlength=len(quad.uv))
+    corners = set(np.asarray(quad.corners).tolist())
+    return sum(1 for v in np.asarray(quad.boundary).tolist() if v not in corners and uses[v] == 1)
+
+
+def fill_without_flat_vertices(counts):
+    """The first alternative fill with no side vertex of valence 2 (fewest boundary irregular vertices first), or None."""
+    import quadcore
+
+    best = None
+    for alternative in quadcore.alternatives(list(counts), all_controls=True):
+        quad = alternative.build()
+        if flat_side_vertices(quad):
+            continue
+        on_boundary = sum(1 for v in quad.irregular if v.location != "interior")
+        if best is None or on_boundary < best[0]:
+            best = (on_boundary, quad)
+    return None if best is None else best[1]
+
+
+def kinds(network):
+    """Folded quads pinned by the boundary, of those avoidable by another fill, and folded quads with such fills."""
+    from quadcore.embed import PatchTopology, embed_in_region, pinned_quads, quad_normals
+    from quadcore.region import PatchRegion
+
+    pinned = avoidable = with_fills = 0
+    for p in network.patches:
+        mesh = network.patch_mesh(p)
+        if mesh is None:
+            continue
+        counts = network.patch_counts(p)
+        folded = mesh.folded_faces
+        topology = mesh.embedded.topology
+        normals = quad_normals(topology, mesh.embedded.triangles, network.surface)
+        fixed = pinned_quads(topology, mesh.points, normals)[folded]
+        better = fill_without_flat_vertices(counts) if flat_side_vertices(mesh.quad) else None
+        pinned += int(fixed.sum())
+        if better is not None:
+            avoidable += int(fixed.sum())
+        region = network._region(network.patch(p))
+        if better is None or not isinstance(region, PatchRegion):
+            with_fills += len(folded)
+            continue
+        patch = network.patch(p)
+        points, triangles = [], []
+        for s, forward in zip(patch.sides, patch.forward):
+            side_points, side_triangles = network._side_samples(network.side(s))
+            points.append(side_points if forward else side_points[::-1])
+            triangles.append(side_triangles if forward else side_triangles[::-1])
+        embedded = embed_in_region(PatchTopology(better), points, triangles, region, network.surface,
+                                   rounds=network.smoothing_rounds)
+        with_fills += len(embedded.folded_faces)
+    return pinned, avoidable, with_fills
+
+
 def main() -> None:
-    totals = [0, 0]
+    totals = [0, 0, 0, 0, 0]
     for name, (file, grid) in GRIDS.items():
         surface = Surface.load(MESHES / file)
         for label, triangles, across, up, diagonal in SCHEMES:
@@ -84,10 +161,25 @@ def main() -> None:
             folded, faces, worst, problems, seconds = summary(network)
             totals[0] += folded
             totals[1] += faces
-            print(f"{name:8s} {label:18s} {len(network.patches):3d} patches {faces:5d} quads: "
-                  f"{folded:3d} folded, min scaled Jacobian {worst:+.3f}, {problems} listed by problems(), "
-                  f"meshed in {seconds * 1e3:.0f} ms")
+            line = (f"{name:8s} {label:18s} {len(network.patches):3d} patches {faces:5d} quads: "
+                    f"{folded:3d} folded, min scaled Jacobian {worst:+.3f}, {problems} listed by problems(), "
+                    f"meshed in {seconds * 1e3:.0f} ms")
+            try:
+                pinned, avoidable, with_fills = kinds(network)
+            except (ImportError, AttributeError):
+                pass
+            else:
+                totals[2] += pinned
+                totals[3] += avoidable
+                totals[4] += with_fills
+                if folded:
+                    line += (f"; pinned by the boundary {pinned} (avoidable by the layout {avoidable}), "
+                             f"with fills free of flat side vertices {with_fills} folded")
+            print(line)
     print(f"all grids: {totals[0]} folded quads of {totals[1]}")
+    if totals[2] or totals[4]:
+        print(f"  pinned by the boundary {totals[2]} (avoidable by the layout {totals[3]}), the embedding's "
+              f"{totals[0] - totals[2]}; with fills free of flat side vertices where one exists: {totals[4]} folded")
 
     from quadcore.session import load_session
 

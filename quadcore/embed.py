@@ -46,7 +46,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians",
+__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads", "quad_normals",
            "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
 #: Number of smooth-then-project rounds after the initial projection.
@@ -426,9 +426,8 @@ def _project_along(surface, points: np.ndarray, directions: np.ndarray):
 
 def _jacobians(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
     """Scaled Jacobians of the patch's quads against the mean surface normal under each quad's corners."""
-    normals = surface.face_normals[triangles[topology.faces]].sum(axis=1)
-    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1, keepdims=True)), 1e-300)
-    return scaled_jacobians(positions, topology.faces, normals, next_corners=topology.next_corners,
+    return scaled_jacobians(positions, topology.faces, quad_normals(topology, triangles, surface),
+                            next_corners=topology.next_corners,
                             previous_corners=topology.previous_corners)
 
 
@@ -480,6 +479,7 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
         return _embedded(topology, positions, triangles, surface)
     uv = topology._layout[interior].copy()
     faces, bary = region.locate(uv)
+    initial = (faces, bary)
     positions[interior] = region.evaluate(faces, bary)
     triangles[interior] = region.parents[faces]
     jacobians = _jacobians(topology, positions, triangles, surface)
@@ -508,7 +508,7 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
             positions[interior], triangles[interior] = old[3], old[4]
     if (jacobians <= 0).any():
         _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians)
-        return _embedded(topology, positions, triangles, surface)
+        jacobians = _jacobians(topology, positions, triangles, surface)
     return EmbeddedPatch(topology, positions, triangles, jacobians)
 
 
@@ -522,6 +522,49 @@ UNTANGLE_STEPS = (0.05, 0.15, 0.3, 0.6)
 #: scaled Jacobian is above this (or no move helps): a quad just short of
 #: folding is no better to an artist.
 UNTANGLE_TARGET = 0.2
+
+
+def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Quads whose fold the boundary points decide: all four corners on the boundary, or a flat or reversed corner there.
+
+    A corner whose three vertices are all on the patch's boundary is fixed
+    by the boundary points: a side vertex of valence 2 (the layout puts two
+    edges of one quad along the side: a 180 degree corner on a straight
+    side, whichever way rounding and curvature turn it), or any corner of a
+    quad of boundary vertices only.  No placement of the interior changes
+    it, so a fold there is the layout's or the boundary's, not the
+    embedding's.
+
+    Parameters
+    ----------
+    topology : PatchTopology
+    positions : ndarray of shape (n_vertices, 3)
+    normals : ndarray of shape (n_faces, 3)
+        The normal each quad is measured against (as for :func:`scaled_jacobians`).
+
+    Returns
+    -------
+    ndarray of bool, shape (n_faces,)
+    """
+    corner = positions[topology.faces]
+    following = positions[topology.next_corners] - corner
+    preceding = positions[topology.previous_corners] - corner
+    turn = (np.cross(following, preceding) * normals[:, None, :]).sum(axis=2)
+    scale = np.sqrt((following * following).sum(axis=2) * (preceding * preceding).sum(axis=2))
+    edge = topology.boundary_mask
+    fixed = edge[topology.faces] & edge[topology.next_corners] & edge[topology.previous_corners]
+    return ((turn <= PINNED_FLATNESS * scale) & fixed).any(axis=1) | edge[topology.faces].all(axis=1)
+
+
+def quad_normals(topology: PatchTopology, triangles: np.ndarray, surface) -> np.ndarray:
+    """The mean surface normal under each quad's corners: what its scaled Jacobian is measured against."""
+    normals = surface.face_normals[triangles[topology.faces]].sum(axis=1)
+    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1, keepdims=True)), 1e-300)
+    return normals
+
+
+#: A boundary-fixed corner whose sine is below this counts as flat (pinned), whichever way rounding turns it.
+PINNED_FLATNESS = 1e-3
 
 
 def _vertex_quads(topology: PatchTopology) -> tuple[np.ndarray, np.ndarray]:
