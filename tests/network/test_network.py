@@ -168,19 +168,39 @@ def test_default_count_follows_length_and_target(surfaces):
     assert side.length >= np.linalg.norm(network.corner(a).position - network.corner(b).position)
 
 
-def test_patches_are_counter_clockwise_about_the_normal_whatever_order_given(surfaces):
-    clockwise = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=4)
-    (patch,) = clockwise.patches.values()
-    reversed_network = PatchNetwork(clockwise.surface)
-    copies = {c: reversed_network.add_corner(clockwise.corner(c).position) for c in clockwise.corners}
-    sides = {s: reversed_network.add_side(*(copies[c] for c in clockwise.side(s).corners), count=4)
-             for s in clockwise.sides}
-    reversed_loop = [sides[s] for s in patch.sides[::-1]]
-    other = reversed_network.add_patch(reversed_loop)
-    assert [copies[c] for c in clockwise.patch_corners(patch.id)][1:] != reversed_network.patch_corners(other)[1:] \
-        or True
-    assert set(reversed_network.patch_corners(other)) == {copies[c] for c in clockwise.patch_corners(patch.id)}
-    assert reversed_network.patch_mesh(other).min_scaled_jacobian > 0
+def _loop_turn(network, patch_id):
+    """Vector area of a patch's corner loop along the mean surface normal at its corners (positive: counter-clockwise)."""
+    corners = np.array([network.corner(c).position for c in network.patch_corners(patch_id)])
+    triangles = [network.corner(c).triangle for c in network.patch_corners(patch_id)]
+    relative = corners - corners.mean(axis=0)
+    area = 0.5 * np.cross(relative, np.roll(relative, -1, axis=0)).sum(axis=0)
+    return float(area @ network.surface.face_normals[triangles].sum(axis=0))
+
+
+def _cyclic(sequence):
+    return {tuple(sequence[k:] + sequence[:k]) for k in range(len(sequence))}
+
+
+@pytest.mark.parametrize("given", ["counter-clockwise", "clockwise"])
+def test_patches_are_counter_clockwise_about_the_normal_whatever_order_given(surfaces, given):
+    grid = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=4)
+    (patch,) = grid.patches.values()
+    assert _loop_turn(grid, patch.id) > 0  # the grid's own patch, as a reference
+    network = PatchNetwork(grid.surface)
+    copies = {c: network.add_corner(grid.corner(c).position) for c in grid.corners}
+    sides = {s: network.add_side(*(copies[c] for c in grid.side(s).corners), count=4) for s in grid.sides}
+    order = list(patch.sides) if given == "counter-clockwise" else list(patch.sides[::-1])
+    made = network.add_patch([sides[s] for s in order])
+    corners = network.patch_corners(made)
+    # Counter-clockwise about the surface normal, checked on the surface, not against the network's own test...
+    assert _loop_turn(network, made) > 0
+    # ...the same cycle of corners as the grid's patch, never its reverse...
+    reference = [copies[c] for c in grid.patch_corners(patch.id)]
+    assert tuple(corners) in _cyclic(reference)
+    # ...side 0 kept first, and quads that face out of the surface.
+    assert network.patch(made).sides[0] == sides[order[0]]
+    assert network.patch_mesh(made).min_scaled_jacobian > 0
+    assert network.problems() == {}
 
 
 def test_deleting_a_corner_removes_its_sides_and_patches(surfaces):
