@@ -27,6 +27,53 @@ def best_of(repeats, function):
     return min(times), float(np.median(times))
 
 
+def drag_corner(surface, network, label, repeats=12) -> None:
+    """Time one step of a corner drag, split into tracing, region cutting and embedding."""
+    import quadcore.network as network_module
+
+    network.update()
+    corner = [c for c in network.corners if len(network.corner_sides(c)) == 4][10]
+    patches = {p for s in network.corner_sides(corner) for p in network.side_patches(s)}
+    quads = sum(network.patch_mesh(p).n_faces for p in patches)
+    triangles = sum(network._regions[p][2].n_faces for p in patches)
+    home = network.corner(corner).position.copy()
+    spent = {}
+
+    def timed(name):
+        original = getattr(network_module, name)
+
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent[name] = spent.get(name, 0.0) + time.perf_counter() - start
+        return original, wrapper
+
+    saved = {}
+    for name in ("trace_path", "patch_region", "embed_in_region"):
+        saved[name], wrapper = timed(name)
+        setattr(network_module, name, wrapper)
+    try:
+        steps = []
+        for k in range(repeats):
+            spent.clear()
+            offset = np.array([0.0004, 0.0003, 0.0]) * (k % 2)
+            target = surface.project((home + offset)[None])[0][0]
+            start = time.perf_counter()
+            network.move_corner(corner, target)
+            network.update()
+            steps.append((time.perf_counter() - start, dict(spent)))
+    finally:
+        for name, original in saved.items():
+            setattr(network_module, name, original)
+    total, parts = min(steps, key=lambda item: item[0])
+    print(f"one corner drag step ({label}: 4 sides, 4 patches, {quads} quads, {triangles} region triangles): "
+          f"best {total * 1e3:.1f} ms (tracing {parts['trace_path'] * 1e3:.1f}, cutting and mapping regions "
+          f"{parts['patch_region'] * 1e3:.1f}, embedding {parts['embed_in_region'] * 1e3:.1f}), "
+          f"median {np.median([t for t, _ in steps]) * 1e3:.1f} ms")
+
+
 def main() -> None:
     start = time.perf_counter()
     bunny = Surface.load(MESHES / "stanford-bunny.obj")
@@ -83,6 +130,11 @@ def main() -> None:
     low, median = best_of(10, one_change_cold)
     print(f"one side count change, new topology (quadrangulate + factorise): "
           f"best {low * 1e3:.2f} ms, median {median * 1e3:.2f} ms")
+
+    # A corner dragged a little (as each mouse move of a drag does): its four
+    # sides traced again, its four patches cut out again and embedded.
+    drag_corner(bunny, network, "22 edges a side")
+    drag_corner(bunny, grid_network(bunny, columns=7, rows=6, count=32, **BUNNY_GRID), "32 edges a side")
 
     # A 500-quad patch pair: a coarser network on the same surface.
     small = grid_network(bunny, columns=7, rows=6, count=16, **BUNNY_GRID)

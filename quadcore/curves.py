@@ -43,8 +43,10 @@ SNAP = 1e-9
 ON_SURFACE = 1e-6
 #: Edge-path lengths, in chords, that the search for the first path tries
 #: before the whole edge graph (plus four mean edge lengths each, for very
-#: short sides).
-SEARCH_LIMITS = (1.5, 4.0)
+#: short sides).  Most edge paths are within a fifth of the chord, and the
+#: ellipsoid searched grows fast with the limit (1.2 holds about a third of
+#: the vertices 1.5 does), so the tight one goes first.
+SEARCH_LIMITS = (1.2, 1.5, 4.0)
 #: The piece of surface given to the geodesic solver: vertices whose edge-path
 #: distances to the two corners add up to at most this many edge-path lengths
 #: (plus :data:`PIECE_MARGIN` mean edge lengths).  An edge path is at most a
@@ -238,7 +240,8 @@ def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.c
     an undirected graph.
     """
     starts, ends = topology.edges_among(vertices)
-    lengths = np.linalg.norm(surface.points[vertices[starts]] - surface.points[vertices[ends]], axis=1)
+    offset = surface.points[vertices[starts]] - surface.points[vertices[ends]]
+    lengths = np.sqrt((offset * offset).sum(axis=1))
     # Zero-length edges would read as "no edge" in a sparse matrix.
     lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
     n = len(vertices)
@@ -276,15 +279,18 @@ def _edge_path(surface, topology, source: int, target: int):
         else:
             limit = factor * chord + 4.0 * surface.mean_edge_length
             ball = np.asarray(tree.query_ball_point(0.5 * (a + b), 0.5 * limit * (1 + 1e-12)), dtype=np.int64)
-            near = surface.points[ball]
-            inside = (np.linalg.norm(near - a, axis=1) + np.linalg.norm(near - b, axis=1)
+            to_a, to_b = surface.points[ball] - a, surface.points[ball] - b
+            inside = (np.sqrt((to_a * to_a).sum(axis=1)) + np.sqrt((to_b * to_b).sum(axis=1))
                       <= limit * (1 + 1e-12) + 1e-12 * surface.diagonal)
-            vertices = ball[inside]
-            ends = np.array([source, target])
-            vertices = np.r_[vertices, ends[~(vertices[:, None] == ends).any(axis=0)]]
+            # The two ends are in (their distances add up to the chord), but
+            # rounding could drop one: put them first, the rest after.
+            vertices = ball[inside & (ball != source) & (ball != target)]
+            vertices = np.r_[source, target, vertices] if source != target else np.r_[source, vertices]
         graph = _local_edge_graph(surface, topology, vertices)
-        local_source = int(np.flatnonzero(vertices == source)[0])
-        local_target = int(np.flatnonzero(vertices == target)[0])
+        if factor is None:
+            local_source, local_target = source, target
+        else:
+            local_source, local_target = 0, (1 if source != target else 0)
         distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
                                            return_predecessors=True)
         if np.isfinite(distances[local_target]):
