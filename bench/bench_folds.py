@@ -103,7 +103,7 @@ def flat_side_vertices(quad) -> int:
 
 
 def fill_without_flat_vertices(counts):
-    """The first alternative fill with no side vertex of valence 2 (fewest boundary irregular vertices first), or None."""
+    """The alternative fill with no side vertex of valence 2 and fewest boundary irregular vertices, or None."""
     import quadcore
 
     best = None

@@ -25,7 +25,8 @@ import weakref
 import numpy as np
 import scipy.sparse
 
-__all__ = ["Connectivity", "Scratch", "connectivity", "gather_rows", "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
+__all__ = ["Connectivity", "Scratch", "connectivity", "equal_runs", "gather_rows",
+           "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
 
 #: Kinds of triangle edge (:meth:`Connectivity.edge_kinds`).
 EDGE_INTERIOR, EDGE_OPEN, EDGE_NON_MANIFOLD = 0, 1, 2
@@ -58,6 +59,18 @@ def gather_rows(offsets: np.ndarray, values: np.ndarray, rows: np.ndarray) -> tu
     return values[index], owners
 
 
+def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Group equal keys: the sorting order, where each run of equal keys starts in it, and each run's length.
+
+    Entries ``order[starts[r]:starts[r] + lengths[r]]`` of ``keys`` are equal
+    (for edges keyed by their two ends: the uses of one edge).
+    """
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
+    return order, starts, np.diff(np.r_[starts, len(keys)])
+
+
 class Connectivity:
     """The faces around each vertex of a triangle mesh, and face neighbours worked out on demand.
 
@@ -88,7 +101,7 @@ class Connectivity:
     # ------------------------------------------------------------ vertex fans
     @property
     def vertex_face_table(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(offsets, face_ids)``: the faces around vertex v are ``face_ids[offsets[v]:offsets[v + 1]]``, increasing."""
+        """``(offsets, face_ids)``: the faces around v are ``face_ids[offsets[v]:offsets[v + 1]]``, increasing."""
         table = self._vertex_faces
         if table is None:
             with self._lock:
@@ -117,31 +130,28 @@ class Connectivity:
 
     def faces_of_vertices(self, vertices: np.ndarray) -> np.ndarray:
         """Every face touching any of the (distinct) vertices, each once."""
-        vertices = np.asarray(vertices, dtype=np.int64)
-        offsets, ids = self.vertex_face_table
-        faces, owner = gather_rows(offsets, ids, vertices)
-        with self.scratch() as work:
-            stamp = work.stamp()
-            work.vertex_marks[vertices] = stamp
-            corners = self.triangles[faces]
-            marked = work.vertex_marks[corners] == stamp
-            # Each face once: from its first corner among the vertices.
-            first = corners[np.arange(len(faces)), np.argmax(marked, axis=1)]
-            return faces[first == vertices[owner]]
+        vertices, faces, owner, corners, marked = self._fans(vertices)
+        # Each face once: from its first corner among the vertices.
+        first = corners[np.arange(len(faces)), np.argmax(marked, axis=1)]
+        return faces[first == vertices[owner]]
 
     def faces_within(self, vertices: np.ndarray) -> np.ndarray:
         """Faces whose three corners are all among the (distinct) vertices, each once."""
+        vertices, faces, owner, corners, marked = self._fans(vertices)
+        # Each face once: from its corner 0.
+        return faces[(corners[:, 0] == vertices[owner]) & marked.all(axis=1)]
+
+    def _fans(self, vertices: np.ndarray):
+        """The faces around each vertex, the vertex each came from, their corners, and which corners are among them."""
         vertices = np.asarray(vertices, dtype=np.int64)
         offsets, ids = self.vertex_face_table
         faces, owner = gather_rows(offsets, ids, vertices)
+        corners = self.triangles[faces]
         with self.scratch() as work:
             stamp = work.stamp()
             work.vertex_marks[vertices] = stamp
-            corners = self.triangles[faces]
-            # Each face once: from its corner 0.
-            keep = ((corners[:, 0] == vertices[owner]) & (work.vertex_marks[corners[:, 1]] == stamp)
-                    & (work.vertex_marks[corners[:, 2]] == stamp))
-            return faces[keep]
+            marked = work.vertex_marks[corners] == stamp
+        return vertices, faces, owner, corners, marked
 
     def edges_among(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The directed edges of faces between the (distinct) vertices, as positions in ``vertices``.

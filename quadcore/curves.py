@@ -32,7 +32,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
-from .connectivity import connectivity, gather_rows
+from .connectivity import connectivity, equal_runs, gather_rows
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
 
@@ -321,10 +321,7 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
     starts = faces.ravel()
     ends = faces[:, [1, 2, 0]].ravel()
     keys = np.minimum(starts, ends) * np.int64(len(points)) + np.maximum(starts, ends)
-    order = np.argsort(keys, kind="stable")
-    ordered = keys[order]
-    run_starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
-    run_lengths = np.diff(np.r_[run_starts, len(keys)])
+    order, run_starts, run_lengths = equal_runs(keys)
     pairs = run_starts[run_lengths == 2]
     a, b = order[pairs], order[pairs + 1]
     glued = starts[a] == ends[b]

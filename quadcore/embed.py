@@ -46,8 +46,8 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads", "quad_normals",
-           "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
+__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
+           "quad_normals", "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
 #: Number of smooth-then-project rounds after the initial projection.
 DEFAULT_SMOOTHING_ROUNDS = 2
@@ -479,7 +479,6 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
         return _embedded(topology, positions, triangles, surface)
     uv = topology._layout[interior].copy()
     faces, bary = region.locate(uv)
-    initial = (faces, bary)
     positions[interior] = region.evaluate(faces, bary)
     triangles[interior] = region.parents[faces]
     jacobians = _jacobians(topology, positions, triangles, surface)
@@ -525,7 +524,7 @@ UNTANGLE_TARGET = 0.2
 
 
 def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """Quads whose fold the boundary points decide: all four corners on the boundary, or a flat or reversed corner there.
+    """Quads whose fold the boundary decides: all corners on the boundary, or a flat or reversed corner there.
 
     A corner whose three vertices are all on the patch's boundary is fixed
     by the boundary points: a side vertex of valence 2 (the layout puts two

@@ -39,8 +39,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
-from .connectivity import connectivity, gather_rows
-from .curves import SurfacePath
+from .connectivity import connectivity, equal_runs, gather_rows
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
@@ -154,7 +153,7 @@ class PatchRegion:
         return across.reshape(-1, 3)
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
-        """Barycentric coordinates of polygon points in the given faces (each face's inverse map kept from first use)."""
+        """Barycentric coordinates of polygon points in the given faces (inverse maps kept from first use)."""
         if self._affine is None:
             corners = self.uv[self.faces]
             origin = corners[:, 0]
@@ -743,10 +742,7 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
         raise RegionError("the patch's sides enclose nothing on the surface")
     constraint = left | right
 
-    order = np.argsort(keys, kind="stable")
-    ordered = keys[order]
-    run_starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
-    run_lengths = np.diff(np.r_[run_starts, len(keys)])
+    order, run_starts, run_lengths = equal_runs(keys)
     pairs = run_starts[run_lengths == 2]
     first, second = order[pairs], order[pairs + 1]
     joined = ~constraint[first]

@@ -353,3 +353,27 @@ def test_a_corner_dragged_past_its_neighbour_reports_the_folded_quads(demo_netwo
     # Moving it back clears the report.
     network.move_corner(1, start)
     assert network.problems() == {} and network.welded_mesh().n_folded == 0
+
+
+def test_folds_the_boundary_decides_are_told_from_the_embeddings(surfaces):
+    # A 2/1/1 triangle is one quad of boundary points only, the middle of its
+    # 2-edge side a 180 degree corner: whatever it scores, the boundary
+    # decided it. The quads of an even grid, with interior vertices, are not.
+    from quadcore.embed import pinned_quads, quad_normals
+
+    def pinned(network, p):
+        mesh = network.patch_mesh(p)
+        topology = mesh.embedded.topology
+        return pinned_quads(topology, mesh.points, quad_normals(topology, mesh.embedded.triangles, network.surface))
+
+    grid = make_grid(surfaces["bunny"], "bunny", columns=1, rows=1, count=2)
+    network = PatchNetwork(grid.surface)
+    corners = [network.add_corner(grid.corner(c).position) for c in grid.patch_corners(0)[:3]]
+    sides = [network.add_side(corners[0], corners[1], 2), network.add_side(corners[1], corners[2], 1),
+             network.add_side(corners[2], corners[0], 1)]
+    lone = network.add_patch(sides)
+    assert network.patch_mesh(lone).n_faces == 1
+    assert pinned(network, lone).all()
+    even = make_grid(surfaces["bunny"], "bunny", columns=2, rows=2, count=6)
+    for p in even.patches:
+        assert not pinned(even, p).any()

@@ -1,0 +1,170 @@
+"""A 330-side network on a 2M-triangle surface: where building and editing it spends its time (prints figures).
+
+Run: .venv/bin/python bench/bench_big_network.py [--triangles 2000000]
+
+The surface is the Stanford bunny decimated and then Loop-subdivided three
+times (about 2M triangles; made on the fly and kept in the temporary folder,
+never committed).  A 15 x 10 grid network (325 sides, 150 patches, about
+6,000 quads) is built on it as ``grid_network`` builds one, then meshed, then
+edited: one count step on a shared side, one corner dragged a little.  Each
+phase is split into our work (tracing the sides, cutting and mapping the
+regions, embedding the quads) and the closest-point queries it makes (the
+surface's own structures, timed apart), so the figures say which part grows
+with what.  Issue 11's targets on such a network: build within 3 s, one edit
+within 20 ms of our work.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+import quadcore.network as network_module
+from quadcore.builders import grid_network
+from quadcore.surface import Surface
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNNY = ROOT / "tests" / "data" / "stanford-bunny.obj"
+#: A front view of the bunny that every ray of the grid hits.
+GRID = dict(center=[-0.01, 0.078, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.088, height=0.068)
+
+
+def subdivided_bunny(triangles: int) -> Path:
+    """The bunny decimated to ``triangles / 64`` and Loop-subdivided three times, cached in the temporary folder."""
+    import pyvista as pv
+
+    path = Path(tempfile.gettempdir()) / f"quadfill-bench-bunny-{triangles}.ply"
+    if not path.exists():
+        mesh = pv.read(BUNNY).triangulate().clean()
+        coarse = mesh.decimate_pro(1.0 - (triangles / 64) / mesh.n_cells, preserve_topology=True)
+        coarse.subdivide(3, "loop").save(path)
+    return path
+
+
+class Timers:
+    """Seconds spent in named functions of the network module (wrapped in place while active)."""
+
+    PHASES = ("trace_path", "patch_region", "embed_in_region", "embed_patch")
+
+    def __init__(self, surface):
+        self.surface = surface
+        self.seconds = defaultdict(float)
+        self.calls = defaultdict(int)
+        self._saved = {}
+
+    def _wrap(self, owner, name, label):
+        original = getattr(owner, name)
+        self._saved[(owner, name)] = original
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                self.seconds[label] += time.perf_counter() - start
+                self.calls[label] += 1
+
+        setattr(owner, name, timed)
+
+    def __enter__(self):
+        for name in self.PHASES:
+            self._wrap(network_module, name, name)
+        self._wrap(self.surface, "closest_points", "closest_points")
+        return self
+
+    def __exit__(self, *exc):
+        for (owner, name), original in self._saved.items():
+            if owner is self.surface:
+                delattr(owner, name)
+            else:
+                setattr(owner, name, original)
+
+    def line(self, total: float) -> str:
+        queries = self.seconds["closest_points"]
+        parts = [f"{name} {self.seconds[name] * 1e3:.0f} ms ({self.calls[name]})" for name in self.PHASES
+                 if self.calls[name]]
+        return (f"{total * 1e3:.0f} ms: " + ", ".join(parts)
+                + f"; closest-point queries inside these {queries * 1e3:.0f} ms ({self.calls['closest_points']}); "
+                f"ours {(total - queries) * 1e3:.0f} ms")
+
+
+def timed(surface, function):
+    with Timers(surface) as timers:
+        start = time.perf_counter()
+        function()
+        total = time.perf_counter() - start
+    return timers, total
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--triangles", type=int, default=2_000_000)
+    parser.add_argument("--columns", type=int, default=15)
+    parser.add_argument("--rows", type=int, default=10)
+    parser.add_argument("--count", type=int, default=None, help="edges per side (default: from the edge length)")
+    parser.add_argument("--edge", type=float, default=0.0011, help="target edge length for default counts")
+    options = parser.parse_args()
+
+    path = subdivided_bunny(options.triangles)
+    start = time.perf_counter()
+    surface = Surface.load(path)
+    print(f"surface: {surface.n_triangles} triangles, loaded in {time.perf_counter() - start:.2f} s")
+    start = time.perf_counter()
+    surface.closest_points(surface.points[:1])
+    print(f"closest-point structure built in {time.perf_counter() - start:.2f} s (first query)")
+
+    holder = {}
+
+    def build():
+        holder["network"] = grid_network(surface, columns=options.columns, rows=options.rows, count=options.count,
+                                         target_edge_length=options.edge, **GRID)
+
+    timers, total = timed(surface, build)
+    network = holder["network"]
+    print(f"build, {len(network.sides)} sides and {len(network.patches)} patches (corners, side curves): "
+          + timers.line(total))
+    timers, total = timed(surface, network.update)
+    print(f"first meshing, {network.predicted_face_count()} quads: " + timers.line(total))
+    problems = network.problems()
+    print(f"patches listed by problems(): {len(problems)}; folded quads {network.welded_mesh().n_folded}")
+
+    shared = [s for s in network.sides if len(network.side_patches(s)) == 2]
+    middle = shared[len(shared) // 2]
+    count = network.side(middle).count
+    steps = []
+    for k in range(10):
+        def step():
+            network.set_count(middle, count + 2 * ((k + 1) % 2))
+            network.update()
+        steps.append(timed(surface, step))
+    best = min(steps, key=lambda item: item[1])
+    print(f"one count step (2 patches, {sum(network.patch_mesh(p).n_faces for p in network.side_patches(middle))} "
+          f"quads), best of 10: " + best[0].line(best[1]))
+
+    # A corner in the middle of the grid, dragged along the surface by a tenth of a patch and back.
+    corner = max(network.corners, key=lambda c: len(network.corner_sides(c)) * 1000
+                 - abs(c - len(network.corners) // 2))
+    home = network.corner(corner).position.copy()
+    width = GRID["width"] / options.columns
+    drags = []
+    for k in range(6):
+        offset = np.array([1.0, 0.5, 0.0]) * width * 0.1 * (1 if k % 2 == 0 else 0)
+
+        def drag():
+            network.move_corner(corner, surface.project((home + offset)[None])[0][0])
+            network.update()
+        drags.append(timed(surface, drag))
+    best = min(drags, key=lambda item: item[1])
+    patches = {p for s in network.corner_sides(corner) for p in network.side_patches(s)}
+    print(f"one corner drag step ({len(network.corner_sides(corner))} sides traced, {len(patches)} patches cut "
+          f"and embedded, {sum(network.patch_mesh(p).n_faces for p in patches)} quads), best of 6: "
+          + best[0].line(best[1]))
+
+
+if __name__ == "__main__":
+    main()
