@@ -5,12 +5,13 @@ Run: .venv/bin/python bench/bench_big_network.py [--triangles 2000000]
 The surface is the Stanford bunny decimated and then Loop-subdivided three
 times (about 2M triangles; made on the fly and kept in the temporary folder,
 never committed).  A 15 x 10 grid network (325 sides, 150 patches, about
-6,000 quads) is built on it as ``grid_network`` builds one, then meshed, then
-edited: one count step on a shared side, one corner dragged a little.  Each
-phase is split into our work (tracing the sides, cutting and mapping the
-regions, embedding the quads) and the closest-point queries it makes (the
-surface's own structures, timed apart), so the figures say which part grows
-with what.  Issue 11's targets on such a network: build within 3 s, one edit
+6,000 quads, as the issue's) is built on it as ``grid_network`` builds one,
+then meshed, then edited: one count step on a shared side, one corner dragged
+a little.  The surface's own structures (closest points, ray picks, the
+vertex tree) are built first and timed apart, and so are the queries each
+phase makes of them; the rest (tracing the sides, cutting and mapping the
+regions, embedding the quads, the network's bookkeeping) is ours.  Wall and
+CPU time are both printed: this machine's two cores are shared.  Issue 11's targets on such a network: build within 3 s, one edit
 within 20 ms of our work.
 """
 
@@ -50,6 +51,7 @@ class Timers:
     """Seconds spent in named functions of the network module (wrapped in place while active)."""
 
     PHASES = ("trace_path", "patch_region", "embed_in_region", "embed_patch")
+    SURFACE = ("closest_points", "ray_pick", "_ensure_vertex_tree")
 
     def __init__(self, surface):
         self.surface = surface
@@ -74,10 +76,15 @@ class Timers:
     def __enter__(self):
         for name in self.PHASES:
             self._wrap(network_module, name, name)
-        self._wrap(self.surface, "closest_points", "closest_points")
+        # The surface's own queries and structures (closest points, ray
+        # picks, the vertex tree), built on first use inside these phases.
+        for name in self.SURFACE:
+            self._wrap(self.surface, name, "surface")
+        self.cpu = time.process_time()
         return self
 
     def __exit__(self, *exc):
+        self.cpu = time.process_time() - self.cpu
         for (owner, name), original in self._saved.items():
             if owner is self.surface:
                 delattr(owner, name)
@@ -85,12 +92,12 @@ class Timers:
                 setattr(owner, name, original)
 
     def line(self, total: float) -> str:
-        queries = self.seconds["closest_points"]
+        queries = self.seconds["surface"]
         parts = [f"{name} {self.seconds[name] * 1e3:.0f} ms ({self.calls[name]})" for name in self.PHASES
                  if self.calls[name]]
-        return (f"{total * 1e3:.0f} ms: " + ", ".join(parts)
-                + f"; closest-point queries inside these {queries * 1e3:.0f} ms ({self.calls['closest_points']}); "
-                f"ours {(total - queries) * 1e3:.0f} ms")
+        return (f"{total * 1e3:.0f} ms ({self.cpu * 1e3:.0f} ms of CPU): " + ", ".join(parts)
+                + f"; the surface's queries and structures inside these {queries * 1e3:.0f} ms "
+                f"({self.calls['surface']} calls); ours {(total - queries) * 1e3:.0f} ms")
 
 
 def timed(surface, function):
@@ -107,7 +114,7 @@ def main() -> None:
     parser.add_argument("--columns", type=int, default=15)
     parser.add_argument("--rows", type=int, default=10)
     parser.add_argument("--count", type=int, default=None, help="edges per side (default: from the edge length)")
-    parser.add_argument("--edge", type=float, default=0.0011, help="target edge length for default counts")
+    parser.add_argument("--edge", type=float, default=0.00117, help="target edge length for default counts")
     options = parser.parse_args()
 
     path = subdivided_bunny(options.triangles)
@@ -116,7 +123,9 @@ def main() -> None:
     print(f"surface: {surface.n_triangles} triangles, loaded in {time.perf_counter() - start:.2f} s")
     start = time.perf_counter()
     surface.closest_points(surface.points[:1])
-    print(f"closest-point structure built in {time.perf_counter() - start:.2f} s (first query)")
+    surface.ray_pick(surface.points[:1] + [0.0, 0.0, 1.0], [0.0, 0.0, -1.0])
+    surface.nearest_vertices(surface.points[:1])
+    print(f"surface structures (closest points, ray picks, vertex tree) built in {time.perf_counter() - start:.2f} s")
 
     holder = {}
 

@@ -91,6 +91,7 @@ class Connectivity:
         self.n_points = int(n_points)
         self.n_faces = len(self.triangles)
         self._vertex_faces = None
+        self._corner_table = None
         # Zero-filled scratch is allocated lazily by the system (pages on first
         # touch), so these cost nothing until a walk reaches their parts.
         self._neighbour_codes = None
@@ -121,6 +122,22 @@ class Connectivity:
                         shape=(self.n_points, self.n_faces))
                     self._vertex_faces = (incidence.indptr, incidence.indices)
                 table = self._vertex_faces
+        return table
+
+    def _vertex_corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(offsets, corner_ids)``: the corners (3 f + j) at each vertex, as :attr:`vertex_face_table` lists faces."""
+        table = self._corner_table
+        if table is None:
+            with self._lock:
+                if self._corner_table is None:
+                    small = 3 * self.n_faces < 2 ** 31
+                    kind = np.int32 if small else np.int64
+                    corners = self.triangles.ravel().astype(kind)
+                    incidence = scipy.sparse.csr_matrix(
+                        (np.ones(len(corners), dtype=np.int8), (corners, np.arange(len(corners), dtype=kind))),
+                        shape=(self.n_points, len(corners)))
+                    self._corner_table = (incidence.indptr, incidence.indices)
+                table = self._corner_table
         return table
 
     def vertex_faces(self, vertex: int) -> np.ndarray:
@@ -229,26 +246,29 @@ class Connectivity:
         return codes
 
     def _work_out(self, faces: np.ndarray) -> np.ndarray:
-        """Neighbour codes of the faces' edges, from the faces around each edge's start."""
-        offsets, ids = self.vertex_face_table
+        """Neighbour codes of the faces' edges, from the corners around each edge's start."""
+        offsets, corner_ids = self._vertex_corners()
+        flat = self.triangles.ravel()
         corners = self.triangles[faces]
         starts = corners.ravel()
         ends = corners[:, [1, 2, 0]].ravel()
-        owners_face = np.repeat(faces, 3)
-        others, edge = gather_rows(offsets, ids, starts)
-        other_corners = self.triangles[others]
-        has_end = (other_corners == ends[edge, None]).any(axis=1) & (others != owners_face[edge])
-        others, edge, other_corners = others[has_end], edge[has_end], other_corners[has_end]
-        # The other face runs the edge the opposite way if the end comes right
-        # before the start in its corner order.
-        at_start = np.argmax(other_corners == starts[edge, None], axis=1)
-        opposite = other_corners[np.arange(len(others)), (at_start + 2) % 3] == ends[edge]
-        sharing = np.bincount(edge, minlength=len(starts))
+        candidates, edge = gather_rows(offsets, corner_ids, starts)
+        # Corner c = 3 g + j of face g sits at the edge's start; the corners
+        # after and before it in g tell which way g runs the edge, if it has it.
+        j = candidates % 3
+        base = candidates - j
+        after = flat[base + (j + 1) % 3]
+        before = flat[base + (j + 2) % 3]
+        other = base // 3 != np.repeat(faces, 3)[edge]
+        target = ends[edge]
+        opposite = other & (before == target)
+        same = other & (after == target)
+        n_opposite = np.bincount(edge[opposite], minlength=len(starts))
+        n_same = np.bincount(edge[same], minlength=len(starts))
         codes = np.full(len(starts), _NON_MANIFOLD, dtype=np.int64)
-        codes[sharing == 0] = _OPEN
-        single = sharing[edge] == 1
-        glued = single & opposite
-        codes[edge[glued]] = _FACE + others[glued]
+        codes[(n_opposite == 0) & (n_same == 0)] = _OPEN
+        glued = opposite & (n_opposite[edge] == 1) & (n_same[edge] == 0)
+        codes[edge[glued]] = _FACE + base[glued] // 3
         # A degenerate edge (both ends one vertex) joins nothing.
         codes[starts == ends] = _NON_MANIFOLD
         return codes.reshape(-1, 3)

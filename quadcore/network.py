@@ -748,7 +748,9 @@ class PatchNetwork:
         centre = loop.mean(axis=0)
         relative = loop - centre
         area = 0.5 * np.cross(relative, np.roll(relative, -1, axis=0)).sum(axis=0)
-        normal = self.surface.face_normals[self.surface.closest_points(loop).triangles].sum(axis=0)
+        # Every point of a side's path lies on a known triangle: no query needed.
+        faces = np.concatenate([self._side_path(s).point_faces for s in sides])
+        normal = self.surface.face_normals[faces].sum(axis=0)
         sign = float(area @ normal)
         if sign == 0.0:
             raise NetworkError("cannot tell which way the patch faces: its sides enclose no area")

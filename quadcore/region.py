@@ -142,15 +142,9 @@ class PatchRegion:
     def _build_across(self) -> np.ndarray:
         """The face across edge j (corner j to j + 1) of every face, -1 on the boundary."""
         n = len(self.uv)
-        f = self.faces
-        starts, ends = f.ravel(), f[:, [1, 2, 0]].ravel()
-        keys = starts * n + ends
-        order = np.argsort(keys)
-        twins = np.searchsorted(keys, ends * n + starts, sorter=order)
-        twins = np.minimum(twins, len(keys) - 1)
-        found = keys[order[twins]] == ends * n + starts
-        across = np.where(found, order[twins] // 3, -1)
-        return across.reshape(-1, 3)
+        starts, ends = self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel()
+        twins = _twins(starts * n + ends, ends * n + starts)
+        return np.where(twins >= 0, twins // 3, -1).reshape(-1, 3)
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
         """Barycentric coordinates of polygon points in the given faces (inverse maps kept from first use)."""
@@ -865,8 +859,8 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     starts = local.ravel()
     ends = local[:, [1, 2, 0]].ravel()
     forward = starts * n + ends
-    forward_sorted = np.sort(forward)
-    open_rows = np.flatnonzero(~_member(ends * n + starts, forward_sorted))
+    across = _twins(forward, ends * n + starts)
+    open_rows = np.flatnonzero(across < 0)
     loop_local = np.searchsorted(vertex_ids, loop.ids)
     loop_keys = np.sort(loop_local * n + np.roll(loop_local, -1))
     on_loop = _member(forward[open_rows], loop_keys)
@@ -914,7 +908,18 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
     uv = _mean_value_map(points, local, loop_local, loop, polygon)
-    return PatchRegion(points, local, parents, uv, holes, n_faces)
+    region = PatchRegion(points, local, parents, uv, holes, n_faces)
+    if not holes:
+        # The faces across each face's edges, for walks in the polygon, while they are at hand.
+        region._across = np.where(across >= 0, across // 3, -1).reshape(-1, 3)
+    return region
+
+
+def _twins(forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
+    """For each directed edge key, the position of the key of its reverse among ``forward`` (-1 if none)."""
+    order = np.argsort(forward)
+    at = np.minimum(np.searchsorted(forward, backward, sorter=order), len(forward) - 1)
+    return np.where(forward[order[at]] == backward, order[at], -1)
 
 
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
