@@ -25,7 +25,7 @@ import weakref
 import numpy as np
 import scipy.sparse
 
-__all__ = ["Connectivity", "Scratch", "connectivity", "equal_runs", "gather_rows",
+__all__ = ["Connectivity", "Scratch", "connectivity", "distinct", "equal_runs", "gather_rows",
            "EDGE_INTERIOR", "EDGE_OPEN", "EDGE_NON_MANIFOLD"]
 
 #: Kinds of triangle edge (:meth:`Connectivity.edge_kinds`).
@@ -57,6 +57,13 @@ def gather_rows(offsets: np.ndarray, values: np.ndarray, rows: np.ndarray) -> tu
     owners = np.repeat(np.arange(len(rows)), counts)
     index = np.arange(len(owners)) + np.repeat(starts - (np.cumsum(counts) - counts), counts)
     return values[index], owners
+
+
+def distinct(values: np.ndarray) -> np.ndarray:
+    """The distinct values, increasing (``np.unique``'s values; numpy 2.4 answers that call by hashing, ten to
+    twenty times slower than this sort on the integer arrays walks make)."""
+    ordered = np.sort(np.asarray(values).ravel())
+    return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
 
 
 def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -240,7 +247,7 @@ class Connectivity:
         codes = store[faces]
         unknown = (codes == _UNKNOWN).any(axis=1)
         if unknown.any():
-            todo = np.unique(faces[unknown])
+            todo = distinct(faces[unknown])
             store[todo] = self._work_out(todo)
             codes = store[faces]
         return codes

@@ -32,7 +32,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
-from .connectivity import connectivity, equal_runs, gather_rows
+from .connectivity import connectivity, distinct, equal_runs, gather_rows
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
 
@@ -467,7 +467,7 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
     import potpourri3d
 
     # The corners' own triangles are in the piece whole, whatever the distances say.
-    extra = np.unique(surface.triangles[end_faces])
+    extra = distinct(surface.triangles[end_faces])
     piece_vertices = np.r_[piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]]
     piece_faces = topology.faces_within(piece_vertices)
     piece_faces = np.r_[piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]]
@@ -502,7 +502,7 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
     if len(missing):
         faces[missing] = surface.closest_points(polyline[missing]).triangles
     path = locate_path(surface, polyline, faces)
-    touched = np.unique(path.supports[path.supports >= 0])
+    touched = distinct(path.supports[path.supports >= 0])
     offsets, ids = topology.vertex_face_table
     around, _ = gather_rows(offsets, ids, touched)
     with topology.scratch() as work:

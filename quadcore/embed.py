@@ -46,6 +46,8 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .connectivity import distinct
+
 __all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
            "quad_normals", "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
@@ -154,7 +156,7 @@ class PatchTopology:
         # Uniform graph Laplacian over quad edges.
         ends = np.concatenate([faces, self.next_corners], axis=0).reshape(2, -1)
         low, high = np.minimum(ends[0], ends[1]), np.maximum(ends[0], ends[1])
-        keys = np.unique(low * n_vertices + high)
+        keys = distinct(low * n_vertices + high)
         low, high = keys // n_vertices, keys % n_vertices
         adjacency = scipy.sparse.csr_matrix(
             (np.ones(2 * len(keys)), (np.concatenate([low, high]), np.concatenate([high, low]))),
@@ -498,7 +500,7 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
                 jacobians = candidate
                 break
             # Take back the moves of every vertex of a quad the round folded.
-            back = rows[np.unique(topology.faces[worse].ravel())]
+            back = rows[distinct(topology.faces[worse])]
             back = back[back >= 0]
             uv[back], faces[back], bary[back] = old[0][back], old[1][back], old[2][back]
             positions[interior[back]], triangles[interior[back]] = old[3][back], old[4][back]
@@ -595,7 +597,7 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
         folded = np.flatnonzero(jacobians < UNTANGLE_TARGET)
         if not len(folded):
             return
-        vertices = [v for v in np.unique(quad_faces[folded].ravel()).tolist() if rows[v] >= 0]
+        vertices = [v for v in distinct(quad_faces[folded]).tolist() if rows[v] >= 0]
         moved = False
         for vertex in vertices:
             row = rows[vertex]

@@ -39,7 +39,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
-from .connectivity import connectivity, equal_runs, gather_rows
+from .connectivity import connectivity, distinct, equal_runs, gather_rows
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
@@ -102,7 +102,7 @@ class PatchRegion:
             self._to_plane = np.zeros((len(self.faces), 2, 3))
             self._known = np.zeros(len(self.faces), dtype=bool)
         faces = np.asarray(faces, dtype=np.int64)
-        todo = np.unique(faces[~self._known[faces]])
+        todo = distinct(faces[~self._known[faces]])
         if len(todo):
             p = self.points[self.faces[todo]]
             q = self.uv[self.faces[todo]]
@@ -315,7 +315,7 @@ class _Loop:
         touching = RegionError("the patch's sides touch or cross each other; move its corners so that its sides "
                                "only meet at its corners")
         on_vertices = self.ids[~new]
-        if len(np.unique(on_vertices)) != len(on_vertices):
+        if len(distinct(on_vertices)) != len(on_vertices):
             raise touching
         if new.any():
             keys = np.ascontiguousarray(np.hstack([self.supports[new], self.extra_points.view(np.int64)]))
@@ -412,7 +412,7 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     along_edges = ends[along & (union == 2)]
     touch_edges = np.vstack([edge_ends, along_edges]) if len(along_edges) else edge_ends
     by_edge, _ = _faces_with_edges(topology, touch_edges) if len(touch_edges) else (np.empty(0, np.int64), None)
-    touched = np.unique(np.concatenate([chord_faces, in_face_faces, by_edge]))
+    touched = distinct(np.concatenate([chord_faces, in_face_faces, by_edge]))
 
     tri = surface.triangles[touched]
     n_touched = len(touched)
@@ -782,7 +782,7 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
         fresh = np.flatnonzero(inside)
         while len(fresh):
             frontier = exit_face[np.isin(exit_group, fresh)]
-            frontier = np.unique(frontier[marks[frontier] != stamp])
+            frontier = distinct(frontier[marks[frontier] != stamp])
             marks[frontier] = stamp
             reached = []
             while len(frontier):
@@ -801,10 +801,10 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                     if len(entry_keys):
                         reached.append(entry_groups[at[entry_keys[at] == key]])
                 candidates = across[valid & ~into]
-                candidates = np.unique(candidates[marks[candidates] != stamp])
+                candidates = distinct(candidates[marks[candidates] != stamp])
                 marks[candidates] = stamp
                 frontier = candidates
-            fresh = np.unique(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
+            fresh = distinct(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
             fresh = fresh[~inside[fresh]]
             inside[fresh] = True
             if (inside & outside).any():
@@ -903,7 +903,7 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
         n = len(points)
     lo = np.minimum(local, local[:, [1, 2, 0]]).ravel()
     hi = np.maximum(local, local[:, [1, 2, 0]]).ravel()
-    n_edges = len(np.unique(lo * n + hi))
+    n_edges = len(distinct(lo * n + hi))
     if n - n_edges + len(local) != 1:
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
