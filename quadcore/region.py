@@ -80,12 +80,15 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
-    # Built on first use by locate(): the bucket grid, the faces across each
-    # face's edges, the faces on the polygon's boundary.
+    # Built on first use by locate() and space_to_plane(): the bucket grid, the
+    # faces across each face's edges, the edges on the polygon's boundary, each
+    # face's map from space to the plane (and which are made), each face's
+    # inverse affine map from the plane to barycentric coordinates.
     _grid: tuple | None = field(default=None, init=False, repr=False)
     _across: np.ndarray | None = field(default=None, init=False, repr=False)
     _rim: np.ndarray | None = field(default=None, init=False, repr=False)
     _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
+    _known: np.ndarray | None = field(default=None, init=False, repr=False)
     _affine: tuple | None = field(default=None, init=False, repr=False)
 
     @property
