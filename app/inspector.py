@@ -5,28 +5,23 @@ The panel only *asks* for changes, through callbacks the window gives it
 model changes, :meth:`Inspector.refresh` updates the shown values in place,
 with signals blocked, instead of rebuilding the widgets: a spinbox that is
 being held down must survive the regeneration its own step caused, or the
-auto-repeat would stop after one step.
+auto-repeat would stop after one step, and a field must never be destroyed
+while its own signal is being delivered (that crashed the editor).
 """
 
 from __future__ import annotations
 
 from typing import Callable
 
-from PySide6.QtCore import Qt
-from PySide6.QtWidgets import (
-    QComboBox,
-    QFormLayout,
-    QGroupBox,
-    QLabel,
-    QPushButton,
-    QSpinBox,
-    QVBoxLayout,
-    QWidget,
-)
+from PySide6.QtCore import QSize, Qt
+from PySide6.QtGui import QIcon
+from PySide6.QtWidgets import QComboBox, QFormLayout, QGroupBox, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from .document import Document, irregular_marks
+from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox
+from .pattern_icons import ICON_SIZE, layout_icon
 
-__all__ = ["Inspector", "MAX_COUNT"]
+__all__ = ["Inspector", "MAX_COUNT", "describe_alternative", "control_label"]
 
 #: Largest edge count a spinbox offers (the core refuses patches past its
 #: face limit anyway; this keeps a held arrow from running away).
@@ -50,7 +45,7 @@ CONTROL_LABELS = {
 }
 
 
-def _control_label(name: str, quad) -> str:
+def control_label(name: str, quad) -> str:
     """The control's label, naming the patch's side where the control names one."""
     label, pattern_side, _ = CONTROL_LABELS.get(name, (name, None, ""))
     if pattern_side is None:
@@ -65,41 +60,79 @@ def _control_tip(name: str, lo: int, hi: int) -> str:
     return f"{tip} ({name}: {lo}..{hi})" if tip else f"{name}: {lo}..{hi}"
 
 
-def _describe_alternative(controls: dict) -> str:
-    # The rotation is the patch side that plays the pattern's B, mirrored or not.
+def describe_alternative(controls: dict) -> str:
+    """An alternative in words: its pattern and which patch side plays the pattern's B."""
     text = f"{controls.get('pattern', '?')}, its B on side {controls.get('rotation', 0)}"
     if controls.get("mirrored"):
         text += ", mirrored"
     return text
 
 
+def _retire(widget) -> None:
+    """Take a widget out of use without destroying it under a running signal.
+
+    The inspector refreshes from model changes, and those come from its own
+    fields' signals: deleting the field whose signal is being delivered (an
+    alternative chosen with the keyboard rebuilt the list inside its own
+    ``currentIndexChanged``) crashed the editor. A retired widget is hidden,
+    silenced and deleted by Qt once control is back in the event loop.
+    """
+    if widget is None:
+        return
+    widget.blockSignals(True)
+    widget.hide()
+    widget.deleteLater()
+
+
+def _take_rows(form: QFormLayout, first: int) -> None:
+    """Remove rows ``first..`` from a form, retiring their widgets."""
+    while form.rowCount() > first:
+        row = form.takeRow(form.rowCount() - 1)
+        for item in (row.labelItem, row.fieldItem):
+            if item is not None:
+                _retire(item.widget())
+
+
 class Inspector(QWidget):
     """Shows the selection and offers its counts and controls.
+
+    Fields are made once and updated in place; a field is only ever retired
+    (see :func:`_retire`) when the selection needs fewer of them. From top
+    to bottom: the title, the edge counts, the pattern (alternatives and
+    controls), then what varies in length (the description, problems and
+    the parity button), so a message that appears never moves a field the
+    artist is using.
 
     Parameters
     ----------
     set_count : callable(side_id, count)
         Called when a side's spinbox steps.
     set_controls : callable(patch_id, controls, text)
-        Called when a pattern control or alternative is chosen.
+        Called when a pattern control or alternative is chosen; ``text`` is
+        the undo entry's wording.
     fix_parity : callable()
         Called by the "Fix parity" button.
+    highlight_side : callable(side_id or None), optional
+        Called when the pointer or the focus moves onto or off a count field.
     """
 
     def __init__(self, set_count: Callable, set_controls: Callable, fix_parity: Callable,
-                 parent: QWidget | None = None) -> None:
+                 highlight_side: Callable | None = None, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._set_count = set_count
         self._set_controls = set_controls
         self._fix_parity = fix_parity
+        self._highlight_side = highlight_side
+        self._highlighted: int | None = None
         self.doc: Document | None = None
         self.selection: tuple | None = None
-        self._built_for: tuple | None = None
-        self.count_boxes: dict[int, QSpinBox] = {}
-        self.control_boxes: dict[str, QSpinBox] = {}
-        self.alternatives: QComboBox | None = None
+        self._patch_id: int | None = None  # the patch whose pattern the fields show
+        self.count_boxes: dict[int, CountSpinBox] = {}
+        self.control_boxes: dict[str, ControlSpinBox] = {}
+        self._alternatives: list = []  # quadcore.Alternative per combo item
         self._alternative_controls: list[dict] = []
         self._alternatives_cache: dict[tuple, list] = {}
+        self._current_quad = None  # the shown patch's QuadPatch, for the chosen item's picture
 
         layout = QVBoxLayout(self)
         self.title = QLabel("Nothing selected")
@@ -108,12 +141,33 @@ class Inspector(QWidget):
         font.setBold(True)
         self.title.setFont(font)
         layout.addWidget(self.title)
+
+        self.counts_group = QGroupBox("Edge counts")
+        self.counts_form = QFormLayout(self.counts_group)
+        layout.addWidget(self.counts_group)
+
+        self.controls_group = QGroupBox("Pattern")
+        self.controls_form = QFormLayout(self.controls_group)
+        self.alternatives = AlternativeCombo()
+        self.alternatives.setObjectName("alternatives")
+        self.alternatives.setIconSize(QSize(ICON_SIZE, ICON_SIZE))
+        self.alternatives.setSizeAdjustPolicy(QComboBox.AdjustToContents)
+        self.alternatives.setToolTip("Every other way of filling these sides: pattern, which side is its B, "
+                                     "mirrored or not (pictures: side 0 at the bottom, counter-clockwise)")
+        self.alternatives.icon_for = self._alternative_icon
+        self.alternatives.currentIndexChanged.connect(self._choose_alternative)
+        self.controls_form.addRow(QLabel("Alternative"))
+        self.controls_form.addRow(self.alternatives)
+        self._fixed_control_rows = self.controls_form.rowCount()
+        layout.addWidget(self.controls_group)
+
         self.info = QLabel("")
         self.info.setWordWrap(True)
         self.info.setMinimumWidth(120)  # wrap rather than widen the panel
         self.info.setTextInteractionFlags(Qt.TextSelectableByMouse)
         layout.addWidget(self.info)
         self.problem = QLabel("")
+        self.problem.setObjectName("inspectorProblem")
         self.problem.setWordWrap(True)
         self.problem.setStyleSheet("color: #e04030;")
         self.problem.hide()
@@ -123,12 +177,6 @@ class Inspector(QWidget):
         self.fix_button.clicked.connect(lambda: self._fix_parity())
         self.fix_button.hide()
         layout.addWidget(self.fix_button)
-        self.counts_group = QGroupBox("Edge counts")
-        self.counts_form = QFormLayout(self.counts_group)
-        layout.addWidget(self.counts_group)
-        self.controls_group = QGroupBox("Pattern")
-        self.controls_form = QFormLayout(self.controls_group)
-        layout.addWidget(self.controls_group)
         layout.addStretch(1)
         self.counts_group.hide()
         self.controls_group.hide()
@@ -138,102 +186,82 @@ class Inspector(QWidget):
         """Show a new selection: ``("corner"|"side"|"patch", model id)`` or ``None``."""
         self.doc = doc
         self.selection = selection
-        self._built_for = None
         self.refresh()
 
     def refresh(self) -> None:
         """Bring the shown values up to date with the model."""
         doc, sel = self.doc, self.selection
         if doc is None or not doc.exists(sel):
-            self._clear("Nothing selected", self._hint())
-            return
-        kind, key = sel
-        if kind == "corner":
-            corner = doc.network.corner(key)
-            p = corner.position
-            self._clear(f"Corner {doc.handle('corner', key)}",
-                        f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}); "
-                        f"{len(doc.network.corner_sides(key))} sides")
-            return
-        if kind == "side":
-            self._show_side(key)
+            self._show_nothing()
         else:
-            self._show_patch(key)
-        self._built_for = sel
+            kind, key = sel
+            if kind == "corner":
+                self._show_corner(key)
+            elif kind == "side":
+                self._show_side(key)
+            else:
+                self._show_patch(key)
+        self._update_highlight()
 
-    # -------------------------------------------------------------- helpers
+    def preferred_width(self) -> int:
+        """A width at which no alternative's text is cut (the longest one, with its picture)."""
+        metrics = self.alternatives.fontMetrics()
+        text = metrics.horizontalAdvance(describe_alternative({"pattern": "rect-4", "rotation": 3,
+                                                               "mirrored": True}))
+        # Icon, its gap, the arrow and the frame, then the group box and panel margins.
+        return text + ICON_SIZE + 8 + 40 + 2 * 24
+
+    # ------------------------------------------------------------ selection
     def _hint(self) -> str:
         if self.doc is None:
-            return "Open a surface (File ▸ Open Surface) or drop one on the window."
-        odd = self.doc.network.odd_patches()
-        return f"{len(odd)} patch(es) have an odd total." if odd else ""
+            return ("No surface open. Open one with File ▸ Open Surface (Ctrl+O), "
+                    "or drop a mesh file on the window.")
+        lines = []
+        loops = self.doc.surface.n_boundary_loops
+        if loops:
+            lines.append(f"The surface has {loops} open boundar{'y' if loops == 1 else 'ies'} "
+                         "(holes or rims): patches must not cover them.")
+        return "\n".join(lines)
 
-    def _clear(self, title: str, info: str) -> None:
-        self.title.setText(title)
-        self.info.setText(info)
-        odd = bool(self.doc and self.doc.network.odd_patches())
-        self.fix_button.setVisible(odd)
-        self.problem.hide()
-        self._clear_forms()
-        self._built_for = None
+    def _show_nothing(self) -> None:
+        self.title.setText("Nothing selected")
+        self.info.setText(self._hint())
+        self._set_count_rows([])
+        self._hide_pattern()
+        net = self.doc.network if self.doc is not None else None
+        self._show_problems(sorted(net.patches) if net is not None else [])
 
-    def _clear_forms(self) -> None:
-        for form in (self.counts_form, self.controls_form):
-            while form.rowCount():
-                form.removeRow(0)
-        self.count_boxes = {}
-        self.control_boxes = {}
-        self.alternatives = None
-        self.counts_group.hide()
-        self.controls_group.hide()
-
-    def _count_box(self, side_id: int) -> QSpinBox:
-        box = QSpinBox()
-        box.setMinimumWidth(70)
-        box.setRange(1, MAX_COUNT)
-        box.setKeyboardTracking(False)  # typing "12" must not step through "1"
-        box.setValue(self.doc.network.side(side_id).count)
-        box.valueChanged.connect(lambda value, s=side_id: self._set_count(s, value))
-        return box
-
-    @staticmethod
-    def _set_quiet(box, value) -> None:
-        if box.value() != value:
-            box.blockSignals(True)
-            box.setValue(value)
-            box.blockSignals(False)
+    def _show_corner(self, corner_id: int) -> None:
+        doc = self.doc
+        p = doc.network.corner(corner_id).position
+        self.title.setText(f"Corner {doc.handle('corner', corner_id)}")
+        self.info.setText(f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}); "
+                          f"{len(doc.network.corner_sides(corner_id))} sides")
+        self._set_count_rows([])
+        self._hide_pattern()
+        self._show_problems(sorted({q for s in doc.network.corner_sides(corner_id)
+                                    for q in doc.network.side_patches(s)}))
 
     def _show_side(self, side_id: int) -> None:
         net = self.doc.network
         side = net.side(side_id)
         patches = net.side_patches(side_id)
         self.title.setText(f"Side {self.doc.handle('side', side_id)}")
+        self._set_count_rows([("Edges", side_id, "sideCount")])
+        self._hide_pattern()
         self.info.setText(f"length {side.length:.3f}; borders "
                           + (", ".join(f"patch {self.doc.handle('patch', p)}" for p in patches)
                              if patches else "no patch"))
         self._show_problems(patches)
-        if self._built_for == ("side", side_id):
-            self._set_quiet(self.count_boxes[side_id], side.count)
-            return
-        self._clear_forms()
-        self.count_boxes[side_id] = box = self._count_box(side_id)
-        box.setObjectName("sideCount")
-        self.counts_form.addRow("Edges", box)
-        self.counts_group.show()
-
-    def _show_problems(self, patches) -> None:
-        net = self.doc.network
-        reasons = [f"patch {self.doc.handle('patch', p)}: {net.problem(p)}" for p in patches
-                   if net.problem(p)]
-        self.problem.setText("\n".join(reasons))
-        self.problem.setVisible(bool(reasons))
-        self.fix_button.setVisible(bool(net.odd_patches()))
 
     def _show_patch(self, patch_id: int) -> None:
         net = self.doc.network
         patch = net.patch(patch_id)
         mesh = net.patch_mesh(patch_id)
+        names = RECT_SIDE_NAMES if patch.n_sides == 4 else TRI_SIDE_NAMES
         self.title.setText(f"Patch {self.doc.handle('patch', patch_id)} ({patch.n_sides} sides)")
+        self._set_count_rows([(f"Side {i} ({names[i]})", s, f"patchCount{i}") for i, s in enumerate(patch.sides)])
+        self._show_pattern(patch_id, mesh)
         if mesh is not None:
             params = ", ".join(f"{k}={v}" for k, v in mesh.params.items())  # ", " lets it wrap
             marks = irregular_marks(mesh)
@@ -250,108 +278,180 @@ class Inspector(QWidget):
         else:
             self.info.setText("no quads")
         self._show_problems([patch_id])
-        names = RECT_SIDE_NAMES if patch.n_sides == 4 else TRI_SIDE_NAMES
-        rebuild = self._built_for != ("patch", patch_id) or set(self.count_boxes) != set(patch.sides)
-        if rebuild:
-            self._clear_forms()
-            for i, s in enumerate(patch.sides):
-                box = self._count_box(s)
-                box.setObjectName(f"patchCount{i}")
-                self.count_boxes[s] = box
-                self.counts_form.addRow(f"Side {i} ({names[i]})", box)
-            self.counts_group.show()
-        else:
-            for s in patch.sides:
-                self._set_quiet(self.count_boxes[s], net.side(s).count)
-        self._show_controls(patch_id, mesh, rebuild)
 
-    def _show_controls(self, patch_id: int, mesh, rebuild: bool) -> None:
-        """Alternatives and control spinboxes; rebuilt only when their set changes."""
-        import quadcore
+    def _show_problems(self, patches) -> None:
+        """The reasons of the given patches' problems, and the parity button if any patch is odd."""
+        net = self.doc.network if self.doc is not None else None
+        reasons = []
+        if net is not None:
+            reasons = [f"patch {self.doc.handle('patch', p)}: {net.problem(p)}" for p in patches
+                       if p in net.patches and net.problem(p)]
+        self.problem.setText("\n".join(reasons))
+        self.problem.setVisible(bool(reasons))
+        self.fix_button.setVisible(bool(net is not None and net.odd_patches()))
 
-        if mesh is None:
-            while self.controls_form.rowCount():
-                self.controls_form.removeRow(0)
-            self.control_boxes, self.alternatives = {}, None
-            self.controls_group.hide()
-            return
-        quad = mesh.quad
-        ranges = dict(quad.control_ranges)
-        key = tuple(quad.sides)
-        alts = self._alternatives_cache.get(key)
+    # --------------------------------------------------------------- counts
+    def _set_count_rows(self, rows: list[tuple[str, int, str]]) -> None:
+        """Show one count field per (label, side id, object name), reusing the fields there are."""
+        form = self.counts_form
+        _take_rows(form, len(rows))
+        self.count_boxes = {}
+        for i, (label, side_id, name) in enumerate(rows):
+            if i < form.rowCount():
+                box = form.itemAt(i, QFormLayout.FieldRole).widget()
+                form.itemAt(i, QFormLayout.LabelRole).widget().setText(label)
+            else:
+                box = self._count_box()
+                form.addRow(label, box)
+            box.side_id = side_id
+            box.setObjectName(name)
+            self._set_quiet(box, self.doc.network.side(side_id).count)
+            self.count_boxes[side_id] = box
+        self.counts_group.setVisible(bool(rows))
+
+    def _count_box(self) -> CountSpinBox:
+        box = CountSpinBox()
+        box.setMinimumWidth(70)
+        box.setRange(1, MAX_COUNT)
+        box.setKeyboardTracking(False)  # typing "12" must not step through "1"
+        box.valueChanged.connect(lambda value, b=box: self._count_changed(b, value))
+        box.attention.connect(self._update_highlight)
+        return box
+
+    def _count_changed(self, box: CountSpinBox, value: int) -> None:
+        if box.side_id is not None:
+            self._set_count(box.side_id, value)
+
+    @staticmethod
+    def _set_quiet(box, value) -> None:
+        if box.value() != value:
+            box.blockSignals(True)
+            box.setValue(value)
+            box.blockSignals(False)
+
+    def _update_highlight(self) -> None:
+        """Tell the window which side's field the pointer is over (or, failing that, has focus)."""
+        boxes = list(self.count_boxes.values())
+        side = next((b.side_id for b in boxes if b.underMouse()), None)
+        if side is None:
+            side = next((b.side_id for b in boxes if b.hasFocus()), None)
+        if side != self._highlighted:
+            self._highlighted = side
+            if self._highlight_side is not None:
+                self._highlight_side(side)
+
+    @property
+    def highlighted_side(self) -> int | None:
+        """The side whose count field is hovered or focused, if any."""
+        return self._highlighted
+
+    # -------------------------------------------------------------- pattern
+    def _hide_pattern(self) -> None:
+        self._patch_id = None
+        _take_rows(self.controls_form, self._fixed_control_rows)
+        self.control_boxes = {}
+        self.controls_group.hide()
+
+    def _alternatives_of(self, sides: tuple) -> list:
+        alts = self._alternatives_cache.get(sides)
         if alts is None:
+            import quadcore
+
             # Listing alternatives builds every feasible pattern: a few ms,
             # too much to repeat on every spinbox step of the same counts.
             try:
-                alts = list(quadcore.alternatives(list(quad.sides)))
+                alts = list(quadcore.alternatives(list(sides)))
             except quadcore.InvalidSides:
                 alts = []
             if len(self._alternatives_cache) > 256:
                 self._alternatives_cache.clear()
-            self._alternatives_cache[key] = alts
-        alt_controls = [{"pattern": a.pattern, "rotation": a.rotation, "mirrored": a.mirrored}
-                        for a in alts]
-        current = {"pattern": quad.pattern, "rotation": quad.rotation, "mirrored": quad.mirrored}
-        same_shape = (not rebuild and self.alternatives is not None
-                      and alt_controls == self._alternative_controls
-                      and set(self.control_boxes) == set(ranges))
-        if same_shape:
-            self._set_quiet_combo(alt_controls.index(current) if current in alt_controls else -1)
-            for name, box in self.control_boxes.items():
-                lo, hi = ranges[name]
-                # Another orientation of the same pattern puts its sides elsewhere.
-                self.controls_form.labelForField(box).setText(_control_label(name, quad))
-                box.setToolTip(_control_tip(name, lo, hi))
-                box.blockSignals(True)
-                box.setRange(lo, hi)
-                box.setValue(int(quad.controls.get(name, lo)))
-                box.blockSignals(False)
+            self._alternatives_cache[sides] = alts
+        return alts
+
+    def _show_pattern(self, patch_id: int, mesh) -> None:
+        """The alternatives and control fields of a patch, updated in place."""
+        self._patch_id = patch_id
+        self.controls_group.show()
+        combo = self.alternatives
+        if mesh is None:
+            # Nothing to choose from; the group keeps its place (disabled) so
+            # the fields below the counts do not jump while the total is odd.
+            self._current_quad = None
+            self._alternatives, self._alternative_controls = [], []
+            combo.set_items(["— (the patch cannot be filled)"], 0)
+            self.controls_group.setEnabled(False)
+            _take_rows(self.controls_form, self._fixed_control_rows)
+            self.control_boxes = {}
             return
-        while self.controls_form.rowCount():
-            self.controls_form.removeRow(0)
-        self.control_boxes = {}
-        self._alternative_controls = alt_controls
-        combo = QComboBox()
-        combo.setObjectName("alternatives")
-        combo.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
-        combo.setMinimumContentsLength(8)
-        for c in alt_controls:
-            combo.addItem(_describe_alternative(c))
-        self.alternatives = combo
-        self._set_quiet_combo(alt_controls.index(current) if current in alt_controls else -1)
-        combo.currentIndexChanged.connect(lambda i, p=patch_id: self._choose_alternative(p, i))
-        self.controls_form.addRow("Alternative", combo)
-        for name, (lo, hi) in sorted(ranges.items()):
-            box = QSpinBox()
-            box.setObjectName(f"control_{name}")
+        self.controls_group.setEnabled(True)
+        quad = mesh.quad
+        self._current_quad = quad
+        alts = self._alternatives_of(tuple(quad.sides))
+        alt_controls = [{"pattern": a.pattern, "rotation": a.rotation, "mirrored": a.mirrored} for a in alts]
+        current = {"pattern": quad.pattern, "rotation": quad.rotation, "mirrored": quad.mirrored}
+        index = alt_controls.index(current) if current in alt_controls else -1
+        if alt_controls != self._alternative_controls or combo.count() != len(alt_controls):
+            self._alternatives, self._alternative_controls = alts, alt_controls
+            combo.set_items([describe_alternative(c) for c in alt_controls], index)
+        else:
+            combo.set_current_quietly(index)
+        # The chosen item's picture shows the controls as they are now.
+        if index >= 0:
+            combo.setItemIcon(index, layout_icon(quad, ICON_SIZE, self.devicePixelRatioF()))
+        self._show_control_fields(quad)
+
+    def _show_control_fields(self, quad) -> None:
+        ranges = dict(quad.control_ranges)
+        names = sorted(ranges)
+        form = self.controls_form
+        if names != sorted(self.control_boxes):
+            _take_rows(form, self._fixed_control_rows)
+            self.control_boxes = {}
+            for name in names:
+                box = ControlSpinBox()
+                box.setObjectName(f"control_{name}")
+                box.valueChanged.connect(lambda value, n=name: self._change_control(n, value))
+                self.control_boxes[name] = box
+                form.addRow(control_label(name, quad), box)
+        for name in names:
+            box = self.control_boxes[name]
+            lo, hi = ranges[name]
+            # Another orientation of the same pattern puts its sides elsewhere.
+            form.labelForField(box).setText(control_label(name, quad))
+            box.setToolTip(_control_tip(name, lo, hi))
+            box.blockSignals(True)
             box.setRange(lo, hi)
             box.setValue(int(quad.controls.get(name, lo)))
+            box.blockSignals(False)
             box.setEnabled(hi > lo)
-            box.valueChanged.connect(lambda value, p=patch_id, n=name: self._change_control(p, n, value))
-            self.control_boxes[name] = box
-            box.setToolTip(_control_tip(name, lo, hi))
-            self.controls_form.addRow(_control_label(name, quad), box)
-        self.controls_group.show()
 
-    def _set_quiet_combo(self, index: int) -> None:
-        if self.alternatives is not None and self.alternatives.currentIndex() != index:
-            self.alternatives.blockSignals(True)
-            self.alternatives.setCurrentIndex(index)
-            self.alternatives.blockSignals(False)
+    def _alternative_icon(self, index: int) -> QIcon:
+        if not 0 <= index < len(self._alternatives):
+            return QIcon()  # the placeholder of a patch that cannot be filled
+        ratio = self.devicePixelRatioF()
+        quad = self._current_quad
+        controls = self._alternative_controls[index] if index < len(self._alternative_controls) else None
+        if quad is not None and controls == {"pattern": quad.pattern, "rotation": quad.rotation,
+                                             "mirrored": quad.mirrored}:
+            return layout_icon(quad, ICON_SIZE, ratio)
+        return layout_icon(self._alternatives[index], ICON_SIZE, ratio)
 
-    def _choose_alternative(self, patch_id: int, index: int) -> None:
-        if 0 <= index < len(self._alternative_controls):
-            # A different pattern or orientation starts from its default
-            # controls: the old pattern's paddings may not exist in it.
-            self._set_controls(patch_id, dict(self._alternative_controls[index]), "Change pattern")
+    def _choose_alternative(self, index: int) -> None:
+        if self._patch_id is None or not 0 <= index < len(self._alternative_controls):
+            return
+        # A different pattern or orientation starts from its default
+        # controls: the old pattern's paddings may not exist in it.
+        controls = dict(self._alternative_controls[index])
+        self._set_controls(self._patch_id, controls, f"Pattern: {describe_alternative(controls)}")
 
-    def _change_control(self, patch_id: int, name: str, value: int) -> None:
-        net = self.doc.network
-        mesh = net.patch_mesh(patch_id)
+    def _change_control(self, name: str, value: int) -> None:
+        if self._patch_id is None or self.doc is None:
+            return
+        mesh = self.doc.network.patch_mesh(self._patch_id)
         if mesh is None:
             return
         quad = mesh.quad
         controls = {"pattern": quad.pattern, "rotation": quad.rotation, "mirrored": quad.mirrored,
                     **{k: int(v) for k, v in quad.controls.items()}}
         controls[name] = int(value)
-        self._set_controls(patch_id, controls, f"Change {name}")
+        self._set_controls(self._patch_id, controls, f"{control_label(name, quad)}: {int(value)}")

@@ -1,0 +1,126 @@
+"""The inspector's input fields, made to live inside the editor window.
+
+Two things a stock ``QSpinBox`` / ``QComboBox`` gets wrong here:
+
+* A focused spinbox claims Ctrl+Z for its own text (a ``ShortcutOverride``),
+  so the window's undo never fires while the artist's last click was on an
+  arrow. The fields here let the window's undo and redo keys through; they
+  have no text history worth keeping (a count is stepped, not typed at
+  length).
+* The viewport highlights the side whose count field is hovered or focused,
+  so a count field knows which side it stands for and says when the pointer
+  or the focus comes and goes.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QEvent, Signal
+from PySide6.QtGui import QKeySequence
+from PySide6.QtWidgets import QComboBox, QSpinBox
+
+__all__ = ["UNDO_KEYS", "REDO_KEYS", "is_undo_or_redo", "CountSpinBox", "ControlSpinBox", "AlternativeCombo"]
+
+#: The window's undo and redo shortcuts (also used for its actions).
+UNDO_KEYS = ("Ctrl+Z",)
+REDO_KEYS = ("Ctrl+Shift+Z", "Ctrl+Y")
+_WINDOW_KEYS = tuple(QKeySequence(k) for k in UNDO_KEYS + REDO_KEYS)
+
+
+def is_undo_or_redo(event) -> bool:
+    """Whether a key event is one of the window's undo or redo shortcuts."""
+    pressed = QKeySequence(event.keyCombination())
+    return any(pressed.matches(k) == QKeySequence.ExactMatch for k in _WINDOW_KEYS)
+
+
+class _PassesWindowKeys:
+    """Mixin: the window's undo/redo keys are not claimed by the field."""
+
+    def event(self, event) -> bool:  # noqa: D102 - Qt API
+        if event.type() == QEvent.ShortcutOverride and is_undo_or_redo(event):
+            event.ignore()  # not overridden: the window's shortcut fires
+            return True
+        return super().event(event)
+
+
+class CountSpinBox(_PassesWindowKeys, QSpinBox):
+    """A side's edge count.
+
+    ``side_id`` is the side the field stands for now (the inspector reuses
+    fields when the selection changes); ``attention`` fires whenever the
+    pointer enters or leaves the field or it gains or loses focus.
+    """
+
+    attention = Signal()
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.side_id: int | None = None
+
+    def enterEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().enterEvent(event)
+        self.attention.emit()
+
+    def leaveEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().leaveEvent(event)
+        self.attention.emit()
+
+    def focusInEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().focusInEvent(event)
+        self.attention.emit()
+
+    def focusOutEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().focusOutEvent(event)
+        self.attention.emit()
+
+
+class ControlSpinBox(_PassesWindowKeys, QSpinBox):
+    """A pattern control's value."""
+
+
+class AlternativeCombo(_PassesWindowKeys, QComboBox):
+    """The pattern alternatives, with pictures drawn when first needed.
+
+    ``icon_for(index)`` (set by the inspector) returns the picture of an
+    item; only the current item's is drawn when the list is filled, the
+    others when the list is first opened, so a count step does not pay for
+    pictures nobody looks at.
+    """
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.icon_for = None
+        self._missing_icons: set[int] = set()
+
+    def set_items(self, texts, current: int) -> None:
+        """Replace the items (signals blocked) and draw the current one's picture."""
+        self.blockSignals(True)
+        try:
+            self.clear()
+            for text in texts:
+                self.addItem(text)
+            self._missing_icons = set(range(len(texts)))
+            self.set_current_quietly(current)
+        finally:
+            self.blockSignals(False)
+
+    def set_current_quietly(self, index: int) -> None:
+        """Show ``index`` as chosen without asking for a change."""
+        self.blockSignals(True)
+        try:
+            if self.currentIndex() != index:
+                self.setCurrentIndex(index)
+            self._draw_icons([index])
+        finally:
+            self.blockSignals(False)
+
+    def _draw_icons(self, indices) -> None:
+        if self.icon_for is None:
+            return
+        for i in indices:
+            if i in self._missing_icons and 0 <= i < self.count():
+                self.setItemIcon(i, self.icon_for(i))
+                self._missing_icons.discard(i)
+
+    def showPopup(self) -> None:  # noqa: N802 - Qt API
+        self._draw_icons(sorted(self._missing_icons))
+        super().showPopup()
