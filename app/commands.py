@@ -15,6 +15,12 @@ Two rules make them safe:
 * **Handles, not ids.** Commands refer to elements by their stable handles
   (see :mod:`app.document`), because re-creating an element on undo gives it
   a new model id.
+* **A refused undo changes nothing.** Re-creating a deleted patch can be
+  refused by the model (a corner dragged since turned the patch inside out,
+  so it would now overlap its neighbour). A command's ``undo``/``redo``
+  leaves the model as it was when that happens and keeps the error;
+  :func:`undo` and :func:`redo` then put the stack back where it was and
+  return the error, so the stack never runs out of step with the model.
 """
 
 from __future__ import annotations
@@ -37,6 +43,8 @@ __all__ = [
     "MakePatch",
     "DeleteItems",
     "run",
+    "undo",
+    "redo",
     "NetworkError",
 ]
 
@@ -54,6 +62,92 @@ def run(stack: QUndoStack, command: "NetworkCommand") -> "NetworkCommand":
     return command
 
 
+def undo(stack: QUndoStack) -> NetworkError | None:
+    """Undo the stack's last command; if the model refuses, nothing changes.
+
+    Returns
+    -------
+    NetworkError or None
+        Why the undo was refused (the stack and the model are as before).
+    """
+    if not stack.canUndo():
+        return None
+    command = stack.command(stack.index() - 1)
+    stack.undo()
+    error = getattr(command, "failure", None)
+    if error is not None:
+        command.failure = None
+        command._skip_redo = True  # the model never left the done state
+        stack.redo()
+    return error
+
+
+def redo(stack: QUndoStack) -> NetworkError | None:
+    """Redo the stack's next command; if the model refuses, nothing changes (see :func:`undo`)."""
+    if not stack.canRedo():
+        return None
+    command = stack.command(stack.index())
+    stack.redo()
+    error = getattr(command, "failure", None)
+    if error is not None:
+        command.failure = None
+        command._skip_undo = True
+        stack.undo()
+    return error
+
+
+class _Made:
+    """What a re-creating undo/redo has made so far, to take back if a later step is refused."""
+
+    def __init__(self) -> None:
+        self.items: list[tuple[str, int]] = []  # (kind, model id), in the order made
+        self.old_counts: dict[int, int] = {}
+
+    def corner(self, doc: Document, handle: int, model_id: int) -> None:
+        doc.rebind("corner", handle, model_id)
+        self.items.append(("corner", model_id))
+
+    def side(self, doc: Document, handle: int, model_id: int) -> None:
+        doc.rebind("side", handle, model_id)
+        self.items.append(("side", model_id))
+
+    def patch(self, doc: Document, handle: int, model_id: int) -> None:
+        doc.rebind("patch", handle, model_id)
+        self.items.append(("patch", model_id))
+
+    def counts(self, old: dict) -> None:
+        self.old_counts = dict(old)
+
+
+class _rolled_back_on_error:  # noqa: N801 - used as a context manager
+    """Context manager: on a NetworkError, remove what was made (newest first) and restore counts.
+
+    Handles keep pointing at the removed ids, which is harmless: the next
+    successful re-creation rebinds them.
+    """
+
+    def __init__(self, net) -> None:
+        self.net = net
+        self.made = _Made()
+
+    def __enter__(self) -> _Made:
+        return self.made
+
+    def __exit__(self, kind, error, tb) -> bool:
+        if kind is None or not issubclass(kind, NetworkError):
+            return False
+        net = self.net
+        for what, model_id in reversed(self.made.items):
+            remove = {"corner": net.remove_corner, "side": net.remove_side, "patch": net.remove_patch}[what]
+            table = {"corner": net.corners, "side": net.sides, "patch": net.patches}[what]
+            if model_id in table:
+                remove(model_id)
+        counts = {s: c for s, c in self.made.old_counts.items() if s in net.sides}
+        if counts:
+            net.set_counts(counts)
+        return False  # the error goes on to the command
+
+
 class NetworkCommand(QUndoCommand):
     """Base of all network edits.
 
@@ -67,6 +161,9 @@ class NetworkCommand(QUndoCommand):
         self.doc = doc
         self._executed = False
         self._skip_redo = False
+        self._skip_undo = False
+        #: Set when the model refused a later undo or redo (see :func:`undo`).
+        self.failure: NetworkError | None = None
 
     @property
     def net(self):
@@ -83,12 +180,21 @@ class NetworkCommand(QUndoCommand):
         if self._skip_redo:
             self._skip_redo = False
             return
-        with self.net.batch():
-            self._do(first=False)
+        try:
+            with self.net.batch():
+                self._do(first=False)
+        except NetworkError as error:  # the model is as it was; see undo()
+            self.failure = error
 
     def undo(self) -> None:  # noqa: D102 - Qt API
-        with self.net.batch():
-            self._undo()
+        if self._skip_undo:
+            self._skip_undo = False
+            return
+        try:
+            with self.net.batch():
+                self._undo()
+        except NetworkError as error:
+            self.failure = error
 
     def _do(self, first: bool) -> None:
         raise NotImplementedError
@@ -247,15 +353,19 @@ class MakePatch(NetworkCommand):
         if first:
             self._first()
             return
-        for handle, point in self.new_corners:
-            doc.rebind("corner", handle, net.add_corner(point))
-        for rec in self.new_sides:
-            sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
-            doc.rebind("side", rec.handle, sid)
-        net.set_counts({doc.current("side", h): c for h, c in self.final_counts.items()})
-        pid = net.add_patch([doc.current("side", h) for h in self.patch.sides], self.patch.controls,
-                            make_even=False)
-        doc.rebind("patch", self.patch.handle, pid)
+        with _rolled_back_on_error(net) as made:
+            for handle, point in self.new_corners:
+                made.corner(doc, handle, net.add_corner(point))
+            for rec in self.new_sides:
+                sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
+                made.side(doc, rec.handle, sid)
+            old = {doc.current("side", h): net.side(doc.current("side", h)).count for h in self.final_counts
+                   if doc.current("side", h) in net.sides}
+            net.set_counts({doc.current("side", h): c for h, c in self.final_counts.items()})
+            made.counts(old)
+            pid = net.add_patch([doc.current("side", h) for h in self.patch.sides], self.patch.controls,
+                                make_even=False)
+            made.patch(doc, self.patch.handle, pid)
 
     def _first(self) -> None:
         doc, net = self.doc, self.net
@@ -344,14 +454,15 @@ class DeleteItems(NetworkCommand):
 
     def _undo(self) -> None:
         doc, net = self.doc, self.net
-        for handle, point in self.corners:
-            doc.rebind("corner", handle, net.add_corner(point))
-        for rec in self.sides:
-            sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
-            doc.rebind("side", rec.handle, sid)
-        for rec in self.patches:
-            pid = net.add_patch([doc.current("side", h) for h in rec.sides], rec.controls, make_even=False)
-            doc.rebind("patch", rec.handle, pid)
+        with _rolled_back_on_error(net) as made:
+            for handle, point in self.corners:
+                made.corner(doc, handle, net.add_corner(point))
+            for rec in self.sides:
+                sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
+                made.side(doc, rec.handle, sid)
+            for rec in self.patches:
+                pid = net.add_patch([doc.current("side", h) for h in rec.sides], rec.controls, make_even=False)
+                made.patch(doc, rec.handle, pid)
 
     @property
     def empty(self) -> bool:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QEvent, QEventLoop, QObject, QSettings, QStandardPaths, Qt, QTimer
+from PySide6.QtCore import QEvent, QEventLoop, QObject, QSettings, Qt, QTimer
 from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QPainter, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
@@ -35,7 +35,9 @@ from quadcore.surface import Surface, SurfaceError
 
 from . import commands as cmd
 from . import scene
+from .autosave import Autosave, default_autosave_path
 from .document import Document
+from .fields import REDO_KEYS, UNDO_KEYS
 from .inspector import Inspector
 from .viewport import Viewport
 
@@ -159,8 +161,6 @@ class MainWindow(QMainWindow):
         folder.
     """
 
-    AUTOSAVE_MS = 60_000
-
     def __init__(self, surface=None, session=None, *, settings: QSettings | None = None,
                  autosave_path=None, size=(1200, 800)) -> None:
         super().__init__()
@@ -168,10 +168,9 @@ class MainWindow(QMainWindow):
         self.resize(*size)
         self.setAcceptDrops(True)
         self.settings = settings if settings is not None else QSettings("quadfill", "quadfill")
-        if autosave_path is None:
-            folder = QStandardPaths.writableLocation(QStandardPaths.AppDataLocation) or str(Path.home())
-            autosave_path = Path(folder) / "autosave.json"
-        self.autosave_path = Path(autosave_path)
+        self.autosaver = Autosave(autosave_path if autosave_path is not None else default_autosave_path(),
+                                  self.autosave, self)
+        self.autosave_path = self.autosaver.path
 
         self.doc: Document | None = None
         self.tool = "select"
@@ -190,6 +189,7 @@ class MainWindow(QMainWindow):
         self.stack = QUndoStack(self)
         self.stack.cleanChanged.connect(lambda *_: self._update_title())
         self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
+        self.stack.indexChanged.connect(lambda *_: self._autosave_soon())
 
         self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity)
         scroll = QScrollArea()
@@ -210,10 +210,6 @@ class MainWindow(QMainWindow):
 
         self._build_actions()
         self.set_tool("select")
-
-        self.autosave_timer = QTimer(self)
-        self.autosave_timer.timeout.connect(self.autosave)
-        self.autosave_timer.start(self.AUTOSAVE_MS)
 
         if session is not None:
             self.open_session(session)
@@ -246,7 +242,9 @@ class MainWindow(QMainWindow):
         self._action("Open Se&ssion…", self._ask_open_session, "Ctrl+Shift+O",
                      "Open a saved session", file_menu)
         self.recent_menu = file_menu.addMenu("Open &Recent")
-        self._fill_recent()
+        # Filled as it opens, never while one of its own items is being triggered.
+        self.recent_menu.aboutToShow.connect(self._fill_recent)
+        self.recent_menu.setEnabled(bool(self.recent_files()))
         file_menu.addSeparator()
         self.save_action = self._action("&Save Session", self.save, QKeySequence.Save,
                                         "Save the session", file_menu)
@@ -258,11 +256,15 @@ class MainWindow(QMainWindow):
         self._action("&Quit", self.close, QKeySequence.Quit, None, file_menu)
 
         edit = bar.addMenu("&Edit")
+        # The stack's own actions keep their text and enabled state; their
+        # trigger goes through cmd.undo / cmd.redo, which survive a refusal.
         self.undo_action = self.stack.createUndoAction(self, "&Undo")
-        self.undo_action.setShortcut(QKeySequence("Ctrl+Z"))
+        self.undo_action.setShortcuts([QKeySequence(k) for k in UNDO_KEYS])
         self.redo_action = self.stack.createRedoAction(self, "&Redo")
-        self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
-        for a in (self.undo_action, self.redo_action):
+        self.redo_action.setShortcuts([QKeySequence(k) for k in REDO_KEYS])
+        for a, slot in ((self.undo_action, self.undo), (self.redo_action, self.redo)):
+            a.triggered.disconnect()
+            a.triggered.connect(lambda *_, slot=slot: self._guard(slot))
             a.setShortcutContext(Qt.WindowShortcut)
             edit.addAction(a)
             self.addAction(a)
@@ -385,6 +387,9 @@ class MainWindow(QMainWindow):
                 QApplication.restoreOverrideCursor()
                 dialog.close()
                 dialog.deleteLater()
+                # Keys go back to the editor (without a window manager the
+                # closed dialog left no window active, and shortcuts died).
+                self.activateWindow()
             return future.result()
 
     @staticmethod
@@ -398,11 +403,12 @@ class MainWindow(QMainWindow):
         network = load_session(path)
         return network, Viewport.surface_mesh(network.surface)
 
-    def _open(self, path, title: str, load, errors: tuple, make_document) -> bool:
+    def _open(self, path, title: str, load, errors: tuple, make_document, remember: bool = True) -> bool:
         """Load in the worker thread, then show it; on failure a dialog and the current document stays.
 
         ``load`` runs in the loader thread and returns ``(loaded, mesh)``;
-        ``make_document`` turns ``loaded`` into the document in the GUI thread.
+        ``make_document`` turns ``loaded`` into the document in the GUI thread;
+        ``remember`` lists the file under Open Recent.
         """
         if not self._maybe_keep_changes():
             return False
@@ -412,7 +418,8 @@ class MainWindow(QMainWindow):
             self.error_dialog(title, str(error))
             return False
         self.set_document(make_document(loaded), mesh)
-        self._add_recent(path)
+        if remember:
+            self._add_recent(path)
         return True
 
     def open_surface(self, path) -> bool:
@@ -429,8 +436,8 @@ class MainWindow(QMainWindow):
 
         return self._open(path, "Cannot open surface", load, (SurfaceError, OSError, ValueError), Document)
 
-    def open_session(self, path) -> bool:
-        """Open a session file; errors go to a dialog.
+    def open_session(self, path, remember: bool = True) -> bool:
+        """Open a session file; errors go to a dialog (``remember``: list it under Open Recent).
 
         Returns
         -------
@@ -444,7 +451,7 @@ class MainWindow(QMainWindow):
 
         return self._open(
             path, "Cannot open session", lambda: self._load_session(path),
-            (SessionError, SurfaceError, NetworkError, OSError, ValueError), make_document,
+            (SessionError, SurfaceError, NetworkError, OSError, ValueError), make_document, remember,
         )
 
     def save(self) -> bool:
@@ -476,7 +483,7 @@ class MainWindow(QMainWindow):
         self.doc.session_path = Path(path).resolve()
         self.stack.setClean()
         self._add_recent(path)
-        self._remove_autosave()
+        self.autosaver.remove()
         self._update_title()
         self.statusBar().showMessage(f"Saved {path}", 4000)
         return True
@@ -532,13 +539,17 @@ class MainWindow(QMainWindow):
         value = self.settings.value("recent", [])
         if isinstance(value, str):
             value = [value]
-        return [str(v) for v in (value or [])]
+        # The recovery copy is deleted on a clean exit: never offer it (older
+        # versions listed it after a recovery).
+        return [str(v) for v in (value or []) if not self.autosaver.is_copy(v)]
 
     def _add_recent(self, path) -> None:
+        if self.autosaver.is_copy(path):
+            return
         path = str(Path(path).resolve())
         files = [path] + [f for f in self.recent_files() if f != path]
         self.settings.setValue("recent", files[:RECENT_MAX])
-        self._fill_recent()
+        self.recent_menu.setEnabled(True)
 
     def _fill_recent(self) -> None:
         self.recent_menu.clear()
@@ -577,13 +588,16 @@ class MainWindow(QMainWindow):
         if not self._maybe_keep_changes():
             event.ignore()
             return
-        self._remove_autosave()
-        self.autosave_timer.stop()
+        self.autosaver.remove()
         if self._unsubscribe is not None:
             self._unsubscribe()
             self._unsubscribe = None
         self.plotter.close()
         event.accept()
+
+    def _autosave_soon(self) -> None:
+        if shiboken6.isValid(self.stack) and not self.stack.isClean():
+            self.autosaver.schedule()
 
     def autosave(self) -> bool:
         """Write a recovery copy of unsaved work (nothing if all is saved)."""
@@ -596,12 +610,6 @@ class MainWindow(QMainWindow):
             self.statusBar().showMessage(f"Autosave failed: {error}", 6000)
             return False
         return True
-
-    def _remove_autosave(self) -> None:
-        try:
-            self.autosave_path.unlink()
-        except OSError:
-            pass
 
     def offer_recovery(self) -> bool:
         """If an autosave from an earlier run exists, offer to open it.
@@ -618,9 +626,9 @@ class MainWindow(QMainWindow):
             f"quadfill found unsaved work from an earlier session ({self.autosave_path}). Open it?",
             QMessageBox.Open | QMessageBox.Discard, QMessageBox.Open)
         if answer != QMessageBox.Open:
-            self._remove_autosave()
+            self.autosaver.remove()
             return False
-        if not self.open_session(self.autosave_path):
+        if not self.open_session(self.autosave_path, remember=False):
             return False
         # The recovered work is not saved anywhere real yet.
         self.doc.session_path = None
@@ -721,6 +729,21 @@ class MainWindow(QMainWindow):
         except (NetworkError, ValueError) as error:
             self.report_error(error)
             return None
+
+    def undo(self) -> None:
+        """Undo the last edit; if the model refuses, say why and change nothing."""
+        text = self.stack.undoText()
+        error = cmd.undo(self.stack)
+        if error is not None:
+            self.statusBar().showMessage(f"Cannot undo “{text}”: {error}. Undo stops here; "
+                                         "make the patch again with the Patch tool (P).", 15000)
+
+    def redo(self) -> None:
+        """Redo the next edit; if the model refuses, say why and change nothing."""
+        text = self.stack.redoText()
+        error = cmd.redo(self.stack)
+        if error is not None:
+            self.statusBar().showMessage(f"Cannot redo “{text}”: {error}", 12000)
 
     def select(self, selection: tuple | None) -> None:
         """Select ``(kind, model id)`` or nothing, and show it."""

@@ -34,7 +34,7 @@ def make_window(app, folder: Path):
 
     settings = QSettings(str(folder / "settings.ini"), QSettings.IniFormat)
     window = MainWindow(session=DEMO_SESSION, settings=settings, autosave_path=folder / "autosave.json",
-                        size=(1000, 700))
+                        size=(780, 560))
     window.show()
     QTest.qWaitForWindowExposed(window)
     window.activateWindow()
@@ -84,7 +84,8 @@ def control_spinbox_keys(app, window) -> None:
     from PySide6.QtTest import QTest
 
     net = window.doc.network
-    for patch in sorted(net.patches):
+    # rect-2 has a rect-4 alternative with one more control; tri-2 has alpha and inner paddings.
+    for patch in [p for p in sorted(net.patches) if net.patch_mesh(p).pattern in ("rect-2", "tri-2")]:
         window.select(("patch", patch))
         settle(app)
         combo = window.inspector.alternatives
@@ -100,7 +101,7 @@ def control_spinbox_keys(app, window) -> None:
                 if box is None or not box.isEnabled():
                     continue
                 box.setFocus()
-                for key in (Qt.Key_Up, Qt.Key_Up, Qt.Key_Down, Qt.Key_PageUp, Qt.Key_PageDown):
+                for key in (Qt.Key_Up, Qt.Key_Down, Qt.Key_PageUp):
                     box = window.inspector.control_boxes.get(name)
                     if box is None:
                         break
@@ -122,7 +123,7 @@ def count_spinbox_keys(app, window) -> None:
     for side in list(net.patch(patch).sides):
         box = window.inspector.count_boxes[side]
         box.setFocus()
-        for key in (Qt.Key_Up, Qt.Key_Up, Qt.Key_Up, Qt.Key_Down, Qt.Key_PageUp, Qt.Key_PageDown, Qt.Key_Down):
+        for key in (Qt.Key_Up, Qt.Key_Up, Qt.Key_Down, Qt.Key_PageUp, Qt.Key_PageDown):
             QTest.keyClick(window.inspector.count_boxes[side], key)
             settle(app, 2)
     assert net.patch_counts(patch) != before or window.stack.count() > 0

@@ -558,3 +558,109 @@ def test_every_pattern_control_has_a_readable_label():
     from quadcore.patterns import PATTERNS
 
     assert {name for p in PATTERNS.values() for name in p.control_names} == set(CONTROL_LABELS)
+
+
+def drag(qtbot, window, start, end, steps=4):
+    """A real left-button drag on the viewport from one world point to another."""
+    from PySide6.QtCore import QEvent
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    qtbot.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, start))
+    for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        p = qt_pos(window, start + t * (np.asarray(end) - start))
+        QApplication.sendEvent(window.plotter, QMouseEvent(QEvent.MouseMove, QPointF(p), QPointF(p),
+                                                           Qt.NoButton, Qt.LeftButton, Qt.NoModifier))
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, end))
+
+
+def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_window, demo_files):
+    """Dragging a corner across its patch turns the patch inside out; deleting it then cannot be
+    undone (re-created, it would overlap its neighbour). Found by the input soak: the stack went
+    on as if undone while the model was not, so every later undo and redo was off by one."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    corner, inverted = 1, 1
+    target = front_point(w, -0.4, 0.3)
+    drag(qtbot, w, net.corner(corner).position, target)
+    assert np.linalg.norm(net.corner(corner).position - target) < 0.05
+    w.select(("patch", inverted))
+    qtbot.keyClick(w, Qt.Key_Delete)
+    assert inverted not in net.patches
+    done, before = w.stack.index(), patch_arrays(net)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert w.stack.index() == done, "the stack moved although the model refused the undo"
+    assert_same_meshes(patch_arrays(net), before)
+    message = w.statusBar().currentMessage()
+    assert "Cannot undo" in message and "overlap" in message
+    assert sorted(w.viewport.drawn_patches) == sorted(net.patches)
+    # Nothing is off by one: there is nothing to redo, and the edit before the delete is still
+    # undone by the next Ctrl+Z once the delete is out of the way (made again by hand).
+    assert not w.stack.canRedo()
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert w.stack.index() == done
+
+
+def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tmp_path):
+    from app.autosave import Autosave
+    from quadcore.session import load_session
+
+    _, session = demo_files
+    autosave = tmp_path / "recover.json"
+    w = make_window(session=session, autosave=autosave)
+    net = w.doc.network
+    side = min(net.sides)
+    w.select(("side", side))
+    box = w.inspector.count_boxes[side]
+    box.setFocus()
+    qtbot.keyClick(box, Qt.Key_Up)
+    count = net.side(side).count
+    assert not autosave.exists()
+    qtbot.waitUntil(autosave.exists, timeout=Autosave.DELAY_MS + 2000)
+    assert load_session(autosave).side(side).count == count
+    # Saving removes the copy, and an undone-to-saved state writes none.
+    assert w.save_to(tmp_path / "saved.json")
+    assert not autosave.exists()
+    qtbot.keyClick(box, Qt.Key_Up)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert w.stack.isClean()
+    qtbot.wait(Autosave.DELAY_MS + 300)
+    assert not autosave.exists()
+
+
+def test_the_autosave_is_never_listed_under_open_recent(qtbot, make_window, dialogs, demo_files, tmp_path):
+    _, session = demo_files
+    autosave = tmp_path / "recover.json"
+    w = make_window(session=session, autosave=autosave)
+    w.set_count(min(w.doc.network.sides), 7)
+    assert w.autosave()
+    w2 = make_window(autosave=autosave)
+    dialogs.answers = [QMessageBox.Open]
+    assert w2.offer_recovery()
+    # An older version listed it: it is left out all the same.
+    w2.settings.setValue("recent", [str(autosave.resolve())] + w2.settings.value("recent", []))
+    w2.recent_menu.aboutToShow.emit()
+    listed = [a.text() for a in w2.recent_menu.actions()]
+    assert str(autosave.resolve()) not in listed and str(autosave.resolve()) not in w2.recent_files()
+    assert str(session.resolve()) in listed
+
+
+def test_open_recent_opens_the_file_chosen_from_the_menu(qtbot, make_window, demo_files):
+    """The menu rebuilds itself only as it opens, not inside its own item's trigger."""
+    surface, session = demo_files
+    w = make_window(session=session)
+    assert w.open_surface(surface)
+    qtbot.waitUntil(w.isActiveWindow)  # keys reach the editor again after a load
+    file_menu = w.menuBar().actions()[0].menu()
+    for expected in (session, surface, session):
+        qtbot.keyClick(w, Qt.Key_F, Qt.AltModifier)
+        qtbot.waitUntil(file_menu.isVisible)
+        file_menu.setActiveAction(w.recent_menu.menuAction())
+        qtbot.keyClick(file_menu, Qt.Key_Right)
+        qtbot.waitUntil(w.recent_menu.isVisible)
+        qtbot.keyClick(w.recent_menu, Qt.Key_Down)
+        assert w.recent_menu.activeAction().text() == str(expected.resolve())
+        qtbot.keyClick(w.recent_menu, Qt.Key_Return)
+        opened = w.doc.session_path or w.doc.surface.path
+        assert opened == expected.resolve()

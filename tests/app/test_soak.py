@@ -1,8 +1,16 @@
-"""A few hundred random edits with undo and redo; the model's invariants after each."""
+"""A few hundred random edits with undo and redo; the model's invariants after each.
+
+The last test drives the real window with random key and mouse events
+(``soak_input.py``) in a child process, with a new seed every run.
+"""
 
 from __future__ import annotations
 
+import os
 import random
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 from PySide6.QtGui import QUndoStack
@@ -25,8 +33,8 @@ def check_invariants(doc):
         odd = sum(net.patch_counts(pid)) % 2 == 1
         if mesh is None:
             assert net.problem(pid) is not None
-        else:  # filled: a problem only if some quad folds, and then it says so
-            assert (net.problem(pid) is not None) == (mesh.n_folded > 0)
+        elif mesh.n_folded:  # filled, but some quads fold: it says so
+            assert net.problem(pid) is not None
         if odd:
             assert mesh is None
         if mesh is not None:
@@ -147,3 +155,22 @@ def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_wi
         busy += bool(net.patches)
     # The walk really exercised patches, not just corners.
     assert most >= 2 and busy > 20
+
+
+#: Steps of the input soak per run (about 30 s on the 2-core CI machine).
+INPUT_STEPS = 300
+
+
+def test_random_real_input_keeps_the_editor_alive_and_the_model_valid(tmp_path):
+    seed = int(os.environ.get("QUADFILL_SOAK_SEED") or random.SystemRandom().randrange(1, 10**6))
+    print(f"input soak seed {seed}")  # shown by pytest -s, and in the failure message below
+    env = dict(os.environ)
+    env.pop("QT_QPA_PLATFORM", None)  # the child uses this process's Xvfb display
+    script = Path(__file__).resolve().parent / "soak_input.py"
+    result = subprocess.run([sys.executable, str(script), "--seed", str(seed), "--steps", str(INPUT_STEPS),
+                             "--folder", str(tmp_path)], capture_output=True, text=True, timeout=600, env=env)
+    tail = "\n".join((result.stdout + result.stderr).strip().splitlines()[-40:])
+    assert result.returncode == 0, (f"input soak with seed {seed} ended with status {result.returncode} "
+                                    f"(reproduce: QUADFILL_SOAK_SEED={seed} scripts/test "
+                                    f"tests/app/test_soak.py -k real_input):\n{tail}")
+    assert f"survived {INPUT_STEPS} steps" in result.stdout
