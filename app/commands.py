@@ -257,25 +257,32 @@ class MoveCorner(NetworkCommand):
 class SetCount(NetworkCommand):
     """Change one side's edge count.
 
-    Consecutive steps of the same side merge into one undo entry, so holding
-    a spinbox arrow is undone in one Ctrl+Z.
+    Consecutive spinbox steps of the same side merge into one undo entry, so
+    holding a spinbox arrow is undone in one Ctrl+Z; with ``merge=False``
+    (the viewport's +/- keys and Ctrl+wheel) every step is its own entry.
     """
 
     MERGE_ID = 1001
 
-    def __init__(self, doc: Document, side_id: int, count: int) -> None:
-        super().__init__(doc, "Change edge count")
+    def __init__(self, doc: Document, side_id: int, count: int, merge: bool = True) -> None:
         self.handle = doc.handle("side", side_id)
+        super().__init__(doc, self._describe(int(count)))
         self.old = int(doc.network.side(side_id).count)
         self.new = int(count)
+        self.merge = merge
+
+    def _describe(self, count: int) -> str:
+        return f"Side {self.handle}: {count} edge{'s' if count != 1 else ''}"
 
     def id(self) -> int:  # noqa: D102 - Qt API
-        return self.MERGE_ID
+        # -1: never merged (a key press or wheel notch in the viewport is one step each).
+        return self.MERGE_ID if self.merge else -1
 
     def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802, D102 - Qt API
-        if not isinstance(other, SetCount) or other.handle != self.handle:
+        if not isinstance(other, SetCount) or other.handle != self.handle or not other.merge:
             return False
         self.new = other.new
+        self.setText(self._describe(self.new))
         if self.new == self.old:
             self.setObsolete(True)
         return True

@@ -66,6 +66,7 @@ def draw_network(viewport: Viewport, net, selection=None, pending=()) -> None:
     draw_corners(viewport, net, selection, pending)
 
 
-def home_view(viewport: Viewport, net, *, render: bool = False) -> None:
-    """The default camera: facing the network's corners, everything framed."""
-    viewport.look_at_points([c.position for c in net.corners.values()], render=render)
+def home_view(viewport: Viewport, net, *, up: str = "y", render: bool = False) -> None:
+    """The default camera: facing the network's corners with ``up`` kept up, the network framed
+    (an empty network: the front view of the whole surface)."""
+    viewport.look_at_points([c.position for c in net.corners.values()], up=up, render=render)

@@ -13,6 +13,10 @@ the tests and most CI renders run):
 * no multisampling, no FXAA, no SSAA: multisampling costs 3-4x per frame on
   llvmpipe and FXAA makes renders differ between runs, which would make
   screenshot baselines flaky;
+* the camera is the user's: pyvista resets it whenever an actor is added
+  to a plotter whose camera it thinks unset, so every actor is added with
+  ``reset_camera=False`` and only :meth:`Viewport.frame_all` and the
+  camera functions move it;
 * quads, sides and marks are lifted off the surface along its normals by a
   small fraction of the surface's size, and the surface itself is pushed back
   with VTK's polygon offset. Both are needed: the quads' faces are chords
@@ -27,6 +31,8 @@ from typing import Hashable, Sequence
 
 import numpy as np
 import pyvista as pv
+
+from . import camera
 
 __all__ = [
     "Viewport",
@@ -165,7 +171,7 @@ class Viewport:
         self._lift = 1.5e-3 * float(surface.diagonal)
         self._surface_actor = self.plotter.add_mesh(
             mesh, color=STYLE["surface"], smooth_shading=True, name="surface",
-            pickable=False, render=False, specular=0.15)
+            pickable=False, render=False, specular=0.15, reset_camera=False)
         mapper = self._surface_actor.GetMapper()
         mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(2.0, 2.0)
         self.frame_all(render=False)
@@ -219,7 +225,7 @@ class Viewport:
         self._corner_actor = self.plotter.add_mesh(
             cloud, scalars="rgb", rgb=True, point_size=STYLE["corner_size"],
             render_points_as_spheres=True, pickable=False, render=False,
-            name="corners", lighting=False)
+            name="corners", lighting=False, reset_camera=False)
 
     def _lift_dir(self, points: np.ndarray) -> np.ndarray:
         """Offset along the nearest surface vertex normal (zero for bad points)."""
@@ -306,7 +312,7 @@ class Viewport:
             if "line_width" in style:
                 prop.SetLineWidth(style["line_width"])
             return
-        slot[name] = self.plotter.add_mesh(mesh, render=False, **style)
+        slot[name] = self.plotter.add_mesh(mesh, render=False, reset_camera=False, **style)
 
     def _drop(self, slot: dict, name: str) -> None:
         actor = slot.pop(name, None)
@@ -437,34 +443,34 @@ class Viewport:
         if render:
             self.plotter.render()
 
-    def look_at_points(self, points, *, render: bool = True) -> None:
-        """Turn the camera to face ``points`` on the surface, then frame all.
+    def look_at_points(self, points, *, up: str = camera.DEFAULT_UP, render: bool = True) -> None:
+        """Turn the camera to face ``points`` on the surface and frame them.
 
         The view direction is the mean surface normal at the points, so a
-        network drawn on one side of a model is seen from that side; with
-        no points the camera keeps its direction.
+        network drawn on one side of a model is seen from that side, with
+        the up axis kept up (see :func:`app.camera.home_direction`); with no
+        points, the front view of the whole surface.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        if self.surface is not None and len(points):
+        if self.surface is None:
+            return
+        renderer = self.plotter.renderer
+        normal = None
+        if len(points):
             normal = self._vertex_normals[self.surface.nearest_vertices(points)].mean(axis=0)
-            length = float(np.linalg.norm(normal))
-            if length > 1e-9:
-                normal /= length
-                centre = self.surface.bounds.mean(axis=0)
-                # Keep +z up unless the view looks along z.
-                up = np.array([0.0, 0.0, 1.0]) if abs(normal[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-                distance = 2.0 * float(self.surface.diagonal)
-                self.plotter.camera_position = [tuple(centre + distance * normal), tuple(centre), tuple(up)]
-                # Frame the network with a margin rather than the whole model.
-                low, high = points.min(axis=0), points.max(axis=0)
-                pad = 0.15 * float(np.linalg.norm(high - low)) + 1e-3 * float(self.surface.diagonal)
-                bounds = np.column_stack([low - pad, high + pad]).ravel()
-                self.plotter.renderer.ResetCamera(*bounds)
-                self.plotter.renderer.ResetCameraClippingRange()
-                if render:
-                    self.plotter.render()
-                return
-        self.frame_all(render=render)
+            if float(np.linalg.norm(normal)) <= 1e-9:
+                normal = None
+        if normal is None:
+            camera.set_standard_view(renderer, "front", up, self.surface.bounds.T.ravel())
+        else:
+            direction, view_up = camera.home_direction(normal, up)
+            centre = self.surface.bounds.mean(axis=0)
+            distance = 2.0 * float(self.surface.diagonal)
+            self.plotter.camera_position = [tuple(centre + distance * direction), tuple(centre), tuple(view_up)]
+            # Frame the network with a margin rather than the whole model.
+            camera.frame_bounds(renderer, camera.points_bounds(points, 0.15, 1e-3 * float(self.surface.diagonal)))
+        if render:
+            self.plotter.render()
 
     def render(self) -> None:
         """Draw a frame now."""

@@ -31,14 +31,17 @@ from pyvistaqt import QtInteractor
 
 from quadcore.network import NetworkChange, NetworkError
 from quadcore.session import SessionError, load_session, save_session
-from quadcore.surface import Surface, SurfaceError
+from quadcore.surface import Surface, SurfaceError, file_sha256
 
+from . import camera
 from . import commands as cmd
 from . import scene
 from .autosave import Autosave, default_autosave_path
 from .document import Document
 from .fields import REDO_KEYS, UNDO_KEYS
 from .inspector import Inspector
+from .navigation import Navigation
+from .viewport_input import ViewportInput
 from .viewport import Viewport
 
 __all__ = ["MainWindow", "TOOLS", "DEMO_SESSION", "DEMO_SURFACE"]
@@ -56,68 +59,24 @@ TOOLS = {
                             "click the first corner again to close a triangle. Esc cancels."),
 }
 
-#: A press and release closer than this (in logical pixels) is a click, not an orbit.
-CLICK_SLOP = 4
+def default_up_axis(surface) -> str:
+    """The up axis of a surface the artist has not chosen one for: Y, except the Z-up demo."""
+    global _DEMO_HASH
+    if _DEMO_HASH is None:
+        try:
+            _DEMO_HASH = file_sha256(DEMO_SURFACE)
+        except OSError:
+            _DEMO_HASH = ""
+    return "z" if surface.content_hash and surface.content_hash == _DEMO_HASH else camera.DEFAULT_UP
+
+
+_DEMO_HASH: str | None = None
+
 SURFACE_FILTER = "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.off *.glb *.gltf);;All files (*)"
 SESSION_FILTER = "quadfill sessions (*.json);;All files (*)"
 MESH_FILTER = "Wavefront OBJ (*.obj);;Stanford PLY (*.ply)"
 RECENT_MAX = 8
 PLURAL = {"corner": "corners", "side": "sides", "patch": "patches"}
-
-
-class _ViewportEvents(QObject):
-    """Qt event filter on the interactor: clicks and corner drags.
-
-    Events it does not consume go on to VTK, so orbit, pan and zoom keep
-    working as usual.
-    """
-
-    def __init__(self, window: "MainWindow") -> None:
-        super().__init__(window)
-        self.window = window
-        self.press_pos = None
-        self.dragging = None  # (corner id, start position)
-
-    def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
-        w = self.window
-        t = event.type()
-        if t in (QEvent.KeyPress, QEvent.KeyRelease):
-            # VTK's own key bindings ('w' wireframe, 'e'/'q' exit, 'j'/'t'
-            # style, '3' stereo, ...) would surprise an artist or stop the
-            # viewport; the editor's keys are window shortcuts, which Qt
-            # has already matched before the key reaches this widget.
-            return True
-        try:
-            if t == QEvent.MouseButtonPress and event.button() == Qt.LeftButton:
-                self.press_pos = event.position()
-                if w.tool == "select" and w.doc is not None:
-                    pick = w.pick_at(event.position())
-                    if pick.kind == "corner":
-                        corner = w.doc.network.corner(pick.key)
-                        self.dragging = (pick.key, corner.position.copy())
-                        w.select(("corner", pick.key))
-                        return True  # keep VTK from starting an orbit
-                return False
-            if t == QEvent.MouseMove and self.dragging is not None:
-                w.drag_corner_to(self.dragging[0], event.position())
-                return True
-            if t == QEvent.MouseButtonRelease and event.button() == Qt.LeftButton:
-                if self.dragging is not None:
-                    corner_id, start = self.dragging
-                    self.dragging = None
-                    w.finish_drag(corner_id, start)
-                    return True
-                if self.press_pos is not None:
-                    d = event.position() - self.press_pos
-                    self.press_pos = None
-                    if abs(d.x()) <= CLICK_SLOP and abs(d.y()) <= CLICK_SLOP:
-                        w.click_at(event.position())
-                return False
-        except Exception as error:  # never let an event handler kill the editor
-            self.dragging = None
-            w.report_error(error)
-            return False
-        return False
 
 
 class HintLabel(QLabel):
@@ -165,7 +124,7 @@ class MainWindow(QMainWindow):
                  autosave_path=None, size=(1200, 800)) -> None:
         super().__init__()
         self.setWindowTitle("quadfill")
-        self.resize(*size)
+        self.resize(*size)  # unless the settings remember a size (see _restore_window)
         self.setAcceptDrops(True)
         self.settings = settings if settings is not None else QSettings("quadfill", "quadfill")
         self.autosaver = Autosave(autosave_path if autosave_path is not None else default_autosave_path(),
@@ -183,7 +142,8 @@ class MainWindow(QMainWindow):
                                     point_smoothing=False, polygon_smoothing=False)
         self.setCentralWidget(self.plotter)
         self.viewport = Viewport(self.plotter)
-        self._events = _ViewportEvents(self)
+        self.navigation = Navigation(self.viewport, self.settings, default_up_axis)
+        self._events = ViewportInput(self)
         self.plotter.installEventFilter(self._events)
 
         self.stack = QUndoStack(self)
@@ -210,6 +170,7 @@ class MainWindow(QMainWindow):
 
         self._build_actions()
         self.set_tool("select")
+        self._restore_window()
 
         if session is not None:
             self.open_session(session)
@@ -274,6 +235,12 @@ class MainWindow(QMainWindow):
         self.delete_action.setShortcuts([QKeySequence(QKeySequence.Delete), QKeySequence("Backspace")])
         self.fix_parity_action = self._action("Fix &Parity", self.fix_parity, "Ctrl+P",
                                               "Make every patch's total even with the fewest changes", edit)
+        edit.addSeparator()
+        more = self._action("Add an &Edge", lambda: self.step_selected_count(1), "+",
+                            "One more edge on the selected side (also Ctrl+wheel)", edit)
+        more.setShortcuts([QKeySequence(k) for k in ("+", "Shift++", "=")])
+        self._action("Remove an E&dge", lambda: self.step_selected_count(-1), "-",
+                     "One edge less on the selected side (also Ctrl+wheel)", edit)
         self._action("Cancel", self.cancel_pending, "Esc", None, None)
 
         tools = self.addToolBar("Tools")
@@ -294,7 +261,9 @@ class MainWindow(QMainWindow):
         tools.addAction(self.delete_action)
         tools.addAction(self.fix_parity_action)
         view = bar.addMenu("&View")
-        self._action("&Frame All", self.frame_all, "F", "Fit the surface in the view", view, tools)
+        self.navigation.build_menu(view, self._action)
+        self.navigation.selection_points = self.selection_points
+        tools.addAction(self.navigation.frame_all_action)
 
     def _guard(self, slot) -> None:
         """Run an action's slot; a failure becomes a message, not a crash."""
@@ -321,7 +290,22 @@ class MainWindow(QMainWindow):
 
     def frame_all(self) -> None:
         """Fit the surface in view."""
-        self.viewport.frame_all()
+        self.navigation.frame_all()
+
+    def selection_points(self) -> np.ndarray | None:
+        """Points of the selected corner, side or patch (all corners if nothing is selected)."""
+        if self.doc is None:
+            return None
+        net = self.doc.network
+        if self.selection is None or not self.doc.exists(self.selection):
+            return np.array([c.position for c in net.corners.values()]).reshape(-1, 3)
+        kind, key = self.selection
+        if kind == "corner":
+            return net.corner(key).position[None]
+        if kind == "side":
+            return net.side(key).curve
+        mesh = net.patch_mesh(key)
+        return mesh.points if mesh is not None else scene.patch_outline(net, key)
 
     # ---------------------------------------------------------- documents
     def set_document(self, doc: Document | None, mesh=None) -> None:
@@ -341,7 +325,8 @@ class MainWindow(QMainWindow):
             self.viewport.set_surface(doc.surface, mesh)
             self._unsubscribe = doc.network.subscribe(self._on_change)
             self._redraw_all()
-            scene.home_view(self.viewport, doc.network, render=True)
+            self.navigation.surface_opened(doc.surface)
+            self.navigation.home(doc.network)
         self.inspector.show_selection(doc, None)
         self._update_title()
 
@@ -584,10 +569,21 @@ class MainWindow(QMainWindow):
             return self.save()
         return answer == QMessageBox.Discard
 
+    def _restore_window(self) -> None:
+        """Size, position, maximised state and dock layout as the artist last left them."""
+        geometry = self.settings.value("window/geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        state = self.settings.value("window/state")
+        if state is not None:
+            self.restoreState(state)
+
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
         if not self._maybe_keep_changes():
             event.ignore()
             return
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        self.settings.setValue("window/state", self.saveState())
         self.autosaver.remove()
         if self._unsubscribe is not None:
             self._unsubscribe()
@@ -761,6 +757,27 @@ class MainWindow(QMainWindow):
         # The change listener renders synchronously, so the frame for this
         # step is on screen before the spinbox's auto-repeat fires again.
         self.run(cmd.SetCount(self.doc, side_id, count))
+        self.last_update_ms = (time.perf_counter() - start) * 1000.0
+
+    def selected_side(self) -> int | None:
+        """The selected side's model id, if a side is selected."""
+        if self.doc is not None and self.selection is not None and self.selection[0] == "side" \
+                and self.doc.exists(self.selection):
+            return self.selection[1]
+        return None
+
+    def step_selected_count(self, step: int) -> None:
+        """Add (+1) or remove (-1) an edge on the selected side: one undoable step each time."""
+        side = self.selected_side()
+        if side is None:
+            self.statusBar().showMessage("Select a side first: +/− and Ctrl+wheel step its edge count", 4000)
+            return
+        count = self.doc.network.side(side).count + step
+        if count < 1:
+            self.statusBar().showMessage("A side needs at least 1 edge", 3000)
+            return
+        start = time.perf_counter()
+        self.run(cmd.SetCount(self.doc, side, count, merge=False))
         self.last_update_ms = (time.perf_counter() - start) * 1000.0
 
     def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:

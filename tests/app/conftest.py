@@ -66,7 +66,7 @@ def make_window(qtbot, tmp_path, dialogs):
 
     made = []
 
-    def make(surface=None, session=None, autosave=None):
+    def make(surface=None, session=None, autosave=None, camera=FRONT_CAMERA):
         settings = QSettings(str(tmp_path / "settings.ini"), QSettings.IniFormat)
         w = MainWindow(surface=surface, session=session, settings=settings,
                        autosave_path=autosave or (tmp_path / "autosave.json"), size=WINDOW_SIZE)
@@ -76,8 +76,9 @@ def make_window(qtbot, tmp_path, dialogs):
         # Window shortcuts (Ctrl+Z, tool keys) only fire in the active window.
         w.activateWindow()
         qtbot.waitUntil(w.isActiveWindow, timeout=3000)
-        w.plotter.camera_position = FRONT_CAMERA
-        w.plotter.render()
+        if camera is not None:  # None: the camera the editor chose itself
+            w.plotter.camera_position = camera
+            w.plotter.render()
         made.append(w)
         return w
 

@@ -475,7 +475,7 @@ def test_long_load_keeps_the_window_responsive(qtbot, window, monkeypatch):
 def test_vtk_key_bindings_do_not_reach_the_viewport(qtbot, window):
     make_rect_by_clicks(qtbot, window)
     before = grab(window)
-    for key in (Qt.Key_W, Qt.Key_3, Qt.Key_J, Qt.Key_E, Qt.Key_Q):
+    for key in (Qt.Key_W, Qt.Key_J, Qt.Key_E, Qt.Key_Q, Qt.Key_T, Qt.Key_U):  # ('3' is the right view)
         qtbot.keyClick(window.plotter, key)
     assert window.plotter.isVisible()
     import pyvista as pv
