@@ -2,12 +2,15 @@
 
 Usage::
 
-    quadfill [SURFACE] [--session FILE]      open the editor (the demo session by default)
-    quadfill render SESSION -o shot.png [--size WxH]
-    quadfill export SESSION -o mesh.obj      (or .ply)
+    quadfill [SURFACE] [--session FILE] [--verbose]      open the editor (the demo session by default)
+    quadfill render SESSION -o shot.png [--size WxH] [--up y|z]
+    quadfill export SESSION -o mesh.obj [--strict]      (or .ply)
 
 Bad input never produces a traceback: a one-line error on stderr and exit
-status 2 (usage) or 1 (a file that cannot be used).
+status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
+``warning:`` line per patch with a problem (left out because it cannot be
+filled, or exported with folded quads); with ``--strict`` it then writes
+nothing and exits with status 3.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main", "render_session", "export_session"]
+__all__ = ["main", "render_session", "export_session", "ProblemsFound", "EXIT_PROBLEMS"]
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -30,7 +33,19 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def render_session(session, output, size=(1280, 800)) -> None:
+#: Exit status of ``export --strict`` when the network has problems.
+EXIT_PROBLEMS = 3
+
+
+class ProblemsFound(Exception):
+    """``export --strict`` refused a network with problems (the lines say which)."""
+
+    def __init__(self, lines: list[str]) -> None:
+        super().__init__(f"{len(lines)} patch(es) with problems; nothing written (--strict)")
+        self.lines = lines
+
+
+def render_session(session, output, size=(1280, 800), up: str = "y") -> None:
     """Render a session to a PNG exactly as the editor draws it.
 
     Uses an off-screen ``pyvista.Plotter`` (EGL or an X server, whichever
@@ -44,6 +59,8 @@ def render_session(session, output, size=(1280, 800)) -> None:
         PNG to write.
     size : (int, int)
         Image width and height in pixels.
+    up : {"y", "z"}
+        The axis kept up by the default camera.
     """
     import pyvista as pv
     from quadcore.session import load_session
@@ -57,19 +74,35 @@ def render_session(session, output, size=(1280, 800)) -> None:
         viewport = Viewport(plotter)
         viewport.set_surface(network.surface)
         scene.draw_network(viewport, network)
-        scene.home_view(viewport, network)
+        scene.home_view(viewport, network, up=up)
         plotter.screenshot(str(output))
     finally:
         plotter.close()
 
 
-def export_session(session, output) -> int:
-    """Write a session's welded quad mesh (OBJ or PLY by suffix); returns the face count."""
+def export_session(session, output, *, strict: bool = False, warn=None) -> int:
+    """Write a session's welded quad mesh (OBJ or PLY by suffix); returns the face count.
+
+    Parameters
+    ----------
+    strict : bool
+        Refuse (:class:`ProblemsFound`, nothing written) if any patch has a problem.
+    warn : callable(str), optional
+        Called with one line per patch with a problem, before anything is written.
+    """
     from quadcore.session import load_session
+
+    from .document import problem_lines
 
     if Path(output).suffix.lower() not in (".obj", ".ply"):
         raise ValueError(f"the output must end in .obj or .ply, got {str(output)!r}")
     network = load_session(session)
+    lines = problem_lines(network)
+    for line in lines:
+        if warn is not None:
+            warn(line)
+    if strict and lines:
+        raise ProblemsFound(lines)
     mesh = network.welded_mesh()
     if mesh.n_faces == 0:
         raise ValueError("the session has no filled patch, so there is no quad mesh to export")
@@ -84,20 +117,27 @@ def _headless(argv: list[str]) -> int:
     render.add_argument("session", type=Path)
     render.add_argument("-o", "--output", type=Path, required=True)
     render.add_argument("--size", type=_size, default=(1280, 800), help="WxH, default 1280x800")
+    render.add_argument("--up", choices=("y", "z"), default="y", help="the axis kept up (default y)")
     export = sub.add_parser("export", help="export a session's quad mesh as OBJ or PLY")
     export.add_argument("session", type=Path)
     export.add_argument("-o", "--output", type=Path, required=True)
+    export.add_argument("--strict", action="store_true",
+                        help=f"write nothing and exit with status {EXIT_PROBLEMS} if any patch has a problem")
     args = parser.parse_args(argv)
     from quadcore.session import SessionError
     from quadcore.surface import SurfaceError
 
     try:
         if args.command == "render":
-            render_session(args.session, args.output, args.size)
+            render_session(args.session, args.output, args.size, args.up)
             print(f"wrote {args.output}")
         else:
-            n = export_session(args.session, args.output)
+            n = export_session(args.session, args.output, strict=args.strict,
+                               warn=lambda line: print(f"quadfill: warning: {line}", file=sys.stderr))
             print(f"wrote {args.output} ({n} quads)")
+    except ProblemsFound as error:
+        print(f"quadfill: error: {error}", file=sys.stderr)
+        return EXIT_PROBLEMS
     except (SessionError, SurfaceError, OSError, ValueError) as error:
         print(f"quadfill: error: {error}", file=sys.stderr)
         return 1
@@ -112,7 +152,13 @@ def _editor(argv: list[str]) -> int:
     parser.add_argument("surface", nargs="?", type=Path,
                         help="a triangle mesh to open with an empty network (a .json opens as a session)")
     parser.add_argument("--session", type=Path, help="a session file to open")
+    parser.add_argument("--verbose", action="store_true",
+                        help="also print diagnostics (VTK's warnings among them) to the terminal; "
+                             "they always go to the log file")
     args = parser.parse_args(argv)
+    from .logs import setup_logging
+
+    setup_logging(verbose=args.verbose)
 
     from PySide6.QtWidgets import QApplication
 

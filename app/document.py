@@ -21,7 +21,8 @@ from pathlib import Path
 from quadcore.network import NetworkError, PatchNetwork
 from quadcore.surface import Surface
 
-__all__ = ["Document", "Figures", "SideRecord", "PatchRecord", "irregular_marks", "NetworkError"]
+__all__ = ["Document", "Figures", "SideRecord", "PatchRecord", "irregular_marks", "plural", "problem_lines",
+           "NetworkError"]
 
 
 @dataclass(frozen=True)
@@ -34,11 +35,21 @@ class Figures:
     quads: int
     irregular: int
     odd: int
+    #: Filled patches whose quads are not usable as they are (folded, over a hole).
+    problems: int = 0
 
     def text(self) -> str:
         """One line for the status bar."""
-        return (f"{self.patches} patches · {self.quads} quads · "
+        text = (f"{plural(self.patches, 'patch', 'patches')} · {plural(self.quads, 'quad')} · "
                 f"{self.irregular} irregular · {self.odd} odd")
+        if self.problems:
+            text += f" · {plural(self.problems, 'problem')}"
+        return text
+
+
+def plural(n: int, one: str, many: str | None = None) -> str:
+    """``"1 patch"``, ``"2 patches"``."""
+    return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
 @dataclass(frozen=True)
@@ -149,8 +160,9 @@ class Document:
             if mesh is not None:
                 quads += mesh.n_faces
                 irregular += len(irregular_marks(mesh))
+        problems = sum(1 for p in net.problems() if net.patch_mesh(p) is not None)
         return Figures(len(net.corners), len(net.sides), len(net.patches), quads, irregular,
-                       len(net.odd_patches()))
+                       len(net.odd_patches()), problems)
 
 
 def irregular_marks(mesh) -> list[tuple[int, int]]:
@@ -174,3 +186,22 @@ def irregular_marks(mesh) -> list[tuple[int, int]]:
         marks.append((int(v.vertex), valence))
     return marks
 
+
+
+def problem_lines(net, name=None) -> list[str]:
+    """One line per patch with a problem, saying what an export of the network would get.
+
+    Parameters
+    ----------
+    net : quadcore.network.PatchNetwork
+    name : callable(patch id) -> str, optional
+        How to call a patch (the editor shows handles); ``"patch <id>"`` by default.
+    """
+    name = name or (lambda p: f"patch {p}")
+    lines = []
+    for p, reason in sorted(net.problems().items()):
+        if net.patch_mesh(p) is None:
+            lines.append(f"{name(p)} is left out (it cannot be filled): {reason}")
+        else:
+            lines.append(f"{name(p)}: {reason}")
+    return lines

@@ -17,7 +17,7 @@ from PySide6.QtCore import QSize, Qt
 from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QComboBox, QFormLayout, QGroupBox, QLabel, QPushButton, QVBoxLayout, QWidget
 
-from .document import Document, irregular_marks
+from .document import Document, irregular_marks, plural
 from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox
 from .pattern_icons import ICON_SIZE, layout_icon
 
@@ -216,15 +216,14 @@ class Inspector(QWidget):
         if self.doc is None:
             return ("No surface open. Open one with File ▸ Open Surface (Ctrl+O), "
                     "or drop a mesh file on the window.")
-        lines = []
         loops = self.doc.surface.n_boundary_loops
         if loops:
-            lines.append(f"The surface has {loops} open boundar{'y' if loops == 1 else 'ies'} "
-                         "(holes or rims): patches must not cover them.")
-        return "\n".join(lines)
+            return (f"The surface has {plural(loops, 'open boundary', 'open boundaries')} "
+                    "(holes or rims): keep patches off them.")
+        return ""
 
     def _show_nothing(self) -> None:
-        self.title.setText("Nothing selected")
+        self.title.setText("Nothing selected" if self.doc is not None else "No surface open")
         self.info.setText(self._hint())
         self._set_count_rows([])
         self._hide_pattern()

@@ -12,7 +12,8 @@ import numpy as np
 from .document import irregular_marks
 from .viewport import Viewport
 
-__all__ = ["home_view", "draw_patch", "draw_side", "draw_corners", "draw_network", "side_state", "patch_outline"]
+__all__ = ["home_view", "draw_patch", "draw_side", "draw_corners", "draw_network", "draw_labels", "side_state",
+           "patch_outline", "count_labels", "side_midpoint"]
 
 
 def patch_outline(net, patch_id: int) -> np.ndarray:
@@ -22,30 +23,75 @@ def patch_outline(net, patch_id: int) -> np.ndarray:
                       for s, f in zip(patch.sides, patch.forward)])
 
 
-def side_state(net, side_id: int, selection=None) -> str:
-    """``"selected"``, ``"odd"`` (a patch on it cannot be filled) or ``""``."""
+def side_state(net, side_id: int, selection=None, highlight=None) -> str:
+    """How a side is drawn, most important first.
+
+    ``"highlight"`` (its count field is hovered or focused), ``"selected"``,
+    ``"odd"`` (a patch on it cannot be filled), ``"problem"`` (a patch on it
+    has quads that are not usable as they are: folded, or over a hole) or
+    ``""``.
+    """
+    if highlight == side_id:
+        return "highlight"
     if selection == ("side", side_id):
         return "selected"
-    if any(net.patch_mesh(p) is None for p in net.side_patches(side_id)):
+    patches = net.side_patches(side_id)
+    if any(net.patch_mesh(p) is None for p in patches):
         return "odd"
+    if any(net.problem(p) for p in patches):
+        return "problem"
     return ""
 
 
-def draw_side(viewport: Viewport, net, side_id: int, selection=None) -> None:
+def draw_side(viewport: Viewport, net, side_id: int, selection=None, highlight=None) -> None:
     """Draw one side in its current state."""
-    viewport.set_side(side_id, net.side(side_id).curve, side_state(net, side_id, selection), render=False)
+    viewport.set_side(side_id, net.side(side_id).curve, side_state(net, side_id, selection, highlight),
+                      render=False)
 
 
 def draw_patch(viewport: Viewport, net, patch_id: int, selection=None) -> None:
-    """Draw one patch: its quads and irregular vertices, or a warning fill."""
+    """Draw one patch: its quads, irregular vertices and folded quads, or a warning fill."""
     mesh = net.patch_mesh(patch_id)
     if mesh is None:
         viewport.set_patch(patch_id, None, None, state="odd", outline=patch_outline(net, patch_id),
                            render=False)
         return
-    state = "selected" if selection == ("patch", patch_id) else ""
+    state = ("selected" if selection == ("patch", patch_id)
+             else "problem" if net.problem(patch_id) else "")
     viewport.set_patch(patch_id, mesh.points, mesh.faces, irregular_marks(mesh), state=state,
-                       render=False)
+                       folded=mesh.folded_faces, render=False)
+
+
+def side_midpoint(curve: np.ndarray) -> np.ndarray:
+    """The point halfway along a polyline, by length."""
+    curve = np.asarray(curve, dtype=float)
+    if len(curve) < 2:
+        return curve[0]
+    lengths = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(lengths)])
+    half = 0.5 * along[-1]
+    i = min(int(np.searchsorted(along, half, side="right")) - 1, len(lengths) - 1)
+    t = (half - along[i]) / lengths[i] if lengths[i] > 0 else 0.0
+    return curve[i] + t * (curve[i + 1] - curve[i])
+
+
+def count_labels(net, selection) -> list[tuple[np.ndarray, str]]:
+    """The edge count of every side of the selected patch (or of the selected side), at its middle."""
+    if selection is None:
+        return []
+    kind, key = selection
+    if kind == "patch" and key in net.patches:
+        sides = net.patch(key).sides
+    elif kind == "side" and key in net.sides:
+        sides = (key,)
+    else:
+        return []
+    return [(side_midpoint(net.side(s).curve), str(net.side(s).count)) for s in sides]
+
+
+def draw_labels(viewport: Viewport, net, selection=None) -> None:
+    """Show the selection's count labels (see :func:`count_labels`)."""
+    viewport.set_labels(count_labels(net, selection), render=False)
 
 
 def draw_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
@@ -56,14 +102,15 @@ def draw_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
     viewport.set_corners({c: k.position for c, k in net.corners.items()}, states, render=False)
 
 
-def draw_network(viewport: Viewport, net, selection=None, pending=()) -> None:
+def draw_network(viewport: Viewport, net, selection=None, pending=(), highlight=None) -> None:
     """Draw every element of the network (after :meth:`Viewport.set_surface`)."""
     viewport.clear_network()
     for p in net.patches:
         draw_patch(viewport, net, p, selection)
     for s in net.sides:
-        draw_side(viewport, net, s, selection)
+        draw_side(viewport, net, s, selection, highlight)
     draw_corners(viewport, net, selection, pending)
+    draw_labels(viewport, net, selection)
 
 
 def home_view(viewport: Viewport, net, *, up: str = "y", render: bool = False) -> None:

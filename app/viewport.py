@@ -56,10 +56,17 @@ STYLE = {
     "side": (0.15, 0.25, 0.65),
     "side_selected": (1.0, 0.85, 0.1),
     "side_odd": (0.9, 0.1, 0.1),
+    "side_highlight": (0.25, 0.95, 1.0),
+    "label_text": (1.0, 1.0, 1.0),
+    "label_background": (0.08, 0.10, 0.16),
+    "label_size": 15,
     "corner": (0.95, 0.95, 0.95),
     "corner_selected": (1.0, 0.85, 0.1),
     "corner_pending": (0.2, 0.85, 0.3),
     "odd_patch_fill": (0.95, 0.35, 0.30),
+    "side_problem": (0.92, 0.15, 0.80),
+    "quad_face_problem": (0.86, 0.62, 0.86),
+    "folded_face": (0.95, 0.10, 0.75),
     "corner_size": 13.0,
     "irregular_size": 10.0,
     "side_width": 4.0,
@@ -127,6 +134,8 @@ class Viewport:
         self._side_actors: dict[Hashable, object] = {}
         self._patch_actors: dict[Hashable, list] = {}
         self._patch_of_actor: dict[int, Hashable] = {}
+        self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
+        self._message_actor = None
         self.pick_tolerance_px = 9.0
         try:
             plotter.disable_anti_aliasing()
@@ -183,7 +192,8 @@ class Viewport:
 
     # ------------------------------------------------------------- network
     def clear_network(self) -> None:
-        """Remove every corner, side and patch actor."""
+        """Remove every corner, side, patch and label actor."""
+        self.set_labels([], render=False)
         for key in list(self._side_actors):
             self.remove_side(key, render=False)
         for key in list(self._patch_actors):
@@ -329,12 +339,12 @@ class Viewport:
             Side id.
         points : array_like of shape (n, 3)
             The side's curve on the surface, corner to corner.
-        state : {"", "selected", "odd"}
+        state : {"", "selected", "highlight", "odd", "problem"}
             How to colour it.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         color = STYLE["side_" + state] if state else STYLE["side"]
-        width = STYLE["side_width"] * (1.6 if state == "selected" else 1.0)
+        width = STYLE["side_width"] * (1.6 if state in ("selected", "highlight") else 1.0)
         slot = self._side_actors.setdefault(key, {})
         previous = self._sides.get(key)
         if previous is not None and "line" in slot and previous.shape == points.shape \
@@ -367,7 +377,8 @@ class Viewport:
 
     def set_patch(self, key, points: np.ndarray | None, faces: np.ndarray | None,
                   irregular: Sequence[tuple[int, int]] = (), *, state: str = "",
-                  outline: np.ndarray | None = None, render: bool = True) -> None:
+                  outline: np.ndarray | None = None, folded: Sequence[int] = (),
+                  render: bool = True) -> None:
         """Draw (or redraw) one patch.
 
         Parameters
@@ -381,18 +392,23 @@ class Viewport:
             Quads, indices into ``points``.
         irregular : sequence of (vertex index, valence)
             Irregular vertices to mark, coloured by valence.
-        state : {"", "selected", "odd"}
+        state : {"", "selected", "problem", "odd"}
             ``"odd"`` draws ``outline`` (the patch's boundary points) as a
-            warning-coloured polygon fan instead of quads.
+            warning-coloured polygon fan instead of quads; ``"problem"``
+            (quads that are not usable as they are) tints the quads.
         outline : array_like of shape (n, 3), optional
             Boundary loop, used for odd patches.
+        folded : sequence of int
+            Faces that fold over or flip against the surface, drawn over
+            the quads in the problem colour.
         """
         slot = self._patch_actors.setdefault(key, {})
         if points is not None and faces is not None and len(faces):
             self._drop(slot, "odd")
             pts = self._lifted_quads(points, faces)
             mesh = pv.PolyData(pts, _faces_to_cells(faces))
-            color = STYLE["quad_face_selected"] if state == "selected" else STYLE["quad_face"]
+            color = {"selected": STYLE["quad_face_selected"],
+                     "problem": STYLE["quad_face_problem"]}.get(state, STYLE["quad_face"])
             self._show(slot, "quads", mesh, dict(
                 color=color, show_edges=True, edge_color=STYLE["quad_edge"],
                 line_width=STYLE["edge_width"], name=f"patch-{key}", pickable=True,
@@ -414,9 +430,21 @@ class Viewport:
                 # between the regular grid and a pattern with irregular
                 # vertices, and re-adding an actor costs far more than this.
                 slot["irregular"].SetVisibility(False)
+            folded = np.asarray(folded, dtype=np.int64)
+            if len(folded):
+                # Over the quads (lifted a little more), so a fold shows from either side.
+                over = pts + 0.5 * self._lift_dir(pts)
+                self._show(slot, "folded", pv.PolyData(over, _faces_to_cells(np.asarray(faces)[folded])), dict(
+                    color=STYLE["folded_face"], show_edges=True, edge_color=STYLE["quad_edge"],
+                    line_width=STYLE["edge_width"], name=f"folded-{key}", pickable=False,
+                    ambient=0.5, diffuse=0.6))
+                slot["folded"].SetVisibility(True)
+            elif "folded" in slot:
+                slot["folded"].SetVisibility(False)
         else:
             self._drop(slot, "quads")
             self._drop(slot, "irregular")
+            self._drop(slot, "folded")
             if outline is not None and len(outline) >= 3:
                 fill = self._odd_fill(np.asarray(outline, dtype=float))
                 self._show(slot, "odd", fill, dict(
@@ -435,6 +463,81 @@ class Viewport:
             self._drop(slot, name)
         if render:
             self.plotter.render()
+
+    # -------------------------------------------------------------- labels
+    def set_labels(self, labels: Sequence[tuple[np.ndarray, str]], *, render: bool = True) -> None:
+        """Show these texts at these surface points (lifted off it); nothing else.
+
+        Text actors are kept and reused: a count step changes a label's text
+        only, and the labels of a newly selected patch take the old ones'
+        places.
+
+        Parameters
+        ----------
+        labels : sequence of (point (3,), text)
+        """
+        import vtkmodules.vtkRenderingCore as rc
+
+        while len(self._label_actors) < len(labels):
+            actor = rc.vtkTextActor()
+            prop = actor.GetTextProperty()
+            prop.SetFontSize(STYLE["label_size"])
+            prop.BoldOn()
+            prop.SetColor(*STYLE["label_text"])
+            prop.SetBackgroundColor(*STYLE["label_background"])
+            prop.SetBackgroundOpacity(0.8)
+            prop.SetFrame(True)
+            prop.SetFrameColor(*STYLE["side_selected"])
+            prop.SetJustificationToCentered()
+            prop.SetVerticalJustificationToCentered()
+            actor.GetPositionCoordinate().SetCoordinateSystemToWorld()
+            actor.SetPickable(False)
+            self.plotter.renderer.AddActor(actor)  # a 2D actor: drawn in the overlay
+            self._label_actors.append(actor)
+        for actor, (point, text) in zip(self._label_actors, labels):
+            lifted = self._lifted(np.asarray(point, dtype=float))[0]
+            lifted = lifted + 2.0 * self._lift_dir(lifted[None])[0]
+            actor.GetPositionCoordinate().SetValue(*map(float, lifted))
+            actor.SetInput(str(text))
+            actor.SetVisibility(True)
+        for actor in self._label_actors[len(labels):]:
+            actor.SetVisibility(False)
+        if render:
+            self.plotter.render()
+
+    def set_message(self, text: str | None, *, render: bool = True) -> None:
+        """A line or two of text in the middle of the view (``None``: none)."""
+        import vtkmodules.vtkRenderingCore as rc
+
+        if self._message_actor is None:
+            if text is None:
+                return
+            actor = rc.vtkTextActor()
+            prop = actor.GetTextProperty()
+            prop.SetFontSize(20)
+            prop.SetColor(0.85, 0.87, 0.9)
+            prop.SetJustificationToCentered()
+            prop.SetVerticalJustificationToCentered()
+            actor.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+            actor.GetPositionCoordinate().SetValue(0.5, 0.5)
+            self.plotter.renderer.AddActor(actor)
+            self._message_actor = actor
+        self._message_actor.SetInput(text or "")
+        self._message_actor.SetVisibility(text is not None)
+        if render:
+            self.plotter.render()
+
+    @property
+    def message(self) -> str | None:
+        """The text :meth:`set_message` shows, if any."""
+        actor = self._message_actor
+        return actor.GetInput() if actor is not None and actor.GetVisibility() else None
+
+    @property
+    def shown_labels(self) -> list[tuple[np.ndarray, str]]:
+        """The labels shown now: (world position, text)."""
+        return [(np.array(a.GetPositionCoordinate().GetValue()), a.GetInput())
+                for a in self._label_actors if a.GetVisibility()]
 
     # -------------------------------------------------------------- camera
     def frame_all(self, *, render: bool = True) -> None:

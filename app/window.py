@@ -9,6 +9,7 @@ shown in the status bar, every file error in a dialog.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from pathlib import Path
@@ -37,9 +38,10 @@ from . import camera
 from . import commands as cmd
 from . import scene
 from .autosave import Autosave, default_autosave_path
-from .document import Document
+from .document import Document, plural, problem_lines
 from .fields import REDO_KEYS, UNDO_KEYS
 from .inspector import Inspector
+from .logs import LOGGER_NAME
 from .navigation import Navigation
 from .viewport_input import ViewportInput
 from .viewport import Viewport
@@ -76,6 +78,7 @@ SURFACE_FILTER = "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.off *.glb *.gltf);;All
 SESSION_FILTER = "quadfill sessions (*.json);;All files (*)"
 MESH_FILTER = "Wavefront OBJ (*.obj);;Stanford PLY (*.ply)"
 RECENT_MAX = 8
+NO_SURFACE_HINT = "No surface open: File ▸ Open Surface (Ctrl+O), or drop a mesh file on the window."
 PLURAL = {"corner": "corners", "side": "sides", "patch": "patches"}
 
 
@@ -151,7 +154,8 @@ class MainWindow(QMainWindow):
         self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
         self.stack.indexChanged.connect(lambda *_: self._autosave_soon())
 
-        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity)
+        self.highlighted_side: int | None = None  # its count field is hovered or focused
+        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity, self.highlight_side)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
         # Scroll down, never sideways: labels wrap and fields shrink instead.
@@ -160,7 +164,8 @@ class MainWindow(QMainWindow):
         dock = QDockWidget("Inspector", self)
         dock.setObjectName("inspectorDock")
         dock.setWidget(scroll)
-        dock.setMinimumWidth(280)
+        # Wide enough for the longest alternative's text beside its picture.
+        dock.setMinimumWidth(max(280, self.inspector.preferred_width()))
         self.addDockWidget(Qt.RightDockWidgetArea, dock)
 
         self.hint_label = HintLabel("")
@@ -176,6 +181,10 @@ class MainWindow(QMainWindow):
             self.open_session(session)
         elif surface is not None:
             self.open_surface(surface)
+        if self.doc is None:
+            self.inspector.show_selection(None, None)  # says how to open a surface
+        self._show_empty_state()
+        self._update_hint()
         self._update_title()
 
     # ----------------------------------------------------------- actions
@@ -280,13 +289,27 @@ class MainWindow(QMainWindow):
         self.tool = name
         self.tool_actions[name].setChecked(True)
         self.cancel_pending()
-        self.hint_label.setText(TOOLS[name][2])
+        self._update_hint()
 
     def cancel_pending(self) -> None:
-        """Forget the corners the patch tool has collected."""
+        """Forget the corners the patch tool has collected (Esc)."""
         if self.pending:
             self.pending = []
             self._redraw_corners()
+            self.viewport.render()
+        self._update_hint()
+
+    def _update_hint(self) -> None:
+        """The status bar's prompt for what to do next, true to the tool's state."""
+        if self.doc is None:
+            self.hint_label.setText(NO_SURFACE_HINT)
+        elif self.tool == "patch" and self.pending:
+            n = len(self.pending)
+            self.hint_label.setText(f"Patch: {plural(n, 'corner')} so far; "
+                                    + ("click the first corner to close a triangle, or a 4th corner"
+                                       if n == 3 else "click the next corner") + ". Esc cancels.")
+        else:
+            self.hint_label.setText(TOOLS[self.tool][2])
 
     def frame_all(self) -> None:
         """Fit the surface in view."""
@@ -319,6 +342,7 @@ class MainWindow(QMainWindow):
             self._unsubscribe = None
         self.doc = doc
         self.selection = None
+        self.highlighted_side = None
         self.pending = []
         self.stack.clear()
         if doc is not None:
@@ -327,8 +351,21 @@ class MainWindow(QMainWindow):
             self._redraw_all()
             self.navigation.surface_opened(doc.surface)
             self.navigation.home(doc.network)
+            loops = doc.surface.n_boundary_loops
+            if loops:
+                self.statusBar().showMessage(
+                    f"This surface has {plural(loops, 'open boundary', 'open boundaries')} (holes or rims): "
+                    "keep patches off them.", 10000)
+        self._show_empty_state()
         self.inspector.show_selection(doc, None)
+        self._update_hint()
         self._update_title()
+
+    def _show_empty_state(self) -> None:
+        """With no surface, the viewport itself says how to open one."""
+        self.viewport.set_message(None if self.doc is not None else
+                                  "Open a surface to start:\nFile ▸ Open Surface (Ctrl+O),\n"
+                                  "or drop a mesh file here.")
 
     def _load_with_progress(self, what: str, work):
         """Run ``work()`` in a worker thread while the window keeps painting.
@@ -477,6 +514,9 @@ class MainWindow(QMainWindow):
         """Write the welded quad mesh (OBJ or PLY by suffix); errors go to a dialog."""
         if self.doc is None:
             return False
+        if not self._export_anyway():
+            self.statusBar().showMessage("Export cancelled: nothing written", 4000)
+            return False
         try:
             mesh = self.doc.network.welded_mesh()
             if mesh.n_faces == 0:
@@ -487,6 +527,18 @@ class MainWindow(QMainWindow):
             return False
         self.statusBar().showMessage(f"Exported {mesh.n_faces} quads to {path}", 4000)
         return True
+
+    def _export_anyway(self) -> bool:
+        """If the network has problems, list them and ask before writing (True: go on)."""
+        lines = problem_lines(self.doc.network, lambda p: f"patch {self.doc.handle('patch', p)}")
+        if not lines:
+            return True
+        shown = lines[:8] + ([f"… and {len(lines) - 8} more"] if len(lines) > 8 else [])
+        answer = QMessageBox.warning(
+            self, "Export a mesh with problems?",
+            "The quad mesh is not clean:\n\n" + "\n".join(f"• {line}" for line in shown)
+            + "\n\nExport it anyway?", QMessageBox.Save | QMessageBox.Cancel, QMessageBox.Cancel)
+        return answer == QMessageBox.Save
 
     def _suggest_dir(self) -> Path:
         if self.doc is not None and self.doc.session_path is not None:
@@ -642,9 +694,8 @@ class MainWindow(QMainWindow):
         if isinstance(error, (NetworkError, ValueError)):
             self.statusBar().showMessage(f"Not done: {error}", 8000)
         else:
-            import traceback
-
-            traceback.print_exc()
+            # To the log (app.logs), with the traceback, for a bug report.
+            logging.getLogger(LOGGER_NAME).error("internal error", exc_info=error)
             self.statusBar().showMessage(f"Internal error ({type(error).__name__}): {error}", 10000)
 
     # ----------------------------------------------------------- picking
@@ -703,13 +754,11 @@ class MainWindow(QMainWindow):
         if len(self.pending) == 4:
             self._make_patch()
         else:
-            self.hint_label.setText(f"Patch: {len(self.pending)} corner(s); "
-                                    + ("click the first corner to close a triangle, or a 4th corner"
-                                       if len(self.pending) == 3 else "click the next corner"))
+            self._update_hint()
 
     def _make_patch(self) -> None:
         corners, self.pending = self.pending, []
-        self.hint_label.setText(TOOLS["patch"][2])
+        self._update_hint()
         command = self.run(cmd.MakePatch(self.doc, corners))
         self._redraw_corners()
         if command is not None:
@@ -831,6 +880,7 @@ class MainWindow(QMainWindow):
             self.inspector.show_selection(self.doc, None)
         if self.pending and self.doc is not None:
             self.pending = [c for c in self.pending if c in self.doc.network.corners]
+            self._update_hint()
         self._update_title()
 
     # ----------------------------------------------------------- drawing
@@ -860,17 +910,28 @@ class MainWindow(QMainWindow):
                 self._draw_side(s)
         if change.corners_added or change.corners_removed or change.corners_moved:
             self._redraw_corners()
+        scene.draw_labels(vp, net, self.selection)
         self._update_status()
         self.inspector.refresh()
         vp.render()
 
+    def highlight_side(self, side_id: int | None) -> None:
+        """Show which side a count field stands for (the inspector calls this on hover and focus)."""
+        old, self.highlighted_side = self.highlighted_side, side_id
+        if old == side_id or self.doc is None:
+            return
+        for s in (old, side_id):
+            if s is not None and s in self.doc.network.sides:
+                self._draw_side(s)
+        self.viewport.render()
+
     def _redraw_all(self) -> None:
-        scene.draw_network(self.viewport, self.doc.network, self.selection, self.pending)
+        scene.draw_network(self.viewport, self.doc.network, self.selection, self.pending, self.highlighted_side)
         self._update_status()
         self.viewport.render()
 
     def _draw_side(self, side_id: int) -> None:
-        scene.draw_side(self.viewport, self.doc.network, side_id, self.selection)
+        scene.draw_side(self.viewport, self.doc.network, side_id, self.selection, self.highlighted_side)
 
     def _draw_patch(self, patch_id: int) -> None:
         scene.draw_patch(self.viewport, self.doc.network, patch_id, self.selection)
@@ -892,6 +953,7 @@ class MainWindow(QMainWindow):
             elif kind == "patch" and key in net.patches:
                 self._draw_patch(key)
         self._redraw_corners()
+        scene.draw_labels(self.viewport, net, new)
 
     def _update_status(self) -> None:
         if self.doc is None:

@@ -34,14 +34,15 @@ def demo_files(tmp_path):
 def dialogs(monkeypatch):
     """Record message boxes instead of showing them (they would block the test).
 
-    ``dialogs.answers`` is a list of buttons that ``question`` returns in
-    turn (Discard when empty).
+    ``dialogs.answers`` is a list of buttons that ``question`` and ``warning``
+    return in turn (Discard, and Cancel for a warning, when empty).
     """
 
     class Recorder:
         def __init__(self):
             self.critical = []
             self.questions = []
+            self.warnings = []
             self.answers = []
 
     rec = Recorder()
@@ -54,7 +55,12 @@ def dialogs(monkeypatch):
         rec.questions.append((title, text))
         return rec.answers.pop(0) if rec.answers else QMessageBox.Discard
 
+    def warning(parent, title, text, *args, **kwargs):
+        rec.warnings.append((title, text))
+        return rec.answers.pop(0) if rec.answers else QMessageBox.Cancel
+
     monkeypatch.setattr(QMessageBox, "critical", staticmethod(critical))
+    monkeypatch.setattr(QMessageBox, "warning", staticmethod(warning))
     monkeypatch.setattr(QMessageBox, "question", staticmethod(question))
     return rec
 

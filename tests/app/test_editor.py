@@ -97,7 +97,7 @@ def test_clicking_four_corners_makes_a_patch_with_quads(qtbot, window):
     assert net.patch_mesh(pid).n_faces > 0
     assert window.selection == ("patch", pid)
     assert window.viewport.drawn_patches == [pid]
-    assert "1 patches" in window.figures_label.text()
+    assert window.figures_label.text().startswith("1 patch · ")
 
 
 def test_clicking_the_first_corner_again_closes_a_triangle(qtbot, window):

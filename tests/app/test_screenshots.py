@@ -87,3 +87,56 @@ def test_headless_render_matches_its_baseline(tmp_path, demo_files):
     image = np.asarray(Image.open(out).convert("RGB"))
     assert image.shape == (400, 640, 3)
     check_baseline(image, "render_cli_demo")
+
+
+def test_screenshot_labelled_sides(make_window, demo_files):
+    """A selected patch carries its sides' counts in the viewport (issue 10, item 8)."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    patch = next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-2")
+    w.select(("patch", patch))
+    from app import scene
+
+    scene.home_view(w.viewport, net, render=True)
+    image = grab(w)
+    check_baseline(image, "labelled_sides")
+    w.select(None)
+    assert pv.compare_images(grab(w), image) > TOLERANCE, "the labels do not show"
+
+
+def test_screenshot_folded_patch(make_window, demo_files):
+    """Folded quads are drawn as a problem, distinct from an odd patch (issue 10, item 11)."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    net.move_corner(1, net.surface.project(np.array([[-0.2, -1.0, -0.2]]))[0][0])
+    assert net.patch_mesh(1).n_folded > 0
+    from app import scene
+
+    scene.home_view(w.viewport, net, render=True)
+    w.navigation.frame_points(net.patch_mesh(1).points)
+    check_baseline(grab(w), "folded_patch")
+
+
+def test_screenshot_alternative_pictures(qtbot):
+    """The pictures of the pattern alternatives (issue 10, item 7), one row per set of sides."""
+    import quadcore
+    from PySide6.QtGui import QImage
+
+    from app.pattern_icons import ICON_SIZE, layout_image
+
+    rows = [[6, 3, 3, 4], [10, 2, 2, 2], [10, 5, 3], [3, 8, 3], [3, 12, 4, 3], [22, 22, 22, 22]]
+    pictures = [[layout_image(a.build(), ICON_SIZE) for a in quadcore.alternatives(sides)] for sides in rows]
+    width = max(len(r) for r in pictures) * ICON_SIZE
+    sheet = np.full((len(rows) * ICON_SIZE, width, 3), 245, dtype=np.uint8)
+    for i, row in enumerate(pictures):
+        for j, image in enumerate(row):
+            rgba = image.convertToFormat(QImage.Format_RGBA8888_Premultiplied)
+            pixels = np.frombuffer(rgba.constBits(), dtype=np.uint8).reshape(ICON_SIZE, rgba.bytesPerLine() // 4, 4)
+            pixels = pixels[:, :ICON_SIZE].astype(float)
+            alpha = pixels[..., 3:4] / 255.0
+            cell = sheet[i * ICON_SIZE:(i + 1) * ICON_SIZE, j * ICON_SIZE:(j + 1) * ICON_SIZE]
+            # Premultiplied RGBA over a light background, as in the light inspector.
+            cell[:] = np.clip(pixels[..., :3] + cell * (1.0 - alpha), 0, 255).astype(np.uint8)
+    check_baseline(sheet, "alternative_pictures")
