@@ -141,8 +141,12 @@ class MainWindow(QMainWindow):
         self._unsubscribe = None
         self.last_update_ms = 0.0
 
+        # auto_update=False: pyvistaqt otherwise re-renders 5 times a second
+        # whether anything changed or not (a quarter of a core on llvmpipe,
+        # idle). The editor renders when the model, the selection or the
+        # camera changes; Qt repaints the last frame on expose.
         self.plotter = QtInteractor(self, multi_samples=0, line_smoothing=False,
-                                    point_smoothing=False, polygon_smoothing=False)
+                                    point_smoothing=False, polygon_smoothing=False, auto_update=False)
         self.setCentralWidget(self.plotter)
         self.viewport = Viewport(self.plotter)
         self.navigation = Navigation(self.viewport, self.settings, default_up_axis)

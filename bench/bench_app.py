@@ -13,8 +13,9 @@ per spinbox step (a side's count +2 / -2, so patches stay fillable):
 * ``ours``: total minus render: the model's regeneration of the touched
   patches plus the viewport's update (the issue's goal: within 16 ms);
 
-and the cost of a frame with 4x multisampling, the setting the editor turns
-off on software OpenGL.
+the CPU the editor uses when idle (a shown window with a selection, nobody
+touching it: it should render nothing), and the cost of a frame with 4x
+multisampling, the setting the editor turns off on software OpenGL.
 """
 
 from __future__ import annotations
@@ -92,6 +93,39 @@ def measure(window, label: str) -> None:
     print(f"  our work per step: {_fmt(ours)}, of which the model's regeneration {_fmt(model)}")
 
 
+def idle_cpu(app, window, seconds: float = 10.0) -> float:
+    """Fraction of one core the editor's process uses while nobody touches it.
+
+    The window is shown with a document and a selection, the event loop runs
+    untouched for ``seconds``; CPU time is the process's (all threads:
+    llvmpipe renders in this process), over wall time.
+    """
+    import resource
+
+    from PySide6.QtCore import QEventLoop, QTimer
+
+    window.select(("patch", min(window.doc.network.patches)))
+    for _ in range(20):
+        app.processEvents()
+    time.sleep(0.5)
+
+    def cpu() -> float:
+        usage = resource.getrusage(resource.RUSAGE_SELF)
+        return usage.ru_utime + usage.ru_stime
+
+    frames = []
+    renderer = window.plotter.renderer
+    tag = renderer.AddObserver("EndEvent", lambda *_: frames.append(1))
+    c0, t0 = cpu(), time.perf_counter()
+    loop = QEventLoop()  # not app.exec(): app.quit() would close the window
+    QTimer.singleShot(int(seconds * 1000), loop.quit)
+    loop.exec()
+    used, wall = cpu() - c0, time.perf_counter() - t0
+    renderer.RemoveObserver(tag)
+    print(f"idle for {wall:.1f} s: {100.0 * used / wall:.1f}% of a core, {len(frames)} frames rendered")
+    return used / wall
+
+
 def load_stall(window, triangles_nsub: int = 8) -> None:
     """Open a ~1.3M-triangle surface and report the longest pause of the GUI thread."""
     import tempfile
@@ -164,6 +198,7 @@ def main() -> int:
         app.processEvents()
     print(f"window {SIZE[0]}x{SIZE[1]}, viewport {window.plotter.width()}x{window.plotter.height()}, "
           f"{window.plotter.ren_win.ReportCapabilities().splitlines()[1].strip()}")
+    idle_cpu(app, window)
     measure(window, "demo session")
 
     bunny_path = MESHES / "stanford-bunny.obj"

@@ -215,3 +215,31 @@ def test_the_window_remembers_its_size_position_and_maximised_state(qtbot, make_
     w2.close()
     w3 = make_window(surface=SPOT)
     assert w3.isMaximized()
+
+
+def count_frames(window):
+    frames = []
+    window.plotter.renderer.AddObserver("EndEvent", lambda *_: frames.append(1))
+    return frames
+
+
+def test_an_idle_editor_renders_nothing(qtbot, make_window, demo_files):
+    """Issue 10, item 12: identical frames were rendered 5 times a second (a quarter of a core)."""
+    _, session = demo_files
+    w = make_window(session=session)
+    w.select(("patch", min(w.doc.network.patches)))
+    qtbot.wait(200)
+    frames = count_frames(w)
+    qtbot.wait(1500)
+    # Moving the pointer over the viewport without a button changes nothing either.
+    for x in range(20, 300, 40):
+        QApplication.sendEvent(w.plotter, QMouseEvent(QEvent.MouseMove, QPointF(x, 100),
+                                                      QPointF(w.plotter.mapToGlobal(QPoint(x, 100))),
+                                                      Qt.NoButton, Qt.NoButton, Qt.NoModifier))
+    qtbot.wait(300)
+    assert len(frames) == 0, f"{len(frames)} frames rendered while nothing changed"
+    # A change is drawn at once, with one frame.
+    side = w.inspector.count_boxes[next(iter(w.inspector.count_boxes))]
+    side.setFocus()
+    qtbot.keyClick(side, Qt.Key_Up)
+    assert len(frames) >= 1
