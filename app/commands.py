@@ -118,6 +118,20 @@ class _Made:
     def counts(self, old: dict) -> None:
         self.old_counts = dict(old)
 
+    def corners_and_sides(self, doc: Document, corners, sides) -> None:
+        """Re-create corners ``(handle, point)`` and then sides (:class:`SideRecord`), rebinding handles."""
+        net = doc.network
+        for handle, point in corners:
+            self.corner(doc, handle, net.add_corner(point))
+        for rec in sides:
+            self.side(doc, rec.handle,
+                      net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count))
+
+    def patch_from(self, doc: Document, rec: PatchRecord) -> None:
+        """Re-create a patch from its record, rebinding its handle."""
+        pid = doc.network.add_patch([doc.current("side", h) for h in rec.sides], rec.controls, make_even=False)
+        self.patch(doc, rec.handle, pid)
+
 
 class _rolled_back_on_error:  # noqa: N801 - used as a context manager
     """Context manager: on a NetworkError, remove what was made (newest first) and restore counts.
@@ -361,18 +375,12 @@ class MakePatch(NetworkCommand):
             self._first()
             return
         with _rolled_back_on_error(net) as made:
-            for handle, point in self.new_corners:
-                made.corner(doc, handle, net.add_corner(point))
-            for rec in self.new_sides:
-                sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
-                made.side(doc, rec.handle, sid)
+            made.corners_and_sides(doc, self.new_corners, self.new_sides)
             old = {doc.current("side", h): net.side(doc.current("side", h)).count for h in self.final_counts
                    if doc.current("side", h) in net.sides}
             net.set_counts({doc.current("side", h): c for h, c in self.final_counts.items()})
             made.counts(old)
-            pid = net.add_patch([doc.current("side", h) for h in self.patch.sides], self.patch.controls,
-                                make_even=False)
-            made.patch(doc, self.patch.handle, pid)
+            made.patch_from(doc, self.patch)
 
     def _first(self) -> None:
         doc, net = self.doc, self.net
@@ -462,14 +470,9 @@ class DeleteItems(NetworkCommand):
     def _undo(self) -> None:
         doc, net = self.doc, self.net
         with _rolled_back_on_error(net) as made:
-            for handle, point in self.corners:
-                made.corner(doc, handle, net.add_corner(point))
-            for rec in self.sides:
-                sid = net.add_side(doc.current("corner", rec.start), doc.current("corner", rec.end), rec.count)
-                made.side(doc, rec.handle, sid)
+            made.corners_and_sides(doc, self.corners, self.sides)
             for rec in self.patches:
-                pid = net.add_patch([doc.current("side", h) for h in rec.sides], rec.controls, make_even=False)
-                made.patch(doc, rec.handle, pid)
+                made.patch_from(doc, rec)
 
     @property
     def empty(self) -> bool:

@@ -43,3 +43,9 @@ def grab(window) -> np.ndarray:
 def update_baselines() -> bool:
     """Set QUADFILL_UPDATE_BASELINES=1 to rewrite baselines instead of comparing."""
     return os.environ.get("QUADFILL_UPDATE_BASELINES") == "1"
+
+
+def lower_middle_patch(net) -> int:
+    """The demo's rect-2 patch in the middle of its lower row (it has a rect-4 alternative)."""
+    return next(p for p in sorted(net.patches) if net.patch_mesh(p) is not None
+                and net.patch_mesh(p).pattern == "rect-2")

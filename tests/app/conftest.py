@@ -101,3 +101,10 @@ def make_window(qtbot, tmp_path, dialogs):
 def window(make_window):
     """The editor on the demo surface with an empty network, seen from the front."""
     return make_window(surface=ASSETS / "demo_surface.ply")
+
+
+@pytest.fixture
+def demo(make_window, demo_files):
+    """The editor on a private copy of the demo session, seen from the front."""
+    _, session = demo_files
+    return make_window(session=session)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 def settle(app, rounds: int = 5) -> None:
@@ -43,9 +44,10 @@ def make_window(app, folder: Path):
 
 
 def lower_middle_patch(window) -> int:
-    """The demo's rect-2 patch in the middle of the lower row (the one the crash report used)."""
-    net = window.doc.network
-    return next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-2")
+    """The patch the crash report used."""
+    from app_helpers import lower_middle_patch as find
+
+    return find(window.doc.network)
 
 
 def alternative_by_keyboard(app, window) -> None:

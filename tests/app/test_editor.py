@@ -651,9 +651,9 @@ def test_open_recent_opens_the_file_chosen_from_the_menu(qtbot, make_window, dem
     surface, session = demo_files
     w = make_window(session=session)
     assert w.open_surface(surface)
-    qtbot.waitUntil(w.isActiveWindow)  # keys reach the editor again after a load
     file_menu = w.menuBar().actions()[0].menu()
     for expected in (session, surface, session):
+        qtbot.waitUntil(w.isActiveWindow)  # keys reach the editor again after a load
         qtbot.keyClick(w, Qt.Key_F, Qt.AltModifier)
         qtbot.waitUntil(file_menu.isVisible)
         file_menu.setActiveAction(w.recent_menu.menuAction())

@@ -3,18 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from PySide6.QtCore import Qt
 
-
-def lower_middle_patch(net) -> int:
-    return next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-2")
-
-
-@pytest.fixture
-def demo(make_window, demo_files):
-    _, session = demo_files
-    return make_window(session=session)
+from app_helpers import lower_middle_patch
 
 
 def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qtbot, demo):

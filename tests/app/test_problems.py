@@ -10,7 +10,7 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from app_helpers import ASSETS, REPO, click, front_point, qt_pos
+from app_helpers import ASSETS, REPO, click, front_point, lower_middle_patch
 from test_editor import drag
 
 BUNNY = REPO / "tests" / "data" / "stanford-bunny.obj"
@@ -24,12 +24,6 @@ def fold_demo_patch(qtbot, w):
     mesh = net.patch_mesh(1)
     assert mesh is not None and mesh.n_folded > 0 and net.problem(1)
     return mesh
-
-
-@pytest.fixture
-def demo(make_window, demo_files):
-    _, session = demo_files
-    return make_window(session=session)
 
 
 def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
@@ -162,7 +156,7 @@ def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     qtbot.keyClick(box, Qt.Key_Up if box.value() < box.maximum() else Qt.Key_Down)
     assert w.stack.undoText() == f"{label}: {box.value()}"
     assert name not in w.undo_action.text() and label in w.undo_action.text()
-    patch = next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-2")
+    patch = lower_middle_patch(net)
     w.select(("patch", patch))
     combo = w.inspector.alternatives
     combo.setFocus()

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from app_helpers import BASELINES, grab, update_baselines
+from app_helpers import BASELINES, grab, lower_middle_patch, update_baselines
 
 #: vtkImageDifference error (pyvista.compare_images) allowed against a baseline.
 #: A single count step on the demo gives well over 10x this (checked below).
@@ -94,8 +94,7 @@ def test_screenshot_labelled_sides(make_window, demo_files):
     _, session = demo_files
     w = make_window(session=session)
     net = w.doc.network
-    patch = next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-2")
-    w.select(("patch", patch))
+    w.select(("patch", lower_middle_patch(net)))
     from app import scene
 
     scene.home_view(w.viewport, net, render=True)
