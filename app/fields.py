@@ -14,7 +14,7 @@ Two things a stock ``QSpinBox`` / ``QComboBox`` gets wrong here:
 
 from __future__ import annotations
 
-from PySide6.QtCore import QEvent, Signal
+from PySide6.QtCore import QEvent, QTimer, Signal
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QComboBox, QSpinBox
 
@@ -78,21 +78,26 @@ class ControlSpinBox(_PassesWindowKeys, QSpinBox):
 
 
 class AlternativeCombo(_PassesWindowKeys, QComboBox):
-    """The pattern alternatives, with pictures drawn when first needed.
+    """The pattern alternatives, with pictures drawn when they are looked at.
 
     ``icon_for(index)`` (set by the inspector) returns the picture of an
-    item; only the current item's is drawn when the list is filled, the
-    others when the list is first opened, so a count step does not pay for
-    pictures nobody looks at.
+    item. Pictures are not drawn on the live path of a count step: the
+    chosen item's is drawn once the counts have rested for
+    :attr:`ICON_DELAY_MS`, the others when the list is opened.
     """
+
+    ICON_DELAY_MS = 120
 
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
         self.icon_for = None
         self._missing_icons: set[int] = set()
+        self._icon_timer = QTimer(self)
+        self._icon_timer.setSingleShot(True)
+        self._icon_timer.timeout.connect(lambda: self._draw_icons([self.currentIndex()]))
 
     def set_items(self, texts, current: int) -> None:
-        """Replace the items (signals blocked) and draw the current one's picture."""
+        """Replace the items (signals blocked); their pictures come later."""
         self.blockSignals(True)
         try:
             self.clear()
@@ -109,9 +114,14 @@ class AlternativeCombo(_PassesWindowKeys, QComboBox):
         try:
             if self.currentIndex() != index:
                 self.setCurrentIndex(index)
-            self._draw_icons([index])
         finally:
             self.blockSignals(False)
+        self._icon_timer.start(self.ICON_DELAY_MS)
+
+    def redraw_icon(self, index: int) -> None:
+        """The picture of ``index`` is out of date (its controls changed): draw it again soon."""
+        self._missing_icons.add(index)
+        self._icon_timer.start(self.ICON_DELAY_MS)
 
     def _draw_icons(self, indices) -> None:
         if self.icon_for is None:

@@ -396,7 +396,7 @@ class Inspector(QWidget):
             combo.set_current_quietly(index)
         # The chosen item's picture shows the controls as they are now.
         if index >= 0:
-            combo.setItemIcon(index, layout_icon(quad, ICON_SIZE, self.devicePixelRatioF()))
+            combo.redraw_icon(index)
         self._show_control_fields(quad)
 
     def _show_control_fields(self, quad) -> None:

@@ -123,6 +123,8 @@ def test_the_alternatives_are_not_cut_and_show_pictures(qtbot, demo):
         assert all(label.width() >= label.sizeHint().width() for label in labels)
     patch = lower_middle_patch(net)
     w.select(("patch", patch))
+    # The chosen item's picture comes as soon as the counts rest, the others when the list opens.
+    qtbot.waitUntil(lambda: not combo.itemIcon(combo.currentIndex()).isNull())
     combo.showPopup()
     qtbot.waitUntil(combo.view().isVisible)
     icons = [combo.itemIcon(i) for i in range(combo.count())]
