@@ -68,6 +68,10 @@ def describe_alternative(controls: dict) -> str:
     return text
 
 
+#: The longest text an alternative can have.
+LONGEST_ALTERNATIVE = describe_alternative({"pattern": "rect-4", "rotation": 3, "mirrored": True})
+
+
 def _retire(widget) -> None:
     """Take a widget out of use without destroying it under a running signal.
 
@@ -151,7 +155,12 @@ class Inspector(QWidget):
         self.alternatives = AlternativeCombo()
         self.alternatives.setObjectName("alternatives")
         self.alternatives.setIconSize(QSize(ICON_SIZE, ICON_SIZE))
-        self.alternatives.setSizeAdjustPolicy(QComboBox.AdjustToContents)
+        # A fixed width, room for the longest text and a picture: the box does not
+        # change size (and move the fields) when the items or their pictures change.
+        self.alternatives.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        metrics = self.alternatives.fontMetrics()  # Qt counts the length in widths of an "x"
+        self.alternatives.setMinimumContentsLength(
+            -(-metrics.horizontalAdvance(LONGEST_ALTERNATIVE) // max(1, metrics.horizontalAdvance("x"))) + 1)
         self.alternatives.setToolTip("Every other way of filling these sides: pattern, which side is its B, "
                                      "mirrored or not (pictures: side 0 at the bottom, counter-clockwise)")
         self.alternatives.icon_for = self._alternative_icon
@@ -205,11 +214,8 @@ class Inspector(QWidget):
 
     def preferred_width(self) -> int:
         """A width at which no alternative's text is cut (the longest one, with its picture)."""
-        metrics = self.alternatives.fontMetrics()
-        text = metrics.horizontalAdvance(describe_alternative({"pattern": "rect-4", "rotation": 3,
-                                                               "mirrored": True}))
-        # Icon, its gap, the arrow and the frame, then the group box and panel margins.
-        return text + ICON_SIZE + 8 + 40 + 2 * 24
+        # The combo's own width, then the group box's and the panel's margins.
+        return self.alternatives.sizeHint().width() + 2 * 24
 
     # ------------------------------------------------------------ selection
     def _hint(self) -> str:

@@ -117,8 +117,11 @@ def test_the_alternatives_are_not_cut_and_show_pictures(qtbot, demo):
     for patch in sorted(net.patches):
         w.select(("patch", patch))
         QApplication.processEvents()
-        # Every item's text fits beside its picture in the box as shown.
-        assert combo.width() >= combo.sizeHint().width(), f"patch {patch}: the alternative text is cut"
+        # Every item's text fits beside its picture in the box as shown (40: arrow and frame).
+        room = combo.width() - combo.iconSize().width() - 40
+        for i in range(combo.count()):
+            assert combo.fontMetrics().horizontalAdvance(combo.itemText(i)) <= room, \
+                f"patch {patch}: {combo.itemText(i)!r} is cut"
         labels = [w.inspector.controls_form.labelForField(b) for b in w.inspector.control_boxes.values()]
         assert all(label.width() >= label.sizeHint().width() for label in labels)
     patch = lower_middle_patch(net)
