@@ -208,8 +208,11 @@ def test_the_window_remembers_its_size_position_and_maximised_state(qtbot, make_
     w.move(30, 20)
     qtbot.waitUntil(lambda: w.width() == 700)
     w.close()
+    where = w.pos()
     w2 = make_window(surface=SPOT)
     assert (w2.width(), w2.height()) == (700, 520)
+    # Within a few pixels: without a window manager (Xvfb) Qt guesses the frame's size.
+    assert (w2.pos() - where).manhattanLength() <= 10
     w2.showMaximized()
     qtbot.waitUntil(w2.isMaximized)
     w2.close()
