@@ -16,7 +16,6 @@ nothing and exits with status 3.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 

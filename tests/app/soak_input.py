@@ -150,7 +150,7 @@ class InputSoak:
         return f"drag {button.name} from {start.x()},{start.y()} to {pos.x()},{pos.y()} ({w.tool})"
 
     def wheel_viewport(self) -> str:
-        from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
+        from PySide6.QtCore import QPoint, QPointF, Qt
         from PySide6.QtGui import QWheelEvent
 
         w, rng = self.window, self.rng

@@ -11,10 +11,7 @@ step of one side's count (a handful of quads moving) fails.
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
-import pytest
 import pyvista as pv
 
 from app_helpers import BASELINES, grab, lower_middle_patch, update_baselines
