@@ -135,6 +135,7 @@ class Viewport:
         self._patch_actors: dict[Hashable, list] = {}
         self._patch_of_actor: dict[int, Hashable] = {}
         self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
+        self._label_points: list[np.ndarray] = []  # where the shown labels are, on the surface
         self._message_actor = None
         self.pick_tolerance_px = 9.0
         try:
@@ -494,11 +495,18 @@ class Viewport:
             actor.SetPickable(False)
             self.plotter.renderer.AddActor(actor)  # a 2D actor: drawn in the overlay
             self._label_actors.append(actor)
-        for actor, (point, text) in zip(self._label_actors, labels):
-            lifted = self._lifted(np.asarray(point, dtype=float))[0]
-            lifted = lifted + 2.0 * self._lift_dir(lifted[None])[0]
-            actor.GetPositionCoordinate().SetValue(*map(float, lifted))
-            actor.SetInput(str(text))
+        points = np.array([p for p, _ in labels], dtype=float).reshape(-1, 3)
+        moved = [i for i, p in enumerate(points)
+                 if i >= len(self._label_points) or not np.array_equal(self._label_points[i], p)]
+        if moved:
+            # A count step keeps the sides where they are: only new places are lifted.
+            lifted = points[moved] + 3.0 * self._lift_dir(points[moved])
+            for i, position in zip(moved, lifted):
+                self._label_actors[i].GetPositionCoordinate().SetValue(*map(float, position))
+        self._label_points = list(points)
+        for actor, (_, text) in zip(self._label_actors, labels):
+            if actor.GetInput() != str(text):
+                actor.SetInput(str(text))
             actor.SetVisibility(True)
         for actor in self._label_actors[len(labels):]:
             actor.SetVisibility(False)
