@@ -137,6 +137,7 @@ class Inspector(QWidget):
         self._alternative_controls: list[dict] = []
         self._alternatives_cache: dict[tuple, list] = {}
         self._current_quad = None  # the shown patch's QuadPatch, for the chosen item's picture
+        self._control_state = None  # what the control fields show now (skips a refresh that changes nothing)
 
         layout = QVBoxLayout(self)
         self.title = QLabel("Nothing selected")
@@ -355,6 +356,7 @@ class Inspector(QWidget):
         self._patch_id = None
         _take_rows(self.controls_form, self._fixed_control_rows)
         self.control_boxes = {}
+        self._control_state = None
         self.controls_group.hide()
 
     def _alternatives_of(self, sides: tuple) -> list:
@@ -387,6 +389,7 @@ class Inspector(QWidget):
             self.controls_group.setEnabled(False)
             _take_rows(self.controls_form, self._fixed_control_rows)
             self.control_boxes = {}
+            self._control_state = None
             return
         self.controls_group.setEnabled(True)
         quad = mesh.quad
@@ -418,6 +421,14 @@ class Inspector(QWidget):
                 box.valueChanged.connect(lambda value, n=name: self._change_control(n, value))
                 self.control_boxes[name] = box
                 form.addRow(control_label(name, quad), box)
+            self._control_state = None
+        state = (quad.pattern, quad.rotation, quad.mirrored, tuple(sorted(ranges.items())),
+                 tuple(sorted(quad.controls.items())))
+        if state == self._control_state and all(
+                box.value() == int(quad.controls.get(name, ranges[name][0]))
+                for name, box in self.control_boxes.items()):
+            return  # a count step that left the pattern's controls as they were
+        self._control_state = state
         for name in names:
             box = self.control_boxes[name]
             lo, hi = ranges[name]
