@@ -13,6 +13,10 @@ the tests and most CI renders run):
 * no multisampling, no FXAA, no SSAA: multisampling costs 3-4x per frame on
   llvmpipe and FXAA makes renders differ between runs, which would make
   screenshot baselines flaky;
+* the camera is the user's: pyvista resets it whenever an actor is added
+  to a plotter whose camera it thinks unset, so every actor is added with
+  ``reset_camera=False`` and only :meth:`Viewport.frame_all` and the
+  camera functions move it;
 * quads, sides and marks are lifted off the surface along its normals by a
   small fraction of the surface's size, and the surface itself is pushed back
   with VTK's polygon offset. Both are needed: the quads' faces are chords
@@ -27,6 +31,8 @@ from typing import Hashable, Sequence
 
 import numpy as np
 import pyvista as pv
+
+from . import camera
 
 __all__ = [
     "Viewport",
@@ -50,10 +56,17 @@ STYLE = {
     "side": (0.15, 0.25, 0.65),
     "side_selected": (1.0, 0.85, 0.1),
     "side_odd": (0.9, 0.1, 0.1),
+    "side_highlight": (0.25, 0.95, 1.0),
+    "label_text": (1.0, 1.0, 1.0),
+    "label_background": (0.08, 0.10, 0.16),
+    "label_size": 15,
     "corner": (0.95, 0.95, 0.95),
     "corner_selected": (1.0, 0.85, 0.1),
     "corner_pending": (0.2, 0.85, 0.3),
     "odd_patch_fill": (0.95, 0.35, 0.30),
+    "side_problem": (0.92, 0.15, 0.80),
+    "quad_face_problem": (0.86, 0.62, 0.86),
+    "folded_face": (0.95, 0.10, 0.75),
     "corner_size": 13.0,
     "irregular_size": 10.0,
     "side_width": 4.0,
@@ -121,6 +134,9 @@ class Viewport:
         self._side_actors: dict[Hashable, object] = {}
         self._patch_actors: dict[Hashable, list] = {}
         self._patch_of_actor: dict[int, Hashable] = {}
+        self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
+        self._label_points: list[np.ndarray] = []  # where the shown labels are, on the surface
+        self._message_actor = None
         self.pick_tolerance_px = 9.0
         try:
             plotter.disable_anti_aliasing()
@@ -165,7 +181,7 @@ class Viewport:
         self._lift = 1.5e-3 * float(surface.diagonal)
         self._surface_actor = self.plotter.add_mesh(
             mesh, color=STYLE["surface"], smooth_shading=True, name="surface",
-            pickable=False, render=False, specular=0.15)
+            pickable=False, render=False, specular=0.15, reset_camera=False)
         mapper = self._surface_actor.GetMapper()
         mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(2.0, 2.0)
         self.frame_all(render=False)
@@ -177,7 +193,8 @@ class Viewport:
 
     # ------------------------------------------------------------- network
     def clear_network(self) -> None:
-        """Remove every corner, side and patch actor."""
+        """Remove every corner, side, patch and label actor."""
+        self.set_labels([], render=False)
         for key in list(self._side_actors):
             self.remove_side(key, render=False)
         for key in list(self._patch_actors):
@@ -219,7 +236,7 @@ class Viewport:
         self._corner_actor = self.plotter.add_mesh(
             cloud, scalars="rgb", rgb=True, point_size=STYLE["corner_size"],
             render_points_as_spheres=True, pickable=False, render=False,
-            name="corners", lighting=False)
+            name="corners", lighting=False, reset_camera=False)
 
     def _lift_dir(self, points: np.ndarray) -> np.ndarray:
         """Offset along the nearest surface vertex normal (zero for bad points)."""
@@ -306,7 +323,7 @@ class Viewport:
             if "line_width" in style:
                 prop.SetLineWidth(style["line_width"])
             return
-        slot[name] = self.plotter.add_mesh(mesh, render=False, **style)
+        slot[name] = self.plotter.add_mesh(mesh, render=False, reset_camera=False, **style)
 
     def _drop(self, slot: dict, name: str) -> None:
         actor = slot.pop(name, None)
@@ -323,12 +340,12 @@ class Viewport:
             Side id.
         points : array_like of shape (n, 3)
             The side's curve on the surface, corner to corner.
-        state : {"", "selected", "odd"}
+        state : {"", "selected", "highlight", "odd", "problem"}
             How to colour it.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         color = STYLE["side_" + state] if state else STYLE["side"]
-        width = STYLE["side_width"] * (1.6 if state == "selected" else 1.0)
+        width = STYLE["side_width"] * (1.6 if state in ("selected", "highlight") else 1.0)
         slot = self._side_actors.setdefault(key, {})
         previous = self._sides.get(key)
         if previous is not None and "line" in slot and previous.shape == points.shape \
@@ -361,7 +378,8 @@ class Viewport:
 
     def set_patch(self, key, points: np.ndarray | None, faces: np.ndarray | None,
                   irregular: Sequence[tuple[int, int]] = (), *, state: str = "",
-                  outline: np.ndarray | None = None, render: bool = True) -> None:
+                  outline: np.ndarray | None = None, folded: Sequence[int] = (),
+                  render: bool = True) -> None:
         """Draw (or redraw) one patch.
 
         Parameters
@@ -375,18 +393,23 @@ class Viewport:
             Quads, indices into ``points``.
         irregular : sequence of (vertex index, valence)
             Irregular vertices to mark, coloured by valence.
-        state : {"", "selected", "odd"}
+        state : {"", "selected", "problem", "odd"}
             ``"odd"`` draws ``outline`` (the patch's boundary points) as a
-            warning-coloured polygon fan instead of quads.
+            warning-coloured polygon fan instead of quads; ``"problem"``
+            (quads that are not usable as they are) tints the quads.
         outline : array_like of shape (n, 3), optional
             Boundary loop, used for odd patches.
+        folded : sequence of int
+            Faces that fold over or flip against the surface, drawn over
+            the quads in the problem colour.
         """
         slot = self._patch_actors.setdefault(key, {})
         if points is not None and faces is not None and len(faces):
             self._drop(slot, "odd")
             pts = self._lifted_quads(points, faces)
             mesh = pv.PolyData(pts, _faces_to_cells(faces))
-            color = STYLE["quad_face_selected"] if state == "selected" else STYLE["quad_face"]
+            color = {"selected": STYLE["quad_face_selected"],
+                     "problem": STYLE["quad_face_problem"]}.get(state, STYLE["quad_face"])
             self._show(slot, "quads", mesh, dict(
                 color=color, show_edges=True, edge_color=STYLE["quad_edge"],
                 line_width=STYLE["edge_width"], name=f"patch-{key}", pickable=True,
@@ -408,9 +431,21 @@ class Viewport:
                 # between the regular grid and a pattern with irregular
                 # vertices, and re-adding an actor costs far more than this.
                 slot["irregular"].SetVisibility(False)
+            folded = np.asarray(folded, dtype=np.int64)
+            if len(folded):
+                # Over the quads (lifted a little more), so a fold shows from either side.
+                over = pts + 0.5 * self._lift_dir(pts)
+                self._show(slot, "folded", pv.PolyData(over, _faces_to_cells(np.asarray(faces)[folded])), dict(
+                    color=STYLE["folded_face"], show_edges=True, edge_color=STYLE["quad_edge"],
+                    line_width=STYLE["edge_width"], name=f"folded-{key}", pickable=False,
+                    ambient=0.5, diffuse=0.6))
+                slot["folded"].SetVisibility(True)
+            elif "folded" in slot:
+                slot["folded"].SetVisibility(False)
         else:
             self._drop(slot, "quads")
             self._drop(slot, "irregular")
+            self._drop(slot, "folded")
             if outline is not None and len(outline) >= 3:
                 fill = self._odd_fill(np.asarray(outline, dtype=float))
                 self._show(slot, "odd", fill, dict(
@@ -430,6 +465,88 @@ class Viewport:
         if render:
             self.plotter.render()
 
+    # -------------------------------------------------------------- labels
+    def set_labels(self, labels: Sequence[tuple[np.ndarray, str]], *, render: bool = True) -> None:
+        """Show these texts at these surface points (lifted off it); nothing else.
+
+        Text actors are kept and reused: a count step changes a label's text
+        only, and the labels of a newly selected patch take the old ones'
+        places.
+
+        Parameters
+        ----------
+        labels : sequence of (point (3,), text)
+        """
+        import vtkmodules.vtkRenderingCore as rc
+
+        while len(self._label_actors) < len(labels):
+            actor = rc.vtkTextActor()
+            prop = actor.GetTextProperty()
+            prop.SetFontSize(STYLE["label_size"])
+            prop.BoldOn()
+            prop.SetColor(*STYLE["label_text"])
+            prop.SetBackgroundColor(*STYLE["label_background"])
+            prop.SetBackgroundOpacity(0.8)
+            prop.SetFrame(True)
+            prop.SetFrameColor(*STYLE["side_selected"])
+            prop.SetJustificationToCentered()
+            prop.SetVerticalJustificationToCentered()
+            actor.GetPositionCoordinate().SetCoordinateSystemToWorld()
+            actor.SetPickable(False)
+            self.plotter.renderer.AddActor(actor)  # a 2D actor: drawn in the overlay
+            self._label_actors.append(actor)
+        points = np.array([p for p, _ in labels], dtype=float).reshape(-1, 3)
+        moved = [i for i, p in enumerate(points)
+                 if i >= len(self._label_points) or not np.array_equal(self._label_points[i], p)]
+        if moved:
+            # A count step keeps the sides where they are: only new places are lifted.
+            lifted = points[moved] + 3.0 * self._lift_dir(points[moved])
+            for i, position in zip(moved, lifted):
+                self._label_actors[i].GetPositionCoordinate().SetValue(*map(float, position))
+        self._label_points = list(points)
+        for actor, (_, text) in zip(self._label_actors, labels):
+            if actor.GetInput() != str(text):
+                actor.SetInput(str(text))
+            actor.SetVisibility(True)
+        for actor in self._label_actors[len(labels):]:
+            actor.SetVisibility(False)
+        if render:
+            self.plotter.render()
+
+    def set_message(self, text: str | None, *, render: bool = True) -> None:
+        """A line or two of text in the middle of the view (``None``: none)."""
+        import vtkmodules.vtkRenderingCore as rc
+
+        if self._message_actor is None:
+            if text is None:
+                return
+            actor = rc.vtkTextActor()
+            prop = actor.GetTextProperty()
+            prop.SetFontSize(20)
+            prop.SetColor(0.85, 0.87, 0.9)
+            prop.SetJustificationToCentered()
+            prop.SetVerticalJustificationToCentered()
+            actor.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+            actor.GetPositionCoordinate().SetValue(0.5, 0.5)
+            self.plotter.renderer.AddActor(actor)
+            self._message_actor = actor
+        self._message_actor.SetInput(text or "")
+        self._message_actor.SetVisibility(text is not None)
+        if render:
+            self.plotter.render()
+
+    @property
+    def message(self) -> str | None:
+        """The text :meth:`set_message` shows, if any."""
+        actor = self._message_actor
+        return actor.GetInput() if actor is not None and actor.GetVisibility() else None
+
+    @property
+    def shown_labels(self) -> list[tuple[np.ndarray, str]]:
+        """The labels shown now: (world position, text)."""
+        return [(np.array(a.GetPositionCoordinate().GetValue()), a.GetInput())
+                for a in self._label_actors if a.GetVisibility()]
+
     # -------------------------------------------------------------- camera
     def frame_all(self, *, render: bool = True) -> None:
         """Fit the whole surface in view, keeping the viewing direction."""
@@ -437,34 +554,34 @@ class Viewport:
         if render:
             self.plotter.render()
 
-    def look_at_points(self, points, *, render: bool = True) -> None:
-        """Turn the camera to face ``points`` on the surface, then frame all.
+    def look_at_points(self, points, *, up: str = camera.DEFAULT_UP, render: bool = True) -> None:
+        """Turn the camera to face ``points`` on the surface and frame them.
 
         The view direction is the mean surface normal at the points, so a
-        network drawn on one side of a model is seen from that side; with
-        no points the camera keeps its direction.
+        network drawn on one side of a model is seen from that side, with
+        the up axis kept up (see :func:`app.camera.home_direction`); with no
+        points, the front view of the whole surface.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        if self.surface is not None and len(points):
+        if self.surface is None:
+            return
+        renderer = self.plotter.renderer
+        normal = None
+        if len(points):
             normal = self._vertex_normals[self.surface.nearest_vertices(points)].mean(axis=0)
-            length = float(np.linalg.norm(normal))
-            if length > 1e-9:
-                normal /= length
-                centre = self.surface.bounds.mean(axis=0)
-                # Keep +z up unless the view looks along z.
-                up = np.array([0.0, 0.0, 1.0]) if abs(normal[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-                distance = 2.0 * float(self.surface.diagonal)
-                self.plotter.camera_position = [tuple(centre + distance * normal), tuple(centre), tuple(up)]
-                # Frame the network with a margin rather than the whole model.
-                low, high = points.min(axis=0), points.max(axis=0)
-                pad = 0.15 * float(np.linalg.norm(high - low)) + 1e-3 * float(self.surface.diagonal)
-                bounds = np.column_stack([low - pad, high + pad]).ravel()
-                self.plotter.renderer.ResetCamera(*bounds)
-                self.plotter.renderer.ResetCameraClippingRange()
-                if render:
-                    self.plotter.render()
-                return
-        self.frame_all(render=render)
+            if float(np.linalg.norm(normal)) <= 1e-9:
+                normal = None
+        if normal is None:
+            camera.set_standard_view(renderer, "front", up, self.surface.bounds.T.ravel())
+        else:
+            direction, view_up = camera.home_direction(normal, up)
+            centre = self.surface.bounds.mean(axis=0)
+            distance = 2.0 * float(self.surface.diagonal)
+            self.plotter.camera_position = [tuple(centre + distance * direction), tuple(centre), tuple(view_up)]
+            # Frame the network with a margin rather than the whole model.
+            camera.frame_bounds(renderer, camera.points_bounds(points, 0.15, 1e-3 * float(self.surface.diagonal)))
+        if render:
+            self.plotter.render()
 
     def render(self) -> None:
         """Draw a frame now."""
