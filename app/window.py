@@ -9,13 +9,13 @@ shown in the status bar, every file error in a dialog.
 
 from __future__ import annotations
 
-import os
+import logging
 import time
 from pathlib import Path
 
 import numpy as np
 import shiboken6
-from PySide6.QtCore import QEvent, QEventLoop, QObject, QSettings, QStandardPaths, Qt, QTimer
+from PySide6.QtCore import QEventLoop, QSettings, Qt, QTimer
 from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QPainter, QUndoStack
 from PySide6.QtWidgets import (
     QApplication,
@@ -31,12 +31,18 @@ from pyvistaqt import QtInteractor
 
 from quadcore.network import NetworkChange, NetworkError
 from quadcore.session import SessionError, load_session, save_session
-from quadcore.surface import Surface, SurfaceError
+from quadcore.surface import Surface, SurfaceError, file_sha256
 
+from . import camera
 from . import commands as cmd
 from . import scene
-from .document import Document
+from .autosave import Autosave, default_autosave_path
+from .document import Document, plural, problem_lines
+from .fields import REDO_KEYS, UNDO_KEYS
 from .inspector import Inspector
+from .logs import LOGGER_NAME
+from .navigation import Navigation
+from .viewport_input import ViewportInput
 from .viewport import Viewport
 
 __all__ = ["MainWindow", "TOOLS", "DEMO_SESSION", "DEMO_SURFACE"]
@@ -54,68 +60,25 @@ TOOLS = {
                             "click the first corner again to close a triangle. Esc cancels."),
 }
 
-#: A press and release closer than this (in logical pixels) is a click, not an orbit.
-CLICK_SLOP = 4
+def default_up_axis(surface) -> str:
+    """The up axis of a surface the artist has not chosen one for: Y, except the Z-up demo."""
+    global _DEMO_HASH
+    if _DEMO_HASH is None:
+        try:
+            _DEMO_HASH = file_sha256(DEMO_SURFACE)
+        except OSError:
+            _DEMO_HASH = ""
+    return "z" if surface.content_hash and surface.content_hash == _DEMO_HASH else camera.DEFAULT_UP
+
+
+_DEMO_HASH: str | None = None
+
 SURFACE_FILTER = "Meshes (*.obj *.ply *.stl *.vtk *.vtp *.off *.glb *.gltf);;All files (*)"
 SESSION_FILTER = "quadfill sessions (*.json);;All files (*)"
 MESH_FILTER = "Wavefront OBJ (*.obj);;Stanford PLY (*.ply)"
 RECENT_MAX = 8
+NO_SURFACE_HINT = "No surface open: File ▸ Open Surface (Ctrl+O), or drop a mesh file on the window."
 PLURAL = {"corner": "corners", "side": "sides", "patch": "patches"}
-
-
-class _ViewportEvents(QObject):
-    """Qt event filter on the interactor: clicks and corner drags.
-
-    Events it does not consume go on to VTK, so orbit, pan and zoom keep
-    working as usual.
-    """
-
-    def __init__(self, window: "MainWindow") -> None:
-        super().__init__(window)
-        self.window = window
-        self.press_pos = None
-        self.dragging = None  # (corner id, start position)
-
-    def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
-        w = self.window
-        t = event.type()
-        if t in (QEvent.KeyPress, QEvent.KeyRelease):
-            # VTK's own key bindings ('w' wireframe, 'e'/'q' exit, 'j'/'t'
-            # style, '3' stereo, ...) would surprise an artist or stop the
-            # viewport; the editor's keys are window shortcuts, which Qt
-            # has already matched before the key reaches this widget.
-            return True
-        try:
-            if t == QEvent.MouseButtonPress and event.button() == Qt.LeftButton:
-                self.press_pos = event.position()
-                if w.tool == "select" and w.doc is not None:
-                    pick = w.pick_at(event.position())
-                    if pick.kind == "corner":
-                        corner = w.doc.network.corner(pick.key)
-                        self.dragging = (pick.key, corner.position.copy())
-                        w.select(("corner", pick.key))
-                        return True  # keep VTK from starting an orbit
-                return False
-            if t == QEvent.MouseMove and self.dragging is not None:
-                w.drag_corner_to(self.dragging[0], event.position())
-                return True
-            if t == QEvent.MouseButtonRelease and event.button() == Qt.LeftButton:
-                if self.dragging is not None:
-                    corner_id, start = self.dragging
-                    self.dragging = None
-                    w.finish_drag(corner_id, start)
-                    return True
-                if self.press_pos is not None:
-                    d = event.position() - self.press_pos
-                    self.press_pos = None
-                    if abs(d.x()) <= CLICK_SLOP and abs(d.y()) <= CLICK_SLOP:
-                        w.click_at(event.position())
-                return False
-        except Exception as error:  # never let an event handler kill the editor
-            self.dragging = None
-            w.report_error(error)
-            return False
-        return False
 
 
 class HintLabel(QLabel):
@@ -159,19 +122,16 @@ class MainWindow(QMainWindow):
         folder.
     """
 
-    AUTOSAVE_MS = 60_000
-
     def __init__(self, surface=None, session=None, *, settings: QSettings | None = None,
                  autosave_path=None, size=(1200, 800)) -> None:
         super().__init__()
         self.setWindowTitle("quadfill")
-        self.resize(*size)
+        self.resize(*size)  # unless the settings remember a size (see _restore_window)
         self.setAcceptDrops(True)
         self.settings = settings if settings is not None else QSettings("quadfill", "quadfill")
-        if autosave_path is None:
-            folder = QStandardPaths.writableLocation(QStandardPaths.AppDataLocation) or str(Path.home())
-            autosave_path = Path(folder) / "autosave.json"
-        self.autosave_path = Path(autosave_path)
+        self.autosaver = Autosave(autosave_path if autosave_path is not None else default_autosave_path(),
+                                  self.autosave, self)
+        self.autosave_path = self.autosaver.path
 
         self.doc: Document | None = None
         self.tool = "select"
@@ -180,18 +140,25 @@ class MainWindow(QMainWindow):
         self._unsubscribe = None
         self.last_update_ms = 0.0
 
+        # auto_update=False: pyvistaqt otherwise re-renders 5 times a second
+        # whether anything changed or not (a quarter of a core on llvmpipe,
+        # idle). The editor renders when the model, the selection or the
+        # camera changes; Qt repaints the last frame on expose.
         self.plotter = QtInteractor(self, multi_samples=0, line_smoothing=False,
-                                    point_smoothing=False, polygon_smoothing=False)
+                                    point_smoothing=False, polygon_smoothing=False, auto_update=False)
         self.setCentralWidget(self.plotter)
         self.viewport = Viewport(self.plotter)
-        self._events = _ViewportEvents(self)
+        self.navigation = Navigation(self.viewport, self.settings, default_up_axis)
+        self._events = ViewportInput(self)
         self.plotter.installEventFilter(self._events)
 
         self.stack = QUndoStack(self)
         self.stack.cleanChanged.connect(lambda *_: self._update_title())
         self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
+        self.stack.indexChanged.connect(lambda *_: self._autosave_soon())
 
-        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity)
+        self.highlighted_side: int | None = None  # its count field is hovered or focused
+        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity, self.highlight_side)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
         # Scroll down, never sideways: labels wrap and fields shrink instead.
@@ -200,7 +167,8 @@ class MainWindow(QMainWindow):
         dock = QDockWidget("Inspector", self)
         dock.setObjectName("inspectorDock")
         dock.setWidget(scroll)
-        dock.setMinimumWidth(280)
+        # Wide enough for the longest alternative's text beside its picture.
+        dock.setMinimumWidth(max(280, self.inspector.preferred_width()))
         self.addDockWidget(Qt.RightDockWidgetArea, dock)
 
         self.hint_label = HintLabel("")
@@ -210,15 +178,16 @@ class MainWindow(QMainWindow):
 
         self._build_actions()
         self.set_tool("select")
-
-        self.autosave_timer = QTimer(self)
-        self.autosave_timer.timeout.connect(self.autosave)
-        self.autosave_timer.start(self.AUTOSAVE_MS)
+        self._restore_window()
 
         if session is not None:
             self.open_session(session)
         elif surface is not None:
             self.open_surface(surface)
+        if self.doc is None:
+            self.inspector.show_selection(None, None)  # says how to open a surface
+        self._show_empty_state()
+        self._update_hint()
         self._update_title()
 
     # ----------------------------------------------------------- actions
@@ -246,7 +215,9 @@ class MainWindow(QMainWindow):
         self._action("Open Se&ssion…", self._ask_open_session, "Ctrl+Shift+O",
                      "Open a saved session", file_menu)
         self.recent_menu = file_menu.addMenu("Open &Recent")
-        self._fill_recent()
+        # Filled as it opens, never while one of its own items is being triggered.
+        self.recent_menu.aboutToShow.connect(self._fill_recent)
+        self.recent_menu.setEnabled(bool(self.recent_files()))
         file_menu.addSeparator()
         self.save_action = self._action("&Save Session", self.save, QKeySequence.Save,
                                         "Save the session", file_menu)
@@ -258,11 +229,15 @@ class MainWindow(QMainWindow):
         self._action("&Quit", self.close, QKeySequence.Quit, None, file_menu)
 
         edit = bar.addMenu("&Edit")
+        # The stack's own actions keep their text and enabled state; their
+        # trigger goes through cmd.undo / cmd.redo, which survive a refusal.
         self.undo_action = self.stack.createUndoAction(self, "&Undo")
-        self.undo_action.setShortcut(QKeySequence("Ctrl+Z"))
+        self.undo_action.setShortcuts([QKeySequence(k) for k in UNDO_KEYS])
         self.redo_action = self.stack.createRedoAction(self, "&Redo")
-        self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
-        for a in (self.undo_action, self.redo_action):
+        self.redo_action.setShortcuts([QKeySequence(k) for k in REDO_KEYS])
+        for a, slot in ((self.undo_action, self.undo), (self.redo_action, self.redo)):
+            a.triggered.disconnect()
+            a.triggered.connect(lambda *_, slot=slot: self._guard(slot))
             a.setShortcutContext(Qt.WindowShortcut)
             edit.addAction(a)
             self.addAction(a)
@@ -272,6 +247,12 @@ class MainWindow(QMainWindow):
         self.delete_action.setShortcuts([QKeySequence(QKeySequence.Delete), QKeySequence("Backspace")])
         self.fix_parity_action = self._action("Fix &Parity", self.fix_parity, "Ctrl+P",
                                               "Make every patch's total even with the fewest changes", edit)
+        edit.addSeparator()
+        more = self._action("Add an &Edge", lambda: self.step_selected_count(1), "+",
+                            "One more edge on the selected side (also Ctrl+wheel)", edit)
+        more.setShortcuts([QKeySequence(k) for k in ("+", "Shift++", "=")])
+        self._action("Remove an E&dge", lambda: self.step_selected_count(-1), "-",
+                     "One edge less on the selected side (also Ctrl+wheel)", edit)
         self._action("Cancel", self.cancel_pending, "Esc", None, None)
 
         tools = self.addToolBar("Tools")
@@ -292,7 +273,9 @@ class MainWindow(QMainWindow):
         tools.addAction(self.delete_action)
         tools.addAction(self.fix_parity_action)
         view = bar.addMenu("&View")
-        self._action("&Frame All", self.frame_all, "F", "Fit the surface in the view", view, tools)
+        self.navigation.build_menu(view, self._action)
+        self.navigation.selection_points = self.selection_points
+        tools.addAction(self.navigation.frame_all_action)
 
     def _guard(self, slot) -> None:
         """Run an action's slot; a failure becomes a message, not a crash."""
@@ -309,17 +292,46 @@ class MainWindow(QMainWindow):
         self.tool = name
         self.tool_actions[name].setChecked(True)
         self.cancel_pending()
-        self.hint_label.setText(TOOLS[name][2])
+        self._update_hint()
 
     def cancel_pending(self) -> None:
-        """Forget the corners the patch tool has collected."""
+        """Forget the corners the patch tool has collected (Esc)."""
         if self.pending:
             self.pending = []
             self._redraw_corners()
+            self.viewport.render()
+        self._update_hint()
+
+    def _update_hint(self) -> None:
+        """The status bar's prompt for what to do next, true to the tool's state."""
+        if self.doc is None:
+            self.hint_label.setText(NO_SURFACE_HINT)
+        elif self.tool == "patch" and self.pending:
+            n = len(self.pending)
+            self.hint_label.setText(f"Patch: {plural(n, 'corner')} so far; "
+                                    + ("click the first corner to close a triangle, or a 4th corner"
+                                       if n == 3 else "click the next corner") + ". Esc cancels.")
+        else:
+            self.hint_label.setText(TOOLS[self.tool][2])
 
     def frame_all(self) -> None:
         """Fit the surface in view."""
-        self.viewport.frame_all()
+        self.navigation.frame_all()
+
+    def selection_points(self) -> np.ndarray | None:
+        """Points of the selected corner, side or patch (all corners if nothing is selected)."""
+        if self.doc is None:
+            return None
+        net = self.doc.network
+        if self.selection is None or not self.doc.exists(self.selection):
+            return np.array([c.position for c in net.corners.values()]).reshape(-1, 3)
+        kind, key = self.selection
+        if kind == "corner":
+            return net.corner(key).position[None]
+        if kind == "side":
+            return net.side(key).curve
+        mesh = net.patch_mesh(key)
+        return mesh.points if mesh is not None else scene.patch_outline(net, key)
 
     # ---------------------------------------------------------- documents
     def set_document(self, doc: Document | None, mesh=None) -> None:
@@ -333,15 +345,30 @@ class MainWindow(QMainWindow):
             self._unsubscribe = None
         self.doc = doc
         self.selection = None
+        self.highlighted_side = None
         self.pending = []
         self.stack.clear()
         if doc is not None:
             self.viewport.set_surface(doc.surface, mesh)
             self._unsubscribe = doc.network.subscribe(self._on_change)
             self._redraw_all()
-            scene.home_view(self.viewport, doc.network, render=True)
+            self.navigation.surface_opened(doc.surface)
+            self.navigation.home(doc.network)
+            loops = doc.surface.n_boundary_loops
+            if loops:
+                self.statusBar().showMessage(
+                    f"This surface has {plural(loops, 'open boundary', 'open boundaries')} (holes or rims): "
+                    "keep patches off them.", 10000)
+        self._show_empty_state()
         self.inspector.show_selection(doc, None)
+        self._update_hint()
         self._update_title()
+
+    def _show_empty_state(self) -> None:
+        """With no surface, the viewport itself says how to open one."""
+        self.viewport.set_message(None if self.doc is not None else
+                                  "Open a surface to start:\nFile ▸ Open Surface (Ctrl+O),\n"
+                                  "or drop a mesh file here.")
 
     def _load_with_progress(self, what: str, work):
         """Run ``work()`` in a worker thread while the window keeps painting.
@@ -385,6 +412,9 @@ class MainWindow(QMainWindow):
                 QApplication.restoreOverrideCursor()
                 dialog.close()
                 dialog.deleteLater()
+                # Keys go back to the editor (without a window manager the
+                # closed dialog left no window active, and shortcuts died).
+                self.activateWindow()
             return future.result()
 
     @staticmethod
@@ -398,11 +428,12 @@ class MainWindow(QMainWindow):
         network = load_session(path)
         return network, Viewport.surface_mesh(network.surface)
 
-    def _open(self, path, title: str, load, errors: tuple, make_document) -> bool:
+    def _open(self, path, title: str, load, errors: tuple, make_document, remember: bool = True) -> bool:
         """Load in the worker thread, then show it; on failure a dialog and the current document stays.
 
         ``load`` runs in the loader thread and returns ``(loaded, mesh)``;
-        ``make_document`` turns ``loaded`` into the document in the GUI thread.
+        ``make_document`` turns ``loaded`` into the document in the GUI thread;
+        ``remember`` lists the file under Open Recent.
         """
         if not self._maybe_keep_changes():
             return False
@@ -412,7 +443,8 @@ class MainWindow(QMainWindow):
             self.error_dialog(title, str(error))
             return False
         self.set_document(make_document(loaded), mesh)
-        self._add_recent(path)
+        if remember:
+            self._add_recent(path)
         return True
 
     def open_surface(self, path) -> bool:
@@ -429,8 +461,8 @@ class MainWindow(QMainWindow):
 
         return self._open(path, "Cannot open surface", load, (SurfaceError, OSError, ValueError), Document)
 
-    def open_session(self, path) -> bool:
-        """Open a session file; errors go to a dialog.
+    def open_session(self, path, remember: bool = True) -> bool:
+        """Open a session file; errors go to a dialog (``remember``: list it under Open Recent).
 
         Returns
         -------
@@ -444,7 +476,7 @@ class MainWindow(QMainWindow):
 
         return self._open(
             path, "Cannot open session", lambda: self._load_session(path),
-            (SessionError, SurfaceError, NetworkError, OSError, ValueError), make_document,
+            (SessionError, SurfaceError, NetworkError, OSError, ValueError), make_document, remember,
         )
 
     def save(self) -> bool:
@@ -476,7 +508,7 @@ class MainWindow(QMainWindow):
         self.doc.session_path = Path(path).resolve()
         self.stack.setClean()
         self._add_recent(path)
-        self._remove_autosave()
+        self.autosaver.remove()
         self._update_title()
         self.statusBar().showMessage(f"Saved {path}", 4000)
         return True
@@ -484,6 +516,9 @@ class MainWindow(QMainWindow):
     def export_to(self, path) -> bool:
         """Write the welded quad mesh (OBJ or PLY by suffix); errors go to a dialog."""
         if self.doc is None:
+            return False
+        if not self._export_anyway():
+            self.statusBar().showMessage("Export cancelled: nothing written", 4000)
             return False
         try:
             mesh = self.doc.network.welded_mesh()
@@ -495,6 +530,18 @@ class MainWindow(QMainWindow):
             return False
         self.statusBar().showMessage(f"Exported {mesh.n_faces} quads to {path}", 4000)
         return True
+
+    def _export_anyway(self) -> bool:
+        """If the network has problems, list them and ask before writing (True: go on)."""
+        lines = problem_lines(self.doc.network, lambda p: f"patch {self.doc.handle('patch', p)}")
+        if not lines:
+            return True
+        shown = lines[:8] + ([f"… and {len(lines) - 8} more"] if len(lines) > 8 else [])
+        answer = QMessageBox.warning(
+            self, "Export a mesh with problems?",
+            "The quad mesh is not clean:\n\n" + "\n".join(f"• {line}" for line in shown)
+            + "\n\nExport it anyway?", QMessageBox.Save | QMessageBox.Cancel, QMessageBox.Cancel)
+        return answer == QMessageBox.Save
 
     def _suggest_dir(self) -> Path:
         if self.doc is not None and self.doc.session_path is not None:
@@ -532,13 +579,17 @@ class MainWindow(QMainWindow):
         value = self.settings.value("recent", [])
         if isinstance(value, str):
             value = [value]
-        return [str(v) for v in (value or [])]
+        # The recovery copy is deleted on a clean exit: never offer it (older
+        # versions listed it after a recovery).
+        return [str(v) for v in (value or []) if not self.autosaver.is_copy(v)]
 
     def _add_recent(self, path) -> None:
+        if self.autosaver.is_copy(path):
+            return
         path = str(Path(path).resolve())
         files = [path] + [f for f in self.recent_files() if f != path]
         self.settings.setValue("recent", files[:RECENT_MAX])
-        self._fill_recent()
+        self.recent_menu.setEnabled(True)
 
     def _fill_recent(self) -> None:
         self.recent_menu.clear()
@@ -573,17 +624,31 @@ class MainWindow(QMainWindow):
             return self.save()
         return answer == QMessageBox.Discard
 
+    def _restore_window(self) -> None:
+        """Size, position, maximised state and dock layout as the artist last left them."""
+        geometry = self.settings.value("window/geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        state = self.settings.value("window/state")
+        if state is not None:
+            self.restoreState(state)
+
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
         if not self._maybe_keep_changes():
             event.ignore()
             return
-        self._remove_autosave()
-        self.autosave_timer.stop()
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        self.settings.setValue("window/state", self.saveState())
+        self.autosaver.remove()
         if self._unsubscribe is not None:
             self._unsubscribe()
             self._unsubscribe = None
         self.plotter.close()
         event.accept()
+
+    def _autosave_soon(self) -> None:
+        if shiboken6.isValid(self.stack) and not self.stack.isClean():
+            self.autosaver.schedule()
 
     def autosave(self) -> bool:
         """Write a recovery copy of unsaved work (nothing if all is saved)."""
@@ -596,12 +661,6 @@ class MainWindow(QMainWindow):
             self.statusBar().showMessage(f"Autosave failed: {error}", 6000)
             return False
         return True
-
-    def _remove_autosave(self) -> None:
-        try:
-            self.autosave_path.unlink()
-        except OSError:
-            pass
 
     def offer_recovery(self) -> bool:
         """If an autosave from an earlier run exists, offer to open it.
@@ -618,9 +677,9 @@ class MainWindow(QMainWindow):
             f"quadfill found unsaved work from an earlier session ({self.autosave_path}). Open it?",
             QMessageBox.Open | QMessageBox.Discard, QMessageBox.Open)
         if answer != QMessageBox.Open:
-            self._remove_autosave()
+            self.autosaver.remove()
             return False
-        if not self.open_session(self.autosave_path):
+        if not self.open_session(self.autosave_path, remember=False):
             return False
         # The recovered work is not saved anywhere real yet.
         self.doc.session_path = None
@@ -638,9 +697,8 @@ class MainWindow(QMainWindow):
         if isinstance(error, (NetworkError, ValueError)):
             self.statusBar().showMessage(f"Not done: {error}", 8000)
         else:
-            import traceback
-
-            traceback.print_exc()
+            # To the log (app.logs), with the traceback, for a bug report.
+            logging.getLogger(LOGGER_NAME).error("internal error", exc_info=error)
             self.statusBar().showMessage(f"Internal error ({type(error).__name__}): {error}", 10000)
 
     # ----------------------------------------------------------- picking
@@ -699,13 +757,11 @@ class MainWindow(QMainWindow):
         if len(self.pending) == 4:
             self._make_patch()
         else:
-            self.hint_label.setText(f"Patch: {len(self.pending)} corner(s); "
-                                    + ("click the first corner to close a triangle, or a 4th corner"
-                                       if len(self.pending) == 3 else "click the next corner"))
+            self._update_hint()
 
     def _make_patch(self) -> None:
         corners, self.pending = self.pending, []
-        self.hint_label.setText(TOOLS["patch"][2])
+        self._update_hint()
         command = self.run(cmd.MakePatch(self.doc, corners))
         self._redraw_corners()
         if command is not None:
@@ -721,6 +777,21 @@ class MainWindow(QMainWindow):
         except (NetworkError, ValueError) as error:
             self.report_error(error)
             return None
+
+    def undo(self) -> None:
+        """Undo the last edit; if the model refuses, say why and change nothing."""
+        text = self.stack.undoText()
+        error = cmd.undo(self.stack)
+        if error is not None:
+            self.statusBar().showMessage(f"Cannot undo “{text}”: {error}. Undo stops here; "
+                                         "make the patch again with the Patch tool (P).", 15000)
+
+    def redo(self) -> None:
+        """Redo the next edit; if the model refuses, say why and change nothing."""
+        text = self.stack.redoText()
+        error = cmd.redo(self.stack)
+        if error is not None:
+            self.statusBar().showMessage(f"Cannot redo “{text}”: {error}", 12000)
 
     def select(self, selection: tuple | None) -> None:
         """Select ``(kind, model id)`` or nothing, and show it."""
@@ -738,6 +809,27 @@ class MainWindow(QMainWindow):
         # The change listener renders synchronously, so the frame for this
         # step is on screen before the spinbox's auto-repeat fires again.
         self.run(cmd.SetCount(self.doc, side_id, count))
+        self.last_update_ms = (time.perf_counter() - start) * 1000.0
+
+    def selected_side(self) -> int | None:
+        """The selected side's model id, if a side is selected."""
+        if self.doc is not None and self.selection is not None and self.selection[0] == "side" \
+                and self.doc.exists(self.selection):
+            return self.selection[1]
+        return None
+
+    def step_selected_count(self, step: int) -> None:
+        """Add (+1) or remove (-1) an edge on the selected side: one undoable step each time."""
+        side = self.selected_side()
+        if side is None:
+            self.statusBar().showMessage("Select a side first: +/− and Ctrl+wheel step its edge count", 4000)
+            return
+        count = self.doc.network.side(side).count + step
+        if count < 1:
+            self.statusBar().showMessage("A side needs at least 1 edge", 3000)
+            return
+        start = time.perf_counter()
+        self.run(cmd.SetCount(self.doc, side, count, merge=False))
         self.last_update_ms = (time.perf_counter() - start) * 1000.0
 
     def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:
@@ -791,6 +883,7 @@ class MainWindow(QMainWindow):
             self.inspector.show_selection(self.doc, None)
         if self.pending and self.doc is not None:
             self.pending = [c for c in self.pending if c in self.doc.network.corners]
+            self._update_hint()
         self._update_title()
 
     # ----------------------------------------------------------- drawing
@@ -820,17 +913,28 @@ class MainWindow(QMainWindow):
                 self._draw_side(s)
         if change.corners_added or change.corners_removed or change.corners_moved:
             self._redraw_corners()
+        scene.draw_labels(vp, net, self.selection)
         self._update_status()
         self.inspector.refresh()
         vp.render()
 
+    def highlight_side(self, side_id: int | None) -> None:
+        """Show which side a count field stands for (the inspector calls this on hover and focus)."""
+        old, self.highlighted_side = self.highlighted_side, side_id
+        if old == side_id or self.doc is None:
+            return
+        for s in (old, side_id):
+            if s is not None and s in self.doc.network.sides:
+                self._draw_side(s)
+        self.viewport.render()
+
     def _redraw_all(self) -> None:
-        scene.draw_network(self.viewport, self.doc.network, self.selection, self.pending)
+        scene.draw_network(self.viewport, self.doc.network, self.selection, self.pending, self.highlighted_side)
         self._update_status()
         self.viewport.render()
 
     def _draw_side(self, side_id: int) -> None:
-        scene.draw_side(self.viewport, self.doc.network, side_id, self.selection)
+        scene.draw_side(self.viewport, self.doc.network, side_id, self.selection, self.highlighted_side)
 
     def _draw_patch(self, patch_id: int) -> None:
         scene.draw_patch(self.viewport, self.doc.network, patch_id, self.selection)
@@ -852,6 +956,7 @@ class MainWindow(QMainWindow):
             elif kind == "patch" and key in net.patches:
                 self._draw_patch(key)
         self._redraw_corners()
+        scene.draw_labels(self.viewport, net, new)
 
     def _update_status(self) -> None:
         if self.doc is None:

@@ -34,14 +34,15 @@ def demo_files(tmp_path):
 def dialogs(monkeypatch):
     """Record message boxes instead of showing them (they would block the test).
 
-    ``dialogs.answers`` is a list of buttons that ``question`` returns in
-    turn (Discard when empty).
+    ``dialogs.answers`` is a list of buttons that ``question`` and ``warning``
+    return in turn (Discard, and Cancel for a warning, when empty).
     """
 
     class Recorder:
         def __init__(self):
             self.critical = []
             self.questions = []
+            self.warnings = []
             self.answers = []
 
     rec = Recorder()
@@ -54,7 +55,12 @@ def dialogs(monkeypatch):
         rec.questions.append((title, text))
         return rec.answers.pop(0) if rec.answers else QMessageBox.Discard
 
+    def warning(parent, title, text, *args, **kwargs):
+        rec.warnings.append((title, text))
+        return rec.answers.pop(0) if rec.answers else QMessageBox.Cancel
+
     monkeypatch.setattr(QMessageBox, "critical", staticmethod(critical))
+    monkeypatch.setattr(QMessageBox, "warning", staticmethod(warning))
     monkeypatch.setattr(QMessageBox, "question", staticmethod(question))
     return rec
 
@@ -66,7 +72,7 @@ def make_window(qtbot, tmp_path, dialogs):
 
     made = []
 
-    def make(surface=None, session=None, autosave=None):
+    def make(surface=None, session=None, autosave=None, camera=FRONT_CAMERA):
         settings = QSettings(str(tmp_path / "settings.ini"), QSettings.IniFormat)
         w = MainWindow(surface=surface, session=session, settings=settings,
                        autosave_path=autosave or (tmp_path / "autosave.json"), size=WINDOW_SIZE)
@@ -76,8 +82,9 @@ def make_window(qtbot, tmp_path, dialogs):
         # Window shortcuts (Ctrl+Z, tool keys) only fire in the active window.
         w.activateWindow()
         qtbot.waitUntil(w.isActiveWindow, timeout=3000)
-        w.plotter.camera_position = FRONT_CAMERA
-        w.plotter.render()
+        if camera is not None:  # None: the camera the editor chose itself
+            w.plotter.camera_position = camera
+            w.plotter.render()
         made.append(w)
         return w
 
@@ -94,3 +101,10 @@ def make_window(qtbot, tmp_path, dialogs):
 def window(make_window):
     """The editor on the demo surface with an empty network, seen from the front."""
     return make_window(surface=ASSETS / "demo_surface.ply")
+
+
+@pytest.fixture
+def demo(make_window, demo_files):
+    """The editor on a private copy of the demo session, seen from the front."""
+    _, session = demo_files
+    return make_window(session=session)
