@@ -70,9 +70,11 @@ def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Group equal keys: the sorting order, where each run of equal keys starts in it, and each run's length.
 
     Entries ``order[starts[r]:starts[r] + lengths[r]]`` of ``keys`` are equal
-    (for edges keyed by their two ends: the uses of one edge).
+    (for edges keyed by their two ends: the uses of one edge), in no
+    particular order within a run (numpy's default sort: several times
+    faster than a stable one on the integer keys walks make).
     """
-    order = np.argsort(keys, kind="stable")
+    order = np.argsort(keys)
     ordered = keys[order]
     starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
     return order, starts, np.diff(np.r_[starts, len(keys)])

@@ -37,7 +37,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
+import scipy.linalg.lapack
 import scipy.sparse.linalg
+import scipy.spatial
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
 
@@ -47,6 +49,10 @@ __all__ = ["RegionError", "PatchRegion", "patch_region"]
 INSIDE = 1e-9
 #: Steps a point may walk from face to face towards its new position before the grid is asked instead.
 WALK_STEPS = 6
+#: Points without a hint, fewer than this fraction of a region's faces, are
+#: located by a walk from the face of the nearest centroid instead of the
+#: bucket grid (whose making costs more than the walks then).
+SEEDED_FRACTION = 0.1
 
 
 class RegionError(ValueError):
@@ -144,9 +150,7 @@ class PatchRegion:
 
     def _build_across(self) -> np.ndarray:
         """The face across edge j (corner j to j + 1) of every face, -1 on the boundary."""
-        n = len(self.uv)
-        starts, ends = self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel()
-        twins = _twins(starts * n + ends, ends * n + starts)
+        twins, _ = _twins(self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel(), len(self.uv))
         return np.where(twins >= 0, twins // 3, -1).reshape(-1, 3)
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -178,7 +182,10 @@ class PatchRegion:
         hint : ndarray of shape (n,), optional
             A face near each point (where it was before a small move): the
             search walks from there, and asks the bucket grid only for points
-            it does not reach in a few steps.
+            it does not reach in a few steps.  Without one, a few points
+            (fewer than :data:`SEEDED_FRACTION` of the faces, as a patch's
+            layout on a fine surface) walk from the face whose centroid is
+            nearest, so that no grid over the whole region is built for them.
 
         Returns
         -------
@@ -192,6 +199,9 @@ class PatchRegion:
         faces = np.full(n, -1, dtype=np.int64)
         bary = np.zeros((n, 3))
         todo = np.arange(n)
+        if hint is None and self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
+            centroids = self.uv[self.faces].mean(axis=1)
+            _, hint = scipy.spatial.cKDTree(centroids).query(uv)
         if hint is not None and n:
             if self._across is None:
                 self._across = self._build_across()
@@ -849,12 +859,47 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     inside_pieces, whole = _inside_faces(surface, topology, loop, band)
     faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
     parents = np.concatenate([band.parents[inside_pieces], whole])
-    return _mapped_region(surface, loop, faces, parents, polygon)
+    return _mapped_region(surface, topology, loop, faces, parents, polygon)
 
 
-def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray, polygon: np.ndarray) -> PatchRegion:
-    vertex_ids, local = np.unique(faces, return_inverse=True)
-    local = local.reshape(-1, 3)
+def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct vertices of the faces (increasing), and the faces and the loop in positions among them.
+
+    Surface vertices are renumbered through the mesh-sized scratch slots
+    and the loop's new vertices through a table of their own: no search.
+
+    Raises
+    ------
+    RegionError
+        If a loop point is on none of the faces.
+    """
+    n_points = topology.n_points
+    vertex_ids = distinct(faces)
+    n_surface = int(np.searchsorted(vertex_ids, n_points))
+    new_slots = np.full(loop.n_vertices - n_points + 1, -1, dtype=np.int64)
+    new_slots[vertex_ids[n_surface:] - n_points] = np.arange(n_surface, len(vertex_ids))
+    with topology.scratch() as work:
+        stamp = work.stamp()
+        work.vertex_marks[vertex_ids[:n_surface]] = stamp
+        work.vertex_slots[vertex_ids[:n_surface]] = np.arange(n_surface)
+
+        def positions(ids):
+            on_surface = ids < n_points
+            clipped = np.where(on_surface, ids, 0)
+            found = np.where(on_surface, work.vertex_slots[clipped], new_slots[np.maximum(ids - n_points, -1)])
+            found[on_surface & (work.vertex_marks[clipped] != stamp)] = -1
+            return found
+
+        local = positions(faces.ravel()).reshape(-1, 3)
+        loop_local = positions(loop.ids)
+    if (loop_local < 0).any():
+        raise RegionError("the patch's sides do not enclose a region of the surface")
+    return vertex_ids, local, loop_local
+
+
+def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
+                   polygon: np.ndarray) -> PatchRegion:
+    vertex_ids, local, loop_local = _renumbered(topology, loop, faces)
     points = loop.point_array(vertex_ids)
     n = len(vertex_ids)
     n_faces = len(local)
@@ -862,9 +907,8 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     starts = local.ravel()
     ends = local[:, [1, 2, 0]].ravel()
     forward = starts * n + ends
-    across = _twins(forward, ends * n + starts)
+    across, n_edges = _twins(starts, ends, n)
     open_rows = np.flatnonzero(across < 0)
-    loop_local = np.searchsorted(vertex_ids, loop.ids)
     loop_keys = np.sort(loop_local * n + np.roll(loop_local, -1))
     on_loop = _member(forward[open_rows], loop_keys)
     other = open_rows[~on_loop]
@@ -904,9 +948,7 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
         local = np.vstack([local, np.asarray(new_faces, dtype=np.int64)])
         parents = np.concatenate([parents, np.asarray(new_parents, dtype=np.int64)])
         n = len(points)
-    lo = np.minimum(local, local[:, [1, 2, 0]]).ravel()
-    hi = np.maximum(local, local[:, [1, 2, 0]]).ravel()
-    n_edges = len(distinct(lo * n + hi))
+        n_edges += len(new_faces)  # a fan adds an edge to its centre for each edge of its hole
     if n - n_edges + len(local) != 1:
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
@@ -918,20 +960,45 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     return region
 
 
-def _twins(forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
-    """For each directed edge key, the position of the key of its reverse among ``forward`` (-1 if none)."""
-    order = np.argsort(forward)
-    at = np.minimum(np.searchsorted(forward, backward, sorter=order), len(forward) - 1)
-    return np.where(forward[order[at]] == backward, order[at], -1)
+def _twins(starts: np.ndarray, ends: np.ndarray, n: int) -> tuple[np.ndarray, int]:
+    """For each directed edge, the position of its reverse (-1 if none), and the number of undirected edges.
+
+    An edge pairs with its reverse only if the two are its only uses (a
+    manifold edge); ends are vertex ids below ``n``.  One sort of the
+    edges' keys (each undirected edge, then its direction), no search.
+    """
+    keys = (np.minimum(starts, ends) * n + np.maximum(starts, ends)) * 2 + (starts > ends)
+    order = np.argsort(keys)
+    ordered = keys[order]
+    edge = ordered >> 1
+    new_edge = np.r_[True, edge[1:] != edge[:-1]]
+    run = np.cumsum(new_edge) - 1
+    uses = np.bincount(run)
+    pair = np.flatnonzero((uses[run[:-1]] == 2) & (edge[1:] == edge[:-1]) & (ordered[1:] != ordered[:-1]))
+    twins = np.full(len(keys), -1, dtype=np.int64)
+    twins[order[pair]] = order[pair + 1]
+    twins[order[pair + 1]] = order[pair]
+    return twins, len(uses)
+
+
+#: The mean-value system is solved as a band matrix (LAPACK's band LU, after
+#: a bandwidth-reducing renumbering) while its size times its bandwidth
+#: squared stays below this, by a sparse LU beyond.  The regions patches cover
+#: (a few thousand unknowns, bandwidths of a few dozen) solve two to four
+#: times faster as bands; the two cost the same at about 2e7 on this
+#: project's machine, and the band loses fast beyond (its dense band leaves
+#: the caches).
+BAND_SOLVE_LIMIT = 1.2e7
 
 
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
                     polygon: np.ndarray) -> np.ndarray:
     """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side.
 
-    One sparse LU factorisation of the interior's system, built straight
-    from the triangles' corner weights (the matrix has a row per interior
-    vertex and one entry per interior neighbour).
+    The interior's system (a row per interior vertex, an entry per interior
+    neighbour) is built straight from the triangles' corner weights,
+    renumbered by reverse Cuthill-McKee, and solved once (see
+    :data:`BAND_SOLVE_LIMIT`).
     """
     n = len(points)
     n_sides = len(polygon)
@@ -939,50 +1006,73 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     start = polygon[loop.sides]
     end = polygon[(loop.sides + 1) % n_sides]
     uv[boundary] = start + loop.arcs[:, None] * (end - start)
-    row_of = np.arange(n)
-    is_boundary = np.zeros(n, dtype=bool)
-    is_boundary[boundary] = True
-    n_interior = n - int(is_boundary.sum())
+    row_of = np.zeros(n, dtype=np.int64)
+    row_of[boundary] = -1
+    interior = np.flatnonzero(row_of == 0)
+    n_interior = len(interior)
     if not n_interior:
         return uv
-    row_of[~is_boundary] = np.arange(n_interior)
-    row_of[is_boundary] = -1
+    row_of[interior] = np.arange(n_interior)
     corners = points[faces]
-    rows, cols, weights = [], [], []
-    for j in range(3):
-        a = corners[:, (j + 1) % 3] - corners[:, j]
-        b = corners[:, (j + 2) % 3] - corners[:, j]
-        la = np.sqrt((a * a).sum(axis=1))
-        lb = np.sqrt((b * b).sum(axis=1))
-        cross = np.sqrt((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]) ** 2 + (a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]) ** 2
-                        + (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) ** 2)
-        dot = (a * b).sum(axis=1)
-        # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
-        half = np.minimum(cross / np.maximum(la * lb + dot, 1e-30 * np.maximum(la * lb, 1e-300)), 1e12)
-        rows += [faces[:, j], faces[:, j]]
-        cols += [faces[:, (j + 1) % 3], faces[:, (j + 2) % 3]]
-        weights += [half / np.maximum(la, 1e-300), half / np.maximum(lb, 1e-300)]
-    rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+    # At corner j of a face: a runs to corner j + 1, b to corner j - 1.
+    a = corners[:, [1, 2, 0]] - corners
+    b = -a[:, [2, 0, 1]]
+    la = np.sqrt(np.einsum("fjk,fjk->fj", a, a))
+    lb = la[:, [2, 0, 1]]
+    normal = np.cross(a, b)
+    cross = np.sqrt(np.einsum("fjk,fjk->fj", normal, normal))
+    dot = np.einsum("fjk,fjk->fj", a, b)
+    # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
+    lengths = la * lb
+    half = np.minimum(cross / np.maximum(lengths + dot, 1e-30 * np.maximum(lengths, 1e-300)), 1e12)
+    rows = np.concatenate([faces.ravel(), faces.ravel()])
+    neighbours = np.concatenate([faces[:, [1, 2, 0]].ravel(), faces[:, [2, 0, 1]].ravel()])
+    weights = np.concatenate([(half / np.maximum(la, 1e-300)).ravel(), (half / np.maximum(lb, 1e-300)).ravel()])
     weights = np.where(np.isfinite(weights), weights, 0.0)
-    inner = ~is_boundary[rows]
-    rows, cols, weights = row_of[rows[inner]], cols[inner], weights[inner]
+    rows = row_of[rows]
+    inner = rows >= 0
+    rows, neighbours, weights = rows[inner], neighbours[inner], weights[inner]
+    cols = row_of[neighbours]
     totals = np.bincount(rows, weights, minlength=n_interior)
-    to_boundary = is_boundary[cols]
-    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[cols[to_boundary], k],
+    to_boundary = cols < 0
+    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[neighbours[to_boundary], k],
                                        minlength=n_interior) for k in range(2)])
     free = ~to_boundary
+    rows, cols, weights = rows[free], cols[free], weights[free]
+    # The matrix is diagonally dominant with a symmetric pattern: renumbered
+    # by reverse Cuthill-McKee (on that pattern, entries repeated where two
+    # faces give them) its band is narrow.
+    by_row = np.argsort(rows)
+    offsets = np.zeros(n_interior + 1, dtype=np.int32)
+    np.cumsum(np.bincount(rows, minlength=n_interior), out=offsets[1:])
+    pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), cols[by_row].astype(np.int32), offsets),
+                                      shape=(n_interior, n_interior))
+    order = scipy.sparse.csgraph.reverse_cuthill_mckee(pattern, symmetric_mode=True)
+    rank = np.empty(n_interior, dtype=np.int64)
+    rank[order] = np.arange(n_interior)
+    ranked_rows, ranked_cols = rank[rows], rank[cols]
+    band = int(np.abs(ranked_rows - ranked_cols).max()) if len(rows) else 0
+    if n_interior * band * band <= BAND_SOLVE_LIMIT:
+        # LAPACK's band storage: entry (i, j) at row 2 * band + i - j, column j
+        # (the top band rows are room for the pivoting's fill).
+        height = 3 * band + 1
+        matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
+                             minlength=height * n_interior).reshape(height, n_interior)
+        matrix[2 * band] += totals[order]
+        _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
+                                                         overwrite_b=1)
+        if info == 0:
+            uv[interior[order]] = solution
+            return uv
     diagonal = np.arange(n_interior)
     system = scipy.sparse.csc_matrix(
-        (np.concatenate([totals, -weights[free]]),
-         (np.concatenate([diagonal, rows[free]]), np.concatenate([diagonal, row_of[cols[free]]]))),
+        (np.concatenate([totals[order], -weights]),
+         (np.concatenate([diagonal, ranked_rows]), np.concatenate([diagonal, ranked_cols]))),
         shape=(n_interior, n_interior))
-    # The matrix is diagonally dominant with a symmetric pattern: no pivoting
-    # is needed, and minimum degree on that pattern, after a bandwidth-reducing
-    # renumbering, fills in about half as much as the default column ordering.
-    order = scipy.sparse.csgraph.reverse_cuthill_mckee(system.tocsr(), symmetric_mode=True)
-    factor = scipy.sparse.linalg.splu(system[order][:, order].tocsc(), permc_spec="MMD_AT_PLUS_A",
-                                      diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
-    solution = np.empty_like(rhs)
-    solution[order] = factor.solve(rhs[order])
-    uv[~is_boundary] = solution
+    # No pivoting is needed, and minimum degree on the symmetric pattern,
+    # after the renumbering, fills in about half as much as the default
+    # column ordering.
+    factor = scipy.sparse.linalg.splu(system, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                      options=dict(SymmetricMode=True))
+    uv[interior[order]] = factor.solve(rhs[order])
     return uv
