@@ -5,8 +5,10 @@ Run: .venv/bin/python bench/bench_network.py [SECTION ...]
 Sections: ``edits`` (a 42-patch network's edits and surface loading),
 ``big`` (a 333-side network on the bunny and on the bunny cut into
 2.5M triangles), ``sessions`` (building against opening a session of 100 and
-of 5,000 patches on the demo pebble cut into 184k triangles).  All of them
-by default.
+of 5,000 patches on the demo pebble cut into 184k triangles), ``scaling``
+(what building and one edit of a network cost as the mesh grows from 10k to
+2.5M triangles under the same network, and as the patches of a network on
+2.5M triangles grow from 42 to 616).  All but ``scaling`` by default.
 """
 
 from __future__ import annotations
@@ -413,6 +415,91 @@ def big() -> None:
                   f"(surface load included) + {meshed:.2f} s meshing")
 
 
+def decimated_surface(source: Path, triangles: int, folder: Path) -> Path:
+    """The surface decimated to about ``triangles`` (topology kept), written as PLY in ``folder``."""
+    import pyvista as pv
+
+    mesh = pv.read(source).triangulate().clean()
+    path = folder / f"{source.stem}-{triangles}.ply"
+    mesh.decimate_pro(1.0 - triangles / mesh.n_cells, preserve_topology=True).save(path)
+    return path
+
+
+def cpu_best(repeats: int, edit) -> tuple[float, float]:
+    """``edit(k)`` for k in range(repeats): the smallest CPU time and the smallest wall time, in seconds."""
+    cpu, wall = [], []
+    for k in range(repeats):
+        start, used = time.perf_counter(), time.process_time()
+        edit(k)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - used)
+    return min(cpu), min(wall)
+
+
+def edit_costs(surface: Surface, network: PatchNetwork) -> str:
+    """A count step and a corner move away from patches with a problem, best CPU time of several."""
+    problems = set(network.problems())
+    shared = [s for s in sorted(network.sides) if len(network.side_patches(s)) == 2
+              and not set(network.side_patches(s)) & problems]
+    side = shared[len(shared) // 2]
+    count = network.side(side).count
+
+    def step_count(k):
+        network.set_count(side, count + 2 * (k % 2 == 0))
+        network.update()
+
+    inner = [c for c in sorted(network.corners) if len(network.corner_sides(c)) == 4
+             and not {p for s in network.corner_sides(c) for p in network.side_patches(s)} & problems]
+    corner = inner[len(inner) // 2]
+    home = network.corner(corner).position.copy()
+    step = network.side(network.corner_sides(corner)[0]).length * 0.1
+    patches = {p for s in network.corner_sides(corner) for p in network.side_patches(s)}
+
+    def move(k):
+        target = home + (np.array([step, 0.0, 0.0]) if k % 2 == 0 else 0.0)
+        network.move_corner(corner, surface.project(target[None])[0][0])
+        network.update()
+
+    counted, moved = cpu_best(20, step_count), cpu_best(10, move)
+    triangles = sum(network._regions[p][2].n_faces for p in patches)
+    return (f"count step {counted[0] * 1e3:.1f} ms, corner move {moved[0] * 1e3:.1f} ms "
+            f"(4 sides, 4 patches of {triangles:,} region triangles; wall {moved[1] * 1e3:.1f} ms)")
+
+
+def scaling() -> None:
+    """Building the 333-side network and editing it as the mesh grows, then more patches on 2.5M triangles."""
+    bunny = MESHES / "stanford-bunny.obj"
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        meshes = [decimated_surface(bunny, 10_000, folder), bunny, cut_surface(bunny, 2, folder),
+                  cut_surface(bunny, 4, folder), cut_surface(bunny, 6, folder)]
+        for path in meshes:
+            surface = Surface.load(path)
+            surface.build_queries()
+            grid_network(surface, **BIG_NETWORK).update()  # the surface's own tables, made once
+            builds = []
+            for _ in range(2):
+                start, used = time.perf_counter(), time.process_time()
+                network = grid_network(surface, **BIG_NETWORK)
+                network.update()
+                builds.append((time.process_time() - used, time.perf_counter() - start))
+            cpu, wall = min(builds)
+            print(f"{surface.n_triangles:>9,} triangles, {len(network.patches)} patches: build CPU {cpu:.2f} s "
+                  f"(wall {wall:.2f} s); {edit_costs(surface, network)}", flush=True)
+        surface = Surface.load(meshes[-1])
+        surface.build_queries()
+        for rows, columns in ((6, 7), (11, 14), (22, 28)):
+            network = grid_network(surface, **dict(BIG_NETWORK, rows=rows, columns=columns))
+            network.update()
+            start, used = time.perf_counter(), time.process_time()
+            network = grid_network(surface, **dict(BIG_NETWORK, rows=rows, columns=columns))
+            network.update()
+            cpu, wall = time.process_time() - used, time.perf_counter() - start
+            print(f"{surface.n_triangles:,} triangles, {len(network.patches)} patches ({len(network.sides)} sides, "
+                  f"{network.predicted_face_count():,} quads): build CPU {cpu:.2f} s (wall {wall:.2f} s); "
+                  f"{edit_costs(surface, network)}", flush=True)
+
+
 def sessions() -> None:
     """Building a network against opening its session (version 2, and version 1 for comparison)."""
     with tempfile.TemporaryDirectory() as folder:
@@ -452,13 +539,14 @@ def sessions() -> None:
                       f"{total / built:.0%} of building; same quads: {same}")
 
 
-SECTIONS = {"edits": edits, "big": big, "sessions": sessions}
+SECTIONS = {"edits": edits, "big": big, "sessions": sessions, "scaling": scaling}
+DEFAULT = ("edits", "big", "sessions")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sections", nargs="*", choices=sorted(SECTIONS), help="what to run (default: all)")
-    for name in parser.parse_args().sections or SECTIONS:
+    for name in parser.parse_args().sections or DEFAULT:
         SECTIONS[name]()
 
 

@@ -302,15 +302,16 @@ class Scratch:
 
     Attributes
     ----------
-    face_marks, touched_marks : ndarray of shape (n_faces,)
+    face_marks, touched_marks, face_slots : ndarray of shape (n_faces,)
     vertex_marks, vertex_slots : ndarray of shape (n_points,)
-        ``vertex_slots`` holds any per-vertex number a walk needs (valid
-        where ``vertex_marks`` carries its stamp).
+        ``vertex_slots`` and ``face_slots`` hold any per-vertex or per-face
+        number a walk needs (valid where the walk wrote them).
     """
 
     def __init__(self, n_faces: int, n_points: int) -> None:
         self.face_marks = np.zeros(n_faces, dtype=np.int64)
         self.touched_marks = np.zeros(n_faces, dtype=np.int64)
+        self.face_slots = np.zeros(n_faces, dtype=np.int64)
         self.vertex_marks = np.zeros(n_points, dtype=np.int64)
         self.vertex_slots = np.zeros(n_points, dtype=np.int64)
         self._generation = 0

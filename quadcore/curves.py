@@ -345,28 +345,33 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
             int(np.searchsorted(used, labels[source_corner])), new_target)
 
 
-def _insert_point(points: list, faces: np.ndarray, point: np.ndarray, support: list) -> tuple[np.ndarray, int]:
-    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split)."""
+def _insert_point(points: np.ndarray, faces: np.ndarray, point: np.ndarray,
+                  support: list) -> tuple[np.ndarray, np.ndarray, int]:
+    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split).
+
+    Returns the points (the new one last), the faces and the point's vertex id.
+    """
     if len(support) == 1:
-        return faces, support[0]
+        return points, faces, support[0]
     new = len(points)
-    points.append(point)
+    points = np.vstack([points, point[None]])
+    has = [(faces == v).any(axis=1) for v in support]
+    split = has[0] & has[1]
     if len(support) == 3:
-        split = np.isin(faces, support).all(axis=1)
+        split &= has[2]
+    kept = faces[~split]
+    if len(support) == 3:
         a, b, c = faces[split].T
         centre = np.full_like(a, new)
-        fan = np.stack([np.column_stack([a, b, centre]), np.column_stack([b, c, centre]),
-                        np.column_stack([c, a, centre])], axis=1).reshape(-1, 3)
-        return np.vstack([faces[~split], fan]), new
-    a, b = support
-    split = (faces == a).any(axis=1) & (faces == b).any(axis=1)
+        fan = np.stack([a, b, centre, b, c, centre, c, a, centre], axis=1).reshape(-1, 3)
+        return points, np.vstack([kept, fan]), new
     halves = []
-    for face in faces[split]:
+    for face in faces[split].tolist():
         # Rotate so that the edge is the face's first, in its own direction.
-        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == {a, b})
+        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == set(support))
         x, y, z = face[j], face[(j + 1) % 3], face[(j + 2) % 3]
         halves.append([[x, new, z], [new, y, z]])
-    return np.vstack([faces[~split], np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
+    return points, np.vstack([kept, np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
 
 
 def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
@@ -476,12 +481,11 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
         work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
         local_faces = work.vertex_slots[surface.triangles[piece_faces]]
         local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
-    local_points = list(surface.points[piece_vertices])
+    local_points = surface.points[piece_vertices]
     ids = []
     for point, s in zip(ends, local_support):
-        local_faces, vertex = _insert_point(local_points, local_faces, point, s)
+        local_points, local_faces, vertex = _insert_point(local_points, local_faces, point, s)
         ids.append(vertex)
-    local_points = np.asarray(local_points)
     try:
         # Most pieces are manifold already: geometry-central checks that
         # itself (and refuses the rest), so the cut is made only when needed.

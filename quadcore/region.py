@@ -331,8 +331,9 @@ class _Loop:
         if len(distinct(on_vertices)) != len(on_vertices):
             raise touching
         if new.any():
-            keys = np.ascontiguousarray(np.hstack([self.supports[new], self.extra_points.view(np.int64)]))
-            if len(np.unique(keys.view(np.dtype((np.void, keys.itemsize * keys.shape[1]))))) != len(keys):
+            keys = np.hstack([self.supports[new], self.extra_points.view(np.int64)])
+            ordered = keys[np.lexsort(keys.T)]
+            if (ordered[1:] == ordered[:-1]).all(axis=1).any():
                 raise touching
         self.n_vertices = n_points + len(self.extra_points)
 
@@ -779,7 +780,7 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                       axis=1)
     beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
     with topology.scratch() as work:
-        marks, touched_marks, stamp = work.face_marks, work.touched_marks, work.stamp()
+        marks, touched_marks, slots, stamp = work.face_marks, work.touched_marks, work.face_slots, work.stamp()
         marks[band.touched] = stamp
         touched_marks[band.touched] = stamp
         exits = beyond >= 0
@@ -801,10 +802,11 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
             while len(frontier):
                 whole.append(frontier)
                 across = topology.neighbours(frontier).ravel()
-                valid = across >= 0
-                into = valid & (touched_marks[np.where(valid, across, 0)] == stamp)
+                rows = np.flatnonzero(across >= 0)
+                across = across[rows]
+                into = touched_marks[across] == stamp
                 if into.any():
-                    rows = np.flatnonzero(into)
+                    rows = rows[into]
                     face = frontier[rows // 3]
                     j = rows % 3
                     u = surface.triangles[face, j]
@@ -813,8 +815,12 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                     at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
                     if len(entry_keys):
                         reached.append(entry_groups[at[entry_keys[at] == key]])
-                candidates = across[valid & ~into]
-                candidates = distinct(candidates[marks[candidates] != stamp])
+                candidates = across[~into]
+                candidates = candidates[marks[candidates] != stamp]
+                # Each face once (two faces of the ring may reach it), without a sort:
+                # the last of its copies to write its slot keeps it.
+                slots[candidates] = np.arange(len(candidates))
+                candidates = candidates[slots[candidates] == np.arange(len(candidates))]
                 marks[candidates] = stamp
                 frontier = candidates
             fresh = distinct(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
