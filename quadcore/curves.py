@@ -266,6 +266,9 @@ def _edge_path(surface, topology, source: int, target: int):
         Mesh vertex of each row of ``graph``.
     distances : ndarray
         Edge-path distance of every row's vertex from the source.
+    from_target : ndarray or None
+        Edge-path distance of every row's vertex from the target, as far as
+        the widest piece reaches (None when the whole mesh was searched).
     path : ndarray
         Rows of ``graph`` along the path, source first.
     """
@@ -291,8 +294,19 @@ def _edge_path(surface, topology, source: int, target: int):
             local_source, local_target = source, target
         else:
             local_source, local_target = 0, (1 if source != target else 0)
-        distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
-                                           return_predecessors=True)
+        if factor is None:
+            distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
+                                               return_predecessors=True)
+            from_target = None
+        else:
+            # Both ends in one search of the small graph: from the target as
+            # far as the widest piece can reach (an edge path is at most
+            # ``limit`` long here), each cut back to its own limit below.
+            widest = PIECE_REACHES[-1] * limit + PIECE_MARGIN * surface.mean_edge_length
+            both, predecessors = dijkstra(graph, directed=False, indices=[local_source, local_target],
+                                          limit=max(limit, widest), return_predecessors=True)
+            distances, from_target, predecessors = both[0], both[1], predecessors[0]
+            distances[distances > limit] = np.inf
         if np.isfinite(distances[local_target]):
             break
     else:
@@ -300,7 +314,7 @@ def _edge_path(surface, topology, source: int, target: int):
     path = [local_target]
     while path[-1] != local_source:
         path.append(predecessors[path[-1]])
-    return graph, vertices, distances, np.asarray(path[::-1], dtype=np.int64)
+    return graph, vertices, distances, from_target, np.asarray(path[::-1], dtype=np.int64)
 
 
 def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: int):
@@ -434,11 +448,14 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     nearest = []
     for point, s in zip(ends, support):
         nearest.append(min(s, key=lambda v: float(np.linalg.norm(surface.points[v] - point))))
-    graph, vertices, from_source, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
+    graph, vertices, from_source, from_target, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
     local_target = edge_path[-1]
     edge_length = from_source[local_target]
     widest = PIECE_REACHES[-1] * edge_length + PIECE_MARGIN * surface.mean_edge_length
-    from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
+    if from_target is None:
+        from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
+    else:
+        from_target[from_target > widest] = np.inf
     fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
     fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
         topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]

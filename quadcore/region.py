@@ -1019,21 +1019,25 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     if not n_interior:
         return uv
     row_of[interior] = np.arange(n_interior)
-    corners = points[faces]
-    # At corner j of a face: a runs to corner j + 1, b to corner j - 1.
-    a = corners[:, [1, 2, 0]] - corners
-    b = -a[:, [2, 0, 1]]
-    la = np.sqrt(np.einsum("fjk,fjk->fj", a, a))
-    lb = la[:, [2, 0, 1]]
-    normal = np.cross(a, b)
-    cross = np.sqrt(np.einsum("fjk,fjk->fj", normal, normal))
-    dot = np.einsum("fjk,fjk->fj", a, b)
-    # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
-    lengths = la * lb
-    half = np.minimum(cross / np.maximum(lengths + dot, 1e-30 * np.maximum(lengths, 1e-300)), 1e12)
-    rows = np.concatenate([faces.ravel(), faces.ravel()])
-    neighbours = np.concatenate([faces[:, [1, 2, 0]].ravel(), faces[:, [2, 0, 1]].ravel()])
-    weights = np.concatenate([(half / np.maximum(la, 1e-300)).ravel(), (half / np.maximum(lb, 1e-300)).ravel()])
+    # Corner j of a face, its edge j to corner j + 1, and tan(angle / 2) there:
+    # |a x b| / (|a||b| + a.b) for the edges a, b leaving the corner, where
+    # |a x b| is twice the face's area at every corner.
+    p = [points[faces[:, j]] for j in range(3)]
+    edges = [p[1] - p[0], p[2] - p[1], p[0] - p[2]]
+    lengths = [np.sqrt(np.einsum("ij,ij->i", e, e)) for e in edges]
+    (ax, ay, az), (bx, by, bz) = edges[0].T, edges[1].T
+    doubled_area = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
+    rows, neighbours, weights = [], [], []
+    for j in range(3):
+        ahead, behind = lengths[j], lengths[j - 1]  # to corner j + 1, from corner j - 1
+        span = ahead * behind
+        dot = -np.einsum("ij,ij->i", edges[j], edges[j - 1])
+        # Bounded for degenerate corners.
+        half = np.minimum(doubled_area / np.maximum(span + dot, 1e-30 * np.maximum(span, 1e-300)), 1e12)
+        rows += [faces[:, j], faces[:, j]]
+        neighbours += [faces[:, (j + 1) % 3], faces[:, j - 1]]
+        weights += [half / np.maximum(ahead, 1e-300), half / np.maximum(behind, 1e-300)]
+    rows, neighbours, weights = np.concatenate(rows), np.concatenate(neighbours), np.concatenate(weights)
     weights = np.where(np.isfinite(weights), weights, 0.0)
     rows = row_of[rows]
     inner = rows >= 0
