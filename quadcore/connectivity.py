@@ -193,11 +193,11 @@ class Connectivity:
             Grouped by start, in the order of ``vertices``.
         """
         vertices = np.asarray(vertices, dtype=np.int64)
-        offsets, ids = self.vertex_face_table
-        faces, owner = gather_rows(offsets, ids, vertices)
-        corners = self.triangles[faces]
-        at = np.argmax(corners == vertices[owner, None], axis=1)
-        following = corners[np.arange(len(faces)), (at + 1) % 3]
+        # The corners at each vertex say where in its face the vertex is, so
+        # only the next corner's vertex is read from the (mesh-sized) faces.
+        offsets, corner_ids = self._vertex_corners()
+        corners, owner = gather_rows(offsets, corner_ids, vertices)
+        following = self.triangles.ravel()[corners + np.where(corners % 3 == 2, -2, 1)]
         with self.scratch() as work:
             stamp = work.stamp()
             work.vertex_marks[vertices] = stamp
