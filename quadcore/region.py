@@ -86,11 +86,13 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
-    # Built on first use by locate() and space_to_plane(): the bucket grid, the
-    # faces across each face's edges, the edges on the polygon's boundary, each
-    # face's map from space to the plane (and which are made), each face's
-    # inverse affine map from the plane to barycentric coordinates.
+    # Built on first use by locate() and space_to_plane(): the bucket grid, a
+    # search tree of the faces' centroids in the polygon, the faces across
+    # each face's edges, the edges on the polygon's boundary, each face's map
+    # from space to the plane (and which are made), each face's inverse
+    # affine map from the plane to barycentric coordinates.
     _grid: tuple | None = field(default=None, init=False, repr=False)
+    _centroids: "scipy.spatial.cKDTree | None" = field(default=None, init=False, repr=False)
     _across: np.ndarray | None = field(default=None, init=False, repr=False)
     _rim: np.ndarray | None = field(default=None, init=False, repr=False)
     _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
@@ -200,8 +202,9 @@ class PatchRegion:
         bary = np.zeros((n, 3))
         todo = np.arange(n)
         if hint is None and self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
-            centroids = self.uv[self.faces].mean(axis=1)
-            _, hint = scipy.spatial.cKDTree(centroids).query(uv)
+            if self._centroids is None:
+                self._centroids = scipy.spatial.cKDTree(self.uv[self.faces].mean(axis=1))
+            _, hint = self._centroids.query(uv)
         if hint is not None and n:
             if self._across is None:
                 self._across = self._build_across()
