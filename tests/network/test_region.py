@@ -165,3 +165,63 @@ def test_a_loop_whose_sides_cross_is_refused(bunny):
     # Swap two sides' order: the loop then runs into itself.
     with pytest.raises(RegionError):
         patch_region(bunny, [loop[0], loop[2].reversed(), loop[1].reversed(), loop[3]], reference_polygon(4))
+
+
+def _mean_value_residual(region):
+    """How far each interior vertex's image is from the mean-value average of its neighbours' images."""
+    n = len(region.points)
+    faces = region.faces
+    boundary = np.zeros(n, dtype=bool)
+    directed = {(a, b) for tri in faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1])}
+    for a, b in directed:
+        if (b, a) not in directed:
+            boundary[a] = boundary[b] = True
+    totals = np.zeros(n)
+    sums = np.zeros((n, 2))
+    for tri in faces:
+        for j in range(3):
+            i, k, m = tri[j], tri[(j + 1) % 3], tri[(j + 2) % 3]
+            a, b = region.points[k] - region.points[i], region.points[m] - region.points[i]
+            half = np.tan(0.5 * np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
+            for other, edge in ((k, a), (m, b)):
+                weight = half / np.linalg.norm(edge)
+                totals[i] += weight
+                sums[i] += weight * region.uv[other]
+    inner = ~boundary
+    return np.abs(sums[inner] / totals[inner, None] - region.uv[inner]).max()
+
+
+def test_the_band_solve_and_the_sparse_solve_give_the_same_mean_value_map(bunny, monkeypatch):
+    import quadcore.region as region_module
+
+    network = make_grid(bunny, "bunny", columns=3, rows=2, count=4)
+    calls = []
+    band_solve = region_module.scipy.linalg.lapack.dgbsv
+    monkeypatch.setattr(region_module.scipy.linalg.lapack, "dgbsv",
+                        lambda *args, **kwargs: calls.append(1) or band_solve(*args, **kwargs))
+    loop, banded = _region_of(network, 0)
+    assert calls, "a patch of the bunny's 3 x 2 grid is solved as a band"
+    monkeypatch.setattr(region_module, "BAND_SOLVE_LIMIT", 0)
+    _, sparse = _region_of(network, 0)
+    assert len(calls) == 1, "with no band allowed, the sparse LU solves it"
+    assert np.array_equal(banded.faces, sparse.faces)
+    assert np.abs(banded.uv - sparse.uv).max() < 1e-12
+    # Both are the mean-value map: every interior vertex at the weighted mean of its neighbours.
+    assert _mean_value_residual(banded) < 1e-9
+    _check_region(bunny, loop, banded)
+
+
+def test_a_few_points_of_the_polygon_are_located_without_the_bucket_grid(bunny):
+    network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
+    _, region = _region_of(network, 0)
+    rng = np.random.default_rng(5)
+    uv = rng.uniform(0.0, 1.0, size=(40, 2))
+    faces, bary = region.locate(uv)
+    assert region._grid is None, "a few points walk from the nearest centroid's face"
+    corners = region.uv[region.faces[faces]]
+    assert np.abs(np.einsum("nk,nkd->nd", bary, corners) - uv).max() < 1e-9
+    assert bary.min() >= 0.0
+    # The grid, asked for many points, finds the same faces (up to points on a shared edge).
+    many, many_bary = region.locate(np.vstack([uv, rng.uniform(0.0, 1.0, size=(len(region.faces), 2))]))
+    assert region._grid is not None
+    assert np.abs(np.einsum("nk,nkd->nd", many_bary[:40], region.uv[region.faces[many[:40]]]) - uv).max() < 1e-9
