@@ -1069,8 +1069,9 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         # LAPACK's band storage: entry (i, j) at row 2 * band + i - j, column j
         # (the top band rows are room for the pivoting's fill).
         height = 3 * band + 1
+        # (As floats even with no entry off the diagonal: bincount then counts in integers.)
         matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
-                             minlength=height * n_interior).reshape(height, n_interior)
+                             minlength=height * n_interior).astype(np.float64).reshape(height, n_interior)
         matrix[2 * band] += totals[order]
         _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
                                                          overwrite_b=1)

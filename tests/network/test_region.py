@@ -225,3 +225,25 @@ def test_a_few_points_of_the_polygon_are_located_without_the_bucket_grid(bunny):
     many, many_bary = region.locate(np.vstack([uv, rng.uniform(0.0, 1.0, size=(len(region.faces), 2))]))
     assert region._grid is not None
     assert np.abs(np.einsum("nk,nkd->nd", many_bary[:40], region.uv[region.faces[many[:40]]]) - uv).max() < 1e-9
+
+
+def test_a_region_with_one_interior_vertex_maps_it_to_its_neighbours_mean():
+    # A 3 x 3 grid of vertices in the plane, the patch on its border: the
+    # centre is the only interior vertex, and has no interior neighbour.
+    from quadcore.network import PatchNetwork
+
+    xs, ys = np.meshgrid(np.arange(3.0), np.arange(3.0))
+    points = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(9)])
+    cells = [(3 * j + i, 3 * j + i + 1, 3 * j + i + 4, 3 * j + i + 3) for j in range(2) for i in range(2)]
+    triangles = np.array([t for a, b, c, d in cells for t in ((a, b, c), (a, c, d))])
+    surface = Surface(points, triangles)
+    network = PatchNetwork(surface)
+    corners = [network.add_corner(points[v]) for v in (0, 2, 8, 6)]
+    sides = [network.add_side(corners[k], corners[(k + 1) % 4], 2) for k in range(4)]
+    patch = network.add_patch(sides)
+    loop, region = _region_of(network, patch)
+    centre = np.flatnonzero((region.points == [1.0, 1.0, 0.0]).all(axis=1))
+    assert len(centre) == 1
+    assert np.allclose(region.uv[centre[0]], [0.5, 0.5], atol=1e-12)
+    _check_region(surface, loop, region)
+    assert network.patch_mesh(patch).n_faces == 4
