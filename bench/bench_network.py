@@ -450,7 +450,10 @@ def edit_costs(surface: Surface, network: PatchNetwork) -> str:
 
     inner = [c for c in sorted(network.corners) if len(network.corner_sides(c)) == 4
              and not {p for s in network.corner_sides(c) for p in network.side_patches(s)} & problems]
-    corner = inner[len(inner) // 2]
+    # The corner nearest the middle of the grid as seen (the same spot of the
+    # bunny on every mesh and for every grid size).
+    seen = np.array([network.corner(c).position[:2] for c in inner]) - np.asarray(BUNNY_GRID["center"][:2])
+    corner = inner[int(np.argmin((seen * seen).sum(axis=1)))]
     home = network.corner(corner).position.copy()
     step = network.side(network.corner_sides(corner)[0]).length * 0.1
     patches = {p for s in network.corner_sides(corner) for p in network.side_patches(s)}
