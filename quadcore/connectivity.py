@@ -63,7 +63,7 @@ def distinct(values: np.ndarray) -> np.ndarray:
     """The distinct values, increasing (``np.unique``'s values; numpy 2.4 answers that call by hashing, ten to
     twenty times slower than this sort on the integer arrays walks make)."""
     ordered = np.sort(np.asarray(values).ravel())
-    return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
+    return ordered[np.concatenate(([True], ordered[1:] != ordered[:-1]))] if len(ordered) else ordered
 
 
 def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -76,8 +76,8 @@ def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     order = np.argsort(keys)
     ordered = keys[order]
-    starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
-    return order, starts, np.diff(np.r_[starts, len(keys)])
+    starts = np.flatnonzero(np.concatenate(([True], ordered[1:] != ordered[:-1])))
+    return order, starts, np.diff(np.concatenate((starts, [len(keys)])))
 
 
 class Connectivity:

@@ -56,6 +56,8 @@ SEARCH_LIMITS = (1.2, 1.5, 4.0)
 #: runs along its rim.
 PIECE_REACHES = (1.1, 1.3)
 PIECE_MARGIN = 4.0
+#: Larger than any vertex id (pads supports when they are sorted).
+_BIG = np.iinfo(np.int64).max
 #: Faces (by nearest centroid) tried for each point of a traced path when finding the face holding it.
 MAX_HOLDING_CANDIDATES = 8
 
@@ -93,7 +95,7 @@ class SurfacePath:
     @property
     def point_faces(self) -> np.ndarray:
         """A triangle holding each point (the face of the segment it starts, or ends for the last)."""
-        return np.r_[self.segment_faces, self.segment_faces[-1:]] if len(self.segment_faces) else \
+        return np.concatenate([self.segment_faces, self.segment_faces[-1:]]) if len(self.segment_faces) else \
             np.empty(0, dtype=np.int64)
 
     def reversed(self) -> "SurfacePath":
@@ -146,7 +148,7 @@ def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     keep = bary > SNAP
     none = ~keep.any(axis=1)
     keep[none, bary[none].argmax(axis=1)] = True
-    big = np.iinfo(np.int64).max
+    big = _BIG
     supports = np.sort(np.where(keep, corners, big), axis=1)
     supports[supports == big] = -1
     return supports
@@ -180,7 +182,7 @@ def locate_path(surface, points, faces=None) -> SurfacePath:
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
         raise CurveError("a curve needs at least two points")
-    keep = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
+    keep = np.concatenate(([True], (points[1:] != points[:-1]).any(axis=1)))
     if not keep[-1]:
         keep[-1], keep[np.flatnonzero(keep)[-1]] = True, len(np.flatnonzero(keep)) == 1
     points = points[keep]
@@ -207,7 +209,7 @@ def locate_path(surface, points, faces=None) -> SurfacePath:
 
 def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     """For each row of vertex ids (-1 ignored, repeats allowed), the lowest-numbered face having them all, or -1."""
-    big = np.iinfo(np.int64).max
+    big = _BIG
     ordered = np.sort(np.where(vertex_sets < 0, big, vertex_sets), axis=1)
     first_of_value = np.concatenate([np.ones((len(ordered), 1), dtype=bool), ordered[:, 1:] != ordered[:, :-1]],
                                     axis=1)
@@ -227,7 +229,7 @@ def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     has_all = ((corners[:, None, :] == wanted[:, :, None]).any(axis=2) | (wanted < 0)).all(axis=1)
     hits = np.flatnonzero(has_all)
     # Candidates of each row come in increasing face order: the first hit is the lowest.
-    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]] if len(hits) else hits
+    first = hits[np.concatenate(([True], owner[hits][1:] != owner[hits][:-1]))] if len(hits) else hits
     out[rows[owner[first]]] = candidates[first]
     return out
 
@@ -288,7 +290,7 @@ def _edge_path(surface, topology, source: int, target: int):
             # The two ends are in (their distances add up to the chord), but
             # rounding could drop one: put them first, the rest after.
             vertices = ball[inside & (ball != source) & (ball != target)]
-            vertices = np.r_[source, target, vertices] if source != target else np.r_[source, vertices]
+            vertices = np.concatenate(([source, target] if source != target else [source], vertices))
         graph = _local_edge_graph(surface, topology, vertices)
         if factor is None:
             local_source, local_target = source, target
@@ -343,7 +345,7 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
     # Half-edge h = 3 f + j runs from corner h to corner 3 f + (j + 1) % 3.
     next_a = 3 * (a // 3) + (a % 3 + 1) % 3
     next_b = 3 * (b // 3) + (b % 3 + 1) % 3
-    corner_graph = scipy.sparse.coo_matrix((np.ones(2 * len(a)), (np.r_[a, next_a], np.r_[next_b, b])),
+    corner_graph = scipy.sparse.coo_matrix((np.ones(2 * len(a)), (np.concatenate([a, next_a]), np.concatenate([next_b, b]))),
                                            shape=(3 * n, 3 * n))
     _, labels = scipy.sparse.csgraph.connected_components(corner_graph, directed=False)
     face_graph = scipy.sparse.coo_matrix((np.ones(len(a)), (a // 3, b // 3)), shape=(n, n))
@@ -456,9 +458,6 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
         from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
     else:
         from_target[from_target > widest] = np.inf
-    fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
-    fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
-        topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]
     try:
         for factor in PIECE_REACHES:
             reach = factor * edge_length + PIECE_MARGIN * surface.mean_edge_length
@@ -470,7 +469,10 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     except (RuntimeError, ValueError, IndexError):
         # A piece the solver cannot take (or whose path it cannot follow):
         # the edge path is on the surface too, only not straightened.
-        return locate_path(surface, fallback, fallback_faces)
+        offsets, faces = topology.vertex_face_table
+        along = vertices[edge_path]
+        return locate_path(surface, np.vstack([start, surface.points[along], end]),
+                           np.concatenate(([end_faces[0]], faces[offsets[along]], [end_faces[1]])))
 
 
 def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.ndarray, end_faces: np.ndarray,
@@ -490,9 +492,9 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
 
     # The corners' own triangles are in the piece whole, whatever the distances say.
     extra = distinct(surface.triangles[end_faces])
-    piece_vertices = np.r_[piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]]
+    piece_vertices = np.concatenate([piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]])
     piece_faces = topology.faces_within(piece_vertices)
-    piece_faces = np.r_[piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]]
+    piece_faces = np.concatenate([piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]])
     with topology.scratch() as work:
         # Piece vertex ids: the surface's, renumbered in piece order.
         work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))

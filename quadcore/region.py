@@ -45,6 +45,8 @@ from .connectivity import connectivity, distinct, equal_runs, gather_rows
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
+#: Larger than any vertex id (pads supports when they are sorted).
+_BIG = np.iinfo(np.int64).max
 #: Barycentric coordinates down to minus this count as inside a face when locating points in the polygon.
 INSIDE = 1e-9
 #: Steps a point may walk from face to face towards its new position before the grid is asked instead.
@@ -147,7 +149,7 @@ class PatchRegion:
         width = spans[owner, 0]
         cell = (first[owner, 1] + offset // width) * cells + first[owner, 0] + offset % width
         order = np.argsort(cell, kind="stable")
-        offsets = np.r_[0, np.cumsum(np.bincount(cell, minlength=cells * cells))]
+        offsets = np.concatenate(([0], np.cumsum(np.bincount(cell, minlength=cells * cells))))
         return low, size, cells, offsets, owner[order]
 
     def _build_across(self) -> np.ndarray:
@@ -277,10 +279,10 @@ def _best_candidates(bary: np.ndarray, candidate: np.ndarray, owner: np.ndarray,
         return faces, result, score
     s = bary.min(axis=1)
     s = np.where(np.isfinite(s), s, -np.inf)
-    new_group = np.r_[True, owner[1:] != owner[:-1]]
+    new_group = np.concatenate(([True], owner[1:] != owner[:-1]))
     best = np.maximum.reduceat(s, np.flatnonzero(new_group))
     hits = np.flatnonzero(s == best[np.cumsum(new_group) - 1])
-    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]]
+    first = hits[np.concatenate(([True], owner[hits][1:] != owner[hits][:-1]))]
     faces[owner[first]] = candidate[first]
     result[owner[first]] = bary[first]
     score[owner[first]] = s[first]
@@ -369,7 +371,7 @@ def _distinct_union(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, 
     ends : ndarray of shape (m, 2)
         The smallest and the largest vertex of each union.
     """
-    big = np.iinfo(np.int64).max
+    big = _BIG
     both = np.concatenate([first, second], axis=1)
     both = np.sort(np.where(both < 0, big, both), axis=1)
     present = both != big
@@ -400,7 +402,7 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     """Split every surface triangle the loop touches along the loop."""
     n = surface.n_points
     m = len(loop)
-    following = np.r_[np.arange(1, m), 0]
+    following = np.concatenate((np.arange(1, m), [0]))
     segments = np.column_stack([loop.ids, loop.ids[following]])
     union, ends = _distinct_union(loop.supports, loop.supports[following])
     if (union > 3).any():
@@ -436,15 +438,15 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     # Loop points on each edge of each touched face (edge j from corner j to j + 1).
     edge_order = np.argsort(edge_keys, kind="stable")
     sorted_edge_keys = edge_keys[edge_order]
-    lo = np.minimum(tri, np.roll(tri, -1, axis=1))
-    hi = np.maximum(tri, np.roll(tri, -1, axis=1))
+    lo = np.minimum(tri, tri[:, [1, 2, 0]])
+    hi = np.maximum(tri, tri[:, [1, 2, 0]])
     face_edge_keys = lo * n + hi
     first_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="left")
     points_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="right") - first_on_edge
     chord_order = np.argsort(chord_faces, kind="stable")
     position = np.searchsorted(touched, chord_faces[chord_order])
     chords_per_face = np.bincount(position, minlength=n_touched)
-    first_chord = np.r_[0, np.cumsum(chords_per_face)[:-1]]
+    first_chord = np.concatenate(([0], np.cumsum(chords_per_face)[:-1]))
     corners_per_face = np.bincount(np.searchsorted(touched, in_face_faces), minlength=n_touched)
     total_on_edges = points_on_edge.sum(axis=1)
 
@@ -551,8 +553,7 @@ def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, i
     # Only the loop points and chords of these faces, looked up by array before any Python loop.
     corners = surface.triangles[faces]
     n = surface.n_points
-    keys = np.sort(np.minimum(corners, np.roll(corners, -1, axis=1)) * n
-                   + np.maximum(corners, np.roll(corners, -1, axis=1)), axis=None)
+    keys = np.sort(np.minimum(corners, corners[:, [1, 2, 0]]) * n + np.maximum(corners, corners[:, [1, 2, 0]]), axis=None)
     on_these = _member(edge_ends[:, 0] * n + edge_ends[:, 1], keys)
     edge_points: dict = {}
     for k, (u, v), t in zip(on_edge[on_these].tolist(), edge_ends[on_these].tolist(), edge_t[on_these].tolist()):
@@ -779,7 +780,7 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     singles = singles[(starts[singles] < n_points) & (ends[singles] < n_points)]
     parent = band.parents[owner[singles]]
     corners = surface.triangles[parent]
-    local = np.argmax((corners == starts[singles, None]) & (np.roll(corners, -1, axis=1) == ends[singles, None]),
+    local = np.argmax((corners == starts[singles, None]) & (corners[:, [1, 2, 0]] == ends[singles, None]),
                       axis=1)
     beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
     with topology.scratch() as work:
@@ -918,7 +919,7 @@ def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: n
     forward = starts * n + ends
     across, n_edges = _twins(starts, ends, n)
     open_rows = np.flatnonzero(across < 0)
-    loop_keys = np.sort(loop_local * n + np.roll(loop_local, -1))
+    loop_keys = np.sort(loop_local * n + np.concatenate((loop_local[1:], loop_local[:1])))
     on_loop = _member(forward[open_rows], loop_keys)
     other = open_rows[~on_loop]
     crossing = RegionError("the patch's sides cross an open boundary of the surface (a hole or its rim); move its "
@@ -980,7 +981,7 @@ def _twins(starts: np.ndarray, ends: np.ndarray, n: int) -> tuple[np.ndarray, in
     order = np.argsort(keys)
     ordered = keys[order]
     edge = ordered >> 1
-    new_edge = np.r_[True, edge[1:] != edge[:-1]]
+    new_edge = np.concatenate(([True], edge[1:] != edge[:-1]))
     run = np.cumsum(new_edge) - 1
     uses = np.bincount(run)
     pair = np.flatnonzero((uses[run[:-1]] == 2) & (edge[1:] == edge[:-1]) & (ordered[1:] != ordered[:-1]))
