@@ -133,7 +133,9 @@ def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         v = (d11 * d20 - d01 * d21) / denominator
         w = (d00 * d21 - d01 * d20) / denominator
-    return np.stack([1.0 - v - w, v, w], axis=1)
+    out = np.empty((len(v), 3))
+    out[:, 0], out[:, 1], out[:, 2] = 1.0 - v - w, v, w
+    return out
 
 
 def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -175,7 +175,9 @@ class PatchRegion:
         dy = uv[:, 1] - oy[faces]
         s = a[faces] * dx + b[faces] * dy
         t = c[faces] * dx + d[faces] * dy
-        return np.stack([1.0 - s - t, s, t], axis=1)
+        out = np.empty((len(s), 3))
+        out[:, 0], out[:, 1], out[:, 2] = 1.0 - s - t, s, t
+        return out
 
     def locate(self, uv: np.ndarray, hint: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The face of the region under each point of the polygon, and the point's barycentric coordinates there.
