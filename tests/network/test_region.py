@@ -140,15 +140,24 @@ def test_regions_of_lopsided_patches_on_the_bunny_are_exact(bunny):
         _check_region(bunny, loop, region)
 
 
-def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
+def _one_patch_region(bunny):
     network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
-    _, region = _region_of(network, 0)
-    rng = np.random.default_rng(3)
-    uv = rng.uniform(0.0, 1.0, size=(2000, 2))
-    faces, bary = region.locate(uv)
+    return _region_of(network, 0)[1]
+
+
+def _assert_located(region, uv, faces, bary):
+    """The faces hold the points, at those barycentric coordinates."""
     corners = region.uv[region.faces[faces]]
     assert np.abs(np.einsum("nk,nkd->nd", bary, corners) - uv).max() < 1e-9
     assert bary.min() >= 0.0
+
+
+def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
+    region = _one_patch_region(bunny)
+    rng = np.random.default_rng(3)
+    uv = rng.uniform(0.0, 1.0, size=(2000, 2))
+    faces, bary = region.locate(uv)
+    _assert_located(region, uv, faces, bary)
     # Walking from a face nearby finds the same point.
     start, _ = region.locate(np.clip(uv + rng.normal(scale=0.05, size=uv.shape), 0.0, 1.0))
     walked, walked_bary = region.locate(uv, hint=start)
@@ -212,19 +221,16 @@ def test_the_band_solve_and_the_sparse_solve_give_the_same_mean_value_map(bunny,
 
 
 def test_a_few_points_of_the_polygon_are_located_without_the_bucket_grid(bunny):
-    network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
-    _, region = _region_of(network, 0)
+    region = _one_patch_region(bunny)
     rng = np.random.default_rng(5)
     uv = rng.uniform(0.0, 1.0, size=(40, 2))
     faces, bary = region.locate(uv)
     assert region._grid is None, "a few points walk from the nearest centroid's face"
-    corners = region.uv[region.faces[faces]]
-    assert np.abs(np.einsum("nk,nkd->nd", bary, corners) - uv).max() < 1e-9
-    assert bary.min() >= 0.0
-    # The grid, asked for many points, finds the same faces (up to points on a shared edge).
+    _assert_located(region, uv, faces, bary)
+    # Asked for many points, the grid is made, and finds them too.
     many, many_bary = region.locate(np.vstack([uv, rng.uniform(0.0, 1.0, size=(len(region.faces), 2))]))
     assert region._grid is not None
-    assert np.abs(np.einsum("nk,nkd->nd", many_bary[:40], region.uv[region.faces[many[:40]]]) - uv).max() < 1e-9
+    _assert_located(region, uv, many[:40], many_bary[:40])
 
 
 def test_a_region_with_one_interior_vertex_maps_it_to_its_neighbours_mean():
