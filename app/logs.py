@@ -23,11 +23,16 @@ _vtk_window = None
 
 
 def default_log_path() -> Path:
-    """The log file: ``quadfill.log`` in the user's data folder for quadfill."""
+    """The log file: ``quadfill.log`` in the user's data folder for quadfill.
+
+    That is ``~/.local/share/quadfill/quadfill.log`` on Linux.  The folder is
+    built from the generic data location rather than the application's own,
+    because logging starts before the ``QApplication`` (and its name) exists.
+    """
     from PySide6.QtCore import QStandardPaths
 
-    folder = QStandardPaths.writableLocation(QStandardPaths.AppDataLocation) or str(Path.home())
-    return Path(folder) / "quadfill.log"
+    folder = QStandardPaths.writableLocation(QStandardPaths.GenericDataLocation) or str(Path.home())
+    return Path(folder) / LOGGER_NAME / "quadfill.log"
 
 
 def _route_vtk(logger: logging.Logger, verbose: bool) -> None:
@@ -94,10 +99,16 @@ def setup_logging(verbose: bool = False, log_file: Path | None = None) -> loggin
         logger.addHandler(stream)
     if not logger.handlers:
         logger.addHandler(logging.NullHandler())
-    # Python warnings (pyvista's among them) go to the same place.
+    # Python warnings, and what libraries log on the root logger (pyvista reports a reader's VTK errors
+    # with logging.error, which would otherwise print them to stderr by itself), go to the same place.
     logging.captureWarnings(True)
     warnings_logger = logging.getLogger("py.warnings")
     warnings_logger.handlers = list(logger.handlers)
     warnings_logger.propagate = False
+    root = logging.getLogger()
+    for handler in list(root.handlers):
+        root.removeHandler(handler)
+    for handler in logger.handlers:
+        root.addHandler(handler)
     _route_vtk(logger, verbose)
     return logger

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -190,3 +191,39 @@ def test_vtk_warnings_go_to_the_log_and_only_verbose_shows_them(tmp_path):
             assert result.stderr == "", result.stderr
         else:
             assert "has 0 connections" in result.stderr and "a pyvista-style warning" in result.stderr
+
+
+def test_a_broken_file_leaves_the_terminal_quiet_and_its_errors_in_the_log(tmp_path):
+    """Issue 10, item 13: pyvista reports a reader's VTK errors on the root logger, which printed
+    "ERROR:root:Cannot read geometry" on the terminal and left the log empty."""
+    broken = tmp_path / "broken.ply"
+    broken.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0 0")
+    script = (
+        "import sys; from pathlib import Path\n"
+        "from app.logs import setup_logging\n"
+        "setup_logging(verbose=sys.argv[1] == 'verbose', log_file=Path(sys.argv[2]))\n"
+        "import pyvista\n"
+        "try:\n"
+        "    pyvista.read(sys.argv[3])\n"
+        "except Exception:\n"
+        "    pass\n"
+    )
+    for mode in ("quiet", "verbose"):
+        log = tmp_path / f"{mode}.log"
+        result = subprocess.run([sys.executable, "-c", script, mode, str(log), str(broken)], capture_output=True,
+                                text=True, cwd=REPO, timeout=60)
+        assert result.returncode == 0, result.stderr
+        assert "Cannot read" in log.read_text()
+        if mode == "quiet":
+            assert result.stderr == "", result.stderr
+        else:
+            assert "Cannot read" in result.stderr
+
+
+def test_the_log_file_is_where_the_readme_says_before_the_application_is_named():
+    """Logging starts before the QApplication exists, so the folder must not depend on its name."""
+    script = "from app.logs import default_log_path; print(default_log_path())"
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO, timeout=60,
+                            env={**os.environ, "HOME": "/tmp/quadfill-home", "XDG_DATA_HOME": ""})
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "/tmp/quadfill-home/.local/share/quadfill/quadfill.log"
