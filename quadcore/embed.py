@@ -510,6 +510,13 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
     if (jacobians <= 0).any():
         _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians)
         jacobians = _jacobians(topology, positions, triangles, surface)
+    if (jacobians <= 0).any():
+        # The one-vertex search is stuck where a whole row of vertices has
+        # to move together (a thin strip of quads pressed against a side);
+        # move them all at once, then let the search polish the result.
+        if _untangle_together(topology, region, surface, uv, faces, bary, positions, triangles, jacobians):
+            _untangle(topology, region, surface, uv, faces, bary, positions, triangles, jacobians)
+            jacobians = _jacobians(topology, positions, triangles, surface)
     return EmbeddedPatch(topology, positions, triangles, jacobians)
 
 
@@ -628,3 +635,159 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
                 moved = True
         if not moved:
             return
+
+
+#: The corner sines the joint untangling asks for, one after the other, each
+#: run starting where the last one ended: a small one first (a fold-free
+#: patch), then a margin (the one-vertex search then polishes further).
+UNTANGLE_TOGETHER_MARGINS = (0.02, 0.1)
+#: Quasi-Newton runs per margin (each new run picks up the surface normals
+#: where the vertices have gone) and their iterations in all (about 1.5
+#: energy evaluations each): a patch whose boundary leaves no fold-free
+#: embedding costs at most this much per update.
+UNTANGLE_TOGETHER_RUNS = 3
+UNTANGLE_TOGETHER_ITERATIONS = 100
+#: Rings of quads around the folded ones whose interior vertices move.
+UNTANGLE_TOGETHER_RINGS = 4
+
+
+def _plane_to_space(region, faces: np.ndarray) -> np.ndarray:
+    """How a point of each given region face moves in space per unit move in the polygon, (k, 3, 2)."""
+    p = region.points[region.faces[faces]]
+    q = region.uv[region.faces[faces]]
+    edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2)
+    images = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)
+    det = images[:, 0, 0] * images[:, 1, 1] - images[:, 0, 1] * images[:, 1, 0]
+    safe = np.where(det != 0, det, 1.0)
+    inverse = np.stack([np.stack([images[:, 1, 1], -images[:, 0, 1]], axis=1),
+                        np.stack([-images[:, 1, 0], images[:, 0, 0]], axis=1)], axis=1) / safe[:, None, None]
+    inverse[det == 0] = 0.0
+    return edges @ inverse
+
+
+def _quads_of(topology: PatchTopology, vertices: np.ndarray) -> np.ndarray:
+    """The quads that use any of the given vertices."""
+    offsets, quad_ids = _vertex_quads(topology)
+    return distinct(np.concatenate([quad_ids[offsets[v]:offsets[v + 1]] for v in vertices.tolist()]))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products along the last axis (np.cross is several times slower on small arrays)."""
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
+
+
+class _JointUntangling:
+    """The energy :func:`_untangle_together` minimises, over the polygon places of some interior vertices.
+
+    ``sum over corners of max(0, margin - sine)**2``, where a corner's sine
+    is the one its quad's scaled Jacobian takes the minimum of, with the
+    exact gradient through the region's piecewise-linear map (the surface
+    normals held fixed within one run).
+    """
+
+    def __init__(self, topology, region, positions, triangles, moving, hint):
+        self.region = region
+        self.moving = moving
+        quads = _quads_of(topology, moving)
+        self.quads = quads
+        self.corners = topology.faces[quads]
+        self.following = topology.next_corners[quads]
+        self.preceding = topology.previous_corners[quads]
+        # Gradients gathered per moving vertex: a corner's terms go to its
+        # three vertices; those of fixed vertices are dropped.
+        slot = np.full(topology.n_vertices, len(moving), dtype=np.int64)
+        slot[moving] = np.arange(len(moving))
+        self.slots = np.concatenate([slot[self.following].ravel(), slot[self.preceding].ravel(),
+                                     slot[self.corners].ravel()])
+        self.positions = positions.copy()
+        self.triangles = triangles.copy()
+        self.hint = hint.copy()
+
+    def place(self, x: np.ndarray):
+        """Put the moving vertices at polygon places ``x`` (flattened); their region faces and barycentrics."""
+        faces, bary = self.region.locate(x.reshape(-1, 2), hint=self.hint)
+        self.positions[self.moving] = self.region.evaluate(faces, bary)
+        self.triangles[self.moving] = self.region.parents[faces]
+        return faces, bary
+
+    def __call__(self, x: np.ndarray, margin: float, normals: np.ndarray):
+        faces, _ = self.place(x)
+        corner = self.positions[self.corners]
+        u = self.positions[self.following] - corner
+        w = self.positions[self.preceding] - corner
+        squared_u = np.maximum((u * u).sum(axis=2, keepdims=True), 1e-300)
+        squared_w = np.maximum((w * w).sum(axis=2, keepdims=True), 1e-300)
+        scale = np.sqrt(squared_u * squared_w)
+        sine = (_cross(u, w) * normals).sum(axis=2, keepdims=True) / scale
+        short = np.maximum(margin - sine, 0.0)
+        weight = -2.0 * short
+        d_u = (_cross(w, normals) / scale - sine * u / squared_u) * weight
+        d_w = (_cross(normals, u) / scale - sine * w / squared_w) * weight
+        terms = np.concatenate([d_u.reshape(-1, 3), d_w.reshape(-1, 3), -(d_u + d_w).reshape(-1, 3)])
+        n = len(self.moving) + 1
+        gradient = np.stack([np.bincount(self.slots, terms[:, k], minlength=n)[:-1] for k in range(3)], axis=1)
+        in_plane = np.einsum("kij,ki->kj", _plane_to_space(self.region, faces), gradient)
+        return float((short * short).sum()), in_plane.ravel()
+
+
+def _untangle_together(topology, region, surface, uv, faces, bary, positions, triangles, jacobians) -> bool:
+    """Move the interior vertices around the folded quads jointly until no corner folds, if they can.
+
+    Minimises :class:`_JointUntangling`'s energy over the vertices' places
+    in the polygon (so they stay in the region) by BFGS (scipy's L-BFGS-B
+    spends more time in its threaded linear algebra than in the energy, on
+    the tens of variables this has).  Folds that no
+    single vertex can undo, such as a row of vertices pressed against a
+    side, come undone this way.  The arrays are updated in place, and only
+    if the patch's smallest scaled Jacobian improves.
+
+    Returns
+    -------
+    bool
+        Whether anything moved.
+    """
+    import scipy.optimize  # only folded patches get here: its import is paid on the first
+
+    offsets, quad_ids = _vertex_quads(topology)
+    moving = distinct(topology.faces[jacobians <= 0])
+    for _ in range(UNTANGLE_TOGETHER_RINGS):
+        moving = distinct(topology.faces[_quads_of(topology, moving)])
+    moving = moving[topology.interior_rows[moving] >= 0]
+    if not len(moving):
+        return False
+    rows = topology.interior_rows[moving]
+    energy = _JointUntangling(topology, region, positions, triangles, moving, faces[rows])
+    start = best = float(jacobians.min())
+    best_x = x = uv[rows].ravel().copy()
+    budget = UNTANGLE_TOGETHER_ITERATIONS
+    for margin in UNTANGLE_TOGETHER_MARGINS:
+        for _ in range(UNTANGLE_TOGETHER_RUNS):
+            if budget <= 0:
+                break
+            energy.place(x)
+            normals = quad_normals(topology, energy.triangles, surface)[energy.quads][:, None, :]
+            result = scipy.optimize.minimize(energy, x, args=(margin, normals), jac=True, method="BFGS",
+                                             options=dict(maxiter=budget))
+            budget -= result.nit
+            still = np.array_equal(result.x, x)
+            x = result.x
+            energy.hint = energy.place(x)[0]
+            # Measured with the normals where the vertices are now.
+            value = float(_jacobians(topology, energy.positions, energy.triangles, surface).min())
+            if still or value > 0:
+                break
+        if value > best:
+            best, best_x = value, x.copy()
+        if best <= 0 or budget <= 0:
+            break  # no fold-free places even for the smallest margin, or out of time
+        x = best_x.copy()
+    if best <= start:
+        return False
+    energy.hint = faces[rows]
+    faces[rows], bary[rows] = energy.place(best_x)
+    uv[rows] = best_x.reshape(-1, 2)
+    positions[moving], triangles[moving] = energy.positions[moving], energy.triangles[moving]
+    jacobians[:] = _jacobians(topology, positions, triangles, surface)
+    return True

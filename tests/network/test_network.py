@@ -377,3 +377,27 @@ def test_folds_the_boundary_decides_are_told_from_the_embeddings(surfaces):
     even = make_grid(surfaces["bunny"], "bunny", columns=2, rows=2, count=6)
     for p in even.patches:
         assert not pinned(even, p).any()
+
+
+def test_a_strip_of_quads_pressed_against_a_side_comes_undone(surfaces):
+    # A 2/15/1 triangle on Spot's flank (a cell of a 3 x 2 grid network):
+    # the region's map squeezes a row of interior vertices against the
+    # 2-edge side, and no single vertex can move out of the fold on its own
+    # (4 quads folded, down to -0.18, before the joint untangling).
+    surface = surfaces["spot"]
+    network = PatchNetwork(surface)
+    corners = [network.add_corner(point) for point in ([-0.07033333333333332, 0.8237498835186479, -0.25],
+                                                      [-0.237, 0.23897195205551736, 0.2],
+                                                      [-0.07033333333333332, 0.32067667381380716, 0.2])]
+    counts = [2, 15, 1]
+    patch = network.add_patch([network.add_side(corners[i], corners[(i + 1) % 3], counts[i]) for i in range(3)])
+    mesh = network.patch_mesh(patch)
+    assert mesh.n_faces == 22 and mesh.embedded.topology.patch.pattern == "tri-3"
+    assert mesh.n_folded == 0 and mesh.min_scaled_jacobian > 0
+    assert network.problems() == {} and network.welded_mesh().n_folded == 0
+    # Still on the surface, inside the patch's own region.
+    region = network._region(network.patch(patch))
+    interior = mesh.embedded.topology.interior
+    assert np.isin(mesh.embedded.triangles[interior], region.parents).all()
+    closest = surface.closest_points(mesh.points)
+    assert closest.distances.max() <= ON_SURFACE * surface.diagonal
