@@ -638,15 +638,16 @@ def _untangle(topology, region, surface, uv, faces, bary, positions, triangles, 
 
 
 #: The corner sines the joint untangling asks for, one after the other, each
-#: run starting where the last one ended: a small one first (a fold-free
-#: patch), then a margin (the one-vertex search then polishes further).
-UNTANGLE_TOGETHER_MARGINS = (0.02, 0.1)
+#: run starting where the last one ended (one margin, a little above a fold:
+#: the normals move with the vertices, and the one-vertex search then
+#: polishes further; more margins cost more than they gain).
+UNTANGLE_TOGETHER_MARGINS = (0.05,)
 #: Quasi-Newton runs per margin (each new run picks up the surface normals
-#: where the vertices have gone) and their iterations in all (about 1.5
+#: where the vertices have gone) and their iterations in all (about 3
 #: energy evaluations each): a patch whose boundary leaves no fold-free
 #: embedding costs at most this much per update.
 UNTANGLE_TOGETHER_RUNS = 3
-UNTANGLE_TOGETHER_ITERATIONS = 100
+UNTANGLE_TOGETHER_ITERATIONS = 50
 #: Rings of quads around the folded ones whose interior vertices move.
 UNTANGLE_TOGETHER_RINGS = 4
 
@@ -750,8 +751,11 @@ def _untangle_together(topology, region, surface, uv, faces, bary, positions, tr
     """
     import scipy.optimize  # only folded patches get here: its import is paid on the first
 
-    offsets, quad_ids = _vertex_quads(topology)
-    moving = distinct(topology.faces[jacobians <= 0])
+    folded = np.flatnonzero(jacobians <= 0)
+    normals = quad_normals(topology, triangles, surface)
+    if pinned_quads(topology, positions, normals)[folded].all():
+        return False  # the boundary decides every fold: no interior move undoes one
+    moving = distinct(topology.faces[folded])
     for _ in range(UNTANGLE_TOGETHER_RINGS):
         moving = distinct(topology.faces[_quads_of(topology, moving)])
     moving = moving[topology.interior_rows[moving] >= 0]
