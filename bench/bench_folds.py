@@ -28,6 +28,13 @@ vertices on the boundary first), through the same region and boundary
 points, as ``selection="quality"`` will choose: the folds that remain
 "avoidable by the layout" removed.
 
+For the patches filled by a single quad (1/1/2 triangles), it then prints
+what their boundary forces: the quad's interior angle at the middle of the
+2-edge side, about the normal the quad is scored against and about that
+vertex's own surface normal (above 180 degrees: folded), and how a fill the
+library does not have, a ring of four quads round a fifth, embeds through
+the same region and boundary points.
+
 The fold counts use only public API, so the same script measures an older
 checkout (run it with that checkout first on PYTHONPATH, from its folder);
 the kinds and the second figure need this checkout's internals and are left
@@ -117,6 +124,71 @@ def fill_without_flat_vertices(counts):
     return None if best is None else best[1]
 
 
+def side_samples(network, p):
+    """The patch's boundary points and their surface triangles, side by side in the patch's order."""
+    patch = network.patch(p)
+    points, triangles = [], []
+    for s, forward in zip(patch.sides, patch.forward):
+        side_points, side_triangles = network._side_samples(network.side(s))
+        points.append(side_points if forward else side_points[::-1])
+        triangles.append(side_triangles if forward else side_triangles[::-1])
+    return points, triangles
+
+
+def ring_fill(quad):
+    """A fill of the same sides with a ring of quads round the lone quad's shrunk copy (not a pattern of the paper).
+
+    Every boundary vertex then has valence 3: the middle of the 2-edge side
+    gets two corners of about 90 degrees instead of one of 180.
+    """
+    from types import SimpleNamespace
+
+    uv = np.asarray(quad.uv, dtype=float)
+    boundary = np.asarray(quad.boundary)
+    n = len(uv)
+    inner = uv.mean(axis=0) + 0.5 * (uv[boundary] - uv.mean(axis=0))
+    ring = [[boundary[i], boundary[(i + 1) % 4], n + (i + 1) % 4, n + i] for i in range(4)]
+    return SimpleNamespace(faces=np.array(ring + [[n, n + 1, n + 2, n + 3]]), uv=np.vstack([uv, inner]),
+                           boundary=boundary, corners=np.asarray(quad.corners))
+
+
+def lone_quads(network):
+    """For every patch filled by one quad: its corner at the middle of its 2-edge side, and the ring fill's result.
+
+    Returns (interior angle there in degrees about the normal the quad is
+    scored against, the same about that vertex's own surface normal,
+    whether the quad folds, folded quads and smallest scaled Jacobian of
+    the ring fill embedded through the same region and boundary points).
+    """
+    from quadcore.embed import PatchTopology, embed_in_region, quad_normals
+    from quadcore.region import PatchRegion
+
+    found = []
+    for p in network.patches:
+        mesh = network.patch_mesh(p)
+        if mesh is None or mesh.n_faces != 1:
+            continue
+        topology = mesh.embedded.topology
+        corners = set(np.asarray(topology.patch.corners).tolist())
+        face = topology.faces[0].tolist()
+        k = next(i for i, v in enumerate(face) if v not in corners)
+        at, following, preceding = (mesh.points[face[i % 4]] for i in (k, k + 1, k - 1))
+        u, w = following - at, preceding - at
+        angles = []
+        for normal in (quad_normals(topology, mesh.embedded.triangles, network.surface)[0],
+                       network.surface.face_normals[mesh.embedded.triangles[face[k]]]):
+            angles.append(np.degrees(np.arctan2(np.cross(u, w) @ normal, u @ w)) % 360.0)
+        region = network._region(network.patch(p))
+        ring = None
+        if isinstance(region, PatchRegion):
+            points, triangles = side_samples(network, p)
+            embedded = embed_in_region(PatchTopology(ring_fill(topology.patch)), points, triangles, region,
+                                       network.surface, rounds=network.smoothing_rounds)
+            ring = (len(embedded.folded_faces), embedded.min_scaled_jacobian)
+        found.append((angles[0], angles[1], bool(mesh.n_folded), ring))
+    return found
+
+
 def kinds(network):
     """Folded quads pinned by the boundary, of those avoidable by another fill, and folded quads with such fills."""
     from quadcore.embed import PatchTopology, embed_in_region, pinned_quads, quad_normals
@@ -140,12 +212,7 @@ def kinds(network):
         if better is None or not isinstance(region, PatchRegion):
             with_fills += len(folded)
             continue
-        patch = network.patch(p)
-        points, triangles = [], []
-        for s, forward in zip(patch.sides, patch.forward):
-            side_points, side_triangles = network._side_samples(network.side(s))
-            points.append(side_points if forward else side_points[::-1])
-            triangles.append(side_triangles if forward else side_triangles[::-1])
+        points, triangles = side_samples(network, p)
         embedded = embed_in_region(PatchTopology(better), points, triangles, region, network.surface,
                                    rounds=network.smoothing_rounds)
         with_fills += len(embedded.folded_faces)
@@ -154,6 +221,7 @@ def kinds(network):
 
 def main() -> None:
     totals = [0, 0, 0, 0, 0]
+    lone = {}
     for name, (file, grid) in GRIDS.items():
         surface = Surface.load(MESHES / file)
         for label, triangles, across, up, diagonal in SCHEMES:
@@ -169,6 +237,7 @@ def main() -> None:
             except (ImportError, AttributeError):
                 pass
             else:
+                lone[name] = lone.get(name, []) + lone_quads(network)
                 totals[2] += pinned
                 totals[3] += avoidable
                 totals[4] += with_fills
@@ -180,6 +249,23 @@ def main() -> None:
     if totals[2] or totals[4]:
         print(f"  pinned by the boundary {totals[2]} (avoidable by the layout {totals[3]}), the embedding's "
               f"{totals[0] - totals[2]}; with fills free of flat side vertices where one exists: {totals[4]} folded")
+
+    if any(lone.values()):
+        print("patches of one quad (1/1/2 triangles: the only fill the library has), its corner at the middle of "
+              "the 2-edge side, an interior angle the boundary points alone decide (above 180 degrees: folded):")
+        for name, found in lone.items():
+            folded = [f for f in found if f[2]]
+            scored = [f[0] for f in found]
+            own = [f[1] for f in found]
+            rings = [f[3] for f in found if f[3] is not None]
+            line = (f"  {name:8s} {len(found)} patches, {len(folded)} folded: {min(scored):.1f} to {max(scored):.1f} "
+                    f"degrees about the normal the quad is scored against, {min(own):.1f} to {max(own):.1f} about "
+                    f"that vertex's own surface normal (folded by that one: {sum(a > 180 for a in own)})")
+            if rings:
+                line += (f"; a ring of 4 quads round a fifth (valence 3 all round, not a pattern of the paper) "
+                         f"through the same boundary: {sum(r[0] for r in rings)} folded of {5 * len(rings)}, "
+                         f"min scaled Jacobian {min(r[1] for r in rings):+.3f}")
+            print(line)
 
     from quadcore.session import load_session
 
