@@ -4,7 +4,9 @@ The network embeds through the patch's region (:func:`embed_in_region`): the
 planar layout is carried through the inverse of the region's one-to-one map
 onto the reference polygon (:mod:`quadcore.region`), smoothing moves
 vertices within the polygon with a guard against folds, and an untangling
-search moves the vertices of any quad still folded.  :func:`embed_patch`,
+search moves the vertices of any quad still folded: one vertex at a time,
+then, if a fold the boundary does not decide is left, the vertices around
+it together (:func:`_untangle_together`).  :func:`embed_patch`,
 described below, projects onto the closest point anywhere; the network falls
 back on it only for a patch whose sides enclose no disk of the surface.
 
@@ -648,8 +650,11 @@ UNTANGLE_TOGETHER_MARGINS = (0.05,)
 #: embedding costs at most this much per update.
 UNTANGLE_TOGETHER_RUNS = 3
 UNTANGLE_TOGETHER_ITERATIONS = 50
-#: Rings of quads around the folded ones whose interior vertices move.
+#: Rings of quads around the folded ones whose interior vertices move, and
+#: at most how many vertices (BFGS keeps a dense matrix of twice as many
+#: rows and columns: 8 MB at this size).
 UNTANGLE_TOGETHER_RINGS = 4
+UNTANGLE_TOGETHER_MOST_VERTICES = 500
 
 
 def _plane_to_space(region, faces: np.ndarray) -> np.ndarray:
@@ -737,9 +742,9 @@ def _untangle_together(topology, region, surface, uv, faces, bary, positions, tr
     """Move the interior vertices around the folded quads jointly until no corner folds, if they can.
 
     Minimises :class:`_JointUntangling`'s energy over the vertices' places
-    in the polygon (so they stay in the region) by BFGS (scipy's L-BFGS-B
-    spends more time in its threaded linear algebra than in the energy, on
-    the tens of variables this has).  Folds that no
+    in the polygon (so they stay in the region) by BFGS: scipy's L-BFGS-B
+    spent more time in its threaded linear algebra than in the energy on
+    the tens of variables this has, on a busy machine.  Folds that no
     single vertex can undo, such as a row of vertices pressed against a
     side, come undone this way.  The arrays are updated in place, and only
     if the patch's smallest scaled Jacobian improves.
@@ -757,10 +762,13 @@ def _untangle_together(topology, region, surface, uv, faces, bary, positions, tr
         return False  # the boundary decides every fold: no interior move undoes one
     moving = distinct(topology.faces[folded])
     for _ in range(UNTANGLE_TOGETHER_RINGS):
-        moving = distinct(topology.faces[_quads_of(topology, moving)])
+        wider = distinct(topology.faces[_quads_of(topology, moving)])
+        if len(wider) > UNTANGLE_TOGETHER_MOST_VERTICES:
+            break
+        moving = wider
     moving = moving[topology.interior_rows[moving] >= 0]
-    if not len(moving):
-        return False
+    if not 0 < len(moving) <= UNTANGLE_TOGETHER_MOST_VERTICES:
+        return False  # nothing to move, or folds all over a big patch (left to the one-vertex search)
     rows = topology.interior_rows[moving]
     energy = _JointUntangling(topology, region, positions, triangles, moving, faces[rows])
     start = best = float(jacobians.min())
