@@ -714,6 +714,7 @@ class _JointUntangling:
     def place(self, x: np.ndarray):
         """Put the moving vertices at polygon places ``x`` (flattened); their region faces and barycentrics."""
         faces, bary = self.region.locate(x.reshape(-1, 2), hint=self.hint)
+        self.hint = faces  # the next place is near: a short walk from here
         self.positions[self.moving] = self.region.evaluate(faces, bary)
         self.triangles[self.moving] = self.region.parents[faces]
         return faces, bary
