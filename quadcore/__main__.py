@@ -70,7 +70,13 @@ def _parse_int(text: str, what: str) -> int:
     try:
         return int(text)
     except ValueError:
-        raise InvalidSides(f"{what} must be a whole number, got {text!r}") from None
+        if text.strip().lstrip("+-").isdigit():  # longer than Python turns into a number (4,300 digits)
+            raise InvalidSides(
+                f"{what} has {len(text.strip())} digits, far more than a patch within quadcore.MAX_FACES quads "
+                "can have; use fewer edges"
+            ) from None
+        shown = text if len(text) <= 40 else text[:40] + "..."
+        raise InvalidSides(f"{what} must be a whole number, got {shown!r}") from None
 
 
 def _summary(patch: QuadPatch) -> dict:

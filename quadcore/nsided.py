@@ -31,7 +31,7 @@ import numpy as np
 
 from .errors import InvalidSides
 from .layout import REGULAR_VALENCE, CoarseLayout, chord_members
-from .patterns import Pattern, _check_integer, _Topology
+from .patterns import Pattern, _check_integer, _Topology, shown_number
 from .side_system import UNBOUNDED, SideSystem, neighbour_matrix
 
 __all__ = ["NSidedPattern", "NSIDED_PATTERNS"]
@@ -278,7 +278,7 @@ class NSidedPattern(Pattern):
         for key, value in given.items():
             _check_integer(f"control {key!r}", value)
             if value < 0:
-                raise InvalidSides(f"{self.name}: {key}={value} is out of range; controls are at least 0")
+                raise InvalidSides(f"{self.name}: {key}={shown_number(value)} is out of range; controls are at least 0")
 
     def _held(self, given: Mapping[str, int]):
         """Loop bounds and least paddings that hold the given controls."""
@@ -286,12 +286,14 @@ class NSidedPattern(Pattern):
         lower_x = np.zeros(k, dtype=np.int64)
         upper_x = np.full(k, UNBOUNDED, dtype=np.int64)
         held_inner = np.zeros(self.n_sides, dtype=np.int64)
+        # A value above UNBOUNDED has no solution either way; held at UNBOUNDED it stays within int64
+        # and is refused as out of range like any other.
         for j, loop in enumerate(self.free_loops):
             if loop in given:
-                lower_x[j] = upper_x[j] = given[loop]
+                lower_x[j] = upper_x[j] = min(int(given[loop]), UNBOUNDED)
         for loop, side in self.inner.items():
             if loop in given:
-                held_inner[side] = given[loop]
+                held_inner[side] = min(int(given[loop]), UNBOUNDED)
         return lower_x, upper_x, held_inner
 
     def best_fills(self, frames: Sequence[Sequence[int]], given: Mapping[str, int], worse_than=None) -> list:
@@ -382,11 +384,12 @@ class NSidedPattern(Pattern):
             lo, hi, step = self._ranges(sides, {**found[0], **others})[name]
             every = "" if step == 1 else f" in steps of {step}"
             raise InvalidSides(
-                f"{self.name}: {name}={given[name]} is out of range; valid values for these sides are "
+                f"{self.name}: {name}={shown_number(given[name])} is out of range; valid values for these sides are "
                 + (f"{lo}..{hi}{every}" if lo <= hi else "none")
                 + (f" (with {', '.join(f'{k}={v}' for k, v in others.items())})" if others else "")
             )
-        raise InvalidSides(f"{self.name}: the controls {dict(given)} cannot hold together for these sides; change one")
+        shown = ", ".join(f"{key}={shown_number(value)}" for key, value in given.items())
+        raise InvalidSides(f"{self.name}: the controls {shown} cannot hold together for these sides; change one")
 
     def control_ranges(self, sides: Sequence[int], controls: Mapping[str, int]) -> dict[str, tuple[int, int]]:
         """Valid range of each control, the others held (a loop with step 2 takes every other value)."""

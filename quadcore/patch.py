@@ -19,7 +19,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from .errors import InvalidSides
-from .patterns import PATTERNS, Pattern, select_pattern
+from .patterns import PATTERNS, Pattern, select_pattern, shown_number
 from .selection import Fill, best_fill, check_selection
 from .shapes import MAX_SIDES, MIN_SIDES, SHAPES
 
@@ -193,15 +193,34 @@ def check_sides(sides) -> tuple[int, ...]:
                 f"side {i} is {value!r} ({type(value).__name__}); edge counts must be whole numbers such as 2"
             )
         if value < 1:
-            raise InvalidSides(f"side {i} has {value} edges; every side needs at least 1 edge")
+            raise InvalidSides(f"side {i} has {shown_number(value)} edges; every side needs at least 1 edge")
         counts.append(int(value))
     total = sum(counts)
     if total % 2:
         raise InvalidSides(
-            f"the sides {counts} add up to {total} edges, an odd number; the boundary of a quad "
+            f"the sides {_shown(counts)} add up to {shown_number(total)} edges, an odd number; the boundary of a quad "
             "mesh always has an even number of edges (Proposition 1), so add or remove one edge on one side"
         )
+    # Every boundary edge is an edge of its own quad and a quad has four edges, so no fill has fewer
+    # than a quarter as many quads as boundary edges. Refusing those here keeps every later count
+    # far inside the exact integer range of the solvers (and the message true for huge counts).
+    fewest_faces = -(-total // 4)
+    if fewest_faces > MAX_FACES:
+        raise InvalidSides(
+            f"the sides {_shown(counts)} add up to {_thousands(total)} edges, and a quad patch has at least a quarter "
+            f"as many quads as boundary edges ({_thousands(fewest_faces)}), more than the limit of {MAX_FACES:,} "
+            "(quadcore.MAX_FACES); use fewer edges per side"
+        )
     return tuple(counts)
+
+
+def _shown(counts: list[int]) -> str:
+    """The sides for a message, a count too long to read cut to its magnitude."""
+    return "[" + ", ".join(map(shown_number, counts)) + "]"
+
+
+def _thousands(value: int) -> str:
+    return f"{value:,}" if value < 10**15 else shown_number(value)
 
 
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:

@@ -50,7 +50,7 @@ from .errors import InvalidSides
 from .fill import FillPlan
 from .layout import CoarseLayout, chord_members
 
-__all__ = ["Pattern", "PATTERNS", "select_pattern", "PATTERN_NAMES"]
+__all__ = ["Pattern", "PATTERNS", "select_pattern", "PATTERN_NAMES", "shown_number"]
 
 
 @dataclass(frozen=True)
@@ -421,6 +421,17 @@ def _balanced(total: int, parts: int):
         yield tuple(base + (i in chosen) for i in range(parts))
 
 
+def shown_number(value: int) -> str:
+    """A whole number for a message: as it is, or its magnitude when it is too long to read
+    (Python refuses to print one of over 4,300 digits)."""
+    if -(10**15) < value < 10**15:
+        return str(value)
+    size = abs(value)
+    digits = int((size.bit_length() - 1) * 0.30102999566398) + 1  # at most one short
+    digits += size >= 10**digits
+    return f"a {'negative ' if value < 0 else ''}{digits}-digit number"
+
+
 def _check_integer(what: str, value) -> None:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise InvalidSides(f"{what} must be a whole number, got {value!r} ({type(value).__name__})")
@@ -428,7 +439,9 @@ def _check_integer(what: str, value) -> None:
 
 def _check_range(pattern: str, name: str, value: int, lo: int, hi: int) -> None:
     if not lo <= value <= hi:
-        raise InvalidSides(f"{pattern}: {name}={value} is out of range; valid values for these sides are {lo}..{hi}")
+        raise InvalidSides(
+            f"{pattern}: {name}={shown_number(value)} is out of range; valid values for these sides are {lo}..{hi}"
+        )
 
 
 # ---------------------------------------------------------------------------

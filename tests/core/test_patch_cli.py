@@ -145,6 +145,11 @@ def test_every_shape_prints_its_summary_and_draws_its_png(tmp_path, sides, defic
         ((10, 2, 2, 2, "--rotation", "x"), "invalid int value: 'x'"),
         ((10, 2, 2, 2, "--bogus"), "unrecognized arguments: --bogus"),
         ((10, 2, 2, 2, "--selection", "best"), "argument --selection: invalid choice: 'best'"),
+        # huge counts and controls: were an OverflowError's traceback and exit 1
+        ((10**24, 10**24), "at least a quarter as many quads as boundary edges"),
+        ((10**16,) * 4 + (10**16 + 2,), "(quadcore.MAX_FACES)"),
+        ((12, 8, "--control", f"y={10**23}"), "digon-0: y=a 24-digit number is out of range"),
+        (("1" * 5000, 1), "an edge count has 5000 digits"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):

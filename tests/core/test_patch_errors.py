@@ -102,3 +102,55 @@ def test_bad_forced_choices(kwargs, words):
 def test_a_forced_orientation_on_sides_above_the_face_limit_still_says_it_cannot_fill():
     with pytest.raises(InvalidSides, match="no pattern can fill .* with rotation=1; ways that can: none within"):
         quadcore.quadrangulate([10**7, 2, 2, 2], rotation=1)
+
+
+@pytest.mark.parametrize(
+    "sides",
+    [
+        [10**400, 10**400],
+        [np.uint64(2**63)] * 2,
+        [2**63, 1, 1, 1, 1, 2**63 + 2],
+        [10**16] * 4 + [10**16 + 2],  # was a singular Tutte system: the layout was scored before the size
+        [10**400] * 4,
+        [10**5000, 10**5000],  # longer than Python prints
+        # Above side_system.UNBOUNDED (2**40) no solution was found, and the message said to add edges.
+        [1099511627779, 1099511627779, 1, 1, 1, 1],
+        [10**13, 10**13, 1, 1, 1, 1],
+        [40_000_002, 2],  # just above: no fill has fewer quads than a quarter of its boundary edges
+    ],
+    ids=lambda sides: f"{len(sides)} sides of {int(max(sides)).bit_length()} bits",
+)
+@pytest.mark.parametrize("selection", ["paper", "quality"])
+def test_huge_sides_are_refused_by_the_face_limit_for_every_shape(sides, selection):
+    with pytest.raises(InvalidSides, match=r"at least a quarter as many quads as boundary edges .*MAX_FACES") as error:
+        quadcore.quadrangulate(sides, selection=selection)
+    assert "add edges" not in str(error.value)
+    with pytest.raises(InvalidSides, match="MAX_FACES"):
+        list(quadcore.alternatives(sides))
+
+
+@pytest.mark.parametrize(
+    "sides, controls, words",
+    [
+        ([12, 8], {"y": 10**23}, ["digon-0: y=a 24-digit number", "out of range", "1..7 in steps of 2"]),
+        ([9, 3, 2, 5, 7, 4], {"x": 2**63}, ["hex-0: x=a 19-digit number", "out of range"]),
+        ([10, 8, 6, 7, 9], {"pattern": "pent-1", "q4": 10**20}, ["pent-1: q4=a 21-digit number", "0..3"]),
+        ([10, 8, 6, 7, 9], {"pattern": "pent-1", "q4": 10**5000, "x": 10**5000}, ["a 5001-digit number"]),
+        ([12, 8], {"y": -(10**5000)}, ["y=a negative 5001-digit number", "at least 0"]),
+        ([10, 2, 2, 2], {"pX_left": 10**5000}, ["pX_left=a 5001-digit number", "0..1"]),
+        ([10, 5, 3], {"alpha": 10**400}, ["alpha=a 401-digit number", "1..3"]),
+    ],
+)
+@pytest.mark.parametrize("selection", ["paper", "quality"])
+def test_huge_controls_are_out_of_range_not_a_crash(sides, controls, words, selection):
+    with pytest.raises(InvalidSides) as error:
+        quadcore.quadrangulate(sides, selection=selection, **controls)
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_the_largest_boundary_within_the_limit_still_gets_its_own_message():
+    # 4 * MAX_FACES edges pass the boundary bound; the fill's own size is what is refused.
+    for selection in ("paper", "quality"):
+        with pytest.raises(InvalidSides, match="would make 39,999,997 quads"):
+            quadcore.quadrangulate([39_999_996, 1, 1, 1, 1], selection=selection)
