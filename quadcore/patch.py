@@ -365,17 +365,45 @@ def _choose_quality(sides, pattern, rotation, mirrored, controls) -> Fill:
 
 
 def _default_fill(sides, pattern, rotation, mirrored, controls) -> Fill:
-    """The default selection's fill: the paper's rule, or the follow-up's order for other shapes."""
+    """The default selection's fill: the paper's rule, or the follow-up's order for other shapes.
+
+    Controls steer the pattern these sides get without them, never choose
+    another one: one that this pattern refuses is refused, naming the
+    patterns that take it, as for the paper's shapes.
+    """
     if SHAPES[len(sides)].paper_order is None:
-        fill = _first_pattern_fill(sides, pattern, rotation, mirrored, controls)
+        chosen = pattern
+        if controls and pattern is None:
+            plain = _first_pattern_fill(sides, None, rotation, mirrored, {})
+            chosen = plain.pattern.name if plain is not None else None
+        fill = _first_pattern_fill(sides, chosen, rotation, mirrored, controls)
         if fill is not None:
             return fill
     # The paper's choice (or, with controls no fill takes, the choice without them, whose
     # resolve then names the control that is out of range; above the face limit, _check_size says so).
     name, r, m = _choose(sides, pattern, rotation, mirrored)
     s = _pattern_sides(sides, r, m)
-    resolved, params = PATTERNS[name].resolve(s, controls)
+    try:
+        resolved, params = PATTERNS[name].resolve(s, controls)
+    except InvalidSides as error:
+        if pattern is not None:
+            raise
+        raise InvalidSides(f"{error}{_patterns_taking(sides, name, rotation, mirrored, controls)}") from None
     return Fill(PATTERNS[name], s, r, m, resolved, params)
+
+
+def _patterns_taking(sides, default: str, rotation, mirrored, controls) -> str:
+    """For a message: the other patterns that fill these sides with these controls, and how to ask for one."""
+    takers = [
+        p.name for p in _family(len(sides))
+        if p.name != default and _first_pattern_fill(sides, p.name, rotation, mirrored, controls) is not None
+    ]
+    if not takers:
+        return ""
+    given = ", ".join(f"{key}={shown_number(value)}" for key, value in controls.items())
+    names = takers[0] if len(takers) == 1 else f"{', '.join(takers[:-1])} and {takers[-1]}"
+    return (f" ({default} is the pattern these sides get; {names} "
+            f"{'takes' if len(takers) == 1 else 'take'} {given}: pass pattern={takers[0]!r})")
 
 
 @functools.lru_cache(maxsize=None)

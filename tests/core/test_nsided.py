@@ -295,8 +295,37 @@ def test_a_loop_held_at_a_value_its_parity_refuses_names_the_step():
     lo, hi = patch.control_ranges["y"]
     with pytest.raises(quadcore.InvalidSides, match=f"{lo}..{hi} in steps of 2"):
         quadcore.quadrangulate([12, 8], pattern="digon-0", rotation=0, y=lo + 1)
-    # Unforced, the choice goes to a fill that takes the value: digon-1 has a loop y too.
-    assert quadcore.quadrangulate([12, 8], y=lo + 1).pattern == "digon-1"
+    # Unforced, the same: the control steers the pattern the sides get, it does not pick another.
+    with pytest.raises(quadcore.InvalidSides, match=f"{lo}..{hi} in steps of 2"):
+        quadcore.quadrangulate([12, 8], y=lo + 1)
+
+
+@pytest.mark.parametrize(
+    "sides, controls, default, takers",
+    [
+        # digon-1 (43 quads) has a loop y that takes 2; digon-0's y only odd values here
+        ([12, 8], {"y": 2}, "digon-0", "digon-1 takes y=2: pass pattern='digon-1'"),
+        # pent-1 would put 3 irregular vertices where pent-0 has 1
+        ([10, 8, 6, 7, 9], {"q4": 1}, "pent-0", "pent-1, pent-2 and pent-3 take q4=1: pass pattern='pent-1'"),
+        ([9, 3, 2, 5, 7, 4], {"y": 1}, "hex-0", "hex-1 and hex-2 take y=1: pass pattern='hex-1'"),
+        # the paper's shapes were refused already; now the message names who takes the control
+        ([30, 20, 10], {"alpha": 1}, "tri-1", "tri-2 and tri-3 take alpha=1: pass pattern='tri-2'"),
+    ],
+)
+def test_a_control_the_default_pattern_refuses_is_refused_not_a_silent_pattern_switch(sides, controls, default,
+                                                                                        takers):
+    with pytest.raises(quadcore.InvalidSides) as error:
+        quadcore.quadrangulate(sides, **controls)
+    message = str(error.value)
+    assert message.startswith(default) and f"({default} is the pattern these sides get; {takers})" in message
+    # What the message says to do builds, with the control held.
+    name = takers.rsplit("'", 2)[1]
+    patch = quadcore.quadrangulate(sides, pattern=name, **controls)
+    assert patch.pattern == name and all(patch.controls[k] == v for k, v in controls.items())
+    # A control the default pattern takes still only steers it.
+    plain = quadcore.quadrangulate(sides)
+    for key, value in plain.controls.items():
+        assert quadcore.quadrangulate(sides, **{key: value}).pattern == plain.pattern
 
 
 def test_controls_round_trip_and_move_irregular_vertices():
