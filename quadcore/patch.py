@@ -360,7 +360,7 @@ def _choose_quality(sides, pattern, rotation, mirrored, controls) -> Fill:
         for p in _family(n)
         if pattern is None or p.name == pattern
     )
-    fill = best_fill(candidates, controls, SHAPES[n], MAX_FACES)
+    fill = best_fill(candidates, controls, SHAPES[n], MAX_FACES, every_control=True)
     return _default_fill(sides, pattern, rotation, mirrored, controls) if fill is None else fill
 
 

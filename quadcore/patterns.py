@@ -181,6 +181,10 @@ class Pattern:
                 found.append(None)
         return found
 
+    def params_of(self, sides: Sequence[int], controls: Mapping[str, int]) -> dict[str, int]:
+        """The paper's parameters that complete controls give for these (pattern-frame) sides."""
+        return self.solve(sides, controls.get("alpha"))
+
     def resolve_controls(self, sides: Sequence[int], given: Mapping[str, int]) -> dict[str, int]:
         """Complete and check the controls for these (pattern-frame) sides (see :meth:`resolve`)."""
         return self.resolve(sides, given)[0]

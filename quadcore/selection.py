@@ -19,8 +19,8 @@ irregular vertices would trade tri-1's single valence-3 vertex for tri-3's
 three in about one triangle in forty, for a median gain of 0.14 in the
 smallest scaled Jacobian.)
 
-It stays cheap: each feasible pattern and orientation is tried with its
-default controls only, since those already leave the fewest boundary
+The key is found cheaply: each feasible pattern and orientation is solved
+with its default controls, since those already leave the fewest boundary
 irregular vertices of any control choice (the defaults of
 :meth:`quadcore.patterns.Pattern.resolve`: α in the middle of its range
 maximises the smallest padding, and the strip shares are chosen for the
@@ -28,13 +28,22 @@ boundary; for the two-, five- and six-sided patterns the strips asked for are
 searched best first, see :mod:`quadcore.nsided`; the tests check both against
 every control choice). Patterns are tried fewest irregular vertices first,
 and a pattern with more is only solved for a better boundary. The key is
-read off the compiled plan, and only the candidates tied on it have their
-layout scored, from the coarse layout
-(:meth:`quadcore.fill.FillPlan.layout_qualities`, one batch per plan), never
-by building a fine mesh.
+read off the compiled plan.
+
+The layout is then scored for the fills tied on the key, from the coarse
+layout (:meth:`quadcore.fill.FillPlan.layout_qualities`, one batch per
+plan), never by building a fine mesh. For a patch of at most
+:data:`EVERY_CONTROL_UP_TO` boundary edges that is every control choice of
+those fills with the same key, so the choice is the best of every fill (the
+tests check it against building them all). A larger patch has too many
+control choices to enumerate within the time budget (a 10k-quad rectangle has
+some 10^4 to 10^6 per orientation), and its tied fills are scored with their
+default controls only: its smallest scaled Jacobian can be below that of
+another control choice (see the README for how often).
 
 The default selection uses the same ranking for the shapes the paper does not
-cover, among the orientations and controls of the first pattern that fits.
+cover, among the orientations of the first pattern that fits, each with its
+default controls.
 """
 
 from __future__ import annotations
@@ -66,7 +75,12 @@ class Fill:
     rotation: int
     mirrored: bool
     controls: dict[str, int]
-    params: dict[str, int]
+    params: dict[str, int] | None  # None until solved (see best_fill)
+
+
+#: Patches with at most this many boundary edges have every control choice of their best fills
+#: scored by the quality-first choice; larger ones the default controls of each (see the module).
+EVERY_CONTROL_UP_TO = 24
 
 
 def best_fill(
@@ -74,6 +88,7 @@ def best_fill(
     given: Mapping[str, int],
     shape,
     max_faces: int | None,
+    every_control: bool = False,
 ) -> Fill | None:
     """The best-ranked fill among ``candidates``, or ``None`` if none can take ``given``.
 
@@ -90,6 +105,10 @@ def best_fill(
         The patch's shape, in whose reference outline layouts are scored.
     max_faces : int or None
         Fills with more quads are left out (``None``: none is).
+    every_control : bool
+        Also score every other control choice of the fills tied on the
+        boundary key, when the patch has at most :data:`EVERY_CONTROL_UP_TO`
+        boundary edges.
     """
     groups: dict[object, list] = {}  # each pattern's candidates, scored together
     seen = set()
@@ -117,22 +136,53 @@ def best_fill(
                 continue
             fill = Fill(pattern, sides, rotation, mirrored, controls, params)
             key = (*plan.boundary_key, len(plan.irregular))
-            scored.append([key, 0.0, pattern.family_index, tuple(-x for x in sides), order, fill, plan, counts])
+            # Ranked by key, layout score, family, larger frame sides, orientation, then the
+            # default controls before any other choice of the same fill.
+            scored.append([key, 0.0, pattern.family_index, tuple(-x for x in sides), order, (), fill, plan, counts])
             if best is None or (plan.boundary_key, len(plan.irregular)) < best:
                 best = (plan.boundary_key, len(plan.irregular))
     if not scored:
         return None
     best_key = min(entry[0] for entry in scored)
     tied = [entry for entry in scored if entry[0] == best_key]
+    if every_control and sum(tied[0][6].sides) <= EVERY_CONTROL_UP_TO:
+        tied += _other_control_choices(tied, given, max_faces)
     if len(tied) > 1:
         by_plan: dict[int, list] = {}
         for entry in tied:
-            by_plan.setdefault(id(entry[6]), []).append(entry)
+            by_plan.setdefault(id(entry[7]), []).append(entry)
         for entries in by_plan.values():
-            plan = entries[0][6]
+            plan = entries[0][7]
             arcs = shape.caller_arcs(0, False, plan.flat_sides)
-            scores = plan.layout_qualities([entry[7] for entry in entries], shape.corners, arcs)
+            scores = plan.layout_qualities([entry[8] for entry in entries], shape.corners, arcs)
             for entry, score in zip(entries, scores.tolist()):
                 # Rounded: the same layout in two orientations differs in the last bits.
                 entry[1] = -round(score, 9)
-    return min(tied, key=lambda entry: entry[:5])[5]
+    fill = min(tied, key=lambda entry: entry[:6])[6]
+    if fill.params is None:
+        fill = Fill(fill.pattern, fill.sides, fill.rotation, fill.mirrored, fill.controls,
+                    fill.pattern.params_of(fill.sides, fill.controls))
+    return fill
+
+
+def _other_control_choices(tied: list, given: Mapping[str, int], max_faces: int | None) -> list:
+    """Entries for every control choice of the tied fills other than their defaults, with the same key.
+
+    Every boundary key a control choice can reach, its defaults reach (see the
+    module), so only the tied fills' choices can tie. Their parameters are
+    left for the winner to solve (``params=None``).
+    """
+    found = []
+    for key, _, family_index, frame, order, _, fill, _, _ in tied:
+        pattern = fill.pattern
+        for controls in pattern.control_choices(fill.sides):
+            if controls == fill.controls or any(controls[name] != value for name, value in given.items()):
+                continue
+            plan, counts = pattern.plan(fill.sides, controls)
+            if (*plan.boundary_key, len(plan.irregular)) != key:
+                continue
+            if max_faces is not None and plan.n_faces(counts) > max_faces:
+                continue
+            other = Fill(pattern, fill.sides, fill.rotation, fill.mirrored, controls, None)
+            found.append([key, 0.0, family_index, frame, order, tuple(sorted(controls.items())), other, plan, counts])
+    return found

@@ -151,3 +151,38 @@ def test_large_inputs_keep_their_quality_choice_within_the_face_limit(monkeypatc
     monkeypatch.setattr(quadcore.patch, "MAX_FACES", 100)
     with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
         quadcore.quadrangulate([100, 100, 100, 100], selection="quality")
+
+
+def quality_rank(patch) -> tuple:
+    """What selection="quality" minimises, measured on the built patch."""
+    return patch_key(patch), len(patch.irregular), -round(min_scaled_jacobian(patch), 9)
+
+
+@pytest.mark.parametrize("n, largest", [(2, 12), (3, 8), (4, 6), (5, 4), (6, 4)],
+                         ids=["two", "three", "four", "five", "six"])
+def test_small_patches_get_the_best_of_every_control_choice(n, largest):
+    # Every input here has at most EVERY_CONTROL_UP_TO boundary edges; the brute force builds every
+    # pattern, orientation and control choice. (Only the defaults were scored before: the review
+    # found 165 of 500 triangles, 284 of 648 rectangles, 19 of 71 two-sided and 25 of 512
+    # pentagons worse than some other control choice, by up to 0.175.)
+    assert n * largest <= quadcore.selection.EVERY_CONTROL_UP_TO
+    for sides in even_inputs(n, largest):
+        if sides == (1, 1):
+            continue
+        chosen = quadcore.quadrangulate(sides, selection="quality")
+        best = min(quality_rank(a.build()) for a in quadcore.alternatives(sides, all_controls=True))
+        assert quality_rank(chosen) == best, (sides, chosen.pattern, chosen.rotation, chosen.controls)
+
+
+def test_the_reviews_examples_get_their_better_control_choice():
+    # [5, 7]: digon-0 with y=2 (0.850) beats digon-1 x=0, y=1 (0.795) at the same irregular counts.
+    two = quadcore.quadrangulate([5, 7], selection="quality")
+    assert (two.pattern, two.controls) == ("digon-0", {"y": 2})
+    assert min_scaled_jacobian(two) == pytest.approx(0.850, abs=1e-3)
+    # [1, 2, 1, 4]: rect-3 with the padding in the middle (0.447) instead of along L (0.343).
+    four = quadcore.quadrangulate([1, 2, 1, 4], selection="quality")
+    assert four.pattern == "rect-3" and four.controls["pX_middle"] == 1
+    assert min_scaled_jacobian(four) == pytest.approx(0.447, abs=1e-3)
+    # A given control still holds: the best choice among those that have it.
+    held = quadcore.quadrangulate([5, 7], selection="quality", pattern="digon-0", y=0)
+    assert held.controls == {"y": 0}
