@@ -533,6 +533,28 @@ def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozen
     return frozenset(blocks)
 
 
+def _fingerprint(patch: QuadPatch) -> tuple[int, int, int]:
+    """The patch's quads as positions, the same whichever ids, face order and first corners built them.
+
+    Each vertex position on a 2^-26 grid is hashed, each quad is the sum of
+    its corners' hashes (whatever corner it starts at), and the patch the
+    number of quads and two sums of the quads' hashes: different patches
+    collide with a chance of about 2^-128.
+    """
+    # The layout lies within a few units of the origin: a position on the grid fits 31 bits a coordinate.
+    grid = (np.rint(patch.uv * float(1 << 26)).astype(np.int64) + (1 << 30)).astype(np.uint64)
+    vertex = _mix((grid[:, 0] << np.uint64(32)) | grid[:, 1])
+    quad = _mix(vertex[patch.faces].sum(axis=1, dtype=np.uint64))
+    return patch.n_faces, int(quad.sum(dtype=np.uint64)), int(_mix(quad ^ np.uint64(0x5851F42D4C957F2D)).sum(dtype=np.uint64))
+
+
+def _mix(x: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser: a 64-bit hash of each value (arithmetic modulo 2^64)."""
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
+
+
 def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterator[Alternative]:
     """Every way of filling the same sides, for an editor to step through.
 
@@ -550,8 +572,9 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     Yields
     ------
     Alternative
-        The paper's choice first. Orientations that give a congruent patch
-        (symmetric sides) are listed once, and ways that would make more than
+        The paper's choice first. Ways that build the same patch (symmetric
+        sides, or paddings laid out differently that end up as the same quads)
+        are listed once, and ways that would make more than
         :data:`MAX_FACES` quads are left out.
 
     Raises
@@ -562,7 +585,8 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     """
     sides = check_sides(sides)
     n = len(sides)
-    seen: set[frozenset] = set()
+    seen: set[frozenset] = set()  # coarse layouts listed: the same one always builds the same patch
+    built: set[tuple] = set()  # patches listed: different coarse layouts can build the same one
     order = [_choose(sides, None, None, None)]  # the paper's choice, without building it
     order += [
         (p.name, r, m)
@@ -582,8 +606,13 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
             plan, counts = pattern.plan(s, controls)
             if plan.n_faces(counts) > MAX_FACES:
                 continue
-            signature = (name, _signature(plan, counts, r, m))
+            signature = _signature(plan, counts, r, m)
             if signature in seen:
                 continue
             seen.add(signature)
-            yield Alternative(sides, name, r, m, controls)
+            alternative = Alternative(sides, name, r, m, controls)
+            fingerprint = _fingerprint(alternative.build())
+            if fingerprint in built:
+                continue
+            built.add(fingerprint)
+            yield alternative

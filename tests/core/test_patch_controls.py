@@ -150,3 +150,41 @@ def test_alternatives_leave_out_ways_above_the_face_limit_and_refuse_as_quadrang
     monkeypatch.undo()
     with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
         next(quadcore.alternatives([10**30, 2, 2, 2]))
+
+
+def _quads_as_positions(patch) -> frozenset:
+    """The patch as a set of quads, each the set of its corners' positions (ids and order left out)."""
+    key = np.round(patch.uv, 8) + 0.0
+    return frozenset(frozenset(map(tuple, key[face])) for face in patch.faces)
+
+
+@pytest.mark.parametrize(
+    "sides, all_controls",
+    [
+        ([1, 2, 3, 1, 3], False),  # pent-0 rotation 2 mirrored (p2=1, p4=1) and rotation 1 (p2=2) built alike
+        ([4, 3, 4, 2, 3, 2], False),  # hex-2 mirrored and unmirrored
+        ([1, 3, 1, 5], True),  # rect-2 rotation 3, pX_left 1 and 0 mirrored
+        ([12, 3, 4, 3], True),
+        ([6, 1, 1, 1, 1], False),
+    ],
+)
+def test_alternatives_never_list_the_same_patch_twice(sides, all_controls):
+    listed = [alternative.build() for alternative in quadcore.alternatives(sides, all_controls=all_controls)]
+    shapes = [_quads_as_positions(patch) for patch in listed]
+    assert len(set(shapes)) == len(shapes)
+    # and nothing is lost: every fill of every pattern and orientation is one of them
+    if not all_controls:
+        for r, m in quadcore.SHAPES[len(sides)].symmetries:
+            for name in quadcore.SHAPES[len(sides)].family:
+                try:
+                    patch = quadcore.quadrangulate(sides, pattern=name, rotation=r, mirrored=m)
+                except quadcore.InvalidSides:
+                    continue
+                assert _quads_as_positions(patch) in shapes, (name, r, m)
+
+
+def test_five_sided_alternatives_are_distinct_patches_over_a_sweep():
+    # Before: 75 of the 1,562 five-sided inputs up to 5 listed a patch twice.
+    for sides in even_inputs(5, 4):
+        shapes = [_quads_as_positions(a.build()) for a in quadcore.alternatives(sides)]
+        assert len(set(shapes)) == len(shapes), sides
