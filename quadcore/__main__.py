@@ -131,22 +131,22 @@ def main(argv: list[str] | None = None) -> int:
                 raise InvalidSides(f"control {name!r} is given twice; give each control once")
             controls[name] = _parse_int(value.strip(), f"control {name!r}")
         # Names first: a wrong one should not cost the build.
-        if args.output and Path(args.output).suffix.lower() not in (".obj", ".ply"):
+        if args.output is not None and Path(args.output).suffix.lower() not in (".obj", ".ply"):
             raise InvalidSides(f"-o writes .obj or .ply files, got {args.output!r}")
-        if args.png and Path(args.png).suffix.lower() != ".png":
+        if args.png is not None and Path(args.png).suffix.lower() != ".png":
             raise InvalidSides(f"--png writes PNG images, so its file name ends in .png, got {args.png!r}")
         patch = quadrangulate(
             sides, pattern=args.pattern, rotation=args.rotation, mirrored=args.mirrored, selection=args.selection,
             **controls,
         )
-        if args.output:
+        if args.output is not None:
             import numpy as np
 
             from .export import write_mesh
 
             points = np.column_stack((patch.uv, np.zeros(patch.n_vertices)))
             _write(args.output, lambda: write_mesh(args.output, points, patch.faces))
-        if args.png:
+        if args.png is not None:
             from .draw import draw_patch
 
             _write(args.png, lambda: draw_patch(patch, args.png))

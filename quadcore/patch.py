@@ -371,6 +371,9 @@ def _default_fill(sides, pattern, rotation, mirrored, controls) -> Fill:
     another one: one that this pattern refuses is refused, naming the
     patterns that take it, as for the paper's shapes.
     """
+    # Checked here too: the follow-up's order below compares a rotation or mirror it is given
+    # with its own, and would take 1.0 or True for 1.
+    _check_forced(len(sides), pattern, rotation, mirrored)
     if SHAPES[len(sides)].paper_order is None:
         chosen = pattern
         if controls and pattern is None:
@@ -584,6 +587,8 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
         above the face limit included).
     """
     sides = check_sides(sides)
+    if not isinstance(all_controls, (bool, np.bool_)):
+        raise InvalidSides(f"all_controls must be True or False, got {all_controls!r}")
     n = len(sides)
     seen: set[frozenset] = set()  # coarse layouts listed: the same one always builds the same patch
     built: set[tuple] = set()  # patches listed: different coarse layouts can build the same one

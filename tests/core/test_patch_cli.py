@@ -150,6 +150,9 @@ def test_every_shape_prints_its_summary_and_draws_its_png(tmp_path, sides, defic
         ((10**16,) * 4 + (10**16 + 2,), "(quadcore.MAX_FACES)"),
         ((12, 8, "--control", f"y={10**23}"), "digon-0: y=a 24-digit number is out of range"),
         (("1" * 5000, 1), "an edge count has 5000 digits"),
+        # an empty file name was taken as no file: nothing written, exit 0
+        ((12, 8, "-o", ""), "-o writes .obj or .ply files, got ''"),
+        ((12, 8, "--png", ""), "ends in .png, got ''"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):

@@ -154,3 +154,28 @@ def test_the_largest_boundary_within_the_limit_still_gets_its_own_message():
     for selection in ("paper", "quality"):
         with pytest.raises(InvalidSides, match="would make 39,999,997 quads"):
             quadcore.quadrangulate([39_999_996, 1, 1, 1, 1], selection=selection)
+
+
+@pytest.mark.parametrize("sides", [[1] * 6, [12, 8], [10, 8, 6, 7, 9], [4, 4, 2, 2], [10, 5, 3]],
+                         ids=["six", "two", "five", "four", "three"])
+@pytest.mark.parametrize("selection", ["paper", "quality"])
+@pytest.mark.parametrize(
+    "forced, words",
+    [
+        ({"rotation": 1.0}, "rotation must be a whole number"),
+        ({"rotation": True}, "rotation must be a whole number"),
+        ({"mirrored": 1}, "mirrored must be True or False"),
+        ({"mirrored": 0.0}, "mirrored must be True or False"),
+        ({"pattern": "rect-9"}, "unknown pattern 'rect-9'"),
+    ],
+)
+def test_a_forced_orientation_is_checked_alike_for_every_shape_and_selection(sides, selection, forced, words):
+    # The 2-, 5- and 6-sided default took rotation=1.0 or mirrored=1 as 1 and True.
+    with pytest.raises(InvalidSides, match=words):
+        quadcore.quadrangulate(sides, selection=selection, **forced)
+
+
+@pytest.mark.parametrize("value", ["no", 1, None, 0.0])
+def test_all_controls_must_be_a_bool(value):
+    with pytest.raises(InvalidSides, match="all_controls must be True or False"):
+        list(quadcore.alternatives([12, 8], all_controls=value))
