@@ -17,7 +17,7 @@ from .layout import REGULAR_VALENCE
 from .patch import QuadPatch
 from .shapes import SHAPES
 
-__all__ = ["draw_patch", "draw_patches", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
+__all__ = ["draw_patch", "draw_patches", "label_anchors", "DEFICIT_COLOUR", "EXCESS_COLOUR"]
 #: Fill colours of the paper's figures: orange for a vertex with fewer edges
 #: than a regular one in its place (valence 3 inside, 2 on a side), blue for
 #: more (valence 5 inside, 4 on a side, 3 at a corner).
@@ -55,6 +55,27 @@ def draw_patches(patches, path: str | os.PathLike, *, size: tuple[int, int] | No
     figure.savefig(os.fspath(path), format="png")
 
 
+def label_anchors(patch: QuadPatch, distance: float = 0.06) -> np.ndarray:
+    """``(N, 2)``: where each side's label is centred, ``distance`` outside the middle of the side.
+
+    Outside is to the right of the side's way at its middle (the boundary
+    runs counter-clockwise). Measured from the patch's centre instead, a
+    two-sided patch's straight one-edge side had its label on the line: the
+    middle of that side is the centre.
+    """
+    anchors = np.empty((patch.n_sides, 2))
+    for side in range(patch.n_sides):
+        run = patch.uv[patch.side_vertices(side)]
+        half = len(run) // 2
+        if len(run) % 2:
+            middle, way = run[half], run[half + 1] - run[half - 1]
+        else:
+            middle, way = (run[half - 1] + run[half]) / 2, run[half] - run[half - 1]
+        outward = np.array([way[1], -way[0]])
+        anchors[side] = middle + outward / (np.linalg.norm(outward) or 1.0) * distance
+    return anchors
+
+
 def _draw(axes, patch: QuadPatch, title: str | None) -> None:
     from matplotlib.collections import PolyCollection
 
@@ -66,17 +87,13 @@ def _draw(axes, patch: QuadPatch, title: str | None) -> None:
     )
     n = patch.n_sides
     shape = SHAPES[n]
-    centre = uv[patch.corners].mean(axis=0)
-    for side in range(n):
+    for side, anchor in enumerate(label_anchors(patch)):
         run = uv[patch.side_vertices(side)]
         colour = shape.side_colours[side]
         axes.plot(run[:, 0], run[:, 1], color=colour, linewidth=3, solid_capstyle="round", zorder=3)
         axes.scatter(run[1:-1, 0], run[1:-1, 1], s=8, color=colour, zorder=4)
-        middle = run[len(run) // 2] if len(run) % 2 else run[len(run) // 2 - 1 : len(run) // 2 + 1].mean(axis=0)
-        offset = middle - centre
-        offset = offset / (np.linalg.norm(offset) or 1.0) * 0.06
         axes.annotate(
-            f"{shape.side_names[side]}={patch.sides[side]}", middle + offset, color=colour, fontsize=12,
+            f"{shape.side_names[side]}={patch.sides[side]}", anchor, color=colour, fontsize=12,
             fontweight="bold", ha="center", va="center",
         )
     corners = uv[patch.corners]

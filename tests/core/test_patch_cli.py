@@ -161,3 +161,21 @@ def test_bad_input_gives_one_line_and_a_non_zero_exit(args, message):
     assert "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert message in result.stderr and result.stderr.startswith("error: ")
+
+
+@pytest.mark.parametrize("sides", [(3, 1), (1, 15), (12, 8), (5, 4, 3), (30, 20, 10), (13, 4, 4, 3), (10, 2, 2, 2),
+                                   (10, 8, 6, 7, 9), (3, 2, 1, 1, 1), (9, 3, 2, 5, 7, 4)])
+def test_every_side_label_sits_outside_the_patch_clear_of_its_outline(sides):
+    from matplotlib.path import Path
+
+    from quadcore.draw import label_anchors
+
+    patch = quadcore.quadrangulate(list(sides))
+    outline = patch.uv[np.append(patch.boundary, patch.boundary[0])]
+    anchors = label_anchors(patch)
+    # A 1-edge side of a two-sided patch had its label on the line (python -m quadcore 3 1 --png).
+    assert not Path(outline).contains_points(anchors).any()
+    start, run = outline[:-1], np.diff(outline, axis=0)
+    for anchor in anchors:
+        along = np.clip(((anchor - start) * run).sum(axis=1) / (run * run).sum(axis=1), 0.0, 1.0)
+        assert np.linalg.norm(start + along[:, None] * run - anchor, axis=1).min() > 0.05, (sides, anchor)
