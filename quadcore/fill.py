@@ -723,19 +723,29 @@ class FillPlan:
             table = table + self._piece_mirror
         lengths = values[self._piece_lengths]
         starts = values[self._piece_starts]
-        per_entry = np.repeat(table, lengths, axis=0)
-        k = _int_range(per_entry.shape[0])
+        n_fix = int(starts[self._fix_pieces])
+        fixed = self._fix_pieces
+
+        def per_entry(column: int, pieces: int | None = None) -> np.ndarray:
+            # One column of the table per entry at a time: for a thin patch there are about as
+            # many entries as faces, and all four columns at once were the build's peak.
+            return np.repeat(table[:pieces, column], lengths[:pieces])
+
         # Entry t of a piece is its line's vertex t (a) and t + 1 (b): inner vertices
         # are affine in t, the line's two end vertices are put in after.
-        vertex_a = per_entry[:, 0] + per_entry[:, 1] * k
-        n_fix = int(starts[self._fix_pieces])
-        vertex_b = vertex_a[:n_fix] + per_entry[:n_fix, 1]
+        vertex_a = per_entry(1)
+        k = _int_range(vertex_a.shape[0])
+        vertex_a *= k
+        vertex_a += per_entry(0)
+        vertex_b = per_entry(1, fixed)
+        vertex_b += vertex_a[:n_fix]
         vertex_a[starts[:-1]] = self._piece_ends
         vertex_b[values[self._piece_lasts]] = self._piece_tails
-        # Face slots of the run-border entries; the entry table goes before the faces are
-        # made, since for a thin patch it is as large as they are.
-        slots = per_entry[:n_fix, 2] + per_entry[:n_fix, 3] * k[:n_fix]
-        del per_entry, k
+        # Face slots of the run-border entries, made before the faces: k is as large as they are.
+        slots = per_entry(3, fixed)
+        slots *= k[:n_fix]
+        slots += per_entry(2, fixed)
+        del k
 
         # Runs: affine ids inside (two ragged repeats, runs to rows to faces), then the
         # border ids scattered in.
@@ -744,11 +754,14 @@ class FillPlan:
         _row_index.add_to(row_table, np.subtract)
         row_columns = np.repeat(values[self._run_columns], run_rows)
         faces = np.repeat(row_table, row_columns, axis=0)
+        del row_table
         _row_index.add_to(faces)
         flat = faces.reshape(-1)
         flat[slots] = vertex_a[:n_fix]
         slots += np.repeat(self._piece_deltas[1 if reverse else 0], lengths[: self._fix_pieces])
         flat[slots] = vertex_b
+        # Gone before the layout is made, which needs as much again for a thin patch.
+        del slots, vertex_b
 
         # uv, one complex number per vertex so that every numpy loop runs over vertices.
         # Line edges first: evenly spaced between their coarse ends.
@@ -759,10 +772,12 @@ class FillPlan:
         step /= values[self._line_lengths]
         np.multiply(values[self._line_shifts], step, out=line_table[:, 0])
         line_table[:, 0] += ends[:, 0]
-        per_vertex = np.repeat(line_table, values[self._line_inner], axis=0)
+        inner_counts = values[self._line_inner]
         inner = points[n_c : n_c + n_edge_inner]
-        np.multiply(_float_range(n_c + n_edge_inner)[n_c:], per_vertex[:, 1], out=inner)
-        inner += per_vertex[:, 0]
+        # Step, then offset, per vertex: one repeated column at a time (a thin patch's edges
+        # hold about as many vertices as its faces).
+        np.multiply(_float_range(n_c + n_edge_inner)[n_c:], np.repeat(line_table[:, 1], inner_counts), out=inner)
+        inner += np.repeat(line_table[:, 0], inner_counts)
         # Then every inner row of a run: the bilinear map of a block is linear along a
         # row, so row i runs evenly from its left end to its right end (entry i of the
         # left and right pieces), lower + j * rise with rise = (right - lower) / nv. The
