@@ -35,8 +35,9 @@ __all__ = [
 
 #: Largest patch, in quads, that :func:`quadrangulate` builds. A square-ish
 #: patch this size takes about 0.5 GB (faces and uv); one only a few quads
-#: thick peaks at about 1.3 GB while it is built, because its borders are as
-#: long as its faces are many. Anything larger is almost certainly a typo.
+#: thick peaks at 0.9 GB (rect-0) to 1.6 GB (digon-0) while it is built,
+#: because its borders are as long as its faces are many (README). Anything
+#: larger is almost certainly a typo.
 MAX_FACES = 10_000_000
 
 
