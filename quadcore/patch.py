@@ -549,7 +549,8 @@ def _fingerprint(patch: QuadPatch) -> tuple[int, int, int]:
     grid = (np.rint(patch.uv * float(1 << 26)).astype(np.int64) + (1 << 30)).astype(np.uint64)
     vertex = _mix((grid[:, 0] << np.uint64(32)) | grid[:, 1])
     quad = _mix(vertex[patch.faces].sum(axis=1, dtype=np.uint64))
-    return patch.n_faces, int(quad.sum(dtype=np.uint64)), int(_mix(quad ^ np.uint64(0x5851F42D4C957F2D)).sum(dtype=np.uint64))
+    again = _mix(quad ^ np.uint64(0x5851F42D4C957F2D))
+    return patch.n_faces, int(quad.sum(dtype=np.uint64)), int(again.sum(dtype=np.uint64))
 
 
 def _mix(x: np.ndarray) -> np.ndarray:
