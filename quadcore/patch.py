@@ -445,8 +445,9 @@ def quadrangulate(
         orientation); ``"quality"`` among every fill, the one with no flat
         side vertex (valence 2 on a side) if any fill has none, then the
         fewest irregular vertices on the boundary, then the planar layout
-        with the largest smallest scaled Jacobian (see
-        :mod:`quadcore.selection`).
+        with the largest smallest scaled Jacobian, over every control
+        choice for a patch of at most 24 boundary edges and the default
+        controls above (see :mod:`quadcore.selection`).
     **controls : int
         Pattern controls (all optional; defaults keep irregular vertices off
         the boundary whenever the counts allow it):
