@@ -59,6 +59,9 @@ CASES = [
     [10, 2, 2, 2],
     [13, 4, 4, 3],
     [10, 5, 3],
+    # the slowest quality choices: 24 edges, the most for which every control choice is scored
+    [5, 7, 12],
+    [11, 13],
     # about 10k quads: one of each pattern family
     [100, 100, 100, 100],
     [115, 105, 100, 90],
