@@ -19,7 +19,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from .errors import InvalidSides
-from .patterns import PATTERNS, Pattern, select_pattern
+from .patterns import PATTERNS, Pattern, select_pattern, shown_number
 from .selection import Fill, best_fill, check_selection
 from .shapes import MAX_SIDES, MIN_SIDES, SHAPES
 
@@ -35,8 +35,9 @@ __all__ = [
 
 #: Largest patch, in quads, that :func:`quadrangulate` builds. A square-ish
 #: patch this size takes about 0.5 GB (faces and uv); one only a few quads
-#: thick peaks at about 1.3 GB while it is built, because its borders are as
-#: long as its faces are many. Anything larger is almost certainly a typo.
+#: thick peaks at 0.9 GB (rect-0) to 1.6 GB (digon-0) while it is built,
+#: because its borders are as long as its faces are many (README). Anything
+#: larger is almost certainly a typo.
 MAX_FACES = 10_000_000
 
 
@@ -193,15 +194,34 @@ def check_sides(sides) -> tuple[int, ...]:
                 f"side {i} is {value!r} ({type(value).__name__}); edge counts must be whole numbers such as 2"
             )
         if value < 1:
-            raise InvalidSides(f"side {i} has {value} edges; every side needs at least 1 edge")
+            raise InvalidSides(f"side {i} has {shown_number(value)} edges; every side needs at least 1 edge")
         counts.append(int(value))
     total = sum(counts)
     if total % 2:
         raise InvalidSides(
-            f"the sides {counts} add up to {total} edges, an odd number; the boundary of a quad "
+            f"the sides {_shown(counts)} add up to {shown_number(total)} edges, an odd number; the boundary of a quad "
             "mesh always has an even number of edges (Proposition 1), so add or remove one edge on one side"
         )
+    # Every boundary edge is an edge of its own quad and a quad has four edges, so no fill has fewer
+    # than a quarter as many quads as boundary edges. Refusing those here keeps every later count
+    # far inside the exact integer range of the solvers (and the message true for huge counts).
+    fewest_faces = -(-total // 4)
+    if fewest_faces > MAX_FACES:
+        raise InvalidSides(
+            f"the sides {_shown(counts)} add up to {_thousands(total)} edges, and a quad patch has at least a quarter "
+            f"as many quads as boundary edges ({_thousands(fewest_faces)}), more than the limit of {MAX_FACES:,} "
+            "(quadcore.MAX_FACES); use fewer edges per side"
+        )
     return tuple(counts)
+
+
+def _shown(counts: list[int]) -> str:
+    """The sides for a message, a count too long to read cut to its magnitude."""
+    return "[" + ", ".join(map(shown_number, counts)) + "]"
+
+
+def _thousands(value: int) -> str:
+    return f"{value:,}" if value < 10**15 else shown_number(value)
 
 
 def _pattern_sides(sides: tuple[int, ...], rotation: int, mirrored: bool) -> tuple[int, ...]:
@@ -341,22 +361,53 @@ def _choose_quality(sides, pattern, rotation, mirrored, controls) -> Fill:
         for p in _family(n)
         if pattern is None or p.name == pattern
     )
-    fill = best_fill(candidates, controls, SHAPES[n], MAX_FACES)
+    fill = best_fill(candidates, controls, SHAPES[n], MAX_FACES, every_control=True)
     return _default_fill(sides, pattern, rotation, mirrored, controls) if fill is None else fill
 
 
 def _default_fill(sides, pattern, rotation, mirrored, controls) -> Fill:
-    """The default selection's fill: the paper's rule, or the follow-up's order for other shapes."""
+    """The default selection's fill: the paper's rule, or the follow-up's order for other shapes.
+
+    Controls steer the pattern these sides get without them, never choose
+    another one: one that this pattern refuses is refused, naming the
+    patterns that take it, as for the paper's shapes.
+    """
+    # Checked here too: the follow-up's order below compares a rotation or mirror it is given
+    # with its own, and would take 1.0 or True for 1.
+    _check_forced(len(sides), pattern, rotation, mirrored)
     if SHAPES[len(sides)].paper_order is None:
-        fill = _first_pattern_fill(sides, pattern, rotation, mirrored, controls)
+        chosen = pattern
+        if controls and pattern is None:
+            plain = _first_pattern_fill(sides, None, rotation, mirrored, {})
+            chosen = plain.pattern.name if plain is not None else None
+        fill = _first_pattern_fill(sides, chosen, rotation, mirrored, controls)
         if fill is not None:
             return fill
     # The paper's choice (or, with controls no fill takes, the choice without them, whose
     # resolve then names the control that is out of range; above the face limit, _check_size says so).
     name, r, m = _choose(sides, pattern, rotation, mirrored)
     s = _pattern_sides(sides, r, m)
-    resolved, params = PATTERNS[name].resolve(s, controls)
+    try:
+        resolved, params = PATTERNS[name].resolve(s, controls)
+    except InvalidSides as error:
+        if pattern is not None:
+            raise
+        raise InvalidSides(f"{error}{_patterns_taking(sides, name, rotation, mirrored, controls)}") from None
     return Fill(PATTERNS[name], s, r, m, resolved, params)
+
+
+def _patterns_taking(sides, default: str, rotation, mirrored, controls) -> str:
+    """For a message: the other patterns that fill these sides with these controls, and how to ask for one."""
+    takers = [
+        p.name for p in _family(len(sides))
+        if p.name != default and _first_pattern_fill(sides, p.name, rotation, mirrored, controls) is not None
+    ]
+    if not takers:
+        return ""
+    given = ", ".join(f"{key}={shown_number(value)}" for key, value in controls.items())
+    names = takers[0] if len(takers) == 1 else f"{', '.join(takers[:-1])} and {takers[-1]}"
+    return (f" ({default} is the pattern these sides get; {names} "
+            f"{'takes' if len(takers) == 1 else 'take'} {given}: pass pattern={takers[0]!r})")
 
 
 @functools.lru_cache(maxsize=None)
@@ -394,8 +445,9 @@ def quadrangulate(
         orientation); ``"quality"`` among every fill, the one with no flat
         side vertex (valence 2 on a side) if any fill has none, then the
         fewest irregular vertices on the boundary, then the planar layout
-        with the largest smallest scaled Jacobian (see
-        :mod:`quadcore.selection`).
+        with the largest smallest scaled Jacobian, over every control
+        choice for a patch of at most 24 boundary edges and the default
+        controls above (see :mod:`quadcore.selection`).
     **controls : int
         Pattern controls (all optional; defaults keep irregular vertices off
         the boundary whenever the counts allow it):
@@ -486,6 +538,29 @@ def _signature(plan, counts: list[int], rotation: int, mirrored: bool) -> frozen
     return frozenset(blocks)
 
 
+def _fingerprint(patch: QuadPatch) -> tuple[int, int, int]:
+    """The patch's quads as positions, the same whichever ids, face order and first corners built them.
+
+    Each vertex position on a 2^-26 grid is hashed, each quad is the sum of
+    its corners' hashes (whatever corner it starts at), and the patch the
+    number of quads and two sums of the quads' hashes: different patches
+    collide with a chance of about 2^-128.
+    """
+    # The layout lies within a few units of the origin: a position on the grid fits 31 bits a coordinate.
+    grid = (np.rint(patch.uv * float(1 << 26)).astype(np.int64) + (1 << 30)).astype(np.uint64)
+    vertex = _mix((grid[:, 0] << np.uint64(32)) | grid[:, 1])
+    quad = _mix(vertex[patch.faces].sum(axis=1, dtype=np.uint64))
+    again = _mix(quad ^ np.uint64(0x5851F42D4C957F2D))
+    return patch.n_faces, int(quad.sum(dtype=np.uint64)), int(again.sum(dtype=np.uint64))
+
+
+def _mix(x: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser: a 64-bit hash of each value (arithmetic modulo 2^64)."""
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
+
+
 def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterator[Alternative]:
     """Every way of filling the same sides, for an editor to step through.
 
@@ -503,8 +578,9 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
     Yields
     ------
     Alternative
-        The paper's choice first. Orientations that give a congruent patch
-        (symmetric sides) are listed once, and ways that would make more than
+        The paper's choice first. Ways that build the same patch (symmetric
+        sides, or paddings laid out differently that end up as the same quads)
+        are listed once, and ways that would make more than
         :data:`MAX_FACES` quads are left out.
 
     Raises
@@ -514,8 +590,11 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
         above the face limit included).
     """
     sides = check_sides(sides)
+    if not isinstance(all_controls, (bool, np.bool_)):
+        raise InvalidSides(f"all_controls must be True or False, got {all_controls!r}")
     n = len(sides)
-    seen: set[frozenset] = set()
+    seen: set[frozenset] = set()  # coarse layouts listed: the same one always builds the same patch
+    built: set[tuple] = set()  # patches listed: different coarse layouts can build the same one
     order = [_choose(sides, None, None, None)]  # the paper's choice, without building it
     order += [
         (p.name, r, m)
@@ -535,8 +614,13 @@ def alternatives(sides: Sequence[int], *, all_controls: bool = False) -> Iterato
             plan, counts = pattern.plan(s, controls)
             if plan.n_faces(counts) > MAX_FACES:
                 continue
-            signature = (name, _signature(plan, counts, r, m))
+            signature = _signature(plan, counts, r, m)
             if signature in seen:
                 continue
             seen.add(signature)
-            yield Alternative(sides, name, r, m, controls)
+            alternative = Alternative(sides, name, r, m, controls)
+            fingerprint = _fingerprint(alternative.build())
+            if fingerprint in built:
+                continue
+            built.add(fingerprint)
+            yield alternative
