@@ -12,11 +12,12 @@ with a fixed number of irregular vertices per pattern.
 'rect-3'
 """
 
-from .errors import InvalidSides
+from .errors import InvalidSides, QuadcoreError
 from .layout import reference_polygon
 from .patch import (
     MAX_FACES,
     Alternative,
+    FillChoice,
     IrregularVertex,
     QuadPatch,
     alternatives,
@@ -32,9 +33,11 @@ from .session import SessionError, load_session, save_session
 from .builders import grid_network
 
 __all__ = [
+    "QuadcoreError",
     "InvalidSides",
     "MAX_FACES",
     "Alternative",
+    "FillChoice",
     "IrregularVertex",
     "QuadPatch",
     "PATTERN_NAMES",

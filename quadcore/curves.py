@@ -33,6 +33,7 @@ import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
+from .errors import QuadcoreError
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
 
@@ -60,7 +61,7 @@ PIECE_MARGIN = 4.0
 MAX_HOLDING_CANDIDATES = 8
 
 
-class CurveError(ValueError):
+class CurveError(QuadcoreError):
     """No curve can join two points on the surface, or a given curve does not lie on it."""
 
 

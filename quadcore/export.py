@@ -16,7 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "write_obj", "write_ply", "write_mesh"]
+from .errors import QuadcoreError
+
+__all__ = ["ExportError", "atomic_write_bytes", "write_obj", "write_ply", "write_mesh"]
+
+
+class ExportError(QuadcoreError):
+    """A mesh that cannot be written where or as asked; the file on disk is untouched."""
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
@@ -154,8 +160,11 @@ def write_mesh(path, points, faces, **options) -> None:
 
     Raises
     ------
-    ValueError
+    ExportError
         For any other suffix.
+    OSError
+        If the file cannot be written (:meth:`quadcore.QuadMesh.save` says
+        it as an :class:`ExportError`).
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".obj":
@@ -163,4 +172,4 @@ def write_mesh(path, points, faces, **options) -> None:
     elif suffix == ".ply":
         write_ply(path, points, faces, **options)
     else:
-        raise ValueError(f"cannot write {suffix!r} files; use .obj or .ply")
+        raise ExportError(f"cannot write {suffix!r} files; name the file with .obj or .ply")

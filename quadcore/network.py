@@ -6,9 +6,10 @@ The model, with no window:
 * a **side** joins two corners with a curve on the surface (see
   :mod:`quadcore.curves`) and carries one edge count, shared by the patches
   on both sides of it;
-* a **patch** is a closed loop of 3 or 4 sides, stored counter-clockwise
-  around the surface normal; a side borders at most two patches, which run
-  along it in opposite directions.
+* a **patch** is a closed loop of sides (3 or 4:
+  :data:`quadcore.shapes.NETWORK_SIDES`), stored counter-clockwise around
+  the surface normal, with its :class:`~quadcore.FillChoice`; a side borders
+  at most two patches, which run along it in opposite directions.
 
 Every mutation tells the subscribed listeners what changed with one
 :class:`NetworkChange`; patches whose quads are out of date are listed in
@@ -18,32 +19,41 @@ asked for (:meth:`PatchNetwork.patch_mesh`, :meth:`PatchNetwork.update`,
 rest is reused.
 
 Quad layouts come from :func:`quadcore.quadrangulate`; their embedding on the
-surface from :mod:`quadcore.embed`.
+surface from :mod:`quadcore.embed`.  :meth:`PatchNetwork.to_dict` and
+:meth:`PatchNetwork.records` give the network, or some of its elements, as
+JSON-ready records (:mod:`quadcore.records`); :meth:`PatchNetwork.from_dict`
+and :meth:`PatchNetwork.restore` bring them back under their ids.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from .curves import CurveError, SurfacePath, locate_path, sample_path, trace_path
-from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, embed_in_region, embed_patch
+from .embed import DEFAULT_SMOOTHING_ROUNDS, EmbeddedPatch, PatchTopology, _embedded, embed_in_region, embed_patch
+from .errors import InvalidSides, QuadcoreError
 from .layout import reference_polygon
 from .region import PatchRegion, RegionError, patch_region
 from .parity import minimal_parity_fix, odd_patches
-from .patch import MAX_FACES
+from .patch import MAX_FACES, FillChoice
 from .selection import SELECTIONS
+from .shapes import NETWORK_SIDES
 from .surface import MAX_COORDINATE, Surface
 
-__all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch",
-           "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE", "MAX_SIDE_COUNT"]
+#: The sides a patch may have, in words (for messages).
+_SIDES_ALLOWED = " or ".join(map(str, NETWORK_SIDES))
+
+__all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch", "TracedCurve",
+           "CURVE_SOURCES", "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE",
+           "MAX_SIDE_COUNT"]
 
 #: Distinct patch topologies whose precomputation is kept.
 TOPOLOGY_CACHE_SIZE = 512
@@ -71,7 +81,7 @@ MAX_SIDE_COUNT = MAX_FACES
 MAX_SMOOTHING_ROUNDS = 100
 
 
-class NetworkError(ValueError):
+class NetworkError(QuadcoreError):
     """An edit that would make the network invalid; the network is unchanged."""
 
 
@@ -135,6 +145,41 @@ class Corner:
     triangle: int
 
 
+class TracedCurve:
+    """A side's curve is the geodesic between its corners, traced again whenever one of them moves.
+
+    A curve source makes a side's curve from its corners
+    (:meth:`curve`) and writes what it needs besides the curve into the
+    side's record (:meth:`record`, read back by :meth:`from_record`).  A new
+    kind of side curve is one more class in :data:`CURVE_SOURCES`.
+    """
+
+    kind = "traced"
+
+    def curve(self, surface, start: Corner, end: Corner) -> SurfacePath:
+        """The curve from ``start`` to ``end`` (see :func:`quadcore.curves.trace_path`)."""
+        try:
+            return trace_path(surface, start.position, end.position, start_face=start.triangle,
+                              end_face=end.triangle)
+        except CurveError as error:
+            raise NetworkError(str(error)) from error
+
+    def record(self) -> dict:
+        """Fields of a side record besides its curve: none for the default source."""
+        return {}
+
+    @classmethod
+    def from_record(cls, record: dict, where: str) -> "TracedCurve":
+        return TRACED
+
+
+#: The one traced-curve source every traced side shares (it holds nothing).
+TRACED = TracedCurve()
+
+#: Curve sources by the ``source`` of a side record (a record without one is traced).
+CURVE_SOURCES = {TracedCurve.kind: TracedCurve}
+
+
 @dataclass
 class Side:
     """A curve on the surface between two corners, with an edge count.
@@ -147,9 +192,11 @@ class Side:
     count : int
         Number of quad edges along the side.
     curve : ndarray of shape (m, 3)
-        The traced curve (see :mod:`quadcore.curves`).
+        The curve (see :mod:`quadcore.curves`), made by ``source``.
     length : float
         Arc length of the curve.
+    source : TracedCurve
+        What makes the curve (:data:`CURVE_SOURCES`).
     """
 
     id: int
@@ -157,13 +204,14 @@ class Side:
     count: int
     curve: np.ndarray = field(repr=False)
     length: float = 0.0
+    source: TracedCurve = field(default=TRACED, repr=False)
     _samples: tuple | None = field(default=None, repr=False)
     _path: SurfacePath | None = field(default=None, repr=False)
 
 
 @dataclass
 class Patch:
-    """A closed loop of 3 or 4 sides, counter-clockwise about the surface normal.
+    """A closed loop of sides, counter-clockwise about the surface normal.
 
     Attributes
     ----------
@@ -173,19 +221,24 @@ class Patch:
         layout ([bottom, right, top, left] or [bottom, right, left]).
     forward : tuple of bool
         Whether the loop runs along each side's curve from its start corner.
-    controls : dict
-        Pattern controls handed to :func:`quadcore.quadrangulate`.
+    fill : FillChoice
+        How :func:`quadcore.quadrangulate` fills it.
     """
 
     id: int
     sides: tuple
     forward: tuple
-    controls: dict = field(default_factory=dict)
+    fill: FillChoice = field(default_factory=FillChoice)
 
     @property
     def n_sides(self) -> int:
-        """3 or 4."""
+        """One of :data:`quadcore.shapes.NETWORK_SIDES`."""
         return len(self.sides)
+
+    @property
+    def controls(self) -> dict:
+        """Deprecated: :attr:`fill` as keywords of :func:`quadcore.quadrangulate`."""
+        return self.fill.as_keywords()
 
 
 @dataclass
@@ -304,10 +357,26 @@ class QuadMesh:
         return len(self.points)
 
     def save(self, path, **options) -> None:
-        """Write the mesh as OBJ or PLY, chosen by the file suffix (see :mod:`quadcore.export`)."""
-        from .export import write_mesh
+        """Write the mesh as OBJ or PLY, chosen by the file suffix (see :mod:`quadcore.export`), atomically.
 
-        write_mesh(path, self.points, self.faces, **options)
+        Raises
+        ------
+        ExportError
+            For another suffix, a folder that does not exist or a file that
+            cannot be written; the message says what to change, and the
+            file on disk is untouched.
+        """
+        from .export import ExportError, write_mesh
+
+        path = Path(path)
+        if not path.parent.is_dir():
+            raise ExportError(f"cannot save the mesh to {str(path)!r}: the folder {str(path.parent)!r} does not "
+                              "exist; create it or choose another folder")
+        try:
+            write_mesh(path, self.points, self.faces, **options)
+        except OSError as error:
+            raise ExportError(f"cannot write the mesh {str(path)!r}: {error.strerror or error}; "
+                              "choose a file you can write") from error
 
     def to_polydata(self):
         """The mesh as a :class:`pyvista.PolyData` of quads, with a ``patch`` cell array."""
@@ -319,10 +388,6 @@ class QuadMesh:
         return mesh
 
 
-def _freeze_controls(controls: dict) -> str:
-    return json.dumps(controls, sort_keys=True, default=str)
-
-
 def _shown(value, limit: int = 60) -> str:
     """A short repr for an error message (a 400-digit count is named by its size)."""
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
@@ -331,17 +396,17 @@ def _shown(value, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
 
 
-def _checked_controls(controls) -> dict:
-    """Pattern controls as a new dict, or NetworkError saying what a control must be."""
-    if controls is None:
-        return {}
-    if not isinstance(controls, Mapping):
-        raise NetworkError(f"pattern controls are a dict of control names to whole numbers "
-                           f"(e.g. {{'pX_left': 1}}), got {_shown(controls)}")
-    for name in controls:
-        if not isinstance(name, str):
-            raise NetworkError(f"pattern control names are text (e.g. 'pX_left'), got {_shown(name)}")
-    return dict(controls)
+def _checked_fill(fill) -> FillChoice:
+    """A patch's fill choice; a dict is read as keywords of quadrangulate (deprecated)."""
+    if fill is None or isinstance(fill, FillChoice):
+        return fill or FillChoice()
+    if not isinstance(fill, Mapping):
+        raise NetworkError(f"a patch's fill is a quadcore.FillChoice (or, deprecated, a dict of control names "
+                           f"to whole numbers), got {_shown(fill)}")
+    try:
+        return FillChoice.from_keywords(fill)
+    except InvalidSides as error:
+        raise NetworkError(str(error)) from None
 
 
 class PatchNetwork:
@@ -594,11 +659,12 @@ class PatchNetwork:
         corner = self.corner(corner_id)
         position, triangle = self._on_surface(point)
         sides = sorted(self._corner_sides[corner_id])
+        moved = Corner(corner_id, position, triangle)
         paths = {}
         for s in sides:
-            ends = [(position, triangle) if c == corner_id else (self._corners[c].position, self._corners[c].triangle)
-                    for c in self._sides[s].corners]
-            paths[s] = self._trace_path(ends[0][0], ends[1][0], ends[0][1], ends[1][1])
+            side = self._sides[s]
+            paths[s] = side.source.curve(self.surface, *(moved if c == corner_id else self._corners[c]
+                                                         for c in side.corners))
         corner.position, corner.triangle = position, triangle
         for s, path in paths.items():
             side = self._sides[s]
@@ -617,16 +683,6 @@ class PatchNetwork:
             self._emit(corners_removed={corner_id})
 
     # ------------------------------------------------------------------ sides
-    def _trace_path(self, start, end, start_face=None, end_face=None) -> SurfacePath:
-        try:
-            return trace_path(self.surface, start, end, start_face=start_face, end_face=end_face)
-        except CurveError as error:
-            raise NetworkError(str(error)) from error
-
-    def _trace(self, start, end) -> np.ndarray:
-        """The points of the side curve from ``start`` to ``end`` (see :func:`quadcore.curves.trace_path`)."""
-        return self._trace_path(start, end).points
-
     def _side_path(self, side: Side) -> SurfacePath:
         # A side made from stored points (a session) finds the mesh elements
         # under them once; a traced side has them already.
@@ -671,7 +727,7 @@ class PatchNetwork:
             raise NetworkError(f"corners {start} and {end} are already joined by side {s}")
         if count is not None:
             count = self._check_count(count)
-        path = self._trace_path(a.position, b.position, a.triangle, b.triangle)
+        path = TRACED.curve(self.surface, a, b)
         length = path.length
         side_id = self._new_id("side")
         self._sides[side_id] = Side(side_id, (start, end), count or self.default_count(length), path.points, length,
@@ -745,9 +801,9 @@ class PatchNetwork:
         return touched
 
     # ---------------------------------------------------------------- patches
-    def add_patch(self, side_ids: Sequence[int], controls: dict | None = None, *,
+    def add_patch(self, side_ids: Sequence[int], fill: FillChoice | None = None, *,
                   make_even: bool = True) -> int:
-        """Add a patch bounded by 3 or 4 sides.
+        """Add a patch bounded by 3 or 4 sides (:data:`quadcore.shapes.NETWORK_SIDES`).
 
         Parameters
         ----------
@@ -755,8 +811,10 @@ class PatchNetwork:
             The sides in loop order (either direction); the first becomes the
             patch's side 0 (the layout's bottom).  The loop is reversed if
             needed so that it runs counter-clockwise about the surface normal.
-        controls : dict, optional
-            Pattern controls for :func:`quadcore.quadrangulate`.
+        fill : FillChoice, optional
+            How to fill it; by default the network's selection rule decides
+            everything. (A dict of keywords of :func:`quadcore.quadrangulate`
+            is read as a fill choice, deprecated.)
         make_even : bool
             If the counts add up to an odd total and a side borders no other
             patch yet, change that side by one (the one whose edges then come
@@ -771,39 +829,24 @@ class PatchNetwork:
         ------
         NetworkError
             If ``side_ids`` is not a list of 3 or 4 existing side ids forming
-            a loop that fits beside the patches already there, or ``controls``
-            is not a dict of control names; the network is unchanged.
+            a loop that fits beside the patches already there, or ``fill`` is
+            not a fill choice; the network is unchanged.
         """
         if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
-            raise NetworkError(f"a patch is made of a list of 3 or 4 side ids, got {_shown(side_ids)}")
+            raise NetworkError(f"a patch is made of a list of {_SIDES_ALLOWED} side ids, got {_shown(side_ids)}")
         sides = [self.side(s) for s in side_ids]
         side_ids = [s.id for s in sides]
-        if len(sides) not in (3, 4):
-            raise NetworkError(f"a patch has 3 or 4 sides, got {len(sides)}")
-        if len(set(side_ids)) != len(side_ids):
-            raise NetworkError("a patch uses each side once")
+        self._check_loop_size(side_ids)
         forward = self._loop_directions(sides)
-        corner_ids = [s.corners[0] if f else s.corners[1] for s, f in zip(sides, forward)]
-        if len(set(corner_ids)) != len(corner_ids):
-            raise NetworkError("a patch's corners must all be different")
+        self._check_corners(sides, forward)
         if self._loop_normal_sign(sides, forward) < 0:
             # Keep side 0 first, walk the loop the other way.
             order = [0] + list(range(len(sides) - 1, 0, -1))
             side_ids = [side_ids[i] for i in order]
             sides = [sides[i] for i in order]
             forward = [not forward[i] for i in order]
-        for s, f in zip(side_ids, forward):
-            users = self._side_patches[s]
-            if len(users) >= 2:
-                raise NetworkError(f"side {s} already borders two patches")
-            for other in users:
-                other_patch = self._patches[other]
-                if other_patch.forward[other_patch.sides.index(s)] == f:
-                    raise NetworkError(
-                        f"the patch would overlap patch {other} along side {s}: neighbouring "
-                        "patches must lie on opposite sides of a side")
-        controls = _checked_controls(controls)
-        _freeze_controls(controls)
+        self._check_neighbours(zip(side_ids, forward), self._users)
+        fill = _checked_fill(fill)
         changed_counts = {}
         if make_even and sum(s.count for s in sides) % 2:
             free = [s for s in sides if not self._side_patches[s.id]]
@@ -814,7 +857,7 @@ class PatchNetwork:
         patch_id = self._new_id("patch")
         for side_id, count in changed_counts.items():
             self._sides[side_id].count, self._sides[side_id]._samples = count, None
-        self._patches[patch_id] = Patch(patch_id, tuple(side_ids), tuple(forward), controls)
+        self._patches[patch_id] = Patch(patch_id, tuple(side_ids), tuple(forward), fill)
         for s in side_ids:
             self._side_patches[s].append(patch_id)
         touched = self._invalidate_sides(changed_counts) | {patch_id}
@@ -822,6 +865,37 @@ class PatchNetwork:
         self._emit(sides_changed=changed_counts, patches_added={patch_id},
                    patches_changed=touched - {patch_id})
         return patch_id
+
+    @staticmethod
+    def _check_loop_size(side_ids: Sequence[int]) -> None:
+        if len(side_ids) not in NETWORK_SIDES:
+            raise NetworkError(f"a patch has {_SIDES_ALLOWED} sides, got {len(side_ids)}")
+        if len(set(side_ids)) != len(side_ids):
+            raise NetworkError("a patch uses each side once")
+
+    @staticmethod
+    def _check_corners(sides: Sequence[Side], forward: Sequence[bool]) -> None:
+        corner_ids = [s.corners[0] if f else s.corners[1] for s, f in zip(sides, forward)]
+        if len(set(corner_ids)) != len(corner_ids):
+            raise NetworkError("a patch's corners must all be different")
+
+    def _users(self, side_id: int) -> list[tuple[int, bool]]:
+        """(patch, whether it runs along the side's curve) for the patches on a side."""
+        return [(p, self._patches[p].forward[self._patches[p].sides.index(side_id)])
+                for p in self._side_patches[side_id]]
+
+    @staticmethod
+    def _check_neighbours(loop: Iterable[tuple[int, bool]], users: Callable) -> None:
+        """Refuse a loop of (side, forward) that would be a third patch on a side or overlap a neighbour."""
+        for s, f in loop:
+            on_side = users(s)
+            if len(on_side) >= 2:
+                raise NetworkError(f"side {s} already borders two patches")
+            for other, other_forward in on_side:
+                if other_forward == f:
+                    raise NetworkError(
+                        f"the patch would overlap patch {other} along side {s}: neighbouring "
+                        "patches must lie on opposite sides of a side")
 
     @staticmethod
     def _loop_directions(sides: Sequence[Side]) -> list[bool]:
@@ -858,14 +932,24 @@ class PatchNetwork:
             raise NetworkError("cannot tell which way the patch faces: its sides enclose no area")
         return sign
 
-    def set_controls(self, patch_id: int, controls: dict) -> None:
-        """Replace a patch's pattern controls; regenerates only that patch."""
+    def set_fill(self, patch_id: int, fill: FillChoice) -> None:
+        """Replace how a patch is filled; regenerates only that patch.
+
+        A choice that does not fit the patch's counts (a pattern that
+        cannot fill them, a control out of range) leaves it without quads,
+        with the reason as its :meth:`problem`.
+        """
         patch = self.patch(patch_id)
-        controls = _checked_controls(controls)
-        _freeze_controls(controls)
-        patch.controls = controls
+        if not isinstance(fill, FillChoice):
+            raise NetworkError(f"a patch's fill is a quadcore.FillChoice, got {_shown(fill)}")
+        patch.fill = fill
         self._stale.add(patch_id)
         self._emit(patches_changed={patch_id})
+
+    def set_controls(self, patch_id: int, controls: dict) -> None:
+        """Deprecated: :meth:`set_fill` with ``FillChoice.from_keywords(controls)``."""
+        self.patch(patch_id)
+        self.set_fill(patch_id, _checked_fill(controls))
 
     def remove_patch(self, patch_id: int) -> None:
         """Remove a patch (its sides and corners stay)."""
@@ -878,6 +962,190 @@ class PatchNetwork:
         self._problems.pop(patch_id, None)
         self._stale.discard(patch_id)
         self._emit(patches_removed={patch_id})
+
+    # ---------------------------------------------------------------- records
+    def to_dict(self) -> dict:
+        """The whole network as JSON-ready data: settings, next ids and every element's record.
+
+        What a session file holds besides its envelope; :meth:`from_dict`
+        reads it back (see :mod:`quadcore.records` for the format).
+        """
+        return {"target_edge_length": self.target_edge_length, "smoothing_rounds": self.smoothing_rounds,
+                "selection": self.selection, "next_ids": dict(self._next_id),
+                **self.records(self._corners, self._sides, self._patches)}
+
+    @classmethod
+    def from_dict(cls, data: dict, surface: Surface) -> "PatchNetwork":
+        """A new network on ``surface`` from :meth:`to_dict`'s data, every element under its id.
+
+        Recorded curves are used as they are (not traced again), and
+        recorded quads where they fit their patch and lie on the surface.
+
+        Raises
+        ------
+        NetworkError
+            If the data is malformed, does not belong to this surface or
+            does not make a valid network (the message names the record).
+        """
+        from .records import read_records, read_settings
+
+        settings, next_ids = read_settings(data)
+        network = cls(surface, **settings)
+        read = read_records(data, surface, {})
+        for kind, items in (("corner", read.corners), ("side", read.sides), ("patch", read.patches)):
+            if items and next_ids[kind] <= max(item.id for item in items):
+                raise NetworkError(f"'next_ids': {kind} {next_ids[kind]} would reuse an existing id")
+        network._next_id = next_ids
+        network._restore(read)
+        return network
+
+    def records(self, corners: Iterable[int] = (), sides: Iterable[int] = (), patches: Iterable[int] = ()) -> dict:
+        """The records of some corners, sides and patches, for :meth:`restore` (JSON-ready).
+
+        Only the elements listed: a corner's sides and a side's patches are
+        not added (list what you remove).  An up-to-date patch's record
+        carries its quads, so restoring it embeds nothing.
+        """
+        from .records import corner_record, patch_record, side_record
+
+        def record(p):
+            patch = self.patch(p)
+            up_to_date = p not in self._stale
+            return patch_record(patch, self._meshes.get(p) if up_to_date else None, self._problems.get(p))
+
+        return {"corners": [corner_record(self.corner(c)) for c in corners],
+                "sides": [side_record(self.side(s)) for s in sides],
+                "patches": [record(p) for p in patches]}
+
+    def restore(self, records: dict) -> None:
+        """Add recorded corners, then sides, then patches back under their recorded ids, as one change.
+
+        Each element goes through the checks of :meth:`add_corner`,
+        :meth:`add_side` and :meth:`add_patch`, but is put back exactly as
+        recorded: a corner where it was, a side with its curve and count, a
+        patch with its sides, directions, fill and (when recorded) quads.
+
+        Raises
+        ------
+        NetworkError
+            If a record is malformed or does not fit the network (an id in
+            use, or one this network never gave out: ids are never given to
+            another element); the network is unchanged.
+        """
+        from .records import read_records
+
+        self._restore(read_records(records, self.surface, self._corners))
+
+    def _restore(self, read) -> None:
+        for kind, table, items in (("corner", self._corners, read.corners), ("side", self._sides, read.sides),
+                                   ("patch", self._patches, read.patches)):
+            for item in items:
+                if item.id in table:
+                    raise NetworkError(f"{kind} {item.id} exists: only removed elements can be restored")
+                if item.id >= self._next_id[kind]:
+                    raise NetworkError(f"{kind} {item.id} was never made by this network (its ids so far are "
+                                       f"below {self._next_id[kind]}): ids are never given to another element")
+        corner_sides = {c.id: set() for c in read.corners}
+        for side in read.sides:
+            start, end = side.corners
+            joined = (self._corner_sides.get(start, set()) | corner_sides.get(start, set())) & \
+                (self._corner_sides.get(end, set()) | corner_sides.get(end, set()))
+            for s in joined:
+                raise NetworkError(f"corners {start} and {end} are already joined by side {s}")
+            for c in side.corners:
+                corner_sides.setdefault(c, set()).add(side.id)
+        sides = {**self._sides, **{s.id: s for s in read.sides}}
+        users = {}
+        for patch in read.patches:
+            if not all(s in sides for s in patch.sides):
+                raise NetworkError(f"patch {patch.id}: its sides must all exist, got {list(patch.sides)}")
+            self._check_loop_size(patch.sides)
+            loop = [sides[s] for s in patch.sides]
+            ends = [s.corners if f else s.corners[::-1] for s, f in zip(loop, patch.forward)]
+            if any(ends[i][1] != ends[(i + 1) % len(ends)][0] for i in range(len(ends))):
+                raise NetworkError(f"patch {patch.id}: its sides do not form a closed loop in the directions given")
+            self._check_corners(loop, patch.forward)
+            for s in patch.sides:
+                if s not in users:
+                    users[s] = self._users(s) if s in self._sides else []
+            self._check_neighbours(zip(patch.sides, patch.forward), users.__getitem__)
+            for s, f in zip(patch.sides, patch.forward):
+                users[s].append((patch.id, f))
+        corners = {**self._corners, **{c.id: c for c in read.corners}}
+        for side in read.sides:
+            if side.curve is None:
+                side._path = side.source.curve(self.surface, *(corners[c] for c in side.corners))
+                side.curve, side.length = side._path.points, side._path.length
+        # Everything fits: put it in.
+        for corner in read.corners:
+            self._corners[corner.id] = corner
+            self._corner_sides[corner.id] = set()
+        for side in read.sides:
+            self._sides[side.id] = side
+            self._side_patches[side.id] = []
+            for c in side.corners:
+                self._corner_sides[c].add(side.id)
+        for patch in read.patches:
+            self._patches[patch.id] = patch
+            for s in patch.sides:
+                self._side_patches[s].append(patch.id)
+            self._stale.add(patch.id)
+        # In id order, as if never removed: an undone removal welds the mesh it welded before.
+        for table in (self._corners, self._sides, self._patches):
+            ordered = sorted(table.items())
+            table.clear()
+            table.update(ordered)
+        for s in {s for p in read.patches for s in p.sides}:
+            self._side_patches[s].sort()
+        self._install_quads(read.quads)
+        self._emit(corners_added={c.id for c in read.corners}, sides_added={s.id for s in read.sides},
+                   patches_added={p.id for p in read.patches})
+
+    def _install_quads(self, stored: dict) -> None:
+        """Give restored patches their recorded quads where those fit their layout and lie on the surface
+        in their triangles.
+
+        Recorded quads are derived data: where they do not fit (counts
+        edited, another surface, a patch spanning a hole whose quads leave
+        the surface by design), the patch stays out of date and is meshed
+        again from its sides.
+        """
+        from .curves import barycentric
+        from .records import ON_SURFACE_TOLERANCE
+
+        fitting = []
+        for patch_id, (interior, triangles, problem) in stored.items():
+            patch = self._patches[patch_id]
+            counts = [self._sides[s].count for s in patch.sides]
+            try:
+                topology = None if sum(counts) % 2 else self._topology(counts, patch.fill)
+            except InvalidSides:
+                topology = None
+            if topology is None or len(interior) != len(topology.interior) or len(triangles) != topology.n_vertices:
+                continue
+            points = np.empty((topology.n_vertices, 3))
+            for ids, s, f in zip(topology.side_vertices, patch.sides, patch.forward):
+                side_points = self._side_samples(self._sides[s])[0]
+                points[ids] = side_points if f else side_points[::-1]
+            points[topology.interior] = interior
+            fitting.append((patch_id, topology, points, triangles, problem))
+        if not fitting:
+            return
+        # Every vertex on the surface, and in (the closure of) the triangle recorded for it.
+        points = np.concatenate([f[2] for f in fitting])
+        triangles = np.concatenate([f[3] for f in fitting])
+        on = self.surface.closest_points(points).distances <= ON_SURFACE_TOLERANCE * self.surface.diagonal
+        with np.errstate(invalid="ignore"):
+            on &= (barycentric(points, self.surface.points[self.surface.triangles[triangles]]) >= -1e-6).all(axis=1)
+        ends = np.cumsum([len(f[2]) for f in fitting])
+        for (patch_id, topology, points, triangles, problem), end in zip(fitting, ends):
+            if not on[end - len(points):end].all():
+                continue
+            points.setflags(write=False)
+            self._meshes[patch_id] = PatchMesh(patch_id, _embedded(topology, points, triangles, self.surface))
+            if problem is not None:
+                self._problems[patch_id] = problem
+            self._stale.discard(patch_id)
 
     # ----------------------------------------------------------------- parity
     def odd_patches(self) -> list[int]:
@@ -911,13 +1179,13 @@ class PatchNetwork:
         return fix
 
     # ------------------------------------------------------------------ meshes
-    def _topology(self, counts: list[int], controls: dict) -> PatchTopology:
+    def _topology(self, counts: list[int], fill: FillChoice) -> PatchTopology:
         import quadcore
 
-        key = (tuple(counts), _freeze_controls(controls))
+        key = (tuple(counts), fill)
         topology = self._topologies.get(key)
         if topology is None:
-            topology = PatchTopology(quadcore.quadrangulate(list(counts), selection=self.selection, **controls))
+            topology = PatchTopology(quadcore.quadrangulate(list(counts), selection=self.selection, fill=fill))
             self._topologies[key] = topology
             if len(self._topologies) > TOPOLOGY_CACHE_SIZE:
                 self._topologies.popitem(last=False)
@@ -926,8 +1194,6 @@ class PatchNetwork:
         return topology
 
     def _regenerate(self, patch_id: int) -> None:
-        from .errors import InvalidSides
-
         patch = self._patches[patch_id]
         self._stale.discard(patch_id)
         self._meshes.pop(patch_id, None)
@@ -939,8 +1205,8 @@ class PatchNetwork:
                                         f"({sum(counts)}); no quad mesh fills the patch")
             return
         try:
-            topology = self._topology(counts, patch.controls)
-        except (InvalidSides, TypeError) as error:
+            topology = self._topology(counts, patch.fill)
+        except InvalidSides as error:
             self._problems[patch_id] = str(error)
             return
         points, triangles = [], []

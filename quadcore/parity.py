@@ -31,13 +31,15 @@ import numpy as np
 import scipy.sparse
 from scipy.sparse.csgraph import shortest_path
 
+from .errors import QuadcoreError
+
 __all__ = ["ParityError", "odd_patches", "minimal_parity_fix", "MAX_MATCHING_DP"]
 
 #: Largest T (odd patches, plus the outside node) matched by exact subset DP.
 MAX_MATCHING_DP = 16
 
 
-class ParityError(ValueError):
+class ParityError(QuadcoreError):
     """The odd patches of a network cannot all be made even."""
 
 

@@ -13,8 +13,9 @@ from __future__ import annotations
 import collections.abc
 import functools
 import itertools
+import types
 from dataclasses import dataclass, field
-from typing import Iterator, Sequence
+from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -28,6 +29,7 @@ __all__ = [
     "IrregularVertex",
     "QuadPatch",
     "Alternative",
+    "FillChoice",
     "quadrangulate",
     "alternatives",
     "check_sides",
@@ -160,6 +162,113 @@ class Alternative:
         return quadrangulate(
             self.sides, pattern=self.pattern, rotation=self.rotation, mirrored=self.mirrored, **self.controls
         )
+
+    @property
+    def choice(self) -> "FillChoice":
+        """This way of filling as a :class:`FillChoice` (for any sides it fits)."""
+        return FillChoice.from_alternative(self)
+
+
+#: Keywords of :func:`quadrangulate` that are not pattern controls.
+_NOT_CONTROLS = ("sides", "pattern", "rotation", "mirrored", "selection", "fill")
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:60] + "..."
+
+
+@dataclass(frozen=True)
+class FillChoice:
+    """How a patch is filled: its pattern, orientation and pattern controls, each optional.
+
+    A frozen, hashable value. ``None`` (or a control left out) lets the
+    selection rule of :func:`quadrangulate` decide; ``quadrangulate(sides,
+    fill=choice)`` is the same as passing the fields as keywords.
+
+    Attributes
+    ----------
+    pattern : str or None
+        A pattern name (see :func:`alternatives`).
+    rotation : int or None
+        Which of the caller's sides is the pattern's side 0.
+    mirrored : bool or None
+        Whether the pattern is placed mirrored.
+    controls : mapping of str to int
+        Pattern controls (read-only), e.g. ``{"pX_left": 1}``.
+
+    Raises
+    ------
+    InvalidSides
+        For a field of the wrong type, a control name that is not text or
+        is a keyword of :func:`quadrangulate`, or a control that is not a
+        whole number. Whether the choice fits given sides is only known when
+        it is built.
+    """
+
+    pattern: str | None = None
+    rotation: int | None = None
+    mirrored: bool | None = None
+    controls: Mapping[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.pattern is not None and not isinstance(self.pattern, str):
+            raise InvalidSides(f"a pattern is named by text (e.g. 'rect-3'), got {_shown(self.pattern)}")
+        if self.rotation is not None:
+            if isinstance(self.rotation, (bool, np.bool_)) or not isinstance(self.rotation, (int, np.integer)):
+                raise InvalidSides(f"a rotation is a whole number (the side that is the pattern's side 0), "
+                                   f"got {_shown(self.rotation)}")
+            object.__setattr__(self, "rotation", int(self.rotation))
+        if self.mirrored is not None:
+            if not isinstance(self.mirrored, (bool, np.bool_)):
+                raise InvalidSides(f"mirrored is true or false, got {_shown(self.mirrored)}")
+            object.__setattr__(self, "mirrored", bool(self.mirrored))
+        if not isinstance(self.controls, Mapping):
+            raise InvalidSides(f"pattern controls are a dict of control names to whole numbers "
+                               f"(e.g. {{'pX_left': 1}}), got {_shown(self.controls)}")
+        checked = {}
+        for name, value in self.controls.items():
+            if not isinstance(name, str):
+                raise InvalidSides(f"pattern control names are text (e.g. 'pX_left'), got {_shown(name)}")
+            if name in _NOT_CONTROLS:
+                where = "FillChoice's own field" if name in ("pattern", "rotation", "mirrored") else "an argument"
+                raise InvalidSides(f"{name!r} is not a pattern control (those are e.g. 'pX_left', 'alpha'): "
+                                   f"it is {where} of its own")
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+                raise InvalidSides(f"pattern control {name!r} is a whole number, got {_shown(value)}")
+            checked[name] = int(value)
+        object.__setattr__(self, "controls", types.MappingProxyType(checked))
+
+    def __hash__(self) -> int:
+        return hash((self.pattern, self.rotation, self.mirrored, frozenset(self.controls.items())))
+
+    def __reduce__(self):
+        # The read-only mapping itself cannot be pickled or deep-copied.
+        return (FillChoice, (self.pattern, self.rotation, self.mirrored, dict(self.controls)))
+
+    @classmethod
+    def from_keywords(cls, keywords: Mapping) -> "FillChoice":
+        """The choice that ``quadrangulate(sides, **keywords)`` makes: ``pattern``, ``rotation`` and
+        ``mirrored`` as its fields, every other key a control."""
+        if not isinstance(keywords, Mapping):
+            raise InvalidSides(f"pattern controls are a dict of control names to whole numbers "
+                               f"(e.g. {{'pX_left': 1}}), got {_shown(keywords)}")
+        controls = {k: v for k, v in keywords.items() if k not in ("pattern", "rotation", "mirrored")}
+        return cls(keywords.get("pattern"), keywords.get("rotation"), keywords.get("mirrored"), controls)
+
+    @classmethod
+    def from_alternative(cls, alternative: Alternative) -> "FillChoice":
+        """The choice of one of :func:`alternatives`: its pattern, orientation and controls."""
+        return cls(alternative.pattern, alternative.rotation, alternative.mirrored, alternative.controls)
+
+    def as_keywords(self) -> dict:
+        """The choice as keywords of :func:`quadrangulate` (fields left to the rule are left out)."""
+        fields = {"pattern": self.pattern, "rotation": self.rotation, "mirrored": self.mirrored}
+        return {**{k: v for k, v in fields.items() if v is not None}, **self.controls}
+
+    def build(self, sides: Sequence[int], *, selection: str = "paper") -> QuadPatch:
+        """``quadrangulate(sides, fill=self, selection=selection)``."""
+        return quadrangulate(sides, fill=self, selection=selection)
 
 
 def check_sides(sides) -> tuple[int, ...]:
@@ -371,6 +480,7 @@ def quadrangulate(
     rotation: int | None = None,
     mirrored: bool | None = None,
     selection: str = "paper",
+    fill: FillChoice | None = None,
     **controls: int,
 ) -> QuadPatch:
     """Fill a patch of 2 to 6 sides with quads, given the edge count of each side.
@@ -396,6 +506,9 @@ def quadrangulate(
         fewest irregular vertices on the boundary, then the planar layout
         with the largest smallest scaled Jacobian (see
         :mod:`quadcore.selection`).
+    fill : FillChoice, optional
+        The pattern, orientation and controls as one value, instead of the
+        keywords (not both).
     **controls : int
         Pattern controls (all optional; defaults keep irregular vertices off
         the boundary whenever the counts allow it):
@@ -423,7 +536,8 @@ def quadrangulate(
         For an odd total, a count below 1, a non-integer, fewer than 2 or
         more than 6 sides, ``[1, 1]``, a patch above :data:`MAX_FACES` quads, an unknown
         or out-of-range control, a forced pattern that cannot fill the
-        sides, or an unknown selection. The message says how to fix it.
+        sides, an unknown selection, or a ``fill`` that is not a
+        :class:`FillChoice` or comes with those keywords too. The message says how to fix it.
 
     Examples
     --------
@@ -437,6 +551,13 @@ def quadrangulate(
     """
     sides = check_sides(sides)
     shape = SHAPES[len(sides)]
+    if fill is not None:
+        if not isinstance(fill, FillChoice):
+            raise InvalidSides(f"fill is a quadcore.FillChoice, got {_shown(fill)}")
+        if pattern is not None or rotation is not None or mirrored is not None or controls:
+            raise InvalidSides("give the pattern, rotation, mirror and controls either as fill= or as "
+                               "keywords, not both")
+        pattern, rotation, mirrored, controls = fill.pattern, fill.rotation, fill.mirrored, dict(fill.controls)
     if check_selection(selection) == "quality":
         fill = _choose_quality(sides, pattern, rotation, mirrored, controls)
     else:

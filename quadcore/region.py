@@ -40,6 +40,7 @@ import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
+from .errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
@@ -49,7 +50,7 @@ INSIDE = 1e-9
 WALK_STEPS = 6
 
 
-class RegionError(ValueError):
+class RegionError(QuadcoreError):
     """The sides of a patch do not enclose a disk of the surface."""
 
 

@@ -21,7 +21,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["ControlLabel", "Shape", "SHAPES", "MIN_SIDES", "MAX_SIDES", "regular_polygon"]
+__all__ = ["ControlLabel", "Shape", "SHAPES", "MIN_SIDES", "MAX_SIDES", "NETWORK_SIDES", "regular_polygon"]
 
 
 @dataclass(frozen=True)
@@ -104,6 +104,11 @@ class Shape:
         its "without loss of generality" order (Section 2.2).
     control_labels : mapping of str to ControlLabel
         What an editor shows for each control of the shape's patterns.
+    interpolant : str or None
+        The transfinite interpolant a patch network's embedding starts the
+        patch's interior from (``"coons"``, ``"nielson"``, see
+        :mod:`quadcore.embed`); ``None``: a network cannot place the shape
+        on a surface yet (:data:`NETWORK_SIDES`).
     """
 
     n_sides: int
@@ -115,6 +120,7 @@ class Shape:
     side_arc: float = 0.0
     flat_side_arc: float = 0.0
     paper_order: Callable[[Sequence[int]], bool] | None = field(default=None, repr=False)
+    interpolant: str | None = None
 
     @functools.cached_property
     def corners(self) -> np.ndarray:
@@ -233,7 +239,7 @@ SHAPES: dict[int, Shape] = {
                 "pR_inner": ControlLabel("pR in the middle", None, "Part of the pR padding put through the middle instead of along R"),
                 "pL_inner": ControlLabel("pL in the middle", None, "Part of the pL padding put through the middle instead of along L"),
             },
-            paper_order=_tri_in_paper_order,
+            paper_order=_tri_in_paper_order, interpolant="nielson",
         ),
         Shape(
             4, "rectangle", ("B", "R", "T", "L"), ("#2ca02c", "#9467bd", "#8c564b", "#17becf"),
@@ -243,7 +249,7 @@ SHAPES: dict[int, Shape] = {
                 "pX_middle": ControlLabel("pX in the middle", None, "pX padding between the two valence-3 vertices: moves them apart"),
                 "pY_bottom": ControlLabel("pY along", 0, "How many of the pY padding strips run along this side; the rest along the opposite one"),
             },
-            paper_order=_rect_in_paper_order,
+            paper_order=_rect_in_paper_order, interpolant="coons",
         ),
         Shape(
             5, "pentagon", ("l0", "l1", "l2", "l3", "l4"),
@@ -260,3 +266,6 @@ SHAPES: dict[int, Shape] = {
 
 #: Fewest and most sides of a patch quadcore fills.
 MIN_SIDES, MAX_SIDES = min(SHAPES), max(SHAPES)
+
+#: The numbers of sides a patch of a network on a surface may have: the shapes with an interpolant.
+NETWORK_SIDES = tuple(n for n, shape in SHAPES.items() if shape.interpolant)

@@ -45,10 +45,12 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from scipy.spatial import cKDTree
 
+from .errors import QuadcoreError
+
 __all__ = ["Surface", "SurfaceError", "ClosestPoints", "RayHits", "file_sha256"]
 
 
-class SurfaceError(ValueError):
+class SurfaceError(QuadcoreError):
     """A surface could not be read or is not a usable triangle mesh, or a query it cannot answer."""
 
 

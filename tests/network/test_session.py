@@ -131,11 +131,16 @@ def test_given_surface_must_match(saved, surfaces):
     assert load_session(path, surface=Surface.load(MESHES / "spot.obj")).patches
 
 
-def test_failed_save_leaves_the_old_file(saved):
+def test_failed_save_leaves_the_old_file(saved, monkeypatch):
     network, path, _ = saved
     on_disk = path.read_bytes()
-    network.set_controls(0, {"unsaveable": float("nan")})
-    with pytest.raises(SessionError):
+    network.set_counts({network.patch(0).sides[0]: 6})
+
+    def disk_full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("os.fsync", disk_full)
+    with pytest.raises(SessionError, match="No space left"):
         save_session(network, path)
     assert path.read_bytes() == on_disk
     assert [p.name for p in path.parent.iterdir() if p.name.endswith(".tmp")] == []
