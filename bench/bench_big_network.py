@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-import quadcore.network as network_module
+import quadcore.mesher
+import quadcore.side_curves
 from quadcore.builders import grid_network
 from quadcore.surface import Surface
 
@@ -75,7 +76,7 @@ class Timers:
 
     def __enter__(self):
         for name in self.PHASES:
-            self._wrap(network_module, name, name)
+            self._wrap(quadcore.side_curves if name == "trace_path" else quadcore.mesher, name, name)
         # The surface's own queries and structures (closest points, ray
         # picks, the vertex tree), built on first use inside these phases.
         for name in self.SURFACE:

@@ -136,14 +136,14 @@ def kinds(network):
         pinned += int(fixed.sum())
         if better is not None:
             avoidable += int(fixed.sum())
-        region = network._region(network.patch(p))
+        region = network.mesher.region(network.patch(p))
         if better is None or not isinstance(region, PatchRegion):
             with_fills += len(folded)
             continue
         patch = network.patch(p)
         points, triangles = [], []
         for s, forward in zip(patch.sides, patch.forward):
-            side_points, side_triangles = network._side_samples(network.side(s))
+            side_points, side_triangles = network.mesher.side_samples(network.side(s))
             points.append(side_points if forward else side_points[::-1])
             triangles.append(side_triangles if forward else side_triangles[::-1])
         embedded = embed_in_region(PatchTopology(better), points, triangles, region, network.surface,

@@ -47,18 +47,22 @@ def best_of(repeats, function):
 
 def drag_corner(surface, network, label, repeats=12) -> None:
     """Time one step of a corner drag, split into tracing, region cutting and embedding."""
-    import quadcore.network as network_module
+    import quadcore.mesher
+    import quadcore.side_curves
 
     network.update()
     corner = [c for c in network.corners if len(network.corner_sides(c)) == 4][10]
     patches = {p for s in network.corner_sides(corner) for p in network.side_patches(s)}
     quads = sum(network.patch_mesh(p).n_faces for p in patches)
-    triangles = sum(network._regions[p][2].n_faces for p in patches)
+    triangles = sum(network.mesher.regions[p][2].n_faces for p in patches)
     home = network.corner(corner).position.copy()
     spent = {}
 
+    def owner(name):
+        return quadcore.side_curves if name == "trace_path" else quadcore.mesher
+
     def timed(name):
-        original = getattr(network_module, name)
+        original = getattr(owner(name), name)
 
         def wrapper(*args, **kwargs):
             start = time.perf_counter()
@@ -71,7 +75,7 @@ def drag_corner(surface, network, label, repeats=12) -> None:
     saved = {}
     for name in ("trace_path", "patch_region", "embed_in_region"):
         saved[name], wrapper = timed(name)
-        setattr(network_module, name, wrapper)
+        setattr(owner(name), name, wrapper)
     try:
         steps = []
         for k in range(repeats):
@@ -84,7 +88,7 @@ def drag_corner(surface, network, label, repeats=12) -> None:
             steps.append((time.perf_counter() - start, dict(spent)))
     finally:
         for name, original in saved.items():
-            setattr(network_module, name, original)
+            setattr(owner(name), name, original)
     total, parts = min(steps, key=lambda item: item[0])
     print(f"one corner drag step ({label}: 4 sides, 4 patches, {quads} quads, {triangles} region triangles): "
           f"best {total * 1e3:.1f} ms (tracing {parts['trace_path'] * 1e3:.1f}, cutting and mapping regions "
@@ -109,12 +113,12 @@ def edits() -> None:
 
     def from_scratch():
         # Same network, every patch out of date and no cached topology.
-        network._topologies.clear()
-        network._stale |= set(network.patches)
+        network.mesher.topologies.clear()
+        network.mesher.stale |= set(network.patches)
         network.update()
 
     def remesh_all():
-        network._stale |= set(network.patches)
+        network.mesher.stale |= set(network.patches)
         network.update()
 
     low, median = best_of(5, from_scratch)
@@ -142,7 +146,7 @@ def edits() -> None:
           f"best {low * 1e3:.2f} ms, median {median * 1e3:.2f} ms (goal 16 ms for ~500 quads)")
 
     def one_change_cold():
-        network._topologies.clear()
+        network.mesher.topologies.clear()
         one_change()
 
     low, median = best_of(10, one_change_cold)
@@ -162,7 +166,7 @@ def edits() -> None:
     state_small = {"i": 0}
 
     def one_change_small():
-        small._topologies.clear()
+        small.mesher.topologies.clear()
         state_small["i"] += 1
         small.set_count(shared_small, 16 + 2 * (state_small["i"] % 2))
         small.update()

@@ -27,8 +27,9 @@ import numpy as np
 
 from .curves import CurveError, locate_path
 from .errors import InvalidSides
-from .network import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side, CURVE_SOURCES, TRACED
+from .graph import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side
 from .patch import FillChoice
+from .side_curves import CURVE_SOURCES, TRACED
 from .surface import MAX_COORDINATE
 
 __all__ = ["ON_SURFACE_TOLERANCE", "MAX_CURVE_SAMPLES", "MAX_ID", "corner_record", "side_record",
@@ -220,7 +221,7 @@ def read_records(data, surface, corners) -> Records:
         kind = record.get("source", TRACED.kind)
         if kind not in CURVE_SOURCES:
             _fail(f"{where}: 'source' must be one of {sorted(CURVE_SOURCES)}, got {kind!r}")
-        source = CURVE_SOURCES[kind].from_record(record, where)
+        source = CURVE_SOURCES[kind].from_record(record, surface, where)
         curve = None
         if "curve" in record:
             curve = _points(_field(record, "curve", list, where), f"{where}: 'curve'", minimum=2)

@@ -69,12 +69,12 @@ def test_undo_of_a_corner_removal_restores_it_and_its_sides_and_patches_under_th
 
 
 def test_restored_quads_are_reused_not_embedded_again(grid, monkeypatch):
-    from quadcore import network as network_module
+    from quadcore import mesher as mesher_module
 
     records = grid.records(patches=[0])
     grid.remove_patch(0)
-    monkeypatch.setattr(network_module, "embed_in_region", lambda *a, **k: pytest.fail("embedded again"))
-    monkeypatch.setattr(network_module, "embed_patch", lambda *a, **k: pytest.fail("embedded again"))
+    monkeypatch.setattr(mesher_module, "embed_in_region", lambda *a, **k: pytest.fail("embedded again"))
+    monkeypatch.setattr(mesher_module, "embed_patch", lambda *a, **k: pytest.fail("embedded again"))
     grid.restore(records)
     assert grid.update() == [] and grid.patch_mesh(0) is not None
 

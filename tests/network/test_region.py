@@ -64,7 +64,7 @@ def test_face_neighbours_worked_out_on_demand_match_a_brute_force_count(name):
 
 def _region_of(network, patch_id, reverse=False):
     patch = network.patch(patch_id)
-    paths = [network._side_path(network.side(s)) for s in patch.sides]
+    paths = [network.mesher.side_path(network.side(s)) for s in patch.sides]
     loop = [p if f else p.reversed() for p, f in zip(paths, patch.forward)]
     if reverse:
         loop = [p.reversed() for p in loop[::-1]]

@@ -157,14 +157,14 @@ def _as_version_1(data):
 
 
 def test_sessions_store_side_curves_and_open_without_tracing(saved, monkeypatch):
-    from quadcore import network as network_module
+    from quadcore import side_curves
 
     network, path, _ = saved
     data = json.loads(path.read_text())
     assert data["version"] == 2
     for record in data["sides"]:
         assert np.array_equal(np.array(record["curve"]), network.side(record["id"]).curve)  # exact floats
-    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
+    monkeypatch.setattr(side_curves, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
     loaded = load_session(path)
     for s in network.sides:
         assert np.array_equal(loaded.side(s).curve, network.side(s).curve)
@@ -237,19 +237,19 @@ def meshed(saved, tmp_path):
     """The saved network meshed (one patch with a fold problem made up) and saved again: with its quads."""
     network, path, _ = saved
     network.update()
-    network._problems[0] = "made-up problem text, kept as it was"
+    network.mesher.problems[0] = "made-up problem text, kept as it was"
     save_session(network, path)
     return network, path
 
 
 def test_sessions_store_up_to_date_quads_and_open_without_meshing(meshed, monkeypatch):
-    from quadcore import network as network_module
+    from quadcore import mesher, side_curves
 
     network, path = meshed
     data = json.loads(path.read_text())
     assert all("quads" in p for p in data["patches"])
-    monkeypatch.setattr(network_module, "patch_region", lambda *a: pytest.fail("a region was cut on opening"))
-    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
+    monkeypatch.setattr(mesher, "patch_region", lambda *a: pytest.fail("a region was cut on opening"))
+    monkeypatch.setattr(side_curves, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
     loaded = load_session(path)
     assert loaded.update() == []  # nothing left to regenerate
     assert loaded.problems() == network.problems()
