@@ -27,7 +27,7 @@ from .patch import (
 from .patterns import PATTERN_NAMES
 from .shapes import SHAPES
 from .surface import Surface, SurfaceError
-from .network import NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh
+from .network import DrawnCurve, NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh, TracedCurve
 from .parity import ParityError, minimal_parity_fix
 from .session import SessionError, load_session, save_session
 from .builders import grid_network
@@ -53,6 +53,8 @@ __all__ = [
     "NetworkChange",
     "PatchMesh",
     "QuadMesh",
+    "TracedCurve",
+    "DrawnCurve",
     "ParityError",
     "minimal_parity_fix",
     "SessionError",

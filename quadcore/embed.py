@@ -47,6 +47,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .connectivity import distinct
+from .shapes import SHAPES
 
 __all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
            "quad_normals", "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
@@ -60,6 +61,25 @@ DEFAULT_SMOOTHING_STEP = 1.0
 
 _SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 _TRIANGLE = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
+
+
+def _mean_value_coordinates(points: np.ndarray, polygon: np.ndarray, block: int = 1024) -> np.ndarray:
+    """Floater's mean-value coordinates of points strictly inside a counter-clockwise polygon, ``(n, m)``.
+
+    Rows sum to one and reproduce linear functions; computed ``block``
+    points at a time to bound the scratch memory.
+    """
+    weights = np.empty((len(points), len(polygon)))
+    for first in range(0, len(points), block):
+        d = polygon[None] - points[first:first + block, None]
+        r = np.sqrt((d * d).sum(axis=2))
+        ahead, r_ahead = np.roll(d, -1, axis=1), np.roll(r, -1, axis=1)
+        cross = d[..., 0] * ahead[..., 1] - d[..., 1] * ahead[..., 0]
+        # tan of half the angle each polygon edge subtends at the point.
+        tan_half = (r * r_ahead - (d * ahead).sum(axis=2)) / np.maximum(cross, 1e-300)
+        w = (np.roll(tan_half, 1, axis=1) + tan_half) / np.maximum(r, 1e-300)
+        weights[first:first + block] = w / w.sum(axis=1, keepdims=True)
+    return weights
 
 
 def _side_lookup(params: np.ndarray, columns: np.ndarray, t: np.ndarray):
@@ -117,13 +137,11 @@ class PatchTopology:
         corners = np.asarray(patch.corners, dtype=np.int64)
         n_vertices = len(uv)
         n_sides = len(corners)
-        if n_sides not in (3, 4):
-            raise ValueError(f"a patch has 3 or 4 corners, got {n_sides}")
         self.n_vertices = n_vertices
         self.faces = faces
 
         position = {int(v): k for k, v in enumerate(boundary)}
-        reference = _SQUARE if n_sides == 4 else _TRIANGLE
+        reference = SHAPES[n_sides].corners
         self.side_vertices = []
         side_params = []
         for i in range(n_sides):
@@ -180,7 +198,9 @@ class PatchTopology:
         """Sparse map from boundary positions to initial interior positions (a transfinite interpolant).
 
         The Coons patch for rectangles, Nielson's side-vertex interpolant
-        for triangles; rows are interior vertices, columns layout vertices.
+        for triangles, mean-value coordinates on the layout's boundary for
+        the other shapes (:attr:`quadcore.shapes.Shape.interpolant`); rows
+        are interior vertices, columns layout vertices.
         Built on first use (only the projection embedding needs it).
         """
         n_interior = len(self.interior)
@@ -195,7 +215,12 @@ class PatchTopology:
             cols.append(columns.ravel())
             weights.append(w.ravel())
 
-        if len(corners) == 4:
+        interpolant = SHAPES[len(corners)].interpolant
+        if interpolant == "mean-value":
+            boundary = np.asarray(self.patch.boundary, dtype=np.int64)
+            add(np.broadcast_to(boundary, (n_interior, len(boundary))),
+                _mean_value_coordinates(p, self._layout[boundary]))
+        elif interpolant == "coons":
             u, v = p[:, 0], p[:, 1]
             lookups = [(0, u, 1.0 - v), (1, v, u), (2, 1.0 - u, v), (3, 1.0 - v, 1.0 - u)]
             for side, t, blend in lookups:

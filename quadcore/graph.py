@@ -31,7 +31,9 @@ __all__ = ["NetworkError", "NetworkChange", "Corner", "Side", "Patch", "NetworkG
 MAX_SIDE_COUNT = MAX_FACES
 
 #: The sides a patch may have, in words (for messages).
-SIDES_ALLOWED = " or ".join(map(str, NETWORK_SIDES))
+SIDES_ALLOWED = (f"{NETWORK_SIDES[0]} to {NETWORK_SIDES[-1]}"
+                 if NETWORK_SIDES == tuple(range(NETWORK_SIDES[0], NETWORK_SIDES[-1] + 1))
+                 else " or ".join(map(str, NETWORK_SIDES)))
 
 _KINDS = ("corner", "side", "patch")
 

@@ -22,9 +22,9 @@ from .curves import CurveError, SurfacePath, barycentric, locate_path, sample_pa
 from .embed import EmbeddedPatch, PatchTopology, _embedded, embed_in_region, embed_patch
 from .errors import InvalidSides
 from .graph import NetworkError, NetworkGraph, Patch, Side
-from .layout import reference_polygon
 from .patch import FillChoice, quadrangulate
 from .region import PatchRegion, RegionError, patch_region
+from .shapes import SHAPES
 
 __all__ = ["PatchMesh", "PatchMesher", "fold_reason", "hole_reason", "TOPOLOGY_CACHE_SIZE"]
 
@@ -267,7 +267,8 @@ class PatchMesher:
             return cached[2]
         oriented = [p if f else p.reversed() for p, f in zip(paths, patch.forward)]
         try:
-            region = patch_region(self.surface, oriented, reference_polygon(len(paths)))
+            shape = SHAPES[len(paths)]
+            region = patch_region(self.surface, oriented, shape.corners, shape.caller_arcs(0, False))
         except RegionError as error:
             region = error
         self.regions[patch.id] = (paths, patch.forward, region)

@@ -43,12 +43,13 @@ from .mesher import PatchMesh, PatchMesher, fold_reason, hole_reason  # noqa: F4
 from .parity import minimal_parity_fix, odd_patches
 from .patch import FillChoice
 from .selection import SELECTIONS
-from .side_curves import CURVE_SOURCES, TRACED, TracedCurve
+from .curves import CurveError
+from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .surface import MAX_COORDINATE, Surface
 from .weld import QuadMesh, weld
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch", "TracedCurve",
-           "CURVE_SOURCES", "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE",
+           "DrawnCurve", "CURVE_SOURCES", "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE",
            "MAX_SIDE_COUNT"]
 
 #: A corner point this close to the surface (relative to the larger of the
@@ -311,7 +312,7 @@ class PatchNetwork:
             raise NetworkError(f"a side length is a finite number of at least 0, got {shown(length)}")
         return min(MAX_SIDE_COUNT, max(1, int(round(length / self.target_edge_length))))
 
-    def add_side(self, start: int, end: int, count: int | None = None) -> int:
+    def add_side(self, start: int, end: int, count: int | None = None, *, curve=None) -> int:
         """Join two corners with a side.
 
         Parameters
@@ -321,6 +322,14 @@ class PatchNetwork:
         count : int, optional
             Edge count; by default from the curve's length and the target
             edge length.
+        curve : array_like of shape (k, 3), optional
+            A drawn side (:class:`DrawnCurve`): points on the surface the
+            curve passes through, in order from ``start`` to ``end``
+            (nearer the surface than :data:`MAX_CORNER_DISTANCE` times its
+            diagonal; they are moved onto it).  By default the side is the
+            geodesic between the corners.  Two sides may join the same
+            corners when one of them is drawn: the loop of the two is a
+            two-sided patch.
 
         Returns
         -------
@@ -328,7 +337,7 @@ class PatchNetwork:
             The new side's id.
         """
         a, b = self.corner(start), self.corner(end)
-        source = TRACED
+        source = TRACED if curve is None else self.drawn_curve(curve)
         self.graph.check_join(a.id, b.id, source)
         if count is not None:
             count = check_count(count)
@@ -338,6 +347,14 @@ class PatchNetwork:
         self.graph.insert(sides=[side])
         self.graph.emit(sides_added={side.id})
         return side.id
+
+    def drawn_curve(self, points) -> DrawnCurve:
+        """The curve source of a side drawn through ``points`` (see :meth:`add_side`), checked on the surface."""
+        limit = MAX_CORNER_DISTANCE * self.surface.diagonal
+        try:
+            return DrawnCurve.through(self.surface, points, limit, keep_within=ON_SURFACE_TOLERANCE * self.surface.diagonal)
+        except CurveError as error:
+            raise NetworkError(str(error)) from None
 
     def set_count(self, side_id: int, count: int) -> None:
         """Set a side's edge count; regenerates the one or two patches on it."""

@@ -221,7 +221,10 @@ def read_records(data, surface, corners) -> Records:
         kind = record.get("source", TRACED.kind)
         if kind not in CURVE_SOURCES:
             _fail(f"{where}: 'source' must be one of {sorted(CURVE_SOURCES)}, got {kind!r}")
-        source = CURVE_SOURCES[kind].from_record(record, surface, where)
+        try:
+            source = CURVE_SOURCES[kind].from_record(record, surface, where)
+        except CurveError as error:
+            _fail(f"{where}: {error}")
         curve = None
         if "curve" in record:
             curve = _points(_field(record, "curve", list, where), f"{where}: 'curve'", minimum=2)

@@ -825,7 +825,7 @@ def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
     return sorted_set[at] == values
 
 
-def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
+def patch_region(surface, paths: list, polygon: np.ndarray, arcs: np.ndarray | None = None) -> PatchRegion:
     """Cut out the surface a patch covers and map it onto its reference polygon.
 
     Parameters
@@ -837,6 +837,10 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
         next begins.
     polygon : ndarray of shape (n_sides, 2)
         The reference polygon's corners, counter-clockwise, corner i starting side i.
+    arcs : ndarray of shape (n_sides,), optional
+        Sides that are circular arcs instead of straight: the angle each
+        leaves its chord at, bulging outwards
+        (:meth:`quadcore.shapes.Shape.caller_arcs`; the two-sided lens).
 
     Raises
     ------
@@ -850,10 +854,11 @@ def patch_region(surface, paths: list, polygon: np.ndarray) -> PatchRegion:
     inside_pieces, whole = _inside_faces(surface, topology, loop, band)
     faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
     parents = np.concatenate([band.parents[inside_pieces], whole])
-    return _mapped_region(surface, loop, faces, parents, polygon)
+    return _mapped_region(surface, loop, faces, parents, polygon, arcs)
 
 
-def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray, polygon: np.ndarray) -> PatchRegion:
+def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray, polygon: np.ndarray,
+                   arcs: np.ndarray | None = None) -> PatchRegion:
     vertex_ids, local = np.unique(faces, return_inverse=True)
     local = local.reshape(-1, 3)
     points = loop.point_array(vertex_ids)
@@ -911,7 +916,7 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     if n - n_edges + len(local) != 1:
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
-    uv = _mean_value_map(points, local, loop_local, loop, polygon)
+    uv = _mean_value_map(points, local, loop_local, loop, polygon, arcs)
     region = PatchRegion(points, local, parents, uv, holes, n_faces)
     if not holes:
         # The faces across each face's edges, for walks in the polygon, while they are at hand.
@@ -927,7 +932,7 @@ def _twins(forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
 
 
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
-                    polygon: np.ndarray) -> np.ndarray:
+                    polygon: np.ndarray, arcs: np.ndarray | None = None) -> np.ndarray:
     """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side.
 
     One sparse LU factorisation of the interior's system, built straight
@@ -940,6 +945,15 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     start = polygon[loop.sides]
     end = polygon[(loop.sides + 1) % n_sides]
     uv[boundary] = start + loop.arcs[:, None] * (end - start)
+    if arcs is not None:
+        # An arc side: the point turned about the arc's centre (left of the
+        # chord) by its share of the arc's angle, twice the bend.
+        bend = np.asarray(arcs, dtype=np.float64)[loop.sides]
+        a, b = start[:, 0] + 1j * start[:, 1], end[:, 0] + 1j * end[:, 1]
+        curved = bend != 0.0
+        centre = (a + b) / 2 + 1j * (b - a) * 0.5 / np.tan(np.where(curved, bend, 1.0))
+        on_arc = centre + (a - centre) * np.exp(1j * 2.0 * bend * loop.arcs)
+        uv[boundary[curved]] = np.column_stack([on_arc.real, on_arc.imag])[curved]
     row_of = np.arange(n)
     is_boundary = np.zeros(n, dtype=bool)
     is_boundary[boundary] = True

@@ -105,10 +105,11 @@ class Shape:
     control_labels : mapping of str to ControlLabel
         What an editor shows for each control of the shape's patterns.
     interpolant : str or None
-        The transfinite interpolant a patch network's embedding starts the
-        patch's interior from (``"coons"``, ``"nielson"``, see
-        :mod:`quadcore.embed`); ``None``: a network cannot place the shape
-        on a surface yet (:data:`NETWORK_SIDES`).
+        The transfinite interpolant the projection embedding starts the
+        patch's interior from (``"coons"``, ``"nielson"``, or
+        ``"mean-value"`` coordinates on the layout's boundary, which suit
+        any shape; see :mod:`quadcore.embed`); ``None``: a network cannot
+        place the shape on a surface (:data:`NETWORK_SIDES`).
     """
 
     n_sides: int
@@ -120,7 +121,7 @@ class Shape:
     side_arc: float = 0.0
     flat_side_arc: float = 0.0
     paper_order: Callable[[Sequence[int]], bool] | None = field(default=None, repr=False)
-    interpolant: str | None = None
+    interpolant: str | None = "mean-value"
 
     @functools.cached_property
     def corners(self) -> np.ndarray:

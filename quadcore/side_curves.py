@@ -5,6 +5,11 @@ curve is made, and made again whenever a corner moves, by the side's *curve
 source*:
 
 * :class:`TracedCurve`: the geodesic between the corners (the default);
+* :class:`DrawnCurve`: a curve the artist drew, kept as the points on the
+  surface it passes through; its curve is the chain of geodesics from the
+  start corner through those points to the end corner, so when a corner moves
+  the curve follows it and keeps its shape elsewhere.  Two sides may join the
+  same two corners when their curves differ (a two-sided patch).
 
 A source is a small immutable object with a ``kind`` (the ``source`` field of
 a side's record, :mod:`quadcore.records`), :meth:`~TracedCurve.curve` (the
@@ -17,9 +22,14 @@ the network reports it as a ``NetworkError``.
 
 from __future__ import annotations
 
-from .curves import SurfacePath, trace_path
+import numpy as np
 
-__all__ = ["TracedCurve", "TRACED", "CURVE_SOURCES"]
+from .curves import CurveError, SurfacePath, trace_path
+
+__all__ = ["TracedCurve", "DrawnCurve", "TRACED", "CURVE_SOURCES", "MAX_DRAWN_POINTS"]
+
+#: Most points a drawn curve may pass through (each costs one short geodesic when the curve is made).
+MAX_DRAWN_POINTS = 4096
 
 
 class TracedCurve:
@@ -43,5 +53,94 @@ class TracedCurve:
 #: The one traced-curve source every traced side shares (it holds nothing).
 TRACED = TracedCurve()
 
+
+class DrawnCurve:
+    """A side's curve drawn on the surface: the geodesics from its start corner through given points to its end.
+
+    Parameters
+    ----------
+    points : ndarray of shape (k, 3)
+        Points on the surface the curve passes through, in order from the
+        start corner to the end corner (read-only).
+    triangles : ndarray of shape (k,)
+        The surface triangle holding each point.
+
+    Use :meth:`through` to make one from points given by a caller.
+    """
+
+    kind = "drawn"
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray) -> None:
+        self.points = np.array(points, dtype=np.float64)
+        self.triangles = np.array(triangles, dtype=np.int64)
+        self.points.setflags(write=False)
+        self.triangles.setflags(write=False)
+
+    @classmethod
+    def through(cls, surface, points, max_distance: float, keep_within: float = 0.0) -> "DrawnCurve":
+        """The drawn curve through ``points``, each moved to its closest surface point.
+
+        A point no farther than ``keep_within`` from the surface is kept as
+        given (a recorded curve comes back bit for bit).
+
+        Raises
+        ------
+        CurveError
+            If ``points`` is not 1 to :data:`MAX_DRAWN_POINTS` finite 3D
+            points, or one lies farther than ``max_distance`` from the surface.
+        """
+        try:
+            array = np.array(points, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            array = None
+        if array is None or array.ndim != 2 or array.shape[1:] != (3,) or not 1 <= len(array) <= MAX_DRAWN_POINTS \
+                or not np.isfinite(array).all():
+            raise CurveError(f"a drawn curve is a list of 1 to {MAX_DRAWN_POINTS} finite 3D points on the surface, "
+                             f"from the start corner to the end corner; got {_shape_of(points)}")
+        closest = surface.closest_points(array)
+        far = np.flatnonzero(closest.distances > max_distance)
+        if len(far):
+            raise CurveError(f"point {int(far[0])} of the drawn curve is {closest.distances[far[0]]:.3g} from the "
+                             f"surface, farther than {max_distance:.3g}: draw the curve on the surface "
+                             "(Surface.project or Surface.ray_pick give such points)")
+        kept = (closest.distances <= keep_within)[:, None]
+        return cls(np.where(kept, array, closest.points), closest.triangles)
+
+    def curve(self, surface, start, end) -> SurfacePath:
+        """The geodesics from corner ``start`` through the drawn points to corner ``end``, as one path."""
+        stops = [(start.position, start.triangle)]
+        for point, triangle in zip(self.points, self.triangles):
+            # A drawn point on a corner, or on the point before it, adds nothing.
+            if not np.array_equal(point, stops[-1][0]) and not np.array_equal(point, end.position):
+                stops.append((point, int(triangle)))
+        stops.append((end.position, end.triangle))
+        pieces = [trace_path(surface, a[0], b[0], start_face=a[1], end_face=b[1]) for a, b in zip(stops, stops[1:])]
+        return SurfacePath(np.concatenate([pieces[0].points] + [p.points[1:] for p in pieces[1:]]),
+                           np.concatenate([pieces[0].supports] + [p.supports[1:] for p in pieces[1:]]),
+                           np.concatenate([p.segment_faces for p in pieces]))
+
+    def record(self) -> dict:
+        """The source and the drawn points (the triangles are found again from them)."""
+        return {"source": self.kind, "through": self.points.tolist()}
+
+    @classmethod
+    def from_record(cls, record: dict, surface, where: str) -> "DrawnCurve":
+        if "through" not in record:
+            raise CurveError(f"{where} is a drawn side but has no 'through' (the points it was drawn through)")
+        tolerance = ON_SURFACE * surface.diagonal
+        return cls.through(surface, record["through"], tolerance, keep_within=tolerance)
+
+
+#: A recorded drawn point may lie this far from the surface, relative to its diagonal (rounding).
+ON_SURFACE = 1e-6
+
+
+def _shape_of(points) -> str:
+    try:
+        return f"an array of shape {np.shape(points)}"
+    except (TypeError, ValueError):
+        return type(points).__name__
+
+
 #: Curve sources by the ``source`` of a side record (a record without one is traced).
-CURVE_SOURCES = {TracedCurve.kind: TracedCurve}
+CURVE_SOURCES = {TracedCurve.kind: TracedCurve, DrawnCurve.kind: DrawnCurve}

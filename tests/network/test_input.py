@@ -104,14 +104,14 @@ def test_a_huge_count_in_the_error_message_is_named_by_its_size(grid):
 
 
 @pytest.mark.parametrize("side_ids, message", [
-    (5, "a list of 3 or 4 side ids, got 5"),
+    (5, "a list of 2 to 6 side ids, got 5"),
     ([None, 1, 2, 3], "side ids are whole numbers, got None"),
     (["x", 1, 2, 3], "side ids are whole numbers, got 'x'"),
     ([0.0, 1, 2, 3], "side ids are whole numbers, got 0.0"),
     ([True, 1, 2, 3], "side ids are whole numbers, got True"),
-    ("0123", "a list of 3 or 4 side ids"),
-    ({0: 1, 1: 2, 2: 3}, "a list of 3 or 4 side ids"),
-    ({0, 1, 2, 3}, "a list of 3 or 4 side ids"),
+    ("0123", "a list of 2 to 6 side ids"),
+    ({0: 1, 1: 2, 2: 3}, "a list of 2 to 6 side ids"),
+    ({0, 1, 2, 3}, "a list of 2 to 6 side ids"),
     ([0, 1, 2, 999], "there is no side 999"),
 ])
 def test_add_patch_refuses_what_is_not_a_list_of_side_ids(surfaces, side_ids, message):

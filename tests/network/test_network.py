@@ -281,7 +281,7 @@ def test_pattern_controls_regenerate_one_patch(surfaces):
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda n, s: n.add_patch(s[:2]), "3 or 4 sides"),
+    (lambda n, s: n.add_patch(s[:1]), "2 to 6 sides"),
     (lambda n, s: n.add_patch([s[0], s[2], s[1], s[3]]), "closed loop"),
     (lambda n, s: n.add_patch(s), "opposite sides"),
     (lambda n, s: n.set_count(s[0], 0), "at least 1"),
