@@ -119,7 +119,7 @@ def fill_without_flat_vertices(counts):
 
 def kinds(network):
     """Folded quads pinned by the boundary, of those avoidable by another fill, and folded quads with such fills."""
-    from quadcore.embed import PatchTopology, embed_in_region, pinned_quads, quad_normals
+    from quadcore.embed import EmbeddingPrecompute, embed_in_region, pinned_quads, quad_normals
     from quadcore.region import PatchRegion
 
     pinned = avoidable = with_fills = 0
@@ -146,7 +146,7 @@ def kinds(network):
             side_points, side_triangles = network.mesher.side_samples(network.side(s))
             points.append(side_points if forward else side_points[::-1])
             triangles.append(side_triangles if forward else side_triangles[::-1])
-        embedded = embed_in_region(PatchTopology(better), points, triangles, region, network.surface,
+        embedded = embed_in_region(EmbeddingPrecompute(better), points, triangles, region, network.surface,
                                    rounds=network.smoothing_rounds)
         with_fills += len(embedded.folded_faces)
     return pinned, avoidable, with_fills

@@ -113,7 +113,7 @@ def edits() -> None:
 
     def from_scratch():
         # Same network, every patch out of date and no cached topology.
-        network.mesher.topologies.clear()
+        network.mesher.precomputes.clear()
         network.mesher.stale |= set(network.patches)
         network.update()
 
@@ -146,7 +146,7 @@ def edits() -> None:
           f"best {low * 1e3:.2f} ms, median {median * 1e3:.2f} ms (goal 16 ms for ~500 quads)")
 
     def one_change_cold():
-        network.mesher.topologies.clear()
+        network.mesher.precomputes.clear()
         one_change()
 
     low, median = best_of(10, one_change_cold)
@@ -166,7 +166,7 @@ def edits() -> None:
     state_small = {"i": 0}
 
     def one_change_small():
-        small.mesher.topologies.clear()
+        small.mesher.precomputes.clear()
         state_small["i"] += 1
         small.set_count(shared_small, 16 + 2 * (state_small["i"] % 2))
         small.update()

@@ -10,11 +10,17 @@ with a fixed number of irregular vertices per pattern.
 >>> patch = quadcore.quadrangulate([10, 2, 2, 2])
 >>> patch.pattern
 'rect-3'
+
+Two layers, one folder each: :mod:`quadcore.patch` fills one patch from its
+edge counts; :mod:`quadcore.network` lays patches out on a surface and makes
+their quads there.  This module re-exports the public API of both.
 """
 
+import sys as _sys
+
 from .errors import InvalidSides, QuadcoreError
-from .layout import reference_polygon
-from .patch import (
+from .patch.layout import reference_polygon
+from .patch.quad_patch import (
     MAX_FACES,
     Alternative,
     FillChoice,
@@ -24,13 +30,13 @@ from .patch import (
     check_sides,
     quadrangulate,
 )
-from .patterns import PATTERN_NAMES
-from .shapes import SHAPES
-from .surface import Surface, SurfaceError
+from .patch.patterns import PATTERN_NAMES
+from .patch.shapes import SHAPES
+from .network.surface import Surface, SurfaceError
 from .network import DrawnCurve, NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh, TracedCurve
-from .parity import ParityError, minimal_parity_fix
-from .session import SessionError, load_session, save_session
-from .builders import grid_network
+from .network.parity import ParityError, minimal_parity_fix
+from .network.session import SessionError, load_session, save_session
+from .network.builders import grid_network
 
 __all__ = [
     "QuadcoreError",
@@ -62,3 +68,15 @@ __all__ = [
     "load_session",
     "grid_network",
 ]
+
+# Module paths from before the layers had folders (quadcore.surface, quadcore.session, ...), for code that
+# still imports them: each is the moved module itself, so patching one patches the other.
+from .network import (builders, connectivity, curves, embed, export, graph, mesher, parity, records,  # noqa: E402
+                      region, session, side_curves, surface, weld)
+from .patch import draw, fill, layout, nsided, patterns, selection, shapes, side_system, topology  # noqa: E402
+
+for _module in (builders, connectivity, curves, embed, export, graph, mesher, parity, records, region, session,
+                side_curves, surface, weld, draw, fill, layout, nsided, patterns, selection, shapes, side_system,
+                topology):
+    _sys.modules.setdefault(f"{__name__}.{_module.__name__.rpartition('.')[2]}", _module)
+del _module

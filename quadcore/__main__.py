@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 
 from .errors import InvalidSides
-from .patch import QuadPatch, quadrangulate
-from .selection import SELECTIONS
+from .patch.quad_patch import QuadPatch, quadrangulate
+from .patch.selection import SELECTIONS
 
 EXIT_BAD_INPUT = 2
 
@@ -136,12 +136,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.output:
             import numpy as np
 
-            from .export import write_mesh
+            from .network.export import write_mesh
 
             points = np.column_stack((patch.uv, np.zeros(patch.n_vertices)))
             _write(args.output, lambda: write_mesh(args.output, points, patch.faces))
         if args.png:
-            from .draw import draw_patch
+            from .patch.draw import draw_patch
 
             _write(args.png, lambda: draw_patch(patch, args.png))
     except InvalidSides as error:

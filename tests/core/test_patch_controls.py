@@ -142,9 +142,9 @@ def test_alternatives_leave_out_ways_above_the_face_limit_and_refuse_as_quadrang
     sizes = sorted(a.build().n_faces for a in quadcore.alternatives(sides))
     limit = quadcore.quadrangulate(sides).n_faces
     assert sizes[0] < limit < sizes[-1], sizes
-    monkeypatch.setattr(quadcore.patch, "MAX_FACES", limit)
+    monkeypatch.setattr(quadcore.patch.quad_patch, "MAX_FACES", limit)
     assert sorted(a.build().n_faces for a in quadcore.alternatives(sides)) == [n for n in sizes if n <= limit]
-    monkeypatch.setattr(quadcore.patch, "MAX_FACES", limit - 1)  # the paper's choice is too large
+    monkeypatch.setattr(quadcore.patch.quad_patch, "MAX_FACES", limit - 1)  # the paper's choice is too large
     with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
         next(quadcore.alternatives(sides))
     monkeypatch.undo()

@@ -148,6 +148,6 @@ def test_an_unknown_selection_is_refused(selection):
 
 def test_large_inputs_keep_their_quality_choice_within_the_face_limit(monkeypatch):
     # The quality choice never builds a patch above the limit the paper's choice is refused at.
-    monkeypatch.setattr(quadcore.patch, "MAX_FACES", 100)
+    monkeypatch.setattr(quadcore.patch.quad_patch, "MAX_FACES", 100)
     with pytest.raises(quadcore.InvalidSides, match="MAX_FACES"):
         quadcore.quadrangulate([100, 100, 100, 100], selection="quality")

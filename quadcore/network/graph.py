@@ -18,9 +18,9 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .errors import QuadcoreError
-from .patch import MAX_FACES, FillChoice
-from .shapes import NETWORK_SIDES
+from ..errors import QuadcoreError
+from ..patch.quad_patch import MAX_FACES, FillChoice
+from ..patch.shapes import NETWORK_SIDES
 from .side_curves import TRACED, TracedCurve
 
 __all__ = ["NetworkError", "NetworkChange", "Corner", "Side", "Patch", "NetworkGraph", "MAX_SIDE_COUNT"]

@@ -19,7 +19,7 @@ from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 
-from .errors import InvalidSides
+from ..errors import InvalidSides
 from .patterns import PATTERNS, Pattern, select_pattern
 from .selection import Fill, best_fill, check_selection
 from .shapes import MAX_SIDES, MIN_SIDES, SHAPES

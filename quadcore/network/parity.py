@@ -31,7 +31,7 @@ import numpy as np
 import scipy.sparse
 from scipy.sparse.csgraph import shortest_path
 
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 
 __all__ = ["ParityError", "odd_patches", "minimal_parity_fix", "MAX_MATCHING_DP"]
 

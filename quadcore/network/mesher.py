@@ -19,17 +19,17 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .curves import CurveError, SurfacePath, barycentric, locate_path, sample_path
-from .embed import EmbeddedPatch, PatchTopology, _embedded, embed_in_region, embed_patch
-from .errors import InvalidSides
+from .embed import EmbeddedPatch, EmbeddingPrecompute, _embedded, embed_in_region, embed_patch
+from ..errors import InvalidSides
 from .graph import NetworkError, NetworkGraph, Patch, Side
-from .patch import FillChoice, quadrangulate
+from ..patch.quad_patch import FillChoice, quadrangulate
 from .region import PatchRegion, RegionError, patch_region
-from .shapes import SHAPES
+from ..patch.shapes import SHAPES
 
-__all__ = ["PatchMesh", "PatchMesher", "fold_reason", "hole_reason", "TOPOLOGY_CACHE_SIZE"]
+__all__ = ["PatchMesh", "PatchMesher", "fold_reason", "hole_reason", "PRECOMPUTE_CACHE_SIZE"]
 
-#: Distinct patch topologies whose precomputation is kept.
-TOPOLOGY_CACHE_SIZE = 512
+#: Embedding precomputes kept (one per distinct counts and fill).
+PRECOMPUTE_CACHE_SIZE = 512
 
 
 @dataclass
@@ -136,7 +136,7 @@ class PatchMesher:
         self.problems: dict[int, str] = {}
         self.regions: dict[int, tuple] = {}
         self.stale: set[int] = set()
-        self.topologies: OrderedDict = OrderedDict()
+        self.precomputes: OrderedDict = OrderedDict()
         #: Patches regenerated since the list was last cleared (for tests and benchmarks).
         self.regenerated: list[int] = []
 
@@ -201,17 +201,17 @@ class PatchMesher:
         return None if patch_id in self.stale else self.meshes.get(patch_id)
 
     # ------------------------------------------------------------------ meshes
-    def topology(self, counts: Sequence[int], fill: FillChoice) -> PatchTopology:
+    def precompute(self, counts: Sequence[int], fill: FillChoice) -> EmbeddingPrecompute:
         key = (tuple(counts), fill)
-        topology = self.topologies.get(key)
-        if topology is None:
-            topology = PatchTopology(quadrangulate(list(counts), selection=self.selection, fill=fill))
-            self.topologies[key] = topology
-            if len(self.topologies) > TOPOLOGY_CACHE_SIZE:
-                self.topologies.popitem(last=False)
+        precompute = self.precomputes.get(key)
+        if precompute is None:
+            precompute = EmbeddingPrecompute(quadrangulate(list(counts), selection=self.selection, fill=fill))
+            self.precomputes[key] = precompute
+            if len(self.precomputes) > PRECOMPUTE_CACHE_SIZE:
+                self.precomputes.popitem(last=False)
         else:
-            self.topologies.move_to_end(key)
-        return topology
+            self.precomputes.move_to_end(key)
+        return precompute
 
     def regenerate(self, patch_id: int) -> None:
         patch = self.graph.patches[patch_id]
@@ -225,7 +225,7 @@ class PatchMesher:
                                        f"({sum(counts)}); no quad mesh fills the patch")
             return
         try:
-            topology = self.topology(counts, patch.fill)
+            topology = self.precompute(counts, patch.fill)
         except InvalidSides as error:
             self.problems[patch_id] = str(error)
             return
@@ -301,7 +301,7 @@ class PatchMesher:
             patch = self.graph.patches[patch_id]
             counts = [self.graph.sides[s].count for s in patch.sides]
             try:
-                topology = None if sum(counts) % 2 else self.topology(counts, patch.fill)
+                topology = None if sum(counts) % 2 else self.precompute(counts, patch.fill)
             except InvalidSides:
                 topology = None
             if topology is None or len(interior) != len(topology.interior) or len(triangles) != topology.n_vertices:

@@ -40,7 +40,7 @@ import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 

@@ -9,7 +9,7 @@ described below, projects onto the closest point anywhere; the network falls
 back on it only for a patch whose sides enclose no disk of the surface.
 
 A quad patch from :func:`quadcore.quadrangulate` is a planar layout in the
-reference square or triangle.  :class:`PatchTopology` precomputes, once per
+reference square or triangle.  :class:`EmbeddingPrecompute` precomputes, once per
 patch topology (side counts and pattern controls), everything that does not
 depend on where the patch lies on the surface:
 
@@ -47,9 +47,9 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .connectivity import distinct
-from .shapes import SHAPES
+from ..patch.shapes import SHAPES
 
-__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
+__all__ = ["EmbeddingPrecompute", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
            "quad_normals", "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
 #: Number of smooth-then-project rounds after the initial projection.
@@ -108,7 +108,7 @@ def _side_lookup(params: np.ndarray, columns: np.ndarray, t: np.ndarray):
     return cols, weights
 
 
-class PatchTopology:
+class EmbeddingPrecompute:
     """Everything about one quad patch that its position on the surface does not change.
 
     Parameters
@@ -285,7 +285,7 @@ class EmbeddedPatch:
 
     Attributes
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
         The shared precomputation (and through it the planar patch).
     points : ndarray of shape (n_vertices, 3)
         Vertex positions, all on the surface.
@@ -296,7 +296,7 @@ class EmbeddedPatch:
         against the surface normal.
     """
 
-    topology: PatchTopology
+    topology: EmbeddingPrecompute
     points: np.ndarray
     triangles: np.ndarray
     jacobians: np.ndarray = field(repr=False)
@@ -361,13 +361,13 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray,
     return values.min(axis=1)
 
 
-def embed_patch(topology: PatchTopology, side_points, surface, *, side_triangles=None,
+def embed_patch(topology: EmbeddingPrecompute, side_points, surface, *, side_triangles=None,
                 rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
     """Place a quad patch on the surface within its boundary.
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     side_points : sequence of ndarray
         For each side i of the patch, its ``sides[i] + 1`` boundary points
         from corner i to corner i+1, already on the surface.
@@ -451,14 +451,14 @@ def _project_along(surface, points: np.ndarray, directions: np.ndarray):
     return along, triangles
 
 
-def _jacobians(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
+def _jacobians(topology: EmbeddingPrecompute, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
     """Scaled Jacobians of the patch's quads against the mean surface normal under each quad's corners."""
     return scaled_jacobians(positions, topology.faces, quad_normals(topology, triangles, surface),
                             next_corners=topology.next_corners,
                             previous_corners=topology.previous_corners)
 
 
-def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
+def _embedded(topology: EmbeddingPrecompute, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
     return EmbeddedPatch(topology, positions, triangles, _jacobians(topology, positions, triangles, surface))
 
 
@@ -467,7 +467,7 @@ def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndar
 GUARD_PASSES = 8
 
 
-def embed_in_region(topology: PatchTopology, side_points, side_triangles, region, surface, *,
+def embed_in_region(topology: EmbeddingPrecompute, side_points, side_triangles, region, surface, *,
                     rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
     """Place a quad patch on the surface through its region's map onto the reference polygon.
 
@@ -480,7 +480,7 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     side_points, side_triangles : sequence of ndarray
         For each side i, its ``sides[i] + 1`` points on the surface and their
         surface triangles, from corner i to corner i+1.
@@ -550,7 +550,7 @@ UNTANGLE_STEPS = (0.05, 0.15, 0.3, 0.6)
 UNTANGLE_TARGET = 0.2
 
 
-def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def pinned_quads(topology: EmbeddingPrecompute, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Quads whose fold the boundary decides: all corners on the boundary, or a flat or reversed corner there.
 
     A corner whose three vertices are all on the patch's boundary is fixed
@@ -563,7 +563,7 @@ def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.nda
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     positions : ndarray of shape (n_vertices, 3)
     normals : ndarray of shape (n_faces, 3)
         The normal each quad is measured against (as for :func:`scaled_jacobians`).
@@ -582,7 +582,7 @@ def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.nda
     return ((turn <= PINNED_FLATNESS * scale) & fixed).any(axis=1) | edge[topology.faces].all(axis=1)
 
 
-def quad_normals(topology: PatchTopology, triangles: np.ndarray, surface) -> np.ndarray:
+def quad_normals(topology: EmbeddingPrecompute, triangles: np.ndarray, surface) -> np.ndarray:
     """The mean surface normal under each quad's corners: what its scaled Jacobian is measured against."""
     normals = surface.face_normals[triangles[topology.faces]].sum(axis=1)
     normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1, keepdims=True)), 1e-300)
@@ -593,7 +593,7 @@ def quad_normals(topology: PatchTopology, triangles: np.ndarray, surface) -> np.
 PINNED_FLATNESS = 1e-3
 
 
-def _vertex_quads(topology: PatchTopology) -> tuple[np.ndarray, np.ndarray]:
+def _vertex_quads(topology: EmbeddingPrecompute) -> tuple[np.ndarray, np.ndarray]:
     """The quads around each layout vertex, as CSR offsets and quad ids."""
     cached = getattr(topology, "_vertex_quads", None)
     if cached is None:

@@ -33,7 +33,7 @@ import scipy.sparse.csgraph
 from scipy.sparse.csgraph import dijkstra
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .network import NetworkError, PatchNetwork
+from .patch_network import NetworkError, PatchNetwork
 
 __all__ = ["grid_network"]
 

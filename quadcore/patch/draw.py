@@ -14,7 +14,7 @@ import os
 import numpy as np
 
 from .layout import REGULAR_VALENCE
-from .patch import QuadPatch
+from .quad_patch import QuadPatch
 from .shapes import SHAPES
 
 __all__ = ["draw_patch", "draw_patches", "DEFICIT_COLOUR", "EXCESS_COLOUR"]

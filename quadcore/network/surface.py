@@ -45,7 +45,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from scipy.spatial import cKDTree
 
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 
 __all__ = ["Surface", "SurfaceError", "ClosestPoints", "RayHits", "file_sha256"]
 

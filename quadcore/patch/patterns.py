@@ -46,7 +46,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import InvalidSides
+from ..errors import InvalidSides
 from .fill import FillPlan
 from .layout import CoarseLayout, chord_members
 
@@ -107,7 +107,7 @@ class Pattern:
         raise NotImplementedError
 
     #: the core's blocks and chords (set by each pattern)
-    topology: "_Topology"
+    topology: "_PatternTables"
 
     def chord_counts(self, params: Mapping[str, int], inner: Mapping[str, int]) -> tuple[int, ...]:
         """Count of each core chord (in ``topology``'s order) before outer padding."""
@@ -439,7 +439,7 @@ _RECT_Y = _Axis("pY", (_strip(0, "pY_bottom"), _strip(2)))
 _RECT_ORDER = (3, 2, 1, 0)
 
 
-class _Topology:
+class _PatternTables:
     """A core's blocks, boundary, corners and one edge of each chord, by vertex name."""
 
     def __init__(self, names: str, faces: Sequence[str], boundary: str, corners: str, chord_edges) -> None:
@@ -475,7 +475,7 @@ class RegularGrid(Pattern):
             return None
         return {"pX": b - 1, "pY": r - 1}
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 c1 c2 c3", ["c0 c1 c2 c3"], "c0 c1 c2 c3", "c0 c1 c2 c3",
         chord_edges=(("c0", "c1"), ("c1", "c2")),
     )
@@ -496,7 +496,7 @@ class RectPattern1(Pattern):
             return None
         return _nonnegative({"alpha": r - l - 1, "pX": t - 1, "pY": l - 1})
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 c1 r1 c2 c3 v",
         ["c0 b1 v c3", "b1 c1 r1 v", "v r1 c2 c3"],
         "c0 b1 c1 r1 c2 c3", "c0 c1 c2 c3",
@@ -520,7 +520,7 @@ class RectPattern2(Pattern):
             return None
         return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": r - 1 - a})
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 b2 c1 c2 c3",
         ["c0 b1 c2 c3", "b1 b2 c1 c2"],
         "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
@@ -544,7 +544,7 @@ class RectPattern3(Pattern):
             return None
         return _nonnegative({"alpha": a, "pX": t - 1, "pY": r - 1})
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 b2 c1 c2 c3 v1 v2",
         ["c0 b1 v1 c3", "b1 b2 v2 v1", "b2 c1 c2 v2", "v1 v2 c2 c3"],
         "c0 b1 b2 c1 c2 c3", "c0 c1 c2 c3",
@@ -569,7 +569,7 @@ class RectPattern4(Pattern):
             return None
         return _nonnegative({"alpha": a, "beta": be, "pX": t - 1, "pY": l - 1})
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 b2 b3 c1 r1 c2 c3 v1 v2 m",
         ["c0 b1 v1 c3", "c3 v1 m c2", "c2 m v2 r1", "r1 v2 b3 c1", "b1 b2 m v1", "b2 b3 v2 m"],
         "c0 b1 b2 b3 c1 r1 c2 c3", "c0 c1 c2 c3",
@@ -598,7 +598,7 @@ class TriPattern1(Pattern):
             return None
         return _nonnegative({"pB": pb, "pR": pr, "pL": pl})
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 c1 c2", ["c0 b1 c1 c2"], "c0 b1 c1 c2", "c0 c1 c2",
         chord_edges=(("c0", "b1"), ("b1", "c1")),
     )
@@ -658,7 +658,7 @@ class TriPattern2(_TriWithFreeAlpha):
             return None
         return {"pB": pb, "pR": pr, "pL": pl}
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 b2 b3 c1 c2 v",
         ["c0 b1 v c2", "b1 b2 b3 v", "b3 c1 c2 v"],
         "c0 b1 b2 b3 c1 c2", "c0 c1 c2",
@@ -689,7 +689,7 @@ class TriPattern3(_TriWithFreeAlpha):
             return None
         return {"pB": pb, "pR": pr, "pL": pl}
 
-    topology = _Topology(
+    topology = _PatternTables(
         "c0 b1 b2 c1 r1 c2 v1 v2",
         ["c0 b1 v1 c2", "b1 b2 v2 v1", "c2 v1 v2 r1", "r1 v2 b2 c1"],
         "c0 b1 b2 c1 r1 c2", "c0 c1 c2",

@@ -27,9 +27,9 @@ import json
 import os
 from pathlib import Path
 
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 from .export import atomic_write_bytes
-from .network import NetworkError, PatchNetwork
+from .patch_network import NetworkError, PatchNetwork
 from .records import ON_SURFACE_TOLERANCE
 from .records import _field as record_field
 from .surface import Surface, SurfaceError, file_sha256

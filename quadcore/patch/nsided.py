@@ -29,9 +29,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import InvalidSides
+from ..errors import InvalidSides
 from .layout import REGULAR_VALENCE, CoarseLayout, chord_members
-from .patterns import Pattern, _check_integer, _Topology
+from .patterns import Pattern, _check_integer, _PatternTables
 from .side_system import UNBOUNDED, SideSystem, neighbour_matrix
 
 __all__ = ["NSidedPattern", "NSIDED_PATTERNS"]
@@ -92,7 +92,7 @@ class NSidedPattern(Pattern):
         names = sorted({v for q in quads for v in q}, key=lambda v: (v[0] != "C", int(v[1:])))
         boundary = _boundary_loop(quads)
         chords = _chords(quads)
-        self.topology = _Topology(
+        self.topology = _PatternTables(
             " ".join(names), list(faces), " ".join(boundary), " ".join(f"C{i}" for i in range(n_sides)),
             chord_edges=[group[0] for group in chords],
         )

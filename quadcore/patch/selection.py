@@ -42,7 +42,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from .errors import InvalidSides
+from ..errors import InvalidSides
 
 __all__ = ["SELECTIONS", "Fill", "check_selection", "best_fill"]
 

@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curves import CurveError, locate_path
-from .errors import InvalidSides
+from ..errors import InvalidSides
 from .graph import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side
-from .patch import FillChoice
+from ..patch.quad_patch import FillChoice
 from .side_curves import CURVE_SOURCES, TRACED
 from .surface import MAX_COORDINATE
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import QuadcoreError
+from ..errors import QuadcoreError
 
 __all__ = ["ExportError", "atomic_write_bytes", "write_obj", "write_ply", "write_mesh"]
 
