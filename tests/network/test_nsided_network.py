@@ -206,3 +206,41 @@ def test_a_pentagon_whose_sides_cross_is_still_filled_and_says_why(spot):
     assert "sides cross" in network.problem(patch)
     assert spot.closest_points(mesh.points).distances.max() < 1e-6 * spot.diagonal
 
+
+
+def sharpest_crease(surface):
+    """Midpoint, direction and the two face normals of the surface's sharpest edge."""
+    triangles = surface.triangles
+    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
+    faces = np.tile(np.arange(len(triangles)), 3)
+    order = np.lexsort((edges[:, 1], edges[:, 0]))
+    edges, faces = edges[order], faces[order]
+    shared = np.flatnonzero((edges[1:] == edges[:-1]).all(axis=1))
+    cosines = (surface.face_normals[faces[shared]] * surface.face_normals[faces[shared + 1]]).sum(axis=1)
+    k = shared[np.argmin(cosines)]
+    a, b = surface.points[edges[k]]
+    return (a + b) / 2, (b - a) / np.linalg.norm(b - a), surface.face_normals[[faces[k], faces[k + 1]]]
+
+
+@pytest.mark.parametrize("n", [2, 5, 6])
+def test_every_shape_fills_over_a_sharp_crease(surfaces, n):
+    fandisk = surfaces["fandisk"]
+    middle, along, normals = sharpest_crease(fandisk)
+    assert normals[0] @ normals[1] < 0.1  # a right angle or sharper
+    bisector = normals.sum(axis=0) / np.linalg.norm(normals.sum(axis=0))
+    across = np.cross(bisector, along)
+    network = fine(fandisk)
+    if n == 2:
+        # The geodesic along the crease and a side drawn over both of its faces.
+        ends, _ = fandisk.project(np.array([middle - 0.35 * along, middle + 0.35 * along]))
+        through, _ = fandisk.project(np.array([middle + 0.3 * across, middle + 0.3 * across + 0.1 * along]))
+        a, b = network.add_corner(ends[0]), network.add_corner(ends[1])
+        patch = network.add_patch([network.add_side(a, b), network.add_side(a, b, curve=through)])
+    else:
+        angles = 0.3 + 2 * np.pi * np.arange(n) / n
+        ring_points = middle + 0.35 * (np.cos(angles)[:, None] * along + np.sin(angles)[:, None] * across)
+        _, sides = add_loop(network, fandisk.project(ring_points)[0])
+        patch = network.add_patch(sides)
+    check_on_surface_and_facing(network, patch)
+    assert network.problem(patch) is None
+    check_welded(network)
