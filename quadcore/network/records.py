@@ -219,7 +219,7 @@ def read_records(data, surface, corners) -> Records:
         count = _whole(record, "count", where, minimum=1, maximum=MAX_SIDE_COUNT,
                        limit_name=f"{MAX_SIDE_COUNT:,} (quadcore.network.MAX_SIDE_COUNT)")
         kind = record.get("source", TRACED.kind)
-        if kind not in CURVE_SOURCES:
+        if not isinstance(kind, str) or kind not in CURVE_SOURCES:
             _fail(f"{where}: 'source' must be one of {sorted(CURVE_SOURCES)}, got {kind!r}")
         try:
             source = CURVE_SOURCES[kind].from_record(record, surface, where)
