@@ -5,8 +5,9 @@ Run: .venv/bin/python bench/bench_network.py [SECTION ...]
 Sections: ``edits`` (a 42-patch network's edits and surface loading),
 ``big`` (a 333-side network on the bunny and on the bunny cut into
 2.5M triangles), ``sessions`` (building against opening a session of 100 and
-of 5,000 patches on the demo pebble cut into 184k triangles).  All of them
-by default.
+of 5,000 patches on the demo pebble cut into 184k triangles), ``shapes`` (one
+patch of each shape, 2 to 6 sides, of about 6,000 quads).  All of them by
+default.
 """
 
 from __future__ import annotations
@@ -456,7 +457,45 @@ def sessions() -> None:
                       f"{total / built:.0%} of building; same quads: {same}")
 
 
-SECTIONS = {"edits": edits, "big": big, "sessions": sessions}
+def shapes() -> None:
+    """One patch of each shape of about 6,000 quads on the bunny: first meshing and a count step."""
+    surface = Surface.load(MESHES / "stanford-bunny.obj")
+    view, up = np.array(BUNNY_GRID["view"], float), np.array(BUNNY_GRID["up"], float)
+    across, centre = np.cross(view, up), np.array(BUNNY_GRID["center"], float)
+
+    def on_surface(plane):
+        points = centre + plane[:, :1] * across + plane[:, 1:] * up
+        return surface.ray_pick(points - view * surface.diagonal * 2.0, np.broadcast_to(view, points.shape)).points
+
+    for n in (2, 3, 4, 5, 6):
+        network = PatchNetwork(surface, target_edge_length=surface.diagonal / 600)
+        if n == 2:
+            a, b = (network.add_corner(p) for p in on_surface(np.array([[-0.02, 0.0], [0.02, 0.0]])))
+            drawn = on_surface(np.array([[-0.012, 0.014], [0.0, 0.018], [0.012, 0.014]]))
+            sides = [network.add_side(a, b), network.add_side(a, b, curve=drawn)]
+        else:
+            angles = 0.3 + 2 * np.pi * np.arange(n) / n
+            corners = [network.add_corner(p) for p in on_surface(0.022 * np.column_stack([np.cos(angles), np.sin(angles)]))]
+            sides = [network.add_side(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
+        patch = network.add_patch(sides)
+        start = time.perf_counter()
+        mesh = network.patch_mesh(patch)
+        first = time.perf_counter() - start
+        side, count = sides[0], network.side(sides[0]).count
+        steps = {"i": 0}
+
+        def step():
+            steps["i"] += 1
+            network.set_count(side, count + 2 * (steps["i"] % 2))
+            network.update()
+
+        low, median = best_of(10, step)
+        print(f"{n} sides {network.patch_counts(patch)}: {mesh.n_faces} quads ({mesh.pattern}), first meshing "
+              f"{first * 1e3:.0f} ms, a count step best {low * 1e3:.1f} ms, median {median * 1e3:.1f} ms, "
+              f"smallest scaled Jacobian {mesh.min_scaled_jacobian:.2f}")
+
+
+SECTIONS = {"edits": edits, "big": big, "sessions": sessions, "shapes": shapes}
 
 
 def main() -> None:
