@@ -71,10 +71,15 @@ class DrawnCurve:
     kind = "drawn"
 
     def __init__(self, points: np.ndarray, triangles: np.ndarray) -> None:
-        self.points = np.array(points, dtype=np.float64)
-        self.triangles = np.array(triangles, dtype=np.int64)
+        points = np.array(points, dtype=np.float64).reshape(-1, 3)
+        # A point on the one before it adds nothing.
+        kept = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
+        self.points = points[kept]
+        self.triangles = np.array(triangles, dtype=np.int64)[kept]
         self.points.setflags(write=False)
         self.triangles.setflags(write=False)
+        self._through = None
+        self._ends = {}
 
     @classmethod
     def through(cls, surface, points, max_distance: float, keep_within: float = 0.0) -> "DrawnCurve":
@@ -107,17 +112,35 @@ class DrawnCurve:
         return cls(np.where(kept, array, closest.points), closest.triangles)
 
     def curve(self, surface, start, end) -> SurfacePath:
-        """The geodesics from corner ``start`` through the drawn points to corner ``end``, as one path."""
-        stops = [(start.position, start.triangle)]
-        for point, triangle in zip(self.points, self.triangles):
-            # A drawn point on a corner, or on the point before it, adds nothing.
-            if not np.array_equal(point, stops[-1][0]) and not np.array_equal(point, end.position):
-                stops.append((point, int(triangle)))
-        stops.append((end.position, end.triangle))
-        pieces = [trace_path(surface, a[0], b[0], start_face=a[1], end_face=b[1]) for a, b in zip(stops, stops[1:])]
+        """The geodesics from corner ``start`` through the drawn points to corner ``end``, as one path.
+
+        The chain through the drawn points is traced once and kept: moving a
+        corner traces only the piece from it to the nearest drawn point.
+        """
+        if self._through is None:
+            self._through = [trace_path(surface, a, b, start_face=int(fa), end_face=int(fb)) for a, b, fa, fb in
+                             zip(self.points, self.points[1:], self.triangles, self.triangles[1:])]
+        pieces = list(self._through)
+        if not np.array_equal(start.position, self.points[0]):
+            pieces.insert(0, self._end_piece(surface, 0, start))
+        if not np.array_equal(self.points[-1], end.position):
+            pieces.append(self._end_piece(surface, -1, end))
         return SurfacePath(np.concatenate([pieces[0].points] + [p.points[1:] for p in pieces[1:]]),
                            np.concatenate([pieces[0].supports] + [p.supports[1:] for p in pieces[1:]]),
                            np.concatenate([p.segment_faces for p in pieces]))
+
+    def _end_piece(self, surface, end: int, corner) -> SurfacePath:
+        """The geodesic between a corner and the drawn point next to it (``end`` 0: the first, -1: the last),
+        traced again only when that corner has moved."""
+        key = (corner.position.tobytes(), corner.triangle)
+        cached = self._ends.get(end)
+        if cached is None or cached[0] != key:
+            point, triangle = self.points[end], int(self.triangles[end])
+            path = (trace_path(surface, corner.position, point, start_face=corner.triangle, end_face=triangle)
+                    if end == 0 else
+                    trace_path(surface, point, corner.position, start_face=triangle, end_face=corner.triangle))
+            self._ends[end] = cached = (key, path)
+        return cached[1]
 
     def record(self) -> dict:
         """The source and the drawn points (the triangles are found again from them)."""

@@ -244,3 +244,16 @@ def test_every_shape_fills_over_a_sharp_crease(surfaces, n):
     check_on_surface_and_facing(network, patch)
     assert network.problem(patch) is None
     check_welded(network)
+
+
+def test_moving_a_corner_retraces_only_the_end_of_a_drawn_side(spot, monkeypatch):
+    from quadcore.network import side_curves
+
+    network = fine(spot)
+    start, end, traced, bent, drawn = lens(network)
+    traced_pieces = []
+    trace = side_curves.trace_path
+    monkeypatch.setattr(side_curves, "trace_path", lambda *a, **k: traced_pieces.append(a) or trace(*a, **k))
+    network.move_corner(start, on_surface(spot, "spot", [(-0.12, 0.09)])[0])
+    assert len(traced_pieces) == 2  # the traced side, and the drawn side's piece to its first drawn point
+    assert all(np.linalg.norm(network.side(bent).curve - p, axis=1).min() < 1e-12 for p in drawn)
