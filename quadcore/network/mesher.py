@@ -18,13 +18,13 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from ..errors import InvalidSides
+from ..patch.quad_patch import FillChoice, quadrangulate
+from ..patch.shapes import SHAPES
 from .curves import CurveError, SurfacePath, barycentric, locate_path, sample_path
 from .embed import EmbeddedPatch, EmbeddingPrecompute, _embedded, embed_in_region, embed_patch
-from ..errors import InvalidSides
 from .graph import NetworkError, NetworkGraph, Patch, Side
-from ..patch.quad_patch import FillChoice, quadrangulate
 from .region import PatchRegion, RegionError, patch_region
-from ..patch.shapes import SHAPES
 
 __all__ = ["PatchMesh", "PatchMesher", "fold_reason", "hole_reason", "PRECOMPUTE_CACHE_SIZE"]
 

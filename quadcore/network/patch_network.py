@@ -34,16 +34,16 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import records as _records
-from .embed import DEFAULT_SMOOTHING_ROUNDS
 from ..errors import InvalidSides
-from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, NetworkError, NetworkGraph, Patch, Side,
-                    check_count, loop_directions, shown)
-from .mesher import PatchMesh, PatchMesher, fold_reason, hole_reason  # noqa: F401 (fold_reason: re-exported)
-from .parity import minimal_parity_fix, odd_patches
 from ..patch.quad_patch import FillChoice
 from ..patch.selection import SELECTIONS
+from . import records as _records
 from .curves import CurveError
+from .embed import DEFAULT_SMOOTHING_ROUNDS
+from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, NetworkError, NetworkGraph, Patch, Side,
+                    check_count, loop_directions, shown)
+from .mesher import PatchMesh, PatchMesher
+from .parity import minimal_parity_fix, odd_patches
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .surface import MAX_COORDINATE, Surface
 from .weld import QuadMesh, weld

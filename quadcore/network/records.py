@@ -25,10 +25,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .curves import CurveError, locate_path
 from ..errors import InvalidSides
-from .graph import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side
 from ..patch.quad_patch import FillChoice
+from .curves import CurveError, locate_path
+from .graph import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side
 from .side_curves import CURVE_SOURCES, TRACED
 from .surface import MAX_COORDINATE
 
