@@ -281,7 +281,7 @@ def test_pattern_controls_regenerate_one_patch(surfaces):
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda n, s: n.add_patch(s[:2]), "3 or 4 sides"),
+    (lambda n, s: n.add_patch(s[:1]), "2 to 6 sides"),
     (lambda n, s: n.add_patch([s[0], s[2], s[1], s[3]]), "closed loop"),
     (lambda n, s: n.add_patch(s), "opposite sides"),
     (lambda n, s: n.set_count(s[0], 0), "at least 1"),
@@ -396,7 +396,7 @@ def test_a_strip_of_quads_pressed_against_a_side_comes_undone(surfaces):
     assert mesh.n_folded == 0 and mesh.min_scaled_jacobian > 0
     assert network.problems() == {} and network.welded_mesh().n_folded == 0
     # Still on the surface, inside the patch's own region.
-    region = network._region(network.patch(patch))
+    region = network.mesher.region(network.patch(patch))
     interior = mesh.embedded.topology.interior
     assert np.isin(mesh.embedded.triangles[interior], region.parents).all()
     closest = surface.closest_points(mesh.points)

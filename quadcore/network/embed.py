@@ -11,7 +11,7 @@ described below, projects onto the closest point anywhere; the network falls
 back on it only for a patch whose sides enclose no disk of the surface.
 
 A quad patch from :func:`quadcore.quadrangulate` is a planar layout in the
-reference square or triangle.  :class:`PatchTopology` precomputes, once per
+reference square or triangle.  :class:`EmbeddingPrecompute` precomputes, once per
 patch topology (side counts and pattern controls), everything that does not
 depend on where the patch lies on the surface:
 
@@ -49,8 +49,9 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .connectivity import distinct
+from ..patch.shapes import SHAPES
 
-__all__ = ["PatchTopology", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
+__all__ = ["EmbeddingPrecompute", "EmbeddedPatch", "embed_patch", "embed_in_region", "scaled_jacobians", "pinned_quads",
            "quad_normals", "DEFAULT_SMOOTHING_ROUNDS", "DEFAULT_SMOOTHING_STEP"]
 
 #: Number of smooth-then-project rounds after the initial projection.
@@ -62,6 +63,25 @@ DEFAULT_SMOOTHING_STEP = 1.0
 
 _SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 _TRIANGLE = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
+
+
+def _mean_value_coordinates(points: np.ndarray, polygon: np.ndarray, block: int = 1024) -> np.ndarray:
+    """Floater's mean-value coordinates of points strictly inside a counter-clockwise polygon, ``(n, m)``.
+
+    Rows sum to one and reproduce linear functions; computed ``block``
+    points at a time to bound the scratch memory.
+    """
+    weights = np.empty((len(points), len(polygon)))
+    for first in range(0, len(points), block):
+        d = polygon[None] - points[first:first + block, None]
+        r = np.sqrt((d * d).sum(axis=2))
+        ahead, r_ahead = np.roll(d, -1, axis=1), np.roll(r, -1, axis=1)
+        cross = d[..., 0] * ahead[..., 1] - d[..., 1] * ahead[..., 0]
+        # tan of half the angle each polygon edge subtends at the point.
+        tan_half = (r * r_ahead - (d * ahead).sum(axis=2)) / np.maximum(cross, 1e-300)
+        w = (np.roll(tan_half, 1, axis=1) + tan_half) / np.maximum(r, 1e-300)
+        weights[first:first + block] = w / w.sum(axis=1, keepdims=True)
+    return weights
 
 
 def _side_lookup(params: np.ndarray, columns: np.ndarray, t: np.ndarray):
@@ -90,7 +110,7 @@ def _side_lookup(params: np.ndarray, columns: np.ndarray, t: np.ndarray):
     return cols, weights
 
 
-class PatchTopology:
+class EmbeddingPrecompute:
     """Everything about one quad patch that its position on the surface does not change.
 
     Parameters
@@ -119,13 +139,11 @@ class PatchTopology:
         corners = np.asarray(patch.corners, dtype=np.int64)
         n_vertices = len(uv)
         n_sides = len(corners)
-        if n_sides not in (3, 4):
-            raise ValueError(f"a patch has 3 or 4 corners, got {n_sides}")
         self.n_vertices = n_vertices
         self.faces = faces
 
         position = {int(v): k for k, v in enumerate(boundary)}
-        reference = _SQUARE if n_sides == 4 else _TRIANGLE
+        reference = SHAPES[n_sides].corners
         self.side_vertices = []
         side_params = []
         for i in range(n_sides):
@@ -182,7 +200,9 @@ class PatchTopology:
         """Sparse map from boundary positions to initial interior positions (a transfinite interpolant).
 
         The Coons patch for rectangles, Nielson's side-vertex interpolant
-        for triangles; rows are interior vertices, columns layout vertices.
+        for triangles, mean-value coordinates on the layout's boundary for
+        the other shapes (:attr:`quadcore.shapes.Shape.interpolant`); rows
+        are interior vertices, columns layout vertices.
         Built on first use (only the projection embedding needs it).
         """
         n_interior = len(self.interior)
@@ -197,7 +217,12 @@ class PatchTopology:
             cols.append(columns.ravel())
             weights.append(w.ravel())
 
-        if len(corners) == 4:
+        interpolant = SHAPES[len(corners)].interpolant
+        if interpolant == "mean-value":
+            boundary = np.asarray(self.patch.boundary, dtype=np.int64)
+            add(np.broadcast_to(boundary, (n_interior, len(boundary))),
+                _mean_value_coordinates(p, self._layout[boundary]))
+        elif interpolant == "coons":
             u, v = p[:, 0], p[:, 1]
             lookups = [(0, u, 1.0 - v), (1, v, u), (2, 1.0 - u, v), (3, 1.0 - v, 1.0 - u)]
             for side, t, blend in lookups:
@@ -262,7 +287,7 @@ class EmbeddedPatch:
 
     Attributes
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
         The shared precomputation (and through it the planar patch).
     points : ndarray of shape (n_vertices, 3)
         Vertex positions, all on the surface.
@@ -273,7 +298,7 @@ class EmbeddedPatch:
         against the surface normal.
     """
 
-    topology: PatchTopology
+    topology: EmbeddingPrecompute
     points: np.ndarray
     triangles: np.ndarray
     jacobians: np.ndarray = field(repr=False)
@@ -338,13 +363,13 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray,
     return values.min(axis=1)
 
 
-def embed_patch(topology: PatchTopology, side_points, surface, *, side_triangles=None,
+def embed_patch(topology: EmbeddingPrecompute, side_points, surface, *, side_triangles=None,
                 rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
     """Place a quad patch on the surface within its boundary.
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     side_points : sequence of ndarray
         For each side i of the patch, its ``sides[i] + 1`` boundary points
         from corner i to corner i+1, already on the surface.
@@ -428,14 +453,14 @@ def _project_along(surface, points: np.ndarray, directions: np.ndarray):
     return along, triangles
 
 
-def _jacobians(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
+def _jacobians(topology: EmbeddingPrecompute, positions: np.ndarray, triangles: np.ndarray, surface) -> np.ndarray:
     """Scaled Jacobians of the patch's quads against the mean surface normal under each quad's corners."""
     return scaled_jacobians(positions, topology.faces, quad_normals(topology, triangles, surface),
                             next_corners=topology.next_corners,
                             previous_corners=topology.previous_corners)
 
 
-def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
+def _embedded(topology: EmbeddingPrecompute, positions: np.ndarray, triangles: np.ndarray, surface) -> EmbeddedPatch:
     return EmbeddedPatch(topology, positions, triangles, _jacobians(topology, positions, triangles, surface))
 
 
@@ -444,7 +469,7 @@ def _embedded(topology: PatchTopology, positions: np.ndarray, triangles: np.ndar
 GUARD_PASSES = 8
 
 
-def embed_in_region(topology: PatchTopology, side_points, side_triangles, region, surface, *,
+def embed_in_region(topology: EmbeddingPrecompute, side_points, side_triangles, region, surface, *,
                     rounds: int = DEFAULT_SMOOTHING_ROUNDS) -> EmbeddedPatch:
     """Place a quad patch on the surface through its region's map onto the reference polygon.
 
@@ -457,7 +482,7 @@ def embed_in_region(topology: PatchTopology, side_points, side_triangles, region
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     side_points, side_triangles : sequence of ndarray
         For each side i, its ``sides[i] + 1`` points on the surface and their
         surface triangles, from corner i to corner i+1.
@@ -534,7 +559,7 @@ UNTANGLE_STEPS = (0.05, 0.15, 0.3, 0.6)
 UNTANGLE_TARGET = 0.2
 
 
-def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def pinned_quads(topology: EmbeddingPrecompute, positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Quads whose fold the boundary decides: all corners on the boundary, or a flat or reversed corner there.
 
     A corner whose three vertices are all on the patch's boundary is fixed
@@ -547,7 +572,7 @@ def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.nda
 
     Parameters
     ----------
-    topology : PatchTopology
+    topology : EmbeddingPrecompute
     positions : ndarray of shape (n_vertices, 3)
     normals : ndarray of shape (n_faces, 3)
         The normal each quad is measured against (as for :func:`scaled_jacobians`).
@@ -566,7 +591,7 @@ def pinned_quads(topology: PatchTopology, positions: np.ndarray, normals: np.nda
     return ((turn <= PINNED_FLATNESS * scale) & fixed).any(axis=1) | edge[topology.faces].all(axis=1)
 
 
-def quad_normals(topology: PatchTopology, triangles: np.ndarray, surface) -> np.ndarray:
+def quad_normals(topology: EmbeddingPrecompute, triangles: np.ndarray, surface) -> np.ndarray:
     """The mean surface normal under each quad's corners: what its scaled Jacobian is measured against."""
     normals = surface.face_normals[triangles[topology.faces]].sum(axis=1)
     normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1, keepdims=True)), 1e-300)
@@ -577,7 +602,7 @@ def quad_normals(topology: PatchTopology, triangles: np.ndarray, surface) -> np.
 PINNED_FLATNESS = 1e-3
 
 
-def _vertex_quads(topology: PatchTopology) -> tuple[np.ndarray, np.ndarray]:
+def _vertex_quads(topology: EmbeddingPrecompute) -> tuple[np.ndarray, np.ndarray]:
     """The quads around each layout vertex, as CSR offsets and quad ids."""
     cached = getattr(topology, "_vertex_quads", None)
     if cached is None:
@@ -671,7 +696,7 @@ def _plane_to_space(region, faces: np.ndarray) -> np.ndarray:
     return edges @ inverse
 
 
-def _quads_of(topology: PatchTopology, vertices: np.ndarray) -> np.ndarray:
+def _quads_of(topology: EmbeddingPrecompute, vertices: np.ndarray) -> np.ndarray:
     """The quads that use any of the given vertices."""
     offsets, quad_ids = _vertex_quads(topology)
     return distinct(np.concatenate([quad_ids[offsets[v]:offsets[v + 1]] for v in vertices.tolist()]))
