@@ -72,7 +72,7 @@ def render_session(session, output, size=(1280, 800), up: str = "y") -> None:
     try:
         viewport = Viewport(plotter)
         viewport.set_surface(network.surface)
-        scene.draw_network(viewport, network)
+        scene.show_network(viewport, network)
         scene.home_view(viewport, network, up=up)
         plotter.screenshot(str(output))
     finally:
@@ -173,7 +173,7 @@ def _editor(argv: list[str]) -> int:
         session = DEMO_SESSION
     window = MainWindow(surface=surface, session=session)
     window.show()
-    window.offer_recovery()
+    window.files.offer_recovery()
     return app.exec()
 
 

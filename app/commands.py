@@ -233,7 +233,12 @@ class AddCorner(NetworkCommand):
             self.doc.rebind("corner", self.handle, cid)
 
     def _undo(self) -> None:
-        self.net.remove_corner(self.doc.current("corner", self.handle))
+        self.net.remove_corner(self.corner_id)
+
+    @property
+    def corner_id(self) -> int:
+        """Current model id of the corner this command placed."""
+        return self.doc.current("corner", self.handle)
 
 
 class MoveCorner(NetworkCommand):

@@ -12,7 +12,7 @@ import numpy as np
 from .document import irregular_marks
 from .viewport import Viewport
 
-__all__ = ["home_view", "draw_patch", "draw_side", "draw_corners", "draw_network", "draw_labels", "side_state",
+__all__ = ["home_view", "show_patch", "show_side", "show_corners", "show_network", "show_labels", "side_state",
            "patch_outline", "count_labels", "side_midpoint"]
 
 
@@ -43,13 +43,13 @@ def side_state(net, side_id: int, selection=None, highlight=None) -> str:
     return ""
 
 
-def draw_side(viewport: Viewport, net, side_id: int, selection=None, highlight=None) -> None:
+def show_side(viewport: Viewport, net, side_id: int, selection=None, highlight=None) -> None:
     """Draw one side in its current state."""
     viewport.set_side(side_id, net.side(side_id).curve, side_state(net, side_id, selection, highlight),
                       render=False)
 
 
-def draw_patch(viewport: Viewport, net, patch_id: int, selection=None) -> None:
+def show_patch(viewport: Viewport, net, patch_id: int, selection=None) -> None:
     """Draw one patch: its quads, irregular vertices and folded quads, or a warning fill."""
     mesh = net.patch_mesh(patch_id)
     if mesh is None:
@@ -89,12 +89,12 @@ def count_labels(net, selection) -> list[tuple[np.ndarray, str]]:
     return [(side_midpoint(net.side(s).curve), str(net.side(s).count)) for s in sides]
 
 
-def draw_labels(viewport: Viewport, net, selection=None) -> None:
+def show_labels(viewport: Viewport, net, selection=None) -> None:
     """Show the selection's count labels (see :func:`count_labels`)."""
     viewport.set_labels(count_labels(net, selection), render=False)
 
 
-def draw_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
+def show_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
     """Draw all corners, marking the selected one and those a tool collected."""
     states = {c: "pending" for c in pending}
     if selection is not None and selection[0] == "corner":
@@ -102,15 +102,15 @@ def draw_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
     viewport.set_corners({c: k.position for c, k in net.corners.items()}, states, render=False)
 
 
-def draw_network(viewport: Viewport, net, selection=None, pending=(), highlight=None) -> None:
+def show_network(viewport: Viewport, net, selection=None, pending=(), highlight=None) -> None:
     """Draw every element of the network (after :meth:`Viewport.set_surface`)."""
     viewport.clear_network()
     for p in net.patches:
-        draw_patch(viewport, net, p, selection)
+        show_patch(viewport, net, p, selection)
     for s in net.sides:
-        draw_side(viewport, net, s, selection, highlight)
-    draw_corners(viewport, net, selection, pending)
-    draw_labels(viewport, net, selection)
+        show_side(viewport, net, s, selection, highlight)
+    show_corners(viewport, net, selection, pending)
+    show_labels(viewport, net, selection)
 
 
 def home_view(viewport: Viewport, net, *, up: str = "y", render: bool = False) -> None:

@@ -1,21 +1,24 @@
-"""The viewport's mouse and keys: clicks, corner drags, the orbit, count steps.
+"""The viewport's mouse and keys: the active tool's gestures, the orbit, count steps.
 
-A Qt event filter on the interactor widget. A left press on a corner (in
-the select tool) drags it along the surface; any other left drag orbits
-the view about the surface point under the press (:mod:`app.navigation`);
-a left press and release in place is a click for the active tool. Middle
-drag (pan) and the plain wheel (zoom) go on to VTK. The wheel with Ctrl
-steps the selected side's count, one undoable step per notch.
+A Qt event filter on the interactor widget. A left press goes to the
+active tool (:mod:`app.tools`) with what lies under it; if the tool keeps
+the drag (the select tool on a corner), the moves and the release go to it
+too, otherwise the drag orbits the view about the surface point under the
+press (:mod:`app.navigation`), and a press and release in place is a click
+for the tool. Middle drag (pan) and the plain wheel (zoom) go on to VTK.
+The wheel with Ctrl steps the selected side's count, one undoable step per
+notch.
 
 VTK's own key bindings ('w' wireframe, 'e'/'q' exit, 'j'/'t' style, '3'
 stereo, ...) would surprise an artist or stop the viewport, so no key
 reaches VTK; the editor's keys are window shortcuts, which Qt matches
-before the key gets here.
+before the key gets here, and the rest are offered to the active tool.
 """
 
 from __future__ import annotations
 
 from PySide6.QtCore import QEvent, QObject, Qt
+from PySide6.QtGui import QKeySequence
 
 __all__ = ["ViewportInput", "CLICK_SLOP"]
 
@@ -24,13 +27,13 @@ CLICK_SLOP = 4
 
 
 class ViewportInput(QObject):
-    """Event filter turning viewport input into editor actions (see module notes)."""
+    """Event filter turning viewport input into calls on the active tool (see module notes)."""
 
     def __init__(self, window) -> None:
         super().__init__(window)
         self.window = window
         self.press_pos = None
-        self.dragging = None  # (corner id, start position)
+        self.captured = None  # the tool that kept the current drag
         self._wheel_rest = 0  # wheel angle not yet turned into a count step
 
     def _moved_beyond_slop(self, pos) -> bool:
@@ -42,9 +45,11 @@ class ViewportInput(QObject):
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
         w = self.window
         t = event.type()
-        if t in (QEvent.KeyPress, QEvent.KeyRelease):
-            return True
         try:
+            if t == QEvent.KeyPress and w.doc is not None:
+                w.editor.tool.key(w.editor, QKeySequence(event.keyCombination()).toString())
+            if t in (QEvent.KeyPress, QEvent.KeyRelease):
+                return True
             if t == QEvent.MouseButtonPress and event.button() == Qt.LeftButton:
                 return self._press(event)
             if t == QEvent.MouseMove:
@@ -54,7 +59,7 @@ class ViewportInput(QObject):
             if t == QEvent.Wheel and event.modifiers() & Qt.ControlModifier:
                 return self._count_wheel(event)
         except Exception as error:  # never let an event handler kill the editor
-            self.dragging = None
+            self.captured = None
             self.press_pos = None
             w.navigation.end_orbit()
             w.report_error(error)
@@ -65,18 +70,16 @@ class ViewportInput(QObject):
         w = self.window
         self.press_pos = event.position()
         pick = w.pick_at(event.position())
-        if w.tool == "select" and w.doc is not None and pick.kind == "corner":
-            corner = w.doc.network.corner(pick.key)
-            self.dragging = (pick.key, corner.position.copy())
-            w.select(("corner", pick.key))
+        if w.doc is not None and w.editor.tool.press(w.editor, pick):
+            self.captured = w.editor.tool
             return True
         w.navigation.begin_orbit(pick, event.position())
         return True  # the orbit is ours, not VTK's trackball
 
     def _move(self, event) -> bool:
         w = self.window
-        if self.dragging is not None:
-            w.drag_corner_to(self.dragging[0], event.position())
+        if self.captured is not None:
+            self.captured.move(w.editor, w.pick_at(event.position()))
             return True
         if w.navigation.orbiting:
             if self._moved_beyond_slop(event.position()):
@@ -87,23 +90,22 @@ class ViewportInput(QObject):
 
     def _release(self, event) -> bool:
         w = self.window
-        if self.dragging is not None:
-            corner_id, start = self.dragging
-            self.dragging = None
+        tool, self.captured = self.captured, None
+        if tool is not None:
             self.press_pos = None
-            w.finish_drag(corner_id, start)
+            tool.release(w.editor, w.pick_at(event.position()))
             return True
         w.navigation.end_orbit()
         click = self.press_pos is not None and not self._moved_beyond_slop(event.position())
         self.press_pos = None
-        if click:
-            w.click_at(event.position())
+        if click and w.doc is not None:
+            w.editor.tool.click(w.editor, w.pick_at(event.position()))
         return True
 
     def _count_wheel(self, event) -> bool:
         """Ctrl+wheel: step the selected side's count by one per notch (120 units)."""
         w = self.window
-        if w.selected_side() is None:
+        if w.editor.selected("side") is None:
             return False  # nothing to step: VTK zooms as for a plain wheel
         self._wheel_rest += event.angleDelta().y()
         while abs(self._wheel_rest) >= 120:

@@ -142,7 +142,7 @@ def load_stall(window, triangles_nsub: int = 8) -> None:
         timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
         timer.start(10)
         t0 = time.perf_counter()
-        window.open_surface(path)
+        window.files.open_surface(path)
         total = time.perf_counter() - t0
         timer.stop()
     gaps = np.diff([t0] + ticks) if ticks else np.array([total])
@@ -166,7 +166,7 @@ def msaa_cost(session) -> None:
         viewport = Viewport(plotter)  # switches anti-aliasing off ...
         plotter.ren_win.SetMultiSamples(samples)  # ... so set it again before the first frame
         viewport.set_surface(net.surface)
-        scene.draw_network(viewport, net)
+        scene.show_network(viewport, net)
         scene.home_view(viewport, net)
         plotter.render()
         frames[samples] = statistics.median(_timed(plotter.ren_win.Render, 10))

@@ -126,7 +126,7 @@ class InputSoak:
 
         pos = self.target_pos()
         QTest.mouseClick(self.window.plotter, Qt.LeftButton, Qt.NoModifier, pos)
-        return f"click viewport at {pos.x()},{pos.y()} ({self.window.tool})"
+        return f"click viewport at {pos.x()},{pos.y()} ({self.window.editor.tool.name})"
 
     def drag_viewport(self) -> str:
         """Press, a few moves, release: drags a corner in the select tool, orbits elsewhere."""
@@ -147,7 +147,7 @@ class InputSoak:
                                                       Qt.NoButton, button, Qt.NoModifier))
             self.settle(1)
         QTest.mouseRelease(w.plotter, button, Qt.NoModifier, pos)
-        return f"drag {button.name} from {start.x()},{start.y()} to {pos.x()},{pos.y()} ({w.tool})"
+        return f"drag {button.name} from {start.x()},{start.y()} to {pos.x()},{pos.y()} ({w.editor.tool.name})"
 
     def wheel_viewport(self) -> str:
         from PySide6.QtCore import QPoint, QPointF, Qt
@@ -313,9 +313,9 @@ class InputSoak:
                 drawn = slot["quads"].GetMapper().GetInput()
                 assert drawn.GetNumberOfCells() == mesh.n_faces, (step, what)
         assert w.figures_label.text() == w.doc.figures().text(), (step, what)
-        if w.selection is not None:
-            assert w.doc.exists(w.selection), (step, what, w.selection)
-        assert all(c in net.corners for c in w.pending), (step, what)
+        if w.editor.selection is not None:
+            assert w.doc.exists(w.editor.selection), (step, what, w.editor.selection)
+        assert all(c in net.corners for c in w.editor.pending), (step, what)
 
     def snapshot(self):
         from test_soak import snapshot

@@ -85,7 +85,7 @@ def test_click_near_a_corner_selects_it_instead_of_adding(qtbot, window):
     click(qtbot, window, p, offset=(3, -2))
     net = window.doc.network
     assert len(net.corners) == 1
-    assert window.selection == ("corner", next(iter(net.corners)))
+    assert window.editor.selection == ("corner", next(iter(net.corners)))
     assert window.inspector.title.text().startswith("Corner")
 
 
@@ -95,7 +95,7 @@ def test_clicking_four_corners_makes_a_patch_with_quads(qtbot, window):
     assert len(net.patches) == 1 and len(net.sides) == 4
     (pid,) = net.patches
     assert net.patch_mesh(pid).n_faces > 0
-    assert window.selection == ("patch", pid)
+    assert window.editor.selection == ("patch", pid)
     assert window.viewport.drawn_patches == [pid]
     assert window.figures_label.text().startswith("1 patch · ")
 
@@ -126,11 +126,11 @@ def test_click_selects_side_and_patch(qtbot, window):
     net = window.doc.network
     mid = net.side(next(iter(net.sides))).curve
     click(qtbot, window, mid[len(mid) // 2])
-    assert window.selection is not None and window.selection[0] == "side"
+    assert window.editor.selection is not None and window.editor.selection[0] == "side"
     assert window.inspector.count_boxes  # one spinbox for the side
     centre = front_point(window, -0.2, 0.02)
     click(qtbot, window, centre)
-    assert window.selection == ("patch", next(iter(net.patches)))
+    assert window.editor.selection == ("patch", next(iter(net.patches)))
     assert len(window.inspector.count_boxes) == 4
 
 
@@ -211,7 +211,7 @@ def test_deleting_a_selected_patch_keeps_its_sides(qtbot, window):
     qtbot.keyClick(window, Qt.Key_Delete)
     assert not net.patches and len(net.sides) == 4
     assert window.viewport.drawn_patches == []
-    assert window.selection is None
+    assert window.editor.selection is None
     qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
     assert len(net.patches) == 1
 
@@ -322,7 +322,7 @@ def test_bad_surface_file_shows_an_error_and_keeps_the_document(qtbot, window, d
     empty.write_text("# nothing here\n")
     window.stack.setClean()
     for path in (bad, empty, tmp_path / "missing.stl"):
-        assert window.open_surface(path) is False
+        assert window.files.open_surface(path) is False
     assert len(dialogs.critical) == 3
     assert all(title == "Cannot open surface" for title, _ in dialogs.critical)
     assert window.doc is doc and len(doc.network.patches) == 1
@@ -333,8 +333,8 @@ def test_malformed_obj_is_reported_as_unreadable_not_as_empty(qtbot, window, dia
     bad.write_text("v 1 2\nf 1 2 3\n")  # a vertex with two coordinates
     empty = tmp_path / "empty.obj"
     empty.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")  # well formed, but no faces
-    assert window.open_surface(bad) is False
-    assert window.open_surface(empty) is False
+    assert window.files.open_surface(bad) is False
+    assert window.files.open_surface(empty) is False
     (_, malformed_text), (_, empty_text) = dialogs.critical
     assert "cannot read surface file" in malformed_text and "as a mesh" in malformed_text
     assert "no triangles" not in malformed_text
@@ -353,7 +353,7 @@ def test_bad_session_files_show_an_error_and_change_nothing(qtbot, window, dialo
     for name, body in cases.items():
         path = tmp_path / name
         path.write_text(body)
-        assert window.open_session(path) is False, name
+        assert window.files.open_session(path) is False, name
     assert len(dialogs.critical) == len(cases)
     assert window.doc is doc
 
@@ -366,12 +366,12 @@ def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_
     side = next(iter(net.sides))
     w.set_count(side, net.side(side).count + 2)
     out = tmp_path / "edited.json"
-    assert w.save_to(out)
+    assert w.files.save_to(out)
     assert w.stack.isClean()
     before = patch_arrays(net)
     w2 = make_window(session=out)
     assert_same_meshes(patch_arrays(w2.doc.network), before)
-    assert str(out.resolve()) in w2.recent_files()
+    assert str(out.resolve()) in w2.files.recent_files()
 
 
 # PySide marks QDragEnterEvent's only constructor deprecated (Qt 6 has no other).
@@ -419,11 +419,11 @@ def test_autosave_is_offered_for_recovery_at_next_start(qtbot, make_window, dial
     w = make_window(session=session, autosave=autosave)
     side = next(iter(w.doc.network.sides))
     w.set_count(side, w.doc.network.side(side).count + 2)
-    assert w.autosave() and autosave.is_file()
+    assert w.files.autosave() and autosave.is_file()
     count = w.doc.network.side(side).count
     w2 = make_window(autosave=autosave)
     dialogs.answers = [QMessageBox.Open]
-    assert w2.offer_recovery()
+    assert w2.files.offer_recovery()
     assert w2.doc.network.side(side).count == count
     assert not w2.stack.isClean()  # recovered work still needs saving
 
@@ -432,7 +432,7 @@ def test_export_writes_the_welded_mesh(qtbot, make_window, demo_files, tmp_path)
     _, session = demo_files
     w = make_window(session=session)
     out = tmp_path / "quads.obj"
-    assert w.export_to(out)
+    assert w.files.export_to(out)
     faces = [line for line in out.read_text().splitlines() if line.startswith("f ")]
     assert len(faces) == w.doc.network.predicted_face_count()
 
@@ -441,7 +441,7 @@ def test_export_writes_the_welded_mesh(qtbot, make_window, demo_files, tmp_path)
 def test_tool_shortcuts(qtbot, window, tool, key):
     window.set_tool("select" if tool != "select" else "corner")
     qtbot.keyClick(window, key)
-    assert window.tool == tool
+    assert window.editor.tool.name == tool
     assert window.hint_label.text()
 
 
@@ -450,21 +450,21 @@ def test_long_load_keeps_the_window_responsive(qtbot, window, monkeypatch):
 
     from PySide6.QtCore import QTimer
 
-    from app.window import MainWindow
+    from app.files import Files
 
-    real = MainWindow._load_surface
+    real = Files._load_surface
 
     def slow(path):
         time.sleep(1.0)  # stands in for reading and indexing a 1M-triangle mesh
         return real(path)
 
-    monkeypatch.setattr(MainWindow, "_load_surface", staticmethod(slow))
+    monkeypatch.setattr(Files, "_load_surface", staticmethod(slow))
     ticks = []
     timer = QTimer()
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
     timer.start(50)
     try:
-        assert window.open_surface(ASSETS / "demo_surface.ply")
+        assert window.files.open_surface(ASSETS / "demo_surface.ply")
     finally:
         timer.stop()
     # The GUI thread kept handling events through the whole load.
@@ -484,7 +484,7 @@ def test_vtk_key_bindings_do_not_reach_the_viewport(qtbot, window):
     # The editor's own shortcuts still work with the viewport focused.
     window.plotter.setFocus()
     qtbot.keyClick(window.plotter, Qt.Key_C)
-    assert window.tool == "corner"
+    assert window.editor.tool.name == "corner"
 
 
 def test_stepping_a_shared_side_regenerates_both_neighbours_only(qtbot, make_window, demo_files):
@@ -514,7 +514,7 @@ def test_save_never_overwrites_the_shipped_demo(qtbot, make_window, monkeypatch,
     monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *a, **k: (str(target), "")))
     side = next(iter(w.doc.network.sides))
     w.set_count(side, w.doc.network.side(side).count + 2)
-    assert w.save()
+    assert w.files.save()
     assert DEMO_SESSION.read_bytes() == original
     assert (tmp_path / "mine.json").is_file() and w.doc.session_path == (tmp_path / "mine.json").resolve()
 
@@ -532,7 +532,7 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
     for p in points + points[:1]:
         click(qtbot, window, p)
     (tri,) = [p for p in net.patches if net.patch(p).n_sides == 3]
-    assert window.selection == ("patch", tri)
+    assert window.editor.selection == ("patch", tri)
     info = window.inspector.info.text()
     assert "irregular: 1× valence 3\n" in info and "valence 5" not in info
 
@@ -622,7 +622,7 @@ def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tm
     qtbot.waitUntil(autosave.exists, timeout=Autosave.DELAY_MS + 2000)
     assert load_session(autosave).side(side).count == count
     # Saving removes the copy, and an undone-to-saved state writes none.
-    assert w.save_to(tmp_path / "saved.json")
+    assert w.files.save_to(tmp_path / "saved.json")
     assert not autosave.exists()
     qtbot.keyClick(box, Qt.Key_Up)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
@@ -636,15 +636,15 @@ def test_the_autosave_is_never_listed_under_open_recent(qtbot, make_window, dial
     autosave = tmp_path / "recover.json"
     w = make_window(session=session, autosave=autosave)
     w.set_count(min(w.doc.network.sides), 7)
-    assert w.autosave()
+    assert w.files.autosave()
     w2 = make_window(autosave=autosave)
     dialogs.answers = [QMessageBox.Open]
-    assert w2.offer_recovery()
+    assert w2.files.offer_recovery()
     # An older version listed it: it is left out all the same.
     w2.settings.setValue("recent", [str(autosave.resolve())] + w2.settings.value("recent", []))
-    w2.recent_menu.aboutToShow.emit()
-    listed = [a.text() for a in w2.recent_menu.actions()]
-    assert str(autosave.resolve()) not in listed and str(autosave.resolve()) not in w2.recent_files()
+    w2.files.recent_menu.aboutToShow.emit()
+    listed = [a.text() for a in w2.files.recent_menu.actions()]
+    assert str(autosave.resolve()) not in listed and str(autosave.resolve()) not in w2.files.recent_files()
     assert str(session.resolve()) in listed
 
 
@@ -652,17 +652,17 @@ def test_open_recent_opens_the_file_chosen_from_the_menu(qtbot, make_window, dem
     """The menu rebuilds itself only as it opens, not inside its own item's trigger."""
     surface, session = demo_files
     w = make_window(session=session)
-    assert w.open_surface(surface)
+    assert w.files.open_surface(surface)
     file_menu = w.menuBar().actions()[0].menu()
     for expected in (session, surface, session):
         qtbot.waitUntil(w.isActiveWindow)  # keys reach the editor again after a load
         qtbot.keyClick(w, Qt.Key_F, Qt.AltModifier)
         qtbot.waitUntil(file_menu.isVisible)
-        file_menu.setActiveAction(w.recent_menu.menuAction())
+        file_menu.setActiveAction(w.files.recent_menu.menuAction())
         qtbot.keyClick(file_menu, Qt.Key_Right)
-        qtbot.waitUntil(w.recent_menu.isVisible)
-        qtbot.keyClick(w.recent_menu, Qt.Key_Down)
-        assert w.recent_menu.activeAction().text() == str(expected.resolve())
-        qtbot.keyClick(w.recent_menu, Qt.Key_Return)
+        qtbot.waitUntil(w.files.recent_menu.isVisible)
+        qtbot.keyClick(w.files.recent_menu, Qt.Key_Down)
+        assert w.files.recent_menu.activeAction().text() == str(expected.resolve())
+        qtbot.keyClick(w.files.recent_menu, Qt.Key_Return)
         opened = w.doc.session_path or w.doc.surface.path
         assert opened == expected.resolve()

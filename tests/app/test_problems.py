@@ -58,16 +58,16 @@ def test_export_warns_before_writing_folded_quads(qtbot, demo, dialogs, tmp_path
     fold_demo_patch(qtbot, w)
     out = tmp_path / "mesh.obj"
     dialogs.answers = [QMessageBox.Cancel]
-    assert not w.export_to(out)
+    assert not w.files.export_to(out)
     assert not out.exists()
     (title, text), = dialogs.warnings
     assert "fold" in text and "patch 1" in text
     dialogs.answers = [QMessageBox.Save]
-    assert w.export_to(out)
+    assert w.files.export_to(out)
     assert out.is_file()
     # A clean network exports without asking.
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
-    assert w.export_to(tmp_path / "clean.obj")
+    assert w.files.export_to(tmp_path / "clean.obj")
     assert len(dialogs.warnings) == 2
 
 
@@ -118,22 +118,22 @@ def test_after_a_failed_open_the_empty_editor_says_how_to_open_a_surface(qtbot, 
     qtbot.mouseClick(w.plotter, Qt.LeftButton)
     qtbot.keyClick(w.plotter, Qt.Key_1)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
-    assert w.open_surface(ASSETS / "demo_surface.ply")
+    assert w.files.open_surface(ASSETS / "demo_surface.ply")
     assert w.viewport.message is None
     assert "Open Surface" not in w.hint_label.text()
 
 
 def test_escape_in_the_patch_tool_resets_its_prompt(qtbot, window):
     """Issue 10, item 9."""
-    from app.window import TOOLS
+    from app.tools import TOOLS
 
     window.set_tool("patch")
     for x, z in [(-0.5, -0.2), (0.1, -0.2)]:
         click(qtbot, window, front_point(window, x, z))
     assert window.hint_label.text().startswith("Patch: 2 corners so far")
     qtbot.keyClick(window, Qt.Key_Escape)
-    assert window.pending == []
-    assert window.hint_label.text() == TOOLS["patch"][2]
+    assert window.editor.pending == ()
+    assert window.hint_label.text() == TOOLS["patch"].hint
     click(qtbot, window, front_point(window, 0.1, 0.25))
     assert window.hint_label.text().startswith("Patch: 1 corner so far")
 

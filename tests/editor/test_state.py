@@ -1,0 +1,210 @@
+"""The editor's state and tools driven with no window: picks in, commands and state changes out."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PySide6.QtGui import QUndoStack
+
+from app import commands as cmd
+from app.document import Document
+from app.state import EditorState
+from app.tools import TOOLS
+from app.viewport import Pick
+
+DEMO_SURFACE = Path(__file__).resolve().parents[2] / "assets" / "demo_surface.ply"
+# Corners of a rectangle on the front of the demo pebble (x, z), seen along +y.
+RECT = [(-0.5, -0.2), (0.1, -0.2), (0.1, 0.25), (-0.5, 0.25)]
+
+
+class Editor:
+    """An editor state on the demo surface with an undo stack, recording what it tells."""
+
+    def __init__(self, surface) -> None:
+        self.stack = QUndoStack()
+        self.state = EditorState(self.run)
+        self.state.doc = Document(surface)
+        self.told: list[tuple[str, object]] = []
+        self.state.subscribe(lambda what, detail: self.told.append((what, detail)))
+
+    def run(self, command):
+        try:
+            return cmd.run(self.stack, command)
+        except cmd.NetworkError as error:
+            self.state.report(error)
+            return None
+
+    @property
+    def net(self):
+        return self.state.doc.network
+
+    def surface_pick(self, x: float, z: float) -> Pick:
+        hit = self.state.doc.surface.ray_pick(np.array([x + 1e-4, -5.0, z + 1.3e-4]), np.array([0.0, 1.0, 0.0]))
+        assert hit.hit[0]
+        return Pick("surface", None, hit.points[0], int(hit.triangles[0]))
+
+    def click(self, pick: Pick) -> None:
+        self.state.tool.click(self.state, pick)
+
+    def messages(self) -> list[str]:
+        return [detail for what, detail in self.told if what == "message"]
+
+
+@pytest.fixture(scope="module")
+def surface():
+    from quadcore.surface import Surface
+
+    return Surface.load(DEMO_SURFACE)
+
+
+@pytest.fixture
+def editor(surface):
+    return Editor(surface)
+
+
+def corner_pick(corner: int) -> Pick:
+    return Pick("corner", corner)
+
+
+def place_corners(editor, xz) -> list[int]:
+    editor.state.set_tool("corner")
+    for x, z in xz:
+        editor.click(editor.surface_pick(x, z))
+    return sorted(editor.net.corners)
+
+
+def test_the_tools_are_the_registry_in_toolbar_order(editor):
+    assert list(TOOLS) == ["select", "corner", "patch"]
+    assert [type(t) for t in editor.state.tools.values()] == list(TOOLS.values())
+    assert editor.state.tool.name == "select"
+    with pytest.raises(ValueError, match="unknown tool 'sketch'; the tools are select, corner, patch"):
+        editor.state.set_tool("sketch")
+    assert editor.state.tool.name == "select"
+
+
+def test_the_corner_tool_places_a_corner_where_clicked_and_selects_it(editor):
+    pick = editor.surface_pick(-0.5, -0.2)
+    editor.state.set_tool("corner")
+    editor.click(pick)
+    (corner,) = editor.net.corners
+    np.testing.assert_allclose(editor.net.corner(corner).position, pick.point, atol=1e-9)
+    assert editor.state.selection == ("corner", corner)
+    # A click on the corner selects it and adds nothing; a miss says so.
+    editor.state.select(None)
+    editor.click(corner_pick(corner))
+    editor.click(Pick("none"))
+    assert len(editor.net.corners) == 1 and editor.stack.count() == 1
+    assert editor.state.selection == ("corner", corner)
+    assert editor.messages() == ["Missed the surface: click on the model to place a corner"]
+
+
+def test_the_patch_tool_collects_four_corners_into_a_patch(editor):
+    corners = place_corners(editor, RECT)
+    editor.state.set_tool("patch")
+    for i, c in enumerate(corners[:3]):
+        editor.click(corner_pick(c))
+        assert editor.state.pending == tuple(corners[: i + 1])
+    assert editor.state.tool.prompt(editor.state).startswith("Patch: 3 corners so far; click the first corner")
+    editor.told.clear()
+    editor.click(corner_pick(corners[3]))
+    (patch,) = editor.net.patches
+    assert sorted(editor.net.patch_corners(patch)) == corners
+    assert editor.net.patch_mesh(patch).n_faces > 0
+    assert editor.state.pending == () and editor.state.selection == ("patch", patch)
+    assert [what for what, _ in editor.told] == ["pending", "pending", "selection"]
+    assert editor.state.tool.prompt(editor.state) == TOOLS["patch"].hint
+    # One undo entry takes the patch and its sides away, keeping the placed corners.
+    editor.stack.undo()
+    assert not editor.net.patches and not editor.net.sides and sorted(editor.net.corners) == corners
+
+
+def test_clicking_the_first_corner_again_closes_a_triangle_but_not_a_pair(editor):
+    a, b, c = place_corners(editor, RECT[:3])
+    editor.state.set_tool("patch")
+    for corner in (a, b, a):
+        editor.click(corner_pick(corner))
+    assert not editor.net.patches and editor.state.pending == (a, b)
+    editor.click(corner_pick(b))
+    assert editor.messages() == ["A patch needs 3 or 4 corners", "That corner is already in the patch"]
+    editor.click(corner_pick(c))
+    editor.click(corner_pick(a))
+    assert [p.n_sides for p in editor.net.patches.values()] == [3]
+    assert editor.state.pending == ()
+
+
+def test_the_patch_tool_places_corners_on_the_bare_surface(editor):
+    editor.state.set_tool("patch")
+    for x, z in RECT:
+        editor.click(editor.surface_pick(x, z))
+    assert len(editor.net.corners) == 4 and len(editor.net.patches) == 1
+    editor.click(Pick("none"))
+    assert editor.messages() == ["Missed the surface"]
+    assert editor.stack.count() == 5  # four corners and the patch, each undoable
+
+
+def test_cancel_and_a_tool_switch_drop_the_collected_corners(editor):
+    corners = place_corners(editor, RECT)
+    editor.state.set_tool("patch")
+    editor.click(corner_pick(corners[0]))
+    editor.click(corner_pick(corners[1]))
+    editor.state.cancel()
+    assert editor.state.pending == ()
+    editor.click(corner_pick(corners[2]))
+    assert editor.state.pending == (corners[2],)
+    editor.state.set_tool("patch")  # choosing the tool again starts afresh too
+    assert editor.state.pending == ()
+    editor.click(corner_pick(corners[3]))
+    editor.state.set_tool("select")
+    assert editor.state.pending == () and not editor.net.patches
+
+
+def test_an_undone_corner_leaves_the_collected_ones_and_the_selection(editor):
+    editor.state.set_tool("patch")
+    editor.click(editor.surface_pick(*RECT[0]))
+    editor.click(editor.surface_pick(*RECT[1]))
+    first, second = editor.state.pending
+    editor.state.select(("corner", second))
+    editor.stack.undo()  # the second corner goes
+    editor.state.prune()
+    assert editor.state.pending == (first,) and editor.state.selection is None
+
+
+def test_the_select_tool_drags_a_corner_as_one_undoable_move(editor):
+    (corner,) = place_corners(editor, RECT[:1])
+    start = editor.net.corner(corner).position.copy()
+    tool = editor.state.tools["select"]
+    editor.state.set_tool("select")
+    assert not tool.press(editor.state, editor.surface_pick(0.3, 0.3))  # not on a corner: the view orbits
+    assert tool.press(editor.state, Pick("corner", corner, start))
+    assert editor.state.selection == ("corner", corner)
+    for x in (-0.45, -0.4, -0.35):
+        tool.move(editor.state, editor.surface_pick(x, -0.2))
+    tool.move(editor.state, Pick("none"))  # off the surface: the corner stays
+    moved = editor.net.corner(corner).position.copy()
+    np.testing.assert_allclose(moved, editor.surface_pick(-0.35, -0.2).point, atol=1e-9)
+    tool.release(editor.state, Pick("none"))
+    assert editor.stack.count() == 2 and editor.stack.undoText() == "Move corner"
+    editor.stack.undo()
+    np.testing.assert_array_equal(editor.net.corner(corner).position, start)
+    # A press and release in place records nothing.
+    tool.press(editor.state, Pick("corner", corner, start))
+    tool.release(editor.state, Pick("corner", corner, start))
+    assert editor.stack.index() == 1
+
+
+def test_the_select_tool_selects_what_is_clicked(editor):
+    corners = place_corners(editor, RECT)
+    editor.state.set_tool("patch")
+    for c in corners:
+        editor.click(corner_pick(c))
+    (patch,) = editor.net.patches
+    side = editor.net.patch(patch).sides[0]
+    editor.state.set_tool("select")
+    for pick, selected in [(Pick("side", side), ("side", side)), (Pick("patch", patch), ("patch", patch)),
+                           (editor.surface_pick(0.5, 0.5), None)]:
+        editor.click(pick)
+        assert editor.state.selection == selected
+    editor.state.select(("side", side))
+    assert editor.state.selected("side") == side and editor.state.selected("patch") is None
