@@ -1,8 +1,8 @@
 """Drawing a network's elements on a :class:`~app.viewport.Viewport`.
 
-Shared by the window (which redraws element by element on change events)
-and the headless ``quadfill render`` command (which draws everything once),
-so a screenshot shows exactly what the editor shows.
+Shared by the window (whose :class:`NetworkView` redraws element by element
+on change events) and the headless ``quadfill render`` command (which draws
+everything once), so a screenshot shows exactly what the editor shows.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from .document import irregular_marks
 from .viewport import Viewport
 
 __all__ = ["home_view", "show_patch", "show_side", "show_corners", "show_network", "show_labels", "side_state",
-           "patch_outline", "count_labels", "side_midpoint"]
+           "patch_outline", "count_labels", "side_midpoint", "NetworkView"]
 
 
 def patch_outline(net, patch_id: int) -> np.ndarray:
@@ -117,3 +117,88 @@ def home_view(viewport: Viewport, net, *, up: str = "y", render: bool = False) -
     """The default camera: facing the network's corners with ``up`` kept up, the network framed
     (an empty network: the front view of the whole surface)."""
     viewport.look_at_points([c.position for c in net.corners.values()], up=up, render=render)
+
+
+class NetworkView:
+    """Keeps a viewport showing the editor's network, selection and collected corners.
+
+    Parameters
+    ----------
+    viewport : Viewport
+    editor : app.state.EditorState
+        Whose document, selection and pending corners are shown.
+
+    Nothing here renders: the caller renders once its other views are up to date.
+    """
+
+    def __init__(self, viewport: Viewport, editor) -> None:
+        self.viewport = viewport
+        self.editor = editor
+        #: The side whose count field is hovered or focused (drawn cyan), if any.
+        self.highlighted_side: int | None = None
+
+    @property
+    def net(self):
+        return self.editor.doc.network
+
+    def show_all(self) -> None:
+        """Draw everything afresh (a new document)."""
+        show_network(self.viewport, self.net, self.editor.selection, self.editor.pending, self.highlighted_side)
+
+    def show_change(self, change) -> None:
+        """Redraw exactly what a :class:`~quadcore.network.NetworkChange` touched."""
+        net, vp = self.net, self.viewport
+        for s in change.sides_removed:
+            vp.remove_side(s, render=False)
+        for p in change.patches_removed:
+            vp.remove_patch(p, render=False)
+        patches = (change.patches_added | change.patches_changed) - change.patches_removed
+        patches = {p for p in patches if p in net.patches}
+        for p in sorted(patches):
+            self._patch(p)
+        sides = (change.sides_added | change.sides_changed) - change.sides_removed
+        # A patch turning odd or even recolours all of its sides.
+        sides |= {s for p in patches for s in net.patch(p).sides}
+        for s in sorted(sides):
+            if s in net.sides:
+                self._side(s)
+        if change.corners_added or change.corners_removed or change.corners_moved:
+            self.show_corners()
+        show_labels(vp, net, self.editor.selection)
+
+    def highlight_side(self, side_id: int | None) -> bool:
+        """Draw ``side_id`` highlighted (None: no side); True if anything changed."""
+        old, self.highlighted_side = self.highlighted_side, side_id
+        if old == side_id or self.editor.doc is None:
+            return False
+        for s in (old, side_id):
+            if s is not None and s in self.net.sides:
+                self._side(s)
+        return True
+
+    def show_selection(self, old, new) -> None:
+        """Restyle the elements that were or are selected, and the count labels."""
+        if self.editor.doc is None:
+            return
+        net = self.net
+        for sel in (old, new):
+            if sel is None:
+                continue
+            kind, key = sel
+            if kind == "side" and key in net.sides:
+                self._side(key)
+            elif kind == "patch" and key in net.patches:
+                self._patch(key)
+        self.show_corners()
+        show_labels(self.viewport, net, new)
+
+    def show_corners(self) -> None:
+        """Draw the corners with the selected and collected ones marked."""
+        if self.editor.doc is not None:
+            show_corners(self.viewport, self.net, self.editor.selection, self.editor.pending)
+
+    def _side(self, side_id: int) -> None:
+        show_side(self.viewport, self.net, side_id, self.editor.selection, self.highlighted_side)
+
+    def _patch(self, patch_id: int) -> None:
+        show_patch(self.viewport, self.net, patch_id, self.editor.selection)

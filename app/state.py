@@ -10,13 +10,18 @@ from __future__ import annotations
 
 from typing import Callable
 
+from . import commands as cmd
 from .document import Document
 from .tools import TOOLS, Tool
 
 __all__ = ["EditorState", "Listener"]
 
+#: A selection's kind -> the keyword of :class:`~app.commands.DeleteItems` that takes it.
+_DELETE_KEYWORD = {"corner": "corners", "side": "sides", "patch": "patches"}
+
 #: Called as ``listener(what, detail)``: ``what`` is "tool", "selection" (detail: the previous
-#: selection), "pending", "message" (detail: the text) or "error" (detail: the exception).
+#: selection), "pending", "message" (detail: the text and how many ms to show it) or "error"
+#: (detail: the exception).
 Listener = Callable[[str, object], None]
 
 
@@ -34,7 +39,7 @@ class EditorState:
         self.run = run
         self.doc: Document | None = None
         self.tools: dict[str, Tool] = {name: tool() for name, tool in TOOLS.items()}
-        self.tool: Tool = self.tools["select"]
+        self.tool: Tool = next(iter(self.tools.values()))  # the first in the toolbar
         self.selection: tuple | None = None  # (kind, model id)
         self.pending: tuple[int, ...] = ()  # corners the tool has collected, in order
         self._listeners: list[Listener] = []
@@ -76,9 +81,9 @@ class EditorState:
             self.pending = corners
             self._tell("pending")
 
-    def message(self, text: str) -> None:
-        """A short note for the artist (a missed click, a refused step)."""
-        self._tell("message", text)
+    def message(self, text: str, ms: int = 3000) -> None:
+        """A short note for the artist (a missed click, a refused step), shown for ``ms``."""
+        self._tell("message", (text, ms))
 
     def report(self, error: Exception) -> None:
         """An edit the model refused, or a failure: the window says so."""
@@ -98,3 +103,46 @@ class EditorState:
         if self.selection is not None and not self.doc.exists(self.selection):
             self.select(None)
         self.set_pending(c for c in self.pending if c in self.doc.network.corners)
+
+    # ------------------------------------------------------------- edits
+    def set_count(self, side_id: int, count: int) -> None:
+        """Set a side's count (a spinbox step; steps of one side merge into one undo entry)."""
+        if self.doc is not None:
+            self.run(cmd.SetCount(self.doc, side_id, count))
+
+    def step_selected_count(self, step: int) -> None:
+        """Add (+1) or remove (-1) an edge on the selected side: one undoable step each time."""
+        side = self.selected("side")
+        if side is None:
+            self.message("Select a side first: +/− and Ctrl+wheel step its edge count", 4000)
+            return
+        count = self.doc.network.side(side).count + step
+        if count < 1:
+            self.message("A side needs at least 1 edge")
+            return
+        self.run(cmd.SetCount(self.doc, side, count, merge=False))
+
+    def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:
+        """Set a patch's pattern controls (from the inspector); ``text`` names the undo entry."""
+        if self.doc is not None:
+            self.run(cmd.SetControls(self.doc, patch_id, controls, text))
+
+    def fix_parity(self) -> None:
+        """Apply the model's minimal parity fix as one undoable step."""
+        if self.doc is None:
+            return
+        if not self.doc.network.odd_patches():
+            self.message("Every patch already has an even total")
+            return
+        command = self.run(cmd.FixParity(self.doc))
+        if command is not None:
+            self.message(f"Fixed parity: changed {len(command.new)} side(s) by one", 4000)
+
+    def delete_selection(self) -> None:
+        """Delete the selection with everything that depends on it."""
+        if self.doc is None or self.selection is None:
+            return
+        kind, key = self.selection
+        command = cmd.DeleteItems(self.doc, **{_DELETE_KEYWORD[kind]: [key]})
+        self.select(None)
+        self.run(command)

@@ -111,5 +111,5 @@ class ViewportInput(QObject):
         while abs(self._wheel_rest) >= 120:
             step = 1 if self._wheel_rest > 0 else -1
             self._wheel_rest -= 120 * step
-            w.step_selected_count(step)
+            w.editor.step_selected_count(step)
         return True

@@ -38,7 +38,6 @@ from .viewport_input import ViewportInput
 __all__ = ["MainWindow", "DEMO_SESSION", "DEMO_SURFACE"]
 
 NO_SURFACE_HINT = "No surface open: File ▸ Open Surface (Ctrl+O), or drop a mesh file on the window."
-PLURAL = {"corner": "corners", "side": "sides", "patch": "patches"}
 
 
 class HintLabel(QLabel):
@@ -101,6 +100,7 @@ class MainWindow(QMainWindow):
                                     point_smoothing=False, polygon_smoothing=False, auto_update=False)
         self.setCentralWidget(self.plotter)
         self.viewport = Viewport(self.plotter)
+        self.scene = scene.NetworkView(self.viewport, self.editor)
         self.navigation = Navigation(self.viewport, self.settings, default_up_axis)
         self._events = ViewportInput(self)
         self.plotter.installEventFilter(self._events)
@@ -110,8 +110,8 @@ class MainWindow(QMainWindow):
         self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
         self.files = Files(self, autosave_path)
 
-        self.highlighted_side: int | None = None  # its count field is hovered or focused
-        self.inspector = Inspector(self.set_count, self.set_controls, self.fix_parity, self.highlight_side)
+        self.inspector = Inspector(self.editor.set_count, self.editor.set_controls, self.editor.fix_parity,
+                                   self.highlight_side)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
         # Scroll down, never sideways: labels wrap and fields shrink instead.
@@ -130,7 +130,7 @@ class MainWindow(QMainWindow):
         self.statusBar().addPermanentWidget(self.figures_label)
 
         self._build_actions()
-        self.set_tool("select")
+        self.tool_actions[self.editor.tool].setChecked(True)
         self._restore_window()
 
         if session is not None:
@@ -183,31 +183,31 @@ class MainWindow(QMainWindow):
             edit.addAction(a)
             self.addAction(a)
         edit.addSeparator()
-        self.delete_action = self._action("&Delete", self.delete_selection, QKeySequence.Delete,
+        self.delete_action = self._action("&Delete", self.editor.delete_selection, QKeySequence.Delete,
                                           "Delete the selection and what depends on it", edit)
         self.delete_action.setShortcuts([QKeySequence(QKeySequence.Delete), QKeySequence("Backspace")])
-        self.fix_parity_action = self._action("Fix &Parity", self.fix_parity, "Ctrl+P",
+        self.fix_parity_action = self._action("Fix &Parity", self.editor.fix_parity, "Ctrl+P",
                                               "Make every patch's total even with the fewest changes", edit)
         edit.addSeparator()
-        more = self._action("Add an &Edge", lambda: self.step_selected_count(1), "+",
+        more = self._action("Add an &Edge", lambda: self.editor.step_selected_count(1), "+",
                             "One more edge on the selected side (also Ctrl+wheel)", edit)
         more.setShortcuts([QKeySequence(k) for k in ("+", "Shift++", "=")])
-        self._action("Remove an E&dge", lambda: self.step_selected_count(-1), "-",
+        self._action("Remove an E&dge", lambda: self.editor.step_selected_count(-1), "-",
                      "One edge less on the selected side (also Ctrl+wheel)", edit)
         self._action("Cancel", self.editor.cancel, "Esc", None, None)
 
         tools = self.addToolBar("Tools")
         tools.setObjectName("toolsBar")
-        self.tool_actions = {}
+        self.tool_actions = {}  # tool object -> its action
         group = QActionGroup(self)
         group.setExclusive(True)
         tools_menu = bar.addMenu("&Tools")
         for name, tool in self.editor.tools.items():
-            action = self._action(tool.label, lambda n=name: self.set_tool(n), tool.shortcut,
+            action = self._action(tool.label, lambda n=name: self.editor.set_tool(n), tool.shortcut,
                                   tool.hint.split(";")[0], tools_menu, tools)
             action.setCheckable(True)
             group.addAction(action)
-            self.tool_actions[name] = action
+            self.tool_actions[tool] = action
         tools.addSeparator()
         tools.addAction(self.undo_action)
         tools.addAction(self.redo_action)
@@ -225,28 +225,20 @@ class MainWindow(QMainWindow):
         except Exception as error:
             self.report_error(error)
 
-    # -------------------------------------------------------------- tools
-    def set_tool(self, name: str) -> None:
-        """Switch the active tool (a name in :data:`app.tools.TOOLS`: ``"select"``, ``"corner"``, ...)."""
-        self.editor.set_tool(name)
-
-    def select(self, selection: tuple | None) -> None:
-        """Select ``(kind, model id)`` or nothing, and show it."""
-        self.editor.select(selection)
-
+    # ------------------------------------------------------- editor state
     def _on_editor(self, what: str, detail) -> None:
         """Editor state listener: show what changed."""
         if what == "selection":
             self.inspector.show_selection(self.doc, self.editor.selection)
-            self._restyle_selection(detail, self.editor.selection)
+            self.scene.show_selection(detail, self.editor.selection)
             self.viewport.render()
         elif what == "pending":
-            self._redraw_corners()
+            self.scene.show_corners()
             self.viewport.render()
         elif what == "tool":
-            self.tool_actions[self.editor.tool.name].setChecked(True)
+            self.tool_actions[self.editor.tool].setChecked(True)
         elif what == "message":
-            self.statusBar().showMessage(detail, 3000)
+            self.statusBar().showMessage(*detail)
         elif what == "error":
             self.report_error(detail)
         self._update_hint()
@@ -281,12 +273,14 @@ class MainWindow(QMainWindow):
             self._unsubscribe()
             self._unsubscribe = None
         self.editor.set_document(doc)
-        self.highlighted_side = None
+        self.scene.highlighted_side = None
         self.stack.clear()
         if doc is not None:
             self.viewport.set_surface(doc.surface, mesh)
             self._unsubscribe = doc.network.subscribe(self._on_change)
-            self._redraw_all()
+            self.scene.show_all()
+            self._update_status()
+            self.viewport.render()
             self.navigation.surface_opened(doc.surface)
             self.navigation.home(doc.network)
             loops = doc.surface.n_boundary_loops
@@ -385,50 +379,6 @@ class MainWindow(QMainWindow):
         if error is not None:
             self.statusBar().showMessage(f"Cannot redo “{text}”: {error}", 12000)
 
-    def set_count(self, side_id: int, count: int) -> None:
-        """Set a side's count (from a spinbox step): regenerates live."""
-        # The change listener renders synchronously, so the frame for this
-        # step is on screen before the spinbox's auto-repeat fires again.
-        if self.doc is not None:
-            self.run(cmd.SetCount(self.doc, side_id, count))
-
-    def step_selected_count(self, step: int) -> None:
-        """Add (+1) or remove (-1) an edge on the selected side: one undoable step each time."""
-        side = self.editor.selected("side")
-        if side is None:
-            self.statusBar().showMessage("Select a side first: +/− and Ctrl+wheel step its edge count", 4000)
-            return
-        count = self.doc.network.side(side).count + step
-        if count < 1:
-            self.statusBar().showMessage("A side needs at least 1 edge", 3000)
-            return
-        self.run(cmd.SetCount(self.doc, side, count, merge=False))
-
-    def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:
-        """Set a patch's pattern controls (from the inspector)."""
-        if self.doc is not None:
-            self.run(cmd.SetControls(self.doc, patch_id, controls, text))
-
-    def fix_parity(self) -> None:
-        """Apply the model's minimal parity fix as one undoable step."""
-        if self.doc is None:
-            return
-        if not self.doc.network.odd_patches():
-            self.statusBar().showMessage("Every patch already has an even total", 3000)
-            return
-        command = self.run(cmd.FixParity(self.doc))
-        if command is not None:
-            self.statusBar().showMessage(f"Fixed parity: changed {len(command.new)} side(s) by one", 4000)
-
-    def delete_selection(self) -> None:
-        """Delete the selection with everything that depends on it."""
-        if self.doc is None or self.editor.selection is None:
-            return
-        kind, key = self.editor.selection
-        command = cmd.DeleteItems(self.doc, **{PLURAL[kind]: [key]})
-        self.editor.select(None)
-        self.run(command)
-
     def _after_stack_change(self) -> None:
         if not shiboken6.isValid(self.stack):
             return
@@ -445,69 +395,15 @@ class MainWindow(QMainWindow):
             self.report_error(error)
 
     def _apply_change(self, change: NetworkChange) -> None:
-        net = self.doc.network
-        vp = self.viewport
-        for s in change.sides_removed:
-            vp.remove_side(s, render=False)
-        for p in change.patches_removed:
-            vp.remove_patch(p, render=False)
-        patches = (change.patches_added | change.patches_changed) - change.patches_removed
-        patches = {p for p in patches if p in net.patches}
-        for p in sorted(patches):
-            self._show_patch(p)
-        sides = (change.sides_added | change.sides_changed) - change.sides_removed
-        # A patch turning odd or even recolours all of its sides.
-        sides |= {s for p in patches for s in net.patch(p).sides}
-        for s in sorted(sides):
-            if s in net.sides:
-                self._show_side(s)
-        if change.corners_added or change.corners_removed or change.corners_moved:
-            self._redraw_corners()
-        scene.show_labels(vp, net, self.editor.selection)
+        self.scene.show_change(change)
         self._update_status()
         self.inspector.refresh()
-        vp.render()
+        self.viewport.render()
 
     def highlight_side(self, side_id: int | None) -> None:
         """Show which side a count field stands for (the inspector calls this on hover and focus)."""
-        old, self.highlighted_side = self.highlighted_side, side_id
-        if old == side_id or self.doc is None:
-            return
-        for s in (old, side_id):
-            if s is not None and s in self.doc.network.sides:
-                self._show_side(s)
-        self.viewport.render()
-
-    def _redraw_all(self) -> None:
-        scene.show_network(self.viewport, self.doc.network, self.editor.selection, self.editor.pending,
-                           self.highlighted_side)
-        self._update_status()
-        self.viewport.render()
-
-    def _show_side(self, side_id: int) -> None:
-        scene.show_side(self.viewport, self.doc.network, side_id, self.editor.selection, self.highlighted_side)
-
-    def _show_patch(self, patch_id: int) -> None:
-        scene.show_patch(self.viewport, self.doc.network, patch_id, self.editor.selection)
-
-    def _redraw_corners(self) -> None:
-        if self.doc is not None:
-            scene.show_corners(self.viewport, self.doc.network, self.editor.selection, self.editor.pending)
-
-    def _restyle_selection(self, old, new) -> None:
-        if self.doc is None:
-            return
-        net = self.doc.network
-        for sel in (old, new):
-            if sel is None:
-                continue
-            kind, key = sel
-            if kind == "side" and key in net.sides:
-                self._show_side(key)
-            elif kind == "patch" and key in net.patches:
-                self._show_patch(key)
-        self._redraw_corners()
-        scene.show_labels(self.viewport, net, new)
+        if self.scene.highlight_side(side_id):
+            self.viewport.render()
 
     def _update_status(self) -> None:
         if self.doc is None:

@@ -67,7 +67,7 @@ def measure(window, label: str) -> None:
 
     net = window.doc.network
     side = max(net.sides, key=lambda s: (len(net.side_patches(s)), -s))
-    window.select(("patch", net.side_patches(side)[0]))
+    window.editor.select(("patch", net.side_patches(side)[0]))
     box = window.inspector.count_boxes[side]
     QApplication.processEvents()
     touched = sum(net.patch_mesh(p).n_faces for p in net.side_patches(side))
@@ -104,7 +104,7 @@ def idle_cpu(app, window, seconds: float = 10.0) -> float:
 
     from PySide6.QtCore import QEventLoop, QTimer
 
-    window.select(("patch", min(window.doc.network.patches)))
+    window.editor.select(("patch", min(window.doc.network.patches)))
     for _ in range(20):
         app.processEvents()
     time.sleep(0.5)

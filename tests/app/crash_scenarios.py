@@ -57,7 +57,7 @@ def alternative_by_keyboard(app, window) -> None:
 
     net = window.doc.network
     patch = lower_middle_patch(window)
-    window.select(("patch", patch))
+    window.editor.select(("patch", patch))
     settle(app)
     chosen = []
     for key in (Qt.Key_Down, Qt.Key_Down, Qt.Key_Up):
@@ -88,7 +88,7 @@ def control_spinbox_keys(app, window) -> None:
     net = window.doc.network
     # rect-2 has a rect-4 alternative with one more control; tri-2 has alpha and inner paddings.
     for patch in [p for p in sorted(net.patches) if net.patch_mesh(p).pattern in ("rect-2", "tri-2")]:
-        window.select(("patch", patch))
+        window.editor.select(("patch", patch))
         settle(app)
         combo = window.inspector.alternatives
         for index in range(combo.count()):
@@ -119,7 +119,7 @@ def count_spinbox_keys(app, window) -> None:
 
     net = window.doc.network
     patch = lower_middle_patch(window)
-    window.select(("patch", patch))
+    window.editor.select(("patch", patch))
     settle(app)
     before = net.patch_counts(patch)
     for side in list(net.patch(patch).sides):

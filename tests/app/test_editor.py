@@ -17,7 +17,7 @@ RIGHT = [(0.1, -0.2), (0.6, -0.2), (0.6, 0.25), (0.1, 0.25)]
 
 
 def place_corners(qtbot, window, xz):
-    window.set_tool("corner")
+    window.editor.set_tool("corner")
     points = [front_point(window, x, z) for x, z in xz]
     for p in points:
         click(qtbot, window, p)
@@ -26,7 +26,7 @@ def place_corners(qtbot, window, xz):
 
 def make_rect_by_clicks(qtbot, window):
     points = place_corners(qtbot, window, RECT)
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for p in points:
         click(qtbot, window, p)
     return points
@@ -35,7 +35,7 @@ def make_rect_by_clicks(qtbot, window):
 def add_right_patch_by_clicks(qtbot, window):
     """The neighbouring patch on the right: shared corners are hit by clicking them, new ones by
     clicking the surface."""
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for x, z in RIGHT:
         click(qtbot, window, front_point(window, x, z))
 
@@ -73,7 +73,7 @@ def test_clicks_on_the_surface_place_corners_where_clicked(qtbot, window):
 
 
 def test_click_that_misses_the_surface_does_nothing(qtbot, window):
-    window.set_tool("corner")
+    window.editor.set_tool("corner")
     qtbot.mouseClick(window.plotter, Qt.LeftButton, Qt.NoModifier, QPoint(5, 5))
     assert len(window.doc.network.corners) == 0
     assert window.stack.count() == 0
@@ -102,7 +102,7 @@ def test_clicking_four_corners_makes_a_patch_with_quads(qtbot, window):
 
 def test_clicking_the_first_corner_again_closes_a_triangle(qtbot, window):
     points = place_corners(qtbot, window, RECT[:3])
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for p in points + points[:1]:
         click(qtbot, window, p)
     net = window.doc.network
@@ -122,7 +122,7 @@ def test_neighbouring_patch_reuses_the_shared_side(qtbot, window):
 
 def test_click_selects_side_and_patch(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("select")
+    window.editor.set_tool("select")
     net = window.doc.network
     mid = net.side(next(iter(net.sides))).curve
     click(qtbot, window, mid[len(mid) // 2])
@@ -190,7 +190,7 @@ def test_delete_and_undo_restore_the_network_exactly(qtbot, window):
     before = patch_arrays(net)
     counts = sorted(s.count for s in net.sides.values())
     shared_corner = net.patch_corners(next(iter(net.patches)))[1]
-    window.select(("corner", shared_corner))
+    window.editor.select(("corner", shared_corner))
     qtbot.keyClick(window, Qt.Key_Delete)
     assert len(net.patches) == 0 and len(net.corners) == 5
     window.stack.undo()
@@ -207,7 +207,7 @@ def test_deleting_a_selected_patch_keeps_its_sides(qtbot, window):
     make_rect_by_clicks(qtbot, window)
     net = window.doc.network
     (pid,) = net.patches
-    window.select(("patch", pid))
+    window.editor.select(("patch", pid))
     qtbot.keyClick(window, Qt.Key_Delete)
     assert not net.patches and len(net.sides) == 4
     assert window.viewport.drawn_patches == []
@@ -218,7 +218,7 @@ def test_deleting_a_selected_patch_keeps_its_sides(qtbot, window):
 
 def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("select")
+    window.editor.set_tool("select")
     net = window.doc.network
     # A corner that re-projecting onto the surface would move by a rounding
     # step (about half the points are such): undo must still put it back
@@ -282,7 +282,7 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     (pid,) = net.patches
     sides = net.patch(pid).sides
     net.set_counts({sides[0]: 10, sides[1]: 2, sides[2]: 2, sides[3]: 2})  # the paper's example
-    window.select(("patch", pid))
+    window.editor.select(("patch", pid))
     assert net.patch_mesh(pid).pattern == "rect-3"
     combo = window.inspector.alternatives
     assert combo is not None and combo.count() >= 2
@@ -364,7 +364,7 @@ def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_
     net = w.doc.network
     assert len(net.patches) == 8
     side = next(iter(net.sides))
-    w.set_count(side, net.side(side).count + 2)
+    w.editor.set_count(side, net.side(side).count + 2)
     out = tmp_path / "edited.json"
     assert w.files.save_to(out)
     assert w.stack.isClean()
@@ -418,7 +418,7 @@ def test_autosave_is_offered_for_recovery_at_next_start(qtbot, make_window, dial
     autosave = tmp_path / "recover.json"
     w = make_window(session=session, autosave=autosave)
     side = next(iter(w.doc.network.sides))
-    w.set_count(side, w.doc.network.side(side).count + 2)
+    w.editor.set_count(side, w.doc.network.side(side).count + 2)
     assert w.files.autosave() and autosave.is_file()
     count = w.doc.network.side(side).count
     w2 = make_window(autosave=autosave)
@@ -439,7 +439,7 @@ def test_export_writes_the_welded_mesh(qtbot, make_window, demo_files, tmp_path)
 
 @pytest.mark.parametrize("tool, key", [("corner", Qt.Key_C), ("patch", Qt.Key_P), ("select", Qt.Key_S)])
 def test_tool_shortcuts(qtbot, window, tool, key):
-    window.set_tool("select" if tool != "select" else "corner")
+    window.editor.set_tool("select" if tool != "select" else "corner")
     qtbot.keyClick(window, key)
     assert window.editor.tool.name == tool
     assert window.hint_label.text()
@@ -492,7 +492,7 @@ def test_stepping_a_shared_side_regenerates_both_neighbours_only(qtbot, make_win
     w = make_window(session=session)
     net = w.doc.network
     shared = next(s for s in sorted(net.sides) if len(net.side_patches(s)) == 2)
-    w.select(("side", shared))
+    w.editor.select(("side", shared))
     box = w.inspector.count_boxes[shared]
     before = {p: net.patch_mesh(p).points.copy() for p in net.patches}
     net.regenerated.clear()
@@ -513,7 +513,7 @@ def test_save_never_overwrites_the_shipped_demo(qtbot, make_window, monkeypatch,
     target = tmp_path / "mine"
     monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *a, **k: (str(target), "")))
     side = next(iter(w.doc.network.sides))
-    w.set_count(side, w.doc.network.side(side).count + 2)
+    w.editor.set_count(side, w.doc.network.side(side).count + 2)
     assert w.files.save()
     assert DEMO_SESSION.read_bytes() == original
     assert (tmp_path / "mine.json").is_file() and w.doc.session_path == (tmp_path / "mine.json").resolve()
@@ -527,7 +527,7 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
     info = window.inspector.info.text()
     assert "irregular: none" in info and "0×" not in info
     # A triangle always has a valence-3 vertex and, with these counts, no valence 5.
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     points = [front_point(window, x, z) for x, z in [(0.1, -0.2), (0.6, 0.0), (0.1, 0.25)]]
     for p in points + points[:1]:
         click(qtbot, window, p)
@@ -540,7 +540,7 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
 def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
     from PySide6.QtWidgets import QApplication
 
-    window.set_tool("select")  # the longest hint, wider than the status bar
+    window.editor.set_tool("select")  # the longest hint, wider than the status bar
     QApplication.processEvents()
     hint, figures = window.hint_label, window.figures_label
     full = hint.text()
@@ -587,7 +587,7 @@ def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_wind
     target = front_point(w, -0.4, 0.3)
     drag(qtbot, w, net.corner(corner).position, target)
     assert np.linalg.norm(net.corner(corner).position - target) < 0.05
-    w.select(("patch", inverted))
+    w.editor.select(("patch", inverted))
     qtbot.keyClick(w, Qt.Key_Delete)
     assert inverted not in net.patches
     done, before = w.stack.index(), patch_arrays(net)
@@ -613,7 +613,7 @@ def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tm
     w = make_window(session=session, autosave=autosave)
     net = w.doc.network
     side = min(net.sides)
-    w.select(("side", side))
+    w.editor.select(("side", side))
     box = w.inspector.count_boxes[side]
     box.setFocus()
     qtbot.keyClick(box, Qt.Key_Up)
@@ -635,7 +635,7 @@ def test_the_autosave_is_never_listed_under_open_recent(qtbot, make_window, dial
     _, session = demo_files
     autosave = tmp_path / "recover.json"
     w = make_window(session=session, autosave=autosave)
-    w.set_count(min(w.doc.network.sides), 7)
+    w.editor.set_count(min(w.doc.network.sides), 7)
     assert w.files.autosave()
     w2 = make_window(autosave=autosave)
     dialogs.answers = [QMessageBox.Open]

@@ -11,7 +11,7 @@ from app_helpers import lower_middle_patch
 def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qtbot, demo):
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     combo = w.inspector.alternatives
     combo.setFocus()
     qtbot.waitUntil(combo.hasFocus)
@@ -36,7 +36,7 @@ def test_undo_and_redo_work_with_a_spinbox_or_the_alternatives_focused(qtbot, de
     """Issue 10, item 6: a focused spinbox took Ctrl+Z for its own text."""
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     side = net.patch(patch).sides[0]
     box = w.inspector.count_boxes[side]
     before = net.side(side).count
@@ -76,7 +76,7 @@ def test_a_message_that_appears_never_moves_the_field_under_the_cursor(qtbot, de
 
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     QApplication.processEvents()
     inspector = w.inspector
     fields = {f"count{i}": inspector.count_boxes[s] for i, s in enumerate(net.patch(patch).sides)}
@@ -95,7 +95,7 @@ def test_a_message_that_appears_never_moves_the_field_under_the_cursor(qtbot, de
     assert global_positions(fields) == before
     # A side's field stays put too.
     side = net.patch(patch).sides[1]
-    w.select(("side", side))
+    w.editor.select(("side", side))
     QApplication.processEvents()
     box = inspector.count_boxes[side]
     where = global_positions({"box": box})
@@ -115,7 +115,7 @@ def test_the_alternatives_are_not_cut_and_show_pictures(qtbot, demo):
     w, net = demo, demo.doc.network
     combo = w.inspector.alternatives
     for patch in sorted(net.patches):
-        w.select(("patch", patch))
+        w.editor.select(("patch", patch))
         QApplication.processEvents()
         # Every item's text fits beside its picture in the box as shown (40: arrow and frame).
         room = combo.width() - combo.iconSize().width() - 40
@@ -125,7 +125,7 @@ def test_the_alternatives_are_not_cut_and_show_pictures(qtbot, demo):
         labels = [w.inspector.controls_form.labelForField(b) for b in w.inspector.control_boxes.values()]
         assert all(label.width() >= label.sizeHint().width() for label in labels)
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     # The chosen item's picture comes as soon as the counts rest, the others when the list opens.
     qtbot.waitUntil(lambda: not combo.itemIcon(combo.currentIndex()).isNull())
     combo.showPopup()
@@ -159,26 +159,26 @@ def test_hovering_or_focusing_a_count_field_highlights_its_side(qtbot, demo):
 
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     highlight = tuple(round(c, 3) for c in STYLE["side_highlight"])
     plain = grab(w)
     sides = net.patch(patch).sides
     box = w.inspector.count_boxes[sides[2]]
     qtbot.mouseMove(box, box.rect().center())
-    qtbot.waitUntil(lambda: w.highlighted_side == sides[2])
+    qtbot.waitUntil(lambda: w.scene.highlighted_side == sides[2])
     assert side_colour(w, sides[2]) == highlight
     assert all(side_colour(w, s) != highlight for s in sides if s != sides[2])
     assert np.any(grab(w) != plain), "the highlight is not drawn"
     # Off the field: the highlight goes.
     qtbot.mouseMove(w.plotter, QPoint(5, 5))
-    qtbot.waitUntil(lambda: w.highlighted_side is None)
+    qtbot.waitUntil(lambda: w.scene.highlighted_side is None)
     assert side_colour(w, sides[2]) != highlight
     # Focus (Tab into the field) highlights too, and follows the focus.
     first = w.inspector.count_boxes[sides[0]]
     first.setFocus()
-    qtbot.waitUntil(lambda: w.highlighted_side == sides[0])
+    qtbot.waitUntil(lambda: w.scene.highlighted_side == sides[0])
     qtbot.keyClick(first, Qt.Key_Tab)
-    qtbot.waitUntil(lambda: w.highlighted_side == sides[1])
+    qtbot.waitUntil(lambda: w.scene.highlighted_side == sides[1])
     QApplication.processEvents()
 
 
@@ -186,7 +186,7 @@ def test_the_selection_carries_its_counts_as_labels(qtbot, demo):
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
     assert w.viewport.shown_labels == []
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     sides = net.patch(patch).sides
     texts = sorted(t for _, t in w.viewport.shown_labels)
     assert texts == sorted(str(net.side(s).count) for s in sides)
@@ -201,9 +201,9 @@ def test_the_selection_carries_its_counts_as_labels(qtbot, demo):
         near = min(sides, key=lambda s: np.linalg.norm(side_midpoint(net.side(s).curve) - position))
         assert str(net.side(near).count) == text
         assert np.linalg.norm(side_midpoint(net.side(near).curve) - position) < 0.02 * w.doc.surface.diagonal
-    w.select(("side", sides[1]))
+    w.editor.select(("side", sides[1]))
     assert [t for _, t in w.viewport.shown_labels] == [str(net.side(sides[1]).count)]
-    w.select(None)
+    w.editor.select(None)
     assert w.viewport.shown_labels == []
 
 
@@ -215,7 +215,7 @@ def test_plus_minus_and_ctrl_wheel_step_the_selected_side(qtbot, demo):
     w, net = demo, demo.doc.network
     patch = lower_middle_patch(net)
     side = min(net.sides)
-    w.select(("side", side))
+    w.editor.select(("side", side))
     start, depth = net.side(side).count, w.stack.count()
     w.plotter.setFocus()
     qtbot.keyClick(w.plotter, Qt.Key_Plus)
@@ -242,7 +242,7 @@ def test_plus_minus_and_ctrl_wheel_step_the_selected_side(qtbot, demo):
     wheel(w, centre, 120)  # the plain wheel still zooms
     assert not np.allclose(camera_of(w), view)
     # With a patch selected there is no side to step: nothing changes, the status bar says why.
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     counts = {s: v.count for s, v in net.sides.items()}
     qtbot.keyClick(w.plotter, Qt.Key_Plus)
     assert {s: v.count for s, v in net.sides.items()} == counts

@@ -42,9 +42,9 @@ def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
     assert tuple(STYLE["side_problem"]) != tuple(STYLE["side_odd"])  # distinct from odd
     assert w.figures_label.text().endswith("· 1 problem")
     # Listed with its reason: with nothing selected, and on the patch itself.
-    w.select(None)
+    w.editor.select(None)
     assert "fold" in w.inspector.problem.text() and w.inspector.problem.isVisible()
-    w.select(("patch", 1))
+    w.editor.select(("patch", 1))
     assert "patch 1: " in w.inspector.problem.text() and "fold" in w.inspector.problem.text()
     # Undo takes it all back.
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
@@ -127,7 +127,7 @@ def test_escape_in_the_patch_tool_resets_its_prompt(qtbot, window):
     """Issue 10, item 9."""
     from app.tools import TOOLS
 
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for x, z in [(-0.5, -0.2), (0.1, -0.2)]:
         click(qtbot, window, front_point(window, x, z))
     assert window.hint_label.text().startswith("Patch: 2 corners so far")
@@ -148,7 +148,7 @@ def test_the_status_bar_counts_in_good_english(qtbot, window):
 def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     w, net = demo, demo.doc.network
     patch = next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-3")
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     form = w.inspector.controls_form
     name, box = next((n, b) for n, b in sorted(w.inspector.control_boxes.items()) if b.isEnabled())
     label = form.labelForField(box).text()
@@ -157,7 +157,7 @@ def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     assert w.stack.undoText() == f"{label}: {box.value()}"
     assert name not in w.undo_action.text() and label in w.undo_action.text()
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     combo = w.inspector.alternatives
     combo.setFocus()
     qtbot.keyClick(combo, Qt.Key_Down)

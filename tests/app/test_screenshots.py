@@ -52,7 +52,7 @@ def test_screenshot_demo_session(make_window, demo_files):
     # The tolerance is meaningful: one count step is a real visual change.
     net = w.doc.network
     side = max(net.sides, key=lambda s: len(net.side_patches(s)))
-    w.set_count(side, net.side(side).count + 2)
+    w.editor.set_count(side, net.side(side).count + 2)
     changed = pv.compare_images(grab(w), image)
     assert changed > 10 * TOLERANCE, f"a count step changed the render by only {changed:.1f}"
 
@@ -64,9 +64,9 @@ def test_screenshot_odd_and_selected_patches(make_window, demo_files):
     patches = sorted(net.patches)
     # Make a band rectangle odd (warning fill, red sides) and select another.
     boundary = next(s for s in net.patch(patches[0]).sides if len(net.side_patches(s)) == 1)
-    w.set_count(boundary, net.side(boundary).count + 1)
+    w.editor.set_count(boundary, net.side(boundary).count + 1)
     assert net.odd_patches()
-    w.select(("patch", patches[-1]))
+    w.editor.select(("patch", patches[-1]))
     from app import scene
 
     scene.home_view(w.viewport, net, render=True)
@@ -91,13 +91,13 @@ def test_screenshot_labelled_sides(make_window, demo_files):
     _, session = demo_files
     w = make_window(session=session)
     net = w.doc.network
-    w.select(("patch", lower_middle_patch(net)))
+    w.editor.select(("patch", lower_middle_patch(net)))
     from app import scene
 
     scene.home_view(w.viewport, net, render=True)
     image = grab(w)
     check_baseline(image, "labelled_sides")
-    w.select(None)
+    w.editor.select(None)
     assert pv.compare_images(grab(w), image) > TOLERANCE, "the labels do not show"
 
 

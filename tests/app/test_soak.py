@@ -130,16 +130,16 @@ def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_wi
             w.run(cmd.MakePatch(doc, rng.sample(sorted(net.corners), 3 if len(net.corners) < 4 else rng.choice([3, 4]))))
         elif action == "count" and net.sides:
             s = rng.choice(sorted(net.sides))
-            w.set_count(s, max(1, net.side(s).count + rng.choice([-1, 1, 2])))
+            w.editor.set_count(s, max(1, net.side(s).count + rng.choice([-1, 1, 2])))
         elif action == "delete" and net.sides:
-            w.select(("side", rng.choice(sorted(net.sides))))
-            w.delete_selection()
+            w.editor.select(("side", rng.choice(sorted(net.sides))))
+            w.editor.delete_selection()
         elif action == "undo" and w.stack.canUndo():
             w.stack.undo()
         elif action == "redo" and w.stack.canRedo():
             w.stack.redo()
         elif action == "select" and net.patches:
-            w.select(("patch", rng.choice(sorted(net.patches))))
+            w.editor.select(("patch", rng.choice(sorted(net.patches))))
         assert sorted(vp.drawn_patches) == sorted(net.patches), step
         assert sorted(vp.drawn_sides) == sorted(net.sides), step
         assert sorted(vp._corners) == sorted(net.corners), step

@@ -65,12 +65,12 @@ def test_new_corners_and_patches_never_move_the_camera_on_a_fresh_surface(qtbot,
     assert np.linalg.norm(chosen[:3] - chosen[3:6]) < 0.9 * np.linalg.norm(start[:3] - start[3:6])
     rng = np.random.default_rng(3)
     spots = surface_pixels(w, 4, rng)
-    w.set_tool("corner")
+    w.editor.set_tool("corner")
     for pos in spots:
         qtbot.mouseClick(w.plotter, Qt.LeftButton, Qt.NoModifier, pos)
         np.testing.assert_allclose(camera_of(w), chosen, err_msg="a new corner moved the camera")
     assert len(w.doc.network.corners) == 4
-    w.set_tool("patch")
+    w.editor.set_tool("patch")
     for pos in spots:
         qtbot.mouseClick(w.plotter, Qt.LeftButton, Qt.NoModifier, pos)
     assert len(w.doc.network.patches) == 1
@@ -186,7 +186,7 @@ def test_frame_selection_fits_the_selected_patch(qtbot, make_window, demo_files)
     w = make_window(session=session)
     net = w.doc.network
     patch = min(net.patches)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     direction_before = view_axes(w)[0]
     w.plotter.setFocus()
     qtbot.keyClick(w.plotter, Qt.Key_Period)
@@ -230,7 +230,7 @@ def test_an_idle_editor_renders_nothing(qtbot, make_window, demo_files):
     """Issue 10, item 12: identical frames were rendered 5 times a second (a quarter of a core)."""
     _, session = demo_files
     w = make_window(session=session)
-    w.select(("patch", min(w.doc.network.patches)))
+    w.editor.select(("patch", min(w.doc.network.patches)))
     qtbot.wait(200)
     frames = count_frames(w)
     qtbot.wait(1500)

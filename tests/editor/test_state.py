@@ -49,7 +49,7 @@ class Editor:
         self.state.tool.click(self.state, pick)
 
     def messages(self) -> list[str]:
-        return [detail for what, detail in self.told if what == "message"]
+        return [detail[0] for what, detail in self.told if what == "message"]
 
 
 @pytest.fixture(scope="module")
@@ -195,11 +195,7 @@ def test_the_select_tool_drags_a_corner_as_one_undoable_move(editor):
 
 
 def test_the_select_tool_selects_what_is_clicked(editor):
-    corners = place_corners(editor, RECT)
-    editor.state.set_tool("patch")
-    for c in corners:
-        editor.click(corner_pick(c))
-    (patch,) = editor.net.patches
+    patch = make_rectangle(editor)
     side = editor.net.patch(patch).sides[0]
     editor.state.set_tool("select")
     for pick, selected in [(Pick("side", side), ("side", side)), (Pick("patch", patch), ("patch", patch)),
@@ -208,3 +204,64 @@ def test_the_select_tool_selects_what_is_clicked(editor):
         assert editor.state.selection == selected
     editor.state.select(("side", side))
     assert editor.state.selected("side") == side and editor.state.selected("patch") is None
+
+
+def make_rectangle(editor) -> int:
+    corners = place_corners(editor, RECT)
+    editor.state.set_tool("patch")
+    for c in corners:
+        editor.click(corner_pick(c))
+    (patch,) = editor.net.patches
+    return patch
+
+
+def test_count_steps_need_a_selected_side_and_stay_at_one_edge_or_more(editor):
+    patch = make_rectangle(editor)
+    side = editor.net.patch(patch).sides[0]
+    editor.state.step_selected_count(1)  # a patch is selected, not a side
+    assert editor.messages()[-1] == "Select a side first: +/\u2212 and Ctrl+wheel step its edge count"
+    editor.state.select(("side", side))
+    before, entries = editor.net.side(side).count, editor.stack.count()
+    editor.state.step_selected_count(1)
+    editor.state.step_selected_count(1)
+    assert editor.net.side(side).count == before + 2
+    assert editor.stack.count() == entries + 2  # one undo entry per step, unlike a held spinbox
+    editor.net.set_count(side, 1)
+    editor.state.step_selected_count(-1)
+    assert editor.net.side(side).count == 1 and editor.messages()[-1] == "A side needs at least 1 edge"
+
+
+def test_a_spinbox_held_on_one_side_is_one_undo_entry(editor):
+    side = editor.net.patch(make_rectangle(editor)).sides[1]
+    before, entries = editor.net.side(side).count, editor.stack.count()
+    for count in range(before + 1, before + 5):
+        editor.state.set_count(side, count)
+    assert editor.stack.count() == entries + 1 and editor.net.side(side).count == before + 4
+    editor.stack.undo()
+    assert editor.net.side(side).count == before
+
+
+def test_fix_parity_is_one_step_and_says_when_there_is_nothing_to_fix(editor):
+    patch = make_rectangle(editor)
+    editor.state.fix_parity()
+    assert editor.messages()[-1] == "Every patch already has an even total"
+    side = editor.net.patch(patch).sides[0]
+    editor.net.set_count(side, editor.net.side(side).count + 1)
+    assert editor.net.odd_patches()
+    entries = editor.stack.count()
+    editor.state.fix_parity()
+    assert not editor.net.odd_patches() and editor.stack.count() == entries + 1
+    assert editor.messages()[-1] == "Fixed parity: changed 1 side(s) by one"
+
+
+def test_deleting_a_selected_corner_takes_its_sides_and_patch_in_one_undoable_step(editor):
+    patch = make_rectangle(editor)
+    corner = editor.net.patch_corners(patch)[0]
+    editor.state.select(("corner", corner))
+    editor.state.delete_selection()
+    assert editor.state.selection is None
+    assert corner not in editor.net.corners and not editor.net.patches and len(editor.net.sides) == 2
+    editor.stack.undo()
+    assert len(editor.net.corners) == 4 and len(editor.net.sides) == 4 and len(editor.net.patches) == 1
+    editor.state.delete_selection()  # nothing selected: nothing happens
+    assert len(editor.net.patches) == 1
