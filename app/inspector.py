@@ -16,60 +16,50 @@ from typing import Callable
 from PySide6.QtCore import QSize, Qt
 from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QComboBox, QFormLayout, QGroupBox, QLabel, QPushButton, QVBoxLayout, QWidget
+from quadcore import SHAPES
 
 from .document import Document, irregular_marks, plural
 from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox
 from .pattern_icons import ICON_SIZE, layout_icon
 
-__all__ = ["Inspector", "MAX_COUNT", "describe_alternative", "control_label"]
+__all__ = ["Inspector", "MAX_COUNT", "describe_alternative", "control_label", "side_name"]
 
 #: Largest edge count a spinbox offers (the core refuses patches past its
 #: face limit anyway; this keeps a held arrow from running away).
 MAX_COUNT = 999
 
-RECT_SIDE_NAMES = ("B", "R", "T", "L")
-TRI_SIDE_NAMES = ("B", "R", "L")
 
-
-#: Each pattern control: its label, the side of the pattern's own frame it
-#: names (B = 0, R = 1, T = 2, L = 3; None: none), and what it does. The
-#: inspector turns the pattern side into the patch's side, whose name the
-#: edge counts above use.
-CONTROL_LABELS = {
-    "alpha": ("α edge flow", None, "Edge loops around the core: more α moves padding from R and L to B"),
-    "pX_left": ("pX along", 3, "How many of the pX padding strips run along this side; the rest along the opposite one"),
-    "pX_middle": ("pX in the middle", None, "pX padding between the two valence-3 vertices: moves them apart"),
-    "pY_bottom": ("pY along", 0, "How many of the pY padding strips run along this side; the rest along the opposite one"),
-    "pR_inner": ("pR in the middle", None, "Part of the pR padding put through the middle instead of along R"),
-    "pL_inner": ("pL in the middle", None, "Part of the pL padding put through the middle instead of along L"),
-}
+def side_name(n_sides: int, side: int) -> str:
+    """How the inspector names a patch's side: its number and its shape's name for it (``"1 (R)"``)."""
+    return f"{side} ({SHAPES[n_sides].side_names[side]})"
 
 
 def control_label(name: str, quad) -> str:
-    """The control's label, naming the patch's side where the control names one."""
-    label, pattern_side, _ = CONTROL_LABELS.get(name, (name, None, ""))
-    if pattern_side is None:
-        return label
-    side = quad.caller_side(pattern_side)
-    names = RECT_SIDE_NAMES if len(quad.sides) == 4 else TRI_SIDE_NAMES
-    return f"{label} side {side} ({names[side]})"
+    """The control's label (from :data:`quadcore.SHAPES`), naming the patch's side where it pads one."""
+    label = SHAPES[len(quad.sides)].control_labels.get(name)
+    if label is None:
+        return name
+    if label.pads_side is None:
+        return label.label
+    return f"{label.label} side {side_name(len(quad.sides), quad.caller_side(label.pads_side))}"
 
 
-def _control_tip(name: str, lo: int, hi: int) -> str:
-    tip = CONTROL_LABELS.get(name, (name, None, ""))[2]
-    return f"{tip} ({name}: {lo}..{hi})" if tip else f"{name}: {lo}..{hi}"
+def _control_tip(name: str, quad, lo: int, hi: int) -> str:
+    label = SHAPES[len(quad.sides)].control_labels.get(name)
+    return f"{label.tip} ({name}: {lo}..{hi})" if label is not None else f"{name}: {lo}..{hi}"
 
 
-def describe_alternative(controls: dict) -> str:
-    """An alternative in words: its pattern and which patch side plays the pattern's B."""
-    text = f"{controls.get('pattern', '?')}, its B on side {controls.get('rotation', 0)}"
+def describe_alternative(controls: dict, n_sides: int) -> str:
+    """An alternative in words: its pattern and which patch side plays the pattern's first side."""
+    first = SHAPES[n_sides].side_names[0]
+    text = f"{controls.get('pattern', '?')}, its {first} on side {controls.get('rotation', 0)}"
     if controls.get("mirrored"):
         text += ", mirrored"
     return text
 
 
 #: The longest text an alternative can have.
-LONGEST_ALTERNATIVE = describe_alternative({"pattern": "rect-4", "rotation": 3, "mirrored": True})
+LONGEST_ALTERNATIVE = describe_alternative({"pattern": "rect-4", "rotation": 3, "mirrored": True}, 4)
 
 
 def _retire(widget) -> None:
@@ -264,9 +254,9 @@ class Inspector(QWidget):
         net = self.doc.network
         patch = net.patch(patch_id)
         mesh = net.patch_mesh(patch_id)
-        names = RECT_SIDE_NAMES if patch.n_sides == 4 else TRI_SIDE_NAMES
         self.title.setText(f"Patch {self.doc.handle('patch', patch_id)} ({patch.n_sides} sides)")
-        self._set_count_rows([(f"Side {i} ({names[i]})", s, f"patchCount{i}") for i, s in enumerate(patch.sides)])
+        self._set_count_rows([(f"Side {side_name(patch.n_sides, i)}", s, f"patchCount{i}")
+                              for i, s in enumerate(patch.sides)])
         self._show_pattern(patch_id, mesh)
         if mesh is not None:
             params = ", ".join(f"{k}={v}" for k, v in mesh.params.items())  # ", " lets it wrap
@@ -277,7 +267,8 @@ class Inspector(QWidget):
             if len(marks) > n3 + n5:
                 parts.append(f"{len(marks) - n3 - n5} other")
             self.info.setText(
-                f"pattern {mesh.pattern} (its B: side {mesh.quad.caller_side(0)})\nparameters: {params or '—'}\n"
+                f"pattern {mesh.pattern} (its {SHAPES[patch.n_sides].side_names[0]}: side "
+                f"{mesh.quad.caller_side(0)})\nparameters: {params or '—'}\n"
                 f"{mesh.n_faces} quads; irregular: {', '.join(parts) or 'none'}"
                 + f"\nscaled Jacobian min {mesh.min_scaled_jacobian:.2f}, "
                   f"mean {mesh.mean_scaled_jacobian:.2f}")
@@ -400,7 +391,7 @@ class Inspector(QWidget):
         index = alt_controls.index(current) if current in alt_controls else -1
         if alt_controls != self._alternative_controls or combo.count() != len(alt_controls):
             self._alternatives, self._alternative_controls = alts, alt_controls
-            combo.set_items([describe_alternative(c) for c in alt_controls], index)
+            combo.set_items([describe_alternative(c, len(quad.sides)) for c in alt_controls], index)
         else:
             combo.set_current_quietly(index)
         # The chosen item's picture shows the controls as they are now.
@@ -434,7 +425,7 @@ class Inspector(QWidget):
             lo, hi = ranges[name]
             # Another orientation of the same pattern puts its sides elsewhere.
             form.labelForField(box).setText(control_label(name, quad))
-            box.setToolTip(_control_tip(name, lo, hi))
+            box.setToolTip(_control_tip(name, quad, lo, hi))
             box.blockSignals(True)
             box.setRange(lo, hi)
             box.setValue(int(quad.controls.get(name, lo)))
@@ -458,7 +449,8 @@ class Inspector(QWidget):
         # A different pattern or orientation starts from its default
         # controls: the old pattern's paddings may not exist in it.
         controls = dict(self._alternative_controls[index])
-        self._set_controls(self._patch_id, controls, f"Pattern: {describe_alternative(controls)}")
+        n_sides = self.doc.network.patch(self._patch_id).n_sides
+        self._set_controls(self._patch_id, controls, f"Pattern: {describe_alternative(controls, n_sides)}")
 
     def _change_control(self, name: str, value: int) -> None:
         if self._patch_id is None or self.doc is None:

@@ -554,12 +554,26 @@ def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
 
 
 def test_every_pattern_control_has_a_readable_label():
-    from app.inspector import CONTROL_LABELS
-    from quadcore.patterns import PATTERNS
+    from app.inspector import control_label
+    from quadcore import SHAPES, alternatives
 
-    # The editor makes 3- and 4-sided patches; the other shapes' labels are in quadcore.shapes
-    # until the inspector reads them from there (issue 13, editor half).
-    assert {name for p in PATTERNS.values() if p.n_sides in (3, 4) for name in p.control_names} == set(CONTROL_LABELS)
+    # One patch of every shape, with counts that give every pattern of its family room for its
+    # controls; each control has a label in quadcore.SHAPES (never just its raw name), naming a side by the
+    # shape's own name for it where the control pads one.
+    sides = {2: [9, 7], 3: [12, 8, 6], 4: [12, 8, 10, 6], 5: [9, 7, 5, 7, 6], 6: [9, 7, 5, 7, 6, 8]}
+    for n, shape in SHAPES.items():
+        seen = set()
+        for alt in alternatives(sides[n]):
+            quad = alt.build()
+            for name in quad.control_ranges:
+                label = control_label(name, quad)
+                assert label != name and name in shape.control_labels, (quad.pattern, name, label)
+                pads = shape.control_labels[name].pads_side
+                if pads is not None:
+                    caller = quad.caller_side(pads)
+                    assert label.endswith(f" side {caller} ({shape.side_names[caller]})"), label
+                seen.add(name)
+        assert seen, f"no {shape.name} pattern has a control with these counts"
 
 
 def drag(qtbot, window, start, end, steps=4):
