@@ -1,16 +1,9 @@
-"""The editor's document: one surface, its patch network, and stable ids.
+"""The editor's document: one surface and its patch network.
 
-The model (:class:`quadcore.network.PatchNetwork`) never reuses an id, so
-when an undo re-creates a deleted corner, side or patch, the model hands out
-a *new* id. Commands on the undo stack must keep working across any number
-of undo/redo rounds, so they never hold model ids: they hold *handles*,
-which are the id an element got when it was first created. The document
-maps handles to the element's current model id and back
-(:meth:`Document.current` / :meth:`Document.handle`), and a command that
-re-creates an element rebinds its handle (:meth:`Document.rebind`).
-
-The document itself has no Qt widgets, so scripts and the model-level tests
-(the soak test) drive it without a window.
+Elements are known by their model ids everywhere (commands, selection,
+inspector): the network never gives an id to another element and restores
+removed ones under their old ids. The document has no Qt widgets, so
+scripts and the model-level tests (the soak test) drive it without a window.
 """
 
 from __future__ import annotations
@@ -21,8 +14,7 @@ from pathlib import Path
 from quadcore.network import NetworkError, PatchNetwork
 from quadcore.surface import Surface
 
-__all__ = ["Document", "Figures", "SideRecord", "PatchRecord", "irregular_marks", "plural", "problem_lines",
-           "NetworkError"]
+__all__ = ["Document", "Figures", "irregular_marks", "plural", "problem_lines", "NetworkError"]
 
 
 @dataclass(frozen=True)
@@ -52,26 +44,6 @@ def plural(n: int, one: str, many: str | None = None) -> str:
     return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
-@dataclass(frozen=True)
-class SideRecord:
-    """What is needed to re-create a side: its corners (handles) and count."""
-
-    handle: int
-    start: int
-    end: int
-    count: int
-
-
-@dataclass(frozen=True)
-class PatchRecord:
-    """What is needed to re-create a patch: its sides (handles, in loop order)
-    and its pattern controls."""
-
-    handle: int
-    sides: tuple
-    controls: dict
-
-
 class Document:
     """A surface with its network, as edited by the window and its commands.
 
@@ -83,15 +55,10 @@ class Document:
         empty one by default.
     """
 
-    KINDS = ("corner", "side", "patch")
-
     def __init__(self, surface: Surface, network: PatchNetwork | None = None) -> None:
         self.surface = surface
         self.network = network if network is not None else PatchNetwork(surface)
         self.session_path: Path | None = None
-        # handle -> current id and current id -> handle, per kind.
-        self._current = {k: {} for k in self.KINDS}
-        self._handle = {k: {} for k in self.KINDS}
 
     @classmethod
     def open_surface(cls, path) -> "Document":
@@ -103,37 +70,6 @@ class Document:
             If the file cannot be used as a surface.
         """
         return cls(Surface.load(path))
-
-    # ------------------------------------------------------------- handles
-    def current(self, kind: str, handle: int) -> int:
-        """The model id an element's handle refers to now."""
-        return self._current[kind].get(handle, handle)
-
-    def handle(self, kind: str, model_id: int) -> int:
-        """The stable handle of the element with this model id."""
-        return self._handle[kind].get(model_id, model_id)
-
-    def rebind(self, kind: str, handle: int, model_id: int) -> None:
-        """Record that the element known by ``handle`` now has ``model_id``."""
-        old = self._current[kind].pop(handle, None)
-        if old is not None:
-            self._handle[kind].pop(old, None)
-        if model_id != handle:
-            self._current[kind][handle] = model_id
-            self._handle[kind][model_id] = handle
-
-    # ------------------------------------------------------------- records
-    def side_record(self, side_id: int) -> SideRecord:
-        """A side as handles, to re-create it later."""
-        side = self.network.side(side_id)
-        return SideRecord(self.handle("side", side_id), self.handle("corner", side.corners[0]),
-                          self.handle("corner", side.corners[1]), side.count)
-
-    def patch_record(self, patch_id: int) -> PatchRecord:
-        """A patch as handles, to re-create it later."""
-        patch = self.network.patch(patch_id)
-        return PatchRecord(self.handle("patch", patch_id),
-                           tuple(self.handle("side", s) for s in patch.sides), dict(patch.controls))
 
     def exists(self, selection: tuple | None) -> bool:
         """Whether ``(kind, model id)`` names an element of the network now."""
@@ -187,21 +123,12 @@ def irregular_marks(mesh) -> list[tuple[int, int]]:
     return marks
 
 
-
-def problem_lines(net, name=None) -> list[str]:
-    """One line per patch with a problem, saying what an export of the network would get.
-
-    Parameters
-    ----------
-    net : quadcore.network.PatchNetwork
-    name : callable(patch id) -> str, optional
-        How to call a patch (the editor shows handles); ``"patch <id>"`` by default.
-    """
-    name = name or (lambda p: f"patch {p}")
+def problem_lines(net) -> list[str]:
+    """One line per patch with a problem, saying what an export of the network would get."""
     lines = []
     for p, reason in sorted(net.problems().items()):
         if net.patch_mesh(p) is None:
-            lines.append(f"{name(p)} is left out (it cannot be filled): {reason}")
+            lines.append(f"patch {p} is left out (it cannot be filled): {reason}")
         else:
-            lines.append(f"{name(p)}: {reason}")
+            lines.append(f"patch {p}: {reason}")
     return lines

@@ -265,7 +265,7 @@ class Files:
 
     def _export_anyway(self) -> bool:
         """If the network has problems, list them and ask before writing (True: go on)."""
-        lines = problem_lines(self.doc.network, lambda p: f"patch {self.doc.handle('patch', p)}")
+        lines = problem_lines(self.doc.network)
         if not lines:
             return True
         shown = lines[:8] + ([f"… and {len(lines) - 8} more"] if len(lines) > 8 else [])

@@ -16,7 +16,7 @@ from typing import Callable
 from PySide6.QtCore import QSize, Qt
 from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QComboBox, QFormLayout, QGroupBox, QLabel, QPushButton, QVBoxLayout, QWidget
-from quadcore import SHAPES
+from quadcore import SHAPES, FillChoice
 
 from .document import Document, irregular_marks, plural
 from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox
@@ -101,20 +101,20 @@ class Inspector(QWidget):
     ----------
     set_count : callable(side_id, count)
         Called when a side's spinbox steps.
-    set_controls : callable(patch_id, controls, text)
-        Called when a pattern control or alternative is chosen; ``text`` is
-        the undo entry's wording.
+    set_fill : callable(patch_id, fill, text)
+        Called with a :class:`quadcore.FillChoice` when a pattern control or
+        alternative is chosen; ``text`` is the undo entry's wording.
     fix_parity : callable()
         Called by the "Fix parity" button.
     highlight_side : callable(side_id or None), optional
         Called when the pointer or the focus moves onto or off a count field.
     """
 
-    def __init__(self, set_count: Callable, set_controls: Callable, fix_parity: Callable,
+    def __init__(self, set_count: Callable, set_fill: Callable, fix_parity: Callable,
                  highlight_side: Callable | None = None, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._set_count = set_count
-        self._set_controls = set_controls
+        self._set_fill = set_fill
         self._fix_parity = fix_parity
         self._highlight_side = highlight_side
         self._highlighted: int | None = None
@@ -230,7 +230,7 @@ class Inspector(QWidget):
     def _show_corner(self, corner_id: int) -> None:
         doc = self.doc
         p = doc.network.corner(corner_id).position
-        self.title.setText(f"Corner {doc.handle('corner', corner_id)}")
+        self.title.setText(f"Corner {corner_id}")
         self.info.setText(f"at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}); "
                           f"{len(doc.network.corner_sides(corner_id))} sides")
         self._set_count_rows([])
@@ -242,11 +242,11 @@ class Inspector(QWidget):
         net = self.doc.network
         side = net.side(side_id)
         patches = net.side_patches(side_id)
-        self.title.setText(f"Side {self.doc.handle('side', side_id)}")
+        self.title.setText(f"Side {side_id}")
         self._set_count_rows([("Edges", side_id, "sideCount")])
         self._hide_pattern()
         self.info.setText(f"length {side.length:.3f}; borders "
-                          + (", ".join(f"patch {self.doc.handle('patch', p)}" for p in patches)
+                          + (", ".join(f"patch {p}" for p in patches)
                              if patches else "no patch"))
         self._show_problems(patches)
 
@@ -254,7 +254,7 @@ class Inspector(QWidget):
         net = self.doc.network
         patch = net.patch(patch_id)
         mesh = net.patch_mesh(patch_id)
-        self.title.setText(f"Patch {self.doc.handle('patch', patch_id)} ({patch.n_sides} sides)")
+        self.title.setText(f"Patch {patch_id} ({patch.n_sides} sides)")
         self._set_count_rows([(f"Side {side_name(patch.n_sides, i)}", s, f"patchCount{i}")
                               for i, s in enumerate(patch.sides)])
         self._show_pattern(patch_id, mesh)
@@ -281,7 +281,7 @@ class Inspector(QWidget):
         net = self.doc.network if self.doc is not None else None
         reasons = []
         if net is not None:
-            reasons = [f"patch {self.doc.handle('patch', p)}: {net.problem(p)}" for p in patches
+            reasons = [f"patch {p}: {net.problem(p)}" for p in patches
                        if p in net.patches and net.problem(p)]
         self.problem.setText("\n".join(reasons))
         self.problem.setVisible(bool(reasons))
@@ -448,9 +448,9 @@ class Inspector(QWidget):
             return
         # A different pattern or orientation starts from its default
         # controls: the old pattern's paddings may not exist in it.
-        controls = dict(self._alternative_controls[index])
+        controls = self._alternative_controls[index]
         n_sides = self.doc.network.patch(self._patch_id).n_sides
-        self._set_controls(self._patch_id, controls, f"Pattern: {describe_alternative(controls, n_sides)}")
+        self._set_fill(self._patch_id, FillChoice(**controls), f"Pattern: {describe_alternative(controls, n_sides)}")
 
     def _change_control(self, name: str, value: int) -> None:
         if self._patch_id is None or self.doc is None:
@@ -459,7 +459,5 @@ class Inspector(QWidget):
         if mesh is None:
             return
         quad = mesh.quad
-        controls = {"pattern": quad.pattern, "rotation": quad.rotation, "mirrored": quad.mirrored,
-                    **{k: int(v) for k, v in quad.controls.items()}}
-        controls[name] = int(value)
-        self._set_controls(self._patch_id, controls, f"{control_label(name, quad)}: {int(value)}")
+        fill = FillChoice(quad.pattern, quad.rotation, quad.mirrored, {**quad.controls, name: int(value)})
+        self._set_fill(self._patch_id, fill, f"{control_label(name, quad)}: {int(value)}")

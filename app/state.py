@@ -122,10 +122,10 @@ class EditorState:
             return
         self.run(cmd.SetCount(self.doc, side, count, merge=False))
 
-    def set_controls(self, patch_id: int, controls: dict, text: str = "Change pattern") -> None:
-        """Set a patch's pattern controls (from the inspector); ``text`` names the undo entry."""
+    def set_fill(self, patch_id: int, fill, text: str = "Change pattern") -> None:
+        """Choose how a patch is filled (a :class:`quadcore.FillChoice`); ``text`` names the undo entry."""
         if self.doc is not None:
-            self.run(cmd.SetControls(self.doc, patch_id, controls, text))
+            self.run(cmd.SetFill(self.doc, patch_id, fill, text))
 
     def fix_parity(self) -> None:
         """Apply the model's minimal parity fix as one undoable step."""

@@ -110,7 +110,7 @@ class MainWindow(QMainWindow):
         self.stack.indexChanged.connect(lambda *_: self._after_stack_change())
         self.files = Files(self, autosave_path)
 
-        self.inspector = Inspector(self.editor.set_count, self.editor.set_controls, self.editor.fix_parity,
+        self.inspector = Inspector(self.editor.set_count, self.editor.set_fill, self.editor.fix_parity,
                                    self.highlight_side)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
@@ -369,8 +369,7 @@ class MainWindow(QMainWindow):
         text = self.stack.undoText()
         error = cmd.undo(self.stack)
         if error is not None:
-            self.statusBar().showMessage(f"Cannot undo “{text}”: {error}. Undo stops here; "
-                                         "make the patch again with the Patch tool (P).", 15000)
+            self.statusBar().showMessage(f"Cannot undo “{text}”: {error}. Undo stops here.", 15000)
 
     def redo(self) -> None:
         """Redo the next edit; if the model refuses, say why and change nothing."""

@@ -590,20 +590,51 @@ def drag(qtbot, window, start, end, steps=4):
     qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, end))
 
 
-def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_window, demo_files):
-    """Dragging a corner across its patch turns the patch inside out; deleting it then cannot be
-    undone (re-created, it would overlap its neighbour). Found by the input soak: the stack went
-    on as if undone while the model was not, so every later undo and redo was off by one."""
-    _, session = demo_files
-    w = make_window(session=session)
+def delete_an_inverted_patch(qtbot, w) -> tuple[int, dict]:
+    """Drag a corner across its patch (turning it inside out), then delete that patch with the
+    Delete key; returns the patch and every patch's quads before the delete."""
     net = w.doc.network
     corner, inverted = 1, 1
     target = front_point(w, -0.4, 0.3)
     drag(qtbot, w, net.corner(corner).position, target)
     assert np.linalg.norm(net.corner(corner).position - target) < 0.05
+    before = patch_arrays(net)
     w.editor.select(("patch", inverted))
     qtbot.keyClick(w, Qt.Key_Delete)
     assert inverted not in net.patches
+    return inverted, before
+
+
+def test_undo_brings_a_deleted_inverted_patch_back_as_it_was(qtbot, make_window, demo_files):
+    """Undoing the delete of a patch a drag turned inside out used to be refused: made again, it
+    would overlap its neighbour. The network now restores it under its id, with its quads."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    inverted, before = delete_an_inverted_patch(qtbot, w)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert inverted in net.patches
+    assert_same_meshes(patch_arrays(net), before)
+    assert "Cannot undo" not in w.statusBar().currentMessage()
+    assert sorted(w.viewport.drawn_patches) == sorted(net.patches)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert inverted not in net.patches and sorted(w.viewport.drawn_patches) == sorted(net.patches)
+
+
+def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_window, demo_files):
+    """Should the model refuse an undo, the stack stays where it is. Found by the input soak: the
+    stack went on as if undone while the model was not, so every later undo and redo was off by one."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    inverted, _ = delete_an_inverted_patch(qtbot, w)
+
+    from quadcore.network import NetworkError
+
+    def refuse(records):
+        raise NetworkError("patch 1 would overlap patch 2")
+
+    net.restore = refuse  # the instance's attribute hides the method until deleted
     done, before = w.stack.index(), patch_arrays(net)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
     assert w.stack.index() == done, "the stack moved although the model refused the undo"
@@ -611,11 +642,13 @@ def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_wind
     message = w.statusBar().currentMessage()
     assert "Cannot undo" in message and "overlap" in message
     assert sorted(w.viewport.drawn_patches) == sorted(net.patches)
-    # Nothing is off by one: there is nothing to redo, and the edit before the delete is still
-    # undone by the next Ctrl+Z once the delete is out of the way (made again by hand).
+    # Nothing is off by one: there is nothing to redo, and once the model agrees the undo goes ahead.
     assert not w.stack.canRedo()
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
     assert w.stack.index() == done
+    del net.restore
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert w.stack.index() == done - 1 and inverted in net.patches
 
 
 def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tmp_path):

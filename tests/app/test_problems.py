@@ -165,8 +165,7 @@ def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     count_box = w.inspector.count_boxes[net.patch(patch).sides[0]]
     count_box.setFocus()
     qtbot.keyClick(count_box, Qt.Key_Up)
-    side = w.doc.handle("side", net.patch(patch).sides[0])
-    assert w.stack.undoText() == f"Side {side}: {count_box.value()} edges"
+    assert w.stack.undoText() == f"Side {net.patch(patch).sides[0]}: {count_box.value()} edges"
 
 
 def test_vtk_warnings_go_to_the_log_and_only_verbose_shows_them(tmp_path):

@@ -45,10 +45,9 @@ def check_invariants(doc):
 
 def snapshot(doc):
     net = doc.network
-    return (sorted((doc.handle("corner", c), tuple(np.round(k.position, 12))) for c, k in net.corners.items()),
-            sorted((doc.handle("side", s), v.count) for s, v in net.sides.items()),
-            sorted((doc.handle("patch", p), tuple(doc.handle("side", s) for s in v.sides))
-                   for p, v in net.patches.items()))
+    return (sorted((c, tuple(np.round(k.position, 12))) for c, k in net.corners.items()),
+            sorted((s, v.count) for s, v in net.sides.items()),
+            sorted((p, tuple(v.sides)) for p, v in net.patches.items()))
 
 
 def test_random_edits_with_undo_redo_keep_the_model_valid():

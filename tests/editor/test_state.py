@@ -265,3 +265,4 @@ def test_deleting_a_selected_corner_takes_its_sides_and_patch_in_one_undoable_st
     assert len(editor.net.corners) == 4 and len(editor.net.sides) == 4 and len(editor.net.patches) == 1
     editor.state.delete_selection()  # nothing selected: nothing happens
     assert len(editor.net.patches) == 1
+
