@@ -329,15 +329,20 @@ class MakePatch(NetworkCommand):
                         corners.append(loop[-1])
                 if len(set(loop)) != len(loop):
                     raise NetworkError("a patch's corners must all be different")
+                if len(loop) == 2 and not any(net.side(s).source.kind == "drawn"
+                                              for s in self.doc.sides_between(*loop)):
+                    raise NetworkError("a two-sided patch needs a drawn side between its two corners: the "
+                                       "geodesic between them is one curve, not two")
                 side_ids = []
                 for a, b in zip(loop, loop[1:] + loop[:1]):
-                    sid = self.doc.find_side(a, b)
-                    if sid is None:
-                        sid = net.add_side(a, b)
-                        sides.append(sid)
+                    # The oldest side there that the loop does not use yet (a lens uses both).
+                    reusable = [s for s in self.doc.sides_between(a, b) if s not in side_ids]
+                    if reusable:
+                        self._old_counts[reusable[0]] = net.side(reusable[0]).count
+                        side_ids.append(reusable[0])
                     else:
-                        self._old_counts[sid] = net.side(sid).count
-                    side_ids.append(sid)
+                        side_ids.append(net.add_side(a, b))
+                        sides.append(side_ids[-1])
                 self.patch_id = net.add_patch(side_ids)
         except Exception:
             # Roll back what this command added, so a refused patch leaves

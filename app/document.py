@@ -80,11 +80,10 @@ class Document:
         table = {"corner": net.corners, "side": net.sides, "patch": net.patches}.get(kind, {})
         return key in table
 
-    def find_side(self, a: int, b: int) -> int | None:
-        """Model id of the side joining corners ``a`` and ``b`` (model ids), if any."""
+    def sides_between(self, a: int, b: int) -> list[int]:
+        """The sides joining corners ``a`` and ``b``, oldest first (two if one is drawn)."""
         net = self.network
-        shared = set(net.corner_sides(a)) & set(net.corner_sides(b))
-        return min(shared) if shared else None
+        return sorted(set(net.corner_sides(a)) & set(net.corner_sides(b)))
 
     # ------------------------------------------------------------ figures
     def figures(self) -> Figures:

@@ -99,7 +99,8 @@ class ViewportInput(QObject):
         click = self.press_pos is not None and not self._moved_beyond_slop(event.position())
         self.press_pos = None
         if click and w.doc is not None:
-            w.editor.tool.click(w.editor, w.pick_at(event.position()))
+            w.editor.tool.click(w.editor, w.pick_at(event.position()),
+                                bool(event.modifiers() & Qt.ShiftModifier))
         return True
 
     def _count_wheel(self, event) -> bool:

@@ -40,8 +40,8 @@ class Tool:
     def release(self, editor, pick) -> None:
         """The end of a drag this tool kept."""
 
-    def click(self, editor, pick) -> None:
-        """A left press and release in place."""
+    def click(self, editor, pick, extend: bool = False) -> None:
+        """A left press and release in place; ``extend``: with Shift held."""
 
     def key(self, editor, key: str) -> bool:
         """A key pressed in the viewport (``"Shift+Q"``, as Qt writes it) that no shortcut took;

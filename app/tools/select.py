@@ -46,5 +46,5 @@ class SelectTool(Tool):
         if not np.array_equal(start, end):
             editor.run(cmd.MoveCorner(editor.doc, corner, start, end))
 
-    def click(self, editor, pick) -> None:
+    def click(self, editor, pick, extend: bool = False) -> None:
         editor.select((pick.kind, pick.key) if pick.kind in ("corner", "side", "patch") else None)

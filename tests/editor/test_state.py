@@ -120,18 +120,37 @@ def test_the_patch_tool_collects_four_corners_into_a_patch(editor):
     assert not editor.net.patches and not editor.net.sides and sorted(editor.net.corners) == corners
 
 
-def test_clicking_the_first_corner_again_closes_a_triangle_but_not_a_pair(editor):
+def test_clicking_the_first_corner_again_closes_a_triangle(editor):
     a, b, c = place_corners(editor, RECT[:3])
     editor.state.set_tool("patch")
-    for corner in (a, b, a):
+    for corner in (a, a, b, b):
         editor.click(corner_pick(corner))
-    assert not editor.net.patches and editor.state.pending == (a, b)
-    editor.click(corner_pick(b))
-    assert editor.messages() == ["A patch needs 3 or 4 corners", "That corner is already in the patch"]
+    assert editor.messages() == ["A patch needs 2 to 6 corners", "That corner is already in the patch"]
+    assert editor.state.pending == (a, b)
     editor.click(corner_pick(c))
     editor.click(corner_pick(a))
     assert [p.n_sides for p in editor.net.patches.values()] == [3]
     assert editor.state.pending == ()
+
+
+def test_a_pair_closes_into_a_two_sided_patch_only_over_a_drawn_side(editor):
+    a, b = place_corners(editor, [RECT[0], RECT[2]])
+    editor.state.set_tool("patch")
+    for corner in (a, b, a):
+        editor.click(corner_pick(corner))
+    errors = [detail for what, detail in editor.told if what == "error"]
+    assert not editor.net.patches and not editor.net.sides and editor.state.pending == ()
+    assert "two-sided patch needs a drawn side" in str(errors[-1])
+    # A side drawn through a point beside the geodesic: the pair now closes over it and a new geodesic.
+    drawn = editor.net.add_side(a, b, 4, curve=[editor.surface_pick(-0.3, 0.15).point])
+    for corner in (a, b, a):
+        editor.click(corner_pick(corner))
+    (patch,) = editor.net.patches
+    assert editor.net.patch(patch).n_sides == 2 and drawn in editor.net.patch(patch).sides
+    mesh = editor.net.patch_mesh(patch)
+    assert mesh is not None and mesh.n_faces > 0 and mesh.pattern.startswith("digon")
+    editor.stack.undo()  # the patch and the geodesic it added go; the drawn side stays
+    assert not editor.net.patches and list(editor.net.sides) == [drawn]
 
 
 def test_the_patch_tool_places_corners_on_the_bare_surface(editor):
@@ -266,3 +285,26 @@ def test_deleting_a_selected_corner_takes_its_sides_and_patch_in_one_undoable_st
     editor.state.delete_selection()  # nothing selected: nothing happens
     assert len(editor.net.patches) == 1
 
+
+def polygon_xz(n: int, centre=(-0.2, 0.02), radius=0.3) -> list[tuple[float, float]]:
+    """``n`` points counter-clockwise (seen from the front) on a circle on the demo pebble's front."""
+    angles = -np.pi / 2 + 2 * np.pi * np.arange(n) / n  # seen along +y from the front, x is right and z up
+    return [(centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a)) for a in angles]
+
+
+@pytest.mark.parametrize("n", [5, 6])
+def test_shift_takes_the_patch_tool_past_four_corners_to_a_pentagon_or_a_hexagon(editor, n):
+    corners = place_corners(editor, polygon_xz(n))
+    editor.state.set_tool("patch")
+    for i, c in enumerate(corners):
+        editor.state.tool.click(editor.state, corner_pick(c), extend=i >= 3)
+    if n == 5:
+        assert not editor.net.patches and editor.state.pending == tuple(corners)
+        assert editor.state.tool.prompt(editor.state).startswith("Patch: 5 corners so far; click the first")
+        editor.click(corner_pick(corners[0]))  # closes the loop
+    (patch,) = editor.net.patches  # six corners close by themselves
+    assert editor.net.patch(patch).n_sides == n and editor.state.pending == ()
+    assert sorted(editor.net.patch_corners(patch)) == corners
+    mesh = editor.net.patch_mesh(patch)
+    assert mesh is not None and mesh.n_faces > 0 and mesh.pattern.startswith("pent" if n == 5 else "hex")
+    assert editor.state.selection == ("patch", patch)
