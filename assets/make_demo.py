@@ -8,11 +8,15 @@ loads instantly and keeps the test suite fast, yet curved enough that the
 quads visibly have to follow the surface.
 
 The demo session (``assets/demo_session.json``) puts a band of five
-rectangular patches across the front of the pebble and three triangles above
-it, with side counts chosen so that between them they use every pattern
-family of the paper: rect-0 (the plain grid) to rect-4 and tri-1 to tri-3.
-Neighbouring rectangles share their vertical sides, so each count there
-serves two patches, as in real use.
+rectangular patches across the front of the pebble, three triangles above
+it, a pentagon and a hexagon below it and a two-sided patch at its right end
+(over the band's last vertical and a side drawn beside it), so every shape
+is there, with side counts chosen so that between them they use every
+pattern family of the paper: rect-0 (the plain grid) to rect-4 and tri-1 to
+tri-3. Neighbouring patches share their sides (the rectangles their
+verticals, the pentagon and the hexagon a rectangle's bottom, the two-sided
+patch the band's end), so each count there serves two patches, as in real
+use.
 
 Run ``python assets/make_demo.py`` to rewrite both files; the output is
 deterministic, so the files only change when this script does.
@@ -40,8 +44,16 @@ VERTICAL_COUNTS = (3, 3, 4, 3, 3, 12)
 #: up to their apex; the third side is the rectangle's top.
 TRIANGLE_COUNTS = {1: (3, 4), 2: (3, 8), 3: (4, 9)}
 APEX_Z = 0.45
+#: Below rectangles 1 and 3: the (x, z) of the corners a pentagon and a hexagon add under the
+#: rectangle's bottom side (from its right end round to its left), and the counts of their sides
+#: after the shared one, in the same order.
+BELOW = {1: ([(-0.33, -0.45), (-0.575, -0.64), (-0.82, -0.45)], (3, 3, 3, 3)),
+         3: ([(0.82, -0.42), (0.58, -0.63), (0.12, -0.63), (-0.12, -0.42)], (4, 3, 5, 3, 4))}
+#: The point the two-sided patch's drawn side passes through, right of the band, and its count.
+LENS_THROUGH, LENS_COUNT = (1.3, -0.02), 6
 #: What the counts above must give, checked when the session is written.
-EXPECTED_PATTERNS = ("rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3")
+EXPECTED_PATTERNS = ("rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3", "pent-0", "hex-2",
+                     "digon-0")
 
 
 def make_demo_surface(subdivisions: int = 5) -> pv.PolyData:
@@ -78,7 +90,8 @@ def make_demo_network(surface_path: Path):
     Returns
     -------
     quadcore.network.PatchNetwork
-        Eight patches using every pattern family (see the module docstring).
+        Eleven patches of every shape, using every pattern family of the paper (see the module
+        docstring).
 
     Raises
     ------
@@ -92,13 +105,16 @@ def make_demo_network(surface_path: Path):
     surface = Surface.load(surface_path)
     net = PatchNetwork(surface, selection="paper")  # the demo shows every pattern of the paper's rule
 
-    def on_front(x: float, z: float):
+    def front_point(x: float, z: float) -> np.ndarray:
         # Shoot a ray from in front (-y) as a click in a front view would;
         # the tiny offset keeps the ray off mesh vertices and edges.
         hit = surface.ray_pick(np.array([x + 1e-4, -3.0, z + 1.3e-4]), np.array([0.0, 1.0, 0.0]))
         if not hit.hit[0]:
             raise RuntimeError(f"the demo layout misses the surface at x={x}, z={z}")
-        return net.add_corner(hit.points[0])
+        return hit.points[0]
+
+    def on_front(x: float, z: float) -> int:
+        return net.add_corner(front_point(x, z))
 
     bottom = [on_front(x, BAND_Z[0]) for x in BAND_X]
     top = [on_front(x, BAND_Z[1]) for x in BAND_X]
@@ -115,6 +131,15 @@ def make_demo_network(surface_path: Path):
             right = net.add_side(top[i + 1], apex)
             net.add_patch([t, right, left], make_even=False)
             counts.update({left: TRIANGLE_COUNTS[i][0], right: TRIANGLE_COUNTS[i][1]})
+    for i, (xz, side_counts) in BELOW.items():
+        # Made last, so the band's and the triangles' ids stay as they were.
+        loop = [bottom[i], bottom[i + 1]] + [on_front(x, z) for x, z in xz]
+        (band_bottom,) = set(net.corner_sides(bottom[i])) & set(net.corner_sides(bottom[i + 1]))
+        sides = [band_bottom] + [net.add_side(a, b) for a, b in zip(loop[1:], loop[2:] + loop[:1])]
+        net.add_patch(sides, make_even=False)
+        counts.update(dict(zip(sides[1:], side_counts)))
+    drawn = net.add_side(bottom[-1], top[-1], LENS_COUNT, curve=[front_point(*LENS_THROUGH)])
+    net.add_patch([verticals[-1], drawn], make_even=False)
     counts.update(dict(zip(verticals, VERTICAL_COUNTS)))
     net.set_counts(counts)
     problems = net.problems()

@@ -17,13 +17,15 @@ def load_make_demo():
     return module
 
 
-def test_demo_session_uses_every_pattern_family():
+def test_demo_session_uses_every_shape_and_every_pattern_family_of_the_paper():
+    from quadcore import SHAPES
     from quadcore.session import load_session
 
     net = load_session(ASSETS / "demo_session.json")
     assert not net.problems()
+    assert {p.n_sides for p in net.patches.values()} == set(SHAPES)
     patterns = {net.patch_mesh(p).pattern for p in net.patches}
-    assert patterns == {"rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3"}
+    assert patterns >= {"rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3"}
     # Neighbours share sides, as in real use.
     assert any(len(net.side_patches(s)) == 2 for s in net.sides)
 

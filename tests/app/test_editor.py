@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
@@ -347,7 +349,7 @@ def test_bad_session_files_show_an_error_and_change_nothing(qtbot, window, dialo
     cases = {
         "truncated.json": text[: len(text) // 2],
         "not-json.json": "this is not json",
-        "wrong-version.json": text.replace('"version": 1', '"version": 99'),
+        "wrong-version.json": re.sub(r'"version": \d+', '"version": 99', text),
     }
     doc = window.doc
     for name, body in cases.items():
@@ -362,7 +364,7 @@ def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_
     surface, session = demo_files
     w = make_window(session=session)
     net = w.doc.network
-    assert len(net.patches) == 8
+    assert len(net.patches) == 11
     side = next(iter(net.sides))
     w.editor.set_count(side, net.side(side).count + 2)
     out = tmp_path / "edited.json"

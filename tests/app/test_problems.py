@@ -41,7 +41,9 @@ def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
     colour = w.viewport._side_actors[net.patch(1).sides[0]]["line"].GetProperty().GetColor()
     assert tuple(colour) == pytest.approx(STYLE["side_problem"])
     assert tuple(STYLE["side_problem"]) != tuple(STYLE["side_odd"])  # distinct from odd
-    assert w.figures_label.text().endswith("· 1 problem")
+    # Corner 1 is the pentagon's too (patch 8, below the band), which folds with it.
+    assert set(net.problems()) == {1, 8} and net.patch(8).n_sides == 5
+    assert w.figures_label.text().endswith("· 2 problems")
     # Listed with its reason: with nothing selected, and on the patch itself.
     w.editor.select(None)
     assert "fold" in w.inspector.problem.text() and w.inspector.problem.isVisible()

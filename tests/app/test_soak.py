@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtGui import QUndoStack
+from quadcore.shapes import NETWORK_SIDES
 
 from app import commands as cmd
 from app.document import Document
@@ -27,7 +28,7 @@ def check_invariants(doc):
         users = net.side_patches(sid)
         assert len(users) <= 2 and all(p in net.patches for p in users)
     for pid, patch in net.patches.items():
-        assert patch.n_sides in (3, 4)
+        assert patch.n_sides in NETWORK_SIDES
         assert all(s in net.sides for s in patch.sides)
         mesh = net.patch_mesh(pid)
         odd = sum(net.patch_counts(pid)) % 2 == 1

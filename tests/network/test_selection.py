@@ -93,8 +93,8 @@ def test_a_bad_selection_in_a_session_is_refused(spot_copy, tmp_path, value, mes
 def test_the_demo_session_keeps_the_papers_fills():
     # The shipped demo shows every pattern family of the paper; quality first would fill two of
     # its patches otherwise (rect-2 mirrored the other way, tri-2 for its tri-3).
-    assert "selection" not in json.loads((ASSETS / "demo_session.json").read_text())
+    assert json.loads((ASSETS / "demo_session.json").read_text())["selection"] == "paper"
     demo = load_session(ASSETS / "demo_session.json")
     assert demo.selection == "paper"
-    patterns = {demo.patch_mesh(p).pattern for p in demo.patches}
+    patterns = {demo.patch_mesh(p).pattern for p in demo.patches if demo.patch(p).n_sides in (3, 4)}
     assert patterns == {"rect-0", "rect-1", "rect-2", "rect-3", "rect-4", "tri-1", "tri-2", "tri-3"}

@@ -191,8 +191,9 @@ def test_version_1_sessions_still_open_and_trace_their_sides(saved, tmp_path, de
     # Saving it again writes version 2.
     save_session(loaded, old)
     assert json.loads(old.read_text())["version"] == 2
-    # The shipped demo session is a version-1 file.
-    assert json.loads((ASSETS / "demo_session.json").read_text())["version"] == 1
+    # The shipped demo session is a version-2 file (its two-sided patch has a drawn side, which
+    # version 1 cannot hold), and opens clean.
+    assert json.loads((ASSETS / "demo_session.json").read_text())["version"] == 2
     assert demo_network_factory().problems() == {}
 
 
