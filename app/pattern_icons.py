@@ -1,9 +1,10 @@
 """Small pictures of a patch's planar layout, for the pattern alternatives.
 
 Each picture is the patch as :func:`quadcore.quadrangulate` lays it out in
-the plane (``uv``: the unit square or the unit equilateral triangle, side 0
-along the bottom, sides counter-clockwise, as the inspector names them B, R,
-T, L), with its quads and its irregular vertices in the viewport's colours.
+the plane (``uv``: its shape's reference polygon in :data:`quadcore.SHAPES`,
+a lens for two sides; side 0 along the bottom, sides counter-clockwise, as
+the inspector names them), with its quads and its irregular vertices in the
+viewport's colours; every shape is drawn the same way.
 Pictures are cached per (sides, pattern, rotation, mirrored, size): a patch's
 counts are stepped back and forth, and the same few layouts come back.
 """

@@ -308,3 +308,10 @@ def test_shift_takes_the_patch_tool_past_four_corners_to_a_pentagon_or_a_hexagon
     mesh = editor.net.patch_mesh(patch)
     assert mesh is not None and mesh.n_faces > 0 and mesh.pattern.startswith("pent" if n == 5 else "hex")
     assert editor.state.selection == ("patch", patch)
+    # Undo takes the patch and its sides, keeping the corners; redo brings back the same ids and quads.
+    sides, points = editor.net.patch(patch).sides, mesh.points.copy()
+    editor.stack.undo()
+    assert not editor.net.patches and not editor.net.sides and sorted(editor.net.corners) == corners
+    editor.stack.redo()
+    assert list(editor.net.patches) == [patch] and editor.net.patch(patch).sides == sides
+    np.testing.assert_array_equal(editor.net.patch_mesh(patch).points, points)
