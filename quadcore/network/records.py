@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curves import CurveError, locate_path
-from .errors import InvalidSides
+from ..errors import InvalidSides
 from .graph import MAX_SIDE_COUNT, Corner, NetworkError, Patch, Side
-from .patch import FillChoice
+from ..patch.quad_patch import FillChoice
 from .side_curves import CURVE_SOURCES, TRACED
 from .surface import MAX_COORDINATE
 
@@ -219,7 +219,7 @@ def read_records(data, surface, corners) -> Records:
         count = _whole(record, "count", where, minimum=1, maximum=MAX_SIDE_COUNT,
                        limit_name=f"{MAX_SIDE_COUNT:,} (quadcore.network.MAX_SIDE_COUNT)")
         kind = record.get("source", TRACED.kind)
-        if kind not in CURVE_SOURCES:
+        if not isinstance(kind, str) or kind not in CURVE_SOURCES:
             _fail(f"{where}: 'source' must be one of {sorted(CURVE_SOURCES)}, got {kind!r}")
         try:
             source = CURVE_SOURCES[kind].from_record(record, surface, where)
