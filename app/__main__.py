@@ -62,7 +62,7 @@ def render_session(session, output, size=(1280, 800), up: str = "y") -> None:
         The axis kept up by the default camera.
     """
     import pyvista as pv
-    from quadcore.session import load_session
+    from quadcore.network.session import load_session
 
     from . import scene
     from .viewport import Viewport
@@ -89,7 +89,7 @@ def export_session(session, output, *, strict: bool = False, warn=None) -> int:
     warn : callable(str), optional
         Called with one line per patch with a problem, before anything is written.
     """
-    from quadcore.session import load_session
+    from quadcore.network.session import load_session
 
     from .document import problem_lines
 
@@ -123,8 +123,8 @@ def _headless(argv: list[str]) -> int:
     export.add_argument("--strict", action="store_true",
                         help=f"write nothing and exit with status {EXIT_PROBLEMS} if any patch has a problem")
     args = parser.parse_args(argv)
-    from quadcore.session import SessionError
-    from quadcore.surface import SurfaceError
+    from quadcore.network.session import SessionError
+    from quadcore.network.surface import SurfaceError
 
     try:
         if args.command == "render":

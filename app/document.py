@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from quadcore.network import NetworkError, PatchNetwork
-from quadcore.surface import Surface
+from quadcore.network.surface import Surface
 
 __all__ = ["Document", "Figures", "irregular_marks", "plural", "problem_lines", "NetworkError"]
 

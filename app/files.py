@@ -17,8 +17,8 @@ from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QApplication, QFileDialog, QMessageBox, QProgressDialog
 
 from quadcore.network import NetworkError
-from quadcore.session import SessionError, load_session, save_session
-from quadcore.surface import Surface, SurfaceError, file_sha256
+from quadcore.network.session import SessionError, load_session, save_session
+from quadcore.network.surface import Surface, SurfaceError, file_sha256
 
 from . import camera
 from .autosave import Autosave, default_autosave_path

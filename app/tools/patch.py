@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from quadcore.shapes import NETWORK_SIDES
+from quadcore.patch.shapes import NETWORK_SIDES
 
 from .. import commands as cmd
 from ..document import plural

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtGui import QUndoStack
-from quadcore.shapes import NETWORK_SIDES
+from quadcore.patch.shapes import NETWORK_SIDES
 
 from app import commands as cmd
 from app.document import Document
