@@ -41,11 +41,13 @@ def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
     colour = w.viewport._side_actors[net.patch(1).sides[0]]["line"].GetProperty().GetColor()
     assert tuple(colour) == pytest.approx(STYLE["side_problem"])
     assert tuple(STYLE["side_problem"]) != tuple(STYLE["side_odd"])  # distinct from odd
-    assert w.figures_label.text().endswith("· 1 problem")
+    # Corner 1 is the pentagon's too (patch 8, below the band), which folds with it.
+    assert set(net.problems()) == {1, 8} and net.patch(8).n_sides == 5
+    assert w.figures_label.text().endswith("· 2 problems")
     # Listed with its reason: with nothing selected, and on the patch itself.
-    w.select(None)
+    w.editor.select(None)
     assert "fold" in w.inspector.problem.text() and w.inspector.problem.isVisible()
-    w.select(("patch", 1))
+    w.editor.select(("patch", 1))
     assert "patch 1: " in w.inspector.problem.text() and "fold" in w.inspector.problem.text()
     # Undo takes it all back.
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
@@ -59,16 +61,16 @@ def test_export_warns_before_writing_folded_quads(qtbot, demo, dialogs, tmp_path
     fold_demo_patch(qtbot, w)
     out = tmp_path / "mesh.obj"
     dialogs.answers = [QMessageBox.Cancel]
-    assert not w.export_to(out)
+    assert not w.files.export_to(out)
     assert not out.exists()
     (title, text), = dialogs.warnings
     assert "fold" in text and "patch 1" in text
     dialogs.answers = [QMessageBox.Save]
-    assert w.export_to(out)
+    assert w.files.export_to(out)
     assert out.is_file()
     # A clean network exports without asking.
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
-    assert w.export_to(tmp_path / "clean.obj")
+    assert w.files.export_to(tmp_path / "clean.obj")
     assert len(dialogs.warnings) == 2
 
 
@@ -119,22 +121,22 @@ def test_after_a_failed_open_the_empty_editor_says_how_to_open_a_surface(qtbot, 
     qtbot.mouseClick(w.plotter, Qt.LeftButton)
     qtbot.keyClick(w.plotter, Qt.Key_1)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
-    assert w.open_surface(ASSETS / "demo_surface.ply")
+    assert w.files.open_surface(ASSETS / "demo_surface.ply")
     assert w.viewport.message is None
     assert "Open Surface" not in w.hint_label.text()
 
 
 def test_escape_in_the_patch_tool_resets_its_prompt(qtbot, window):
     """Issue 10, item 9."""
-    from app.window import TOOLS
+    from app.tools import TOOLS
 
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for x, z in [(-0.5, -0.2), (0.1, -0.2)]:
         click(qtbot, window, front_point(window, x, z))
     assert window.hint_label.text().startswith("Patch: 2 corners so far")
     qtbot.keyClick(window, Qt.Key_Escape)
-    assert window.pending == []
-    assert window.hint_label.text() == TOOLS["patch"][2]
+    assert window.editor.pending == ()
+    assert window.hint_label.text() == TOOLS["patch"].hint
     click(qtbot, window, front_point(window, 0.1, 0.25))
     assert window.hint_label.text().startswith("Patch: 1 corner so far")
 
@@ -149,7 +151,7 @@ def test_the_status_bar_counts_in_good_english(qtbot, window):
 def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     w, net = demo, demo.doc.network
     patch = next(p for p in sorted(net.patches) if net.patch_mesh(p).pattern == "rect-3")
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     form = w.inspector.controls_form
     name, box = next((n, b) for n, b in sorted(w.inspector.control_boxes.items()) if b.isEnabled())
     label = form.labelForField(box).text()
@@ -158,7 +160,7 @@ def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     assert w.stack.undoText() == f"{label}: {box.value()}"
     assert name not in w.undo_action.text() and label in w.undo_action.text()
     patch = lower_middle_patch(net)
-    w.select(("patch", patch))
+    w.editor.select(("patch", patch))
     combo = w.inspector.alternatives
     combo.setFocus()
     qtbot.keyClick(combo, Qt.Key_Down)
@@ -166,8 +168,7 @@ def test_undo_text_uses_the_inspectors_words(qtbot, demo):
     count_box = w.inspector.count_boxes[net.patch(patch).sides[0]]
     count_box.setFocus()
     qtbot.keyClick(count_box, Qt.Key_Up)
-    side = w.doc.handle("side", net.patch(patch).sides[0])
-    assert w.stack.undoText() == f"Side {side}: {count_box.value()} edges"
+    assert w.stack.undoText() == f"Side {net.patch(patch).sides[0]}: {count_box.value()} edges"
 
 
 def test_vtk_warnings_go_to_the_log_and_only_verbose_shows_them(tmp_path):
