@@ -308,7 +308,7 @@ def check_sides(sides) -> tuple[int, ...]:
     total = sum(counts)
     if total % 2:
         raise InvalidSides(
-            f"the sides {_shown(counts)} add up to {shown_number(total)} edges, an odd number; the boundary of a quad "
+            f"the sides {_shown_sides(counts)} add up to {shown_number(total)} edges, an odd number; the boundary of a quad "
             "mesh always has an even number of edges (Proposition 1), so add or remove one edge on one side"
         )
     # Every boundary edge is an edge of its own quad and a quad has four edges, so no fill has fewer
@@ -317,14 +317,14 @@ def check_sides(sides) -> tuple[int, ...]:
     fewest_faces = -(-total // 4)
     if fewest_faces > MAX_FACES:
         raise InvalidSides(
-            f"the sides {_shown(counts)} add up to {_thousands(total)} edges, and a quad patch has at least a quarter "
+            f"the sides {_shown_sides(counts)} add up to {_thousands(total)} edges, and a quad patch has at least a quarter "
             f"as many quads as boundary edges ({_thousands(fewest_faces)}), more than the limit of {MAX_FACES:,} "
             "(quadcore.MAX_FACES); use fewer edges per side"
         )
     return tuple(counts)
 
 
-def _shown(counts: list[int]) -> str:
+def _shown_sides(counts: list[int]) -> str:
     """The sides for a message, a count too long to read cut to its magnitude."""
     return "[" + ", ".join(map(shown_number, counts)) + "]"
 
