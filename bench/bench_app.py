@@ -67,7 +67,7 @@ def measure(window, label: str) -> None:
 
     net = window.doc.network
     side = max(net.sides, key=lambda s: (len(net.side_patches(s)), -s))
-    window.select(("patch", net.side_patches(side)[0]))
+    window.editor.select(("patch", net.side_patches(side)[0]))
     box = window.inspector.count_boxes[side]
     QApplication.processEvents()
     touched = sum(net.patch_mesh(p).n_faces for p in net.side_patches(side))
@@ -104,7 +104,7 @@ def idle_cpu(app, window, seconds: float = 10.0) -> float:
 
     from PySide6.QtCore import QEventLoop, QTimer
 
-    window.select(("patch", min(window.doc.network.patches)))
+    window.editor.select(("patch", min(window.doc.network.patches)))
     for _ in range(20):
         app.processEvents()
     time.sleep(0.5)
@@ -142,7 +142,7 @@ def load_stall(window, triangles_nsub: int = 8) -> None:
         timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
         timer.start(10)
         t0 = time.perf_counter()
-        window.open_surface(path)
+        window.files.open_surface(path)
         total = time.perf_counter() - t0
         timer.stop()
     gaps = np.diff([t0] + ticks) if ticks else np.array([total])
@@ -166,7 +166,7 @@ def msaa_cost(session) -> None:
         viewport = Viewport(plotter)  # switches anti-aliasing off ...
         plotter.ren_win.SetMultiSamples(samples)  # ... so set it again before the first frame
         viewport.set_surface(net.surface)
-        scene.draw_network(viewport, net)
+        scene.show_network(viewport, net)
         scene.home_view(viewport, net)
         plotter.render()
         frames[samples] = statistics.median(_timed(plotter.ren_win.Render, 10))

@@ -129,7 +129,7 @@ def side_samples(network, p):
     patch = network.patch(p)
     points, triangles = [], []
     for s, forward in zip(patch.sides, patch.forward):
-        side_points, side_triangles = network._side_samples(network.side(s))
+        side_points, side_triangles = network.mesher.side_samples(network.side(s))
         points.append(side_points if forward else side_points[::-1])
         triangles.append(side_triangles if forward else side_triangles[::-1])
     return points, triangles
@@ -160,7 +160,7 @@ def lone_quads(network):
     whether the quad folds, folded quads and smallest scaled Jacobian of
     the ring fill embedded through the same region and boundary points).
     """
-    from quadcore.embed import PatchTopology, embed_in_region, quad_normals
+    from quadcore.embed import EmbeddingPrecompute, embed_in_region, quad_normals
     from quadcore.region import PatchRegion
 
     found = []
@@ -178,11 +178,11 @@ def lone_quads(network):
         for normal in (quad_normals(topology, mesh.embedded.triangles, network.surface)[0],
                        network.surface.face_normals[mesh.embedded.triangles[face[k]]]):
             angles.append(np.degrees(np.arctan2(np.cross(u, w) @ normal, u @ w)) % 360.0)
-        region = network._region(network.patch(p))
+        region = network.mesher.region(network.patch(p))
         ring = None
         if isinstance(region, PatchRegion):
             points, triangles = side_samples(network, p)
-            embedded = embed_in_region(PatchTopology(ring_fill(topology.patch)), points, triangles, region,
+            embedded = embed_in_region(EmbeddingPrecompute(ring_fill(topology.patch)), points, triangles, region,
                                        network.surface, rounds=network.smoothing_rounds)
             ring = (len(embedded.folded_faces), embedded.min_scaled_jacobian)
         found.append((angles[0], angles[1], bool(mesh.n_folded), ring))
@@ -191,7 +191,7 @@ def lone_quads(network):
 
 def kinds(network):
     """Folded quads pinned by the boundary, of those avoidable by another fill, and folded quads with such fills."""
-    from quadcore.embed import PatchTopology, embed_in_region, pinned_quads, quad_normals
+    from quadcore.embed import EmbeddingPrecompute, embed_in_region, pinned_quads, quad_normals
     from quadcore.region import PatchRegion
 
     pinned = avoidable = with_fills = 0
@@ -208,12 +208,12 @@ def kinds(network):
         pinned += int(fixed.sum())
         if better is not None:
             avoidable += int(fixed.sum())
-        region = network._region(network.patch(p))
+        region = network.mesher.region(network.patch(p))
         if better is None or not isinstance(region, PatchRegion):
             with_fills += len(folded)
             continue
         points, triangles = side_samples(network, p)
-        embedded = embed_in_region(PatchTopology(better), points, triangles, region, network.surface,
+        embedded = embed_in_region(EmbeddingPrecompute(better), points, triangles, region, network.surface,
                                    rounds=network.smoothing_rounds)
         with_fills += len(embedded.folded_faces)
     return pinned, avoidable, with_fills

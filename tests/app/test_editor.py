@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
@@ -17,7 +19,7 @@ RIGHT = [(0.1, -0.2), (0.6, -0.2), (0.6, 0.25), (0.1, 0.25)]
 
 
 def place_corners(qtbot, window, xz):
-    window.set_tool("corner")
+    window.editor.set_tool("corner")
     points = [front_point(window, x, z) for x, z in xz]
     for p in points:
         click(qtbot, window, p)
@@ -26,7 +28,7 @@ def place_corners(qtbot, window, xz):
 
 def make_rect_by_clicks(qtbot, window):
     points = place_corners(qtbot, window, RECT)
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for p in points:
         click(qtbot, window, p)
     return points
@@ -35,7 +37,7 @@ def make_rect_by_clicks(qtbot, window):
 def add_right_patch_by_clicks(qtbot, window):
     """The neighbouring patch on the right: shared corners are hit by clicking them, new ones by
     clicking the surface."""
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for x, z in RIGHT:
         click(qtbot, window, front_point(window, x, z))
 
@@ -73,7 +75,7 @@ def test_clicks_on_the_surface_place_corners_where_clicked(qtbot, window):
 
 
 def test_click_that_misses_the_surface_does_nothing(qtbot, window):
-    window.set_tool("corner")
+    window.editor.set_tool("corner")
     qtbot.mouseClick(window.plotter, Qt.LeftButton, Qt.NoModifier, QPoint(5, 5))
     assert len(window.doc.network.corners) == 0
     assert window.stack.count() == 0
@@ -85,7 +87,7 @@ def test_click_near_a_corner_selects_it_instead_of_adding(qtbot, window):
     click(qtbot, window, p, offset=(3, -2))
     net = window.doc.network
     assert len(net.corners) == 1
-    assert window.selection == ("corner", next(iter(net.corners)))
+    assert window.editor.selection == ("corner", next(iter(net.corners)))
     assert window.inspector.title.text().startswith("Corner")
 
 
@@ -95,14 +97,14 @@ def test_clicking_four_corners_makes_a_patch_with_quads(qtbot, window):
     assert len(net.patches) == 1 and len(net.sides) == 4
     (pid,) = net.patches
     assert net.patch_mesh(pid).n_faces > 0
-    assert window.selection == ("patch", pid)
+    assert window.editor.selection == ("patch", pid)
     assert window.viewport.drawn_patches == [pid]
     assert window.figures_label.text().startswith("1 patch · ")
 
 
 def test_clicking_the_first_corner_again_closes_a_triangle(qtbot, window):
     points = place_corners(qtbot, window, RECT[:3])
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     for p in points + points[:1]:
         click(qtbot, window, p)
     net = window.doc.network
@@ -122,15 +124,15 @@ def test_neighbouring_patch_reuses_the_shared_side(qtbot, window):
 
 def test_click_selects_side_and_patch(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("select")
+    window.editor.set_tool("select")
     net = window.doc.network
     mid = net.side(next(iter(net.sides))).curve
     click(qtbot, window, mid[len(mid) // 2])
-    assert window.selection is not None and window.selection[0] == "side"
+    assert window.editor.selection is not None and window.editor.selection[0] == "side"
     assert window.inspector.count_boxes  # one spinbox for the side
     centre = front_point(window, -0.2, 0.02)
     click(qtbot, window, centre)
-    assert window.selection == ("patch", next(iter(net.patches)))
+    assert window.editor.selection == ("patch", next(iter(net.patches)))
     assert len(window.inspector.count_boxes) == 4
 
 
@@ -190,7 +192,7 @@ def test_delete_and_undo_restore_the_network_exactly(qtbot, window):
     before = patch_arrays(net)
     counts = sorted(s.count for s in net.sides.values())
     shared_corner = net.patch_corners(next(iter(net.patches)))[1]
-    window.select(("corner", shared_corner))
+    window.editor.select(("corner", shared_corner))
     qtbot.keyClick(window, Qt.Key_Delete)
     assert len(net.patches) == 0 and len(net.corners) == 5
     window.stack.undo()
@@ -207,18 +209,18 @@ def test_deleting_a_selected_patch_keeps_its_sides(qtbot, window):
     make_rect_by_clicks(qtbot, window)
     net = window.doc.network
     (pid,) = net.patches
-    window.select(("patch", pid))
+    window.editor.select(("patch", pid))
     qtbot.keyClick(window, Qt.Key_Delete)
     assert not net.patches and len(net.sides) == 4
     assert window.viewport.drawn_patches == []
-    assert window.selection is None
+    assert window.editor.selection is None
     qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
     assert len(net.patches) == 1
 
 
 def test_dragging_a_corner_moves_it_with_its_quads_and_undo_moves_it_back(qtbot, window):
     make_rect_by_clicks(qtbot, window)
-    window.set_tool("select")
+    window.editor.set_tool("select")
     net = window.doc.network
     # A corner that re-projecting onto the surface would move by a rounding
     # step (about half the points are such): undo must still put it back
@@ -282,7 +284,7 @@ def test_pattern_alternatives_and_controls_are_offered_and_undoable(qtbot, windo
     (pid,) = net.patches
     sides = net.patch(pid).sides
     net.set_counts({sides[0]: 10, sides[1]: 2, sides[2]: 2, sides[3]: 2})  # the paper's example
-    window.select(("patch", pid))
+    window.editor.select(("patch", pid))
     assert net.patch_mesh(pid).pattern == "rect-3"
     combo = window.inspector.alternatives
     assert combo is not None and combo.count() >= 2
@@ -322,7 +324,7 @@ def test_bad_surface_file_shows_an_error_and_keeps_the_document(qtbot, window, d
     empty.write_text("# nothing here\n")
     window.stack.setClean()
     for path in (bad, empty, tmp_path / "missing.stl"):
-        assert window.open_surface(path) is False
+        assert window.files.open_surface(path) is False
     assert len(dialogs.critical) == 3
     assert all(title == "Cannot open surface" for title, _ in dialogs.critical)
     assert window.doc is doc and len(doc.network.patches) == 1
@@ -333,8 +335,8 @@ def test_malformed_obj_is_reported_as_unreadable_not_as_empty(qtbot, window, dia
     bad.write_text("v 1 2\nf 1 2 3\n")  # a vertex with two coordinates
     empty = tmp_path / "empty.obj"
     empty.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")  # well formed, but no faces
-    assert window.open_surface(bad) is False
-    assert window.open_surface(empty) is False
+    assert window.files.open_surface(bad) is False
+    assert window.files.open_surface(empty) is False
     (_, malformed_text), (_, empty_text) = dialogs.critical
     assert "cannot read surface file" in malformed_text and "as a mesh" in malformed_text
     assert "no triangles" not in malformed_text
@@ -347,13 +349,13 @@ def test_bad_session_files_show_an_error_and_change_nothing(qtbot, window, dialo
     cases = {
         "truncated.json": text[: len(text) // 2],
         "not-json.json": "this is not json",
-        "wrong-version.json": text.replace('"version": 1', '"version": 99'),
+        "wrong-version.json": re.sub(r'"version": \d+', '"version": 99', text),
     }
     doc = window.doc
     for name, body in cases.items():
         path = tmp_path / name
         path.write_text(body)
-        assert window.open_session(path) is False, name
+        assert window.files.open_session(path) is False, name
     assert len(dialogs.critical) == len(cases)
     assert window.doc is doc
 
@@ -362,16 +364,16 @@ def test_session_save_and_reopen_round_trip(qtbot, make_window, demo_files, tmp_
     surface, session = demo_files
     w = make_window(session=session)
     net = w.doc.network
-    assert len(net.patches) == 8
+    assert len(net.patches) == 11
     side = next(iter(net.sides))
-    w.set_count(side, net.side(side).count + 2)
+    w.editor.set_count(side, net.side(side).count + 2)
     out = tmp_path / "edited.json"
-    assert w.save_to(out)
+    assert w.files.save_to(out)
     assert w.stack.isClean()
     before = patch_arrays(net)
     w2 = make_window(session=out)
     assert_same_meshes(patch_arrays(w2.doc.network), before)
-    assert str(out.resolve()) in w2.recent_files()
+    assert str(out.resolve()) in w2.files.recent_files()
 
 
 # PySide marks QDragEnterEvent's only constructor deprecated (Qt 6 has no other).
@@ -418,12 +420,12 @@ def test_autosave_is_offered_for_recovery_at_next_start(qtbot, make_window, dial
     autosave = tmp_path / "recover.json"
     w = make_window(session=session, autosave=autosave)
     side = next(iter(w.doc.network.sides))
-    w.set_count(side, w.doc.network.side(side).count + 2)
-    assert w.autosave() and autosave.is_file()
+    w.editor.set_count(side, w.doc.network.side(side).count + 2)
+    assert w.files.autosave() and autosave.is_file()
     count = w.doc.network.side(side).count
     w2 = make_window(autosave=autosave)
     dialogs.answers = [QMessageBox.Open]
-    assert w2.offer_recovery()
+    assert w2.files.offer_recovery()
     assert w2.doc.network.side(side).count == count
     assert not w2.stack.isClean()  # recovered work still needs saving
 
@@ -432,16 +434,16 @@ def test_export_writes_the_welded_mesh(qtbot, make_window, demo_files, tmp_path)
     _, session = demo_files
     w = make_window(session=session)
     out = tmp_path / "quads.obj"
-    assert w.export_to(out)
+    assert w.files.export_to(out)
     faces = [line for line in out.read_text().splitlines() if line.startswith("f ")]
     assert len(faces) == w.doc.network.predicted_face_count()
 
 
 @pytest.mark.parametrize("tool, key", [("corner", Qt.Key_C), ("patch", Qt.Key_P), ("select", Qt.Key_S)])
 def test_tool_shortcuts(qtbot, window, tool, key):
-    window.set_tool("select" if tool != "select" else "corner")
+    window.editor.set_tool("select" if tool != "select" else "corner")
     qtbot.keyClick(window, key)
-    assert window.tool == tool
+    assert window.editor.tool.name == tool
     assert window.hint_label.text()
 
 
@@ -450,21 +452,21 @@ def test_long_load_keeps_the_window_responsive(qtbot, window, monkeypatch):
 
     from PySide6.QtCore import QTimer
 
-    from app.window import MainWindow
+    from app.files import Files
 
-    real = MainWindow._load_surface
+    real = Files._load_surface
 
     def slow(path):
         time.sleep(1.0)  # stands in for reading and indexing a 1M-triangle mesh
         return real(path)
 
-    monkeypatch.setattr(MainWindow, "_load_surface", staticmethod(slow))
+    monkeypatch.setattr(Files, "_load_surface", staticmethod(slow))
     ticks = []
     timer = QTimer()
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
     timer.start(50)
     try:
-        assert window.open_surface(ASSETS / "demo_surface.ply")
+        assert window.files.open_surface(ASSETS / "demo_surface.ply")
     finally:
         timer.stop()
     # The GUI thread kept handling events through the whole load.
@@ -484,7 +486,7 @@ def test_vtk_key_bindings_do_not_reach_the_viewport(qtbot, window):
     # The editor's own shortcuts still work with the viewport focused.
     window.plotter.setFocus()
     qtbot.keyClick(window.plotter, Qt.Key_C)
-    assert window.tool == "corner"
+    assert window.editor.tool.name == "corner"
 
 
 def test_stepping_a_shared_side_regenerates_both_neighbours_only(qtbot, make_window, demo_files):
@@ -492,7 +494,7 @@ def test_stepping_a_shared_side_regenerates_both_neighbours_only(qtbot, make_win
     w = make_window(session=session)
     net = w.doc.network
     shared = next(s for s in sorted(net.sides) if len(net.side_patches(s)) == 2)
-    w.select(("side", shared))
+    w.editor.select(("side", shared))
     box = w.inspector.count_boxes[shared]
     before = {p: net.patch_mesh(p).points.copy() for p in net.patches}
     net.regenerated.clear()
@@ -513,8 +515,8 @@ def test_save_never_overwrites_the_shipped_demo(qtbot, make_window, monkeypatch,
     target = tmp_path / "mine"
     monkeypatch.setattr(QFileDialog, "getSaveFileName", staticmethod(lambda *a, **k: (str(target), "")))
     side = next(iter(w.doc.network.sides))
-    w.set_count(side, w.doc.network.side(side).count + 2)
-    assert w.save()
+    w.editor.set_count(side, w.doc.network.side(side).count + 2)
+    assert w.files.save()
     assert DEMO_SESSION.read_bytes() == original
     assert (tmp_path / "mine.json").is_file() and w.doc.session_path == (tmp_path / "mine.json").resolve()
 
@@ -527,12 +529,12 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
     info = window.inspector.info.text()
     assert "irregular: none" in info and "0×" not in info
     # A triangle always has a valence-3 vertex and, with these counts, no valence 5.
-    window.set_tool("patch")
+    window.editor.set_tool("patch")
     points = [front_point(window, x, z) for x, z in [(0.1, -0.2), (0.6, 0.0), (0.1, 0.25)]]
     for p in points + points[:1]:
         click(qtbot, window, p)
     (tri,) = [p for p in net.patches if net.patch(p).n_sides == 3]
-    assert window.selection == ("patch", tri)
+    assert window.editor.selection == ("patch", tri)
     info = window.inspector.info.text()
     assert "irregular: 1× valence 3\n" in info and "valence 5" not in info
 
@@ -540,7 +542,7 @@ def test_inspector_names_only_the_irregular_vertices_a_patch_has(qtbot, window):
 def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
     from PySide6.QtWidgets import QApplication
 
-    window.set_tool("select")  # the longest hint, wider than the status bar
+    window.editor.set_tool("select")  # the longest hint, wider than the status bar
     QApplication.processEvents()
     hint, figures = window.hint_label, window.figures_label
     full = hint.text()
@@ -554,12 +556,26 @@ def test_status_bar_hint_is_elided_and_the_figures_stay_whole(qtbot, window):
 
 
 def test_every_pattern_control_has_a_readable_label():
-    from app.inspector import CONTROL_LABELS
-    from quadcore.patterns import PATTERNS
+    from app.inspector import control_label
+    from quadcore import SHAPES, alternatives
 
-    # The editor makes 3- and 4-sided patches; the other shapes' labels are in quadcore.shapes
-    # until the inspector reads them from there (issue 13, editor half).
-    assert {name for p in PATTERNS.values() if p.n_sides in (3, 4) for name in p.control_names} == set(CONTROL_LABELS)
+    # One patch of every shape, with counts that give every pattern of its family room for its
+    # controls; each control has a label in quadcore.SHAPES (never just its raw name), naming a side by the
+    # shape's own name for it where the control pads one.
+    sides = {2: [9, 7], 3: [12, 8, 6], 4: [12, 8, 10, 6], 5: [9, 7, 5, 7, 6], 6: [9, 7, 5, 7, 6, 8]}
+    for n, shape in SHAPES.items():
+        seen = set()
+        for alt in alternatives(sides[n]):
+            quad = alt.build()
+            for name in quad.control_ranges:
+                label = control_label(name, quad)
+                assert label != name and name in shape.control_labels, (quad.pattern, name, label)
+                pads = shape.control_labels[name].pads_side
+                if pads is not None:
+                    caller = quad.caller_side(pads)
+                    assert label.endswith(f" side {caller} ({shape.side_names[caller]})"), label
+                seen.add(name)
+        assert seen, f"no {shape.name} pattern has a control with these counts"
 
 
 def drag(qtbot, window, start, end, steps=4):
@@ -576,20 +592,51 @@ def drag(qtbot, window, start, end, steps=4):
     qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, end))
 
 
-def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_window, demo_files):
-    """Dragging a corner across its patch turns the patch inside out; deleting it then cannot be
-    undone (re-created, it would overlap its neighbour). Found by the input soak: the stack went
-    on as if undone while the model was not, so every later undo and redo was off by one."""
-    _, session = demo_files
-    w = make_window(session=session)
+def delete_an_inverted_patch(qtbot, w) -> tuple[int, dict]:
+    """Drag a corner across its patch (turning it inside out), then delete that patch with the
+    Delete key; returns the patch and every patch's quads before the delete."""
     net = w.doc.network
     corner, inverted = 1, 1
     target = front_point(w, -0.4, 0.3)
     drag(qtbot, w, net.corner(corner).position, target)
     assert np.linalg.norm(net.corner(corner).position - target) < 0.05
-    w.select(("patch", inverted))
+    before = patch_arrays(net)
+    w.editor.select(("patch", inverted))
     qtbot.keyClick(w, Qt.Key_Delete)
     assert inverted not in net.patches
+    return inverted, before
+
+
+def test_undo_brings_a_deleted_inverted_patch_back_as_it_was(qtbot, make_window, demo_files):
+    """Undoing the delete of a patch a drag turned inside out used to be refused: made again, it
+    would overlap its neighbour. The network now restores it under its id, with its quads."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    inverted, before = delete_an_inverted_patch(qtbot, w)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert inverted in net.patches
+    assert_same_meshes(patch_arrays(net), before)
+    assert "Cannot undo" not in w.statusBar().currentMessage()
+    assert sorted(w.viewport.drawn_patches) == sorted(net.patches)
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert inverted not in net.patches and sorted(w.viewport.drawn_patches) == sorted(net.patches)
+
+
+def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_window, demo_files):
+    """Should the model refuse an undo, the stack stays where it is. Found by the input soak: the
+    stack went on as if undone while the model was not, so every later undo and redo was off by one."""
+    _, session = demo_files
+    w = make_window(session=session)
+    net = w.doc.network
+    inverted, _ = delete_an_inverted_patch(qtbot, w)
+
+    from quadcore.network import NetworkError
+
+    def refuse(records):
+        raise NetworkError("patch 1 would overlap patch 2")
+
+    net.restore = refuse  # the instance's attribute hides the method until deleted
     done, before = w.stack.index(), patch_arrays(net)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
     assert w.stack.index() == done, "the stack moved although the model refused the undo"
@@ -597,11 +644,13 @@ def test_an_undo_the_model_refuses_changes_nothing_and_says_why(qtbot, make_wind
     message = w.statusBar().currentMessage()
     assert "Cannot undo" in message and "overlap" in message
     assert sorted(w.viewport.drawn_patches) == sorted(net.patches)
-    # Nothing is off by one: there is nothing to redo, and the edit before the delete is still
-    # undone by the next Ctrl+Z once the delete is out of the way (made again by hand).
+    # Nothing is off by one: there is nothing to redo, and once the model agrees the undo goes ahead.
     assert not w.stack.canRedo()
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
     assert w.stack.index() == done
+    del net.restore
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert w.stack.index() == done - 1 and inverted in net.patches
 
 
 def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tmp_path):
@@ -613,7 +662,7 @@ def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tm
     w = make_window(session=session, autosave=autosave)
     net = w.doc.network
     side = min(net.sides)
-    w.select(("side", side))
+    w.editor.select(("side", side))
     box = w.inspector.count_boxes[side]
     box.setFocus()
     qtbot.keyClick(box, Qt.Key_Up)
@@ -622,7 +671,7 @@ def test_a_change_is_autosaved_within_seconds(qtbot, make_window, demo_files, tm
     qtbot.waitUntil(autosave.exists, timeout=Autosave.DELAY_MS + 2000)
     assert load_session(autosave).side(side).count == count
     # Saving removes the copy, and an undone-to-saved state writes none.
-    assert w.save_to(tmp_path / "saved.json")
+    assert w.files.save_to(tmp_path / "saved.json")
     assert not autosave.exists()
     qtbot.keyClick(box, Qt.Key_Up)
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
@@ -635,16 +684,16 @@ def test_the_autosave_is_never_listed_under_open_recent(qtbot, make_window, dial
     _, session = demo_files
     autosave = tmp_path / "recover.json"
     w = make_window(session=session, autosave=autosave)
-    w.set_count(min(w.doc.network.sides), 7)
-    assert w.autosave()
+    w.editor.set_count(min(w.doc.network.sides), 7)
+    assert w.files.autosave()
     w2 = make_window(autosave=autosave)
     dialogs.answers = [QMessageBox.Open]
-    assert w2.offer_recovery()
+    assert w2.files.offer_recovery()
     # An older version listed it: it is left out all the same.
     w2.settings.setValue("recent", [str(autosave.resolve())] + w2.settings.value("recent", []))
-    w2.recent_menu.aboutToShow.emit()
-    listed = [a.text() for a in w2.recent_menu.actions()]
-    assert str(autosave.resolve()) not in listed and str(autosave.resolve()) not in w2.recent_files()
+    w2.files.recent_menu.aboutToShow.emit()
+    listed = [a.text() for a in w2.files.recent_menu.actions()]
+    assert str(autosave.resolve()) not in listed and str(autosave.resolve()) not in w2.files.recent_files()
     assert str(session.resolve()) in listed
 
 
@@ -652,17 +701,17 @@ def test_open_recent_opens_the_file_chosen_from_the_menu(qtbot, make_window, dem
     """The menu rebuilds itself only as it opens, not inside its own item's trigger."""
     surface, session = demo_files
     w = make_window(session=session)
-    assert w.open_surface(surface)
+    assert w.files.open_surface(surface)
     file_menu = w.menuBar().actions()[0].menu()
     for expected in (session, surface, session):
         qtbot.waitUntil(w.isActiveWindow)  # keys reach the editor again after a load
         qtbot.keyClick(w, Qt.Key_F, Qt.AltModifier)
         qtbot.waitUntil(file_menu.isVisible)
-        file_menu.setActiveAction(w.recent_menu.menuAction())
+        file_menu.setActiveAction(w.files.recent_menu.menuAction())
         qtbot.keyClick(file_menu, Qt.Key_Right)
-        qtbot.waitUntil(w.recent_menu.isVisible)
-        qtbot.keyClick(w.recent_menu, Qt.Key_Down)
-        assert w.recent_menu.activeAction().text() == str(expected.resolve())
-        qtbot.keyClick(w.recent_menu, Qt.Key_Return)
+        qtbot.waitUntil(w.files.recent_menu.isVisible)
+        qtbot.keyClick(w.files.recent_menu, Qt.Key_Down)
+        assert w.files.recent_menu.activeAction().text() == str(expected.resolve())
+        qtbot.keyClick(w.files.recent_menu, Qt.Key_Return)
         opened = w.doc.session_path or w.doc.surface.path
         assert opened == expected.resolve()

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtGui import QUndoStack
+from quadcore.patch.shapes import NETWORK_SIDES
 
 from app import commands as cmd
 from app.document import Document
@@ -27,7 +28,7 @@ def check_invariants(doc):
         users = net.side_patches(sid)
         assert len(users) <= 2 and all(p in net.patches for p in users)
     for pid, patch in net.patches.items():
-        assert patch.n_sides in (3, 4)
+        assert patch.n_sides in NETWORK_SIDES
         assert all(s in net.sides for s in patch.sides)
         mesh = net.patch_mesh(pid)
         odd = sum(net.patch_counts(pid)) % 2 == 1
@@ -45,10 +46,9 @@ def check_invariants(doc):
 
 def snapshot(doc):
     net = doc.network
-    return (sorted((doc.handle("corner", c), tuple(np.round(k.position, 12))) for c, k in net.corners.items()),
-            sorted((doc.handle("side", s), v.count) for s, v in net.sides.items()),
-            sorted((doc.handle("patch", p), tuple(doc.handle("side", s) for s in v.sides))
-                   for p, v in net.patches.items()))
+    return (sorted((c, tuple(np.round(k.position, 12))) for c, k in net.corners.items()),
+            sorted((s, v.count) for s, v in net.sides.items()),
+            sorted((p, tuple(v.sides)) for p, v in net.patches.items()))
 
 
 def test_random_edits_with_undo_redo_keep_the_model_valid():
@@ -130,16 +130,16 @@ def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_wi
             w.run(cmd.MakePatch(doc, rng.sample(sorted(net.corners), 3 if len(net.corners) < 4 else rng.choice([3, 4]))))
         elif action == "count" and net.sides:
             s = rng.choice(sorted(net.sides))
-            w.set_count(s, max(1, net.side(s).count + rng.choice([-1, 1, 2])))
+            w.editor.set_count(s, max(1, net.side(s).count + rng.choice([-1, 1, 2])))
         elif action == "delete" and net.sides:
-            w.select(("side", rng.choice(sorted(net.sides))))
-            w.delete_selection()
+            w.editor.select(("side", rng.choice(sorted(net.sides))))
+            w.editor.delete_selection()
         elif action == "undo" and w.stack.canUndo():
             w.stack.undo()
         elif action == "redo" and w.stack.canRedo():
             w.stack.redo()
         elif action == "select" and net.patches:
-            w.select(("patch", rng.choice(sorted(net.patches))))
+            w.editor.select(("patch", rng.choice(sorted(net.patches))))
         assert sorted(vp.drawn_patches) == sorted(net.patches), step
         assert sorted(vp.drawn_sides) == sorted(net.sides), step
         assert sorted(vp._corners) == sorted(net.corners), step

@@ -65,6 +65,10 @@ DAMAGES = {
     "surface hash": lambda d: d["surface"].update(sha256="0" * 64),
     "surface missing": lambda d: d["surface"].update(path="no-such-surface.obj"),
     "controls not an object": lambda d: d["patches"][0].update(controls=[1]),
+    "side source not text": lambda d: d["sides"][0].update(source=[1]),
+    "unknown side source": lambda d: d["sides"][0].update(source="sketched"),
+    "drawn side without its points": lambda d: d["sides"][0].update(source="drawn"),
+    "drawn side through a point off the surface": lambda d: d["sides"][0].update(source="drawn", through=[[9.0, 9.0, 9.0]]),
     "smoothing rounds past the maximum": lambda d: d.update(smoothing_rounds=10**9),
     "target edge length too large for a float": lambda d: d.update(target_edge_length=10**400),
     "target edge length as text": lambda d: d.update(target_edge_length="1"),
@@ -131,11 +135,16 @@ def test_given_surface_must_match(saved, surfaces):
     assert load_session(path, surface=Surface.load(MESHES / "spot.obj")).patches
 
 
-def test_failed_save_leaves_the_old_file(saved):
+def test_failed_save_leaves_the_old_file(saved, monkeypatch):
     network, path, _ = saved
     on_disk = path.read_bytes()
-    network.set_controls(0, {"unsaveable": float("nan")})
-    with pytest.raises(SessionError):
+    network.set_counts({network.patch(0).sides[0]: 6})
+
+    def disk_full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("os.fsync", disk_full)
+    with pytest.raises(SessionError, match="No space left"):
         save_session(network, path)
     assert path.read_bytes() == on_disk
     assert [p.name for p in path.parent.iterdir() if p.name.endswith(".tmp")] == []
@@ -152,14 +161,14 @@ def _as_version_1(data):
 
 
 def test_sessions_store_side_curves_and_open_without_tracing(saved, monkeypatch):
-    from quadcore import network as network_module
+    from quadcore import side_curves
 
     network, path, _ = saved
     data = json.loads(path.read_text())
     assert data["version"] == 2
     for record in data["sides"]:
         assert np.array_equal(np.array(record["curve"]), network.side(record["id"]).curve)  # exact floats
-    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
+    monkeypatch.setattr(side_curves, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
     loaded = load_session(path)
     for s in network.sides:
         assert np.array_equal(loaded.side(s).curve, network.side(s).curve)
@@ -186,8 +195,9 @@ def test_version_1_sessions_still_open_and_trace_their_sides(saved, tmp_path, de
     # Saving it again writes version 2.
     save_session(loaded, old)
     assert json.loads(old.read_text())["version"] == 2
-    # The shipped demo session is a version-1 file.
-    assert json.loads((ASSETS / "demo_session.json").read_text())["version"] == 1
+    # The shipped demo session is a version-2 file (its two-sided patch has a drawn side, which
+    # version 1 cannot hold), and opens clean.
+    assert json.loads((ASSETS / "demo_session.json").read_text())["version"] == 2
     assert demo_network_factory().problems() == {}
 
 
@@ -232,19 +242,19 @@ def meshed(saved, tmp_path):
     """The saved network meshed (one patch with a fold problem made up) and saved again: with its quads."""
     network, path, _ = saved
     network.update()
-    network._problems[0] = "made-up problem text, kept as it was"
+    network.mesher.problems[0] = "made-up problem text, kept as it was"
     save_session(network, path)
     return network, path
 
 
 def test_sessions_store_up_to_date_quads_and_open_without_meshing(meshed, monkeypatch):
-    from quadcore import network as network_module
+    from quadcore import mesher, side_curves
 
     network, path = meshed
     data = json.loads(path.read_text())
     assert all("quads" in p for p in data["patches"])
-    monkeypatch.setattr(network_module, "patch_region", lambda *a: pytest.fail("a region was cut on opening"))
-    monkeypatch.setattr(network_module, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
+    monkeypatch.setattr(mesher, "patch_region", lambda *a: pytest.fail("a region was cut on opening"))
+    monkeypatch.setattr(side_curves, "trace_path", lambda *a: pytest.fail("a side was traced on opening"))
     loaded = load_session(path)
     assert loaded.update() == []  # nothing left to regenerate
     assert loaded.problems() == network.problems()

@@ -12,7 +12,7 @@ import numbers
 
 import numpy as np
 
-from .network import MAX_SIDE_COUNT, NetworkError, PatchNetwork
+from .patch_network import MAX_SIDE_COUNT, NetworkError, PatchNetwork
 from .surface import MAX_COORDINATE, Surface
 
 __all__ = ["grid_network", "MAX_GRID_DIVISIONS"]

@@ -1,0 +1,630 @@
+"""The patch network: corners, sides and patches on a surface, and their quads.
+
+The model, with no window:
+
+* a **corner** is a point on the surface;
+* a **side** joins two corners with a curve on the surface, made by its curve
+  source (:mod:`quadcore.side_curves`: the geodesic between them), and
+  carries one edge count, shared by the patches on both sides of it;
+* a **patch** is a closed loop of sides (:data:`quadcore.shapes.NETWORK_SIDES`
+  of them), stored counter-clockwise around the surface normal, with its
+  :class:`~quadcore.FillChoice`; a side borders at most two patches, which
+  run along it in opposite directions.
+
+:class:`PatchNetwork` is the one object users call.  Behind it, the graph
+(:mod:`quadcore.graph`: elements, incidence, ids, validation, change events),
+the mesher (:mod:`quadcore.mesher`: side curves and samples, regions,
+embedding, problems, which patches are out of date) and welding
+(:mod:`quadcore.weld`).  Every mutation tells the subscribed listeners what
+changed with one :class:`NetworkChange`; patches whose quads are out of date
+are listed in ``patches_changed`` and are regenerated lazily, the next time
+their mesh is asked for (:meth:`PatchNetwork.patch_mesh`,
+:meth:`PatchNetwork.update`, :meth:`PatchNetwork.welded_mesh`).  Only those
+patches are regenerated; the rest is reused.  :meth:`PatchNetwork.to_dict`
+and :meth:`PatchNetwork.records` give the network, or some of its elements,
+as JSON-ready records (:mod:`quadcore.records`); :meth:`PatchNetwork.from_dict`
+and :meth:`PatchNetwork.restore` bring them back under their ids.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from ..errors import InvalidSides
+from ..patch.quad_patch import FillChoice
+from ..patch.selection import SELECTIONS
+from . import records as _records
+from .curves import CurveError
+from .embed import DEFAULT_SMOOTHING_ROUNDS
+from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, NetworkError, NetworkGraph, Patch, Side,
+                    check_count, loop_directions, shown)
+from .mesher import PatchMesh, PatchMesher
+from .parity import minimal_parity_fix, odd_patches
+from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
+from .surface import MAX_COORDINATE, Surface
+from .weld import QuadMesh, weld
+
+__all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch", "TracedCurve",
+           "DrawnCurve", "CURVE_SOURCES", "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE",
+           "MAX_SIDE_COUNT"]
+
+#: A corner point this close to the surface (relative to the larger of the
+#: surface's diagonal and the point's largest coordinate) is kept as given
+#: rather than replaced by its closest point; see ``PatchNetwork._on_surface``.
+ON_SURFACE_TOLERANCE = 1e-12
+
+#: How far from the surface a point given for a corner may be, relative to
+#: the surface's bounding-box diagonal: nearer points are moved to their
+#: closest surface point, farther ones refused (a point 2% of the model's
+#: size away is most likely in other units or meant for another model).
+MAX_CORNER_DISTANCE = 0.02
+
+#: Most smoothing rounds a network takes (the default is 2). Each round smooths
+#: and projects every vertex onto the surface, the costliest step of an update,
+#: so an unchecked count from a session file could freeze the editor.
+MAX_SMOOTHING_ROUNDS = 100
+
+
+def _checked_fill(fill) -> FillChoice:
+    """A patch's fill choice; a dict is read as keywords of quadrangulate (deprecated)."""
+    if fill is None or isinstance(fill, FillChoice):
+        return fill or FillChoice()
+    if not isinstance(fill, Mapping):
+        raise NetworkError(f"a patch's fill is a quadcore.FillChoice (or, deprecated, a dict of control names "
+                           f"to whole numbers), got {shown(fill)}")
+    try:
+        return FillChoice.from_keywords(fill)
+    except InvalidSides as error:
+        raise NetworkError(str(error)) from None
+
+
+class PatchNetwork:
+    """Corners, sides and patches on one surface, and the quads they produce.
+
+    Parameters
+    ----------
+    surface : quadcore.surface.Surface
+    target_edge_length : float, optional
+        Length of quad edges that default counts aim at; by default 1/40 of
+        the surface's bounding box diagonal, and at least the diagonal over
+        :data:`MAX_SIDE_COUNT`.
+    smoothing_rounds : int
+        Smoothing-then-projection rounds of the embedding, 0 to
+        :data:`MAX_SMOOTHING_ROUNDS`.
+    selection : {"quality", "paper"}
+        How each patch's fill is chosen (see :func:`quadcore.quadrangulate`):
+        by default quality first, or the paper's rule.
+
+    Notes
+    -----
+    Ids are never reused within one network, so a listener can keep its own
+    per-id state.
+    """
+
+    def __init__(self, surface, *, target_edge_length: float | None = None,
+                 smoothing_rounds: int = DEFAULT_SMOOTHING_ROUNDS, selection: str = "quality") -> None:
+        if not isinstance(surface, Surface):
+            raise NetworkError(f"a patch network lives on a quadcore.Surface (Surface.load(path)), "
+                               f"got {shown(surface)}")
+        self.surface = surface
+        if target_edge_length is None:
+            target_edge_length = surface.diagonal / 40.0
+        try:
+            length = float(target_edge_length)  # first: np.isfinite refuses a Python int beyond int64
+        except (TypeError, ValueError, OverflowError):
+            length = math.nan
+        if isinstance(target_edge_length, (bool, str)) or not (math.isfinite(length) and length > 0):
+            raise NetworkError(f"the target edge length must be a positive number, got {shown(target_edge_length)}")
+        shortest = surface.diagonal / MAX_SIDE_COUNT
+        if length < shortest:
+            raise NetworkError(
+                f"the target edge length {length:g} would give sides of more than {MAX_SIDE_COUNT:,} edges "
+                f"(quadcore.network.MAX_SIDE_COUNT) on this surface: use at least {shortest:.3g}, "
+                f"its diagonal over {MAX_SIDE_COUNT:,}")
+        if (
+            isinstance(smoothing_rounds, bool)
+            or not isinstance(smoothing_rounds, (int, np.integer))
+            or not 0 <= smoothing_rounds <= MAX_SMOOTHING_ROUNDS
+        ):
+            raise NetworkError(
+                f"smoothing rounds must be a whole number in 0..{MAX_SMOOTHING_ROUNDS}, got {smoothing_rounds!r}"
+            )
+        if not isinstance(selection, str) or selection not in SELECTIONS:
+            raise NetworkError(f"selection must be 'quality' or 'paper', got {selection!r}")
+        self.target_edge_length = length
+        self.smoothing_rounds = int(smoothing_rounds)
+        self.selection = selection
+        #: Elements, incidence, ids and listeners.
+        self.graph = NetworkGraph()
+        #: Curves' samples, regions and quads, and which patches are out of date.
+        self.mesher = PatchMesher(self.graph, surface, self.smoothing_rounds, selection)
+
+    @property
+    def regenerated(self) -> list[int]:
+        """Patches regenerated since the list was last cleared (for tests and benchmarks)."""
+        return self.mesher.regenerated
+
+    # ------------------------------------------------------------ read access
+    @property
+    def corners(self) -> dict:
+        """Corner id to :class:`Corner` (a copy of the mapping; do not mutate the values)."""
+        return dict(self.graph.corners)
+
+    @property
+    def sides(self) -> dict:
+        """Side id to :class:`Side`."""
+        return dict(self.graph.sides)
+
+    @property
+    def patches(self) -> dict:
+        """Patch id to :class:`Patch`."""
+        return dict(self.graph.patches)
+
+    def corner(self, corner_id: int) -> Corner:
+        return self.graph.lookup("corner", corner_id)
+
+    def side(self, side_id: int) -> Side:
+        return self.graph.lookup("side", side_id)
+
+    def patch(self, patch_id: int) -> Patch:
+        return self.graph.lookup("patch", patch_id)
+
+    def side_patches(self, side_id: int) -> tuple:
+        """The one or two patches bordering a side (empty if none)."""
+        self.side(side_id)
+        return tuple(self.graph.side_patches.get(side_id, ()))
+
+    def corner_sides(self, corner_id: int) -> tuple:
+        """Sides ending at a corner."""
+        self.corner(corner_id)
+        return tuple(sorted(self.graph.corner_sides.get(corner_id, ())))
+
+    def patch_counts(self, patch_id: int) -> list[int]:
+        """Edge counts of a patch's sides, in its loop order."""
+        return [self.graph.sides[s].count for s in self.patch(patch_id).sides]
+
+    def patch_corners(self, patch_id: int) -> list[int]:
+        """Corner ids of a patch, corner i starting side i."""
+        return self.graph.patch_corners(self.patch(patch_id))
+
+    # -------------------------------------------------------------- listeners
+    def subscribe(self, listener: Callable[[NetworkChange], None]) -> Callable[[], None]:
+        """Call ``listener(change)`` after every edit.
+
+        Returns
+        -------
+        callable
+            Call it to unsubscribe.
+
+        Raises
+        ------
+        NetworkError
+            If ``listener`` is not callable (it would fail every later edit
+            after the edit was made).
+        """
+        return self.graph.subscribe(listener)
+
+    def batch(self):
+        """Group edits so listeners hear one merged :class:`NetworkChange` at the end (a context manager)."""
+        return self.graph.batch()
+
+    # ---------------------------------------------------------------- corners
+    def add_corner(self, point) -> int:
+        """Add a corner at the surface point closest to ``point``.
+
+        A point already on the surface (to rounding) is kept exactly.  A
+        point farther from the surface than :data:`MAX_CORNER_DISTANCE` times
+        its diagonal is refused.
+
+        Returns
+        -------
+        int
+            The new corner's id.
+        """
+        position, triangle = self._on_surface(point)
+        corner_id = self.graph.new_id("corner")
+        self.graph.insert(corners=[Corner(corner_id, position, triangle)])
+        self.graph.emit(corners_added={corner_id})
+        return corner_id
+
+    def _on_surface(self, point):
+        """The corner position for ``point`` and the triangle it lies in.
+
+        A point already on the surface (no farther from its closest point
+        than rounding, :data:`ON_SURFACE_TOLERANCE` relative to the surface's
+        size and the point's magnitude) is kept exactly as given: projecting
+        is not idempotent to the last bit, and re-placing a corner where it
+        was (undo, redo) must give back exactly the same corner.  A point
+        farther than :data:`MAX_CORNER_DISTANCE` times the diagonal is
+        refused rather than snapped to wherever is closest.
+        """
+        given = point
+        try:
+            point = np.asarray(point, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            raise NetworkError(f"a corner needs a finite 3D point, got {shown(given)}") from None
+        if point.shape != (3,) or not np.isfinite(point).all():
+            raise NetworkError(f"a corner needs a finite 3D point, got {shown(given)}")
+        if np.abs(point).max() > MAX_COORDINATE:
+            raise NetworkError(f"a corner's coordinates must be within {MAX_COORDINATE:g} "
+                               f"(quadcore.surface.MAX_COORDINATE), got {shown(given)}")
+        answer = self.surface.closest_points(point)
+        distance = float(answer.distances[0])
+        limit = MAX_CORNER_DISTANCE * self.surface.diagonal
+        if distance > limit:
+            raise NetworkError(
+                f"the point {shown(point.tolist())} is {distance:.3g} from the surface, farther than the "
+                f"{limit:.3g} a corner may be ({MAX_CORNER_DISTANCE:.0%} of the surface's size, "
+                "quadcore.network.MAX_CORNER_DISTANCE): place corners on the surface, for example with "
+                "Surface.project or Surface.ray_pick")
+        scale = max(self.surface.diagonal, float(np.abs(point).max()))
+        if distance <= ON_SURFACE_TOLERANCE * scale:
+            return point.copy(), int(answer.triangles[0])
+        return answer.points[0].copy(), int(answer.triangles[0])
+
+    def move_corner(self, corner_id: int, point) -> None:
+        """Move a corner to the surface point closest to ``point``.
+
+        A point already on the surface (to rounding) is kept exactly, so
+        moving a corner back to a position it had restores it bit for bit.
+        A point farther from the surface than :data:`MAX_CORNER_DISTANCE`
+        times its diagonal is refused, and the corner stays.
+
+        Its sides' curves are made again by their sources (counts kept) and
+        their patches regenerated.
+        """
+        corner = self.corner(corner_id)
+        position, triangle = self._on_surface(point)
+        sides = sorted(self.graph.corner_sides[corner_id])
+        moved = Corner(corner_id, position, triangle)
+        paths = {}
+        for s in sides:
+            side = self.graph.sides[s]
+            paths[s] = self.mesher.curve(side, *(moved if c == corner_id else self.graph.corners[c]
+                                                 for c in side.corners))
+        corner.position, corner.triangle = position, triangle
+        for s, path in paths.items():
+            self.mesher.set_curve(self.graph.sides[s], path)
+        touched = self.mesher.invalidate_sides(sides)
+        self.graph.emit(corners_moved={corner_id}, sides_changed=sides, patches_changed=touched)
+
+    def remove_corner(self, corner_id: int) -> None:
+        """Remove a corner with its sides and every patch using them."""
+        self.corner(corner_id)
+        with self.batch():
+            for s in sorted(self.graph.corner_sides[corner_id]):
+                self.remove_side(s)
+            self.graph.delete_corner(corner_id)
+            self.graph.emit(corners_removed={corner_id})
+
+    # ------------------------------------------------------------------ sides
+    def default_count(self, length: float) -> int:
+        """Edge count giving edges closest to the target edge length (1 to :data:`MAX_SIDE_COUNT`)."""
+        try:
+            length = float(length)
+        except (TypeError, ValueError, OverflowError):
+            length = math.nan
+        if not (math.isfinite(length) and length >= 0):
+            raise NetworkError(f"a side length is a finite number of at least 0, got {shown(length)}")
+        return min(MAX_SIDE_COUNT, max(1, int(round(length / self.target_edge_length))))
+
+    def add_side(self, start: int, end: int, count: int | None = None, *, curve=None) -> int:
+        """Join two corners with a side.
+
+        Parameters
+        ----------
+        start, end : int
+            Corner ids; the side's curve runs from ``start`` to ``end``.
+        count : int, optional
+            Edge count; by default from the curve's length and the target
+            edge length.
+        curve : array_like of shape (k, 3), optional
+            A drawn side (:class:`DrawnCurve`): points on the surface the
+            curve passes through, in order from ``start`` to ``end``
+            (nearer the surface than :data:`MAX_CORNER_DISTANCE` times its
+            diagonal; they are moved onto it).  By default the side is the
+            geodesic between the corners.  Two sides may join the same
+            corners when one of them is drawn: the loop of the two is a
+            two-sided patch.
+
+        Returns
+        -------
+        int
+            The new side's id.
+        """
+        a, b = self.corner(start), self.corner(end)
+        source = TRACED if curve is None else self.drawn_curve(curve)
+        self.graph.check_join(a.id, b.id, source)
+        if count is not None:
+            count = check_count(count)
+        side = Side(-1, (a.id, b.id), 0, None, source=source)
+        self.mesher.set_curve(side, self.mesher.curve(side, a, b))
+        side.id, side.count = self.graph.new_id("side"), count or self.default_count(side.length)
+        self.graph.insert(sides=[side])
+        self.graph.emit(sides_added={side.id})
+        return side.id
+
+    def drawn_curve(self, points) -> DrawnCurve:
+        """The curve source of a side drawn through ``points`` (see :meth:`add_side`), checked on the surface."""
+        limit = MAX_CORNER_DISTANCE * self.surface.diagonal
+        try:
+            return DrawnCurve.through(self.surface, points, limit, keep_within=ON_SURFACE_TOLERANCE * self.surface.diagonal)
+        except CurveError as error:
+            raise NetworkError(str(error)) from None
+
+    def set_count(self, side_id: int, count: int) -> None:
+        """Set a side's edge count; regenerates the one or two patches on it."""
+        side = self.side(side_id)
+        count = check_count(count)
+        if count == side.count:
+            return
+        side.count, side._samples = count, None
+        self.graph.emit(sides_changed={side_id}, patches_changed=self.mesher.invalidate_sides([side_id]))
+
+    def set_counts(self, counts: dict) -> None:
+        """Set several counts at once (one change event)."""
+        if not isinstance(counts, Mapping):
+            raise NetworkError(f"counts are a dict of side ids to edge counts, got {shown(counts)}")
+        for side_id, count in counts.items():
+            self.side(side_id)
+            check_count(count)
+        with self.batch():
+            for side_id, count in counts.items():
+                self.set_count(side_id, count)
+
+    def remove_side(self, side_id: int) -> None:
+        """Remove a side and the patches using it."""
+        self.side(side_id)
+        with self.batch():
+            for p in list(self.graph.side_patches[side_id]):
+                self.remove_patch(p)
+            self.graph.delete_side(side_id)
+            self.graph.emit(sides_removed={side_id})
+
+    def side_points(self, side_id: int) -> np.ndarray:
+        """The ``count + 1`` quad vertices along a side, from its start corner."""
+        return self.mesher.side_samples(self.side(side_id))[0]
+
+    # ---------------------------------------------------------------- patches
+    def add_patch(self, side_ids: Sequence[int], fill: FillChoice | None = None, *,
+                  make_even: bool = True) -> int:
+        """Add a patch bounded by a loop of sides (:data:`quadcore.shapes.NETWORK_SIDES` of them).
+
+        Parameters
+        ----------
+        side_ids : sequence of int
+            The sides in loop order (either direction); the first becomes the
+            patch's side 0 (the layout's bottom).  The loop is reversed if
+            needed so that it runs counter-clockwise about the surface normal.
+        fill : FillChoice, optional
+            How to fill it; by default the network's selection rule decides
+            everything. (A dict of keywords of :func:`quadcore.quadrangulate`
+            is read as a fill choice, deprecated.)
+        make_even : bool
+            If the counts add up to an odd total and a side borders no other
+            patch yet, change that side by one (the one whose edges then come
+            closest to the target length) so the patch can be filled.
+
+        Returns
+        -------
+        int
+            The new patch's id.
+
+        Raises
+        ------
+        NetworkError
+            If ``side_ids`` is not a list of existing side ids forming a loop
+            of a shape a network fills that fits beside the patches already
+            there, or ``fill`` is not a fill choice; the network is unchanged.
+        """
+        if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
+            raise NetworkError(f"a patch is made of a list of {SIDES_ALLOWED} side ids, got {shown(side_ids)}")
+        sides = [self.side(s) for s in side_ids]
+        side_ids = [s.id for s in sides]
+        self.graph.check_loop_size(side_ids)
+        forward = loop_directions(sides)
+        self.graph.check_corners(sides, forward)
+        if self.mesher.facing(sides, forward) < 0:
+            # Keep side 0 first, walk the loop the other way.
+            order = [0] + list(range(len(sides) - 1, 0, -1))
+            side_ids = [side_ids[i] for i in order]
+            sides = [sides[i] for i in order]
+            forward = [not forward[i] for i in order]
+        self.graph.check_neighbours(zip(side_ids, forward), self.graph.users)
+        fill = _checked_fill(fill)
+        changed_counts = {}
+        if make_even and sum(s.count for s in sides) % 2:
+            free = [s for s in sides if not self.graph.side_patches[s.id]]
+            if free:
+                side, count = min(((s, c) for s in free for c in (s.count - 1, s.count + 1) if c >= 1),
+                                  key=lambda sc: abs(sc[0].length / sc[1] - self.target_edge_length))
+                changed_counts[side.id] = count
+        patch_id = self.graph.new_id("patch")
+        for side_id, count in changed_counts.items():
+            self.graph.sides[side_id].count, self.graph.sides[side_id]._samples = count, None
+        self.graph.insert(patches=[Patch(patch_id, tuple(side_ids), tuple(forward), fill)])
+        touched = self.mesher.invalidate_sides(changed_counts) | {patch_id}
+        self.mesher.stale.add(patch_id)
+        self.graph.emit(patches_added={patch_id}, sides_changed=set(changed_counts),
+                        patches_changed=touched - {patch_id})
+        return patch_id
+
+    def set_fill(self, patch_id: int, fill: FillChoice) -> None:
+        """Replace how a patch is filled; regenerates only that patch.
+
+        A choice that does not fit the patch's counts (a pattern that
+        cannot fill them, a control out of range) leaves it without quads,
+        with the reason as its :meth:`problem`.
+        """
+        patch = self.patch(patch_id)
+        if not isinstance(fill, FillChoice):
+            raise NetworkError(f"a patch's fill is a quadcore.FillChoice, got {shown(fill)}")
+        patch.fill = fill
+        self.mesher.stale.add(patch_id)
+        self.graph.emit(patches_changed={patch_id})
+
+    def set_controls(self, patch_id: int, controls: dict) -> None:
+        """Deprecated: :meth:`set_fill` with ``FillChoice.from_keywords(controls)``."""
+        self.patch(patch_id)
+        self.set_fill(patch_id, _checked_fill(controls))
+
+    def remove_patch(self, patch_id: int) -> None:
+        """Remove a patch (its sides and corners stay)."""
+        self.patch(patch_id)
+        self.graph.delete_patch(patch_id)
+        self.mesher.forget(patch_id)
+        self.graph.emit(patches_removed={patch_id})
+
+    # ---------------------------------------------------------------- records
+    def to_dict(self) -> dict:
+        """The whole network as JSON-ready data: settings, next ids and every element's record.
+
+        What a session file holds besides its envelope; :meth:`from_dict`
+        reads it back (see :mod:`quadcore.records` for the format).
+        """
+        return {"target_edge_length": self.target_edge_length, "smoothing_rounds": self.smoothing_rounds,
+                "selection": self.selection, "next_ids": dict(self.graph.next_id),
+                **self.records(self.graph.corners, self.graph.sides, self.graph.patches)}
+
+    @classmethod
+    def from_dict(cls, data: dict, surface: Surface) -> "PatchNetwork":
+        """A new network on ``surface`` from :meth:`to_dict`'s data, every element under its id.
+
+        Recorded curves are used as they are (not traced again), and
+        recorded quads where they fit their patch and lie on the surface.
+
+        Raises
+        ------
+        NetworkError
+            If the data is malformed, does not belong to this surface or
+            does not make a valid network (the message names the record).
+        """
+        settings, next_ids = _records.read_settings(data)
+        network = cls(surface, **settings)
+        read = _records.read_records(data, surface, {})
+        for kind, items in (("corner", read.corners), ("side", read.sides), ("patch", read.patches)):
+            if items and next_ids[kind] <= max(item.id for item in items):
+                raise NetworkError(f"'next_ids': {kind} {next_ids[kind]} would reuse an existing id")
+        network.graph.next_id = next_ids
+        network._restore(read)
+        return network
+
+    def records(self, corners: Iterable[int] = (), sides: Iterable[int] = (), patches: Iterable[int] = ()) -> dict:
+        """The records of some corners, sides and patches, for :meth:`restore` (JSON-ready).
+
+        Only the elements listed: a corner's sides and a side's patches are
+        not added (list what you remove).  An up-to-date patch's record
+        carries its quads, so restoring it embeds nothing.
+        """
+        return {"corners": [_records.corner_record(self.corner(c)) for c in corners],
+                "sides": [_records.side_record(self.side(s)) for s in sides],
+                "patches": [_records.patch_record(self.patch(p), self.mesher.up_to_date_mesh(p),
+                                                  self.mesher.problems.get(p)) for p in patches]}
+
+    def restore(self, records: dict) -> None:
+        """Add recorded corners, then sides, then patches back under their recorded ids, as one change.
+
+        Each element goes through the checks of :meth:`add_corner`,
+        :meth:`add_side` and :meth:`add_patch`, but is put back exactly as
+        recorded: a corner where it was, a side with its curve and count, a
+        patch with its sides, directions, fill and (when recorded) quads.
+
+        Raises
+        ------
+        NetworkError
+            If a record is malformed or does not fit the network (an id in
+            use, or one this network never gave out: ids are never given to
+            another element); the network is unchanged.
+        """
+        self._restore(_records.read_records(records, self.surface, self.graph.corners))
+
+    def _restore(self, read: _records.Records) -> None:
+        self.graph.check_insert(read.corners, read.sides, read.patches)
+        corners = {**self.graph.corners, **{c.id: c for c in read.corners}}
+        for side in read.sides:
+            if side.curve is None:  # a version-1 session: made again by its source
+                self.mesher.set_curve(side, self.mesher.curve(side, *(corners[c] for c in side.corners)))
+        self.graph.insert(read.corners, read.sides, read.patches)
+        self.mesher.stale.update(p.id for p in read.patches)
+        self.mesher.install(read.quads, _records.ON_SURFACE_TOLERANCE * self.surface.diagonal)
+        self.graph.emit(corners_added={c.id for c in read.corners}, sides_added={s.id for s in read.sides},
+                        patches_added={p.id for p in read.patches})
+
+    # ----------------------------------------------------------------- parity
+    def odd_patches(self) -> list[int]:
+        """Patches whose counts add up to an odd total (they cannot be filled)."""
+        return odd_patches({p: q.sides for p, q in self.graph.patches.items()},
+                           {s: side.count for s, side in self.graph.sides.items()})
+
+    def parity_fix(self) -> dict:
+        """The fewest count changes (each by one) that make every patch even.
+
+        Returns
+        -------
+        dict
+            Side id to its new count; empty if every patch is even.  Each side
+            moves by one in the direction that brings its edges closer to the
+            target edge length (always up from 1).
+        """
+        changed = minimal_parity_fix({p: q.sides for p, q in self.graph.patches.items()},
+                                     {s: side.count for s, side in self.graph.sides.items()})
+        fix = {}
+        for s in changed:
+            side = self.graph.sides[s]
+            options = [c for c in (side.count - 1, side.count + 1) if c >= 1]
+            fix[s] = min(options, key=lambda c: abs(side.length / c - self.target_edge_length))
+        return fix
+
+    def apply_parity_fix(self) -> dict:
+        """Apply :meth:`parity_fix` and return it."""
+        fix = self.parity_fix()
+        self.set_counts(fix)
+        return fix
+
+    # ------------------------------------------------------------------ meshes
+    def update(self) -> list[int]:
+        """Regenerate every out-of-date patch now.
+
+        Returns
+        -------
+        list of int
+            The patches regenerated.
+        """
+        return self.mesher.update()
+
+    def patch_mesh(self, patch_id: int) -> PatchMesh | None:
+        """The quads of a patch, regenerated first if out of date.
+
+        Returns ``None`` if the patch cannot be filled; :meth:`problem` says why.
+        """
+        self.patch(patch_id)
+        return self.mesher.mesh(patch_id)
+
+    def problem(self, patch_id: int) -> str | None:
+        """Why a patch cannot be filled or its quads are not usable, or ``None`` if all is well.
+
+        A patch that cannot be filled has no mesh (:meth:`patch_mesh` is
+        ``None``); one whose quads fold over or flip against the surface
+        has a mesh with :attr:`PatchMesh.folded_faces`.
+        """
+        self.patch_mesh(patch_id)
+        return self.mesher.problems.get(patch_id)
+
+    def problems(self) -> dict:
+        """Patch id to its :meth:`problem`, for every patch that has one."""
+        self.update()
+        return dict(self.mesher.problems)
+
+    def welded_mesh(self) -> QuadMesh:
+        """All filled patches as one quad mesh, welded along sides and at corners (see :mod:`quadcore.weld`)."""
+        self.update()
+        return weld(self.graph, self.mesher)
+
+    def predicted_face_count(self) -> int:
+        """Total quads of all fillable patches (the welded mesh's face count)."""
+        self.update()
+        return sum(m.n_faces for m in self.mesher.meshes.values())
