@@ -63,19 +63,21 @@ def distinct(values: np.ndarray) -> np.ndarray:
     """The distinct values, increasing (``np.unique``'s values; numpy 2.4 answers that call by hashing, ten to
     twenty times slower than this sort on the integer arrays walks make)."""
     ordered = np.sort(np.asarray(values).ravel())
-    return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
+    return ordered[np.concatenate(([True], ordered[1:] != ordered[:-1]))] if len(ordered) else ordered
 
 
 def equal_runs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Group equal keys: the sorting order, where each run of equal keys starts in it, and each run's length.
 
     Entries ``order[starts[r]:starts[r] + lengths[r]]`` of ``keys`` are equal
-    (for edges keyed by their two ends: the uses of one edge).
+    (for edges keyed by their two ends: the uses of one edge), in no
+    particular order within a run (numpy's default sort: several times
+    faster than a stable one on the integer keys walks make).
     """
-    order = np.argsort(keys, kind="stable")
+    order = np.argsort(keys)
     ordered = keys[order]
-    starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
-    return order, starts, np.diff(np.r_[starts, len(keys)])
+    starts = np.flatnonzero(np.concatenate(([True], ordered[1:] != ordered[:-1])))
+    return order, starts, np.diff(np.concatenate((starts, [len(keys)])))
 
 
 class Connectivity:
@@ -191,11 +193,11 @@ class Connectivity:
             Grouped by start, in the order of ``vertices``.
         """
         vertices = np.asarray(vertices, dtype=np.int64)
-        offsets, ids = self.vertex_face_table
-        faces, owner = gather_rows(offsets, ids, vertices)
-        corners = self.triangles[faces]
-        at = np.argmax(corners == vertices[owner, None], axis=1)
-        following = corners[np.arange(len(faces)), (at + 1) % 3]
+        # The corners at each vertex say where in its face the vertex is, so
+        # only the next corner's vertex is read from the (mesh-sized) faces.
+        offsets, corner_ids = self._vertex_corners()
+        corners, owner = gather_rows(offsets, corner_ids, vertices)
+        following = self.triangles.ravel()[corners + np.where(corners % 3 == 2, -2, 1)]
         with self.scratch() as work:
             stamp = work.stamp()
             work.vertex_marks[vertices] = stamp
@@ -300,15 +302,16 @@ class Scratch:
 
     Attributes
     ----------
-    face_marks, touched_marks : ndarray of shape (n_faces,)
+    face_marks, touched_marks, face_slots : ndarray of shape (n_faces,)
     vertex_marks, vertex_slots : ndarray of shape (n_points,)
-        ``vertex_slots`` holds any per-vertex number a walk needs (valid
-        where ``vertex_marks`` carries its stamp).
+        ``vertex_slots`` and ``face_slots`` hold any per-vertex or per-face
+        number a walk needs (valid where the walk wrote them).
     """
 
     def __init__(self, n_faces: int, n_points: int) -> None:
         self.face_marks = np.zeros(n_faces, dtype=np.int64)
         self.touched_marks = np.zeros(n_faces, dtype=np.int64)
+        self.face_slots = np.zeros(n_faces, dtype=np.int64)
         self.vertex_marks = np.zeros(n_points, dtype=np.int64)
         self.vertex_slots = np.zeros(n_points, dtype=np.int64)
         self._generation = 0

@@ -57,6 +57,8 @@ SEARCH_LIMITS = (1.2, 1.5, 4.0)
 #: runs along its rim.
 PIECE_REACHES = (1.1, 1.3)
 PIECE_MARGIN = 4.0
+#: Larger than any vertex id (pads supports when they are sorted).
+_BIG = np.iinfo(np.int64).max
 #: Faces (by nearest centroid) tried for each point of a traced path when finding the face holding it.
 MAX_HOLDING_CANDIDATES = 8
 
@@ -94,7 +96,7 @@ class SurfacePath:
     @property
     def point_faces(self) -> np.ndarray:
         """A triangle holding each point (the face of the segment it starts, or ends for the last)."""
-        return np.r_[self.segment_faces, self.segment_faces[-1:]] if len(self.segment_faces) else \
+        return np.concatenate([self.segment_faces, self.segment_faces[-1:]]) if len(self.segment_faces) else \
             np.empty(0, dtype=np.int64)
 
     def reversed(self) -> "SurfacePath":
@@ -132,7 +134,9 @@ def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         v = (d11 * d20 - d01 * d21) / denominator
         w = (d00 * d21 - d01 * d20) / denominator
-    return np.stack([1.0 - v - w, v, w], axis=1)
+    out = np.empty((len(v), 3))
+    out[:, 0], out[:, 1], out[:, 2] = 1.0 - v - w, v, w
+    return out
 
 
 def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -147,7 +151,7 @@ def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     keep = bary > SNAP
     none = ~keep.any(axis=1)
     keep[none, bary[none].argmax(axis=1)] = True
-    big = np.iinfo(np.int64).max
+    big = _BIG
     supports = np.sort(np.where(keep, corners, big), axis=1)
     supports[supports == big] = -1
     return supports
@@ -181,7 +185,7 @@ def locate_path(surface, points, faces=None) -> SurfacePath:
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
         raise CurveError("a curve needs at least two points")
-    keep = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
+    keep = np.concatenate(([True], (points[1:] != points[:-1]).any(axis=1)))
     if not keep[-1]:
         keep[-1], keep[np.flatnonzero(keep)[-1]] = True, len(np.flatnonzero(keep)) == 1
     points = points[keep]
@@ -208,7 +212,7 @@ def locate_path(surface, points, faces=None) -> SurfacePath:
 
 def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     """For each row of vertex ids (-1 ignored, repeats allowed), the lowest-numbered face having them all, or -1."""
-    big = np.iinfo(np.int64).max
+    big = _BIG
     ordered = np.sort(np.where(vertex_sets < 0, big, vertex_sets), axis=1)
     first_of_value = np.concatenate([np.ones((len(ordered), 1), dtype=bool), ordered[:, 1:] != ordered[:, :-1]],
                                     axis=1)
@@ -228,7 +232,7 @@ def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     has_all = ((corners[:, None, :] == wanted[:, :, None]).any(axis=2) | (wanted < 0)).all(axis=1)
     hits = np.flatnonzero(has_all)
     # Candidates of each row come in increasing face order: the first hit is the lowest.
-    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]] if len(hits) else hits
+    first = hits[np.concatenate(([True], owner[hits][1:] != owner[hits][:-1]))] if len(hits) else hits
     out[rows[owner[first]]] = candidates[first]
     return out
 
@@ -267,6 +271,9 @@ def _edge_path(surface, topology, source: int, target: int):
         Mesh vertex of each row of ``graph``.
     distances : ndarray
         Edge-path distance of every row's vertex from the source.
+    from_target : ndarray or None
+        Edge-path distance of every row's vertex from the target, as far as
+        the widest piece reaches (None when the whole mesh was searched).
     path : ndarray
         Rows of ``graph`` along the path, source first.
     """
@@ -286,14 +293,25 @@ def _edge_path(surface, topology, source: int, target: int):
             # The two ends are in (their distances add up to the chord), but
             # rounding could drop one: put them first, the rest after.
             vertices = ball[inside & (ball != source) & (ball != target)]
-            vertices = np.r_[source, target, vertices] if source != target else np.r_[source, vertices]
+            vertices = np.concatenate(([source, target] if source != target else [source], vertices))
         graph = _local_edge_graph(surface, topology, vertices)
         if factor is None:
             local_source, local_target = source, target
         else:
             local_source, local_target = 0, (1 if source != target else 0)
-        distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
-                                           return_predecessors=True)
+        if factor is None:
+            distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
+                                               return_predecessors=True)
+            from_target = None
+        else:
+            # Both ends in one search of the small graph: from the target as
+            # far as the widest piece can reach (an edge path is at most
+            # ``limit`` long here), each cut back to its own limit below.
+            widest = PIECE_REACHES[-1] * limit + PIECE_MARGIN * surface.mean_edge_length
+            both, predecessors = dijkstra(graph, directed=False, indices=[local_source, local_target],
+                                          limit=max(limit, widest), return_predecessors=True)
+            distances, from_target, predecessors = both[0], both[1], predecessors[0]
+            distances[distances > limit] = np.inf
         if np.isfinite(distances[local_target]):
             break
     else:
@@ -301,7 +319,7 @@ def _edge_path(surface, topology, source: int, target: int):
     path = [local_target]
     while path[-1] != local_source:
         path.append(predecessors[path[-1]])
-    return graph, vertices, distances, np.asarray(path[::-1], dtype=np.int64)
+    return graph, vertices, distances, from_target, np.asarray(path[::-1], dtype=np.int64)
 
 
 def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: int):
@@ -330,7 +348,7 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
     # Half-edge h = 3 f + j runs from corner h to corner 3 f + (j + 1) % 3.
     next_a = 3 * (a // 3) + (a % 3 + 1) % 3
     next_b = 3 * (b // 3) + (b % 3 + 1) % 3
-    corner_graph = scipy.sparse.coo_matrix((np.ones(2 * len(a)), (np.r_[a, next_a], np.r_[next_b, b])),
+    corner_graph = scipy.sparse.coo_matrix((np.ones(2 * len(a)), (np.concatenate([a, next_a]), np.concatenate([next_b, b]))),
                                            shape=(3 * n, 3 * n))
     _, labels = scipy.sparse.csgraph.connected_components(corner_graph, directed=False)
     face_graph = scipy.sparse.coo_matrix((np.ones(len(a)), (a // 3, b // 3)), shape=(n, n))
@@ -346,28 +364,33 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
             int(np.searchsorted(used, labels[source_corner])), new_target)
 
 
-def _insert_point(points: list, faces: np.ndarray, point: np.ndarray, support: list) -> tuple[np.ndarray, int]:
-    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split)."""
+def _insert_point(points: np.ndarray, faces: np.ndarray, point: np.ndarray,
+                  support: list) -> tuple[np.ndarray, np.ndarray, int]:
+    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split).
+
+    Returns the points (the new one last), the faces and the point's vertex id.
+    """
     if len(support) == 1:
-        return faces, support[0]
+        return points, faces, support[0]
     new = len(points)
-    points.append(point)
+    points = np.vstack([points, point[None]])
+    has = [(faces == v).any(axis=1) for v in support]
+    split = has[0] & has[1]
     if len(support) == 3:
-        split = np.isin(faces, support).all(axis=1)
+        split &= has[2]
+    kept = faces[~split]
+    if len(support) == 3:
         a, b, c = faces[split].T
         centre = np.full_like(a, new)
-        fan = np.stack([np.column_stack([a, b, centre]), np.column_stack([b, c, centre]),
-                        np.column_stack([c, a, centre])], axis=1).reshape(-1, 3)
-        return np.vstack([faces[~split], fan]), new
-    a, b = support
-    split = (faces == a).any(axis=1) & (faces == b).any(axis=1)
+        fan = np.stack([a, b, centre, b, c, centre, c, a, centre], axis=1).reshape(-1, 3)
+        return points, np.vstack([kept, fan]), new
     halves = []
-    for face in faces[split]:
+    for face in faces[split].tolist():
         # Rotate so that the edge is the face's first, in its own direction.
-        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == {a, b})
+        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == set(support))
         x, y, z = face[j], face[(j + 1) % 3], face[(j + 2) % 3]
         halves.append([[x, new, z], [new, y, z]])
-    return np.vstack([faces[~split], np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
+    return points, np.vstack([kept, np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
 
 
 def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
@@ -430,14 +453,14 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     nearest = []
     for point, s in zip(ends, support):
         nearest.append(min(s, key=lambda v: float(np.linalg.norm(surface.points[v] - point))))
-    graph, vertices, from_source, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
+    graph, vertices, from_source, from_target, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
     local_target = edge_path[-1]
     edge_length = from_source[local_target]
     widest = PIECE_REACHES[-1] * edge_length + PIECE_MARGIN * surface.mean_edge_length
-    from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
-    fallback = np.vstack([start, surface.points[vertices[edge_path]], end])
-    fallback_faces = np.r_[end_faces[0], topology.vertex_face_table[1][
-        topology.vertex_face_table[0][vertices[edge_path]]], end_faces[1]]
+    if from_target is None:
+        from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
+    else:
+        from_target[from_target > widest] = np.inf
     try:
         for factor in PIECE_REACHES:
             reach = factor * edge_length + PIECE_MARGIN * surface.mean_edge_length
@@ -449,7 +472,10 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     except (RuntimeError, ValueError, IndexError):
         # A piece the solver cannot take (or whose path it cannot follow):
         # the edge path is on the surface too, only not straightened.
-        return locate_path(surface, fallback, fallback_faces)
+        offsets, faces = topology.vertex_face_table
+        along = vertices[edge_path]
+        return locate_path(surface, np.vstack([start, surface.points[along], end]),
+                           np.concatenate(([end_faces[0]], faces[offsets[along]], [end_faces[1]])))
 
 
 def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.ndarray, end_faces: np.ndarray,
@@ -469,20 +495,19 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
 
     # The corners' own triangles are in the piece whole, whatever the distances say.
     extra = distinct(surface.triangles[end_faces])
-    piece_vertices = np.r_[piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]]
+    piece_vertices = np.concatenate([piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]])
     piece_faces = topology.faces_within(piece_vertices)
-    piece_faces = np.r_[piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]]
+    piece_faces = np.concatenate([piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]])
     with topology.scratch() as work:
         # Piece vertex ids: the surface's, renumbered in piece order.
         work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
         local_faces = work.vertex_slots[surface.triangles[piece_faces]]
         local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
-    local_points = list(surface.points[piece_vertices])
+    local_points = surface.points[piece_vertices]
     ids = []
     for point, s in zip(ends, local_support):
-        local_faces, vertex = _insert_point(local_points, local_faces, point, s)
+        local_points, local_faces, vertex = _insert_point(local_points, local_faces, point, s)
         ids.append(vertex)
-    local_points = np.asarray(local_points)
     try:
         # Most pieces are manifold already: geometry-central checks that
         # itself (and refuses the rest), so the cut is made only when needed.

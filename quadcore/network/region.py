@@ -37,17 +37,25 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
+import scipy.linalg.lapack
 import scipy.sparse.linalg
+import scipy.spatial
 
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
 from ..errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
+#: Larger than any vertex id (pads supports when they are sorted).
+_BIG = np.iinfo(np.int64).max
 #: Barycentric coordinates down to minus this count as inside a face when locating points in the polygon.
 INSIDE = 1e-9
 #: Steps a point may walk from face to face towards its new position before the grid is asked instead.
 WALK_STEPS = 6
+#: Points without a hint, fewer than this fraction of a region's faces, are
+#: located by a walk from the face of the nearest centroid instead of the
+#: bucket grid (whose making costs more than the walks then).
+SEEDED_FRACTION = 0.1
 
 
 class RegionError(QuadcoreError):
@@ -81,11 +89,13 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
-    # Built on first use by locate() and space_to_plane(): the bucket grid, the
-    # faces across each face's edges, the edges on the polygon's boundary, each
-    # face's map from space to the plane (and which are made), each face's
-    # inverse affine map from the plane to barycentric coordinates.
+    # Built on first use by locate() and space_to_plane(): the bucket grid, a
+    # search tree of the faces' centroids in the polygon, the faces across
+    # each face's edges, the edges on the polygon's boundary, each face's map
+    # from space to the plane (and which are made), each face's inverse
+    # affine map from the plane to barycentric coordinates.
     _grid: tuple | None = field(default=None, init=False, repr=False)
+    _centroids: "scipy.spatial.cKDTree | None" = field(default=None, init=False, repr=False)
     _across: np.ndarray | None = field(default=None, init=False, repr=False)
     _rim: np.ndarray | None = field(default=None, init=False, repr=False)
     _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
@@ -140,14 +150,12 @@ class PatchRegion:
         width = spans[owner, 0]
         cell = (first[owner, 1] + offset // width) * cells + first[owner, 0] + offset % width
         order = np.argsort(cell, kind="stable")
-        offsets = np.r_[0, np.cumsum(np.bincount(cell, minlength=cells * cells))]
+        offsets = np.concatenate(([0], np.cumsum(np.bincount(cell, minlength=cells * cells))))
         return low, size, cells, offsets, owner[order]
 
     def _build_across(self) -> np.ndarray:
         """The face across edge j (corner j to j + 1) of every face, -1 on the boundary."""
-        n = len(self.uv)
-        starts, ends = self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel()
-        twins = _twins(starts * n + ends, ends * n + starts)
+        twins, _ = _twins(self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel(), len(self.uv))
         return np.where(twins >= 0, twins // 3, -1).reshape(-1, 3)
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -168,7 +176,9 @@ class PatchRegion:
         dy = uv[:, 1] - oy[faces]
         s = a[faces] * dx + b[faces] * dy
         t = c[faces] * dx + d[faces] * dy
-        return np.stack([1.0 - s - t, s, t], axis=1)
+        out = np.empty((len(s), 3))
+        out[:, 0], out[:, 1], out[:, 2] = 1.0 - s - t, s, t
+        return out
 
     def locate(self, uv: np.ndarray, hint: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The face of the region under each point of the polygon, and the point's barycentric coordinates there.
@@ -179,7 +189,10 @@ class PatchRegion:
         hint : ndarray of shape (n,), optional
             A face near each point (where it was before a small move): the
             search walks from there, and asks the bucket grid only for points
-            it does not reach in a few steps.
+            it does not reach in a few steps.  Without one, a few points
+            (fewer than :data:`SEEDED_FRACTION` of the faces, as a patch's
+            layout on a fine surface) walk from the face whose centroid is
+            nearest, so that no grid over the whole region is built for them.
 
         Returns
         -------
@@ -193,6 +206,10 @@ class PatchRegion:
         faces = np.full(n, -1, dtype=np.int64)
         bary = np.zeros((n, 3))
         todo = np.arange(n)
+        if hint is None and self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
+            if self._centroids is None:
+                self._centroids = scipy.spatial.cKDTree(self.uv[self.faces].mean(axis=1))
+            _, hint = self._centroids.query(uv)
         if hint is not None and n:
             if self._across is None:
                 self._across = self._build_across()
@@ -265,10 +282,10 @@ def _best_candidates(bary: np.ndarray, candidate: np.ndarray, owner: np.ndarray,
         return faces, result, score
     s = bary.min(axis=1)
     s = np.where(np.isfinite(s), s, -np.inf)
-    new_group = np.r_[True, owner[1:] != owner[:-1]]
+    new_group = np.concatenate(([True], owner[1:] != owner[:-1]))
     best = np.maximum.reduceat(s, np.flatnonzero(new_group))
     hits = np.flatnonzero(s == best[np.cumsum(new_group) - 1])
-    first = hits[np.r_[True, owner[hits][1:] != owner[hits][:-1]]]
+    first = hits[np.concatenate(([True], owner[hits][1:] != owner[hits][:-1]))]
     faces[owner[first]] = candidate[first]
     result[owner[first]] = bary[first]
     score[owner[first]] = s[first]
@@ -322,8 +339,9 @@ class _Loop:
         if len(distinct(on_vertices)) != len(on_vertices):
             raise touching
         if new.any():
-            keys = np.ascontiguousarray(np.hstack([self.supports[new], self.extra_points.view(np.int64)]))
-            if len(np.unique(keys.view(np.dtype((np.void, keys.itemsize * keys.shape[1]))))) != len(keys):
+            keys = np.hstack([self.supports[new], self.extra_points.view(np.int64)])
+            ordered = keys[np.lexsort(keys.T)]
+            if (ordered[1:] == ordered[:-1]).all(axis=1).any():
                 raise touching
         self.n_vertices = n_points + len(self.extra_points)
 
@@ -356,7 +374,7 @@ def _distinct_union(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, 
     ends : ndarray of shape (m, 2)
         The smallest and the largest vertex of each union.
     """
-    big = np.iinfo(np.int64).max
+    big = _BIG
     both = np.concatenate([first, second], axis=1)
     both = np.sort(np.where(both < 0, big, both), axis=1)
     present = both != big
@@ -387,7 +405,7 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     """Split every surface triangle the loop touches along the loop."""
     n = surface.n_points
     m = len(loop)
-    following = np.r_[np.arange(1, m), 0]
+    following = np.concatenate((np.arange(1, m), [0]))
     segments = np.column_stack([loop.ids, loop.ids[following]])
     union, ends = _distinct_union(loop.supports, loop.supports[following])
     if (union > 3).any():
@@ -423,15 +441,15 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     # Loop points on each edge of each touched face (edge j from corner j to j + 1).
     edge_order = np.argsort(edge_keys, kind="stable")
     sorted_edge_keys = edge_keys[edge_order]
-    lo = np.minimum(tri, np.roll(tri, -1, axis=1))
-    hi = np.maximum(tri, np.roll(tri, -1, axis=1))
+    lo = np.minimum(tri, tri[:, [1, 2, 0]])
+    hi = np.maximum(tri, tri[:, [1, 2, 0]])
     face_edge_keys = lo * n + hi
     first_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="left")
     points_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="right") - first_on_edge
     chord_order = np.argsort(chord_faces, kind="stable")
     position = np.searchsorted(touched, chord_faces[chord_order])
     chords_per_face = np.bincount(position, minlength=n_touched)
-    first_chord = np.r_[0, np.cumsum(chords_per_face)[:-1]]
+    first_chord = np.concatenate(([0], np.cumsum(chords_per_face)[:-1]))
     corners_per_face = np.bincount(np.searchsorted(touched, in_face_faces), minlength=n_touched)
     total_on_edges = points_on_edge.sum(axis=1)
 
@@ -538,8 +556,7 @@ def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, i
     # Only the loop points and chords of these faces, looked up by array before any Python loop.
     corners = surface.triangles[faces]
     n = surface.n_points
-    keys = np.sort(np.minimum(corners, np.roll(corners, -1, axis=1)) * n
-                   + np.maximum(corners, np.roll(corners, -1, axis=1)), axis=None)
+    keys = np.sort(np.minimum(corners, corners[:, [1, 2, 0]]) * n + np.maximum(corners, corners[:, [1, 2, 0]]), axis=None)
     on_these = _member(edge_ends[:, 0] * n + edge_ends[:, 1], keys)
     edge_points: dict = {}
     for k, (u, v), t in zip(on_edge[on_these].tolist(), edge_ends[on_these].tolist(), edge_t[on_these].tolist()):
@@ -766,11 +783,11 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     singles = singles[(starts[singles] < n_points) & (ends[singles] < n_points)]
     parent = band.parents[owner[singles]]
     corners = surface.triangles[parent]
-    local = np.argmax((corners == starts[singles, None]) & (np.roll(corners, -1, axis=1) == ends[singles, None]),
+    local = np.argmax((corners == starts[singles, None]) & (corners[:, [1, 2, 0]] == ends[singles, None]),
                       axis=1)
     beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
     with topology.scratch() as work:
-        marks, touched_marks, stamp = work.face_marks, work.touched_marks, work.stamp()
+        marks, touched_marks, slots, stamp = work.face_marks, work.touched_marks, work.face_slots, work.stamp()
         marks[band.touched] = stamp
         touched_marks[band.touched] = stamp
         exits = beyond >= 0
@@ -792,10 +809,11 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
             while len(frontier):
                 whole.append(frontier)
                 across = topology.neighbours(frontier).ravel()
-                valid = across >= 0
-                into = valid & (touched_marks[np.where(valid, across, 0)] == stamp)
+                rows = np.flatnonzero(across >= 0)
+                across = across[rows]
+                into = touched_marks[across] == stamp
                 if into.any():
-                    rows = np.flatnonzero(into)
+                    rows = rows[into]
                     face = frontier[rows // 3]
                     j = rows % 3
                     u = surface.triangles[face, j]
@@ -804,8 +822,12 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                     at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
                     if len(entry_keys):
                         reached.append(entry_groups[at[entry_keys[at] == key]])
-                candidates = across[valid & ~into]
-                candidates = distinct(candidates[marks[candidates] != stamp])
+                candidates = across[~into]
+                candidates = candidates[marks[candidates] != stamp]
+                # Each face once (two faces of the ring may reach it), without a sort:
+                # the last of its copies to write its slot keeps it.
+                slots[candidates] = np.arange(len(candidates))
+                candidates = candidates[slots[candidates] == np.arange(len(candidates))]
                 marks[candidates] = stamp
                 frontier = candidates
             fresh = distinct(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
@@ -854,13 +876,47 @@ def patch_region(surface, paths: list, polygon: np.ndarray, arcs: np.ndarray | N
     inside_pieces, whole = _inside_faces(surface, topology, loop, band)
     faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
     parents = np.concatenate([band.parents[inside_pieces], whole])
-    return _mapped_region(surface, loop, faces, parents, polygon, arcs)
+    return _mapped_region(surface, topology, loop, faces, parents, polygon, arcs)
 
 
-def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray, polygon: np.ndarray,
-                   arcs: np.ndarray | None = None) -> PatchRegion:
-    vertex_ids, local = np.unique(faces, return_inverse=True)
-    local = local.reshape(-1, 3)
+def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct vertices of the faces (increasing), and the faces and the loop in positions among them.
+
+    Surface vertices are renumbered through the mesh-sized scratch slots
+    and the loop's new vertices through a table of their own: no search.
+
+    Raises
+    ------
+    RegionError
+        If a loop point is on none of the faces.
+    """
+    n_points = topology.n_points
+    vertex_ids = distinct(faces)
+    n_surface = int(np.searchsorted(vertex_ids, n_points))
+    new_slots = np.full(loop.n_vertices - n_points + 1, -1, dtype=np.int64)
+    new_slots[vertex_ids[n_surface:] - n_points] = np.arange(n_surface, len(vertex_ids))
+    with topology.scratch() as work:
+        stamp = work.stamp()
+        work.vertex_marks[vertex_ids[:n_surface]] = stamp
+        work.vertex_slots[vertex_ids[:n_surface]] = np.arange(n_surface)
+
+        def positions(ids):
+            on_surface = ids < n_points
+            clipped = np.where(on_surface, ids, 0)
+            found = np.where(on_surface, work.vertex_slots[clipped], new_slots[np.maximum(ids - n_points, -1)])
+            found[on_surface & (work.vertex_marks[clipped] != stamp)] = -1
+            return found
+
+        local = positions(faces.ravel()).reshape(-1, 3)
+        loop_local = positions(loop.ids)
+    if (loop_local < 0).any():
+        raise RegionError("the patch's sides do not enclose a region of the surface")
+    return vertex_ids, local, loop_local
+
+
+def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
+                   polygon: np.ndarray, arcs: np.ndarray | None = None) -> PatchRegion:
+    vertex_ids, local, loop_local = _renumbered(topology, loop, faces)
     points = loop.point_array(vertex_ids)
     n = len(vertex_ids)
     n_faces = len(local)
@@ -868,10 +924,9 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     starts = local.ravel()
     ends = local[:, [1, 2, 0]].ravel()
     forward = starts * n + ends
-    across = _twins(forward, ends * n + starts)
+    across, n_edges = _twins(starts, ends, n)
     open_rows = np.flatnonzero(across < 0)
-    loop_local = np.searchsorted(vertex_ids, loop.ids)
-    loop_keys = np.sort(loop_local * n + np.roll(loop_local, -1))
+    loop_keys = np.sort(loop_local * n + np.concatenate((loop_local[1:], loop_local[:1])))
     on_loop = _member(forward[open_rows], loop_keys)
     other = open_rows[~on_loop]
     crossing = RegionError("the patch's sides cross an open boundary of the surface (a hole or its rim); move its "
@@ -910,9 +965,7 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
         local = np.vstack([local, np.asarray(new_faces, dtype=np.int64)])
         parents = np.concatenate([parents, np.asarray(new_parents, dtype=np.int64)])
         n = len(points)
-    lo = np.minimum(local, local[:, [1, 2, 0]]).ravel()
-    hi = np.maximum(local, local[:, [1, 2, 0]]).ravel()
-    n_edges = len(distinct(lo * n + hi))
+        n_edges += len(new_faces)  # a fan adds an edge to its centre for each edge of its hole
     if n - n_edges + len(local) != 1:
         raise RegionError("the patch's sides enclose a part of the surface that is not a disk (a handle or a "
                           "tunnel inside it); add sides across it")
@@ -924,20 +977,45 @@ def _mapped_region(surface, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
     return region
 
 
-def _twins(forward: np.ndarray, backward: np.ndarray) -> np.ndarray:
-    """For each directed edge key, the position of the key of its reverse among ``forward`` (-1 if none)."""
-    order = np.argsort(forward)
-    at = np.minimum(np.searchsorted(forward, backward, sorter=order), len(forward) - 1)
-    return np.where(forward[order[at]] == backward, order[at], -1)
+def _twins(starts: np.ndarray, ends: np.ndarray, n: int) -> tuple[np.ndarray, int]:
+    """For each directed edge, the position of its reverse (-1 if none), and the number of undirected edges.
+
+    An edge pairs with its reverse only if the two are its only uses (a
+    manifold edge); ends are vertex ids below ``n``.  One sort of the
+    edges' keys (each undirected edge, then its direction), no search.
+    """
+    keys = (np.minimum(starts, ends) * n + np.maximum(starts, ends)) * 2 + (starts > ends)
+    order = np.argsort(keys)
+    ordered = keys[order]
+    edge = ordered >> 1
+    new_edge = np.concatenate(([True], edge[1:] != edge[:-1]))
+    run = np.cumsum(new_edge) - 1
+    uses = np.bincount(run)
+    pair = np.flatnonzero((uses[run[:-1]] == 2) & (edge[1:] == edge[:-1]) & (ordered[1:] != ordered[:-1]))
+    twins = np.full(len(keys), -1, dtype=np.int64)
+    twins[order[pair]] = order[pair + 1]
+    twins[order[pair + 1]] = order[pair]
+    return twins, len(uses)
+
+
+#: The mean-value system is solved as a band matrix (LAPACK's band LU, after
+#: a bandwidth-reducing renumbering) while its size times its bandwidth
+#: squared stays below this, by a sparse LU beyond.  The regions patches cover
+#: (a few thousand unknowns, bandwidths of a few dozen) solve two to four
+#: times faster as bands; the two cost the same at about 2e7 on this
+#: project's machine, and the band loses fast beyond (its dense band leaves
+#: the caches).
+BAND_SOLVE_LIMIT = 1.2e7
 
 
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
                     polygon: np.ndarray, arcs: np.ndarray | None = None) -> np.ndarray:
     """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side.
 
-    One sparse LU factorisation of the interior's system, built straight
-    from the triangles' corner weights (the matrix has a row per interior
-    vertex and one entry per interior neighbour).
+    The interior's system (a row per interior vertex, an entry per interior
+    neighbour) is built straight from the triangles' corner weights,
+    renumbered by reverse Cuthill-McKee, and solved once (see
+    :data:`BAND_SOLVE_LIMIT`).
     """
     n = len(points)
     n_sides = len(polygon)
@@ -954,50 +1032,78 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         centre = (a + b) / 2 + 1j * (b - a) * 0.5 / np.tan(np.where(curved, bend, 1.0))
         on_arc = centre + (a - centre) * np.exp(1j * 2.0 * bend * loop.arcs)
         uv[boundary[curved]] = np.column_stack([on_arc.real, on_arc.imag])[curved]
-    row_of = np.arange(n)
-    is_boundary = np.zeros(n, dtype=bool)
-    is_boundary[boundary] = True
-    n_interior = n - int(is_boundary.sum())
+    row_of = np.zeros(n, dtype=np.int64)
+    row_of[boundary] = -1
+    interior = np.flatnonzero(row_of == 0)
+    n_interior = len(interior)
     if not n_interior:
         return uv
-    row_of[~is_boundary] = np.arange(n_interior)
-    row_of[is_boundary] = -1
-    corners = points[faces]
-    rows, cols, weights = [], [], []
+    row_of[interior] = np.arange(n_interior)
+    # Corner j of a face, its edge j to corner j + 1, and tan(angle / 2) there:
+    # |a x b| / (|a||b| + a.b) for the edges a, b leaving the corner, where
+    # |a x b| is twice the face's area at every corner.
+    p = [points[faces[:, j]] for j in range(3)]
+    edges = [p[1] - p[0], p[2] - p[1], p[0] - p[2]]
+    lengths = [np.sqrt(np.einsum("ij,ij->i", e, e)) for e in edges]
+    (ax, ay, az), (bx, by, bz) = edges[0].T, edges[1].T
+    doubled_area = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
+    rows, neighbours, weights = [], [], []
     for j in range(3):
-        a = corners[:, (j + 1) % 3] - corners[:, j]
-        b = corners[:, (j + 2) % 3] - corners[:, j]
-        la = np.sqrt((a * a).sum(axis=1))
-        lb = np.sqrt((b * b).sum(axis=1))
-        cross = np.sqrt((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]) ** 2 + (a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]) ** 2
-                        + (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) ** 2)
-        dot = (a * b).sum(axis=1)
-        # tan(angle / 2) = |a x b| / (|a||b| + a.b), bounded for degenerate corners.
-        half = np.minimum(cross / np.maximum(la * lb + dot, 1e-30 * np.maximum(la * lb, 1e-300)), 1e12)
+        ahead, behind = lengths[j], lengths[j - 1]  # to corner j + 1, from corner j - 1
+        span = ahead * behind
+        dot = -np.einsum("ij,ij->i", edges[j], edges[j - 1])
+        # Bounded for degenerate corners.
+        half = np.minimum(doubled_area / np.maximum(span + dot, 1e-30 * np.maximum(span, 1e-300)), 1e12)
         rows += [faces[:, j], faces[:, j]]
-        cols += [faces[:, (j + 1) % 3], faces[:, (j + 2) % 3]]
-        weights += [half / np.maximum(la, 1e-300), half / np.maximum(lb, 1e-300)]
-    rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+        neighbours += [faces[:, (j + 1) % 3], faces[:, j - 1]]
+        weights += [half / np.maximum(ahead, 1e-300), half / np.maximum(behind, 1e-300)]
+    rows, neighbours, weights = np.concatenate(rows), np.concatenate(neighbours), np.concatenate(weights)
     weights = np.where(np.isfinite(weights), weights, 0.0)
-    inner = ~is_boundary[rows]
-    rows, cols, weights = row_of[rows[inner]], cols[inner], weights[inner]
+    rows = row_of[rows]
+    inner = rows >= 0
+    rows, neighbours, weights = rows[inner], neighbours[inner], weights[inner]
+    cols = row_of[neighbours]
     totals = np.bincount(rows, weights, minlength=n_interior)
-    to_boundary = is_boundary[cols]
-    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[cols[to_boundary], k],
+    to_boundary = cols < 0
+    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[neighbours[to_boundary], k],
                                        minlength=n_interior) for k in range(2)])
     free = ~to_boundary
+    rows, cols, weights = rows[free], cols[free], weights[free]
+    # The matrix is diagonally dominant with a symmetric pattern: renumbered
+    # by reverse Cuthill-McKee (on that pattern, entries repeated where two
+    # faces give them) its band is narrow.
+    by_row = np.argsort(rows)
+    offsets = np.zeros(n_interior + 1, dtype=np.int32)
+    np.cumsum(np.bincount(rows, minlength=n_interior), out=offsets[1:])
+    pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), cols[by_row].astype(np.int32), offsets),
+                                      shape=(n_interior, n_interior))
+    order = scipy.sparse.csgraph.reverse_cuthill_mckee(pattern, symmetric_mode=True)
+    rank = np.empty(n_interior, dtype=np.int64)
+    rank[order] = np.arange(n_interior)
+    ranked_rows, ranked_cols = rank[rows], rank[cols]
+    band = int(np.abs(ranked_rows - ranked_cols).max()) if len(rows) else 0
+    if n_interior * band * band <= BAND_SOLVE_LIMIT:
+        # LAPACK's band storage: entry (i, j) at row 2 * band + i - j, column j
+        # (the top band rows are room for the pivoting's fill).
+        height = 3 * band + 1
+        # (As floats even with no entry off the diagonal: bincount then counts in integers.)
+        matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
+                             minlength=height * n_interior).astype(np.float64).reshape(height, n_interior)
+        matrix[2 * band] += totals[order]
+        _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
+                                                         overwrite_b=1)
+        if info == 0:
+            uv[interior[order]] = solution
+            return uv
     diagonal = np.arange(n_interior)
     system = scipy.sparse.csc_matrix(
-        (np.concatenate([totals, -weights[free]]),
-         (np.concatenate([diagonal, rows[free]]), np.concatenate([diagonal, row_of[cols[free]]]))),
+        (np.concatenate([totals[order], -weights]),
+         (np.concatenate([diagonal, ranked_rows]), np.concatenate([diagonal, ranked_cols]))),
         shape=(n_interior, n_interior))
-    # The matrix is diagonally dominant with a symmetric pattern: no pivoting
-    # is needed, and minimum degree on that pattern, after a bandwidth-reducing
-    # renumbering, fills in about half as much as the default column ordering.
-    order = scipy.sparse.csgraph.reverse_cuthill_mckee(system.tocsr(), symmetric_mode=True)
-    factor = scipy.sparse.linalg.splu(system[order][:, order].tocsc(), permc_spec="MMD_AT_PLUS_A",
-                                      diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
-    solution = np.empty_like(rhs)
-    solution[order] = factor.solve(rhs[order])
-    uv[~is_boundary] = solution
+    # No pivoting is needed, and minimum degree on the symmetric pattern,
+    # after the renumbering, fills in about half as much as the default
+    # column ordering.
+    factor = scipy.sparse.linalg.splu(system, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                      options=dict(SymmetricMode=True))
+    uv[interior[order]] = factor.solve(rhs[order])
     return uv

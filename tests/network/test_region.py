@@ -140,15 +140,24 @@ def test_regions_of_lopsided_patches_on_the_bunny_are_exact(bunny):
         _check_region(bunny, loop, region)
 
 
-def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
+def _one_patch_region(bunny):
     network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
-    _, region = _region_of(network, 0)
-    rng = np.random.default_rng(3)
-    uv = rng.uniform(0.0, 1.0, size=(2000, 2))
-    faces, bary = region.locate(uv)
+    return _region_of(network, 0)[1]
+
+
+def _assert_located(region, uv, faces, bary):
+    """The faces hold the points, at those barycentric coordinates."""
     corners = region.uv[region.faces[faces]]
     assert np.abs(np.einsum("nk,nkd->nd", bary, corners) - uv).max() < 1e-9
     assert bary.min() >= 0.0
+
+
+def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
+    region = _one_patch_region(bunny)
+    rng = np.random.default_rng(3)
+    uv = rng.uniform(0.0, 1.0, size=(2000, 2))
+    faces, bary = region.locate(uv)
+    _assert_located(region, uv, faces, bary)
     # Walking from a face nearby finds the same point.
     start, _ = region.locate(np.clip(uv + rng.normal(scale=0.05, size=uv.shape), 0.0, 1.0))
     walked, walked_bary = region.locate(uv, hint=start)
@@ -165,3 +174,82 @@ def test_a_loop_whose_sides_cross_is_refused(bunny):
     # Swap two sides' order: the loop then runs into itself.
     with pytest.raises(RegionError):
         patch_region(bunny, [loop[0], loop[2].reversed(), loop[1].reversed(), loop[3]], reference_polygon(4))
+
+
+def _mean_value_residual(region):
+    """How far each interior vertex's image is from the mean-value average of its neighbours' images."""
+    n = len(region.points)
+    faces = region.faces
+    boundary = np.zeros(n, dtype=bool)
+    directed = {(a, b) for tri in faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1])}
+    for a, b in directed:
+        if (b, a) not in directed:
+            boundary[a] = boundary[b] = True
+    totals = np.zeros(n)
+    sums = np.zeros((n, 2))
+    for tri in faces:
+        for j in range(3):
+            i, k, m = tri[j], tri[(j + 1) % 3], tri[(j + 2) % 3]
+            a, b = region.points[k] - region.points[i], region.points[m] - region.points[i]
+            half = np.tan(0.5 * np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
+            for other, edge in ((k, a), (m, b)):
+                weight = half / np.linalg.norm(edge)
+                totals[i] += weight
+                sums[i] += weight * region.uv[other]
+    inner = ~boundary
+    return np.abs(sums[inner] / totals[inner, None] - region.uv[inner]).max()
+
+
+def test_the_band_solve_and_the_sparse_solve_give_the_same_mean_value_map(bunny, monkeypatch):
+    import quadcore.region as region_module
+
+    network = make_grid(bunny, "bunny", columns=3, rows=2, count=4)
+    calls = []
+    band_solve = region_module.scipy.linalg.lapack.dgbsv
+    monkeypatch.setattr(region_module.scipy.linalg.lapack, "dgbsv",
+                        lambda *args, **kwargs: calls.append(1) or band_solve(*args, **kwargs))
+    loop, banded = _region_of(network, 0)
+    assert calls, "a patch of the bunny's 3 x 2 grid is solved as a band"
+    monkeypatch.setattr(region_module, "BAND_SOLVE_LIMIT", 0)
+    _, sparse = _region_of(network, 0)
+    assert len(calls) == 1, "with no band allowed, the sparse LU solves it"
+    assert np.array_equal(banded.faces, sparse.faces)
+    assert np.abs(banded.uv - sparse.uv).max() < 1e-12
+    # Both are the mean-value map: every interior vertex at the weighted mean of its neighbours.
+    assert _mean_value_residual(banded) < 1e-9
+    _check_region(bunny, loop, banded)
+
+
+def test_a_few_points_of_the_polygon_are_located_without_the_bucket_grid(bunny):
+    region = _one_patch_region(bunny)
+    rng = np.random.default_rng(5)
+    uv = rng.uniform(0.0, 1.0, size=(40, 2))
+    faces, bary = region.locate(uv)
+    assert region._grid is None, "a few points walk from the nearest centroid's face"
+    _assert_located(region, uv, faces, bary)
+    # Asked for many points, the grid is made, and finds them too.
+    many, many_bary = region.locate(np.vstack([uv, rng.uniform(0.0, 1.0, size=(len(region.faces), 2))]))
+    assert region._grid is not None
+    _assert_located(region, uv, many[:40], many_bary[:40])
+
+
+def test_a_region_with_one_interior_vertex_maps_it_to_its_neighbours_mean():
+    # A 3 x 3 grid of vertices in the plane, the patch on its border: the
+    # centre is the only interior vertex, and has no interior neighbour.
+    from quadcore.network import PatchNetwork
+
+    xs, ys = np.meshgrid(np.arange(3.0), np.arange(3.0))
+    points = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(9)])
+    cells = [(3 * j + i, 3 * j + i + 1, 3 * j + i + 4, 3 * j + i + 3) for j in range(2) for i in range(2)]
+    triangles = np.array([t for a, b, c, d in cells for t in ((a, b, c), (a, c, d))])
+    surface = Surface(points, triangles)
+    network = PatchNetwork(surface)
+    corners = [network.add_corner(points[v]) for v in (0, 2, 8, 6)]
+    sides = [network.add_side(corners[k], corners[(k + 1) % 4], 2) for k in range(4)]
+    patch = network.add_patch(sides)
+    loop, region = _region_of(network, patch)
+    centre = np.flatnonzero((region.points == [1.0, 1.0, 0.0]).all(axis=1))
+    assert len(centre) == 1
+    assert np.allclose(region.uv[centre[0]], [0.5, 0.5], atol=1e-12)
+    _check_region(surface, loop, region)
+    assert network.patch_mesh(patch).n_faces == 4
