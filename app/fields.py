@@ -7,6 +7,9 @@ Two things a stock ``QSpinBox`` / ``QComboBox`` gets wrong here:
   arrow. The fields here let the window's undo and redo keys through; they
   have no text history worth keeping (a count is stepped, not typed at
   length).
+* The other way round, a closed combo box does not claim Home, End, Page Up
+  and Page Down, so the window's view shortcuts (Home frames the surface)
+  took them and the list did not move. The fields here keep those keys.
 * The viewport highlights the side whose count field is hovered or focused,
   so a count field knows which side it stands for and says when the pointer
   or the focus comes and goes.
@@ -14,7 +17,7 @@ Two things a stock ``QSpinBox`` / ``QComboBox`` gets wrong here:
 
 from __future__ import annotations
 
-from PySide6.QtCore import QEvent, QTimer, Signal
+from PySide6.QtCore import QEvent, Qt, QTimer, Signal
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QComboBox, QSpinBox
 
@@ -32,13 +35,21 @@ def is_undo_or_redo(event) -> bool:
     return any(pressed.matches(k) == QKeySequence.ExactMatch for k in _WINDOW_KEYS)
 
 
+#: Keys a focused field moves through its values with, before any window shortcut.
+_FIELD_KEYS = (Qt.Key_Home, Qt.Key_End, Qt.Key_PageUp, Qt.Key_PageDown)
+
+
 class _PassesWindowKeys:
-    """Mixin: the window's undo/redo keys are not claimed by the field."""
+    """Mixin: the window's undo/redo keys are not claimed by the field, its navigation keys are."""
 
     def event(self, event) -> bool:  # noqa: D102 - Qt API
-        if event.type() == QEvent.ShortcutOverride and is_undo_or_redo(event):
-            event.ignore()  # not overridden: the window's shortcut fires
-            return True
+        if event.type() == QEvent.ShortcutOverride:
+            if is_undo_or_redo(event):
+                event.ignore()  # not overridden: the window's shortcut fires
+                return True
+            if event.key() in _FIELD_KEYS and not (event.modifiers() & ~Qt.KeypadModifier):
+                event.accept()  # overridden: the key goes to the field
+                return True
         return super().event(event)
 
 

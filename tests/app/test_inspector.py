@@ -32,6 +32,32 @@ def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qt
     assert combo.currentIndex() == 0
 
 
+def test_home_and_end_move_the_focused_alternatives_not_the_camera(qtbot, demo):
+    """Home is also the window's Frame All key: it took the key from the focused list."""
+    w, net = demo, demo.doc.network
+    patch = lower_middle_patch(net)
+    w.editor.select(("patch", patch))
+    combo = w.inspector.alternatives
+    combo.setFocus()
+    qtbot.waitUntil(combo.hasFocus)
+    assert combo.count() >= 3
+    camera = w.plotter.camera
+    before = np.array([*camera.GetPosition(), *camera.GetFocalPoint()])
+    qtbot.keyClick(combo, Qt.Key_End)
+    assert combo.currentIndex() == combo.count() - 1
+    assert net.patch_mesh(patch).pattern == combo.currentText().split(",")[0]
+    qtbot.keyClick(combo, Qt.Key_Home)
+    assert combo.currentIndex() == 0
+    assert np.array_equal(before, [*camera.GetPosition(), *camera.GetFocalPoint()])
+    # Away from the fields Home still frames the surface.
+    w.plotter.setFocus()
+    qtbot.waitUntil(lambda: not combo.hasFocus())
+    w.plotter.camera.zoom(3.0)
+    zoomed = np.array([*camera.GetPosition(), *camera.GetFocalPoint()])
+    qtbot.keyClick(w.plotter, Qt.Key_Home)
+    assert not np.array_equal(zoomed, [*camera.GetPosition(), *camera.GetFocalPoint()])
+
+
 def test_undo_and_redo_work_with_a_spinbox_or_the_alternatives_focused(qtbot, demo):
     """Issue 10, item 6: a focused spinbox took Ctrl+Z for its own text."""
     w, net = demo, demo.doc.network
