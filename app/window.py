@@ -321,6 +321,15 @@ class MainWindow(QMainWindow):
         if state is not None:
             self.restoreState(state)
 
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().showEvent(event)
+        # A message given before the window was first shown (a surface opened at start-up) left the
+        # status bar's own widgets visible under it: giving it again now hides them as it should.
+        message = self.statusBar().currentMessage()
+        if message and not event.spontaneous():
+            self.statusBar().clearMessage()  # the same text again would be ignored
+            self.statusBar().showMessage(message, 10000)
+
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
         if not self.files.maybe_keep_changes():
             event.ignore()

@@ -104,6 +104,8 @@ def test_opening_a_mesh_with_holes_says_how_many(qtbot, make_window):
     """Issue 10, item 10: the bunny has 5 open boundaries."""
     w = make_window(surface=BUNNY)
     assert "5 open boundaries" in w.statusBar().currentMessage()
+    # The message is not drawn over the tool's hint (it was, when the surface came at start-up).
+    assert not w.hint_label.isVisible()
     assert "5 open boundaries" in w.inspector.info.text()
     w2 = make_window(surface=ASSETS / "demo_surface.ply")  # closed
     assert "open boundar" not in w2.inspector.info.text()
