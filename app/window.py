@@ -294,9 +294,9 @@ class MainWindow(QMainWindow):
         self.update_title()
 
     def _show_empty_state(self) -> None:
-        """With no surface, the viewport itself says how to open one."""
+        """With no surface, the viewport itself says how to open one (in ASCII: VTK's font has no arrows)."""
         self.viewport.set_message(None if self.doc is not None else
-                                  "Open a surface to start:\nFile ▸ Open Surface (Ctrl+O),\n"
+                                  "Open a surface to start:\nFile > Open Surface (Ctrl+O),\n"
                                   "or drop a mesh file here.")
 
     # ------------------------------------------------------ drag and drop

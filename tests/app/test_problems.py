@@ -118,6 +118,8 @@ def test_after_a_failed_open_the_empty_editor_says_how_to_open_a_surface(qtbot, 
     w = make_window(surface=broken)
     assert dialogs.critical and w.doc is None
     assert "Open Surface" in w.viewport.message
+    # VTK's own font draws ASCII only: a "▸" there came out as nothing.
+    assert w.viewport.message.isascii(), w.viewport.message
     assert "Open Surface" in w.hint_label.text() and "Open Surface" in w.inspector.info.text()
     # Clicks and keys on the empty editor do nothing harmful.
     qtbot.mouseClick(w.plotter, Qt.LeftButton)
