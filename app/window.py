@@ -25,6 +25,7 @@ from quadcore.network import NetworkChange, NetworkError
 
 from . import commands as cmd
 from . import scene
+from .blink import BlinkTimeout
 from .document import Document, plural
 from .fields import REDO_KEYS, UNDO_KEYS
 from .files import DEMO_SESSION, DEMO_SURFACE, Files, default_up_axis
@@ -132,6 +133,7 @@ class MainWindow(QMainWindow):
         self._build_actions()
         self.tool_actions[self.editor.tool].setChecked(True)
         self._restore_window()
+        self.blink = BlinkTimeout(self)
 
         if session is not None:
             self.files.open_session(session)

@@ -93,12 +93,13 @@ def measure(window, label: str) -> None:
     print(f"  our work per step: {_fmt(ours)}, of which the model's regeneration {_fmt(model)}")
 
 
-def idle_cpu(app, window, seconds: float = 10.0) -> float:
+def idle_cpu(app, window, seconds: float = 10.0, focus_count: bool = False) -> float:
     """Fraction of one core the editor's process uses while nobody touches it.
 
     The window is shown with a document and a selection, the event loop runs
     untouched for ``seconds``; CPU time is the process's (all threads:
-    llvmpipe renders in this process), over wall time.
+    llvmpipe renders in this process), over wall time. ``focus_count``: with
+    the keyboard focus left in a count field (its text cursor blinks).
     """
     import resource
 
@@ -107,6 +108,15 @@ def idle_cpu(app, window, seconds: float = 10.0) -> float:
     window.editor.select(("patch", min(window.doc.network.patches)))
     for _ in range(20):
         app.processEvents()
+    if focus_count:
+        from app.blink import BLINK_TIMEOUT_MS
+
+        window.activateWindow()
+        next(iter(window.inspector.count_boxes.values())).setFocus()
+        # Measured once the cursor has stopped blinking (it blinks for this long after the last key).
+        settle = QEventLoop()
+        QTimer.singleShot(BLINK_TIMEOUT_MS + 500, settle.quit)
+        settle.exec()
     time.sleep(0.5)
 
     def cpu() -> float:
@@ -122,7 +132,8 @@ def idle_cpu(app, window, seconds: float = 10.0) -> float:
     loop.exec()
     used, wall = cpu() - c0, time.perf_counter() - t0
     renderer.RemoveObserver(tag)
-    print(f"idle for {wall:.1f} s: {100.0 * used / wall:.1f}% of a core, {len(frames)} frames rendered")
+    where = ", a count field focused, its cursor at rest" if focus_count else ""
+    print(f"idle for {wall:.1f} s{where}: {100.0 * used / wall:.1f}% of a core, {len(frames)} frames rendered")
     return used / wall
 
 
@@ -199,6 +210,7 @@ def main() -> int:
     print(f"window {SIZE[0]}x{SIZE[1]}, viewport {window.plotter.width()}x{window.plotter.height()}, "
           f"{window.plotter.ren_win.ReportCapabilities().splitlines()[1].strip()}")
     idle_cpu(app, window)
+    idle_cpu(app, window, focus_count=True)
     measure(window, "demo session")
 
     bunny_path = MESHES / "stanford-bunny.obj"

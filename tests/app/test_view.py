@@ -246,3 +246,23 @@ def test_an_idle_editor_renders_nothing(qtbot, make_window, demo_files):
     side.setFocus()
     qtbot.keyClick(side, Qt.Key_Up)
     assert len(frames) >= 1
+
+
+def test_a_focused_field_stops_blinking_when_nobody_types_and_blinks_again_on_a_key(qtbot, demo):
+    """Issue 10, item 12: a blinking cursor in a focused count field kept the editor at 3% of a core idle."""
+    from PySide6.QtWidgets import QApplication
+
+    from app.blink import BlinkTimeout
+
+    flash = QApplication.cursorFlashTime()
+    assert flash > 0
+    demo.blink.deleteLater()
+    demo.blink = BlinkTimeout(demo, timeout_ms=300)
+    demo.editor.select(("patch", min(demo.doc.network.patches)))
+    box = next(iter(demo.inspector.count_boxes.values()))
+    box.setFocus()
+    qtbot.waitUntil(box.hasFocus)
+    assert QApplication.cursorFlashTime() == flash
+    qtbot.waitUntil(lambda: QApplication.cursorFlashTime() == 0, timeout=3000)
+    qtbot.keyClick(box, Qt.Key_Up)
+    assert QApplication.cursorFlashTime() == flash
