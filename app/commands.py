@@ -217,6 +217,8 @@ class SetCount(NetworkCommand):
     Consecutive spinbox steps of the same side merge into one undo entry, so
     holding a spinbox arrow is undone in one Ctrl+Z; with ``merge=False``
     (the viewport's +/- keys and Ctrl+wheel) every step is its own entry.
+    An entry once undone takes no more steps: after an undo and a redo, the
+    next step is an entry of its own.
     """
 
     MERGE_ID = 1001
@@ -227,6 +229,7 @@ class SetCount(NetworkCommand):
         self.old = int(doc.network.side(side_id).count)
         self.new = int(count)
         self.merge = merge
+        self._undone_once = False
 
     def _describe(self, count: int) -> str:
         return f"Side {self.side_id}: {count} edge{'s' if count != 1 else ''}"
@@ -236,7 +239,8 @@ class SetCount(NetworkCommand):
         return self.MERGE_ID if self.merge else -1
 
     def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802, D102 - Qt API
-        if not isinstance(other, SetCount) or other.side_id != self.side_id or not other.merge:
+        if (not isinstance(other, SetCount) or other.side_id != self.side_id or not other.merge
+                or self._undone_once):
             return False
         self.new = other.new
         self.setText(self._describe(self.new))
@@ -249,6 +253,7 @@ class SetCount(NetworkCommand):
 
     def _undo(self) -> None:
         self.net.set_count(self.side_id, self.old)
+        self._undone_once = True
 
 
 class SetFill(NetworkCommand):

@@ -32,6 +32,33 @@ def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qt
     assert combo.currentIndex() == 0
 
 
+def test_an_edit_after_a_redo_is_an_undo_step_of_its_own(qtbot, demo):
+    """Up, undo, redo, then typing a count: Ctrl+Z went back past the redone step."""
+    w, net = demo, demo.doc.network
+    patch = lower_middle_patch(net)
+    w.editor.select(("patch", patch))
+    side = net.patch(patch).sides[0]
+    box = w.inspector.count_boxes[side]
+    before = net.side(side).count
+    box.setFocus()
+    qtbot.waitUntil(box.hasFocus)
+    qtbot.keyClick(box, Qt.Key_Up)
+    assert net.side(side).count == before + 1, "up"
+    qtbot.keyClick(box, Qt.Key_Z, Qt.ControlModifier)
+    assert net.side(side).count == before, "undo"
+    qtbot.keyClick(box, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert net.side(side).count == before + 1, "redo"
+    box = w.inspector.count_boxes[side]
+    box.lineEdit().selectAll()
+    qtbot.keyClicks(box, str(before + 7))
+    qtbot.keyClick(box, Qt.Key_Return)
+    assert net.side(side).count == before + 7
+    qtbot.keyClick(box, Qt.Key_Z, Qt.ControlModifier)
+    assert net.side(side).count == before + 1
+    qtbot.keyClick(box, Qt.Key_Z, Qt.ControlModifier)
+    assert net.side(side).count == before
+
+
 def test_home_and_end_move_the_focused_alternatives_not_the_camera(qtbot, demo):
     """Home is also the window's Frame All key: it took the key from the focused list."""
     w, net = demo, demo.doc.network
