@@ -25,6 +25,7 @@ from quadcore.network import NetworkChange, NetworkError
 
 from . import commands as cmd
 from . import scene
+from .blink import BlinkTimeout
 from .document import Document, plural
 from .fields import REDO_KEYS, UNDO_KEYS
 from .files import DEMO_SESSION, DEMO_SURFACE, Files, default_up_axis
@@ -132,6 +133,7 @@ class MainWindow(QMainWindow):
         self._build_actions()
         self.tool_actions[self.editor.tool].setChecked(True)
         self._restore_window()
+        self.blink = BlinkTimeout(self)
 
         if session is not None:
             self.files.open_session(session)
@@ -294,9 +296,9 @@ class MainWindow(QMainWindow):
         self.update_title()
 
     def _show_empty_state(self) -> None:
-        """With no surface, the viewport itself says how to open one."""
+        """With no surface, the viewport itself says how to open one (in ASCII: VTK's font has no arrows)."""
         self.viewport.set_message(None if self.doc is not None else
-                                  "Open a surface to start:\nFile ▸ Open Surface (Ctrl+O),\n"
+                                  "Open a surface to start:\nFile > Open Surface (Ctrl+O),\n"
                                   "or drop a mesh file here.")
 
     # ------------------------------------------------------ drag and drop
@@ -320,6 +322,15 @@ class MainWindow(QMainWindow):
         state = self.settings.value("window/state")
         if state is not None:
             self.restoreState(state)
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().showEvent(event)
+        # A message given before the window was first shown (a surface opened at start-up) left the
+        # status bar's own widgets visible under it: giving it again now hides them as it should.
+        message = self.statusBar().currentMessage()
+        if message and not event.spontaneous():
+            self.statusBar().clearMessage()  # the same text again would be ignored
+            self.statusBar().showMessage(message, 10000)
 
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
         if not self.files.maybe_keep_changes():
