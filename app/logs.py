@@ -78,11 +78,12 @@ def setup_logging(verbose: bool = False, log_file: Path | None = None) -> loggin
     logging.Logger
         The ``quadfill`` logger.
     """
-    logger = logging.getLogger(LOGGER_NAME)
-    logger.setLevel(logging.INFO)
-    logger.propagate = False
-    for handler in list(logger.handlers):
-        logger.removeHandler(handler)
+    # The outputs hang on the root logger, so that the editor's own lines, Python's warnings and what
+    # libraries log (pyvista reports a reader's VTK errors with logging.error, which on a root logger
+    # without a handler prints to stderr by itself) all reach the same place.
+    root = logging.getLogger()
+    for handler in list(root.handlers):
+        root.removeHandler(handler)
         handler.close()
     path = Path(log_file) if log_file is not None else default_log_path()
     try:
@@ -90,25 +91,18 @@ def setup_logging(verbose: bool = False, log_file: Path | None = None) -> loggin
         file_handler = logging.handlers.RotatingFileHandler(path, maxBytes=1_000_000, backupCount=1,
                                                             encoding="utf-8")
         file_handler.setFormatter(logging.Formatter(_FORMAT))
-        logger.addHandler(file_handler)
+        root.addHandler(file_handler)
     except OSError:
         pass
     if verbose:
         stream = logging.StreamHandler(sys.stderr)
         stream.setFormatter(logging.Formatter(_FORMAT))
-        logger.addHandler(stream)
-    if not logger.handlers:
-        logger.addHandler(logging.NullHandler())
-    # Python warnings, and what libraries log on the root logger (pyvista reports a reader's VTK errors
-    # with logging.error, which would otherwise print them to stderr by itself), go to the same place.
+        root.addHandler(stream)
+    if not root.handlers:
+        root.addHandler(logging.NullHandler())  # else Python's last resort prints warnings to stderr
     logging.captureWarnings(True)
-    warnings_logger = logging.getLogger("py.warnings")
-    warnings_logger.handlers = list(logger.handlers)
-    warnings_logger.propagate = False
-    root = logging.getLogger()
-    for handler in list(root.handlers):
-        root.removeHandler(handler)
-    for handler in logger.handlers:
-        root.addHandler(handler)
+    logger = logging.getLogger(LOGGER_NAME)
+    logger.setLevel(logging.INFO)
+    logger.propagate = True
     _route_vtk(logger, verbose)
     return logger
