@@ -26,14 +26,14 @@ class BlinkTimeout(QObject):
     def __init__(self, parent: QObject, timeout_ms: int = BLINK_TIMEOUT_MS) -> None:
         super().__init__(parent)
         app = QApplication.instance()
-        self._flash_ms = app.cursorFlashTime() or 1000
+        flash_ms = self._flash_ms = app.cursorFlashTime() or 1000
         self._timer = QTimer(self)
         self._timer.setSingleShot(True)
         self._timer.setInterval(timeout_ms)
         self._timer.timeout.connect(lambda: QApplication.setCursorFlashTime(0))
         app.installEventFilter(self)
         self._timer.start()
-        flash_ms = self._flash_ms
+        # A plain value, not self: the wrapper may be gone when the object is destroyed.
         self.destroyed.connect(lambda *_: QApplication.setCursorFlashTime(flash_ms)
                                if QApplication.instance() else None)
 
