@@ -8,13 +8,31 @@ from PySide6.QtCore import Qt
 from app_helpers import lower_middle_patch
 
 
+def select_lower_middle(window) -> int:
+    """Select the demo's lower-middle patch; its id."""
+    patch = lower_middle_patch(window.doc.network)
+    window.editor.select(("patch", patch))
+    return patch
+
+
+def focused(qtbot, field):
+    """``field``, once it has the keyboard focus."""
+    field.setFocus()
+    qtbot.waitUntil(field.hasFocus)
+    return field
+
+
+def focused_count_box(qtbot, window):
+    """The demo's lower-middle patch selected and its first side's count field focused."""
+    patch = select_lower_middle(window)
+    side = window.doc.network.patch(patch).sides[0]
+    return patch, side, focused(qtbot, window.inspector.count_boxes[side])
+
+
 def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qtbot, demo):
     w, net = demo, demo.doc.network
-    patch = lower_middle_patch(net)
-    w.editor.select(("patch", patch))
-    combo = w.inspector.alternatives
-    combo.setFocus()
-    qtbot.waitUntil(combo.hasFocus)
+    patch = select_lower_middle(w)
+    combo = focused(qtbot, w.inspector.alternatives)
     seen = []
     for key in (Qt.Key_Down, Qt.Key_Down, Qt.Key_Up):
         qtbot.keyClick(combo, key)
@@ -35,13 +53,8 @@ def test_choosing_alternatives_with_the_keyboard_keeps_the_list_and_its_focus(qt
 def test_an_edit_after_a_redo_is_an_undo_step_of_its_own(qtbot, demo):
     """Up, undo, redo, then typing a count: Ctrl+Z went back past the redone step."""
     w, net = demo, demo.doc.network
-    patch = lower_middle_patch(net)
-    w.editor.select(("patch", patch))
-    side = net.patch(patch).sides[0]
-    box = w.inspector.count_boxes[side]
+    patch, side, box = focused_count_box(qtbot, w)
     before = net.side(side).count
-    box.setFocus()
-    qtbot.waitUntil(box.hasFocus)
     qtbot.keyClick(box, Qt.Key_Up)
     assert net.side(side).count == before + 1, "up"
     qtbot.keyClick(box, Qt.Key_Z, Qt.ControlModifier)
@@ -62,11 +75,8 @@ def test_an_edit_after_a_redo_is_an_undo_step_of_its_own(qtbot, demo):
 def test_home_and_end_move_the_focused_alternatives_not_the_camera(qtbot, demo):
     """Home is also the window's Frame All key: it took the key from the focused list."""
     w, net = demo, demo.doc.network
-    patch = lower_middle_patch(net)
-    w.editor.select(("patch", patch))
-    combo = w.inspector.alternatives
-    combo.setFocus()
-    qtbot.waitUntil(combo.hasFocus)
+    patch = select_lower_middle(w)
+    combo = focused(qtbot, w.inspector.alternatives)
     assert combo.count() >= 3
     camera = w.plotter.camera
     before = np.array([*camera.GetPosition(), *camera.GetFocalPoint()])
@@ -88,13 +98,8 @@ def test_home_and_end_move_the_focused_alternatives_not_the_camera(qtbot, demo):
 def test_undo_and_redo_work_with_a_spinbox_or_the_alternatives_focused(qtbot, demo):
     """Issue 10, item 6: a focused spinbox took Ctrl+Z for its own text."""
     w, net = demo, demo.doc.network
-    patch = lower_middle_patch(net)
-    w.editor.select(("patch", patch))
-    side = net.patch(patch).sides[0]
-    box = w.inspector.count_boxes[side]
+    patch, side, box = focused_count_box(qtbot, w)
     before = net.side(side).count
-    box.setFocus()
-    qtbot.waitUntil(box.hasFocus)
     qtbot.keyClick(box, Qt.Key_Up)
     qtbot.keyClick(box, Qt.Key_Up)
     assert net.side(side).count == before + 2
