@@ -223,6 +223,7 @@ class NetworkGraph:
         self._listeners: list[Callable[[NetworkChange], None]] = []
         self._batch_depth = 0
         self._pending = NetworkChange()
+        self._collectors: list[list] = []
 
     # ---------------------------------------------------------------- lookups
     def lookup(self, kind: str, key) -> Corner | Side | Patch:
@@ -276,9 +277,23 @@ class NetworkGraph:
                 if change:
                     self._notify(change)
 
+    @contextlib.contextmanager
+    def collecting(self):
+        """A batch that also hands back what it changed: ``with graph.collecting() as got: ...``, then
+        ``got[0]`` is the merged :class:`NetworkChange` (for edits that return their change)."""
+        got = [NetworkChange()]
+        self._collectors.append(got)
+        try:
+            with self.batch():
+                yield got
+        finally:
+            self._collectors.remove(got)
+
     def emit(self, **fields) -> NetworkChange:
         """Tell the listeners (at the end of a batch: merged with the batch's other changes)."""
         change = NetworkChange(**{k: frozenset(v) for k, v in fields.items()})
+        for got in self._collectors:
+            got[0] = got[0].merged(change)
         if self._batch_depth:
             self._pending = self._pending.merged(change)
         else:

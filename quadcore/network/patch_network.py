@@ -45,6 +45,7 @@ from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, Networ
 from .mesher import PatchMesh, PatchMesher
 from .parity import minimal_parity_fix, odd_patches
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
+from .strips import quad_strip, stepped_counts
 from .surface import MAX_COORDINATE, Surface
 from .weld import QuadMesh, weld
 
@@ -375,6 +376,38 @@ class PatchNetwork:
         with self.batch():
             for side_id, count in counts.items():
                 self.set_count(side_id, count)
+
+    # ----------------------------------------------------------------- strips
+    def strip(self, side_id: int) -> list[int]:
+        """The sides of the quad strip through a side (:mod:`quadcore.network.strips`).
+
+        Walks across 4-sided patches from a side to the opposite one, both
+        ways, until a patch of another shape, the border, or the start again
+        (a closed strip).  The sides come in order along the strip; a closed
+        strip starts at ``side_id``.
+        """
+        self.side(side_id)
+        return quad_strip(self.graph, side_id)
+
+    def step_strip(self, side_id: int, delta: int) -> NetworkChange:
+        """Change every count of the strip through a side by ``delta``, as one change.
+
+        Every 4-sided patch along the strip has two of its sides changed by
+        the same amount and keeps its parity; a patch of another shape at an
+        end of the strip has one.  Refused (NetworkError, nothing changed) if
+        a count would drop below 1 or pass :data:`MAX_SIDE_COUNT`.
+
+        Returns
+        -------
+        NetworkChange
+            What changed (empty for ``delta`` 0).
+        """
+        self.side(side_id)
+        counts = stepped_counts(self.graph, quad_strip(self.graph, side_id), delta)
+        with self.graph.collecting() as got:
+            for s, count in counts.items():
+                self.set_count(s, count)
+        return got[0]
 
     def remove_side(self, side_id: int) -> None:
         """Remove a side and the patches using it."""
