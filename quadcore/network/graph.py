@@ -119,6 +119,10 @@ class Side:
         Arc length of the curve.
     source : TracedCurve
         What makes the curve (:mod:`quadcore.side_curves`).
+    count_is_default : bool
+        Whether the count is the default one (:mod:`quadcore.network.default_counts`),
+        recounted when the target edge length changes, rather than one the
+        user set.
     """
 
     id: int
@@ -127,6 +131,7 @@ class Side:
     curve: np.ndarray = field(repr=False)
     length: float = 0.0
     source: TracedCurve = field(default=TRACED, repr=False)
+    count_is_default: bool = False
     _samples: tuple | None = field(default=None, repr=False)
     _path: object = field(default=None, repr=False)
 

@@ -45,7 +45,8 @@ from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, Networ
 from .mesher import PatchMesh, PatchMesher
 from .parity import minimal_parity_fix, odd_patches
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
-from .strips import quad_strip, stepped_counts
+from .default_counts import even_count, strip_defaults
+from .strips import STRIP_SIDES, quad_strip, stepped_counts
 from .surface import MAX_COORDINATE, Surface
 from .weld import QuadMesh, weld
 
@@ -68,6 +69,23 @@ MAX_CORNER_DISTANCE = 0.02
 #: and projects every vertex onto the surface, the costliest step of an update,
 #: so an unchecked count from a session file could freeze the editor.
 MAX_SMOOTHING_ROUNDS = 100
+
+
+def _checked_target(surface, target_edge_length) -> float:
+    """A target edge length as a float, or NetworkError saying what it must be on this surface."""
+    try:
+        length = float(target_edge_length)  # first: np.isfinite refuses a Python int beyond int64
+    except (TypeError, ValueError, OverflowError):
+        length = math.nan
+    if isinstance(target_edge_length, (bool, str)) or not (math.isfinite(length) and length > 0):
+        raise NetworkError(f"the target edge length must be a positive number, got {shown(target_edge_length)}")
+    shortest = surface.diagonal / MAX_SIDE_COUNT
+    if length < shortest:
+        raise NetworkError(
+            f"the target edge length {length:g} would give sides of more than {MAX_SIDE_COUNT:,} edges "
+            f"(quadcore.network.MAX_SIDE_COUNT) on this surface: use at least {shortest:.3g}, "
+            f"its diagonal over {MAX_SIDE_COUNT:,}")
+    return length
 
 
 def _checked_fill(fill) -> FillChoice:
@@ -114,18 +132,7 @@ class PatchNetwork:
         self.surface = surface
         if target_edge_length is None:
             target_edge_length = surface.diagonal / 40.0
-        try:
-            length = float(target_edge_length)  # first: np.isfinite refuses a Python int beyond int64
-        except (TypeError, ValueError, OverflowError):
-            length = math.nan
-        if isinstance(target_edge_length, (bool, str)) or not (math.isfinite(length) and length > 0):
-            raise NetworkError(f"the target edge length must be a positive number, got {shown(target_edge_length)}")
-        shortest = surface.diagonal / MAX_SIDE_COUNT
-        if length < shortest:
-            raise NetworkError(
-                f"the target edge length {length:g} would give sides of more than {MAX_SIDE_COUNT:,} edges "
-                f"(quadcore.network.MAX_SIDE_COUNT) on this surface: use at least {shortest:.3g}, "
-                f"its diagonal over {MAX_SIDE_COUNT:,}")
+        length = _checked_target(surface, target_edge_length)
         if (
             isinstance(smoothing_rounds, bool)
             or not isinstance(smoothing_rounds, (int, np.integer))
@@ -304,14 +311,18 @@ class PatchNetwork:
 
     # ------------------------------------------------------------------ sides
     def default_count(self, length: float) -> int:
-        """Edge count giving edges closest to the target edge length (1 to :data:`MAX_SIDE_COUNT`)."""
+        """The even edge count giving edges closest to the target edge length (2 to :data:`MAX_SIDE_COUNT`).
+
+        A side on its own gets it; sides along a quad strip share one
+        (:mod:`quadcore.network.default_counts`).
+        """
         try:
             length = float(length)
         except (TypeError, ValueError, OverflowError):
             length = math.nan
         if not (math.isfinite(length) and length >= 0):
             raise NetworkError(f"a side length is a finite number of at least 0, got {shown(length)}")
-        return min(MAX_SIDE_COUNT, max(1, int(round(length / self.target_edge_length))))
+        return even_count(length, self.target_edge_length)
 
     def add_side(self, start: int, end: int, count: int | None = None, *, curve=None) -> int:
         """Join two corners with a side.
@@ -321,8 +332,9 @@ class PatchNetwork:
         start, end : int
             Corner ids; the side's curve runs from ``start`` to ``end``.
         count : int, optional
-            Edge count; by default from the curve's length and the target
-            edge length.
+            Edge count, set by the user; by default :meth:`default_count` of
+            the curve's length (even, and recounted when the side's strip
+            grows or the target edge length changes).
         curve : array_like of shape (k, 3), optional
             A drawn side (:class:`DrawnCurve`): points on the surface the
             curve passes through, in order from ``start`` to ``end``
@@ -345,6 +357,7 @@ class PatchNetwork:
         side = Side(-1, (a.id, b.id), 0, None, source=source)
         self.mesher.set_curve(side, self.mesher.curve(side, a, b))
         side.id, side.count = self.graph.new_id("side"), count or self.default_count(side.length)
+        side.count_is_default = count is None
         self.graph.insert(sides=[side])
         self.graph.emit(sides_added={side.id})
         return side.id
@@ -358,12 +371,12 @@ class PatchNetwork:
             raise NetworkError(str(error)) from None
 
     def set_count(self, side_id: int, count: int) -> None:
-        """Set a side's edge count; regenerates the one or two patches on it."""
+        """Set a side's edge count (a user-set count from then on); regenerates the one or two patches on it."""
         side = self.side(side_id)
         count = check_count(count)
         if count == side.count:
             return
-        side.count, side._samples = count, None
+        side.count, side._samples, side.count_is_default = count, None, False
         self.graph.emit(sides_changed={side_id}, patches_changed=self.mesher.invalidate_sides([side_id]))
 
     def set_counts(self, counts: dict) -> None:
@@ -409,6 +422,73 @@ class PatchNetwork:
                 self.set_count(s, count)
         return got[0]
 
+    # ---------------------------------------------------------------- density
+    def set_target_edge_length(self, length: float) -> NetworkChange:
+        """Change the global density: the target edge length, and every default count with it, as one change.
+
+        Sides whose count the user set keep it; the others are counted again
+        (:mod:`quadcore.network.default_counts`: even, matched along quad
+        strips).  Refused (NetworkError, nothing changed) for a length that
+        is not positive or would give more than :data:`MAX_SIDE_COUNT` edges
+        across the surface.  To undo, keep :meth:`density_record` from before
+        and give it to :meth:`restore_density`.
+
+        Returns
+        -------
+        NetworkChange
+            The sides recounted and their patches.
+        """
+        length = _checked_target(self.surface, length)
+        self.target_edge_length = length
+        return self._set_default_counts(strip_defaults(self.graph, list(self.graph.sides), length))
+
+    def density_record(self) -> dict:
+        """The target edge length and every side's count with whether it is a default, JSON-ready.
+
+        What :meth:`restore_density` puts back (the undo of
+        :meth:`set_target_edge_length`).
+        """
+        return {"target_edge_length": self.target_edge_length,
+                "counts": [[s, side.count, side.count_is_default] for s, side in self.graph.sides.items()]}
+
+    def restore_density(self, record: dict) -> NetworkChange:
+        """Put back a :meth:`density_record`: the target edge length and the counts of the sides still there.
+
+        Raises
+        ------
+        NetworkError
+            If the record is malformed; nothing is changed.
+        """
+        if not isinstance(record, Mapping) or not isinstance(record.get("counts"), list):
+            raise NetworkError(f"a density record comes from PatchNetwork.density_record, got {shown(record)}")
+        length = _checked_target(self.surface, record.get("target_edge_length"))
+        entries = {}
+        for entry in record["counts"]:
+            if not (isinstance(entry, (list, tuple)) and len(entry) == 3 and isinstance(entry[2], bool)):
+                raise NetworkError(f"a density record's counts are [side, count, is_default], got {shown(entry)}")
+            side_id, count, is_default = entry
+            if side_id in self.graph.sides:
+                entries[side_id] = (check_count(count), is_default)
+        self.target_edge_length = length
+        with self.graph.collecting() as got:
+            changed = [s for s, (count, _) in entries.items() if self.graph.sides[s].count != count]
+            for s, (count, is_default) in entries.items():
+                side = self.graph.sides[s]
+                side.count_is_default = is_default
+                if side.count != count:
+                    side.count, side._samples = count, None
+            self.graph.emit(sides_changed=changed, patches_changed=self.mesher.invalidate_sides(changed))
+        return got[0]
+
+    def _set_default_counts(self, counts: dict) -> NetworkChange:
+        """Give default sides the counts the default rule gave them (they stay defaults), as one change."""
+        with self.graph.collecting() as got:
+            for s, count in counts.items():
+                side = self.graph.sides[s]
+                side.count, side._samples = count, None
+            self.graph.emit(sides_changed=counts, patches_changed=self.mesher.invalidate_sides(counts))
+        return got[0]
+
     def remove_side(self, side_id: int) -> None:
         """Remove a side and the patches using it."""
         self.side(side_id)
@@ -442,6 +522,13 @@ class PatchNetwork:
             patch yet, change that side by one (the one whose edges then come
             closest to the target length) so the patch can be filled.
 
+        Notes
+        -----
+        A 4-sided patch joins quad strips (:meth:`strip`): the default counts
+        of its sides that border no other patch are matched to their strips
+        first (:mod:`quadcore.network.default_counts`), so its opposite sides
+        get the same count unless the user set them; no other side changes.
+
         Returns
         -------
         int
@@ -469,17 +556,22 @@ class PatchNetwork:
             forward = [not forward[i] for i in order]
         self.graph.check_neighbours(zip(side_ids, forward), self.graph.users)
         fill = _checked_fill(fill)
-        changed_counts = {}
+        patch_id = self.graph.new_id("patch")
+        self.graph.insert(patches=[Patch(patch_id, tuple(side_ids), tuple(forward), fill)])
+        # Its own free sides matched along the strips it joins, then an odd total made even on a free side.
+        own = [s for s in side_ids if self.graph.side_patches[s] == [patch_id]]
+        changed_counts = strip_defaults(self.graph, own, self.target_edge_length) if \
+            len(side_ids) == STRIP_SIDES else {}
+        for side_id, count in changed_counts.items():
+            self.graph.sides[side_id].count, self.graph.sides[side_id]._samples = count, None
         if make_even and sum(s.count for s in sides) % 2:
-            free = [s for s in sides if not self.graph.side_patches[s.id]]
+            free = [s for s in sides if self.graph.side_patches[s.id] == [patch_id]]
             if free:
                 side, count = min(((s, c) for s in free for c in (s.count - 1, s.count + 1) if c >= 1),
                                   key=lambda sc: abs(sc[0].length / sc[1] - self.target_edge_length))
                 changed_counts[side.id] = count
-        patch_id = self.graph.new_id("patch")
-        for side_id, count in changed_counts.items():
-            self.graph.sides[side_id].count, self.graph.sides[side_id]._samples = count, None
-        self.graph.insert(patches=[Patch(patch_id, tuple(side_ids), tuple(forward), fill)])
+                # Made odd to even out a user's odd count: no longer what the default rule gives.
+                side.count, side._samples, side.count_is_default = count, None, False
         touched = self.mesher.invalidate_sides(changed_counts) | {patch_id}
         self.mesher.stale.add(patch_id)
         self.graph.emit(patches_added={patch_id}, sides_changed=set(changed_counts),

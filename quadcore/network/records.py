@@ -6,7 +6,10 @@ and undo (:meth:`PatchNetwork.records` and :meth:`PatchNetwork.restore`):
 * ``{"id", "position", "triangle"}`` per corner;
 * ``{"id", "corners", "count", "curve"}`` per side, plus the fields of its
   curve source when that is not the default traced geodesic (a record
-  without a curve has it traced again from its corners);
+  without a curve has it traced again from its corners), and
+  ``"count_is_default": true`` when the count is a default one (recounted
+  when the target edge length changes; a record without it, as every one
+  written before, has a count the user set);
 * ``{"id", "sides", "forward", "controls"}`` per patch (``controls``: its
   :class:`~quadcore.FillChoice` as keywords of ``quadrangulate``), and
   ``"quads"`` when its quads were up to date: its interior vertices, the
@@ -53,7 +56,8 @@ def corner_record(corner: Corner) -> dict:
 
 def side_record(side: Side) -> dict:
     return {"id": side.id, "corners": [int(c) for c in side.corners], "count": int(side.count),
-            "curve": np.asarray(side.curve, dtype=np.float64).tolist(), **side.source.record()}
+            "curve": np.asarray(side.curve, dtype=np.float64).tolist(), **side.source.record(),
+            **({"count_is_default": True} if side.count_is_default else {})}
 
 
 def patch_record(patch: Patch, mesh=None, problem: str | None = None) -> dict:
@@ -230,7 +234,10 @@ def read_records(data, surface, corners) -> Records:
             curve = _points(_field(record, "curve", list, where), f"{where}: 'curve'", minimum=2)
             if any(np.linalg.norm(curve[k] - ends[pair[k]].position) > tolerance for k in (0, -1)):
                 _fail(f"side {side_id}: its curve does not run from corner {pair[0]} to corner {pair[1]}")
-        read.sides.append(Side(side_id, tuple(pair), count, curve, source=source))
+        is_default = record.get("count_is_default", False)
+        if not isinstance(is_default, bool):
+            _fail(f"{where}: 'count_is_default' must be true or false, got {is_default!r}")
+        read.sides.append(Side(side_id, tuple(pair), count, curve, source=source, count_is_default=is_default))
     _check_curves([s for s in read.sides if s.curve is not None], surface, tolerance)
 
     for where, patch_id, record in _listed(data, "patches", "patch"):

@@ -168,7 +168,7 @@ def test_a_listener_that_cannot_be_called_is_refused_before_it_breaks_an_edit(gr
 
 def test_default_counts_stay_within_the_maximum(grid):
     assert grid.default_count(1e300) == MAX_SIDE_COUNT
-    assert grid.default_count(0.0) == 1
+    assert grid.default_count(0.0) == 2  # default counts are even: the fewest is 2
 
 
 @pytest.mark.parametrize("surface, target, message", [

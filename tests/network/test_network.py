@@ -164,7 +164,9 @@ def test_default_count_follows_length_and_target(surfaces):
     a = network.add_corner(surface.ray_pick([0.013, 5, 0.0], [0, -1, 0]).points[0])
     b = network.add_corner(surface.ray_pick([0.013, 5, 0.4], [0, -1, 0]).points[0])
     side = network.side(network.add_side(a, b))
-    assert side.count == max(1, round(side.length / 0.05))
+    # Even (a patch of default sides needs no parity fix), edges closest to the target.
+    assert side.count == 2 * max(1, round(side.length / 0.1))
+    assert side.count_is_default
     assert side.length >= np.linalg.norm(network.corner(a).position - network.corner(b).position)
 
 
