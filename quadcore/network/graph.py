@@ -229,6 +229,8 @@ class NetworkGraph:
         self._batch_depth = 0
         self._pending = NetworkChange()
         self._collectors: list[list] = []
+        #: Counts the changes told (plans made against the network check it has not changed since).
+        self.version = 0
 
     # ---------------------------------------------------------------- lookups
     def lookup(self, kind: str, key) -> Corner | Side | Patch:
@@ -297,6 +299,7 @@ class NetworkGraph:
     def emit(self, **fields) -> NetworkChange:
         """Tell the listeners (at the end of a batch: merged with the batch's other changes)."""
         change = NetworkChange(**{k: frozenset(v) for k, v in fields.items()})
+        self.version += 1
         for got in self._collectors:
             got[0] = got[0].merged(change)
         if self._batch_depth:

@@ -46,7 +46,9 @@ from .mesher import PatchMesh, PatchMesher
 from .parity import minimal_parity_fix, odd_patches
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .default_counts import even_count, strip_defaults
+from .loops import face_loops
 from .strips import STRIP_SIDES, quad_strip, stepped_counts
+from .strokes import MAX_LOOP_SIDES, StrokePlan, apply_stroke, plan_stroke
 from .surface import MAX_COORDINATE, Surface
 from .weld import QuadMesh, weld
 
@@ -146,6 +148,9 @@ class PatchNetwork:
         self.target_edge_length = length
         self.smoothing_rounds = int(smoothing_rounds)
         self.selection = selection
+        #: Whether a stroke that closes a loop of 2 to 6 sides makes it a patch (:meth:`add_stroke`);
+        #: an editor preference, not stored in sessions.
+        self.auto_patches = True
         #: Elements, incidence, ids and listeners.
         self.graph = NetworkGraph()
         #: Curves' samples, regions and quads, and which patches are out of date.
@@ -370,6 +375,70 @@ class PatchNetwork:
         except CurveError as error:
             raise NetworkError(str(error)) from None
 
+    def set_side_curve(self, side_id: int, points) -> NetworkChange:
+        """Re-draw (oversketch) a side between its corners through ``points``; both its patches regenerate.
+
+        The side becomes a drawn side (:class:`DrawnCurve`): its curve walks
+        on the surface from its start corner through the points (moved onto
+        the surface; farther than :data:`MAX_CORNER_DISTANCE` times its
+        diagonal is refused), in order from start to end, to its end corner,
+        and deforms with its corners when they move.  Its count is kept.  To
+        undo, keep ``records(sides=[side_id])`` from before and give them to
+        :meth:`restore_sides`.
+
+        Returns
+        -------
+        NetworkChange
+            The side and its patches.
+        """
+        side = self.side(side_id)
+        source = self.drawn_curve(points)
+        start, end = (self.graph.corners[c] for c in side.corners)
+        path = self.mesher.curve(Side(-1, side.corners, side.count, None, source=source), start, end)
+        with self.graph.collecting() as got:
+            side.source = source
+            self.mesher.set_curve(side, path)
+            self.graph.emit(sides_changed={side_id}, patches_changed=self.mesher.invalidate_sides([side_id]))
+        return got[0]
+
+    def restore_sides(self, records: dict) -> NetworkChange:
+        """Put recorded sides that still exist back as recorded: curve, source and count (the undo of
+        :meth:`set_side_curve`); their patches regenerate.
+
+        Parameters
+        ----------
+        records : dict
+            From :meth:`records` (only its ``sides`` are read): each side
+            must exist and join the same corners.
+
+        Raises
+        ------
+        NetworkError
+            If a record is malformed or names a side that is gone or joins
+            other corners; nothing is changed.
+        """
+        if not isinstance(records, Mapping):
+            raise NetworkError(f"records are a dictionary from PatchNetwork.records, got {shown(records)}")
+        read = _records.read_records({"corners": [], "sides": records.get("sides", []), "patches": []},
+                                     self.surface, self.graph.corners)
+        for side in read.sides:
+            here = self.graph.sides.get(side.id)
+            if here is None or here.corners != side.corners:
+                raise NetworkError(f"side {side.id} is not in the network as recorded (joining corners "
+                                   f"{list(side.corners)}): only a side that is still there can be put back")
+        ids = [side.id for side in read.sides]
+        with self.graph.collecting() as got:
+            for side in read.sides:
+                here = self.graph.sides[side.id]
+                here.count, here.count_is_default, here.source = side.count, side.count_is_default, side.source
+                if side.curve is None:
+                    start, end = (self.graph.corners[c] for c in side.corners)
+                    self.mesher.set_curve(here, self.mesher.curve(here, start, end))
+                else:
+                    here.curve, here.length, here._samples, here._path = side.curve, side.length, None, side._path
+            self.graph.emit(sides_changed=ids, patches_changed=self.mesher.invalidate_sides(ids))
+        return got[0]
+
     def set_count(self, side_id: int, count: int) -> None:
         """Set a side's edge count (a user-set count from then on); regenerates the one or two patches on it."""
         side = self.side(side_id)
@@ -421,6 +490,69 @@ class PatchNetwork:
             for s, count in counts.items():
                 self.set_count(s, count)
         return got[0]
+
+    # ---------------------------------------------------------------- strokes
+    def plan_stroke(self, points, *, snap: float | None = None) -> StrokePlan:
+        """What :meth:`add_stroke` will do with ``points``, without doing it (:mod:`quadcore.network.strokes`).
+
+        ``plan.touched`` names every element the stroke may remove, for
+        ``records(**plan.touched)`` before it runs (an undo).  The plan is
+        for this network as it is: after any other edit, plan again.
+        """
+        return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+
+    def add_stroke(self, points, *, snap: float | None = None) -> NetworkChange:
+        """Draw a stroke on the surface: its pieces become sides, its crossings corners, the loops it closes patches.
+
+        Parameters
+        ----------
+        points : array_like of shape (k, 3), or StrokePlan
+            Points on or near the surface (each nearer than
+            :data:`MAX_CORNER_DISTANCE` times its diagonal) in drawing order,
+            or a plan from :meth:`plan_stroke`.
+        snap : float, optional
+            How near an end must come to a corner to join it, or to a side
+            to split it; also how near to a corner of a side a crossing takes
+            that corner.  By default half the target edge length (quadcore.network.strokes.SNAP_EDGES).
+
+        Returns
+        -------
+        NetworkChange
+            Everything the stroke changed: corners and sides added, crossed
+            sides removed (replaced by their pieces), patches removed and
+            added.  Crossings make corners that lie on the stroke and on the
+            crossed side; a crossed side's pieces keep its curve and split
+            its count so that its patches keep their parity.  Every new
+            simple loop of 2 to 6 sides with no side inside becomes a patch
+            unless :attr:`auto_patches` is off; larger loops are listed by
+            :meth:`unfilled_loops`.
+
+        Raises
+        ------
+        NetworkError
+            For points off the surface, fewer than two distinct points, or a
+            plan made before another edit; nothing is changed.
+        """
+        plan = points if isinstance(points, StrokePlan) else self.plan_stroke(points, snap=snap)
+        return apply_stroke(self, plan)
+
+    def unfilled_loops(self) -> list[list[int]]:
+        """Closed loops of 7 or more sides with no side inside (faces of the drawing no patch can fill).
+
+        Each is a list of side ids in order counter-clockwise about the
+        surface normal; a patch has at most 6 sides, so the artist splits
+        such a loop with another stroke.
+        """
+        darts = [(s, f) for s in self.graph.sides for f in (True, False)]
+        patched = {frozenset(p.sides) for p in self.graph.patches.values()}
+        loops = []
+        for walk in face_loops(self.graph, self.surface, darts, max(len(self.graph.sides), 1)):
+            sides = [s for s, _ in walk]
+            if len(sides) <= MAX_LOOP_SIDES or frozenset(sides) in patched:
+                continue
+            if self.mesher.facing([self.graph.sides[s] for s in sides], [f for _, f in walk]) > 0:
+                loops.append(sides)
+        return loops
 
     # ---------------------------------------------------------------- density
     def set_target_edge_length(self, length: float) -> NetworkChange:
@@ -541,6 +673,11 @@ class PatchNetwork:
             of a shape a network fills that fits beside the patches already
             there, or ``fill`` is not a fill choice; the network is unchanged.
         """
+        return self._add_patch(side_ids, fill, make_even=make_even)
+
+    def _add_patch(self, side_ids, fill, *, make_even: bool, recountable: set | None = None) -> int:
+        """:meth:`add_patch`; ``recountable``: the sides whose default counts may be matched and evened (by
+        default the patch's sides that border no other patch)."""
         if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
             raise NetworkError(f"a patch is made of a list of {SIDES_ALLOWED} side ids, got {shown(side_ids)}")
         sides = [self.side(s) for s in side_ids]
@@ -559,13 +696,15 @@ class PatchNetwork:
         patch_id = self.graph.new_id("patch")
         self.graph.insert(patches=[Patch(patch_id, tuple(side_ids), tuple(forward), fill)])
         # Its own free sides matched along the strips it joins, then an odd total made even on a free side.
-        own = [s for s in side_ids if self.graph.side_patches[s] == [patch_id]]
+        own = [s for s in side_ids if self.graph.side_patches[s] == [patch_id]
+               and (recountable is None or s in recountable)]
         changed_counts = strip_defaults(self.graph, own, self.target_edge_length) if \
             len(side_ids) == STRIP_SIDES else {}
         for side_id, count in changed_counts.items():
             self.graph.sides[side_id].count, self.graph.sides[side_id]._samples = count, None
         if make_even and sum(s.count for s in sides) % 2:
-            free = [s for s in sides if self.graph.side_patches[s.id] == [patch_id]]
+            free = [s for s in sides if self.graph.side_patches[s.id] == [patch_id]
+                    and (recountable is None or s.id in recountable)]
             if free:
                 side, count = min(((s, c) for s in free for c in (s.count - 1, s.count + 1) if c >= 1),
                                   key=lambda sc: abs(sc[0].length / sc[1] - self.target_edge_length))

@@ -239,6 +239,13 @@ def read_records(data, surface, corners) -> Records:
             _fail(f"{where}: 'count_is_default' must be true or false, got {is_default!r}")
         read.sides.append(Side(side_id, tuple(pair), count, curve, source=source, count_is_default=is_default))
     _check_curves([s for s in read.sides if s.curve is not None], surface, tolerance)
+    for side in read.sides:
+        if side.source.kind == "drawn":
+            start, end = ends[side.corners[0]], ends[side.corners[1]]
+            if side.source.rest_ends is None:  # written before drawn sides deformed: drawn where the corners are
+                side.source.rest_ends = np.stack([start.position, end.position])
+            if side._path is not None:
+                side.source.known(start, end, side._path)
 
     for where, patch_id, record in _listed(data, "patches", "patch"):
         loop = _field(record, "sides", list, where)

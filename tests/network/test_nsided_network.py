@@ -121,17 +121,30 @@ def test_a_drawn_curve_off_the_surface_is_refused_and_nothing_changes(spot, curv
     assert network.sides == {}
 
 
-def test_moving_a_corner_of_a_drawn_side_keeps_it_through_its_points(spot):
+def test_moving_a_corner_of_a_drawn_side_deforms_its_drawn_shape_with_it(spot):
     network = fine(spot)
     start, end, traced, bent, drawn = lens(network)
     patch = network.add_patch([traced, bent])
     network.update()
+    before = network.side(bent).curve.copy()
+    old = network.corner(start).position.copy()
     moved = on_surface(spot, "spot", [(-0.12, 0.09)])[0]
     network.move_corner(start, moved)
     curve = network.side(bent).curve
     assert np.array_equal(curve[0], network.corner(start).position)
-    assert all(np.linalg.norm(curve - p, axis=1).min() < 1e-12 for p in drawn)
+    assert spot.closest_points(curve).distances.max() < 1e-9
+    # Every drawn point moved by its share of the corner's move (most near that corner, least near the other),
+    # and the curve passes through the moved points.
+    shift = network.corner(start).position - old
+    source = network.side(bent).source
+    points, _ = source.deformed(spot, network.corner(start).position, network.corner(end).position)
+    moves = np.linalg.norm(points - source.points, axis=1)
+    assert moves[0] > moves[-1] > 0 and moves[0] < np.linalg.norm(shift)
+    assert all(np.linalg.norm(curve - p, axis=1).min() < 1e-12 for p in points)
     check_on_surface_and_facing(network, patch)
+    # Moving the corner back gives back exactly the curve it had.
+    network.move_corner(start, old)
+    assert np.array_equal(network.side(bent).curve, before)
 
 
 def mixed_network(surface):
@@ -246,14 +259,15 @@ def test_every_shape_fills_over_a_sharp_crease(surfaces, n):
     check_welded(network)
 
 
-def test_moving_a_corner_retraces_only_the_end_of_a_drawn_side(spot, monkeypatch):
-    from quadcore.network import side_curves
+def test_moving_a_corner_of_a_drawn_side_traces_no_geodesic_for_it(spot, monkeypatch):
+    from quadcore.network import surface_walk
 
     network = fine(spot)
     start, end, traced, bent, drawn = lens(network)
     traced_pieces = []
-    trace = side_curves.trace_path
-    monkeypatch.setattr(side_curves, "trace_path", lambda *a, **k: traced_pieces.append(a) or trace(*a, **k))
+    trace = surface_walk.trace_path
+    monkeypatch.setattr(surface_walk, "trace_path", lambda *a, **k: traced_pieces.append(a) or trace(*a, **k))
     network.move_corner(start, on_surface(spot, "spot", [(-0.12, 0.09)])[0])
-    assert len(traced_pieces) == 2  # the traced side, and the drawn side's piece to its first drawn point
-    assert all(np.linalg.norm(network.side(bent).curve - p, axis=1).min() < 1e-12 for p in drawn)
+    # The drawn points are a few edges apart: the side walks between them, deformed.
+    assert traced_pieces == []
+    assert spot.closest_points(network.side(bent).curve).distances.max() < 1e-9

@@ -1,0 +1,120 @@
+"""The loops of the network's sides on the surface: the faces of the graph the sides draw.
+
+The sides at each corner are ordered counter-clockwise about the surface
+normal there, by the direction each leaves the corner in.  Walking along a
+side and, at its end corner, turning onto the next side clockwise from it
+(the sharpest left turn) walks round one face of the drawing with that face
+on the left: a loop of sides with no other side inside it that touches it.
+A side with a free end is walked out and back along (it appears twice in
+its face's walk), so a face with a dangling side inside is not a simple
+loop.  Walks are counter-clockwise about the normal round the region they
+enclose; the complement of a small loop (the rest of a closed surface) is
+walked clockwise round the small one, and has a negative facing.
+
+Used by strokes (:mod:`quadcore.network.strokes`) to find the loops a new
+stroke closes, and by :meth:`PatchNetwork.unfilled_loops`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .graph import NetworkGraph
+
+__all__ = ["Dart", "face_walk", "face_loops", "DIRECTION_REACH"]
+
+#: How far along a side (in mean edge lengths, at most a third of the side) its direction at a corner is read.
+DIRECTION_REACH = 3.0
+
+#: A dart: a side and whether it is walked from its start corner (True) or its end.
+Dart = tuple
+
+
+class _Rotation:
+    """The darts leaving each corner, counter-clockwise about the normal, worked out per corner on demand."""
+
+    def __init__(self, graph: NetworkGraph, surface) -> None:
+        self.graph, self.surface = graph, surface
+        self.cache: dict[int, list] = {}
+
+    def leaving(self, corner_id: int) -> list:
+        order = self.cache.get(corner_id)
+        if order is not None:
+            return order
+        corner = self.graph.corners[corner_id]
+        normal = self.surface.face_normals[corner.triangle]
+        darts, directions = [], []
+        for s in sorted(self.graph.corner_sides.get(corner_id, ())):
+            side = self.graph.sides[s]
+            for forward in (True, False):
+                if side.corners[0 if forward else 1] != corner_id:
+                    continue
+                curve = side.curve if forward else side.curve[::-1]
+                darts.append((s, forward))
+                directions.append(_leaving_direction(curve, side.length, self.surface.mean_edge_length))
+        if not darts:
+            self.cache[corner_id] = []
+            return []
+        directions = np.array(directions)
+        axis = directions[0] - (directions[0] @ normal) * normal
+        if not np.any(axis):
+            axis = np.cross(normal, [1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.cross(normal, [0.0, 1.0, 0.0])
+        axis = axis / np.linalg.norm(axis)
+        other = np.cross(normal, axis)
+        angles = np.arctan2(directions @ other, directions @ axis)
+        order = [darts[k] for k in np.argsort(angles, kind="stable")]
+        self.cache[corner_id] = order
+        return order
+
+
+def _leaving_direction(curve: np.ndarray, length: float, edge: float) -> np.ndarray:
+    """The direction from a curve's first point to its point a little way along."""
+    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    reach = min(length / 3.0, DIRECTION_REACH * edge)
+    k = int(np.searchsorted(np.cumsum(steps), reach)) + 1
+    return curve[min(k, len(curve) - 1)] - curve[0]
+
+
+def _next(rotation: _Rotation, dart: Dart) -> Dart:
+    side = rotation.graph.sides[dart[0]]
+    at = side.corners[1 if dart[1] else 0]
+    around = rotation.leaving(at)
+    back = (dart[0], not dart[1])
+    return around[(around.index(back) - 1) % len(around)]
+
+
+def face_walk(graph: NetworkGraph, surface, dart: Dart, limit: int, rotation: _Rotation | None = None) -> list | None:
+    """The darts of the face on the left of ``dart``, from it, or None if longer than ``limit`` darts."""
+    rotation = rotation or _Rotation(graph, surface)
+    darts, current = [dart], _next(rotation, dart)
+    while current != dart:
+        if len(darts) >= limit:
+            return None
+        darts.append(current)
+        current = _next(rotation, current)
+    return darts
+
+
+def face_loops(graph: NetworkGraph, surface, darts, limit: int) -> list[list]:
+    """The faces on the left of the given darts (each face once) that are simple loops of at most ``limit`` sides.
+
+    A simple loop uses each side once and passes each corner once.
+
+    Returns
+    -------
+    list of list of Dart
+    """
+    rotation = _Rotation(graph, surface)
+    seen, loops = set(), []
+    for dart in darts:
+        if dart in seen:
+            continue
+        walk = face_walk(graph, surface, dart, limit + 1, rotation)
+        if walk is None:
+            continue
+        seen.update(walk)
+        sides = [s for s, _ in walk]
+        corners = [graph.sides[s].corners[0 if f else 1] for s, f in walk]
+        if len(walk) <= limit and len(set(sides)) == len(sides) and len(set(corners)) == len(corners):
+            loops.append(walk)
+    return loops

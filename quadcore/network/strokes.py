@@ -1,0 +1,570 @@
+"""Strokes: a curve drawn on the surface becomes sides, its crossings corners, the loops it closes patches.
+
+:func:`plan_stroke` works out what a stroke does without changing the
+network; :func:`apply_stroke` does it.  Between the two, a caller (the
+editor's undo) takes the records of what the stroke may remove
+(:attr:`StrokePlan.touched`).
+
+Planning:
+
+1. The points are moved onto the surface (:meth:`DrawnCurve.through`, the
+   closest points, refused beyond :data:`~quadcore.network.MAX_CORNER_DISTANCE`),
+   smoothed (:data:`SMOOTHING_ROUNDS` rounds, ends kept) and put back on the
+   sheet they were on along their triangles' normals (``Surface.project_along``),
+   resampled every half target edge length and walked on the surface
+   (:func:`quadcore.network.surface_walk.walk_path`): never through it.
+2. Where the walk crosses a side (both in one triangle), or itself, a corner
+   is made; within the snap distance of a corner of the crossed side, that
+   corner is used instead.  An end within the snap distance of a corner
+   joins it; an end within it of a side splits that side there (an end just
+   past a side is cut back to the crossing); an end near the stroke's own
+   start closes the stroke on itself; any other end is a new corner with
+   one side, open until another stroke closes it.
+
+Applying:
+
+* a crossed side is replaced by its pieces between the crossings, each
+  keeping its part of the curve (a traced side's pieces are traced, a drawn
+  side's are drawn through its points on them) and a share of its count by
+  length that adds up to the count (to the count plus 2 for a side of one
+  edge), so each patch on it keeps its parity;
+* the stroke's pieces between consecutive corners become drawn sides with
+  default counts;
+* a patch on a crossed side comes back with the pieces in its loop (a new
+  id) if it still bounds a face of the drawing with at most 6 sides; a patch
+  with a stroke side now inside it is removed;
+* every face of the drawing next to a new side that is a simple loop of 2
+  to 6 sides, faces the surface's normal (the smaller region of a loop on a
+  closed surface) and is not a patch becomes one, when ``auto_patches`` is
+  on.  Larger loops are left for :meth:`PatchNetwork.unfilled_loops`.
+
+Nothing but the crossed sides, the patches on them and patches at corners
+the stroke joins is removed, and no count of a side the stroke did not make
+changes, so ``records(**plan.touched)`` before and ``records`` of what the
+change added after are all an undo needs (:func:`removed_records`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .curves import SurfacePath, locate_path
+from .graph import NetworkChange, NetworkError, Side
+from .side_curves import TRACED, DrawnCurve
+from .surface_walk import inside_faces, walk_path
+
+__all__ = ["StrokePlan", "plan_stroke", "apply_stroke", "removed_records", "SMOOTHING_ROUNDS",
+           "SNAP_EDGES", "RESAMPLE_EDGES", "MAX_LOOP_SIDES"]
+
+#: Laplacian smoothing rounds of a stroke's points (a hand's jitter, not its shape).
+SMOOTHING_ROUNDS = 2
+#: The default snap distance, in target edge lengths.
+SNAP_EDGES = 0.5
+#: A stroke is resampled every this many target edge lengths.
+RESAMPLE_EDGES = 0.5
+#: Most sides of a loop a stroke fills with a patch (the shapes a network fills).
+MAX_LOOP_SIDES = 6
+#: Crossings closer than this along the stroke (relative to the surface's diagonal) are one.
+MIN_NODE_GAP = 1e-7
+#: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
+ON_SHEET_REACH = 3.0
+
+
+@dataclass
+class _Node:
+    """A corner along the stroke: where (arc length along the walk), what it is, and its corner id once made."""
+
+    arc: float
+    point: np.ndarray
+    face: int
+    corner: int | None = None          # an existing corner
+    side: int | None = None            # a side split here ...
+    side_arc: float = 0.0              # ... this far along its curve
+    side_segment: int = 0
+    same_as: int | None = None         # a self-crossing: the node made at the earlier pass
+
+
+@dataclass
+class StrokePlan:
+    """What a stroke will do (:func:`plan_stroke`), for :func:`apply_stroke`.
+
+    Attributes
+    ----------
+    touched : dict
+        ``{"corners": [...], "sides": [...], "patches": [...]}``: every
+        element the stroke may remove (the sides it crosses, the patches on
+        them and at corners it joins), for ``records(**plan.touched)``.
+    """
+
+    version: int
+    walk: SurfacePath
+    arc: np.ndarray
+    through: np.ndarray                   # resampled points (on the walk), in order
+    through_arc: np.ndarray
+    through_faces: np.ndarray
+    snap: float = 0.0
+    nodes: list = field(default_factory=list)
+    touched: dict = field(default_factory=dict)
+    auto_patches: bool = True
+
+
+# ---------------------------------------------------------------- geometry
+def _on_sheet(surface, points, faces, moved):
+    """Moved points back onto the sheet their unmoved points were on, along those triangles' normals."""
+    shift = np.linalg.norm(moved - points, axis=1)
+    reach = ON_SHEET_REACH * shift + 1e-9 * surface.diagonal
+    back, triangles, found = surface.project_along(moved, surface.face_normals[faces], reach)
+    back[~found], triangles[~found] = points[~found], faces[~found]
+    return back, triangles
+
+
+def _smoothed(surface, points, faces):
+    for _ in range(SMOOTHING_ROUNDS):
+        if len(points) < 3:
+            break
+        moved = points.copy()
+        moved[1:-1] = 0.5 * points[1:-1] + 0.25 * (points[:-2] + points[2:])
+        points, faces = _on_sheet(surface, points, faces, moved)
+    return points, faces
+
+
+def _resampled(surface, points, faces, spacing):
+    """Points every ``spacing`` of arc length along the polyline, back on the surface (ends kept)."""
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    arc = np.r_[0.0, np.cumsum(steps)]
+    count = max(1, int(math.ceil(arc[-1] / spacing)))
+    targets = np.linspace(0.0, arc[-1], count + 1)[1:-1]
+    segment = np.clip(np.searchsorted(arc, targets, side="right") - 1, 0, len(steps) - 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fraction = np.clip((targets - arc[segment]) / steps[segment], 0.0, 1.0)
+    fraction = np.nan_to_num(fraction)
+    chords = points[segment] + fraction[:, None] * (points[segment + 1] - points[segment])
+    near = np.where(fraction < 0.5, segment, segment + 1)
+    inner, inner_faces = _on_sheet(surface, points[near], faces[near], chords)
+    return np.vstack([points[:1], inner, points[-1:]]), np.r_[faces[:1], inner_faces, faces[-1:]]
+
+
+def _plane_axes(surface, faces):
+    """Two unit axes of each face's plane."""
+    corners = surface.points[surface.triangles[faces]]
+    first = corners[:, 1] - corners[:, 0]
+    first /= np.linalg.norm(first, axis=1, keepdims=True)
+    second = np.cross(surface.face_normals[faces], first)
+    return first, second
+
+
+def _crossings(surface, a0, a1, b0, b1, faces):
+    """Where segment pairs in one face cross: (pair index, fraction along a, fraction along b)."""
+    if not len(faces):
+        return np.empty(0, dtype=np.int64), np.empty(0), np.empty(0)
+    u, v = _plane_axes(surface, faces)
+
+    def flat(p):
+        return np.stack([np.einsum("ij,ij->i", p, u), np.einsum("ij,ij->i", p, v)], axis=1)
+
+    p, r = flat(a0), flat(a1) - flat(a0)
+    q, t = flat(b0), flat(b1) - flat(b0)
+    denominator = r[:, 0] * t[:, 1] - r[:, 1] * t[:, 0]
+    qp = q - p
+    with np.errstate(invalid="ignore", divide="ignore"):
+        along_a = (qp[:, 0] * t[:, 1] - qp[:, 1] * t[:, 0]) / denominator
+        along_b = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / denominator
+    slack = 1e-9
+    hit = np.isfinite(along_a) & np.isfinite(along_b) & (along_a >= -slack) & (along_a <= 1 + slack) & \
+        (along_b >= -slack) & (along_b <= 1 + slack)
+    pairs = np.flatnonzero(hit)
+    return pairs, np.clip(along_a[pairs], 0.0, 1.0), np.clip(along_b[pairs], 0.0, 1.0)
+
+
+def _pairs_in_same_face(faces_a, faces_b):
+    """Index pairs (i, j) with faces_a[i] == faces_b[j]."""
+    order = np.argsort(faces_b, kind="stable")
+    sorted_b = faces_b[order]
+    lo = np.searchsorted(sorted_b, faces_a, side="left")
+    hi = np.searchsorted(sorted_b, faces_a, side="right")
+    counts = hi - lo
+    i = np.repeat(np.arange(len(faces_a)), counts)
+    starts = np.repeat(lo, counts)
+    within = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
+    return i, order[starts + within]
+
+
+# ---------------------------------------------------------------- planning
+def plan_stroke(network, points, *, snap: float | None = None, auto_patches: bool = True) -> StrokePlan:
+    """Work out what a stroke through ``points`` does (nothing is changed); see the module notes."""
+    surface, graph = network.surface, network.graph
+    source = network.drawn_curve(points)
+    raw, raw_faces = np.array(source.points), np.array(source.triangles)
+    if len(raw) < 2:
+        raise NetworkError("a stroke needs at least two different points on the surface, in drawing order")
+    if snap is None:
+        snap = SNAP_EDGES * network.target_edge_length
+    try:
+        snap = float(snap)
+    except (TypeError, ValueError):
+        snap = math.nan
+    if not (math.isfinite(snap) and snap >= 0):
+        raise NetworkError(f"a stroke's snap distance is a length of at least 0, got {snap!r}")
+    smooth, smooth_faces = _smoothed(surface, raw, raw_faces)
+    through, through_faces = _resampled(surface, smooth, smooth_faces, RESAMPLE_EDGES * network.target_edge_length)
+    through = inside_faces(surface, through, through_faces)
+    keep = np.r_[True, (np.diff(through, axis=0) != 0).any(axis=1)]
+    through, through_faces = through[keep], through_faces[keep]
+    if len(through) < 2:
+        raise NetworkError("a stroke needs at least two different points on the surface, in drawing order")
+    walk = walk_path(surface, through, through_faces)
+    steps = np.linalg.norm(np.diff(walk.points, axis=0), axis=1)
+    arc = np.r_[0.0, np.cumsum(steps)]
+    # The resampled points are points of the walk, in order.
+    through_index = np.empty(len(through), dtype=np.int64)
+    k = 0
+    for j, point in enumerate(through):
+        while not np.array_equal(walk.points[k], point):
+            k += 1
+        through_index[j] = k
+    plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
+                      auto_patches=bool(auto_patches))
+    nodes = _side_crossings(network, walk, arc, snap) + _self_crossings(surface, walk, arc)
+    nodes = _ends(network, plan, nodes, snap)
+    plan.nodes = nodes
+    split = sorted({n.side for n in nodes if n.side is not None})
+    joined = sorted({n.corner for n in nodes if n.corner is not None})
+    patches = {p for s in split for p in graph.side_patches.get(s, ())}
+    patches |= {p for c in joined for s in graph.corner_sides.get(c, ()) for p in graph.side_patches.get(s, ())}
+    plan.touched = {"corners": [], "sides": split, "patches": sorted(patches)}
+    return plan
+
+
+def _side_crossings(network, walk, arc, snap) -> list:
+    """Nodes where the walk crosses existing sides (or passes their corners within ``snap``)."""
+    graph, surface = network.graph, network.surface
+    if not graph.sides:
+        return []
+    paths = {s: network.mesher.side_path(side) for s, side in graph.sides.items()}
+    owners = np.concatenate([np.full(len(p.segment_faces), s) for s, p in paths.items()])
+    segments = np.concatenate([np.arange(len(p.segment_faces)) for p in paths.values()])
+    faces = np.concatenate([p.segment_faces for p in paths.values()])
+    starts = np.concatenate([p.points[:-1] for p in paths.values()])
+    ends = np.concatenate([p.points[1:] for p in paths.values()])
+    i, j = _pairs_in_same_face(walk.segment_faces, faces)
+    pairs, along_walk, along_side = _crossings(surface, walk.points[i], walk.points[i + 1], starts[j], ends[j],
+                                               walk.segment_faces[i])
+    nodes = []
+    for pair, fa, fb in zip(pairs, along_walk, along_side):
+        w, o = i[pair], j[pair]
+        s = int(owners[o])
+        side = graph.sides[s]
+        path = paths[s]
+        point = starts[o] + fb * (ends[o] - starts[o])
+        node_arc = arc[w] + fa * (arc[w + 1] - arc[w])
+        side_steps = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
+        side_arc = float(side_steps[:segments[o]].sum() + fb * side_steps[segments[o]])
+        near = [(np.linalg.norm(graph.corners[c].position - point), c) for c in side.corners]
+        distance, corner = min(near)
+        if distance <= snap or side_arc <= 0.0 or side_arc >= side.length:
+            nodes.append(_Node(node_arc, graph.corners[corner].position, graph.corners[corner].triangle,
+                               corner=corner))
+        else:
+            nodes.append(_Node(node_arc, point, int(faces[o]), side=s, side_arc=side_arc,
+                               side_segment=int(segments[o])))
+    return nodes
+
+
+def _self_crossings(surface, walk, arc) -> list:
+    """Pairs of nodes where the walk crosses itself (the later one made the same corner as the earlier)."""
+    faces = walk.segment_faces
+    i, j = _pairs_in_same_face(faces, faces)
+    keep = j > i + 1
+    i, j = i[keep], j[keep]
+    pairs, fa, fb = _crossings(surface, walk.points[i], walk.points[i + 1], walk.points[j], walk.points[j + 1],
+                               faces[i])
+    nodes = []
+    for pair, a, b in zip(pairs, fa, fb):
+        w, v = i[pair], j[pair]
+        point = walk.points[w] + a * (walk.points[w + 1] - walk.points[w])
+        first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]))
+        second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]))
+        if second.arc - first.arc <= 1e-9 * surface.diagonal:
+            continue  # two neighbouring pieces touching at their shared point
+        nodes.append(first)
+        nodes.append(second)
+        second.same_as = id(first)
+    return nodes
+
+
+def _nearest_on_sides(network, point):
+    """The nearest side point to ``point``: (distance, side, arc along it, segment, point, face), or None."""
+    best = None
+    for s, side in network.graph.sides.items():
+        path = network.mesher.side_path(side)
+        a, b = path.points[:-1], path.points[1:]
+        d = b - a
+        lengths2 = np.einsum("ij,ij->i", d, d)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.clip(np.nan_to_num(np.einsum("ij,ij->i", point - a, d) / lengths2), 0.0, 1.0)
+        nearest = a + t[:, None] * d
+        distances = np.linalg.norm(nearest - point, axis=1)
+        k = int(distances.argmin())
+        if best is None or distances[k] < best[0]:
+            steps = np.sqrt(lengths2)
+            best = (float(distances[k]), s, float(steps[:k].sum() + t[k] * steps[k]), k, nearest[k],
+                    int(path.segment_faces[k]))
+    return best
+
+
+def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
+    """The stroke's two end nodes added to its crossings, which are cut back to the ends; sorted along the walk."""
+    graph = network.graph
+    total = float(plan.arc[-1])
+    nodes = sorted(nodes, key=lambda n: n.arc)
+    ends = []
+    for at_start in (True, False):
+        point = plan.walk.points[0 if at_start else -1]
+        face = int(plan.walk.segment_faces[0 if at_start else -1])
+        arc = 0.0 if at_start else total
+        # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is there.
+        close = [n for n in nodes if (n.arc <= snap if at_start else total - n.arc <= snap)]
+        if close:
+            keep = close[0] if at_start else close[-1]
+            nodes = [n for n in nodes if n is keep or n not in close]
+            ends.append(None)
+            continue
+        corners = [(np.linalg.norm(c.position - point), c.id) for c in graph.corners.values()]
+        distance, corner = min(corners) if corners else (math.inf, None)
+        if distance <= snap:
+            ends.append(_Node(arc, graph.corners[corner].position, graph.corners[corner].triangle, corner=corner))
+            continue
+        nearest = _nearest_on_sides(network, point) if graph.sides else None
+        if nearest is not None and nearest[0] <= snap:
+            _, s, side_arc, segment, on_side, side_face = nearest
+            side = graph.sides[s]
+            if 0.0 < side_arc < side.length:
+                ends.append(_Node(arc, on_side, side_face, side=s, side_arc=side_arc, side_segment=segment))
+                continue
+        ends.append(_Node(arc, point, face))
+    nodes = _merged(nodes, network.surface.diagonal)
+    start, end = ends
+    if end is not None and start is not None and end.corner is None and end.side is None and \
+            start.corner is None and start.side is None and total > 3.0 * snap and \
+            np.linalg.norm(end.point - start.point) <= snap:
+        end.same_as = id(start)  # the stroke closes on itself
+    return [n for n in [start, *nodes, end] if n is not None]
+
+
+def _merged(nodes: list, diagonal: float) -> list:
+    """Crossings found twice (at a point two segments share) or passing one corner, once."""
+    out = []
+    for node in nodes:
+        if out and node.same_as is None and out[-1].same_as is None and (
+                node.arc - out[-1].arc <= MIN_NODE_GAP * diagonal
+                or (node.corner is not None and node.corner == out[-1].corner)):
+            if node.corner is not None and out[-1].corner is None:
+                out[-1] = node
+            continue
+        out.append(node)
+    return out
+
+
+# ---------------------------------------------------------------- applying
+def _apportion(total: int, weights: list[float]) -> list[int]:
+    """``total`` split into whole shares of at least 1 in proportion to ``weights`` (largest remainders)."""
+    whole = sum(weights) or 1.0
+    spare = total - len(weights)
+    exact = [spare * w / whole for w in weights]
+    shares = [int(math.floor(x)) for x in exact]
+    for k in sorted(range(len(weights)), key=lambda k: shares[k] - exact[k])[:spare - sum(shares)]:
+        shares[k] += 1
+    return [1 + x for x in shares]
+
+
+def _split_counts(count: int, lengths: list[float], default: bool) -> list[int]:
+    """Counts of a side's pieces by length, adding up to ``count`` (plus 2 per two pieces short of one edge each),
+    so that every patch on the side keeps its parity; even pieces of an even default count."""
+    n = len(lengths)
+    total = count if count >= n else count + 2 * math.ceil((n - count) / 2)
+    if default and total % 2 == 0 and total >= 2 * n:
+        return [2 * x for x in _apportion(total // 2, lengths)]
+    return _apportion(total, lengths)
+
+
+def _slice(path: SurfacePath, surface, cut_at: list) -> list[SurfacePath]:
+    """A side's path cut at points ``(arc, segment, point, face)`` in order along it."""
+    pieces, points, faces = [], [path.points[0]], [path.point_faces[0]]
+    previous = 0
+    for _, segment, point, face in cut_at:
+        points.extend(path.points[previous + 1:segment + 1])
+        faces.extend(path.point_faces[previous + 1:segment + 1])
+        points.append(point)
+        faces.append(face)
+        pieces.append((points, faces))
+        points, faces = [point], [face]
+        previous = segment
+    points.extend(path.points[previous + 1:])
+    faces.extend(path.point_faces[previous + 1:])
+    pieces.append((points, faces))
+    return [locate_path(surface, np.array(p), np.array(f)) for p, f in pieces]
+
+
+def _drawn_piece(surface, piece: SurfacePath, through: np.ndarray | None, start, end) -> DrawnCurve:
+    """A drawn source for a piece of a drawn side: its drawn points on the piece (its middle if none), known path."""
+    if through is None or not len(through):
+        middle = len(piece.points) // 2
+        if 0 < middle < len(piece.points) - 1:
+            through, faces = piece.points[middle:middle + 1], piece.point_faces[middle:middle + 1]
+        else:
+            through = 0.5 * (piece.points[:1] + piece.points[1:2])
+            faces = piece.segment_faces[:1]
+    else:
+        faces = surface.closest_points(through).triangles
+    source = DrawnCurve(through, faces, rest_ends=np.stack([start.position, end.position]))
+    source.known(start, end, piece)
+    return source
+
+
+def _drawn_points_on(surface, side: Side, pieces: list[SurfacePath], corners) -> list:
+    """A drawn side's drawn points (where its corners are now) on each of its pieces; None for a traced side."""
+    if side.source.kind != "drawn":
+        return [None] * len(pieces)
+    start, end = corners[side.corners[0]], corners[side.corners[1]]
+    points, _ = side.source.deformed(surface, start.position, end.position)
+    out = []
+    for piece in pieces:
+        inner = piece.points[1:-1]
+        on = np.array([bool(len(inner)) and bool((inner == p).all(axis=1).any()) for p in points], dtype=bool)
+        out.append(points[on] if len(points) else points)
+    return out
+
+
+def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
+    """Make the corners, sides and patches of a :class:`StrokePlan` as one change; see the module notes."""
+    graph, surface = network.graph, network.surface
+    if plan.version != graph.version:
+        raise NetworkError("the network changed since this stroke was planned: plan it again (plan_stroke)")
+    with graph.collecting() as got:
+        made = {}       # id(node) -> corner id
+        for node in plan.nodes:
+            if node.corner is not None:
+                made[id(node)] = node.corner
+            elif node.same_as is not None and node.same_as in made:
+                made[id(node)] = made[node.same_as]
+            else:
+                made[id(node)] = network.add_corner(node.point)
+        # Crossed sides: replaced by their pieces; the patches on them come back with the pieces, if they still can.
+        new_sides = set()
+        replaced_loops = []
+        for s in sorted({n.side for n in plan.nodes if n.side is not None}):
+            side = graph.sides[s]
+            cuts = sorted({(n.side_arc, n.side_segment, made[id(n)]) for n in plan.nodes if n.side == s})
+            cut_at = [(a, seg, graph.corners[c].position, graph.corners[c].triangle) for a, seg, c in cuts]
+            pieces = _slice(network.mesher.side_path(side), surface, cut_at)
+            ends = [side.corners[0]] + [c for _, _, c in cuts] + [side.corners[1]]
+            counts = _split_counts(side.count, [p.length for p in pieces], side.count_is_default)
+            drawn = _drawn_points_on(surface, side, pieces, graph.corners)
+            users = [(p, graph.patches[p]) for p in graph.side_patches[s]]
+            for p, _ in users:
+                network.remove_patch(p)
+            network.remove_side(s)
+            piece_ids = []
+            for piece, (a, b), count, points in zip(pieces, zip(ends, ends[1:]), counts, drawn):
+                start, end = graph.corners[a], graph.corners[b]
+                source = TRACED if points is None else _drawn_piece(surface, piece, points, start, end)
+                new = Side(graph.new_id("side"), (a, b), count, None, source=source,
+                           count_is_default=side.count_is_default)
+                network.mesher.set_curve(new, piece)
+                graph.insert(sides=[new])
+                graph.emit(sides_added={new.id})
+                piece_ids.append(new.id)
+                new_sides.add(new.id)
+            for p, patch in users:
+                replaced_loops.append((p, patch, s, piece_ids))
+        # The stroke's own sides, between consecutive corners along it.
+        stroke_sides = []
+        nodes = plan.nodes
+        for first, second in zip(nodes, nodes[1:]):
+            a, b = made[id(first)], made[id(second)]
+            inside = (plan.through_arc > first.arc) & (plan.through_arc < second.arc)
+            # Drawn points the snap moved an end away from are left out (the side would hook back to them).
+            for node in (first, second):
+                if node.corner is not None or node.side is not None:
+                    clear = min(plan.snap, 0.25 * (second.arc - first.arc))
+                    inside &= np.linalg.norm(plan.through - node.point, axis=1) > clear
+            points = plan.through[inside]
+            if a == b:
+                if second.arc - first.arc <= 1e-9 * surface.diagonal:
+                    continue
+                # A loop on one corner: two sides, meeting at a corner half way round.
+                if len(points) < 2:
+                    continue
+                middle = len(points) // 2
+                c = network.add_corner(points[middle])
+                stroke_sides.append(network.add_side(a, c, curve=points[:middle]) if middle else
+                                    network.add_side(a, c, curve=[0.5 * (graph.corners[a].position + points[0])]))
+                stroke_sides.append(network.add_side(c, b, curve=points[middle + 1:]) if middle + 1 < len(points)
+                                    else network.add_side(c, b, curve=[points[-1]]))
+                continue
+            if not len(points):
+                points = _middle_of_walk(plan, first.arc, second.arc)
+            try:
+                stroke_sides.append(network.add_side(a, b, curve=points))
+            except NetworkError:
+                continue  # the same curve twice between two corners: nothing to add
+        new_sides.update(stroke_sides)
+        _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
+    return got[0]
+
+
+def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
+    """The walk's point half way (by arc length) between two places on it, as one drawn point."""
+    middle = 0.5 * (low + high)
+    k = int(np.clip(np.searchsorted(plan.arc, middle) - 1, 0, len(plan.arc) - 2))
+    span = plan.arc[k + 1] - plan.arc[k]
+    fraction = 0.0 if span <= 0 else (middle - plan.arc[k]) / span
+    return (plan.walk.points[k] + fraction * (plan.walk.points[k + 1] - plan.walk.points[k]))[None]
+
+
+def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) -> None:
+    """Patches back on crossed sides where they still bound a face, and new patches in the loops closed."""
+    from .loops import face_loops
+
+    graph, surface = network.graph, network.surface
+    for p, patch, s, pieces in replaced_loops:
+        k = patch.sides.index(s)
+        forward = patch.forward[k]
+        inserted = pieces if forward else pieces[::-1]
+        loop = list(patch.sides[:k]) + inserted + list(patch.sides[k + 1:])
+        if any(x not in graph.sides for x in loop) or len(loop) > MAX_LOOP_SIDES:
+            continue
+        # The pieces run the way the side did, so the loop's first side keeps the patch's direction.
+        start_dart = (loop[0], patch.forward[0])
+        faces = face_loops(graph, surface, [start_dart], MAX_LOOP_SIDES)
+        if faces and sorted(x for x, _ in faces[0]) == sorted(loop):
+            try:
+                network._add_patch(loop, None, make_even=False, recountable=set())
+            except NetworkError:
+                pass
+    if not auto_patches:
+        return
+    darts = [(s, f) for s in sorted(new_sides) if s in graph.sides for f in (True, False)]
+    patched = {frozenset(q.sides) for q in graph.patches.values()}
+    for walk in face_loops(graph, surface, darts, MAX_LOOP_SIDES):
+        sides = [x for x, _ in walk]
+        if frozenset(sides) in patched or len(sides) < 2:
+            continue
+        forward = [f for _, f in walk]
+        try:
+            if network.mesher.facing([graph.sides[x] for x in sides], forward) <= 0:
+                continue
+            network._add_patch(sides, None, make_even=True, recountable=new_sides)
+        except NetworkError:
+            continue
+        patched.add(frozenset(sides))
+
+
+def removed_records(before: dict, change: NetworkChange) -> dict:
+    """The records in ``before`` of the elements ``change`` removed (what undoing it restores)."""
+    return {"corners": [r for r in before.get("corners", []) if r["id"] in change.corners_removed],
+            "sides": [r for r in before.get("sides", []) if r["id"] in change.sides_removed],
+            "patches": [r for r in before.get("patches", []) if r["id"] in change.patches_removed]}
