@@ -244,6 +244,13 @@ class PatchNetwork:
         self.graph.emit(corners_added={corner_id})
         return corner_id
 
+    def _insert_corner(self, point: np.ndarray, triangle: int) -> int:
+        """Add a corner at a point known to lie in a surface triangle (a stroke's crossing), as it is."""
+        corner_id = self.graph.new_id("corner")
+        self.graph.insert(corners=[Corner(corner_id, np.array(point, dtype=np.float64), int(triangle))])
+        self.graph.emit(corners_added={corner_id})
+        return corner_id
+
     def _on_surface(self, point):
         """The corner position for ``point`` and the triangle it lies in.
 

@@ -85,6 +85,7 @@ class _Node:
     side_arc: float = 0.0              # ... this far along its curve
     side_segment: int = 0
     same_as: int | None = None         # a self-crossing: the node made at the earlier pass
+    walk_segment: int | None = None    # the segment of the walk it lies on (None: an end snapped off the walk)
 
 
 @dataclass
@@ -269,7 +270,7 @@ def _side_crossings(network, walk, arc, snap) -> list:
                                corner=corner))
         else:
             nodes.append(_Node(node_arc, point, int(faces[o]), side=s, side_arc=side_arc,
-                               side_segment=int(segments[o])))
+                               side_segment=int(segments[o]), walk_segment=int(w)))
     return nodes
 
 
@@ -285,8 +286,8 @@ def _self_crossings(surface, walk, arc) -> list:
     for pair, a, b in zip(pairs, fa, fb):
         w, v = i[pair], j[pair]
         point = walk.points[w] + a * (walk.points[w + 1] - walk.points[w])
-        first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]))
-        second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]))
+        first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]), walk_segment=int(w))
+        second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]), walk_segment=int(v))
         if second.arc - first.arc <= 1e-9 * surface.diagonal:
             continue  # two neighbouring pieces touching at their shared point
         nodes.append(first)
@@ -344,7 +345,7 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
             if 0.0 < side_arc < side.length:
                 ends.append(_Node(arc, on_side, side_face, side=s, side_arc=side_arc, side_segment=segment))
                 continue
-        ends.append(_Node(arc, point, face))
+        ends.append(_Node(arc, point, face, walk_segment=0 if at_start else len(plan.walk.segment_faces) - 1))
     nodes = _merged(nodes, network.surface.diagonal)
     start, end = ends
     if end is not None and start is not None and end.corner is None and end.side is None and \
@@ -418,7 +419,8 @@ def _drawn_piece(surface, piece: SurfacePath, through: np.ndarray | None, start,
             through = 0.5 * (piece.points[:1] + piece.points[1:2])
             faces = piece.segment_faces[:1]
     else:
-        faces = surface.closest_points(through).triangles
+        index = [int(np.flatnonzero((piece.points == p).all(axis=1))[0]) for p in through]
+        faces = piece.point_faces[index]
     source = DrawnCurve(through, faces, rest_ends=np.stack([start.position, end.position]))
     source.known(start, end, piece)
     return source
@@ -451,7 +453,7 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             elif node.same_as is not None and node.same_as in made:
                 made[id(node)] = made[node.same_as]
             else:
-                made[id(node)] = network.add_corner(node.point)
+                made[id(node)] = network._insert_corner(node.point, node.face)
         # Crossed sides: replaced by their pieces; the patches on them come back with the pieces, if they still can.
         new_sides = set()
         replaced_loops = []
@@ -505,6 +507,10 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
                 stroke_sides.append(network.add_side(c, b, curve=points[middle + 1:]) if middle + 1 < len(points)
                                     else network.add_side(c, b, curve=[points[-1]]))
                 continue
+            if first.walk_segment is not None and second.walk_segment is not None:
+                # Both ends on the walk: the side is that stretch of it, not walked again.
+                stroke_sides.append(_stroke_side(network, plan, first, second, a, b, inside))
+                continue
             if not len(points):
                 points = _middle_of_walk(plan, first.arc, second.arc)
             try:
@@ -514,6 +520,36 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
         new_sides.update(stroke_sides)
         _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
     return got[0]
+
+
+def _stroke_side(network, plan: StrokePlan, first: _Node, second: _Node, a: int, b: int, inside) -> int:
+    """A drawn side along the stroke's walk between two nodes on it, drawn through the resampled points there."""
+    graph, walk = network.graph, plan.walk
+    w0, w1 = first.walk_segment, second.walk_segment
+    points = np.vstack([first.point, walk.points[w0 + 1:w1 + 1], second.point])
+    faces = np.r_[first.face, walk.point_faces[w0 + 1:w1 + 1], second.face]
+    distinct = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
+    distinct[-1] = True
+    if not distinct[-2] and len(points) > 2:
+        distinct[-2] = False
+    piece = locate_path(network.surface, points[distinct], faces[distinct])
+    start, end = graph.corners[a], graph.corners[b]
+    through, through_faces = plan.through[inside], plan.through_faces[inside]
+    if not len(through):
+        middle = len(piece.points) // 2
+        if 0 < middle < len(piece.points) - 1:
+            through, through_faces = piece.points[middle:middle + 1], piece.point_faces[middle:middle + 1]
+        else:
+            through = 0.5 * (piece.points[:1] + piece.points[1:2])
+            through_faces = piece.segment_faces[:1]
+    source = DrawnCurve(through, through_faces, rest_ends=np.stack([start.position, end.position]))
+    source.known(start, end, piece)
+    side = Side(graph.new_id("side"), (a, b), network.default_count(piece.length), None, source=source,
+                count_is_default=True)
+    network.mesher.set_curve(side, piece)
+    graph.insert(sides=[side])
+    graph.emit(sides_added={side.id})
+    return side.id
 
 
 def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
