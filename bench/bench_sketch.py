@@ -10,6 +10,8 @@ Run: .venv/bin/python bench/bench_sketch.py
   stroke crosses a patch between two strokes across, splitting it in two.
 * ``strip``: one ``step_strip`` through a row of 5 to 40 patches, then
   ``update`` (every patch of the strip re-embedded in its region).
+* ``patches``: a short stroke across one side of grids of 16 to 576 patches
+  on the bunny cut into 278k triangles: what the network's size adds.
 
 Each figure is the best of several runs, each on a fresh copy of the network
 (built untimed), with the CPU time beside it; the load average is printed,
@@ -119,6 +121,28 @@ def strip_section(surface, placement) -> None:
               f"(CPU {alone[1]:5.2f}) | {wall:6.1f} ms (CPU {cpu:5.1f})")
 
 
+def patches_section(surface, placement) -> None:
+    print("a short stroke across one side in the middle of a grid (100 samples; the side split, its 2 patches "
+          "back as pentagons): add_stroke, by the network's size")
+    for columns in (4, 12, 24):
+        grid = dict(PLACEMENTS[placement])
+        base = grid_network(surface, columns=columns, rows=columns, count=4, **grid)
+        base.update()
+        line = pen(surface, **grid)
+        cell = 1.0 / columns
+        stroke = line((-0.3 * cell, 0.5 * cell), (0.3 * cell, 0.5 * cell))
+        records = base.to_dict()
+
+        def setup():
+            return PatchNetwork.from_dict(records, surface)
+
+        snap = 0.05 * cell * grid["width"]  # the default (half an edge of diagonal / 40) would span the cell
+        change = setup().add_stroke(stroke, snap=snap)
+        assert len(change.sides_removed) == 1, change
+        wall, cpu = best(REPEATS, setup, lambda net: net.add_stroke(stroke, snap=snap))
+        print(f"  {columns * columns:4d} patches, {len(base.sides):5d} sides: {wall:6.1f} ms (CPU {cpu:5.1f})")
+
+
 def main() -> None:
     print(f"load average at the start: {os.getloadavg()[0]:.1f} (2 cores)")
     with tempfile.TemporaryDirectory() as folder:
@@ -132,6 +156,7 @@ def main() -> None:
                     f"bunny cut ({bunny_cut.n_triangles:,})": (bunny_cut, "bunny")}
         stroke_section(surfaces)
         strip_section(spot_cut, "spot")
+        patches_section(bunny_cut, "bunny")
     print(f"load average at the end: {os.getloadavg()[0]:.1f}")
 
 

@@ -47,6 +47,7 @@ change added after are all an undo needs (:func:`removed_records`).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -244,7 +245,15 @@ def _side_crossings(network, walk, arc, snap) -> list:
     graph, surface = network.graph, network.surface
     if not graph.sides:
         return []
-    paths = {s: network.mesher.side_path(side) for s, side in graph.sides.items()}
+    low, high = walk.points.min(axis=0) - snap, walk.points.max(axis=0) + snap
+    paths = {}
+    for s, side in graph.sides.items():
+        path = network.mesher.side_path(side)
+        box = _box(path)
+        if (box[0] <= high).all() and (box[1] >= low).all():
+            paths[s] = path
+    if not paths:
+        return []
     owners = np.concatenate([np.full(len(p.segment_faces), s) for s, p in paths.items()])
     segments = np.concatenate([np.arange(len(p.segment_faces)) for p in paths.values()])
     faces = np.concatenate([p.segment_faces for p in paths.values()])
@@ -296,11 +305,26 @@ def _self_crossings(surface, walk, arc) -> list:
     return nodes
 
 
-def _nearest_on_sides(network, point):
-    """The nearest side point to ``point``: (distance, side, arc along it, segment, point, face), or None."""
+_BOXES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _box(path: SurfacePath) -> tuple[np.ndarray, np.ndarray]:
+    """A side path's bounding box, worked out once per path."""
+    box = _BOXES.get(path)
+    if box is None:
+        box = _BOXES[path] = (path.points.min(axis=0), path.points.max(axis=0))
+    return box
+
+
+def _nearest_on_sides(network, point, within: float):
+    """The nearest side point to ``point`` within ``within``: (distance, side, arc along it, segment, point,
+    face), or None."""
     best = None
     for s, side in network.graph.sides.items():
         path = network.mesher.side_path(side)
+        low, high = _box(path)
+        if (low - within > point).any() or (high + within < point).any():
+            continue
         a, b = path.points[:-1], path.points[1:]
         d = b - a
         lengths2 = np.einsum("ij,ij->i", d, d)
@@ -333,12 +357,15 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
             nodes = [n for n in nodes if n is keep or n not in close]
             ends.append(None)
             continue
-        corners = [(np.linalg.norm(c.position - point), c.id) for c in graph.corners.values()]
-        distance, corner = min(corners) if corners else (math.inf, None)
+        distance, corner = math.inf, None
+        if graph.corners:
+            ids = list(graph.corners)
+            gaps = np.linalg.norm(np.array([graph.corners[c].position for c in ids]) - point, axis=1)
+            distance, corner = float(gaps.min()), ids[int(gaps.argmin())]
         if distance <= snap:
             ends.append(_Node(arc, graph.corners[corner].position, graph.corners[corner].triangle, corner=corner))
             continue
-        nearest = _nearest_on_sides(network, point) if graph.sides else None
+        nearest = _nearest_on_sides(network, point, snap) if graph.sides else None
         if nearest is not None and nearest[0] <= snap:
             _, s, side_arc, segment, on_side, side_face = nearest
             side = graph.sides[s]
@@ -346,7 +373,7 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
                 ends.append(_Node(arc, on_side, side_face, side=s, side_arc=side_arc, side_segment=segment))
                 continue
         ends.append(_Node(arc, point, face, walk_segment=0 if at_start else len(plan.walk.segment_faces) - 1))
-    nodes = _merged(nodes, network.surface.diagonal)
+    nodes = _merged(nodes, network.surface.diagonal, snap)
     start, end = ends
     if end is not None and start is not None and end.corner is None and end.side is None and \
             start.corner is None and start.side is None and total > 3.0 * snap and \
@@ -355,13 +382,14 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
     return [n for n in [start, *nodes, end] if n is not None]
 
 
-def _merged(nodes: list, diagonal: float) -> list:
+def _merged(nodes: list, diagonal: float, snap: float) -> list:
     """Crossings found twice (at a point two segments share) or passing one corner, once."""
     out = []
     for node in nodes:
         if out and node.same_as is None and out[-1].same_as is None and (
                 node.arc - out[-1].arc <= MIN_NODE_GAP * diagonal
-                or (node.corner is not None and node.corner == out[-1].corner)):
+                or (node.corner is not None and node.corner == out[-1].corner
+                    and node.arc - out[-1].arc <= 2.0 * snap)):
             if node.corner is not None and out[-1].corner is None:
                 out[-1] = node
             continue
@@ -518,6 +546,7 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             except NetworkError:
                 continue  # the same curve twice between two corners: nothing to add
         new_sides.update(stroke_sides)
+        _drop_patches_with_sides_inside(network, plan.touched["patches"])
         _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
     return got[0]
 
@@ -559,6 +588,20 @@ def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
     span = plan.arc[k + 1] - plan.arc[k]
     fraction = 0.0 if span <= 0 else (middle - plan.arc[k]) / span
     return (plan.walk.points[k] + fraction * (plan.walk.points[k + 1] - plan.walk.points[k]))[None]
+
+
+def _drop_patches_with_sides_inside(network, patches) -> None:
+    """Remove the patches (of those given, still there) that a new side now reaches into."""
+    from .loops import face_loops
+
+    graph = network.graph
+    for p in patches:
+        patch = graph.patches.get(p)
+        if patch is None:
+            continue
+        faces = face_loops(graph, network.surface, [(patch.sides[0], patch.forward[0])], MAX_LOOP_SIDES)
+        if not faces or sorted(x for x, _ in faces[0]) != sorted(patch.sides):
+            network.remove_patch(p)
 
 
 def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) -> None:

@@ -417,3 +417,31 @@ def test_oversketching_a_side_redraws_it_and_regenerates_both_patches(spot):
     assert network.to_dict() == before
     with pytest.raises(NetworkError, match="no side"):
         network.set_side_curve(10**6, through)
+
+
+def test_a_diagonal_stroke_between_corners_of_a_patch_splits_it_into_triangles(spot, spot_hash):
+    network = spot_hash
+    (old,) = network.patches
+    corners = network.patch_corners(old)
+    a, c = (network.corner(k).position for k in (corners[0], corners[2]))
+    t = np.linspace(0.0, 1.0, 60)[:, None]
+    points = spot.project(a * (1 - t) + c * t)[0]
+    plan = network.plan_stroke(points)
+    assert old in plan.touched["patches"] and not plan.touched["sides"]
+    change = network.add_stroke(plan)
+    assert change.patches_removed == {old} and not change.corners_added and len(change.sides_added) == 1
+    assert sorted(network.patch(p).n_sides for p in network.patches) == [3, 3]
+    for p in network.patches:
+        _check_patch_on_surface(network, p)
+
+
+def test_a_crossing_near_a_corner_of_the_crossed_side_takes_that_corner(spot):
+    network = PatchNetwork(spot)
+    pen = PENS["spot"](spot)
+    network.add_stroke(pen.line((-0.3, 0.0), (0.3, 0.0)))
+    end = max(network.corners, key=lambda c: network.corner(c).position @ pen.across)
+    # Across the side a little inside its end: within the snap distance of the corner.
+    inside = 0.2 * network.target_edge_length / pen.width
+    change = network.add_stroke(pen.line((0.3 - inside, -0.3), (0.3 - inside, 0.3)))
+    assert not change.sides_removed and len(change.corners_added) == 2
+    assert len(network.corner_sides(end)) == 3
