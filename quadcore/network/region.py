@@ -165,12 +165,12 @@ class PatchRegion:
             origin = corners[:, 0]
             e1, e2 = corners[:, 1] - origin, corners[:, 2] - origin
             det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                inverse = 1.0 / det
             # Rows of the inverse of [e1 e2], so that (s, t) = rows @ (p - origin);
             # a degenerate face gets NaN and never holds a point.
-            self._affine = (origin[:, 0].copy(), origin[:, 1].copy(), e2[:, 1] * inverse, -e2[:, 0] * inverse,
-                            -e1[:, 1] * inverse, e1[:, 0] * inverse)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                inverse = 1.0 / det
+                self._affine = (origin[:, 0].copy(), origin[:, 1].copy(), e2[:, 1] * inverse, -e2[:, 0] * inverse,
+                                -e1[:, 1] * inverse, e1[:, 0] * inverse)
         ox, oy, a, b, c, d = self._affine
         dx = uv[:, 0] - ox[faces]
         dy = uv[:, 1] - oy[faces]
