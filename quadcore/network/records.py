@@ -9,7 +9,9 @@ and undo (:meth:`PatchNetwork.records` and :meth:`PatchNetwork.restore`):
   without a curve has it traced again from its corners), and
   ``"count_is_default": true`` when the count is a default one (recounted
   when the target edge length changes; a record without it, as every one
-  written before, has a count the user set);
+  written before, has a count the user set); a drawn side adds ``"source":
+  "drawn"``, ``"through"`` (its drawn points) and ``"rest_ends"`` (where its
+  corners were when it was drawn; without it, where they are);
 * ``{"id", "sides", "forward", "controls"}`` per patch (``controls``: its
   :class:`~quadcore.FillChoice` as keywords of ``quadrangulate``), and
   ``"quads"`` when its quads were up to date: its interior vertices, the

@@ -437,21 +437,28 @@ def _slice(path: SurfacePath, surface, cut_at: list) -> list[SurfacePath]:
     return [locate_path(surface, np.array(p), np.array(f)) for p, f in pieces]
 
 
-def _drawn_piece(surface, piece: SurfacePath, through: np.ndarray | None, start, end) -> DrawnCurve:
-    """A drawn source for a piece of a drawn side: its drawn points on the piece (its middle if none), known path."""
-    if through is None or not len(through):
+def _drawn_along(piece: SurfacePath, through: np.ndarray, faces: np.ndarray, start, end) -> DrawnCurve:
+    """A drawn source whose curve between these corners is ``piece``, through the given points on it (its middle
+    point if none)."""
+    if not len(through):
         middle = len(piece.points) // 2
         if 0 < middle < len(piece.points) - 1:
             through, faces = piece.points[middle:middle + 1], piece.point_faces[middle:middle + 1]
         else:
-            through = 0.5 * (piece.points[:1] + piece.points[1:2])
-            faces = piece.segment_faces[:1]
-    else:
-        index = [int(np.flatnonzero((piece.points == p).all(axis=1))[0]) for p in through]
-        faces = piece.point_faces[index]
+            through, faces = 0.5 * (piece.points[:1] + piece.points[1:2]), piece.segment_faces[:1]
     source = DrawnCurve(through, faces, rest_ends=np.stack([start.position, end.position]))
     source.known(start, end, piece)
     return source
+
+
+def _insert_side(network, a: int, b: int, count: int, source, piece: SurfacePath, is_default: bool) -> int:
+    """A new side with its curve already made (a piece of a crossed side, a stretch of the stroke)."""
+    graph = network.graph
+    side = Side(graph.new_id("side"), (a, b), count, None, source=source, count_is_default=is_default)
+    network.mesher.set_curve(side, piece)
+    graph.insert(sides=[side])
+    graph.emit(sides_added={side.id})
+    return side.id
 
 
 def _drawn_points_on(surface, side: Side, pieces: list[SurfacePath], corners) -> list:
@@ -500,14 +507,13 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             piece_ids = []
             for piece, (a, b), count, points in zip(pieces, zip(ends, ends[1:]), counts, drawn):
                 start, end = graph.corners[a], graph.corners[b]
-                source = TRACED if points is None else _drawn_piece(surface, piece, points, start, end)
-                new = Side(graph.new_id("side"), (a, b), count, None, source=source,
-                           count_is_default=side.count_is_default)
-                network.mesher.set_curve(new, piece)
-                graph.insert(sides=[new])
-                graph.emit(sides_added={new.id})
-                piece_ids.append(new.id)
-                new_sides.add(new.id)
+                if points is None:
+                    source = TRACED
+                else:
+                    index = [int(np.flatnonzero((piece.points == p).all(axis=1))[0]) for p in points]
+                    source = _drawn_along(piece, points, piece.point_faces[index], start, end)
+                piece_ids.append(_insert_side(network, a, b, count, source, piece, side.count_is_default))
+                new_sides.add(piece_ids[-1])
             for p, patch in users:
                 replaced_loops.append((p, patch, s, piece_ids))
         # The stroke's own sides, between consecutive corners along it.
@@ -553,32 +559,14 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
 
 def _stroke_side(network, plan: StrokePlan, first: _Node, second: _Node, a: int, b: int, inside) -> int:
     """A drawn side along the stroke's walk between two nodes on it, drawn through the resampled points there."""
-    graph, walk = network.graph, plan.walk
+    walk = plan.walk
     w0, w1 = first.walk_segment, second.walk_segment
-    points = np.vstack([first.point, walk.points[w0 + 1:w1 + 1], second.point])
-    faces = np.r_[first.face, walk.point_faces[w0 + 1:w1 + 1], second.face]
-    distinct = np.r_[True, (points[1:] != points[:-1]).any(axis=1)]
-    distinct[-1] = True
-    if not distinct[-2] and len(points) > 2:
-        distinct[-2] = False
-    piece = locate_path(network.surface, points[distinct], faces[distinct])
-    start, end = graph.corners[a], graph.corners[b]
-    through, through_faces = plan.through[inside], plan.through_faces[inside]
-    if not len(through):
-        middle = len(piece.points) // 2
-        if 0 < middle < len(piece.points) - 1:
-            through, through_faces = piece.points[middle:middle + 1], piece.point_faces[middle:middle + 1]
-        else:
-            through = 0.5 * (piece.points[:1] + piece.points[1:2])
-            through_faces = piece.segment_faces[:1]
-    source = DrawnCurve(through, through_faces, rest_ends=np.stack([start.position, end.position]))
-    source.known(start, end, piece)
-    side = Side(graph.new_id("side"), (a, b), network.default_count(piece.length), None, source=source,
-                count_is_default=True)
-    network.mesher.set_curve(side, piece)
-    graph.insert(sides=[side])
-    graph.emit(sides_added={side.id})
-    return side.id
+    # locate_path drops a node's point where it repeats the walk's, keeping the ends exactly.
+    piece = locate_path(network.surface, np.vstack([first.point, walk.points[w0 + 1:w1 + 1], second.point]),
+                        np.r_[first.face, walk.point_faces[w0 + 1:w1 + 1], second.face])
+    start, end = network.graph.corners[a], network.graph.corners[b]
+    source = _drawn_along(piece, plan.through[inside], plan.through_faces[inside], start, end)
+    return _insert_side(network, a, b, network.default_count(piece.length), source, piece, True)
 
 
 def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:

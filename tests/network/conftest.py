@@ -60,6 +60,19 @@ def check_welded(network):
     return mesh
 
 
+def check_on_surface_and_facing(network, patch):
+    """Every vertex of a patch on the surface, every quad facing the way the surface does there, none folded."""
+    mesh = network.patch_mesh(patch)
+    surface = network.surface
+    assert mesh is not None, network.problem(patch)
+    assert surface.closest_points(mesh.points).distances.max() < 1e-6 * surface.diagonal
+    quads = mesh.points[mesh.faces]
+    normals = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
+    centres = surface.closest_points(quads.mean(axis=1))
+    assert (np.einsum("ij,ij->i", normals, surface.face_normals[centres.triangles]) > 0).all()
+    assert mesh.n_folded == 0 and mesh.min_scaled_jacobian > 0
+
+
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 
 

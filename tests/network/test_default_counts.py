@@ -114,3 +114,11 @@ def test_an_old_session_opens_with_every_count_as_set(demo_network_factory):
     change = network.set_target_edge_length(network.target_edge_length / 2)
     assert not change.sides_changed
     assert {s: network.side(s).count for s in network.sides} == counts
+
+
+def test_a_record_whose_default_flag_is_not_true_or_false_is_refused(bunny):
+    network = make_grid(bunny, "bunny", columns=1, rows=1, count=None)
+    data = network.to_dict()
+    data["sides"][0]["count_is_default"] = "yes"
+    with pytest.raises(NetworkError, match="'count_is_default' must be true or false"):
+        PatchNetwork.from_dict(data, bunny)

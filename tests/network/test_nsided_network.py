@@ -11,7 +11,7 @@ from quadcore.network import NetworkError
 from quadcore.session import load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import GRIDS, MESHES, check_welded
+from conftest import GRIDS, MESHES, check_on_surface_and_facing, check_welded
 
 
 def on_surface(surface, name, points2d):
@@ -39,19 +39,6 @@ def add_loop(network, points):
     corners = [network.add_corner(p) for p in points]
     sides = [network.add_side(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
     return corners, sides
-
-
-def check_on_surface_and_facing(network, patch):
-    """Every vertex on the surface, every quad facing the way the surface does there."""
-    mesh = network.patch_mesh(patch)
-    surface = network.surface
-    assert mesh is not None, network.problem(patch)
-    assert surface.closest_points(mesh.points).distances.max() < 1e-6 * surface.diagonal
-    quads = mesh.points[mesh.faces]
-    normals = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
-    centres = surface.closest_points(quads.mean(axis=1))
-    assert (np.einsum("ij,ij->i", normals, surface.face_normals[centres.triangles]) > 0).all()
-    assert mesh.n_folded == 0 and mesh.min_scaled_jacobian > 0
 
 
 @pytest.fixture

@@ -15,7 +15,7 @@ from quadcore.network.surface_walk import walk_path
 from quadcore.session import load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import GRIDS, MESHES, check_welded
+from conftest import GRIDS, MESHES, check_on_surface_and_facing, check_welded
 
 import make_meshes  # noqa: E402  (tests/data is on the path, see conftest)
 
@@ -60,19 +60,6 @@ def _distance_to_polyline(point, polyline):
     return float(np.linalg.norm(a + t[:, None] * d - point, axis=1).min())
 
 
-def _check_patch_on_surface(network, patch):
-    """Every vertex on the surface, every quad facing the way the surface does there, none folded."""
-    mesh = network.patch_mesh(patch)
-    surface = network.surface
-    assert mesh is not None, network.problem(patch)
-    assert surface.closest_points(mesh.points).distances.max() < 1e-6 * surface.diagonal
-    quads = mesh.points[mesh.faces]
-    normals = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
-    centres = surface.closest_points(quads.mean(axis=1))
-    assert (np.einsum("ij,ij->i", normals, surface.face_normals[centres.triangles]) > 0).all()
-    assert mesh.n_folded == 0
-
-
 def _draw_hash(network, pen):
     return [network.add_stroke(pen.line(a, b)) for a, b in HASH]
 
@@ -113,7 +100,7 @@ def test_a_hash_of_strokes_makes_corners_at_its_crossings_and_a_patch_in_its_mid
     assert sorted(network.patch_corners(patch)) == sorted(crossings)
     assert network.patch(patch).n_sides == 4 and network.odd_patches() == []
     assert network.problems() == {}
-    _check_patch_on_surface(network, patch)
+    check_on_surface_and_facing(network, patch)
     check_welded(network)
     # The stroke ends past the outer crossings stay open sides: one side at each free end.
     free = [c for c in network.corners if len(network.corner_sides(c)) == 1]
@@ -142,7 +129,7 @@ def test_a_stroke_across_a_patch_splits_it_in_two_keeping_parity(spot, spot_hash
     assert len(change.sides_removed) == 2  # the patch's bottom and top, split where the stroke crosses them
     for p in network.patches:
         assert network.patch(p).n_sides == 4
-        _check_patch_on_surface(network, p)
+        check_on_surface_and_facing(network, p)
     # The split sides' pieces add up to what they were: the two halves' totals add up to the old one plus
     # the new middle side twice.
     middle = set(network.patch(min(network.patches)).sides) & set(network.patch(max(network.patches)).sides)
@@ -191,7 +178,7 @@ def test_a_loop_of_seven_sides_is_reported_not_filled_and_a_chord_fills_it(spot)
     assert sorted(network.patch(p).n_sides for p in change.patches_added) == [4, 5]
     assert network.unfilled_loops() == []
     for p in network.patches:
-        _check_patch_on_surface(network, p)
+        check_on_surface_and_facing(network, p)
     assert network.odd_patches() == []
 
 
@@ -202,7 +189,7 @@ def test_a_stroke_closing_on_itself_is_a_two_sided_patch(spot):
     assert len(network.sides) == 2 and len(network.corners) == 2
     (patch,) = change.patches_added
     assert network.patch(patch).n_sides == 2
-    _check_patch_on_surface(network, patch)
+    check_on_surface_and_facing(network, patch)
 
 
 def test_a_stroke_crossing_itself_makes_one_corner_there(spot):
@@ -316,7 +303,7 @@ def test_sketched_sessions_round_trip_and_deform_alike(spot, tmp_path):
         net.move_corner(corner, surface.project(target[None])[0][0])
     assert loaded.to_dict() == network.to_dict()
     for p in network.patches:
-        _check_patch_on_surface(network, p)
+        check_on_surface_and_facing(network, p)
 
 
 @pytest.fixture(scope="module")
@@ -351,7 +338,7 @@ def test_strokes_on_the_thin_cylinder_stay_on_its_outer_wall(cylinder):
     patch = next(iter(network.patches))
     mesh = network.patch_mesh(patch)
     assert _outer_wall(mesh.points).all()
-    _check_patch_on_surface(network, patch)
+    check_on_surface_and_facing(network, patch)
     # A drawn side deforms with a moved corner and stays on the outer wall.
     corner = network.patch_corners(patch)[0]
     moved = network.corner(corner).position + np.array([0.0, 0.0, 0.1])
@@ -372,7 +359,7 @@ def test_strokes_round_the_hole_of_an_open_sheet_make_a_patch_that_says_so():
     holed = [p for p in network.patches if network.problem(p)]
     assert len(holed) == 1 and "hole" in network.problem(holed[0])
     clear = [p for p in network.patches if p not in holed]
-    _check_patch_on_surface(network, clear[0])
+    check_on_surface_and_facing(network, clear[0])
 
 
 def test_a_walk_between_points_stays_on_the_surface_and_its_sheet(cylinder, spot):
@@ -411,7 +398,7 @@ def test_oversketching_a_side_redraws_it_and_regenerates_both_patches(spot):
     assert all(np.linalg.norm(curve - p, axis=1).min() < 1e-9 for p in through)
     assert spot.closest_points(curve).distances.max() < 1e-9 * spot.diagonal
     for p in network.side_patches(shared):
-        _check_patch_on_surface(network, p)
+        check_on_surface_and_facing(network, p)
     network.restore_sides(saved)
     network.update()
     assert network.to_dict() == before
@@ -432,7 +419,7 @@ def test_a_diagonal_stroke_between_corners_of_a_patch_splits_it_into_triangles(s
     assert change.patches_removed == {old} and not change.corners_added and len(change.sides_added) == 1
     assert sorted(network.patch(p).n_sides for p in network.patches) == [3, 3]
     for p in network.patches:
-        _check_patch_on_surface(network, p)
+        check_on_surface_and_facing(network, p)
 
 
 def test_a_crossing_near_a_corner_of_the_crossed_side_takes_that_corner(spot):
@@ -445,3 +432,14 @@ def test_a_crossing_near_a_corner_of_the_crossed_side_takes_that_corner(spot):
     change = network.add_stroke(pen.line((0.3 - inside, -0.3), (0.3 - inside, 0.3)))
     assert not change.sides_removed and len(change.corners_added) == 2
     assert len(network.corner_sides(end)) == 3
+
+
+@pytest.mark.parametrize("rest", [[[0.0, 0.0, 0.0]], "here", [[0.0, 0.0, 0.0], [float("nan"), 0.0, 0.0]]])
+def test_a_drawn_side_record_with_bad_rest_ends_is_refused(spot, rest):
+    network = PatchNetwork(spot)
+    network.add_stroke(PENS["spot"](spot).line((-0.3, 0.0), (0.3, 0.0)))
+    data = network.to_dict()
+    assert "rest_ends" in data["sides"][0]
+    data["sides"][0]["rest_ends"] = rest
+    with pytest.raises(NetworkError, match="'rest_ends' must be two points"):
+        PatchNetwork.from_dict(data, spot)
