@@ -25,9 +25,10 @@ Applying:
 
 * a crossed side is replaced by its pieces between the crossings, each
   keeping its part of the curve (a traced side's pieces are traced, a drawn
-  side's are drawn through its points on them) and a share of its count by
-  length that adds up to the count (to the count plus 2 for a side of one
-  edge), so each patch on it keeps its parity;
+  side's are drawn through its points on them) and a count that keeps the
+  parity of every patch on it: the pieces of a default count get their own
+  even default counts, a user's count is shared out by length (adding up to
+  it, or to it plus 2 for a side of one edge);
 * the stroke's pieces between consecutive corners become drawn sides with
   default counts;
 * a patch on a crossed side comes back with the pieces in its loop (a new
@@ -53,6 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curves import SurfacePath, locate_path
+from .default_counts import even_count
 from .graph import NetworkChange, NetworkError, Side
 from .side_curves import TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
@@ -409,13 +411,17 @@ def _apportion(total: int, weights: list[float]) -> list[int]:
     return [1 + x for x in shares]
 
 
-def _split_counts(count: int, lengths: list[float], default: bool) -> list[int]:
-    """Counts of a side's pieces by length, adding up to ``count`` (plus 2 per two pieces short of one edge each),
-    so that every patch on the side keeps its parity; even pieces of an even default count."""
+def _split_counts(count: int, lengths: list[float], is_default: bool, target: float) -> list[int]:
+    """Counts of a side's pieces, so that every patch on the side keeps its parity.
+
+    A default count (even) gives each piece its own even default count; a
+    count the user set is shared out by length, adding up to it (plus 2 per
+    two pieces it is short of one edge each).
+    """
+    if is_default:
+        return [even_count(length, target) for length in lengths]
     n = len(lengths)
     total = count if count >= n else count + 2 * math.ceil((n - count) / 2)
-    if default and total % 2 == 0 and total >= 2 * n:
-        return [2 * x for x in _apportion(total // 2, lengths)]
     return _apportion(total, lengths)
 
 
@@ -498,7 +504,8 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             cut_at = [(a, seg, graph.corners[c].position, graph.corners[c].triangle) for a, seg, c in cuts]
             pieces = _slice(network.mesher.side_path(side), surface, cut_at)
             ends = [side.corners[0]] + [c for _, _, c in cuts] + [side.corners[1]]
-            counts = _split_counts(side.count, [p.length for p in pieces], side.count_is_default)
+            counts = _split_counts(side.count, [p.length for p in pieces], side.count_is_default,
+                                    network.target_edge_length)
             drawn = _drawn_points_on(surface, side, pieces, graph.corners)
             users = [(p, graph.patches[p]) for p in graph.side_patches[s]]
             for p, _ in users:
