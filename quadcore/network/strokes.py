@@ -352,11 +352,10 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
         point = plan.walk.points[0 if at_start else -1]
         face = int(plan.walk.segment_faces[0 if at_start else -1])
         arc = 0.0 if at_start else total
-        # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is there.
+        # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is
+        # there (the nearest such crossing to the end; the stroke before it is dropped, later crossings kept).
         close = [n for n in nodes if (n.arc <= snap if at_start else total - n.arc <= snap)]
         if close:
-            keep = close[0] if at_start else close[-1]
-            nodes = [n for n in nodes if n is keep or n not in close]
             ends.append(None)
             continue
         distance, corner = math.inf, None

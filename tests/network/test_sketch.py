@@ -443,3 +443,16 @@ def test_a_drawn_side_record_with_bad_rest_ends_is_refused(spot, rest):
     data["sides"][0]["rest_ends"] = rest
     with pytest.raises(NetworkError, match="'rest_ends' must be two points"):
         PatchNetwork.from_dict(data, spot)
+
+
+def test_a_stroke_starting_just_before_two_sides_keeps_both_crossings(spot):
+    network = PatchNetwork(spot)
+    pen = PENS["spot"](spot)
+    gap = 0.15 * network.target_edge_length / pen.height
+    for y in (0.0, 1.5 * gap):
+        network.add_stroke(pen.line((-0.3, y), (0.3, y)))
+    # Starts a little below the lower side: crosses both within the snap distance of its start.
+    change = network.add_stroke(pen.line((0.0, -gap), (0.0, 0.3)))
+    assert len(change.sides_removed) == 2
+    meeting = [c for c in change.corners_added if len(network.corner_sides(c)) >= 3]
+    assert len(meeting) == 2
