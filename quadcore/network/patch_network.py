@@ -519,8 +519,8 @@ class PatchNetwork:
             or a plan from :meth:`plan_stroke`.
         snap : float, optional
             How near an end must come to a corner to join it, or to a side
-            to split it; also how near to a corner of a side a crossing takes
-            that corner.  By default half the target edge length (quadcore.network.strokes.SNAP_EDGES).
+            to split it; a crossing within half of it of a corner of the
+            crossed side takes that corner.  By default half the target edge length (quadcore.network.strokes.SNAP_EDGES).
 
         Returns
         -------

@@ -14,8 +14,8 @@ Planning:
    resampled every half target edge length and walked on the surface
    (:func:`quadcore.network.surface_walk.walk_path`): never through it.
 2. Where the walk crosses a side (both in one triangle), or itself, a corner
-   is made; within the snap distance of a corner of the crossed side, that
-   corner is used instead.  An end within the snap distance of a corner
+   is made; within half the snap distance of a corner of the crossed side
+   (:data:`CORNER_CROSSING`), that corner is used instead.  An end within the snap distance of a corner
    joins it; an end within it of a side splits that side there (an end just
    past a side is cut back to the crossing); an end near the stroke's own
    start closes the stroke on itself; any other end is a new corner with
@@ -70,6 +70,9 @@ SNAP_EDGES = 0.5
 RESAMPLE_EDGES = 0.5
 #: Most sides of a loop a stroke fills with a patch (the shapes a network fills).
 MAX_LOOP_SIDES = 6
+#: A crossing this near a corner of the crossed side (in snap distances) takes that corner: nearer than an
+#: end's snap, since the stroke's sides bend to reach the corner.
+CORNER_CROSSING = 0.5
 #: Crossings closer than this along the stroke (relative to the surface's diagonal) are one.
 MIN_NODE_GAP = 1e-7
 #: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
@@ -89,6 +92,7 @@ class _Node:
     side_segment: int = 0
     same_as: int | None = None         # a self-crossing: the node made at the earlier pass
     walk_segment: int | None = None    # the segment of the walk it lies on (None: an end snapped off the walk)
+    passed: tuple = ()                 # for a corner the stroke passes: the stretch of it (arcs) near the corner
 
 
 @dataclass
@@ -276,7 +280,7 @@ def _side_crossings(network, walk, arc, snap) -> list:
         side_arc = float(side_steps[:segments[o]].sum() + fb * side_steps[segments[o]])
         near = [(np.linalg.norm(graph.corners[c].position - point), c) for c in side.corners]
         distance, corner = min(near)
-        if distance <= snap or side_arc <= 0.0 or side_arc >= side.length:
+        if distance <= CORNER_CROSSING * snap or side_arc <= 0.0 or side_arc >= side.length:
             nodes.append(_Node(node_arc, graph.corners[corner].position, graph.corners[corner].triangle,
                                corner=corner))
         else:
@@ -387,12 +391,17 @@ def _merged(nodes: list, diagonal: float, snap: float) -> list:
     """Crossings found twice (at a point two segments share) or passing one corner, once."""
     out = []
     for node in nodes:
+        if node.corner is not None and not node.passed:
+            node.passed = (node.arc, node.arc)
         if out and node.same_as is None and out[-1].same_as is None and (
                 node.arc - out[-1].arc <= MIN_NODE_GAP * diagonal
                 or (node.corner is not None and node.corner == out[-1].corner
                     and node.arc - out[-1].arc <= 2.0 * snap)):
-            if node.corner is not None and out[-1].corner is None:
-                out[-1] = node
+            kept = node if node.corner is not None and out[-1].corner is None else out[-1]
+            if kept.corner is not None:
+                arcs = [a for n in (node, out[-1]) for a in (n.passed or (n.arc, n.arc))]
+                kept.passed = (min(arcs), max(arcs))
+            out[-1] = kept
             continue
         out.append(node)
     return out
@@ -528,11 +537,15 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
         for first, second in zip(nodes, nodes[1:]):
             a, b = made[id(first)], made[id(second)]
             inside = (plan.through_arc > first.arc) & (plan.through_arc < second.arc)
-            # Drawn points the snap moved an end away from are left out (the side would hook back to them).
+            # Drawn points the snap moved an end away from are left out (the side would hook back to them),
+            # and so are those where the stroke went round a corner it passes: from the corner, the side
+            # leaves beyond every side of it the stroke crossed there.
             for node in (first, second):
                 if node.corner is not None or node.side is not None:
                     clear = min(plan.snap, 0.25 * (second.arc - first.arc))
                     inside &= np.linalg.norm(plan.through - node.point, axis=1) > clear
+                if node.passed:
+                    inside &= (plan.through_arc < node.passed[0]) | (plan.through_arc > node.passed[1])
             points = plan.through[inside]
             if a == b:
                 if second.arc - first.arc <= 1e-9 * surface.diagonal:
