@@ -56,7 +56,7 @@ import numpy as np
 from .curves import SurfacePath, locate_path
 from .default_counts import even_count
 from .graph import NetworkChange, NetworkError, Side
-from .side_curves import TRACED, DrawnCurve
+from .side_curves import MAX_DRAWN_POINTS, TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
 
 __all__ = ["StrokePlan", "plan_stroke", "apply_stroke", "removed_records", "SMOOTHING_ROUNDS",
@@ -217,7 +217,10 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     if not (math.isfinite(snap) and snap >= 0):
         raise NetworkError(f"a stroke's snap distance is a length of at least 0, got {snap!r}")
     smooth, smooth_faces = _smoothed(surface, raw, raw_faces)
-    through, through_faces = _resampled(surface, smooth, smooth_faces, RESAMPLE_EDGES * network.target_edge_length)
+    # Never more points than a drawn side may have (a session must read them back).
+    length = float(np.linalg.norm(np.diff(smooth, axis=0), axis=1).sum())
+    spacing = max(RESAMPLE_EDGES * network.target_edge_length, length / (MAX_DRAWN_POINTS - 2))
+    through, through_faces = _resampled(surface, smooth, smooth_faces, spacing)
     through = inside_faces(surface, through, through_faces)
     keep = np.r_[True, (np.diff(through, axis=0) != 0).any(axis=1)]
     through, through_faces = through[keep], through_faces[keep]
