@@ -233,8 +233,10 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     through_index = np.empty(len(through), dtype=np.int64)
     k = 0
     for j, point in enumerate(through):
-        while not np.array_equal(walk.points[k], point):
+        while k < len(walk.points) and not np.array_equal(walk.points[k], point):
             k += 1
+        if k == len(walk.points):  # pragma: no cover - the walk keeps every point it is given
+            raise NetworkError("the stroke's walk on the surface lost one of its points; draw it again")
         through_index[j] = k
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
