@@ -71,7 +71,8 @@ def best(repeats, setup, work):
 
 
 def stroke_section(surfaces) -> None:
-    print("stroke closing 2 patches (100 samples): add_stroke | + update (2 patches meshed) | quads, walk points")
+    print("stroke closing 2 patches (100 samples): add_stroke | + update (2 patches meshed) | quads, walk points, "
+          "triangles under the 2 patches")
     for label, (surface, placement) in surfaces.items():
         line = pen(surface, **PLACEMENTS[placement])
         strokes = [line((-0.4, -0.2), (0.4, -0.2)), line((-0.4, 0.2), (0.4, 0.2)),
@@ -91,11 +92,12 @@ def stroke_section(surfaces) -> None:
         assert len(change.patches_added) == 2, change
         network.update()
         quads = sum(network.patch_mesh(p).n_faces for p in change.patches_added)
+        under = sum(len(network.mesher.regions[p][2].faces) for p in change.patches_added)
         walk = len(network.plan_stroke(line((0.0, -0.4), (0.05, 0.4))).walk.points)
         alone = best(REPEATS, setup, lambda net: net.add_stroke(last))
         whole = best(REPEATS, setup, lambda net: (net.add_stroke(last), net.update()))
         print(f"  {label:28s} {alone[0]:6.1f} ms (CPU {alone[1]:5.1f}) | {whole[0]:6.1f} ms (CPU {whole[1]:5.1f}) "
-              f"| {quads} quads, {walk} walk points")
+              f"| {quads} quads, {walk} walk points, {under:,} region triangles")
 
 
 def strip_section(surface, placement) -> None:
