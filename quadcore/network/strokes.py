@@ -105,6 +105,11 @@ class StrokePlan:
         ``{"corners": [...], "sides": [...], "patches": [...]}``: every
         element the stroke may remove (the sides it crosses, the patches on
         them and at corners it joins), for ``records(**plan.touched)``.
+    walk : SurfacePath
+        The stroke on the surface (its ``points`` are a preview to draw).
+
+    Also :attr:`corner_points` and :attr:`end_snaps`, what an editor shows
+    while the stroke is drawn.
     """
 
     version: int
@@ -117,6 +122,29 @@ class StrokePlan:
     nodes: list = field(default_factory=list)
     touched: dict = field(default_factory=dict)
     auto_patches: bool = True
+
+    @property
+    def corner_points(self) -> np.ndarray:
+        """Where the stroke's corners will be, in order along it (existing corners it joins included), ``(k, 3)``."""
+        return np.array([n.point for n in self.nodes]).reshape(-1, 3)
+
+    @property
+    def end_snaps(self) -> tuple:
+        """How each end (start, then end) meets the network: ``("corner", id)`` joins a corner,
+        ``("side", id)`` splits a side, ``("closed", None)`` closes the stroke on its own start (for the
+        end), ``("open", None)`` is a new corner with one side."""
+        def kind(node, first):
+            if node.corner is not None:
+                return ("corner", node.corner)
+            if node.side is not None:
+                return ("side", node.side)
+            if node.same_as is not None and node.same_as == id(first):
+                return ("closed", None)
+            return ("open", None)
+
+        if not self.nodes:
+            return (("open", None), ("open", None))
+        return (kind(self.nodes[0], None), kind(self.nodes[-1], self.nodes[0]))
 
 
 # ---------------------------------------------------------------- geometry

@@ -456,3 +456,24 @@ def test_a_stroke_starting_just_before_two_sides_keeps_both_crossings(spot):
     assert len(change.sides_removed) == 2
     meeting = [c for c in change.corners_added if len(network.corner_sides(c)) >= 3]
     assert len(meeting) == 2
+
+
+def test_a_plan_says_where_the_corners_go_and_how_its_ends_snap_before_anything_changes(spot):
+    network = PatchNetwork(spot)
+    pen = PENS["spot"](spot)
+    network.add_stroke(pen.line((-0.3, 0.0), (0.3, 0.0)))
+    end = max(network.corners, key=lambda c: network.corner(c).position @ pen.across)
+    side = next(iter(network.sides))
+    gap = 0.3 * network.target_edge_length / pen.width
+    before = network.to_dict()
+    # From beside the corner, across nothing, into the open: a corner joined.
+    plan = network.plan_stroke(pen.line((0.3 + gap, 0.0), (0.3, 0.3)))
+    assert network.to_dict() == before
+    assert plan.end_snaps == (("corner", end), ("open", None))
+    # From the open to just short of the side: the side split there.
+    plan = network.plan_stroke(pen.line((0.0, 0.3), (0.0, 0.3 * gap)))
+    assert plan.end_snaps == (("open", None), ("side", side))
+    assert len(plan.corner_points) == 2
+    assert spot.closest_points(plan.walk.points).distances.max() < 1e-9 * spot.diagonal
+    ring = network.plan_stroke(pen.ring((0.0, 0.3), 0.1))
+    assert ring.end_snaps == (("open", None), ("closed", None))
