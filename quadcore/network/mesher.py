@@ -139,6 +139,9 @@ class PatchMesher:
         self.precomputes: OrderedDict = OrderedDict()
         #: Patches regenerated since the list was last cleared (for tests and benchmarks).
         self.regenerated: list[int] = []
+        #: The network's symmetry (quadcore.network.symmetry.Mirror) while it is on: it makes the mirror
+        #: half's samples and quads by reflection, and straddling patches symmetric.
+        self.mirror = None
 
     # ------------------------------------------------------------------ sides
     def curve(self, side: Side, start, end) -> SurfacePath:
@@ -163,6 +166,8 @@ class PatchMesher:
 
     def side_samples(self, side: Side):
         """The ``count + 1`` points along a side and their triangles, computed once per side and count."""
+        if side._samples is None and self.mirror is not None:
+            side._samples = self.mirror.side_samples(side)
         if side._samples is None:
             points, triangles = sample_path(self.side_path(side), side.count)
             points[0] = self.graph.corners[side.corners[0]].position
@@ -219,13 +224,15 @@ class PatchMesher:
         self.meshes.pop(patch_id, None)
         self.problems.pop(patch_id, None)
         self.regenerated.append(patch_id)
+        if self.mirror is not None and self.mirror.derive(patch_id):
+            return
         counts = [self.graph.sides[s].count for s in patch.sides]
         if sum(counts) % 2:
             self.problems[patch_id] = (f"the side counts {counts} add up to an odd total "
                                        f"({sum(counts)}); no quad mesh fills the patch")
             return
         try:
-            topology = self.precompute(counts, patch.fill)
+            topology = self.precompute(counts, patch.fill if self.mirror is None else self.mirror.fill_for(patch))
         except InvalidSides as error:
             self.problems[patch_id] = str(error)
             return
@@ -244,7 +251,7 @@ class PatchMesher:
             embedded = embed_patch(topology, points, self.surface, side_triangles=triangles,
                                    rounds=self.smoothing_rounds)
         mesh = self.meshes[patch_id] = PatchMesh(patch_id, embedded)
-        reasons = []
+        reasons = [] if self.mirror is None else list(filter(None, [self.mirror.symmetrize(mesh, patch)]))
         if isinstance(region, RegionError):
             reasons.append(str(region))
         elif region.holes:
@@ -278,7 +285,8 @@ class PatchMesher:
         """Regenerate every out-of-date patch now; return them."""
         stale = sorted(self.stale)
         for p in stale:
-            self.regenerate(p)
+            if p in self.stale:  # a mirror patch regenerates its source first
+                self.regenerate(p)
         return stale
 
     def mesh(self, patch_id: int) -> PatchMesh | None:

@@ -109,11 +109,11 @@ def _min_perfect_matching(distance: np.ndarray) -> list[tuple[int, int]]:
     return list(pairs)
 
 
-def _t_join_milp(patches, outside, edges, odd_nodes) -> list[int]:
+def _t_join_milp(patches, outside, edges, odd_nodes, weight) -> list[int]:
     """Exact minimum T-join as an integer program (for large T)."""
     from scipy.optimize import LinearConstraint, milp
 
-    edge_list = [(a, b, sides[0]) for (a, b), sides in sorted(edges.items())]
+    edge_list = [(a, b, min(sides, key=weight)) for (a, b), sides in sorted(edges.items())]
     n_edges, n_nodes = len(edge_list), len(patches)
     # Variables: one binary per dual edge, then one integer slack per patch:
     # sum of chosen edges at a patch minus twice its slack equals its parity.
@@ -131,7 +131,7 @@ def _t_join_milp(patches, outside, edges, odd_nodes) -> list[int]:
     matrix = scipy.sparse.csr_matrix((values, (rows, cols)), shape=(n_nodes, n_edges + n_nodes))
     parity = np.zeros(n_nodes)
     parity[[v for v in odd_nodes if v != outside]] = 1.0
-    cost = np.concatenate([np.ones(n_edges), np.zeros(n_nodes)])
+    cost = np.concatenate([[float(weight(side)) for _, _, side in edge_list], np.zeros(n_nodes)])
     upper = np.concatenate([np.ones(n_edges), np.full(n_nodes, np.inf)])
     result = milp(cost, constraints=LinearConstraint(matrix, parity, parity),
                   integrality=np.ones(n_edges + n_nodes), bounds=(np.zeros(n_edges + n_nodes), upper))
@@ -141,13 +141,17 @@ def _t_join_milp(patches, outside, edges, odd_nodes) -> list[int]:
     return sorted(edge_list[e][2] for e in chosen)
 
 
-def minimal_parity_fix(patch_sides: Mapping[int, Sequence[int]], counts: Mapping[int, int]) -> list[int]:
+def minimal_parity_fix(patch_sides: Mapping[int, Sequence[int]], counts: Mapping[int, int],
+                       weights: Mapping[int, float] | None = None) -> list[int]:
     """The fewest sides whose counts must change by one to make every patch even.
 
     Parameters
     ----------
     patch_sides : mapping of patch id to its side ids
     counts : mapping of side id to edge count
+    weights : mapping of side id to a positive weight, optional
+        What changing each side costs (1 each by default: the fewest sides);
+        a symmetric network weighs a pair of mirror sides, changed together, 2.
 
     Returns
     -------
@@ -167,13 +171,18 @@ def minimal_parity_fix(patch_sides: Mapping[int, Sequence[int]], counts: Mapping
     if not odd:
         return []
     terminals = odd + ([outside] if len(odd) % 2 else [])
+    def weight(side: int) -> float:
+        return 1.0 if weights is None else float(weights[side])
+
     if len(terminals) > MAX_MATCHING_DP:
-        return _t_join_milp(patches, outside, edges, terminals)
+        return _t_join_milp(patches, outside, edges, terminals, weight)
     n_nodes = outside + 1
     pairs = np.array(list(edges), dtype=np.int64).reshape(-1, 2)
-    graph = scipy.sparse.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),
+    # Of several sides joining two nodes, the cheapest stands for them.
+    cheapest = {pair: min(sides, key=weight) for pair, sides in edges.items()}
+    graph = scipy.sparse.coo_matrix(([weight(cheapest[tuple(p)]) for p in pairs.tolist()], (pairs[:, 0], pairs[:, 1])),
                                     shape=(n_nodes, n_nodes)).tocsr()
-    distances, predecessors = shortest_path(graph, directed=False, unweighted=True,
+    distances, predecessors = shortest_path(graph, directed=False, unweighted=weights is None,
                                             indices=terminals, return_predecessors=True)
     matching = _min_perfect_matching(distances[:, terminals])
     chosen: set[int] = set()
@@ -181,7 +190,7 @@ def minimal_parity_fix(patch_sides: Mapping[int, Sequence[int]], counts: Mapping
         node, source = terminals[j], terminals[i]
         while node != source:
             previous = predecessors[i, node]
-            side = edges[(min(node, previous), max(node, previous))][0]
+            side = cheapest[(min(node, previous), max(node, previous))]
             # Paths that share a side cancel there: a symmetric difference.
             chosen ^= {side}
             node = previous

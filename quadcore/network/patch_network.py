@@ -46,6 +46,7 @@ from .mesher import PatchMesh, PatchMesher
 from .parity import minimal_parity_fix, odd_patches
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .surface import MAX_COORDINATE, Surface
+from .symmetry import SYMMETRY_TOLERANCE, Mirror, SymmetryPlane, checked_axis, checked_offset, find_symmetry
 from .weld import QuadMesh, weld
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch", "TracedCurve",
@@ -142,6 +143,8 @@ class PatchNetwork:
         self.graph = NetworkGraph()
         #: Curves' samples, regions and quads, and which patches are out of date.
         self.mesher = PatchMesher(self.graph, surface, self.smoothing_rounds, selection)
+        #: The symmetry plane and mirror pairs (quadcore.network.symmetry), or None.
+        self._mirror = None
 
     @property
     def regenerated(self) -> list[int]:
@@ -191,6 +194,70 @@ class PatchNetwork:
         """Corner ids of a patch, corner i starting side i."""
         return self.graph.patch_corners(self.patch(patch_id))
 
+    # --------------------------------------------------------------- symmetry
+    @property
+    def symmetry(self) -> tuple[str, float] | None:
+        """The symmetry plane as ``(axis, offset)`` (the plane ``axis = offset``), or None when it is off."""
+        return None if self._mirror is None else (self._mirror.plane.name, self._mirror.plane.offset)
+
+    def set_symmetry(self, axis: str | None, offset: float = 0.0) -> None:
+        """Turn mirror symmetry on about the plane ``axis = offset`` ("x", "y" or "z"), or off with ``None``.
+
+        From then on every edit is made on both halves (see
+        :mod:`quadcore.network.symmetry`), and the mirror half is the exact
+        reflection of the other.  Turning it on pairs the elements already
+        there with their mirror images and makes the missing ones (the half
+        that has elements is mirrored; corners near the plane are moved onto
+        it), as one change; turning it off keeps every element, unpaired.
+
+        Raises
+        ------
+        NetworkError
+            If the axis or offset is not one, the surface is not symmetric
+            about the plane to within
+            :data:`quadcore.network.symmetry.SYMMETRY_TOLERANCE` of its size,
+            or elements lie on both halves without mirror images (or a side
+            crosses the plane); the network is unchanged.
+        """
+        if axis is None:
+            self._mirror = self.mesher.mirror = None
+            return
+        plane = SymmetryPlane(checked_axis(axis), checked_offset(offset))
+        if self.symmetry == (plane.name, plane.offset):
+            return
+        self._attach(Mirror(self, plane))
+
+    def _attach(self, mirror: Mirror) -> None:
+        previous = self._mirror
+        self._mirror = self.mesher.mirror = mirror
+        try:
+            mirror.attach()
+        except NetworkError:
+            self._mirror = self.mesher.mirror = previous
+            raise
+
+    def suggested_symmetry(self, tolerance: float = SYMMETRY_TOLERANCE) -> tuple[str, float] | None:
+        """The plane the surface is symmetric about, ``(axis, offset)``, or None (see :func:`find_symmetry`).
+
+        Only a suggestion: pass it to :meth:`set_symmetry` to turn symmetry on.
+        """
+        return find_symmetry(self.surface, tolerance)
+
+    def corner_mirror(self, corner_id: int) -> int | None:
+        """The corner's mirror image (itself on the plane); None with symmetry off or for an unpaired corner."""
+        self.corner(corner_id)
+        return None if self._mirror is None else self._mirror.mirror_of("corner", corner_id)
+
+    def side_mirror(self, side_id: int) -> int | None:
+        """The side's mirror image (itself along the plane); None with symmetry off."""
+        self.side(side_id)
+        return None if self._mirror is None else self._mirror.mirror_of("side", side_id)
+
+    def patch_mirror(self, patch_id: int) -> int | None:
+        """The patch's mirror image (itself for one straddling the plane); None with symmetry off."""
+        self.patch(patch_id)
+        return None if self._mirror is None else self._mirror.mirror_of("patch", patch_id)
+
     # -------------------------------------------------------------- listeners
     def subscribe(self, listener: Callable[[NetworkChange], None]) -> Callable[[], None]:
         """Call ``listener(change)`` after every edit.
@@ -225,7 +292,11 @@ class PatchNetwork:
         int
             The new corner's id.
         """
-        position, triangle = self._on_surface(point)
+        if self._mirror is not None:
+            return self._mirror.add_corner(point)
+        return self._add_corner_at(*self._on_surface(point))
+
+    def _add_corner_at(self, position: np.ndarray, triangle: int) -> int:
         corner_id = self.graph.new_id("corner")
         self.graph.insert(corners=[Corner(corner_id, position, triangle)])
         self.graph.emit(corners_added={corner_id})
@@ -277,27 +348,41 @@ class PatchNetwork:
         Its sides' curves are made again by their sources (counts kept) and
         their patches regenerated.
         """
-        corner = self.corner(corner_id)
-        position, triangle = self._on_surface(point)
+        self.corner(corner_id)
+        if self._mirror is not None:
+            return self._mirror.move_corner(corner_id, point)
+        self._move_corner_to(corner_id, *self._on_surface(point))
+
+    def _move_corner_to(self, corner_id: int, position: np.ndarray, triangle: int) -> None:
         sides = sorted(self.graph.corner_sides[corner_id])
         moved = Corner(corner_id, position, triangle)
-        paths = {}
-        for s in sides:
-            side = self.graph.sides[s]
-            paths[s] = self.mesher.curve(side, *(moved if c == corner_id else self.graph.corners[c]
-                                                 for c in side.corners))
+        paths = self._curves_after_move({corner_id: moved}, sides)
+        corner = self.graph.corners[corner_id]
         corner.position, corner.triangle = position, triangle
         for s, path in paths.items():
             self.mesher.set_curve(self.graph.sides[s], path)
         touched = self.mesher.invalidate_sides(sides)
         self.graph.emit(corners_moved={corner_id}, sides_changed=sides, patches_changed=touched)
 
+    def _curves_after_move(self, moved: dict, side_ids) -> dict:
+        """The curves the sources of these sides make once some corners are at ``moved`` (nothing changed yet)."""
+        paths = {}
+        for s in side_ids:
+            side = self.graph.sides[s]
+            paths[s] = self.mesher.curve(side, *(moved.get(c) or self.graph.corners[c] for c in side.corners))
+        return paths
+
     def remove_corner(self, corner_id: int) -> None:
         """Remove a corner with its sides and every patch using them."""
         self.corner(corner_id)
+        if self._mirror is not None:
+            return self._mirror.remove_corner(corner_id)
+        self._remove_corner(corner_id)
+
+    def _remove_corner(self, corner_id: int) -> None:
         with self.batch():
             for s in sorted(self.graph.corner_sides[corner_id]):
-                self.remove_side(s)
+                self._remove_side(s)
             self.graph.delete_corner(corner_id)
             self.graph.emit(corners_removed={corner_id})
 
@@ -337,12 +422,17 @@ class PatchNetwork:
             The new side's id.
         """
         a, b = self.corner(start), self.corner(end)
-        source = TRACED if curve is None else self.drawn_curve(curve)
+        if self._mirror is not None:
+            return self._mirror.add_side(start, end, count, curve)
+        return self._add_side(a, b, count, TRACED if curve is None else self.drawn_curve(curve))
+
+    def _add_side(self, a: Corner, b: Corner, count, source, path=None) -> int:
+        """Add a side; its curve made by its source unless ``path`` is given."""
         self.graph.check_join(a.id, b.id, source)
         if count is not None:
             count = check_count(count)
         side = Side(-1, (a.id, b.id), 0, None, source=source)
-        self.mesher.set_curve(side, self.mesher.curve(side, a, b))
+        self.mesher.set_curve(side, self.mesher.curve(side, a, b) if path is None else path)
         side.id, side.count = self.graph.new_id("side"), count or self.default_count(side.length)
         self.graph.insert(sides=[side])
         self.graph.emit(sides_added={side.id})
@@ -360,6 +450,12 @@ class PatchNetwork:
         """Set a side's edge count; regenerates the one or two patches on it."""
         side = self.side(side_id)
         count = check_count(count)
+        if self._mirror is not None:
+            return self._mirror.set_count(side_id, count)
+        self._set_count(side, count)
+
+    def _set_count(self, side: Side, count: int) -> None:
+        side_id = side.id
         if count == side.count:
             return
         side.count, side._samples = count, None
@@ -372,16 +468,23 @@ class PatchNetwork:
         for side_id, count in counts.items():
             self.side(side_id)
             check_count(count)
+        if self._mirror is not None:
+            counts = self._mirror.with_mirrors(counts)
         with self.batch():
             for side_id, count in counts.items():
-                self.set_count(side_id, count)
+                self._set_count(self.graph.sides[side_id], count)
 
     def remove_side(self, side_id: int) -> None:
         """Remove a side and the patches using it."""
         self.side(side_id)
+        if self._mirror is not None:
+            return self._mirror.remove_side(side_id)
+        self._remove_side(side_id)
+
+    def _remove_side(self, side_id: int) -> None:
         with self.batch():
             for p in list(self.graph.side_patches[side_id]):
-                self.remove_patch(p)
+                self._remove_patch(p)
             self.graph.delete_side(side_id)
             self.graph.emit(sides_removed={side_id})
 
@@ -424,6 +527,11 @@ class PatchNetwork:
         if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
             raise NetworkError(f"a patch is made of a list of {SIDES_ALLOWED} side ids, got {shown(side_ids)}")
         sides = [self.side(s) for s in side_ids]
+        if self._mirror is not None:
+            return self._mirror.add_patch([s.id for s in sides], _checked_fill(fill), make_even)
+        return self._add_patch(sides, _checked_fill(fill), make_even)
+
+    def _add_patch(self, sides: list, fill: FillChoice, make_even: bool) -> int:
         side_ids = [s.id for s in sides]
         self.graph.check_loop_size(side_ids)
         forward = loop_directions(sides)
@@ -435,7 +543,6 @@ class PatchNetwork:
             sides = [sides[i] for i in order]
             forward = [not forward[i] for i in order]
         self.graph.check_neighbours(zip(side_ids, forward), self.graph.users)
-        fill = _checked_fill(fill)
         changed_counts = {}
         if make_even and sum(s.count for s in sides) % 2:
             free = [s for s in sides if not self.graph.side_patches[s.id]]
@@ -463,6 +570,12 @@ class PatchNetwork:
         patch = self.patch(patch_id)
         if not isinstance(fill, FillChoice):
             raise NetworkError(f"a patch's fill is a quadcore.FillChoice, got {shown(fill)}")
+        if self._mirror is not None:
+            return self._mirror.set_fill(patch_id, fill)
+        self._set_fill(patch, fill)
+
+    def _set_fill(self, patch: Patch, fill: FillChoice) -> None:
+        patch_id = patch.id
         patch.fill = fill
         self.mesher.stale.add(patch_id)
         self.graph.emit(patches_changed={patch_id})
@@ -475,6 +588,11 @@ class PatchNetwork:
     def remove_patch(self, patch_id: int) -> None:
         """Remove a patch (its sides and corners stay)."""
         self.patch(patch_id)
+        if self._mirror is not None:
+            return self._mirror.remove_patch(patch_id)
+        self._remove_patch(patch_id)
+
+    def _remove_patch(self, patch_id: int) -> None:
         self.graph.delete_patch(patch_id)
         self.mesher.forget(patch_id)
         self.graph.emit(patches_removed={patch_id})
@@ -486,9 +604,12 @@ class PatchNetwork:
         What a session file holds besides its envelope; :meth:`from_dict`
         reads it back (see :mod:`quadcore.records` for the format).
         """
-        return {"target_edge_length": self.target_edge_length, "smoothing_rounds": self.smoothing_rounds,
+        data = {"target_edge_length": self.target_edge_length, "smoothing_rounds": self.smoothing_rounds,
                 "selection": self.selection, "next_ids": dict(self.graph.next_id),
                 **self.records(self.graph.corners, self.graph.sides, self.graph.patches)}
+        if self._mirror is not None:
+            data["symmetry"] = self._mirror.plane.record()
+        return data
 
     @classmethod
     def from_dict(cls, data: dict, surface: Surface) -> "PatchNetwork":
@@ -510,6 +631,9 @@ class PatchNetwork:
             if items and next_ids[kind] <= max(item.id for item in items):
                 raise NetworkError(f"'next_ids': {kind} {next_ids[kind]} would reuse an existing id")
         network.graph.next_id = next_ids
+        if data.get("symmetry") is not None:
+            # Set before the elements come back, so they are paired as they come (nothing is made).
+            network._mirror = network.mesher.mirror = Mirror(network, SymmetryPlane.from_record(data["symmetry"]))
         network._restore(read)
         return network
 
@@ -518,12 +642,18 @@ class PatchNetwork:
 
         Only the elements listed: a corner's sides and a side's patches are
         not added (list what you remove).  An up-to-date patch's record
-        carries its quads, so restoring it embeds nothing.
+        carries its quads, so restoring it embeds nothing.  With symmetry
+        on, each element's mirror is listed with it (removing either removes
+        both).
         """
-        return {"corners": [_records.corner_record(self.corner(c)) for c in corners],
-                "sides": [_records.side_record(self.side(s)) for s in sides],
-                "patches": [_records.patch_record(self.patch(p), self.mesher.up_to_date_mesh(p),
-                                                  self.mesher.problems.get(p)) for p in patches]}
+        if self._mirror is not None:
+            corners, sides, patches = (self._mirror.expand(kind, ids) for kind, ids in
+                                       (("corner", corners), ("side", sides), ("patch", patches)))
+        records = {"corners": [_records.corner_record(self.corner(c)) for c in corners],
+                   "sides": [_records.side_record(self.side(s)) for s in sides],
+                   "patches": [_records.patch_record(self.patch(p), self.mesher.up_to_date_mesh(p),
+                                                     self.mesher.problems.get(p)) for p in patches]}
+        return records if self._mirror is None else self._mirror.trim_records(records)
 
     def restore(self, records: dict) -> None:
         """Add recorded corners, then sides, then patches back under their recorded ids, as one change.
@@ -544,11 +674,15 @@ class PatchNetwork:
 
     def _restore(self, read: _records.Records) -> None:
         self.graph.check_insert(read.corners, read.sides, read.patches)
+        if self._mirror is not None:
+            self._mirror.prepare_restore(read)
         corners = {**self.graph.corners, **{c.id: c for c in read.corners}}
         for side in read.sides:
             if side.curve is None:  # a version-1 session: made again by its source
                 self.mesher.set_curve(side, self.mesher.curve(side, *(corners[c] for c in side.corners)))
         self.graph.insert(read.corners, read.sides, read.patches)
+        if self._mirror is not None:
+            self._mirror.pair([c.id for c in read.corners], [s.id for s in read.sides], [p.id for p in read.patches])
         self.mesher.stale.update(p.id for p in read.patches)
         self.mesher.install(read.quads, _records.ON_SURFACE_TOLERANCE * self.surface.diagonal)
         self.graph.emit(corners_added={c.id for c in read.corners}, sides_added={s.id for s in read.sides},
@@ -570,8 +704,11 @@ class PatchNetwork:
             moves by one in the direction that brings its edges closer to the
             target edge length (always up from 1).
         """
-        changed = minimal_parity_fix({p: q.sides for p, q in self.graph.patches.items()},
-                                     {s: side.count for s, side in self.graph.sides.items()})
+        if self._mirror is not None:
+            changed = self._mirror.parity_fix()
+        else:
+            changed = minimal_parity_fix({p: q.sides for p, q in self.graph.patches.items()},
+                                         {s: side.count for s, side in self.graph.sides.items()})
         fix = {}
         for s in changed:
             side = self.graph.sides[s]
@@ -619,10 +756,29 @@ class PatchNetwork:
         self.update()
         return dict(self.mesher.problems)
 
-    def welded_mesh(self) -> QuadMesh:
-        """All filled patches as one quad mesh, welded along sides and at corners (see :mod:`quadcore.weld`)."""
+    def welded_mesh(self, half: str | None = None) -> QuadMesh:
+        """All filled patches as one quad mesh, welded along sides and at corners (see :mod:`quadcore.weld`).
+
+        Parameters
+        ----------
+        half : {None, "positive", "negative"}
+            With symmetry on, only the patches on that side of the plane
+            (where the axis coordinate is above, or below, the offset): one
+            half for a mirror modifier, its seam's vertices exactly on the
+            plane.  A patch that straddles the plane is cut along it.
+
+        Raises
+        ------
+        NetworkError
+            For ``half`` with symmetry off, or a straddling patch whose quads
+            cross the plane (no seam of edges on it).
+        """
         self.update()
-        return weld(self.graph, self.mesher)
+        if half is None:
+            return weld(self.graph, self.mesher)
+        if self._mirror is None:
+            raise NetworkError("one half of the mesh is written only with symmetry on (PatchNetwork.set_symmetry)")
+        return self._mirror.half_mesh(half)
 
     def predicted_face_count(self) -> int:
         """Total quads of all fillable patches (the welded mesh's face count)."""

@@ -198,8 +198,11 @@ def network_from_session_dict(data: dict, surface: Surface) -> PatchNetwork:
         data = {**data, "sides": without("curve", _field(data, "sides", list, "the session")),
                 "patches": without("quads", _field(data, "patches", list, "the session"))}
     else:
+        # With symmetry on, the mirror half's sides are stored without curves: they are their sources' reflections.
+        mirrored = data.get("symmetry") is not None
         for k, side in enumerate(_field(data, "sides", list, "the session")):
-            _field(side, "curve", list, f"side #{k}")
+            if not (mirrored and isinstance(side, dict) and "curve" not in side):
+                _field(side, "curve", list, f"side #{k}")
     try:
         return PatchNetwork.from_dict(data, surface)
     except NetworkError as error:

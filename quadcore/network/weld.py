@@ -79,8 +79,9 @@ class QuadMesh:
         return mesh
 
 
-def weld(graph, mesher) -> QuadMesh:
-    """The up-to-date quads of every filled patch of ``mesher`` as one welded mesh (see the module)."""
+def weld(graph, mesher, patches=None) -> QuadMesh:
+    """The up-to-date quads of every filled patch of ``mesher`` (or of those of ``patches``) as one welded mesh."""
+    meshes = mesher.meshes if patches is None else {p: mesher.meshes[p] for p in patches if p in mesher.meshes}
     points = []
     corner_index = {}
     for c, corner in graph.corners.items():
@@ -89,15 +90,15 @@ def weld(graph, mesher) -> QuadMesh:
     next_index = len(corner_index)
     side_offset = {}
     for s, side in graph.sides.items():
-        if any(p in mesher.meshes for p in graph.side_patches[s]):
+        if any(p in meshes for p in graph.side_patches[s]):
             side_points = mesher.side_samples(side)[0]
             side_offset[s] = next_index
             points.append(side_points[1:-1])
             next_index += side.count - 1
     faces, face_patches, folded = [], [], []
     n_faces = 0
-    for p in sorted(mesher.meshes):
-        mesh, patch = mesher.meshes[p], graph.patches[p]
+    for p in sorted(meshes):
+        mesh, patch = meshes[p], graph.patches[p]
         topology = mesh.embedded.topology
         local_to_global = np.empty(topology.n_vertices, dtype=np.int64)
         for ids, s, f in zip(topology.side_vertices, patch.sides, patch.forward):

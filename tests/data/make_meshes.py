@@ -14,6 +14,7 @@ run.
 | ``folded_sheet.ply`` | an open sheet folded flat on itself: two 2 x 2 layers 0.02 apart (1% of its size), joined by a half-cylinder bend |
 | ``two_fingers.ply`` | two closed capsules (radius 0.5, length 3) side by side, 0.03 apart |
 | ``holed_sheet.ply`` | an open, gently wavy 2 x 2 sheet with a round hole of radius 0.15 in its middle |
+| ``symmetric_bunny.ply`` | the scanned bunny cut at x = -0.0267 and mirrored: exactly symmetric, with its holes and noise |
 
 Run ``python tests/data/make_meshes.py`` to rewrite them.
 """
@@ -183,11 +184,33 @@ def holed_sheet(rng):
     return np.column_stack([xy, z]), faces
 
 
+#: Symmetric bunny: the scanned bunny's half above x = SYMMETRY_X, and its mirror image.
+SYMMETRY_X = -0.0267
+
+
+def symmetric_bunny(rng):
+    """A scan that is exactly mirror symmetric: the half of the Stanford bunny on one side of x = SYMMETRY_X,
+    cut along the plane, and its reflection, welded on the plane (its holes and scan noise kept)."""
+    import pyvista as pv
+
+    bunny = pv.read(HERE / "stanford-bunny.obj").triangulate().clean()
+    half = bunny.clip(normal=(-1.0, 0.0, 0.0), origin=(SYMMETRY_X, 0.0, 0.0)).extract_surface().triangulate()
+    points = np.array(half.points, dtype=np.float64)
+    faces = half.faces.reshape(-1, 4)[:, 1:].astype(np.int64)
+    # The cut's vertices exactly on the plane, so that the two halves share them.
+    points[np.abs(points[:, 0] - SYMMETRY_X) < 1e-7, 0] = SYMMETRY_X
+    mirrored = points.copy()
+    mirrored[:, 0] = 2.0 * SYMMETRY_X - mirrored[:, 0]
+    points, faces = _merge([(points, faces), (mirrored, faces[:, ::-1])])
+    return _weld_exact(points, faces)
+
+
 MESHES = {
     "thin_cylinder.ply": thin_cylinder,
     "folded_sheet.ply": folded_sheet,
     "two_fingers.ply": two_fingers,
     "holed_sheet.ply": holed_sheet,
+    "symmetric_bunny.ply": symmetric_bunny,
 }
 
 

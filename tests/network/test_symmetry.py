@@ -1,0 +1,397 @@
+"""Mirror symmetry (issue 15): every edit made on both halves, and a welded mesh that is exactly symmetric.
+
+Run on exactly symmetric surfaces: the shipped demo pebble (symmetric about
+y = 0) and a scan (the Stanford bunny cut at a plane and mirrored,
+``tests/data/symmetric_bunny.ply``: its holes and scan noise kept).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+import quadcore
+from quadcore.builders import grid_network
+from quadcore.network import NetworkError, PatchNetwork
+from quadcore.network.symmetry import SymmetryPlane, find_symmetry, layout_symmetry, mirror_fill
+from quadcore.surface import Surface
+
+from conftest import MESHES, check_welded
+
+ASSETS = MESHES.parents[1] / "assets"
+SCAN_X = -0.0267  # tests/data/make_meshes.py SYMMETRY_X, as the file's float32 holds it
+
+
+@pytest.fixture(scope="module")
+def scan():
+    return Surface.load(MESHES / "symmetric_bunny.ply")
+
+
+@pytest.fixture(scope="module")
+def pebble():
+    return Surface.load(ASSETS / "demo_surface.ply")
+
+
+def scan_plane(surface) -> tuple[str, float]:
+    return find_symmetry(surface)
+
+
+def scan_grid(surface, columns=2, rows=3, count=6):
+    """A grid on the right half of the scan's face, its left column on the plane, with symmetry on."""
+    network = PatchNetwork(surface)
+    network.set_symmetry(*scan_plane(surface))
+    offset = network.symmetry[1]
+    grid_network(surface, center=[offset + 0.01 * columns, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0],
+                 width=0.02 * columns, height=0.06, columns=columns, rows=rows, count=count, network=network)
+    return network
+
+
+def seam_point(surface, y, z):
+    """The scan's vertex on its plane of symmetry nearest (y, z)."""
+    seam = surface.points[surface.points[:, 0] == find_symmetry(surface)[1]]
+    return seam[np.argmin(np.linalg.norm(seam[:, 1:] - [y, z], axis=1))]
+
+
+def plane_of(network) -> SymmetryPlane:
+    axis, offset = network.symmetry
+    return SymmetryPlane("xyz".index(axis), offset)
+
+
+def assert_symmetric(network, surface):
+    """The welded mesh is conforming and exactly symmetric, on the surface, facing out; return it."""
+    mesh = check_welded(network)
+    plane = plane_of(network)
+    size = surface.diagonal
+    distance, image = cKDTree(mesh.points).query(plane.reflect(mesh.points))
+    assert distance.max() <= 1e-9 * size, "a vertex's mirror image is not a vertex"
+    # Faces map onto faces (turned round).
+    faces = {tuple(sorted(f)) for f in mesh.faces.tolist()}
+    assert {tuple(sorted(f)) for f in image[mesh.faces].tolist()} == faces
+    # On the plane exactly, and the plane crossed by no face except one that is its own mirror.
+    height = plane.distance(mesh.points)
+    on_plane = image == np.arange(mesh.n_vertices)
+    assert (height[on_plane] == 0.0).all()
+    corner_heights = height[mesh.faces]
+    across = (corner_heights > 0).any(axis=1) & (corner_heights < 0).any(axis=1)
+    for f in np.flatnonzero(across):
+        assert sorted(image[mesh.faces[f]]) == sorted(mesh.faces[f]), "a face crosses the plane"
+    # On the surface, and facing the way it does.
+    closest = surface.closest_points(mesh.points)
+    assert closest.distances.max() <= 1e-6 * size
+    p = mesh.points[mesh.faces]
+    normals = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+    centres = surface.closest_points(p.mean(axis=1))
+    facing = np.einsum("ij,ij->i", normals, surface.face_normals[centres.triangles])
+    assert (facing > 0).mean() > 0.97
+    return mesh
+
+
+def patch_points(network, patch):
+    return np.array(network.patch_mesh(patch).points)
+
+
+# ---------------------------------------------------------------- detection
+def test_find_symmetry_offers_the_plane_of_symmetric_surfaces_and_none_for_others(scan, pebble, surfaces):
+    axis, offset = find_symmetry(scan)
+    assert axis == "x" and offset == pytest.approx(SCAN_X, abs=1e-7)
+    assert find_symmetry(pebble) == ("y", 0.0)
+    # The scanned bunny and Fandisk are not symmetric; Spot's vertices are (about x = 0), its triangles not.
+    for name in ("bunny", "fandisk", "spot"):
+        assert find_symmetry(surfaces[name]) is None
+        assert PatchNetwork(surfaces[name]).suggested_symmetry() is None
+    network = PatchNetwork(scan)
+    assert network.suggested_symmetry() == (axis, offset)
+    assert network.symmetry is None  # offered, not turned on
+
+
+def test_symmetry_on_an_asymmetric_surface_or_bad_axis_is_refused_and_changes_nothing(surfaces, pebble):
+    network = PatchNetwork(surfaces["spot"])
+    with pytest.raises(NetworkError, match="not symmetric about x = 0.*symmetrize the surface"):
+        network.set_symmetry("x")
+    assert network.symmetry is None
+    network = PatchNetwork(pebble)
+    for axis in ("w", 1, ""):
+        with pytest.raises(NetworkError, match="'x', 'y' or 'z'"):
+            network.set_symmetry(axis)
+    with pytest.raises(NetworkError, match="finite number"):
+        network.set_symmetry("y", float("nan"))
+    network.set_symmetry("Y")
+    assert network.symmetry == ("y", 0.0)
+    network.set_symmetry(None)
+    assert network.symmetry is None
+
+
+# ---------------------------------------------------------------- corners
+def test_a_corner_gets_its_mirror_and_one_near_the_plane_lies_on_it(scan):
+    network = PatchNetwork(scan)
+    network.set_symmetry(*scan_plane(scan))
+    plane = plane_of(network)
+    right, _ = scan.project(np.array([[SCAN_X + 0.02, 0.09, 0.05]]))
+    corner = network.add_corner(right[0])
+    mirror = network.corner_mirror(corner)
+    assert mirror != corner and network.corner_mirror(mirror) == corner
+    assert np.array_equal(network.corner(mirror).position, plane.reflect(network.corner(corner).position))
+    # Placed on the other half: the id returned is the corner clicked, its mirror made too.
+    left, _ = scan.project(np.array([[SCAN_X - 0.015, 0.1, 0.05]]))
+    clicked = network.add_corner(left[0])
+    assert plane.distance(network.corner(clicked).position) < 0
+    assert np.linalg.norm(network.corner(clicked).position - left[0]) < 1e-9
+    assert len(network.corners) == 4
+    # Near the plane (0.4% of the size): on it exactly, its own mirror, on the surface.
+    height = scan.points[:, 0] - plane.offset
+    near = scan.points[np.flatnonzero((height > 0.0005) & (height < 0.001) & (scan.points[:, 2] > 0.03))[0]]
+    middle = network.add_corner(near)
+    position = network.corner(middle).position
+    assert network.corner_mirror(middle) == middle and position[0] == plane.offset
+    assert scan.closest_points(position).distances[0] < 1e-9 * scan.diagonal
+
+
+def test_dragging_corners_moves_both_and_one_on_the_plane_stays_on_it(scan):
+    network = scan_grid(scan)
+    plane = plane_of(network)
+    on_plane = [c for c in network.corners if network.corner_mirror(c) == c]
+    assert len(on_plane) == 4  # the grid's left column
+    corner = on_plane[1]
+    start = network.corner(corner).position.copy()
+    network.move_corner(corner, start + [0.002, 0.0008, 0.0])  # dragged off the plane: slides along it
+    moved = network.corner(corner).position
+    assert moved[0] == plane.offset and moved[1] == pytest.approx(start[1] + 0.0008, abs=3e-4)
+    assert scan.closest_points(moved).distances[0] < 1e-9 * scan.diagonal
+    derived = next(c for c in network.corners if plane.distance(network.corner(c).position) < 0)
+    source = network.corner_mirror(derived)
+    target, _ = scan.project(network.corner(derived).position[None] + [-0.001, 0.0005, 0.0])
+    network.move_corner(derived, target[0])
+    assert np.array_equal(network.corner(derived).position, plane.reflect(network.corner(source).position))
+    assert np.linalg.norm(network.corner(derived).position - target[0]) < 1e-9
+    assert_symmetric(network, scan)
+    # Off the plane, a corner cannot reach it (it would meet its mirror).
+    before = network.to_dict()
+    with pytest.raises(NetworkError, match="stays on its side of the symmetry plane"):
+        network.move_corner(derived, network.corner(source).position)
+    assert network.to_dict() == before
+
+
+# ---------------------------------------------------------------- sides and patches
+def test_sides_patches_counts_and_fills_are_made_on_both_halves(pebble):
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    points, _ = pebble.project(np.array([[-0.6, -1, -0.3], [0.6, -1, -0.3], [0.6, -1, 0.4], [-0.6, -1, 0.4]]))
+    corners = [network.add_corner(p) for p in points]
+    sides = [network.add_side(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
+    patch = network.add_patch(sides)
+    assert len(network.corners) == 8 and len(network.sides) == 8 and len(network.patches) == 2
+    mirror = network.patch_mirror(patch)
+    assert {network.side_mirror(s) for s in sides} == set(network.patch(mirror).sides)
+    network.set_count(sides[0], 12)
+    assert network.side(network.side_mirror(sides[0])).count == 12
+    # Editing the mirror edits the source.
+    network.set_count(network.side_mirror(sides[1]), 5)
+    assert network.side(sides[1]).count == 5
+    with pytest.raises(NetworkError, match="mirror images"):
+        network.set_counts({sides[2]: 7, network.side_mirror(sides[2]): 9})
+    network.set_counts({sides[2]: 8, sides[3]: 5})
+    assert [network.side(network.side_mirror(s)).count for s in sides] == [12, 5, 8, 5]
+    alternative = list(quadcore.alternatives(network.patch_counts(patch)))[1]
+    network.set_fill(patch, alternative.choice)
+    assert network.patch(mirror).fill == mirror_fill(alternative.choice, 4)
+    assert network.patch_mesh(patch).pattern == alternative.pattern
+    mesh = assert_symmetric(network, pebble)
+    # The mirror patch's vertices are the exact reflection of its source's.
+    assert np.array_equal(patch_points(network, mirror), plane_of(network).reflect(patch_points(network, patch)))
+    assert mesh.n_faces == 2 * network.patch_mesh(patch).n_faces
+    network.remove_patch(mirror)
+    assert not network.patches
+    network.remove_side(sides[0])
+    assert len(network.sides) == 6
+    network.remove_corner(corners[2])
+    assert len(network.corners) == 6 and len(network.sides) == 2
+
+
+def test_a_side_crossing_the_plane_gets_a_corner_on_it_and_a_straddling_patch_is_its_own_mirror(scan):
+    network = PatchNetwork(scan)
+    network.set_symmetry(*scan_plane(scan))
+    plane = plane_of(network)
+    top, right = scan.project(np.array([[SCAN_X, 0.11, 0.04], [SCAN_X + 0.02, 0.09, 0.05]]))[0]
+    apex = network.add_corner(top)
+    corner = network.add_corner(right)
+    first = network.add_side(apex, corner, 6)
+    across = network.add_side(corner, network.corner_mirror(corner), 8)  # crosses the plane
+    bottom = network.side(across).corners[1]
+    assert network.corner_mirror(bottom) == bottom and network.corner(bottom).position[0] == plane.offset
+    assert network.side(network.side_mirror(across)).corners == (network.corner_mirror(corner), bottom)
+    assert network.side(across).count == 4
+    # The loop as clicked (apex, corner, its mirror): the split side stands for both its pieces.
+    patch = network.add_patch([first, across, network.side_mirror(first)])
+    assert network.patch_mirror(patch) == patch and network.patch(patch).n_sides == 4
+    assert sorted(network.patch_counts(patch)) == [4, 4, 6, 6]
+    assert_symmetric(network, scan)
+
+
+def test_a_patch_straddling_the_plane_gets_a_symmetric_fill_and_exactly_symmetric_quads(scan):
+    network = PatchNetwork(scan)
+    network.set_symmetry(*scan_plane(scan))
+    plane = plane_of(network)
+    right = scan.project(np.array([[SCAN_X + 0.015, 0.1, 0.045]]))[0][0]
+    top, bottom = seam_point(scan, 0.12, 0.03), seam_point(scan, 0.085, 0.05)
+    apex, corner, foot = (network.add_corner(p) for p in (top, right, bottom))
+    upper, lower = network.add_side(apex, corner, 6), network.add_side(corner, foot, 4)
+    patch = network.add_patch([upper, lower, network.side_mirror(lower), network.side_mirror(upper)])
+    assert network.patch_mirror(patch) == patch
+    assert network.problem(patch) is None
+    mesh = assert_symmetric(network, scan)
+    # Counts whose default fill is lopsided: the fill chosen is a symmetric one.
+    network.set_count(upper, 6)
+    network.set_count(lower, 9)
+    counts = network.patch_counts(patch)
+    corner_map = network._mirror._corner_map(network.patch(patch))
+    assert layout_symmetry(quadcore.quadrangulate(counts, selection="quality"), corner_map) is None
+    assert layout_symmetry(network.patch_mesh(patch).quad, corner_map) is not None
+    assert network.problem(patch) is None
+    mesh = assert_symmetric(network, scan)
+    # A quad straddling the plane is symmetric about its diagonal: the plane runs through quads, so
+    # one half of the mesh has no seam of edges on it, and exporting one is refused, saying so.
+    on_plane = np.flatnonzero(plane.distance(mesh.points) == 0)
+    assert len(on_plane) > 2  # the two corners, and the diagonal's vertices between them
+    with pytest.raises(NetworkError, match=f"patch {patch} straddles the symmetry plane with quads across it"):
+        network.welded_mesh(half="positive")
+
+
+def test_a_patch_across_the_plane_that_is_not_symmetric_is_refused(pebble):
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    # Round the pebble's end: corners on the front and the back.
+    front, back, top = pebble.project(np.array([[1.3, -0.4, 0.0], [1.3, 0.5, 0.2], [1.2, 0.0, 0.5]]))[0]
+    a, b, c = (network.add_corner(p) for p in (front, back, top))
+    assert network.corner_mirror(c) == c
+    sides = [network.add_side(a, c), network.add_side(c, b)]
+    before = network.to_dict()
+    with pytest.raises(NetworkError, match="not its own mirror image"):
+        network.add_patch(sides + [network.add_side(b, a)])
+    assert set(network.patches) == set()
+    del before
+
+
+# ---------------------------------------------------------------- parity
+def test_parity_fix_is_the_minimal_symmetric_fix(scan):
+    network = scan_grid(scan, columns=2, rows=2, count=4)
+    plane_sides = [s for s in network.sides if network.side_mirror(s) == s]
+    assert plane_sides
+    # One side on the plane odd: the fix changes it alone (weight 1), not two mirror sides.
+    network.set_count(plane_sides[0], 5)
+    assert len(network.odd_patches()) == 2
+    fix = network.parity_fix()
+    assert list(fix) == [plane_sides[0]]
+    # A pair made odd: the fix is one pair, each side and its mirror alike.
+    off_plane = next(s for s in network.sides if network.side_mirror(s) not in (s, None)
+                     and len(network.side_patches(s)) == 2)
+    network.apply_parity_fix()
+    network.set_count(off_plane, 5)
+    fix = network.parity_fix()
+    assert len(fix) == 2 and set(fix) == {off_plane, network.side_mirror(off_plane)}
+    assert fix[off_plane] == fix[network.side_mirror(off_plane)]
+    network.apply_parity_fix()
+    assert network.odd_patches() == []
+    assert_symmetric(network, scan)
+
+
+# ---------------------------------------------------------------- whole meshes, undo, sessions
+def test_the_demo_session_mirrored_exports_exactly_symmetric(pebble, tmp_path):
+    network = quadcore.load_session(ASSETS / "demo_session.json")
+    n_patches = len(network.patches)
+    network.set_symmetry(*network.suggested_symmetry())  # y = 0: the front's network mirrored onto the back
+    assert len(network.patches) == 2 * n_patches
+    mesh = assert_symmetric(network, network.surface)
+    assert mesh.n_faces == 2 * sum(network.patch_mesh(p).n_faces for p in network.patches
+                                   if network.patch_mesh(p) and plane_of(network).distance(
+                                       network.corner(network.patch_corners(p)[0]).position) < 0)
+    half = network.welded_mesh(half="negative")
+    assert half.n_faces * 2 == mesh.n_faces
+    path = tmp_path / "half.obj"
+    half.save(path)
+    assert path.read_text().count("\nf ") == half.n_faces
+
+
+def test_a_scan_grid_exports_symmetric_and_its_half_has_the_seam_on_the_plane(scan):
+    network = scan_grid(scan, columns=2, rows=3)
+    mesh = assert_symmetric(network, scan)
+    plane = plane_of(network)
+    half = network.welded_mesh(half="positive")
+    assert half.n_faces * 2 == mesh.n_faces
+    seam = np.flatnonzero(np.abs(plane.distance(half.points)) < 1e-9 * scan.diagonal)
+    assert len(seam) == 3 * 6 + 1 and (plane.distance(half.points[seam]) == 0.0).all()
+    # Mirrored by a modifier: the half and its reflection welded on the seam give the whole mesh back.
+    both = np.vstack([half.points, plane.reflect(half.points)])
+    assert len(np.unique(np.round(both, 12), axis=0)) == mesh.n_vertices
+    with pytest.raises(NetworkError, match="'positive' or 'negative'"):
+        network.welded_mesh(half="left")
+    network.set_symmetry(None)
+    with pytest.raises(NetworkError, match="only with symmetry on"):
+        network.welded_mesh(half="positive")
+
+
+def test_delete_and_undo_by_records_is_bit_exact_and_keeps_the_pairs(scan):
+    network = scan_grid(scan)
+    mesh = network.welded_mesh()
+    derived = next(c for c in network.corners if plane_of(network).distance(network.corner(c).position) < 0)
+    sides = network.corner_sides(derived)
+    patches = sorted({p for s in sides for p in network.side_patches(s)})
+    records = network.records(corners=[derived], sides=sides, patches=patches)
+    # The mirrors come with the records.
+    assert {c["id"] for c in records["corners"]} == {derived, network.corner_mirror(derived)}
+    pairs = {c: network.corner_mirror(c) for c in network.corners}
+    network.remove_corner(derived)
+    assert derived not in network.corners and pairs[derived] not in network.corners
+    network.restore(json.loads(json.dumps(records)))
+    assert {c: network.corner_mirror(c) for c in network.corners} == pairs
+    again = network.welded_mesh()
+    assert np.array_equal(again.points, mesh.points) and np.array_equal(again.faces, mesh.faces)
+    # Edits after the restore are still mirrored.
+    network.set_count(sides[0], 9)
+    assert network.side(network.side_mirror(sides[0])).count == 9
+
+
+def test_sessions_keep_the_symmetry_and_older_sessions_still_open(scan, tmp_path):
+    network = scan_grid(scan)
+    network.set_count(next(iter(network.sides)), 8)
+    network.apply_parity_fix()
+    mesh = network.welded_mesh()
+    path = tmp_path / "mirrored.json"
+    quadcore.save_session(network, path)
+    loaded = quadcore.load_session(path)
+    assert loaded.symmetry == network.symmetry
+    assert {c: loaded.corner_mirror(c) for c in loaded.corners} == {c: network.corner_mirror(c)
+                                                                    for c in network.corners}
+    assert {p: loaded.patch_mirror(p) for p in loaded.patches} == {p: network.patch_mirror(p)
+                                                                   for p in network.patches}
+    again = loaded.welded_mesh()
+    assert np.array_equal(again.points, mesh.points) and np.array_equal(again.faces, mesh.faces)
+    side = next(iter(loaded.sides))
+    loaded.set_count(side, 3)
+    assert loaded.side(loaded.side_mirror(side)).count == 3
+    # A session written before symmetry existed has none.
+    assert quadcore.load_session(ASSETS / "demo_session.json").symmetry is None
+    data = network.to_dict()
+    data["symmetry"] = {"axis": "q"}
+    with pytest.raises(NetworkError, match="'x', 'y' or 'z'"):
+        PatchNetwork.from_dict(data, scan)
+
+
+def test_turning_symmetry_off_and_on_again_pairs_without_making_anything(scan):
+    network = scan_grid(scan)
+    before = network.to_dict()
+    axis, offset = network.symmetry
+    network.set_symmetry(None)
+    network.set_count(next(iter(network.sides)), 6)  # unmirrored now, but the same count
+    network.set_symmetry(axis, offset)
+    assert network.to_dict() == before
+    # A half built with symmetry off is mirrored when it is turned on.
+    half = PatchNetwork(scan)
+    grid_network(scan, center=[offset + 0.02, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.04,
+                 height=0.06, columns=2, rows=3, count=6, network=half)
+    assert len(half.patches) == 6
+    half.set_symmetry(axis, offset)
+    assert len(half.patches) == 12
+    assert_symmetric(half, scan)
