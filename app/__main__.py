@@ -4,13 +4,14 @@ Usage::
 
     quadfill [SURFACE] [--session FILE] [--verbose]      open the editor (the demo session by default)
     quadfill render SESSION -o shot.png [--size WxH] [--up y|z]
-    quadfill export SESSION -o mesh.obj [--strict]      (or .ply)
+    quadfill export SESSION -o mesh.obj [--strict] [--half positive|negative]      (or .ply)
 
 Bad input never produces a traceback: a one-line error on stderr and exit
 status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
 ``warning:`` line per patch with a problem (left out because it cannot be
 filled, or exported with folded quads); with ``--strict`` it then writes
-nothing and exits with status 3.
+nothing and exits with status 3. ``--half`` writes one half of a session with
+symmetry on, its seam exactly on the plane (for a mirror modifier).
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ def render_session(session, output, size=(1280, 800), up: str = "y") -> None:
         plotter.close()
 
 
-def export_session(session, output, *, strict: bool = False, warn=None) -> int:
+def export_session(session, output, *, strict: bool = False, warn=None, half: str | None = None) -> int:
     """Write a session's welded quad mesh (OBJ or PLY by suffix); returns the face count.
 
     Parameters
@@ -88,6 +89,9 @@ def export_session(session, output, *, strict: bool = False, warn=None) -> int:
         Refuse (:class:`ProblemsFound`, nothing written) if any patch has a problem.
     warn : callable(str), optional
         Called with one line per patch with a problem, before anything is written.
+    half : {None, "positive", "negative"}
+        With symmetry on, write only that side of the plane (see
+        :meth:`quadcore.PatchNetwork.welded_mesh`).
     """
     from quadcore.network.session import load_session
 
@@ -102,7 +106,7 @@ def export_session(session, output, *, strict: bool = False, warn=None) -> int:
             warn(line)
     if strict and lines:
         raise ProblemsFound(lines)
-    mesh = network.welded_mesh()
+    mesh = network.welded_mesh(half=half)
     if mesh.n_faces == 0:
         raise ValueError("the session has no filled patch, so there is no quad mesh to export")
     mesh.save(output)
@@ -122,6 +126,9 @@ def _headless(argv: list[str]) -> int:
     export.add_argument("-o", "--output", type=Path, required=True)
     export.add_argument("--strict", action="store_true",
                         help=f"write nothing and exit with status {EXIT_PROBLEMS} if any patch has a problem")
+    export.add_argument("--half", choices=("positive", "negative"),
+                        help="with symmetry on: write only the patches on that side of the plane (where the axis "
+                             "coordinate is above / below it), the seam's vertices exactly on the plane")
     args = parser.parse_args(argv)
     from quadcore.network.session import SessionError
     from quadcore.network.surface import SurfaceError
@@ -131,7 +138,7 @@ def _headless(argv: list[str]) -> int:
             render_session(args.session, args.output, args.size, args.up)
             print(f"wrote {args.output}")
         else:
-            n = export_session(args.session, args.output, strict=args.strict,
+            n = export_session(args.session, args.output, strict=args.strict, half=args.half,
                                warn=lambda line: print(f"quadfill: warning: {line}", file=sys.stderr))
             print(f"wrote {args.output} ({n} quads)")
     except ProblemsFound as error:

@@ -59,3 +59,29 @@ def test_bad_input_is_one_line_and_no_traceback(tmp_path, demo_files, args, stat
     assert "Traceback" not in result.stderr
     assert result.stderr.strip().count("\n") <= 2  # argparse adds a usage line
     assert "error" in result.stderr
+
+
+def test_export_half_of_a_mirrored_session_writes_its_seam_on_the_plane(tmp_path, demo_files):
+    import numpy as np
+    from quadcore.session import load_session, save_session
+
+    _, session = demo_files
+    network = load_session(session)
+    whole = network.predicted_face_count()
+    network.set_symmetry("y")  # the demo pebble is symmetric about y = 0: its front is mirrored to the back
+    mirrored = tmp_path / "mirrored.json"
+    save_session(network, mirrored)
+    out = tmp_path / "half.obj"
+    result = quadfill("export", mirrored, "-o", out, "--half", "negative")
+    assert result.returncode == 0, result.stderr
+    lines = out.read_text().splitlines()
+    faces = [l for l in lines if l.startswith("f ")]
+    points = np.array([[float(x) for x in l.split()[1:]] for l in lines if l.startswith("v ")])
+    assert len(faces) == whole  # the front: the demo's own patches
+    assert (points[:, 1] < 0).all()  # the demo lies wholly in front of the plane
+    result = quadfill("export", mirrored, "-o", tmp_path / "whole.obj")
+    assert result.returncode == 0 and f"({2 * whole} quads)" in result.stdout
+    # Without symmetry there is no half to write: one line saying so.
+    result = quadfill("export", session, "-o", tmp_path / "x.obj", "--half", "positive")
+    assert result.returncode == 1 and "only with symmetry on" in result.stderr
+    assert quadfill("export", mirrored, "-o", out, "--half", "left").returncode == 2
