@@ -119,6 +119,10 @@ class Side:
         Arc length of the curve.
     source : TracedCurve
         What makes the curve (:mod:`quadcore.side_curves`).
+    count_is_default : bool
+        Whether the count is the default one (:mod:`quadcore.network.default_counts`),
+        recounted when the target edge length changes, rather than one the
+        user set.
     """
 
     id: int
@@ -127,6 +131,7 @@ class Side:
     curve: np.ndarray = field(repr=False)
     length: float = 0.0
     source: TracedCurve = field(default=TRACED, repr=False)
+    count_is_default: bool = False
     _samples: tuple | None = field(default=None, repr=False)
     _path: object = field(default=None, repr=False)
 
@@ -223,6 +228,7 @@ class NetworkGraph:
         self._listeners: list[Callable[[NetworkChange], None]] = []
         self._batch_depth = 0
         self._pending = NetworkChange()
+        self._collectors: list[list] = []
 
     # ---------------------------------------------------------------- lookups
     def lookup(self, kind: str, key) -> Corner | Side | Patch:
@@ -276,9 +282,23 @@ class NetworkGraph:
                 if change:
                     self._notify(change)
 
+    @contextlib.contextmanager
+    def collecting(self):
+        """A batch that also hands back what it changed: ``with graph.collecting() as got: ...``, then
+        ``got[0]`` is the merged :class:`NetworkChange` (for edits that return their change)."""
+        got = [NetworkChange()]
+        self._collectors.append(got)
+        try:
+            with self.batch():
+                yield got
+        finally:
+            self._collectors.remove(got)
+
     def emit(self, **fields) -> NetworkChange:
         """Tell the listeners (at the end of a batch: merged with the batch's other changes)."""
         change = NetworkChange(**{k: frozenset(v) for k, v in fields.items()})
+        for got in self._collectors:
+            got[0] = got[0].merged(change)
         if self._batch_depth:
             self._pending = self._pending.merged(change)
         else:

@@ -714,7 +714,8 @@ class Mirror:
         ends = tuple(self.partner["corner"][c] for c in side.corners)
         curve_source = self._mirror_source(side.source)
         graph.check_join(*ends, curve_source)
-        mirror = Side(graph.new_id("side"), ends, side.count, None, source=curve_source)
+        mirror = Side(graph.new_id("side"), ends, side.count, None, source=curve_source,
+                      count_is_default=side.count_is_default)
         self.mesher.set_curve(mirror, self.mirror_path(self.mesher.side_path(side)))
         mirror.curve, mirror.length = self.plane.reflect(side.curve), side.length
         graph.insert(sides=[mirror])
@@ -791,6 +792,31 @@ class Mirror:
             for s in dict.fromkeys((side_id, self.partner["side"].get(side_id, side_id))):
                 network._set_count(self.graph.sides[s], count)
 
+    def copy_counts(self, side_ids) -> None:
+        """Give the mirrors of these sides (the source ones of them) their counts, defaults staying defaults."""
+        changed = []
+        for s in side_ids:
+            other = self.partner["side"].get(s, s)
+            if other == s or s in self.derived["side"]:
+                continue
+            side, mirror = self.graph.sides[s], self.graph.sides[other]
+            if (mirror.count, mirror.count_is_default) != (side.count, side.count_is_default):
+                mirror.count, mirror.count_is_default, mirror._samples = side.count, side.count_is_default, None
+                changed.append(other)
+        if changed:
+            self.graph.emit(sides_changed=changed, patches_changed=self.mesher.invalidate_sides(changed))
+
+    def mirrored_defaults(self, counts: dict) -> dict:
+        """Default counts made the same on both sides of every pair (the source side's count wins)."""
+        result = {}
+        for s, count in counts.items():
+            source = self.source_of("side", s) if s in self.partner["side"] else s
+            result[source] = counts.get(source, count)
+        for source in list(result):
+            other = self.partner["side"].get(source, source)
+            result[other] = result[source]
+        return result
+
     def with_mirrors(self, counts: dict) -> dict:
         """Counts with every side's mirror given the same count (NetworkError if a pair is given two)."""
         expanded = dict(counts)
@@ -851,8 +877,10 @@ class Mirror:
         if None in partners:
             return network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
         if set(partners) == set(side_ids) and partners != side_ids:
-            patch = network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
-            self._link("patch", patch, patch)
+            with network.batch():
+                patch = network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
+                self._link("patch", patch, patch)
+                self.copy_counts(graph.patches[patch].sides)
             return patch
         derived = [s in self.derived["side"] for s in side_ids]
         on_plane = [p == s for p, s in zip(partners, side_ids)]
@@ -865,10 +893,8 @@ class Mirror:
             fill = mirror_fill(fill, len(side_ids))
         with network.batch():
             patch = network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
-            for s in graph.patches[patch].sides:
-                other = self.partner["side"][s]
-                if other != s and graph.sides[other].count != graph.sides[s].count:
-                    network._set_count(graph.sides[other], graph.sides[s].count)
+            # Its free sides may have been given default or even counts: their mirrors get the same.
+            self.copy_counts(graph.patches[patch].sides)
             mirror = self._add_mirror_patch(patch)
         return mirror if mirrored else patch
 

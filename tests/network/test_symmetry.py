@@ -395,3 +395,24 @@ def test_turning_symmetry_off_and_on_again_pairs_without_making_anything(scan):
     half.set_symmetry(axis, offset)
     assert len(half.patches) == 12
     assert_symmetric(half, scan)
+
+
+def test_strip_steps_and_density_changes_are_mirrored(scan):
+    network = scan_grid(scan, columns=2, rows=3)
+    derived = next(s for s in network.sides if network.side_mirror(s) not in (s, None)
+                   and plane_of(network).distance(network.side(s).curve).max() < 0
+                   and len(network.strip(s)) > 1)
+    strip = network.strip(derived)
+    network.step_strip(derived, 2)
+    for s in strip:
+        assert network.side(network.side_mirror(s)).count == network.side(s).count
+    mirrored = [network.side_mirror(s) for s in strip]
+    assert all(network.side(s).count == 8 for s in mirrored)
+    network = scan_grid(scan, columns=2, rows=3, count=None)  # default counts, recounted with the density
+    before = {s: network.side(s).count for s in network.sides}
+    network.set_target_edge_length(network.target_edge_length / 2)
+    assert all(network.side(s).count > before[s] for s in network.sides)
+    for s in network.sides:
+        assert network.side(network.side_mirror(s)).count == network.side(s).count
+    assert network.odd_patches() == []
+    assert_symmetric(network, scan)
