@@ -828,6 +828,110 @@ class Mirror:
             expanded[other] = count
         return expanded
 
+    def set_side_curve(self, side_id: int, points):
+        """Oversketch a side and its mirror (the points given on either half)."""
+        network, graph, plane = self.network, self.graph, self.plane
+        if side_id not in self.partner["side"]:
+            with _routing_off(self):
+                return network.set_side_curve(side_id, points)
+        points = np.asarray(points, dtype=np.float64)
+        source = self.source_of("side", side_id)
+        if source != side_id:
+            points = plane.reflect(points)
+        with graph.collecting() as got, _routing_off(self):
+            network.set_side_curve(source, points)
+            other = self.partner["side"][source]
+            if other == source:
+                self._keep_on_plane(source)
+            else:
+                graph.sides[other].source = self._mirror_source(graph.sides[source].source)
+                self._reflect_curve(source, other)
+                graph.emit(sides_changed={other}, patches_changed=self.mesher.invalidate_sides([other]))
+        return got[0]
+
+    def reflect_sides(self, side_ids) -> None:
+        """Make the derived ones of these sides the reflections of their sources again."""
+        for s in side_ids:
+            if s in self.derived["side"]:
+                source = self.partner["side"][s]
+                self.graph.sides[s].source = self._mirror_source(self.graph.sides[source].source)
+                self._reflect_curve(source, s)
+
+    # ----------------------------------------------------------- strokes
+    def add_stroke(self, points, snap):
+        """A stroke drawn on one half, made there and mirrored (refused across the plane)."""
+        from .strokes import StrokePlan, apply_stroke
+
+        network, plane = self.network, self.plane
+        if not isinstance(points, StrokePlan):
+            self._one_half(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+        plan = points if isinstance(points, StrokePlan) else network.plan_stroke(points, snap=snap)
+        height = self._one_half(plan.through)
+        if (height < -self.snap).any():
+            plan = network.plan_stroke(plane.reflect(plan.through), snap=plan.snap)
+        with self.graph.collecting() as got:
+            with _routing_off(self):
+                change = apply_stroke(network, plan)
+            self.follow(change)
+        return got[0]
+
+    def _one_half(self, points: np.ndarray) -> np.ndarray:
+        """Heights of a stroke's points above the plane (towards the source half); NetworkError across it."""
+        plane = self.plane
+        height = plane.distance(points) * plane.source
+        if (height > self.snap).any() and (height < -self.snap).any():
+            raise NetworkError(f"the stroke crosses the symmetry plane ({plane.name} = {plane.offset:g}): draw it on "
+                               "one half (the other gets its mirror image), ending on the plane if it should meet it")
+        return height
+
+    def follow(self, change) -> None:
+        """Make on the other half what an edit made with the routing off did on the source half: the partners
+        of what it removed removed, mirrors made for what it added, counts copied."""
+        network, graph = self.network, self.graph
+        for p in sorted(change.patches_removed):
+            other = self.partner["patch"].get(p)
+            self._forget("patch", p)
+            if other is not None and other in graph.patches:
+                network._remove_patch(other)
+                self._forget("patch", other)
+        for s in sorted(change.sides_removed):
+            other = self.partner["side"].get(s)
+            self._forget("side", s)
+            if other is not None and other in graph.sides:
+                network._remove_side(other)
+                self._forget("side", other)
+        for c in sorted(change.corners_removed):
+            other = self.partner["corner"].get(c)
+            self._forget("corner", c)
+            if other is not None and other in graph.corners:
+                network._remove_corner(other)
+                self._forget("corner", other)
+        for c in sorted(change.corners_added - change.corners_removed):
+            if c not in graph.corners or c in self.partner["corner"]:
+                continue
+            if self.plane.half(graph.corners[c].position, self.snap) == 0:
+                network._move_corner_to(c, *self._on_plane(graph.corners[c].position))
+                self._link("corner", c, c)
+            else:
+                self._add_mirror_corner(c)
+        for s in sorted(change.sides_added - change.sides_removed):
+            if s not in graph.sides or s in self.partner["side"]:
+                continue
+            if all(self.partner["corner"].get(c) == c for c in graph.sides[s].corners):
+                self._keep_on_plane(s)
+                self._link("side", s, s)
+            else:
+                self._add_mirror_side(s)
+        self.copy_counts([s for s in change.sides_changed if s in graph.sides])
+        for p in sorted(change.patches_added - change.patches_removed):
+            if p not in graph.patches or p in self.partner["patch"]:
+                continue
+            patch = graph.patches[p]
+            if {self.partner["side"].get(s) for s in patch.sides} == set(patch.sides):
+                self._link("patch", p, p)
+            else:
+                self._add_mirror_patch(p)
+
     def remove_side(self, side_id: int) -> None:
         network, graph = self.network, self.graph
         pair = {side_id, self.partner["side"].get(side_id, side_id)}
@@ -870,15 +974,15 @@ class Mirror:
                 raise
         return [piece for s in side_ids for piece in ((s, self.splits[s]) if s in self.splits else (s,))]
 
-    def add_patch(self, side_ids: list, fill: FillChoice, make_even: bool) -> int:
+    def add_patch(self, side_ids: list, fill: FillChoice, make_even: bool, recountable: set | None = None) -> int:
         network, graph = self.network, self.graph
         side_ids = self._closed_loop(side_ids)
         partners = [self.partner["side"].get(s) for s in side_ids]
         if None in partners:
-            return network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
+            return network._insert_patch([graph.sides[s] for s in side_ids], fill, make_even, recountable)
         if set(partners) == set(side_ids) and partners != side_ids:
             with network.batch():
-                patch = network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
+                patch = network._insert_patch([graph.sides[s] for s in side_ids], fill, make_even, recountable)
                 self._link("patch", patch, patch)
                 self.copy_counts(graph.patches[patch].sides)
             return patch
@@ -891,8 +995,10 @@ class Mirror:
         if mirrored:
             side_ids = [self.partner["side"][s] for s in side_ids]
             fill = mirror_fill(fill, len(side_ids))
+            if recountable is not None:
+                recountable = {self.partner["side"].get(s, s) for s in recountable}
         with network.batch():
-            patch = network._add_patch([graph.sides[s] for s in side_ids], fill, make_even)
+            patch = network._insert_patch([graph.sides[s] for s in side_ids], fill, make_even, recountable)
             # Its free sides may have been given default or even counts: their mirrors get the same.
             self.copy_counts(graph.patches[patch].sides)
             mirror = self._add_mirror_patch(patch)
@@ -1110,6 +1216,19 @@ class Mirror:
             ends = [sides[s].corners[0 if f else 1] for s, f in zip(patch.sides, patch.forward)]
             if derived & set(ends):
                 read.quads.pop(patch.id, None)
+
+
+class _routing_off:
+    """While it lasts, the facade's edits act on the elements given only (as with symmetry off)."""
+
+    def __init__(self, mirror: "Mirror") -> None:
+        self.mirror = mirror
+
+    def __enter__(self):
+        self.mirror.network._mirror = None
+
+    def __exit__(self, *exc) -> None:
+        self.mirror.network._mirror = self.mirror
 
 
 def _mirrors(source, other, mirror: "Mirror") -> bool:

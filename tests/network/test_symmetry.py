@@ -416,3 +416,43 @@ def test_strip_steps_and_density_changes_are_mirrored(scan):
         assert network.side(network.side_mirror(s)).count == network.side(s).count
     assert network.odd_patches() == []
     assert_symmetric(network, scan)
+
+
+def test_a_stroke_on_either_half_is_made_on_both_and_oversketching_a_side_redraws_its_mirror(scan):
+    network = scan_grid(scan, columns=2, rows=3)
+    plane = plane_of(network)
+    n_patches = len(network.patches)
+    # Across a patch of the left (mirror) half, from the middle of one side to the middle of the opposite
+    # one: it splits the patch in two.
+    patch = next(p for p in network.patches if network.patch_mirror(p) != p
+                 and max(plane.distance(network.corner(c).position) for c in network.patch_corners(p)) < -0.005)
+    upright = [s for s in network.patch(patch).sides
+               if abs(np.subtract(*(network.corner(c).position[1] for c in network.side(s).corners))) > 0.01]
+    ends = [network.side(s).curve[len(network.side(s).curve) // 2] for s in upright]
+    stroke, _ = scan.project(np.linspace(ends[0], ends[1], 30))
+    change = network.add_stroke(stroke)
+    assert change.sides_added and change.corners_added
+    for c in network.corners:
+        assert network.corner_mirror(c) is not None
+    for s in network.sides:
+        assert network.side_mirror(s) is not None
+    for p in network.patches:
+        assert network.patch_mirror(p) is not None
+    assert len(network.patches) == n_patches + 2
+    assert_symmetric(network, scan)
+    # Oversketch a mirror side: its source follows.
+    side = next(s for s in network.sides if network.side_mirror(s) not in (s, None)
+                and plane.distance(network.side(s).curve).max() < 0)
+    curve = network.side(side).curve
+    bent = curve[len(curve) // 2] + [0.0, 0.002, 0.0]
+    network.set_side_curve(side, scan.project(bent[None])[0])
+    source = network.side_mirror(side)
+    assert network.side(source).source.kind == "drawn"
+    assert np.array_equal(network.side(side).curve, plane.reflect(network.side(source).curve))
+    assert_symmetric(network, scan)
+    # Across the plane: refused, nothing changed.
+    before = network.to_dict()
+    across, _ = scan.project(np.linspace(ends[1], plane.reflect(ends[1]), 30))
+    with pytest.raises(NetworkError, match="crosses the symmetry plane"):
+        network.add_stroke(across)
+    assert network.to_dict() == before
