@@ -99,13 +99,20 @@ def redo(stack: QUndoStack) -> NetworkError | None:
 
 
 def _remove(net, records: dict) -> None:
-    """Remove the recorded elements: patches, then sides, then corners."""
+    """Remove the recorded elements: patches, then sides, then corners.
+
+    One already gone is skipped: with symmetry on, records list each
+    element's mirror, which removing the element removed with it.
+    """
     for record in records["patches"]:
-        net.remove_patch(record["id"])
+        if record["id"] in net.patches:
+            net.remove_patch(record["id"])
     for record in records["sides"]:
-        net.remove_side(record["id"])
+        if record["id"] in net.sides:
+            net.remove_side(record["id"])
     for record in records["corners"]:
-        net.remove_corner(record["id"])
+        if record["id"] in net.corners:
+            net.remove_corner(record["id"])
 
 
 class NetworkCommand(QUndoCommand):

@@ -67,6 +67,7 @@ STYLE = {
     "side_problem": (0.92, 0.15, 0.80),
     "quad_face_problem": (0.86, 0.62, 0.86),
     "folded_face": (0.95, 0.10, 0.75),
+    "mirror_plane": (0.55, 0.80, 1.0),
     "corner_size": 13.0,
     "irregular_size": 10.0,
     "side_width": 4.0,
@@ -137,6 +138,7 @@ class Viewport:
         self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
         self._label_points: list[np.ndarray] = []  # where the shown labels are, on the surface
         self._message_actor = None
+        self._plane_actors: list = []  # the symmetry plane, drawn faintly
         self.pick_tolerance_px = 9.0
         try:
             plotter.disable_anti_aliasing()
@@ -466,6 +468,30 @@ class Viewport:
             self.plotter.render()
 
     # -------------------------------------------------------------- labels
+    def set_mirror_plane(self, corners: np.ndarray | None, *, render: bool = True) -> None:
+        """Draw a symmetry plane faintly: a see-through rectangle and its outline (``None``: none).
+
+        ``corners``: the rectangle's four corners, in order. Never picked.
+        """
+        for actor in self._plane_actors:
+            self.plotter.remove_actor(actor, render=False)
+        self._plane_actors = []
+        if corners is not None:
+            corners = np.asarray(corners, dtype=float).reshape(4, 3)
+            face = pv.PolyData(corners, np.array([4, 0, 1, 2, 3]))
+            self._plane_actors = [
+                self.plotter.add_mesh(face, color=STYLE["mirror_plane"], opacity=0.12, pickable=False,
+                                      render=False, reset_camera=False, lighting=False),
+                self.plotter.add_mesh(_polyline(np.vstack([corners, corners[:1]])), color=STYLE["mirror_plane"],
+                                      opacity=0.5, line_width=1.5, pickable=False, render=False,
+                                      reset_camera=False, lighting=False)]
+        if render:
+            self.render()
+
+    @property
+    def mirror_plane_shown(self) -> bool:
+        return bool(self._plane_actors)
+
     def set_labels(self, labels: Sequence[tuple[np.ndarray, str]], *, render: bool = True) -> None:
         """Show these texts at these surface points (lifted off it); nothing else.
 

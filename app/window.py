@@ -33,6 +33,7 @@ from .inspector import Inspector
 from .logs import LOGGER_NAME
 from .navigation import Navigation
 from .state import EditorState
+from .symmetry import SymmetryControl
 from .viewport import Viewport
 from .viewport_input import ViewportInput
 
@@ -219,6 +220,7 @@ class MainWindow(QMainWindow):
         self.navigation.build_menu(view, self._action)
         self.navigation.selection_points = self.selection_points
         tools.addAction(self.navigation.frame_all_action)
+        self.symmetry = SymmetryControl(self, view, tools)
 
     def guard(self, slot) -> None:
         """Run an action's slot; a failure becomes a message, not a crash."""
@@ -291,6 +293,7 @@ class MainWindow(QMainWindow):
                     f"This surface has {plural(loops, 'open boundary', 'open boundaries')} (holes or rims): "
                     "keep patches off them.", 10000)
         self._show_empty_state()
+        self.symmetry.sync()
         self.inspector.show_selection(doc, None)
         self._update_hint()
         self.update_title()
@@ -392,8 +395,9 @@ class MainWindow(QMainWindow):
     def _after_stack_change(self) -> None:
         if not shiboken6.isValid(self.stack):
             return
-        # Undo/redo can remove or re-create the selected element.
+        # Undo/redo can remove or re-create the selected element, or turn symmetry on or off.
         self.editor.prune()
+        self.symmetry.sync()
         self.update_title()
 
     # ----------------------------------------------------------- drawing

@@ -213,7 +213,7 @@ class PatchNetwork:
         """The symmetry plane as ``(axis, offset)`` (the plane ``axis = offset``), or None when it is off."""
         return None if self._mirror is None else (self._mirror.plane.name, self._mirror.plane.offset)
 
-    def set_symmetry(self, axis: str | None, offset: float = 0.0) -> None:
+    def set_symmetry(self, axis: str | None, offset: float = 0.0, *, mirror: bool = True) -> None:
         """Turn mirror symmetry on about the plane ``axis = offset`` ("x", "y" or "z"), or off with ``None``.
 
         From then on every edit is made on both halves (see
@@ -222,6 +222,10 @@ class PatchNetwork:
         there with their mirror images and makes the missing ones (the half
         that has elements is mirrored; corners near the plane are moved onto
         it), as one change; turning it off keeps every element, unpaired.
+        With ``mirror=False`` it only pairs what is there (nothing is made
+        or moved; the rest stays unpaired until its mirrors are restored):
+        the redo of turning it on, whose mirrors come back by
+        :meth:`restore`.
 
         Raises
         ------
@@ -238,13 +242,16 @@ class PatchNetwork:
         plane = SymmetryPlane(checked_axis(axis), checked_offset(offset))
         if self.symmetry == (plane.name, plane.offset):
             return
-        self._attach(Mirror(self, plane))
+        self._attach(Mirror(self, plane), mirror)
 
-    def _attach(self, mirror: Mirror) -> None:
+    def _attach(self, mirror: Mirror, make: bool) -> None:
         previous = self._mirror
         self._mirror = self.mesher.mirror = mirror
         try:
-            mirror.attach()
+            if make:
+                mirror.attach()
+            else:
+                mirror.pair(self.graph.corners, self.graph.sides, self.graph.patches)
         except NetworkError:
             self._mirror = self.mesher.mirror = previous
             raise
@@ -909,16 +916,18 @@ class PatchNetwork:
         network._restore(read)
         return network
 
-    def records(self, corners: Iterable[int] = (), sides: Iterable[int] = (), patches: Iterable[int] = ()) -> dict:
+    def records(self, corners: Iterable[int] = (), sides: Iterable[int] = (), patches: Iterable[int] = (), *,
+                mirrors: bool = True) -> dict:
         """The records of some corners, sides and patches, for :meth:`restore` (JSON-ready).
 
         Only the elements listed: a corner's sides and a side's patches are
         not added (list what you remove).  An up-to-date patch's record
         carries its quads, so restoring it embeds nothing.  With symmetry
         on, each element's mirror is listed with it (removing either removes
-        both).
+        both) unless ``mirrors`` is false; a mirror side's curve and a mirror
+        patch's quads are left out (made again by reflection).
         """
-        if self._mirror is not None:
+        if self._mirror is not None and mirrors:
             corners, sides, patches = (self._mirror.expand(kind, ids) for kind, ids in
                                        (("corner", corners), ("side", sides), ("patch", patches)))
         records = {"corners": [_records.corner_record(self.corner(c)) for c in corners],
