@@ -888,24 +888,16 @@ class Mirror:
         """Make on the other half what an edit made with the routing off did on the source half: the partners
         of what it removed removed, mirrors made for what it added, counts copied."""
         network, graph = self.network, self.graph
-        for p in sorted(change.patches_removed):
-            other = self.partner["patch"].get(p)
-            self._forget("patch", p)
-            if other is not None and other in graph.patches:
-                network._remove_patch(other)
-                self._forget("patch", other)
-        for s in sorted(change.sides_removed):
-            other = self.partner["side"].get(s)
-            self._forget("side", s)
-            if other is not None and other in graph.sides:
-                network._remove_side(other)
-                self._forget("side", other)
-        for c in sorted(change.corners_removed):
-            other = self.partner["corner"].get(c)
-            self._forget("corner", c)
-            if other is not None and other in graph.corners:
-                network._remove_corner(other)
-                self._forget("corner", other)
+        for kind, removed, table, remove in (("patch", change.patches_removed, graph.patches, network._remove_patch),
+                                             ("side", change.sides_removed, graph.sides, network._remove_side),
+                                             ("corner", change.corners_removed, graph.corners,
+                                              network._remove_corner)):
+            for key in sorted(removed):
+                other = self.partner[kind].get(key)
+                self._forget(kind, key)
+                if other is not None and other in table:
+                    remove(other)
+                    self._forget(kind, other)
         for c in sorted(change.corners_added - change.corners_removed):
             if c not in graph.corners or c in self.partner["corner"]:
                 continue
