@@ -374,6 +374,28 @@ class PlaneSection:
         return SurfacePath(positions[chain], supports, segment_faces)
 
 
+class MirroredQuad:
+    """A source patch's planar patch as its mirror patch names it: the same vertices and pattern, its sides,
+    rotation and mirror in the mirror patch's loop order (side ``i`` is the source's side ``-i``).
+
+    What an inspector reads (``sides``, ``rotation``, ``mirrored``, ``caller_side``) follows the mirror
+    patch; everything else (faces, vertices, irregular vertices, controls) is the source's.
+    """
+
+    def __init__(self, quad) -> None:
+        self._quad = quad
+        n = len(quad.sides)
+        self.sides = tuple(quad.sides[(-i) % n] for i in range(n))
+        self.rotation = (-quad.rotation) % n
+        self.mirrored = not quad.mirrored
+
+    def caller_side(self, pattern_side: int) -> int:
+        return (-self._quad.caller_side(pattern_side)) % len(self.sides)
+
+    def __getattr__(self, name):
+        return getattr(self._quad, name)
+
+
 class MirroredTopology:
     """A source patch's layout seen from its mirror patch: the same vertices, sides in mirrored loop order.
 
@@ -385,7 +407,7 @@ class MirroredTopology:
 
     def __init__(self, topology) -> None:
         self.source = topology
-        self.patch = topology.patch
+        self.patch = MirroredQuad(topology.patch)
         self.faces = topology.faces[:, ::-1].copy()
         n = len(topology.side_vertices)
         self.side_vertices = [topology.side_vertices[(-i) % n][::-1] for i in range(n)]
@@ -526,6 +548,9 @@ class Mirror:
         """Find the mirrors of these elements among the network's by their geometry (none are made)."""
         graph, plane = self.graph, self.plane
         by_position = {c.position.tobytes(): c.id for c in graph.corners.values()}
+        # A derived corner is its source's reflection to the bit: found by the source's reflected position.
+        by_reflection = {plane.reflect(c.position).tobytes(): c.id for c in graph.corners.values()
+                         if plane.half(c.position, 0.0) > 0}
         for c in corners:
             if c in self.partner["corner"]:
                 continue
@@ -534,15 +559,12 @@ class Mirror:
                 self._link("corner", c, c)
                 continue
             if plane.half(position, 0.0) > 0:
-                other = by_position.get(plane.reflect(position).tobytes())
-                if other is not None and other not in self.partner["corner"]:
-                    self._link("corner", c, other)
+                source, other = c, by_position.get(plane.reflect(position).tobytes())
             else:
-                for o, corner in graph.corners.items():
-                    if o not in self.partner["corner"] and plane.half(corner.position, 0.0) > 0 and \
-                            plane.reflect(corner.position).tobytes() == position.tobytes():
-                        self._link("corner", o, c)
-                        break
+                source, other = by_reflection.get(position.tobytes()), c
+            if source is not None and other is not None and source not in self.partner["corner"] \
+                    and other not in self.partner["corner"]:
+                self._link("corner", source, other)
         by_ends: dict = {}
         for s, side in graph.sides.items():
             by_ends.setdefault(frozenset(side.corners), []).append(s)
@@ -1191,13 +1213,16 @@ class Mirror:
                    and float(self.plane.distance(corner.position)) != 0.0}
         by_position = {self.plane.reflect(corner.position).tobytes(): c for c, corner in corners.items()
                        if c not in derived}
+        by_ends: dict = {}
+        for other in sides.values():
+            by_ends.setdefault(other.corners, []).append(other)
         for side in read.sides:
             if side.curve is not None or not derived & set(side.corners):
                 continue
             ends = tuple(by_position.get(corners[c].position.tobytes(), c) if c in derived else c
                          for c in side.corners)
-            for other in sides.values():
-                if other.corners == ends and other.curve is not None and _mirrors(side.source, other.source, self):
+            for other in by_ends.get(ends, ()):
+                if other.curve is not None and _mirrors(side.source, other.source, self):
                     self.mesher.set_curve(side, self.mirror_path(self.mesher.side_path(other)))
                     side.curve, side.length = self.plane.reflect(other.curve), other.length
                     break

@@ -124,6 +124,43 @@ def test_symmetry_on_an_asymmetric_surface_or_bad_axis_is_refused_and_changes_no
     assert network.symmetry is None
 
 
+def test_a_mirror_patch_s_fill_lays_the_mirror_image_of_its_source_s(pebble):
+    # Every alternative of the mirror's counts, translated by mirror_fill, fills the source's counts with
+    # the same pattern, each side's boundary valences those of its mirror side, reversed.
+    from quadcore.network.embed import EmbeddingPrecompute
+
+    def side_valences(quad):
+        valence = np.bincount(np.asarray(quad.faces).ravel(), minlength=len(quad.uv))
+        return [tuple(valence[ids]) for ids in EmbeddingPrecompute(quad).side_vertices]
+
+    checked = 0
+    for counts in ([4, 6, 4, 2], [10, 2, 2, 2], [6, 3, 5], [8, 2, 4], [3, 2, 1, 1, 1], [9, 3, 2, 5, 7, 4], [12, 8]):
+        n = len(counts)
+        mirrored = [counts[0]] + counts[:0:-1]
+        for alternative in quadcore.alternatives(mirrored):
+            source = quadcore.quadrangulate(counts, fill=mirror_fill(alternative.choice, n))
+            image = alternative.build()
+            assert source.pattern == image.pattern
+            assert all(side_valences(image)[i] == side_valences(source)[(-i) % n][::-1] for i in range(n))
+            checked += 1
+    assert checked > 30
+    # And the mirror patch in a network names its own sides: its pattern side 0 is the mirror of the source's.
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    points, _ = pebble.project(np.array([[-0.6, -1, -0.3], [0.6, -1, -0.3], [0.6, -1, 0.4], [-0.6, -1, 0.4]]))
+    corners = [network.add_corner(p) for p in points]
+    patch = network.add_patch([network.add_side(a, b, c) for a, b, c in
+                               zip(corners, corners[1:] + corners[:1], (10, 2, 2, 2))])
+    mirror = network.patch_mirror(patch)
+    quad, image = network.patch_mesh(patch).quad, network.patch_mesh(mirror).quad
+    assert list(image.sides) == network.patch_counts(mirror)
+    for j in range(4):
+        assert network.patch(mirror).sides[image.caller_side(j)] == \
+            network.side_mirror(network.patch(patch).sides[quad.caller_side(j)])
+    assert mirror_fill(quadcore.FillChoice(quad.pattern, quad.rotation, quad.mirrored), 4) == \
+        quadcore.FillChoice(image.pattern, image.rotation, image.mirrored)
+
+
 # ---------------------------------------------------------------- corners
 def test_a_corner_gets_its_mirror_and_one_near_the_plane_lies_on_it(scan):
     network = PatchNetwork(scan)
