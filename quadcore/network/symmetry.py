@@ -1112,8 +1112,9 @@ class Mirror:
             return None
         permutation = layout_symmetry(mesh.quad, self._corner_map(patch))
         if permutation is None:
-            return ("the patch straddles the symmetry plane and no fill of its counts is symmetric: its quads are "
-                    "not mirror images; change its counts so that mirrored sides match")
+            return ("the patch straddles the symmetry plane but no fill its fill choice allows is symmetric: its "
+                    "quads are not mirror images of each other; choose another alternative, or let the rule "
+                    "decide (FillChoice())")
         points = np.array(mesh.points)
         height = self.plane.distance(points) * self.plane.source
         vertices = np.arange(len(points))

@@ -287,6 +287,13 @@ def test_a_patch_straddling_the_plane_gets_a_symmetric_fill_and_exactly_symmetri
     assert layout_symmetry(quadcore.quadrangulate(counts, selection="quality"), corner_map) is None
     assert layout_symmetry(network.patch_mesh(patch).quad, corner_map) is not None
     assert network.problem(patch) is None
+    # The lopsided fill forced: reported, not silently exported as if symmetric.
+    lopsided = quadcore.quadrangulate(counts, selection="quality")
+    network.set_fill(patch, quadcore.FillChoice(lopsided.pattern, lopsided.rotation, lopsided.mirrored,
+                                                dict(lopsided.controls)))
+    assert "straddles the symmetry plane but no fill its fill choice allows is symmetric" in network.problem(patch)
+    network.set_fill(patch, quadcore.FillChoice())
+    assert network.problem(patch) is None
     mesh = assert_symmetric(network, scan)
     # A quad straddling the plane is symmetric about its diagonal: the plane runs through quads, so
     # one half of the mesh has no seam of edges on it, and exporting one is refused, saying so.
