@@ -95,8 +95,11 @@ def show_labels(viewport: Viewport, net, selection=None) -> None:
 
 
 def show_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
-    """Draw all corners, marking the selected one and those a tool collected."""
+    """Draw all corners, marking the selected one and those a tool collected (with symmetry on, and their
+    mirrors: the loop being clicked is previewed on both halves)."""
     states = {c: "pending" for c in pending}
+    if net.symmetry is not None:
+        states.update({m: "pending" for m in map(net.corner_mirror, pending) if m is not None})
     if selection is not None and selection[0] == "corner":
         states[selection[1]] = "selected"
     viewport.set_corners({c: k.position for c, k in net.corners.items()}, states, render=False)

@@ -93,6 +93,9 @@ def test_a_patch_made_on_one_half_by_clicks_gets_its_mirror_and_undo_removes_bot
     qtbot.keyClick(window, Qt.Key_P)
     for x, z in ((-0.6, -0.2), (-0.2, -0.2), (-0.2, 0.2), (-0.6, 0.2)):
         click(qtbot, window, front_point(window, x, z))
+        if window.editor.pending:  # the loop being clicked is previewed on both halves
+            mirrors = [net.corner_mirror(c) for c in window.editor.pending]
+            assert all(window.viewport._corner_state.get(m) == "pending" for m in mirrors)
     assert len(net.patches) == 2
     (patch,) = [p for p in net.patches if net.corner(net.patch_corners(p)[0]).position[1] < 0]
     mirror = net.patch_mirror(patch)
