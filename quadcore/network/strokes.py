@@ -14,8 +14,8 @@ Planning:
    resampled every half target edge length and walked on the surface
    (:func:`quadcore.network.surface_walk.walk_path`): never through it.
 2. Where the walk crosses a side (both in one triangle), or itself, a corner
-   is made; within the snap distance of a corner of the crossed side, that
-   corner is used instead.  An end within the snap distance of a corner
+   is made; within half the snap distance of a corner of the crossed side
+   (:data:`CORNER_CROSSING`), that corner is used instead.  An end within the snap distance of a corner
    joins it; an end within it of a side splits that side there (an end just
    past a side is cut back to the crossing); an end near the stroke's own
    start closes the stroke on itself; any other end is a new corner with
@@ -25,9 +25,10 @@ Applying:
 
 * a crossed side is replaced by its pieces between the crossings, each
   keeping its part of the curve (a traced side's pieces are traced, a drawn
-  side's are drawn through its points on them) and a share of its count by
-  length that adds up to the count (to the count plus 2 for a side of one
-  edge), so each patch on it keeps its parity;
+  side's are drawn through its points on them) and a count that keeps the
+  parity of every patch on it: the pieces of a default count get their own
+  even default counts, a user's count is shared out by length (adding up to
+  it, or to it plus 2 for a side of one edge);
 * the stroke's pieces between consecutive corners become drawn sides with
   default counts;
 * a patch on a crossed side comes back with the pieces in its loop (a new
@@ -47,13 +48,15 @@ change added after are all an undo needs (:func:`removed_records`).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .curves import SurfacePath, locate_path
+from .default_counts import even_count
 from .graph import NetworkChange, NetworkError, Side
-from .side_curves import TRACED, DrawnCurve
+from .side_curves import MAX_DRAWN_POINTS, TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
 
 __all__ = ["StrokePlan", "plan_stroke", "apply_stroke", "removed_records", "SMOOTHING_ROUNDS",
@@ -67,6 +70,9 @@ SNAP_EDGES = 0.5
 RESAMPLE_EDGES = 0.5
 #: Most sides of a loop a stroke fills with a patch (the shapes a network fills).
 MAX_LOOP_SIDES = 6
+#: A crossing this near a corner of the crossed side (in snap distances) takes that corner: nearer than an
+#: end's snap, since the stroke's sides bend to reach the corner.
+CORNER_CROSSING = 0.5
 #: Crossings closer than this along the stroke (relative to the surface's diagonal) are one.
 MIN_NODE_GAP = 1e-7
 #: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
@@ -85,6 +91,8 @@ class _Node:
     side_arc: float = 0.0              # ... this far along its curve
     side_segment: int = 0
     same_as: int | None = None         # a self-crossing: the node made at the earlier pass
+    walk_segment: int | None = None    # the segment of the walk it lies on (None: an end snapped off the walk)
+    passed: tuple = ()                 # for a corner the stroke passes: the stretch of it (arcs) near the corner
 
 
 @dataclass
@@ -209,7 +217,10 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     if not (math.isfinite(snap) and snap >= 0):
         raise NetworkError(f"a stroke's snap distance is a length of at least 0, got {snap!r}")
     smooth, smooth_faces = _smoothed(surface, raw, raw_faces)
-    through, through_faces = _resampled(surface, smooth, smooth_faces, RESAMPLE_EDGES * network.target_edge_length)
+    # Never more points than a drawn side may have (a session must read them back).
+    length = float(np.linalg.norm(np.diff(smooth, axis=0), axis=1).sum())
+    spacing = max(RESAMPLE_EDGES * network.target_edge_length, length / (MAX_DRAWN_POINTS - 2))
+    through, through_faces = _resampled(surface, smooth, smooth_faces, spacing)
     through = inside_faces(surface, through, through_faces)
     keep = np.r_[True, (np.diff(through, axis=0) != 0).any(axis=1)]
     through, through_faces = through[keep], through_faces[keep]
@@ -222,8 +233,10 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     through_index = np.empty(len(through), dtype=np.int64)
     k = 0
     for j, point in enumerate(through):
-        while not np.array_equal(walk.points[k], point):
+        while k < len(walk.points) and not np.array_equal(walk.points[k], point):
             k += 1
+        if k == len(walk.points):  # pragma: no cover - the walk keeps every point it is given
+            raise NetworkError("the stroke's walk on the surface lost one of its points; draw it again")
         through_index[j] = k
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
@@ -243,7 +256,15 @@ def _side_crossings(network, walk, arc, snap) -> list:
     graph, surface = network.graph, network.surface
     if not graph.sides:
         return []
-    paths = {s: network.mesher.side_path(side) for s, side in graph.sides.items()}
+    low, high = walk.points.min(axis=0) - snap, walk.points.max(axis=0) + snap
+    paths = {}
+    for s, side in graph.sides.items():
+        path = network.mesher.side_path(side)
+        box = _box(path)
+        if (box[0] <= high).all() and (box[1] >= low).all():
+            paths[s] = path
+    if not paths:
+        return []
     owners = np.concatenate([np.full(len(p.segment_faces), s) for s, p in paths.items()])
     segments = np.concatenate([np.arange(len(p.segment_faces)) for p in paths.values()])
     faces = np.concatenate([p.segment_faces for p in paths.values()])
@@ -264,12 +285,12 @@ def _side_crossings(network, walk, arc, snap) -> list:
         side_arc = float(side_steps[:segments[o]].sum() + fb * side_steps[segments[o]])
         near = [(np.linalg.norm(graph.corners[c].position - point), c) for c in side.corners]
         distance, corner = min(near)
-        if distance <= snap or side_arc <= 0.0 or side_arc >= side.length:
+        if distance <= CORNER_CROSSING * snap or side_arc <= 0.0 or side_arc >= side.length:
             nodes.append(_Node(node_arc, graph.corners[corner].position, graph.corners[corner].triangle,
                                corner=corner))
         else:
             nodes.append(_Node(node_arc, point, int(faces[o]), side=s, side_arc=side_arc,
-                               side_segment=int(segments[o])))
+                               side_segment=int(segments[o]), walk_segment=int(w)))
     return nodes
 
 
@@ -285,8 +306,8 @@ def _self_crossings(surface, walk, arc) -> list:
     for pair, a, b in zip(pairs, fa, fb):
         w, v = i[pair], j[pair]
         point = walk.points[w] + a * (walk.points[w + 1] - walk.points[w])
-        first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]))
-        second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]))
+        first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]), walk_segment=int(w))
+        second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]), walk_segment=int(v))
         if second.arc - first.arc <= 1e-9 * surface.diagonal:
             continue  # two neighbouring pieces touching at their shared point
         nodes.append(first)
@@ -295,11 +316,26 @@ def _self_crossings(surface, walk, arc) -> list:
     return nodes
 
 
-def _nearest_on_sides(network, point):
-    """The nearest side point to ``point``: (distance, side, arc along it, segment, point, face), or None."""
+_BOXES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _box(path: SurfacePath) -> tuple[np.ndarray, np.ndarray]:
+    """A side path's bounding box, worked out once per path."""
+    box = _BOXES.get(path)
+    if box is None:
+        box = _BOXES[path] = (path.points.min(axis=0), path.points.max(axis=0))
+    return box
+
+
+def _nearest_on_sides(network, point, within: float):
+    """The nearest side point to ``point`` within ``within``: (distance, side, arc along it, segment, point,
+    face), or None."""
     best = None
     for s, side in network.graph.sides.items():
         path = network.mesher.side_path(side)
+        low, high = _box(path)
+        if (low - within > point).any() or (high + within < point).any():
+            continue
         a, b = path.points[:-1], path.points[1:]
         d = b - a
         lengths2 = np.einsum("ij,ij->i", d, d)
@@ -325,27 +361,29 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
         point = plan.walk.points[0 if at_start else -1]
         face = int(plan.walk.segment_faces[0 if at_start else -1])
         arc = 0.0 if at_start else total
-        # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is there.
+        # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is
+        # there (the nearest such crossing to the end; the stroke before it is dropped, later crossings kept).
         close = [n for n in nodes if (n.arc <= snap if at_start else total - n.arc <= snap)]
         if close:
-            keep = close[0] if at_start else close[-1]
-            nodes = [n for n in nodes if n is keep or n not in close]
             ends.append(None)
             continue
-        corners = [(np.linalg.norm(c.position - point), c.id) for c in graph.corners.values()]
-        distance, corner = min(corners) if corners else (math.inf, None)
+        distance, corner = math.inf, None
+        if graph.corners:
+            ids = list(graph.corners)
+            gaps = np.linalg.norm(np.array([graph.corners[c].position for c in ids]) - point, axis=1)
+            distance, corner = float(gaps.min()), ids[int(gaps.argmin())]
         if distance <= snap:
             ends.append(_Node(arc, graph.corners[corner].position, graph.corners[corner].triangle, corner=corner))
             continue
-        nearest = _nearest_on_sides(network, point) if graph.sides else None
+        nearest = _nearest_on_sides(network, point, snap) if graph.sides else None
         if nearest is not None and nearest[0] <= snap:
             _, s, side_arc, segment, on_side, side_face = nearest
             side = graph.sides[s]
             if 0.0 < side_arc < side.length:
                 ends.append(_Node(arc, on_side, side_face, side=s, side_arc=side_arc, side_segment=segment))
                 continue
-        ends.append(_Node(arc, point, face))
-    nodes = _merged(nodes, network.surface.diagonal)
+        ends.append(_Node(arc, point, face, walk_segment=0 if at_start else len(plan.walk.segment_faces) - 1))
+    nodes = _merged(nodes, network.surface.diagonal, snap)
     start, end = ends
     if end is not None and start is not None and end.corner is None and end.side is None and \
             start.corner is None and start.side is None and total > 3.0 * snap and \
@@ -354,15 +392,21 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
     return [n for n in [start, *nodes, end] if n is not None]
 
 
-def _merged(nodes: list, diagonal: float) -> list:
+def _merged(nodes: list, diagonal: float, snap: float) -> list:
     """Crossings found twice (at a point two segments share) or passing one corner, once."""
     out = []
     for node in nodes:
+        if node.corner is not None and not node.passed:
+            node.passed = (node.arc, node.arc)
         if out and node.same_as is None and out[-1].same_as is None and (
                 node.arc - out[-1].arc <= MIN_NODE_GAP * diagonal
-                or (node.corner is not None and node.corner == out[-1].corner)):
-            if node.corner is not None and out[-1].corner is None:
-                out[-1] = node
+                or (node.corner is not None and node.corner == out[-1].corner
+                    and node.arc - out[-1].arc <= 2.0 * snap)):
+            kept = node if node.corner is not None and out[-1].corner is None else out[-1]
+            if kept.corner is not None:
+                arcs = [a for n in (node, out[-1]) for a in (n.passed or (n.arc, n.arc))]
+                kept.passed = (min(arcs), max(arcs))
+            out[-1] = kept
             continue
         out.append(node)
     return out
@@ -380,13 +424,17 @@ def _apportion(total: int, weights: list[float]) -> list[int]:
     return [1 + x for x in shares]
 
 
-def _split_counts(count: int, lengths: list[float], default: bool) -> list[int]:
-    """Counts of a side's pieces by length, adding up to ``count`` (plus 2 per two pieces short of one edge each),
-    so that every patch on the side keeps its parity; even pieces of an even default count."""
+def _split_counts(count: int, lengths: list[float], is_default: bool, target: float) -> list[int]:
+    """Counts of a side's pieces, so that every patch on the side keeps its parity.
+
+    A default count (even) gives each piece its own even default count; a
+    count the user set is shared out by length, adding up to it (plus 2 per
+    two pieces it is short of one edge each).
+    """
+    if is_default:
+        return [even_count(length, target) for length in lengths]
     n = len(lengths)
     total = count if count >= n else count + 2 * math.ceil((n - count) / 2)
-    if default and total % 2 == 0 and total >= 2 * n:
-        return [2 * x for x in _apportion(total // 2, lengths)]
     return _apportion(total, lengths)
 
 
@@ -408,20 +456,28 @@ def _slice(path: SurfacePath, surface, cut_at: list) -> list[SurfacePath]:
     return [locate_path(surface, np.array(p), np.array(f)) for p, f in pieces]
 
 
-def _drawn_piece(surface, piece: SurfacePath, through: np.ndarray | None, start, end) -> DrawnCurve:
-    """A drawn source for a piece of a drawn side: its drawn points on the piece (its middle if none), known path."""
-    if through is None or not len(through):
+def _drawn_along(piece: SurfacePath, through: np.ndarray, faces: np.ndarray, start, end) -> DrawnCurve:
+    """A drawn source whose curve between these corners is ``piece``, through the given points on it (its middle
+    point if none)."""
+    if not len(through):
         middle = len(piece.points) // 2
         if 0 < middle < len(piece.points) - 1:
             through, faces = piece.points[middle:middle + 1], piece.point_faces[middle:middle + 1]
         else:
-            through = 0.5 * (piece.points[:1] + piece.points[1:2])
-            faces = piece.segment_faces[:1]
-    else:
-        faces = surface.closest_points(through).triangles
+            through, faces = 0.5 * (piece.points[:1] + piece.points[1:2]), piece.segment_faces[:1]
     source = DrawnCurve(through, faces, rest_ends=np.stack([start.position, end.position]))
     source.known(start, end, piece)
     return source
+
+
+def _insert_side(network, a: int, b: int, count: int, source, piece: SurfacePath, is_default: bool) -> int:
+    """A new side with its curve already made (a piece of a crossed side, a stretch of the stroke)."""
+    graph = network.graph
+    side = Side(graph.new_id("side"), (a, b), count, None, source=source, count_is_default=is_default)
+    network.mesher.set_curve(side, piece)
+    graph.insert(sides=[side])
+    graph.emit(sides_added={side.id})
+    return side.id
 
 
 def _drawn_points_on(surface, side: Side, pieces: list[SurfacePath], corners) -> list:
@@ -451,7 +507,7 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             elif node.same_as is not None and node.same_as in made:
                 made[id(node)] = made[node.same_as]
             else:
-                made[id(node)] = network.add_corner(node.point)
+                made[id(node)] = network._insert_corner(node.point, node.face)
         # Crossed sides: replaced by their pieces; the patches on them come back with the pieces, if they still can.
         new_sides = set()
         replaced_loops = []
@@ -461,7 +517,8 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             cut_at = [(a, seg, graph.corners[c].position, graph.corners[c].triangle) for a, seg, c in cuts]
             pieces = _slice(network.mesher.side_path(side), surface, cut_at)
             ends = [side.corners[0]] + [c for _, _, c in cuts] + [side.corners[1]]
-            counts = _split_counts(side.count, [p.length for p in pieces], side.count_is_default)
+            counts = _split_counts(side.count, [p.length for p in pieces], side.count_is_default,
+                                    network.target_edge_length)
             drawn = _drawn_points_on(surface, side, pieces, graph.corners)
             users = [(p, graph.patches[p]) for p in graph.side_patches[s]]
             for p, _ in users:
@@ -470,14 +527,13 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             piece_ids = []
             for piece, (a, b), count, points in zip(pieces, zip(ends, ends[1:]), counts, drawn):
                 start, end = graph.corners[a], graph.corners[b]
-                source = TRACED if points is None else _drawn_piece(surface, piece, points, start, end)
-                new = Side(graph.new_id("side"), (a, b), count, None, source=source,
-                           count_is_default=side.count_is_default)
-                network.mesher.set_curve(new, piece)
-                graph.insert(sides=[new])
-                graph.emit(sides_added={new.id})
-                piece_ids.append(new.id)
-                new_sides.add(new.id)
+                if points is None:
+                    source = TRACED
+                else:
+                    index = [int(np.flatnonzero((piece.points == p).all(axis=1))[0]) for p in points]
+                    source = _drawn_along(piece, points, piece.point_faces[index], start, end)
+                piece_ids.append(_insert_side(network, a, b, count, source, piece, side.count_is_default))
+                new_sides.add(piece_ids[-1])
             for p, patch in users:
                 replaced_loops.append((p, patch, s, piece_ids))
         # The stroke's own sides, between consecutive corners along it.
@@ -486,11 +542,15 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
         for first, second in zip(nodes, nodes[1:]):
             a, b = made[id(first)], made[id(second)]
             inside = (plan.through_arc > first.arc) & (plan.through_arc < second.arc)
-            # Drawn points the snap moved an end away from are left out (the side would hook back to them).
+            # Drawn points the snap moved an end away from are left out (the side would hook back to them),
+            # and so are those where the stroke went round a corner it passes: from the corner, the side
+            # leaves beyond every side of it the stroke crossed there.
             for node in (first, second):
                 if node.corner is not None or node.side is not None:
                     clear = min(plan.snap, 0.25 * (second.arc - first.arc))
                     inside &= np.linalg.norm(plan.through - node.point, axis=1) > clear
+                if node.passed:
+                    inside &= (plan.through_arc < node.passed[0]) | (plan.through_arc > node.passed[1])
             points = plan.through[inside]
             if a == b:
                 if second.arc - first.arc <= 1e-9 * surface.diagonal:
@@ -505,6 +565,10 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
                 stroke_sides.append(network.add_side(c, b, curve=points[middle + 1:]) if middle + 1 < len(points)
                                     else network.add_side(c, b, curve=[points[-1]]))
                 continue
+            if first.walk_segment is not None and second.walk_segment is not None:
+                # Both ends on the walk: the side is that stretch of it, not walked again.
+                stroke_sides.append(_stroke_side(network, plan, first, second, a, b, inside))
+                continue
             if not len(points):
                 points = _middle_of_walk(plan, first.arc, second.arc)
             try:
@@ -512,8 +576,21 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             except NetworkError:
                 continue  # the same curve twice between two corners: nothing to add
         new_sides.update(stroke_sides)
+        _drop_patches_with_sides_inside(network, plan.touched["patches"])
         _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
     return got[0]
+
+
+def _stroke_side(network, plan: StrokePlan, first: _Node, second: _Node, a: int, b: int, inside) -> int:
+    """A drawn side along the stroke's walk between two nodes on it, drawn through the resampled points there."""
+    walk = plan.walk
+    w0, w1 = first.walk_segment, second.walk_segment
+    # locate_path drops a node's point where it repeats the walk's, keeping the ends exactly.
+    piece = locate_path(network.surface, np.vstack([first.point, walk.points[w0 + 1:w1 + 1], second.point]),
+                        np.r_[first.face, walk.point_faces[w0 + 1:w1 + 1], second.face])
+    start, end = network.graph.corners[a], network.graph.corners[b]
+    source = _drawn_along(piece, plan.through[inside], plan.through_faces[inside], start, end)
+    return _insert_side(network, a, b, network.default_count(piece.length), source, piece, True)
 
 
 def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
@@ -523,6 +600,20 @@ def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
     span = plan.arc[k + 1] - plan.arc[k]
     fraction = 0.0 if span <= 0 else (middle - plan.arc[k]) / span
     return (plan.walk.points[k] + fraction * (plan.walk.points[k + 1] - plan.walk.points[k]))[None]
+
+
+def _drop_patches_with_sides_inside(network, patches) -> None:
+    """Remove the patches (of those given, still there) that a new side now reaches into."""
+    from .loops import face_loops
+
+    graph = network.graph
+    for p in patches:
+        patch = graph.patches.get(p)
+        if patch is None:
+            continue
+        faces = face_loops(graph, network.surface, [(patch.sides[0], patch.forward[0])], MAX_LOOP_SIDES)
+        if not faces or sorted(x for x, _ in faces[0]) != sorted(patch.sides):
+            network.remove_patch(p)
 
 
 def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) -> None:
