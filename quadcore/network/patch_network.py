@@ -246,6 +246,9 @@ class PatchNetwork:
 
     def _attach(self, mirror: Mirror, make: bool) -> None:
         previous = self._mirror
+        ids = {kind: set(table) for kind, table in (("corner", self.graph.corners), ("side", self.graph.sides),
+                                                    ("patch", self.graph.patches))}
+        positions = {c: (corner.position, corner.triangle) for c, corner in self.graph.corners.items()}
         self._mirror = self.mesher.mirror = mirror
         try:
             if make:
@@ -253,6 +256,18 @@ class PatchNetwork:
             else:
                 mirror.pair(self.graph.corners, self.graph.sides, self.graph.patches)
         except NetworkError:
+            # Refused part way (a mirror that does not fit): what was made goes, what was moved comes back.
+            self._mirror = self.mesher.mirror = None
+            with self.batch():
+                for p in set(self.graph.patches) - ids["patch"]:
+                    self._remove_patch(p)
+                for s in set(self.graph.sides) - ids["side"]:
+                    self._remove_side(s)
+                for c in set(self.graph.corners) - ids["corner"]:
+                    self._remove_corner(c)
+                for c, (position, triangle) in positions.items():
+                    if not np.array_equal(self.graph.corners[c].position, position):
+                        self._move_corner_to(c, position, triangle)
             self._mirror = self.mesher.mirror = previous
             raise
 

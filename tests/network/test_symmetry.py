@@ -500,3 +500,20 @@ def test_a_stroke_on_either_half_is_made_on_both_and_oversketching_a_side_redraw
     with pytest.raises(NetworkError, match="crosses the symmetry plane"):
         network.add_stroke(across)
     assert network.to_dict() == before
+
+
+def test_turning_symmetry_on_refused_part_way_leaves_the_network_as_it_was(scan):
+    network = PatchNetwork(scan)
+    top, bottom = seam_point(scan, 0.12, 0.03), seam_point(scan, 0.085, 0.05)
+    a, b = network.add_corner(top + [0.0005, 0, 0]), network.add_corner(bottom + [0.0005, 0, 0])
+    other = network.add_corner(scan.project(np.array([[SCAN_X + 0.02, 0.1, 0.05]]))[0][0])
+    network.add_side(a, other)
+    # Drawn from one corner near the plane to the other, far off it: it cannot run along the plane.
+    network.add_side(a, b, curve=scan.project(np.array([[SCAN_X + 0.015, 0.1, 0.05]]))[0])
+    before = network.to_dict()
+    with pytest.raises(NetworkError, match="leaves the plane"):
+        network.set_symmetry(*scan_plane(scan))
+    assert network.symmetry is None
+    after = network.to_dict()
+    del before["next_ids"], after["next_ids"]  # ids given out are never given again
+    assert after == before
