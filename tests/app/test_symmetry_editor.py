@@ -132,3 +132,25 @@ def test_screenshot_mirror_plane(qtbot, make_window, demo_files):
     assert changed.mean() > 0.05
     background = before[5, 5]
     assert np.abs(image[5, 5].astype(int) - background.astype(int)).max() < 60
+
+
+def test_the_inspector_on_a_mirror_patch_chooses_alternatives_for_both(qtbot, demo):
+    from app_helpers import lower_middle_patch
+
+    net = demo.doc.network
+    source = lower_middle_patch(net)
+    qtbot.keyClick(demo, Qt.Key_M, Qt.ControlModifier)
+    mirror = net.patch_mirror(source)
+    demo.editor.select(("patch", mirror))
+    assert demo.inspector.title.text().startswith(f"Patch {mirror}")
+    combo = demo.inspector.alternatives
+    combo.setFocus()
+    qtbot.waitUntil(combo.hasFocus)
+    qtbot.keyClick(combo, Qt.Key_Down)
+    image, mesh = net.patch_mesh(mirror), net.patch_mesh(source)
+    # The mirror's list speaks of the mirror's sides: the item chosen is what the mirror shows.
+    assert combo.currentText().startswith(f"{image.pattern}, its B on side {image.quad.caller_side(0)}")
+    assert image.pattern == mesh.pattern == "rect-4"
+    assert np.array_equal(image.points, reflect_y(mesh.points))
+    qtbot.keyClick(demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.patch_mesh(source).pattern == net.patch_mesh(mirror).pattern == "rect-2"
