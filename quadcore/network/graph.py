@@ -294,7 +294,8 @@ class NetworkGraph:
             with self.batch():
                 yield got
         finally:
-            self._collectors.remove(got)
+            # By identity: two collectors that saw the same changes are equal lists.
+            self._collectors = [g for g in self._collectors if g is not got]
 
     def emit(self, **fields) -> NetworkChange:
         """Tell the listeners (at the end of a batch: merged with the batch's other changes)."""
