@@ -7,8 +7,8 @@ behind it:
 * :mod:`.curves`, :mod:`.side_curves`: curves on the surface, and where a
   side's curve comes from (traced, drawn);
 * :mod:`.graph`: corners, sides, patches, their incidence, ids and change events;
-* :mod:`.mesher`, :mod:`.region`, :mod:`.embed`: each patch's region of the
-  surface and its quads embedded there;
+* :mod:`.mesher`, :mod:`.region`, :mod:`.embed`, :mod:`.overlap`: each patch's region of the
+  surface, its quads embedded there, and the patches lying over one another;
 * :mod:`.weld`, :mod:`.export`: the welded mesh and writing it;
 * :mod:`.parity`: making every patch's total even;
 * :mod:`.records`, :mod:`.session`: the network as records, and session files;

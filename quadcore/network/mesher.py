@@ -24,6 +24,7 @@ from ..patch.shapes import SHAPES
 from .curves import CurveError, SurfacePath, barycentric, locate_path, sample_path
 from .embed import EmbeddedPatch, EmbeddingPrecompute, _embedded, embed_in_region, embed_patch
 from .graph import NetworkError, NetworkGraph, Patch, Side
+from .overlap import Coverage, Extent, OverlapIndex, extent, quad_coverage, region_coverage
 from .region import PatchRegion, RegionError, patch_region
 
 __all__ = ["PatchMesh", "PatchMesher", "fold_reason", "hole_reason", "PRECOMPUTE_CACHE_SIZE"]
@@ -135,10 +136,14 @@ class PatchMesher:
         self.meshes: dict[int, PatchMesh] = {}
         self.problems: dict[int, str] = {}
         self.regions: dict[int, tuple] = {}
+        #: Patch id to (the region or quads it was made from, the Coverage), see :meth:`coverage`.
+        self.coverages: dict[int, tuple] = {}
         self.stale: set[int] = set()
         self.precomputes: OrderedDict = OrderedDict()
         #: Patches regenerated since the list was last cleared (for tests and benchmarks).
         self.regenerated: list[int] = []
+        #: Which patches lie over one another (checked again for the patches regenerated, at :meth:`update`).
+        self.overlaps = OverlapIndex(surface, self.coverage, self.extent)
 
     # ------------------------------------------------------------------ sides
     def curve(self, side: Side, start, end) -> SurfacePath:
@@ -192,9 +197,10 @@ class PatchMesher:
 
     def forget(self, patch_id: int) -> None:
         """Drop everything kept for a removed patch."""
-        for table in (self.meshes, self.regions, self.problems):
+        for table in (self.meshes, self.regions, self.problems, self.coverages):
             table.pop(patch_id, None)
         self.stale.discard(patch_id)
+        self.overlaps.forget(patch_id)
 
     def up_to_date_mesh(self, patch_id: int) -> PatchMesh | None:
         """A patch's quads if they are up to date (nothing is made)."""
@@ -219,6 +225,7 @@ class PatchMesher:
         self.meshes.pop(patch_id, None)
         self.problems.pop(patch_id, None)
         self.regenerated.append(patch_id)
+        self.overlaps.touch([patch_id])
         counts = [self.graph.sides[s].count for s in patch.sides]
         if sum(counts) % 2:
             self.problems[patch_id] = (f"the side counts {counts} add up to an odd total "
@@ -275,11 +282,55 @@ class PatchMesher:
         return region
 
     def update(self) -> list[int]:
-        """Regenerate every out-of-date patch now; return them."""
+        """Regenerate every out-of-date patch now, and check the regenerated ones for overlaps; return them."""
         stale = sorted(self.stale)
         for p in stale:
             self.regenerate(p)
+        self.overlaps.refresh()
         return stale
+
+    def coverage(self, patch_id: int) -> Coverage:
+        """The surface a filled patch lies on (see :mod:`quadcore.network.overlap`).
+
+        A patch whose quads came from a record (a session, an undo) has its
+        region cut here, once: it is kept for its next regeneration.
+        """
+        region = self.region(self.graph.patches[patch_id])
+        # Kept with what it was made from, and the same object while that stays (OverlapIndex relies on it).
+        source = region if isinstance(region, PatchRegion) else self.meshes[patch_id].embedded
+        kept = self.coverages.get(patch_id)
+        if kept is not None and kept[0] is source:
+            return kept[1]
+        coverage = (region_coverage(region, self.surface) if source is region
+                    else quad_coverage(source, self.surface))
+        self.coverages[patch_id] = (source, coverage)
+        return coverage
+
+    def extent(self, patch_id: int) -> Extent | None:
+        """A box around the surface a patch may cover, from its quads and side curves; None if it has no quads."""
+        mesh = self.meshes.get(patch_id)
+        if mesh is None:
+            return None
+        sides = [self.graph.sides[s] for s in self.graph.patches[patch_id].sides]
+        return extent(mesh.points, mesh.faces, [s.curve for s in sides],
+                      2.0 * max(s.length / s.count for s in sides))
+
+    def recorded_overlaps(self, patch_id: int) -> list | None:
+        """The overlaps a record of an up-to-date patch carries (see :meth:`OverlapIndex.record`), else None."""
+        if self.up_to_date_mesh(patch_id) is None:
+            return None
+        self.overlaps.refresh()
+        return self.overlaps.record(patch_id)
+
+    def problem(self, patch_id: int) -> str | None:
+        """A patch's own problem and its overlaps with others, as of the last :meth:`update`."""
+        reasons = [r for r in (self.problems.get(patch_id), self.overlaps.reason(patch_id)) if r]
+        return "; ".join(reasons) if reasons else None
+
+    def all_problems(self) -> dict:
+        """Patch id to :meth:`problem`, for every patch that has one."""
+        ids = sorted(set(self.problems) | set(self.overlaps.partners))
+        return {p: reason for p in ids if (reason := self.problem(p))}
 
     def mesh(self, patch_id: int) -> PatchMesh | None:
         """A patch's quads, regenerated first if out of date (None if it cannot be filled)."""
@@ -287,9 +338,10 @@ class PatchMesher:
             self.regenerate(patch_id)
         return self.meshes.get(patch_id)
 
-    def install(self, stored: dict, tolerance: float) -> None:
+    def install(self, stored: dict, tolerance: float, trust_overlaps: bool = False) -> None:
         """Give restored patches their recorded quads where those fit their layout and lie on the surface
-        (within ``tolerance``) in their triangles.
+        (within ``tolerance``) in their triangles; with ``trust_overlaps`` (the records of a whole network),
+        their recorded overlaps too.
 
         Recorded quads are derived data: where they do not fit (counts
         edited, another surface, a patch spanning a hole whose quads leave
@@ -297,7 +349,7 @@ class PatchMesher:
         again from its sides.
         """
         fitting = []
-        for patch_id, (interior, triangles, problem) in stored.items():
+        for patch_id, (interior, triangles, problem, _) in stored.items():
             patch = self.graph.patches[patch_id]
             counts = [self.graph.sides[s].count for s in patch.sides]
             try:
@@ -311,7 +363,7 @@ class PatchMesher:
                 side_points = self.side_samples(self.graph.sides[s])[0]
                 points[ids] = side_points if f else side_points[::-1]
             points[topology.interior] = interior
-            fitting.append((patch_id, topology, points, triangles, problem))
+            fitting.append((patch_id, topology, points, triangles, problem, stored[patch_id][3]))
         if not fitting:
             return
         # Every vertex on the surface, and in (the closure of) the triangle recorded for it.
@@ -321,7 +373,8 @@ class PatchMesher:
         with np.errstate(invalid="ignore"):
             on &= (barycentric(points, self.surface.points[self.surface.triangles[triangles]]) >= -1e-6).all(axis=1)
         ends = np.cumsum([len(f[2]) for f in fitting])
-        for (patch_id, topology, points, triangles, problem), end in zip(fitting, ends):
+        installed = {}
+        for (patch_id, topology, points, triangles, problem, overlaps), end in zip(fitting, ends):
             if not on[end - len(points):end].all():
                 continue
             points.setflags(write=False)
@@ -329,3 +382,11 @@ class PatchMesher:
             if problem is not None:
                 self.problems[patch_id] = problem
             self.stale.discard(patch_id)
+            installed[patch_id] = overlaps
+        # Recorded overlaps are taken as they are only from a whole network's records (a session), and only
+        # when they name patches recorded with theirs; others are checked again.
+        for patch_id, overlaps in installed.items():
+            if trust_overlaps and overlaps is not None and all(installed.get(q) is not None for q, _ in overlaps):
+                self.overlaps.install(patch_id, overlaps)
+            else:
+                self.overlaps.touch([patch_id])

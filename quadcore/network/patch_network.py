@@ -510,7 +510,7 @@ class PatchNetwork:
             if items and next_ids[kind] <= max(item.id for item in items):
                 raise NetworkError(f"'next_ids': {kind} {next_ids[kind]} would reuse an existing id")
         network.graph.next_id = next_ids
-        network._restore(read)
+        network._restore(read, whole_network=True)
         return network
 
     def records(self, corners: Iterable[int] = (), sides: Iterable[int] = (), patches: Iterable[int] = ()) -> dict:
@@ -523,7 +523,8 @@ class PatchNetwork:
         return {"corners": [_records.corner_record(self.corner(c)) for c in corners],
                 "sides": [_records.side_record(self.side(s)) for s in sides],
                 "patches": [_records.patch_record(self.patch(p), self.mesher.up_to_date_mesh(p),
-                                                  self.mesher.problems.get(p)) for p in patches]}
+                                                  self.mesher.problems.get(p), self.mesher.recorded_overlaps(p))
+                            for p in patches]}
 
     def restore(self, records: dict) -> None:
         """Add recorded corners, then sides, then patches back under their recorded ids, as one change.
@@ -542,7 +543,7 @@ class PatchNetwork:
         """
         self._restore(_records.read_records(records, self.surface, self.graph.corners))
 
-    def _restore(self, read: _records.Records) -> None:
+    def _restore(self, read: _records.Records, whole_network: bool = False) -> None:
         self.graph.check_insert(read.corners, read.sides, read.patches)
         corners = {**self.graph.corners, **{c.id: c for c in read.corners}}
         for side in read.sides:
@@ -550,7 +551,9 @@ class PatchNetwork:
                 self.mesher.set_curve(side, self.mesher.curve(side, *(corners[c] for c in side.corners)))
         self.graph.insert(read.corners, read.sides, read.patches)
         self.mesher.stale.update(p.id for p in read.patches)
-        self.mesher.install(read.quads, _records.ON_SURFACE_TOLERANCE * self.surface.diagonal)
+        # Recorded overlaps hold only among the elements recorded with them: a whole network's.
+        self.mesher.install(read.quads, _records.ON_SURFACE_TOLERANCE * self.surface.diagonal,
+                            trust_overlaps=whole_network)
         self.graph.emit(corners_added={c.id for c in read.corners}, sides_added={s.id for s in read.sides},
                         patches_added={p.id for p in read.patches})
 
@@ -609,15 +612,17 @@ class PatchNetwork:
 
         A patch that cannot be filled has no mesh (:meth:`patch_mesh` is
         ``None``); one whose quads fold over or flip against the surface
-        has a mesh with :attr:`PatchMesh.folded_faces`.
+        has a mesh with :attr:`PatchMesh.folded_faces`; one that lies over
+        other patches on the surface says which (:mod:`quadcore.network.overlap`).
         """
-        self.patch_mesh(patch_id)
-        return self.mesher.problems.get(patch_id)
+        self.patch(patch_id)
+        self.update()  # an overlap is between patches: every patch out of date may make or end one
+        return self.mesher.problem(patch_id)
 
     def problems(self) -> dict:
         """Patch id to its :meth:`problem`, for every patch that has one."""
         self.update()
-        return dict(self.mesher.problems)
+        return self.mesher.all_problems()
 
     def welded_mesh(self) -> QuadMesh:
         """All filled patches as one quad mesh, welded along sides and at corners (see :mod:`quadcore.weld`)."""

@@ -10,7 +10,10 @@ and undo (:meth:`PatchNetwork.records` and :meth:`PatchNetwork.restore`):
 * ``{"id", "sides", "forward", "controls"}`` per patch (``controls``: its
   :class:`~quadcore.FillChoice` as keywords of ``quadrangulate``), and
   ``"quads"`` when its quads were up to date: its interior vertices, the
-  surface triangle under every vertex, and its problem.
+  surface triangle under every vertex, its problem, and the patches it
+  overlaps with the area they share (``"overlaps": [[patch, area], ...]``,
+  :mod:`quadcore.network.overlap`; records written before it was checked
+  have none, and their patches are checked again).
 
 JSON floats round-trip exactly, so restored elements are bit for bit the
 recorded ones.  Reading checks everything a file could get wrong (types,
@@ -56,14 +59,16 @@ def side_record(side: Side) -> dict:
             "curve": np.asarray(side.curve, dtype=np.float64).tolist(), **side.source.record()}
 
 
-def patch_record(patch: Patch, mesh=None, problem: str | None = None) -> dict:
-    """A patch's record; with its quads when ``mesh`` (up to date) is given."""
+def patch_record(patch: Patch, mesh=None, problem: str | None = None, overlaps: list | None = None) -> dict:
+    """A patch's record; with its quads (and their overlaps, if given) when ``mesh`` (up to date) is given."""
     record = {"id": patch.id, "sides": [int(x) for x in patch.sides], "forward": [bool(f) for f in patch.forward],
               "controls": patch.fill.as_keywords()}
     if mesh is not None:
         record["quads"] = {"interior": np.asarray(mesh.points[mesh.embedded.topology.interior],
                                                   dtype=np.float64).tolist(),
                            "triangles": [int(t) for t in mesh.embedded.triangles], "problem": problem}
+        if overlaps is not None:
+            record["quads"]["overlaps"] = [[int(q), float(area)] for q, area in overlaps]
     return record
 
 
@@ -161,7 +166,7 @@ class Records:
     corners: list = field(default_factory=list)
     sides: list = field(default_factory=list)
     patches: list = field(default_factory=list)
-    #: Patch id to (interior points, triangle per vertex, problem).
+    #: Patch id to (interior points, triangle per vertex, problem, overlaps or None).
     quads: dict = field(default_factory=dict)
 
 
@@ -271,7 +276,8 @@ def _check_curves(sides: list, surface, tolerance: float) -> None:
 
 
 def _quads(record: dict, where: str, surface) -> tuple:
-    """A patch record's quads: interior points, triangles and problem, their shapes and numbers checked."""
+    """A patch record's quads: interior points, triangles, problem and overlaps (None if not recorded),
+    their shapes and numbers checked."""
     quads = _field(record, "quads", dict, where)
     interior = _points(_field(quads, "interior", list, f"{where}'s quads"), f"{where}'s quads: 'interior'",
                        minimum=0)
@@ -283,4 +289,11 @@ def _quads(record: dict, where: str, surface) -> tuple:
     problem = quads["problem"]
     if problem is not None and not isinstance(problem, str):
         _fail(f"{where}'s quads: 'problem' must be text or null")
-    return interior, np.array(triangles, dtype=np.int64).reshape(-1), problem
+    overlaps = quads.get("overlaps")
+    if overlaps is not None:
+        if not isinstance(overlaps, list) or not all(
+                isinstance(pair, list) and len(pair) == 2 and type(pair[0]) is int and 0 <= pair[0] < MAX_ID
+                and type(pair[1]) in (int, float) and np.isfinite(pair[1]) and pair[1] >= 0 for pair in overlaps):
+            _fail(f"{where}'s quads: 'overlaps' must be a list of [patch id, shared area] pairs")
+        overlaps = [(int(q), float(area)) for q, area in overlaps]
+    return interior, np.array(triangles, dtype=np.int64).reshape(-1), problem, overlaps

@@ -30,16 +30,24 @@ class QuadMesh:
     folded_faces : ndarray of int
         Faces that fold over or flip against the surface (scaled Jacobian
         <= 0 in their patch); an exporter should warn when there are any.
+    overlapping_faces : ndarray of int
+        Faces of patches that lie over other patches on the surface (see
+        :mod:`quadcore.network.overlap`): quads on top of other quads.
     """
 
     points: np.ndarray
     faces: np.ndarray
     face_patches: np.ndarray
     folded_faces: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    overlapping_faces: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
 
     @property
     def n_folded(self) -> int:
         return len(self.folded_faces)
+
+    @property
+    def n_overlapping(self) -> int:
+        return len(self.overlapping_faces)
 
     @property
     def n_faces(self) -> int:
@@ -94,7 +102,7 @@ def weld(graph, mesher) -> QuadMesh:
             side_offset[s] = next_index
             points.append(side_points[1:-1])
             next_index += side.count - 1
-    faces, face_patches, folded = [], [], []
+    faces, face_patches, folded, overlapping = [], [], [], []
     n_faces = 0
     for p in sorted(mesher.meshes):
         mesh, patch = mesher.meshes[p], graph.patches[p]
@@ -114,6 +122,7 @@ def weld(graph, mesher) -> QuadMesh:
         faces.append(local_to_global[mesh.faces])
         face_patches.append(np.full(mesh.n_faces, p, dtype=np.int64))
         folded.append(n_faces + mesh.folded_faces)
+        overlapping.append(n_faces + mesher.overlaps.faces(p, mesh.embedded))
         n_faces += mesh.n_faces
     points = np.vstack(points) if points else np.empty((0, 3))
     faces = np.vstack(faces) if faces else np.empty((0, 4), dtype=np.int64)
@@ -123,4 +132,5 @@ def weld(graph, mesher) -> QuadMesh:
     used[faces.ravel()] = True
     remap = np.cumsum(used) - 1
     folded = np.concatenate(folded) if folded else np.empty(0, dtype=np.int64)
-    return QuadMesh(points[used], remap[faces], face_patches, folded)
+    overlapping = np.concatenate(overlapping) if overlapping else np.empty(0, dtype=np.int64)
+    return QuadMesh(points[used], remap[faces], face_patches, folded, overlapping)

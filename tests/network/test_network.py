@@ -342,11 +342,16 @@ def test_a_corner_dragged_past_its_neighbour_reports_the_folded_quads(demo_netwo
     network.move_corner(1, point[0])
     problems = network.problems()
     folded = {p for p in network.patches if network.patch_mesh(p).n_folded}
-    assert folded and set(problems) == folded
+    # Patches 0 and 3, beside the folded patch 1, now lie over each other (and patch 1 over them).
+    overlapping = {p for p in network.patches if network.mesher.overlaps.overlapping(p)}
+    assert folded == {1, 8} and overlapping == {0, 1, 3}
+    assert set(problems) == folded | overlapping
     for p in folded:
         mesh = network.patch_mesh(p)
         assert mesh.min_scaled_jacobian <= 0
         assert "fold" in problems[p] and f"{mesh.n_folded} of {mesh.n_faces} quads" in problems[p]
+    for p in overlapping - folded:
+        assert "overlaps" in problems[p] and "fold" not in problems[p]
     welded = network.welded_mesh()
     assert welded.n_folded == sum(network.patch_mesh(p).n_folded for p in folded)
     assert set(welded.face_patches[welded.folded_faces]) == folded
