@@ -9,7 +9,7 @@ Usage::
 Bad input never produces a traceback: a one-line error on stderr and exit
 status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
 ``warning:`` line per patch with a problem (left out because it cannot be
-filled, or exported with folded quads); with ``--strict`` it then writes
+filled, or exported with folded quads or over another patch); with ``--strict`` it then writes
 nothing and exits with status 3.
 """
 

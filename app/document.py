@@ -27,7 +27,7 @@ class Figures:
     quads: int
     irregular: int
     odd: int
-    #: Filled patches whose quads are not usable as they are (folded, over a hole).
+    #: Filled patches whose quads are not usable as they are (folded, over a hole, over another patch).
     problems: int = 0
 
     def text(self) -> str:

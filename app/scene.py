@@ -28,7 +28,8 @@ def side_state(net, side_id: int, selection=None, highlight=None) -> str:
 
     ``"highlight"`` (its count field is hovered or focused), ``"selected"``,
     ``"odd"`` (a patch on it cannot be filled), ``"problem"`` (a patch on it
-    has quads that are not usable as they are: folded, or over a hole) or
+    has quads that are not usable as they are: folded, over a hole, or over
+    another patch) or
     ``""``.
     """
     if highlight == side_id:
@@ -136,6 +137,8 @@ class NetworkView:
         self.editor = editor
         #: The side whose count field is hovered or focused (drawn cyan), if any.
         self.highlighted_side: int | None = None
+        #: The network's problems as last drawn (patch id to reason).
+        self.drawn_problems: dict = {}
 
     @property
     def net(self):
@@ -144,6 +147,7 @@ class NetworkView:
     def show_all(self) -> None:
         """Draw everything afresh (a new document)."""
         show_network(self.viewport, self.net, self.editor.selection, self.editor.pending, self.highlighted_side)
+        self.drawn_problems = self.net.problems()
 
     def show_change(self, change) -> None:
         """Redraw exactly what a :class:`~quadcore.network.NetworkChange` touched."""
@@ -156,6 +160,15 @@ class NetworkView:
         patches = {p for p in patches if p in net.patches}
         for p in sorted(patches):
             self._patch(p)
+        # An overlap is between two patches: an edit can slide a patch it did not regenerate under another
+        # one, or out from under it, so every patch whose problem changed is redrawn too.
+        problems = net.problems()
+        recoloured = {p for p in set(problems) | set(self.drawn_problems)
+                      if problems.get(p) != self.drawn_problems.get(p) and p in net.patches} - patches
+        for p in sorted(recoloured):
+            self._patch(p)
+        patches |= recoloured
+        self.drawn_problems = problems
         sides = (change.sides_added | change.sides_changed) - change.sides_removed
         # A patch turning odd or even recolours all of its sides.
         sides |= {s for p in patches for s in net.patch(p).sides}

@@ -41,9 +41,10 @@ def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
     colour = w.viewport._side_actors[net.patch(1).sides[0]]["line"].GetProperty().GetColor()
     assert tuple(colour) == pytest.approx(STYLE["side_problem"])
     assert tuple(STYLE["side_problem"]) != tuple(STYLE["side_odd"])  # distinct from odd
-    # Corner 1 is the pentagon's too (patch 8, below the band), which folds with it.
-    assert set(net.problems()) == {1, 8} and net.patch(8).n_sides == 5
-    assert w.figures_label.text().endswith("· 2 problems")
+    # Corner 1 is the pentagon's too (patch 8, below the band), which folds with it; and patch 0
+    # now lies over patch 3 (see the next test).
+    assert set(net.problems()) == {0, 1, 3, 8} and net.patch(8).n_sides == 5
+    assert w.figures_label.text().endswith("· 4 problems")
     # Listed with its reason: with nothing selected, and on the patch itself.
     w.editor.select(None)
     assert "fold" in w.inspector.problem.text() and w.inspector.problem.isVisible()
@@ -53,6 +54,34 @@ def test_a_folded_patch_is_drawn_counted_and_explained(qtbot, demo):
     qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
     assert not net.problems()
     assert not slot["folded"].GetVisibility()
+    assert "problem" not in w.figures_label.text()
+
+
+def test_patches_lying_over_one_another_are_drawn_counted_and_explained(qtbot, demo):
+    """A patch that an edit did not regenerate, slid under by its neighbour, is shown as a problem too."""
+    from app.viewport import STYLE
+
+    w, net = demo, demo.doc.network
+    net.regenerated.clear()
+    fold_demo_patch(qtbot, w)
+    # Patch 3 has no corner that moved (it was not made again), but patch 0 now lies over it.
+    assert 3 not in net.regenerated and net.mesher.overlaps.overlapping(3) == [0, 1]
+    slot = w.viewport._patch_actors[3]
+    assert tuple(slot["quads"].GetProperty().GetColor()) == pytest.approx(STYLE["quad_face_problem"])
+    colour = w.viewport._side_actors[net.patch(3).sides[1]]["line"].GetProperty().GetColor()
+    assert tuple(colour) == pytest.approx(STYLE["side_problem"])
+    w.editor.select(None)
+    assert "patch 3: the patch overlaps patches 0 and 1 on the surface" in w.inspector.problem.text()
+    w.editor.select(("patch", 3))
+    assert "overlaps patches 0 and 1" in w.inspector.problem.text() and w.inspector.problem.isVisible()
+    assert net.welded_mesh().n_overlapping > 0
+    w.editor.select(None)
+    # Undo moves the corner back: patch 3 is drawn as before, though it was not regenerated either way.
+    qtbot.keyClick(w, Qt.Key_Z, Qt.ControlModifier)
+    assert not net.problems() and 3 not in net.regenerated
+    assert tuple(slot["quads"].GetProperty().GetColor()) == pytest.approx(STYLE["quad_face"])
+    colour = w.viewport._side_actors[net.patch(3).sides[1]]["line"].GetProperty().GetColor()
+    assert tuple(colour) != pytest.approx(STYLE["side_problem"])
     assert "problem" not in w.figures_label.text()
 
 
