@@ -51,7 +51,7 @@ class Coverage:
     Attributes
     ----------
     triangles : ndarray of shape (k,)
-        Increasing surface triangle ids.
+        Distinct surface triangle ids (the ones cut first, increasing, then the whole ones).
     areas : ndarray of shape (k,)
         The patch's area in each of them.
     whole : ndarray of shape (k,)
@@ -88,24 +88,31 @@ def _triangle_areas(corners: np.ndarray) -> np.ndarray:
     return 0.5 * np.sqrt(np.einsum("kd,kd->k", normal, normal))
 
 
-def _coverage(surface, parents: np.ndarray, pieces: np.ndarray) -> Coverage:
-    """The coverage of pieces (k, 3, 3) lying in the surface triangles ``parents``."""
+def _coverage(surface, parents: np.ndarray, pieces: np.ndarray, whole_triangles: np.ndarray,
+              whole_corners: np.ndarray) -> Coverage:
+    """The coverage of pieces (k, 3, 3) lying in the surface triangles ``parents``, and of whole triangles
+    (with their corner points, (w, 3, 3))."""
     order = np.argsort(parents)  # (the order of one triangle's pieces does not matter)
     parents, pieces = parents[order], pieces[order]
     starts = np.flatnonzero(np.concatenate(([True], parents[1:] != parents[:-1]))) if len(parents) else \
         np.empty(0, dtype=np.int64)
-    triangles = parents[starts]
-    areas = np.add.reduceat(_triangle_areas(pieces), starts) if len(starts) else np.empty(0)
-    whole = _triangle_areas(surface.points[surface.triangles[triangles]])
-    in_partial = np.repeat(areas < _WHOLE * whole, np.diff(np.append(starts, len(parents))))
-    return Coverage(triangles, areas, whole, pieces[in_partial], parents[in_partial])
+    cut = parents[starts]
+    cut_areas = np.add.reduceat(_triangle_areas(pieces), starts) if len(starts) else np.empty(0)
+    cut_whole = _triangle_areas(surface.points[surface.triangles[cut]])
+    in_part = np.repeat(cut_areas < _WHOLE * cut_whole, np.diff(np.append(starts, len(parents))))
+    whole_areas = _triangle_areas(whole_corners)
+    return Coverage(np.concatenate([cut, whole_triangles]), np.concatenate([cut_areas, whole_areas]),
+                    np.concatenate([cut_whole, whole_areas]), pieces[in_part], parents[in_part])
 
 
 def region_coverage(region, surface) -> Coverage:
     """The coverage of a patch mapped through its :class:`~quadcore.network.region.PatchRegion` (hole fans
-    left out: they are off the surface)."""
-    n = region.n_surface_faces
-    return _coverage(surface, region.parents[:n], region.points[region.faces[:n]])
+    left out: they are off the surface).  Only the pieces of the triangles its sides cut are sorted; the
+    whole triangles inside are taken as they are."""
+    cut, n = region.n_cut_faces, region.n_surface_faces
+    # (Corners from the region's own compact points: gathering them from a large surface costs more.)
+    return _coverage(surface, region.parents[:cut], region.points[region.faces[:cut]], region.parents[cut:n],
+                     region.points[region.faces[cut:n]])
 
 
 def quad_coverage(embedded, surface) -> Coverage:
@@ -116,7 +123,7 @@ def quad_coverage(embedded, surface) -> Coverage:
     patches its quads lie over.
     """
     triangles = np.unique(np.asarray(embedded.triangles)[embedded.topology.interior])
-    return _coverage(surface, triangles, surface.points[surface.triangles[triangles]])
+    return _coverage(surface, triangles[:0], np.empty((0, 3, 3)), triangles, surface.points[surface.triangles[triangles]])
 
 
 def _clipped_areas(subjects: np.ndarray, clips: np.ndarray) -> np.ndarray:

@@ -81,6 +81,10 @@ class PatchRegion:
         Open boundaries of the surface inside the loop (closed by fans).
     n_surface_faces : int
         Faces ``0 .. n_surface_faces - 1`` lie on the surface; the rest are fans.
+    n_cut_faces : int
+        Faces ``0 .. n_cut_faces - 1`` are pieces of the surface triangles the
+        loop touches (split along it); the others up to ``n_surface_faces`` are
+        whole surface triangles, each its own parent once.
     """
 
     points: np.ndarray
@@ -89,6 +93,7 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
+    n_cut_faces: int = 0
     # Built on first use by locate() and space_to_plane(): the bucket grid, a
     # search tree of the faces' centroids in the polygon, the faces across
     # each face's edges, the edges on the polygon's boundary, each face's map
@@ -876,7 +881,9 @@ def patch_region(surface, paths: list, polygon: np.ndarray, arcs: np.ndarray | N
     inside_pieces, whole = _inside_faces(surface, topology, loop, band)
     faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
     parents = np.concatenate([band.parents[inside_pieces], whole])
-    return _mapped_region(surface, topology, loop, faces, parents, polygon, arcs)
+    region = _mapped_region(surface, topology, loop, faces, parents, polygon, arcs)
+    region.n_cut_faces = len(inside_pieces)
+    return region
 
 
 def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
