@@ -102,7 +102,8 @@ def test_screenshot_labelled_sides(make_window, demo_files):
 
 
 def test_screenshot_folded_patch(make_window, demo_files):
-    """Folded quads are drawn as a problem, distinct from an odd patch (issue 10, item 11)."""
+    """Folded quads are drawn as a problem, distinct from an odd patch (issue 10, item 11); so are the
+    patches beside them, left and right, which now lie over each other."""
     _, session = demo_files
     w = make_window(session=session)
     net = w.doc.network
