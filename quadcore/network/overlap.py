@@ -366,8 +366,8 @@ class OverlapIndex:
 
     def install(self, patch_id: int, overlaps: list) -> None:
         """A patch whose quads and overlaps came from a session: ``overlaps`` is ``[[other, area], ...]``
-        (:meth:`record` of each), taken as they are."""
-        self._drop(patch_id)
+        (:meth:`record` of each), taken as they are (added to what patches installed before it gave)."""
+        self.coverages.pop(patch_id, None)
         self.dirty.discard(patch_id)
         self._place(patch_id, self.extent_of(patch_id))
         for other, area in overlaps:

@@ -237,6 +237,11 @@ def test_a_session_records_the_overlaps_and_opens_without_cutting_a_region(surfa
         loaded = load_session(path, network.surface)
         assert loaded.problems() == problems
     assert loaded.welded_mesh().n_overlapping == network.welded_mesh().n_overlapping
+    # A pair recorded on one side only still holds (patch 5's list left out, its partners name it).
+    one_sided = json.loads(path.read_text())
+    next(p for p in one_sided["patches"] if p["id"] == 5)["quads"]["overlaps"] = []
+    path.write_text(json.dumps(one_sided))
+    assert load_session(path, network.surface).problems() == problems
     # A file from before overlaps were recorded: they are checked on opening.
     for record in data["patches"]:
         record["quads"].pop("overlaps")
