@@ -1079,7 +1079,8 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     # The matrix is diagonally dominant with a symmetric pattern: renumbered
     # by reverse Cuthill-McKee (on that pattern, entries repeated where two
     # faces give them) its band is narrow.
-    by_row = np.argsort(rows)
+    # (Row numbers that fit 16 bits sort by radix, two to three times faster than a comparison sort.)
+    by_row = np.argsort(rows.astype(np.uint16), kind="stable") if n_interior <= 1 << 16 else np.argsort(rows)
     offsets = np.zeros(n_interior + 1, dtype=np.int32)
     np.cumsum(np.bincount(rows, minlength=n_interior), out=offsets[1:])
     pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), cols[by_row].astype(np.int32), offsets),
@@ -1095,7 +1096,7 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         height = 3 * band + 1
         # (As floats even with no entry off the diagonal: bincount then counts in integers.)
         matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
-                             minlength=height * n_interior).astype(np.float64).reshape(height, n_interior)
+                             minlength=height * n_interior).astype(np.float64, copy=False).reshape(height, n_interior)
         matrix[2 * band] += totals[order]
         _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
                                                          overwrite_b=1)
