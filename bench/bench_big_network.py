@@ -10,7 +10,9 @@ then meshed, then edited: one count step on a shared side, one corner dragged
 a little.  The surface's own structures (closest points, ray picks, the
 vertex tree) are built first and timed apart, and so are the queries each
 phase makes of them; the rest (tracing the sides, cutting and mapping the
-regions, embedding the quads, the network's bookkeeping) is ours.  Wall and
+regions, embedding the quads, the check for patches lying over one another
+(``overlaps``: :meth:`quadcore.network.overlap.OverlapIndex.refresh`), the
+network's bookkeeping) is ours.  Wall and
 CPU time are both printed: this machine's two cores are shared.  Issue 11's targets on such a network: build within 3 s, one edit
 within 20 ms of our work.
 """
@@ -28,6 +30,7 @@ import numpy as np
 import quadcore.mesher
 import quadcore.side_curves
 from quadcore.builders import grid_network
+from quadcore.network.overlap import OverlapIndex
 from quadcore.surface import Surface
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +54,7 @@ def subdivided_bunny(triangles: int) -> Path:
 class Timers:
     """Seconds spent in named functions of the network module (wrapped in place while active)."""
 
-    PHASES = ("trace_path", "patch_region", "embed_in_region", "embed_patch")
+    PHASES = ("trace_path", "patch_region", "embed_in_region", "embed_patch", "overlaps")
     SURFACE = ("closest_points", "ray_pick", "_ensure_vertex_tree")
 
     def __init__(self, surface):
@@ -76,7 +79,10 @@ class Timers:
 
     def __enter__(self):
         for name in self.PHASES:
-            self._wrap(quadcore.side_curves if name == "trace_path" else quadcore.mesher, name, name)
+            if name == "overlaps":  # the check for patches lying over one another, after every update
+                self._wrap(OverlapIndex, "refresh", name)
+            else:
+                self._wrap(quadcore.side_curves if name == "trace_path" else quadcore.mesher, name, name)
         # The surface's own queries and structures (closest points, ray
         # picks, the vertex tree), built on first use inside these phases.
         for name in self.SURFACE:
