@@ -40,6 +40,8 @@ __all__ = ["Coverage", "Shared", "Extent", "OverlapIndex", "region_coverage", "q
 #: Area two patches share in one triangle, relative to the triangle's, that
 #: counts as overlap rather than rounding (pieces that only touch share about 1e-16).
 SHARED_TOLERANCE = 1e-6
+#: More touched patches than this are compared with every patch in one batch, without box scans.
+WHOLE_CHECK = 64
 #: A patch's area in a triangle below this fraction of the triangle's is "in part".
 _WHOLE = 1.0 - 1e-9
 
@@ -421,11 +423,17 @@ class OverlapIndex:
             moved.append(p)
         # The moved patches and every patch whose box meets one of theirs, compared in one batch.
         involved = set(moved)
-        for p in moved:
-            box = self.extents.get(p)
-            if box is not None:
-                meets = (self._lows <= box.high).all(axis=1) & (self._highs >= box.low).all(axis=1)
-                involved.update(np.flatnonzero(meets).tolist())
+        others = self.extents.keys() - involved
+        if len(moved) > WHOLE_CHECK and others <= self.coverages.keys():
+            # Most of a network at once (its first meshing, a session written before the check): every
+            # patch, in the one batch, costs less than a box scan per patch, which grows with patches squared.
+            involved |= others
+        else:
+            for p in moved:
+                box = self.extents.get(p)
+                if box is not None:
+                    meets = (self._lows <= box.high).all(axis=1) & (self._highs >= box.low).all(axis=1)
+                    involved.update(np.flatnonzero(meets).tolist())
         involved = {p for p in involved if p in self.extents}
         found = shared_pairs({p: self._coverage(p) for p in involved}, set(moved), self.surface)
         for (p, q), pair in found.items():
