@@ -9,9 +9,9 @@ Usage::
 Bad input never produces a traceback: a one-line error on stderr and exit
 status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
 ``warning:`` line per patch with a problem (left out because it cannot be
-filled, or exported with folded quads); with ``--strict`` it then writes
-nothing and exits with status 3. ``--half`` writes one half of a session with
-symmetry on, its seam exactly on the plane (for a mirror modifier).
+filled, or exported with folded quads or over another patch); with ``--strict``
+it then writes nothing and exits with status 3. ``--half`` writes one half of
+a session with symmetry on, its seam exactly on the plane (for a mirror modifier).
 """
 
 from __future__ import annotations

@@ -81,6 +81,10 @@ class PatchRegion:
         Open boundaries of the surface inside the loop (closed by fans).
     n_surface_faces : int
         Faces ``0 .. n_surface_faces - 1`` lie on the surface; the rest are fans.
+    n_cut_faces : int
+        Faces ``0 .. n_cut_faces - 1`` are pieces of the surface triangles the
+        loop touches (split along it); the others up to ``n_surface_faces`` are
+        whole surface triangles, each its own parent once.
     """
 
     points: np.ndarray
@@ -89,6 +93,7 @@ class PatchRegion:
     uv: np.ndarray
     holes: int
     n_surface_faces: int
+    n_cut_faces: int = 0
     # Built on first use by locate() and space_to_plane(): the bucket grid, a
     # search tree of the faces' centroids in the polygon, the faces across
     # each face's edges, the edges on the polygon's boundary, each face's map
@@ -876,7 +881,9 @@ def patch_region(surface, paths: list, polygon: np.ndarray, arcs: np.ndarray | N
     inside_pieces, whole = _inside_faces(surface, topology, loop, band)
     faces = np.vstack([band.pieces[inside_pieces], surface.triangles[whole]])
     parents = np.concatenate([band.parents[inside_pieces], whole])
-    return _mapped_region(surface, topology, loop, faces, parents, polygon, arcs)
+    region = _mapped_region(surface, topology, loop, faces, parents, polygon, arcs)
+    region.n_cut_faces = len(inside_pieces)
+    return region
 
 
 def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1072,7 +1079,8 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     # The matrix is diagonally dominant with a symmetric pattern: renumbered
     # by reverse Cuthill-McKee (on that pattern, entries repeated where two
     # faces give them) its band is narrow.
-    by_row = np.argsort(rows)
+    # (Row numbers that fit 16 bits sort by radix, two to three times faster than a comparison sort.)
+    by_row = np.argsort(rows.astype(np.uint16), kind="stable") if n_interior <= 1 << 16 else np.argsort(rows)
     offsets = np.zeros(n_interior + 1, dtype=np.int32)
     np.cumsum(np.bincount(rows, minlength=n_interior), out=offsets[1:])
     pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), cols[by_row].astype(np.int32), offsets),
@@ -1088,7 +1096,7 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
         height = 3 * band + 1
         # (As floats even with no entry off the diagonal: bincount then counts in integers.)
         matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
-                             minlength=height * n_interior).astype(np.float64).reshape(height, n_interior)
+                             minlength=height * n_interior).astype(np.float64, copy=False).reshape(height, n_interior)
         matrix[2 * band] += totals[order]
         _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
                                                          overwrite_b=1)
