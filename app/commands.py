@@ -26,6 +26,7 @@ Three rules make them safe:
 
 from __future__ import annotations
 
+import contextlib
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -44,6 +45,11 @@ __all__ = [
     "FixParity",
     "MakePatch",
     "DeleteItems",
+    "Rewrite",
+    "AddStroke",
+    "SetSideCurve",
+    "StepStrip",
+    "SetTargetEdgeLength",
     "run",
     "undo",
     "redo",
@@ -134,12 +140,19 @@ class NetworkCommand(QUndoCommand):
             self._do(first=True)
         self._skip_redo = True
 
+    #: Whether a redo or an undo is one batch of the model's (one change event); a command
+    #: that removes elements and puts them back under the same ids makes its own batches.
+    BATCHED = True
+
+    def _batch(self):
+        return self.net.batch() if self.BATCHED else contextlib.nullcontext()
+
     def redo(self) -> None:  # noqa: D102 - Qt API
         if self._skip_redo:
             self._skip_redo = False
             return
         try:
-            with self.net.batch():
+            with self._batch():
                 self._do(first=False)
         except NetworkError as error:  # the model is as it was; see undo()
             self.failure = error
@@ -149,7 +162,7 @@ class NetworkCommand(QUndoCommand):
             self._skip_undo = False
             return
         try:
-            with self.net.batch():
+            with self._batch():
                 self._undo()
         except NetworkError as error:
             self.failure = error
@@ -372,8 +385,8 @@ class DeleteItems(NetworkCommand):
     """
 
     def __init__(self, doc: Document, corners: Iterable[int] = (), sides: Iterable[int] = (),
-                 patches: Iterable[int] = ()) -> None:
-        super().__init__(doc, "Delete")
+                 patches: Iterable[int] = (), text: str = "Delete") -> None:
+        super().__init__(doc, text)
         net = doc.network
         corners = set(corners)
         sides = set(sides) | {s for c in corners for s in net.corner_sides(c)}
@@ -390,3 +403,203 @@ class DeleteItems(NetworkCommand):
     def empty(self) -> bool:
         """Whether there is nothing to delete."""
         return not any(self.removed.values())
+
+
+class Rewrite(NetworkCommand):
+    """An edit whose outcome the model decides (a stroke, a bend, a strip step): undone by records.
+
+    The records of every element the edit may remove or change are taken
+    before it (``sides``, and ``patches``: the subclass names a superset;
+    the patches on those sides, and the sides of those patches, are added
+    here). After it, the records of the same elements that are left and of
+    those it added. Undo removes the second lot and restores the first,
+    redo the other way round, so both are bit for bit (a side's curve, a
+    patch's quads: nothing is traced or meshed again). Counts the edit
+    changed on other sides (an opposite side matched) are set back and
+    forth, and the patches on those are meshed again.
+
+    Subclasses implement :meth:`_edit`, which changes the model once and
+    returns its :class:`~quadcore.network.NetworkChange` (kept as
+    :attr:`change`).
+    """
+
+    def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = ()) -> None:
+        super().__init__(doc, text)
+        net = doc.network
+        sides = set(sides)
+        patches = set(patches) | {p for s in sides for p in net.side_patches(s)}
+        sides |= {s for p in patches for s in net.patch(p).sides}
+        # Removing a side removes the patches on it: those are recorded too.
+        self._patches = patches | {p for s in sides for p in net.side_patches(s)}
+        self._sides = sides
+        self._counts = {s: side.count for s, side in net.sides.items()}
+        self.change = None
+        self._before: dict | None = None
+        self._after: dict | None = None
+        self._counts_before: dict[int, int] = {}
+        self._counts_after: dict[int, int] = {}
+
+    def _edit(self):
+        raise NotImplementedError
+
+    #: Undo and redo remove elements and restore others under the same ids: in two batches,
+    #: since one change event cannot say "removed, then added again".
+    BATCHED = False
+
+    def _swap(self, out: dict, counts: dict, back: dict) -> None:
+        """Remove the elements of ``out`` that are there, set ``counts``, restore ``back``; if the
+        model refuses, put ``out`` back and raise."""
+        net = self.net
+        out = {"patches": [r for r in out["patches"] if r["id"] in net.patches],
+               "sides": [r for r in out["sides"] if r["id"] in net.sides],
+               "corners": [r for r in out["corners"] if r["id"] in net.corners]}
+        old_counts = {s: net.side(s).count for s in counts if s in net.sides}
+        with net.batch():
+            _remove(net, out)
+        try:
+            with net.batch():
+                net.set_counts(counts)
+                net.restore(back)
+        except NetworkError:
+            with net.batch():
+                net.set_counts(old_counts)
+                net.restore(out)
+            raise
+
+    def _do(self, first: bool) -> None:
+        net = self.net
+        if not first:
+            self._swap(self._before, self._counts_after, self._after)
+            return
+        self._before = net.records(sides=sorted(self._sides), patches=sorted(self._patches))
+        change = self._edit()
+        recorded_sides = self._sides | change.sides_added
+        recorded_patches = self._patches | change.patches_added
+        # Elsewhere the edit may only change counts (an opposite side matched), and so
+        # regenerate the patches on those sides.
+        recounted = {s for s in change.sides_changed - recorded_sides if s in net.sides}
+        regenerated = {p for s in recounted for p in net.side_patches(s)}
+        unrecorded = ((change.sides_removed | change.sides_changed) - recorded_sides - recounted) | \
+            ((change.patches_removed | change.patches_changed) - recorded_patches - regenerated)
+        if unrecorded:
+            raise RuntimeError(f"{self.text()}: the model changed elements the editor did not record "
+                               f"({sorted(unrecorded)}), so this edit cannot be undone")
+        self._counts_before = {s: self._counts[s] for s in recounted}
+        self._counts_after = {s: net.side(s).count for s in recounted}
+        self._after = net.records(corners=sorted(change.corners_added & set(net.corners)),
+                                  sides=sorted(recorded_sides & set(net.sides)),
+                                  patches=sorted(recorded_patches & set(net.patches)))
+        self.change = change
+
+    def _undo(self) -> None:
+        self._swap(self._after, self._counts_before, self._before)
+
+
+def _near(net, points: np.ndarray, margin: float) -> tuple[set, set]:
+    """Sides and patches whose curves' bounding boxes come within ``margin`` of the points' box."""
+    lo, hi = points.min(axis=0) - margin, points.max(axis=0) + margin
+    sides = set()
+    boxes = {}
+    for s, side in net.sides.items():
+        curve = side.curve
+        boxes[s] = (curve.min(axis=0), curve.max(axis=0))
+        if (boxes[s][0] <= hi).all() and (boxes[s][1] >= lo).all():
+            sides.add(s)
+    # A patch around the points (a stroke drawn inside it) has no side near them.
+    patches = set()
+    for p, patch in net.patches.items():
+        plo = np.min([boxes[s][0] for s in patch.sides], axis=0)
+        phi = np.max([boxes[s][1] for s in patch.sides], axis=0)
+        if (plo <= hi).all() and (phi >= lo).all():
+            patches.add(p)
+    return sides, patches
+
+
+class AddStroke(Rewrite):
+    """A stroke drawn on the surface (:meth:`~quadcore.network.PatchNetwork.add_stroke`): the
+    corners at its crossings and ends, its sides, the sides it split and the patches it closed.
+
+    Parameters
+    ----------
+    doc : Document
+    points : array_like of shape (n, 3)
+        The stroke's samples on the surface, in drawing order.
+    """
+
+    #: How far (relative to the surface's diagonal) beyond the stroke's bounding box an element
+    #: the stroke changes may lie: its ends snap to corners and sides nearer than this.
+    REACH = 0.05
+
+    def __init__(self, doc: Document, points) -> None:
+        self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
+        sides, patches = _near(doc.network, self.points, self.REACH * float(doc.surface.diagonal))
+        super().__init__(doc, "Sketch stroke", sides, patches)
+
+    def _edit(self):
+        return self.net.add_stroke(self.points)
+
+
+class SetSideCurve(Rewrite):
+    """Re-draw (bend) a side between its corners; the patches on it regenerate."""
+
+    def __init__(self, doc: Document, side_id: int, points) -> None:
+        self.side_id = side_id
+        self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
+        super().__init__(doc, f"Bend side {side_id}", [side_id])
+
+    def _edit(self):
+        return self.net.set_side_curve(self.side_id, self.points)
+
+
+class StepStrip(Rewrite):
+    """One edge more or less on every side of a quad strip
+    (:meth:`~quadcore.network.PatchNetwork.step_strip`)."""
+
+    def __init__(self, doc: Document, side_id: int, delta: int) -> None:
+        self.side_id, self.delta = side_id, int(delta)
+        super().__init__(doc, f"Strip through side {side_id}: {self.delta:+d} edge{'s' if abs(delta) != 1 else ''}",
+                         doc.network.strip(side_id))
+
+    def _edit(self):
+        return self.net.step_strip(self.side_id, self.delta)
+
+
+class SetTargetEdgeLength(Rewrite):
+    """The network's density: a new target edge length, and every count from it.
+
+    Consecutive changes merge into one undo entry (the field's arrows held).
+    """
+
+    MERGE_ID = 1002
+
+    def __init__(self, doc: Document, length: float) -> None:
+        net = doc.network
+        self.old_length, self.new_length = float(net.target_edge_length), float(length)
+        super().__init__(doc, f"Edge length {self.new_length:.4g}", net.sides, net.patches)
+        self._undone_once = False  # an entry once undone takes no more changes (as SetCount)
+
+    def id(self) -> int:  # noqa: D102 - Qt API
+        return self.MERGE_ID
+
+    def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802, D102 - Qt API
+        # Only over the same elements: every one is recorded before and after.
+        if not isinstance(other, SetTargetEdgeLength) or self._undone_once \
+                or other._sides != self._sides or other._patches != self._patches:
+            return False
+        self.new_length, self._after, self._counts_after = other.new_length, other._after, other._counts_after
+        self.setText(other.text())
+        return True
+
+    def _edit(self):
+        return self.net.set_target_edge_length(self.new_length)
+
+    def _do(self, first: bool) -> None:
+        if not first:
+            self.net.set_target_edge_length(self.new_length)
+        super()._do(first)
+
+    def _undo(self) -> None:
+        # The length first: it counts every side again, then the records put them back as they were.
+        self.net.set_target_edge_length(self.old_length)
+        super()._undo()
+        self._undone_once = True

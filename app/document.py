@@ -72,12 +72,13 @@ class Document:
         return cls(Surface.load(path))
 
     def exists(self, selection: tuple | None) -> bool:
-        """Whether ``(kind, model id)`` names an element of the network now."""
+        """Whether ``(kind, model id)`` names an element of the network now (a ``"strip"`` is
+        known by a side of it)."""
         if selection is None:
             return False
         kind, key = selection
         net = self.network
-        table = {"corner": net.corners, "side": net.sides, "patch": net.patches}.get(kind, {})
+        table = {"corner": net.corners, "side": net.sides, "strip": net.sides, "patch": net.patches}.get(kind, {})
         return key in table
 
     def sides_between(self, a: int, b: int) -> list[int]:

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 from PySide6.QtCore import QEvent, Qt, QTimer, Signal
 from PySide6.QtGui import QKeySequence
-from PySide6.QtWidgets import QComboBox, QSpinBox
+from PySide6.QtWidgets import QAbstractSpinBox, QComboBox, QDoubleSpinBox, QSpinBox
 
-__all__ = ["UNDO_KEYS", "REDO_KEYS", "is_undo_or_redo", "CountSpinBox", "ControlSpinBox", "AlternativeCombo"]
+__all__ = ["UNDO_KEYS", "REDO_KEYS", "is_undo_or_redo", "CountSpinBox", "ControlSpinBox", "AlternativeCombo",
+           "EdgeLengthSpinBox"]
 
 #: The window's undo and redo shortcuts (also used for its actions).
 UNDO_KEYS = ("Ctrl+Z",)
@@ -86,6 +87,25 @@ class CountSpinBox(_PassesWindowKeys, QSpinBox):
 
 class ControlSpinBox(_PassesWindowKeys, QSpinBox):
     """A pattern control's value."""
+
+
+class EdgeLengthSpinBox(_PassesWindowKeys, QDoubleSpinBox):
+    """The network's target edge length: a value typed takes effect on Enter, an arrow at once,
+    each step by about a tenth of the value (Qt's adaptive steps)."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setKeyboardTracking(False)  # typing "0.05" must not re-count the network at "0.0"
+        self.setStepType(QAbstractSpinBox.AdaptiveDecimalStepType)
+        self.setDecimals(4)
+
+    def set_surface_size(self, diagonal: float, shortest: float) -> None:
+        """Fit the range and the shown digits to a surface: ``shortest`` up to its diagonal."""
+        import math
+
+        # Three significant digits of the shortest length the model takes.
+        self.setDecimals(max(2, 2 - int(math.floor(math.log10(shortest)))))
+        self.setRange(shortest, diagonal)
 
 
 class AlternativeCombo(_PassesWindowKeys, QComboBox):

@@ -17,9 +17,10 @@ from PySide6.QtCore import QSize, Qt
 from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QComboBox, QFormLayout, QGroupBox, QLabel, QPushButton, QVBoxLayout, QWidget
 from quadcore import SHAPES, FillChoice
+from quadcore.network import MAX_SIDE_COUNT
 
 from .document import Document, irregular_marks, plural
-from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox
+from .fields import AlternativeCombo, ControlSpinBox, CountSpinBox, EdgeLengthSpinBox
 from .pattern_icons import ICON_SIZE, layout_icon
 
 __all__ = ["Inspector", "MAX_COUNT", "describe_alternative", "control_label", "side_name"]
@@ -108,11 +109,16 @@ class Inspector(QWidget):
         Called by the "Fix parity" button.
     highlight_side : callable(side_id or None), optional
         Called when the pointer or the focus moves onto or off a count field.
+    set_edge_length : callable(length), optional
+        Called when the density field (the network's target edge length)
+        is changed.
     """
 
     def __init__(self, set_count: Callable, set_fill: Callable, fix_parity: Callable,
-                 highlight_side: Callable | None = None, parent: QWidget | None = None) -> None:
+                 highlight_side: Callable | None = None, parent: QWidget | None = None,
+                 set_edge_length: Callable | None = None) -> None:
         super().__init__(parent)
+        self._set_edge_length = set_edge_length
         self._set_count = set_count
         self._set_fill = set_fill
         self._fix_parity = fix_parity
@@ -178,6 +184,17 @@ class Inspector(QWidget):
         self.fix_button.hide()
         layout.addWidget(self.fix_button)
         layout.addStretch(1)
+        # Below the stretch: at the bottom, out of the way of the messages above.
+        self.density_group = QGroupBox("Density")
+        density = QFormLayout(self.density_group)
+        self.edge_length = EdgeLengthSpinBox()
+        self.edge_length.setObjectName("edgeLength")
+        self.edge_length.setToolTip("The edge length every side's count aims at, for the whole network "
+                                    "(smaller: more quads); one undo step")
+        self.edge_length.valueChanged.connect(self._edge_length_changed)
+        density.addRow("Edge length", self.edge_length)
+        layout.addWidget(self.density_group)
+        self.density_group.hide()
         self.counts_group.hide()
         self.controls_group.hide()
 
@@ -199,9 +216,20 @@ class Inspector(QWidget):
                 self._show_corner(key)
             elif kind == "side":
                 self._show_side(key)
+            elif kind == "strip":
+                self._show_strip(key)
             else:
                 self._show_patch(key)
+        self._show_density()
         self._update_highlight()
+
+    def focus_edge_length(self) -> None:
+        """Put the keyboard focus in the density field (shown with nothing selected), its text
+        selected for typing over."""
+        if self.doc is None or not self.density_group.isVisibleTo(self):
+            return
+        self.edge_length.setFocus(Qt.ShortcutFocusReason)
+        self.edge_length.selectAll()
 
     def preferred_width(self) -> int:
         """A width at which no alternative's text is cut (the longest one, with its picture)."""
@@ -249,6 +277,36 @@ class Inspector(QWidget):
                           + (", ".join(f"patch {p}" for p in patches)
                              if patches else "no patch"))
         self._show_problems(patches)
+
+    def _show_strip(self, side_id: int) -> None:
+        net = self.doc.network
+        sides = net.strip(side_id)
+        self.title.setText(f"Strip through side {side_id} ({plural(len(sides), 'side')})")
+        self._set_count_rows([])
+        self._hide_pattern()
+        patches = sorted({p for s in sides for p in net.side_patches(s)})
+        self.info.setText("counts " + ", ".join(str(net.side(s).count) for s in sides)
+                          + f" across {plural(len(patches), 'patch', 'patches')}; + and − step them all")
+        self._show_problems(patches)
+
+    def _show_density(self) -> None:
+        # With nothing selected only: the network's own settings, where no field of a selection
+        # could be pushed about by it.
+        doc = self.doc
+        self.density_group.setVisible(doc is not None and not doc.exists(self.selection))
+        if not self.density_group.isVisibleTo(self):
+            return
+        box, diagonal = self.edge_length, float(doc.surface.diagonal)
+        box.blockSignals(True)
+        try:
+            box.set_surface_size(diagonal, diagonal / MAX_SIDE_COUNT)
+            box.setValue(doc.network.target_edge_length)
+        finally:
+            box.blockSignals(False)
+
+    def _edge_length_changed(self, value: float) -> None:
+        if self._set_edge_length is not None and self.doc is not None:
+            self._set_edge_length(value)
 
     def _show_patch(self, patch_id: int) -> None:
         net = self.doc.network

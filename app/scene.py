@@ -23,16 +23,21 @@ def patch_outline(net, patch_id: int) -> np.ndarray:
                       for s, f in zip(patch.sides, patch.forward)])
 
 
-def side_state(net, side_id: int, selection=None, highlight=None) -> str:
+def side_state(net, side_id: int, selection=None, highlight=None, strip=frozenset(), doomed=frozenset()) -> str:
     """How a side is drawn, most important first.
 
-    ``"highlight"`` (its count field is hovered or focused), ``"selected"``,
-    ``"odd"`` (a patch on it cannot be filled), ``"problem"`` (a patch on it
-    has quads that are not usable as they are: folded, or over a hole) or
-    ``""``.
+    ``"highlight"`` (its count field is hovered or focused), ``"erase"`` (in
+    ``doomed``: an erase stroke crossed it), ``"strip"`` (in ``strip``: the
+    selected strip's sides), ``"selected"``, ``"odd"`` (a patch on it cannot
+    be filled), ``"problem"`` (a patch on it has quads that are not usable
+    as they are: folded, or over a hole) or ``""``.
     """
     if highlight == side_id:
         return "highlight"
+    if side_id in doomed:
+        return "erase"
+    if side_id in strip:
+        return "strip"
     if selection == ("side", side_id):
         return "selected"
     patches = net.side_patches(side_id)
@@ -43,10 +48,11 @@ def side_state(net, side_id: int, selection=None, highlight=None) -> str:
     return ""
 
 
-def show_side(viewport: Viewport, net, side_id: int, selection=None, highlight=None) -> None:
-    """Draw one side in its current state."""
-    viewport.set_side(side_id, net.side(side_id).curve, side_state(net, side_id, selection, highlight),
-                      render=False)
+def show_side(viewport: Viewport, net, side_id: int, selection=None, highlight=None, strip=frozenset(),
+              doomed=frozenset()) -> None:
+    """Draw one side in its current state (see :func:`side_state`)."""
+    viewport.set_side(side_id, net.side(side_id).curve,
+                      side_state(net, side_id, selection, highlight, strip, doomed), render=False)
 
 
 def show_patch(viewport: Viewport, net, patch_id: int, selection=None) -> None:
@@ -84,6 +90,8 @@ def count_labels(net, selection) -> list[tuple[np.ndarray, str]]:
         sides = net.patch(key).sides
     elif kind == "side" and key in net.sides:
         sides = (key,)
+    elif kind == "strip" and key in net.sides:
+        sides = net.strip(key)
     else:
         return []
     return [(side_midpoint(net.side(s).curve), str(net.side(s).count)) for s in sides]
@@ -102,13 +110,13 @@ def show_corners(viewport: Viewport, net, selection=None, pending=()) -> None:
     viewport.set_corners({c: k.position for c, k in net.corners.items()}, states, render=False)
 
 
-def show_network(viewport: Viewport, net, selection=None, pending=(), highlight=None) -> None:
+def show_network(viewport: Viewport, net, selection=None, pending=(), highlight=None, strip=frozenset()) -> None:
     """Draw every element of the network (after :meth:`Viewport.set_surface`)."""
     viewport.clear_network()
     for p in net.patches:
         show_patch(viewport, net, p, selection)
     for s in net.sides:
-        show_side(viewport, net, s, selection, highlight)
+        show_side(viewport, net, s, selection, highlight, strip)
     show_corners(viewport, net, selection, pending)
     show_labels(viewport, net, selection)
 
@@ -136,6 +144,9 @@ class NetworkView:
         self.editor = editor
         #: The side whose count field is hovered or focused (drawn cyan), if any.
         self.highlighted_side: int | None = None
+        #: The selected strip's sides, and the sides an erase stroke has crossed, as drawn now.
+        self.strip: frozenset = frozenset()
+        self.doomed: frozenset = frozenset()
 
     @property
     def net(self):
@@ -143,7 +154,9 @@ class NetworkView:
 
     def show_all(self) -> None:
         """Draw everything afresh (a new document)."""
-        show_network(self.viewport, self.net, self.editor.selection, self.editor.pending, self.highlighted_side)
+        self.strip, self.doomed = self._strip(), frozenset()
+        show_network(self.viewport, self.net, self.editor.selection, self.editor.pending, self.highlighted_side,
+                     self.strip)
 
     def show_change(self, change) -> None:
         """Redraw exactly what a :class:`~quadcore.network.NetworkChange` touched."""
@@ -159,6 +172,10 @@ class NetworkView:
         sides = (change.sides_added | change.sides_changed) - change.sides_removed
         # A patch turning odd or even recolours all of its sides.
         sides |= {s for p in patches for s in net.patch(p).sides}
+        # The strip through the selected side may have grown or shrunk.
+        strip, old = self._strip(), self.strip
+        self.strip = strip
+        sides |= strip ^ old
         for s in sorted(sides):
             if s in net.sides:
                 self._side(s)
@@ -181,6 +198,11 @@ class NetworkView:
         if self.editor.doc is None:
             return
         net = self.net
+        strip, old_strip = self._strip(), self.strip
+        self.strip = strip
+        for s in strip ^ old_strip:
+            if s in net.sides:
+                self._side(s)
         for sel in (old, new):
             if sel is None:
                 continue
@@ -197,8 +219,28 @@ class NetworkView:
         if self.editor.doc is not None:
             show_corners(self.viewport, self.net, self.editor.selection, self.editor.pending)
 
+    def show_stroke(self) -> None:
+        """Draw the sketch tool's stroke in progress, and mark the sides an erase stroke crossed."""
+        stroke = self.editor.stroke
+        if stroke is None:
+            self.viewport.set_stroke([], render=False)
+        else:
+            self.viewport.set_stroke(stroke.points, erasing=stroke.erasing, snap=stroke.snap, render=False)
+        doomed = stroke.doomed if stroke is not None else frozenset()
+        old, self.doomed = self.doomed, doomed
+        for s in doomed ^ old:
+            if s in self.net.sides:
+                self._side(s)
+
+    def _strip(self) -> frozenset:
+        selection = self.editor.selection
+        if selection is None or selection[0] != "strip" or selection[1] not in self.net.sides:
+            return frozenset()
+        return frozenset(self.net.strip(selection[1]))
+
     def _side(self, side_id: int) -> None:
-        show_side(self.viewport, self.net, side_id, self.editor.selection, self.highlighted_side)
+        show_side(self.viewport, self.net, side_id, self.editor.selection, self.highlighted_side,
+                  self.strip, self.doomed)
 
     def _patch(self, patch_id: int) -> None:
         show_patch(self.viewport, self.net, patch_id, self.editor.selection)

@@ -13,15 +13,16 @@ from typing import Callable
 from . import commands as cmd
 from .document import Document
 from .tools import TOOLS, Tool
+from .tools.sketch import Stroke
 
 __all__ = ["EditorState", "Listener"]
 
 #: A selection's kind -> the keyword of :class:`~app.commands.DeleteItems` that takes it.
-_DELETE_KEYWORD = {"corner": "corners", "side": "sides", "patch": "patches"}
+_DELETE_KEYWORD = {"corner": "corners", "side": "sides", "patch": "patches", "strip": "sides"}
 
 #: Called as ``listener(what, detail)``: ``what`` is "tool", "selection" (detail: the previous
-#: selection), "pending", "message" (detail: the text and how many ms to show it) or "error"
-#: (detail: the exception).
+#: selection), "pending", "stroke" (the sketch tool's stroke in progress changed), "message"
+#: (detail: the text and how many ms to show it) or "error" (detail: the exception).
 Listener = Callable[[str, object], None]
 
 
@@ -33,10 +34,18 @@ class EditorState:
     run : callable(command) -> command or None
         Executes an undoable command and pushes it (the window's, which
         shows a refusal and returns None).
+
+    Attributes
+    ----------
+    sides_crossed : callable(path) -> list of side ids
+        The sides a screen path (display positions, (k, 2)) crosses where
+        they are seen; the window's viewport answers it (no window: none).
     """
 
     def __init__(self, run: Callable) -> None:
         self.run = run
+        self.sides_crossed: Callable = lambda path: []
+        self.stroke: Stroke | None = None
         self.doc: Document | None = None
         self.tools: dict[str, Tool] = {name: tool() for name, tool in TOOLS.items()}
         self.tool: Tool = next(iter(self.tools.values()))  # the first in the toolbar
@@ -81,6 +90,11 @@ class EditorState:
             self.pending = corners
             self._tell("pending")
 
+    def set_stroke(self, stroke: Stroke | None) -> None:
+        """The sketch tool's stroke in progress (None: none)."""
+        self.stroke = stroke
+        self._tell("stroke")
+
     def message(self, text: str, ms: int = 3000) -> None:
         """A short note for the artist (a missed click, a refused step), shown for ``ms``."""
         self._tell("message", (text, ms))
@@ -90,7 +104,8 @@ class EditorState:
         self._tell("error", error)
 
     def selected(self, kind: str) -> int | None:
-        """The selected element's model id if it is a ``kind`` and exists, else None."""
+        """The selected element's model id if it is a ``kind`` and exists, else None
+        (a strip is known by the side it was selected through)."""
         if self.doc is not None and self.selection is not None and self.selection[0] == kind \
                 and self.doc.exists(self.selection):
             return self.selection[1]
@@ -104,6 +119,27 @@ class EditorState:
             self.select(None)
         self.set_pending(c for c in self.pending if c in self.doc.network.corners)
 
+    def select_strip(self, side_id: int | None = None) -> None:
+        """Select the quad strip through ``side_id`` (by default the selected side's, or the
+        selected strip's again)."""
+        if self.doc is None:
+            return
+        if side_id is None:
+            side_id = self.selected("side")
+            if side_id is None:
+                side_id = self.selected("strip")
+        if side_id is None:
+            self.message("Select a side first: its strip is the sides across the rectangles in a row", 4000)
+            return
+        self.select(("strip", side_id))
+        n = len(self.strip_sides())
+        self.message(f"Strip of {n} side{'s' if n != 1 else ''}: +/− step them all", 4000)
+
+    def strip_sides(self) -> list[int]:
+        """The sides of the selected strip (none if no strip is selected)."""
+        side = self.selected("strip")
+        return [] if side is None else list(self.doc.network.strip(side))
+
     # ------------------------------------------------------------- edits
     def set_count(self, side_id: int, count: int) -> None:
         """Set a side's count (a spinbox step; steps of one side merge into one undo entry)."""
@@ -111,7 +147,12 @@ class EditorState:
             self.run(cmd.SetCount(self.doc, side_id, count))
 
     def step_selected_count(self, step: int) -> None:
-        """Add (+1) or remove (-1) an edge on the selected side: one undoable step each time."""
+        """Add (+1) or remove (-1) an edge on the selected side, or on every side of the selected
+        strip: one undoable step each time."""
+        strip = self.selected("strip")
+        if strip is not None:
+            self.run(cmd.StepStrip(self.doc, strip, step))
+            return
         side = self.selected("side")
         if side is None:
             self.message("Select a side first: +/− and Ctrl+wheel step its edge count", 4000)
@@ -143,6 +184,61 @@ class EditorState:
         if self.doc is None or self.selection is None:
             return
         kind, key = self.selection
-        command = cmd.DeleteItems(self.doc, **{_DELETE_KEYWORD[kind]: [key]})
+        keys = self.strip_sides() if kind == "strip" else [key]
+        command = cmd.DeleteItems(self.doc, **{_DELETE_KEYWORD[kind]: keys})
         self.select(None)
         self.run(command)
+
+    def add_stroke(self, points) -> None:
+        """A finished sketch stroke becomes sides, corners and patches: one undoable step."""
+        if self.doc is None:
+            return
+        command = self.run(cmd.AddStroke(self.doc, points))
+        if command is None:
+            return
+        change = command.change
+        new = len(change.patches_added)
+        if new:
+            self.message(f"Stroke: {new} new patch{'es' if new != 1 else ''}", 3000)
+        unfilled = getattr(self.doc.network, "unfilled_loops", None)
+        loops = unfilled() if unfilled is not None else ()
+        if loops:
+            self.message(f"{len(loops)} closed loop{'s' if len(loops) != 1 else ''} of 7 or more sides "
+                         "not filled: split it with another stroke", 6000)
+
+    def bend_side(self, side_id: int, points) -> None:
+        """Re-draw a side through ``points`` between its corners (a bend): one undoable step."""
+        if self.doc is not None:
+            if self.run(cmd.SetSideCurve(self.doc, side_id, points)) is not None:
+                self.select(("side", side_id))
+
+    def erase_sides(self, sides, text: str = "Erase") -> None:
+        """Delete these sides, with the patches on them and the corners they leave with no side:
+        one undoable step."""
+        if self.doc is None:
+            return
+        net = self.doc.network
+        sides = {s for s in sides if s in net.sides}
+        if not sides:
+            self.message("Nothing to erase: drag across sides to erase them")
+            return
+        lone = {c for s in sides for c in net.side(s).corners if set(net.corner_sides(c)) <= sides}
+        self.run(cmd.DeleteItems(self.doc, corners=lone, sides=sides, text=text))
+        self.prune()
+
+    def erase_open_sides(self) -> None:
+        """Delete every side that bounds no patch (and the corners left with none): one step."""
+        if self.doc is None:
+            return
+        net = self.doc.network
+        open_sides = [s for s in net.sides if not net.side_patches(s)]
+        if not open_sides:
+            self.message("Every side bounds a patch: nothing to erase")
+            return
+        self.erase_sides(open_sides, "Erase open sides")
+
+    def set_target_edge_length(self, length: float) -> None:
+        """The network's density: every side's count from a new target edge length (one step;
+        steps in a row merge)."""
+        if self.doc is not None and float(length) != self.doc.network.target_edge_length:
+            self.run(cmd.SetTargetEdgeLength(self.doc, length))

@@ -26,7 +26,7 @@ the tests and most CI renders run):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Hashable, Sequence
 
 import numpy as np
@@ -37,6 +37,7 @@ from . import camera
 __all__ = [
     "Viewport",
     "Pick",
+    "PICK_TOLERANCE_PX",
     "VALENCE_COLORS",
     "STYLE",
 ]
@@ -57,6 +58,12 @@ STYLE = {
     "side_selected": (1.0, 0.85, 0.1),
     "side_odd": (0.9, 0.1, 0.1),
     "side_highlight": (0.25, 0.95, 1.0),
+    "side_strip": (1.0, 0.45, 0.05),
+    "side_erase": (1.0, 0.25, 0.25),
+    "stroke": (0.35, 1.0, 0.45),
+    "stroke_width": 3.0,
+    "snap": (1.0, 0.2, 0.95),
+    "snap_size": 22.0,
     "label_text": (1.0, 1.0, 1.0),
     "label_background": (0.08, 0.10, 0.16),
     "label_size": 15,
@@ -74,6 +81,10 @@ STYLE = {
 }
 
 
+#: How near (display pixels) the pointer must be to a corner or a side to pick it.
+PICK_TOLERANCE_PX = 9.0
+
+
 @dataclass(frozen=True)
 class Pick:
     """What a screen position points at.
@@ -88,12 +99,21 @@ class Pick:
         The surface point under the cursor (``None`` if the ray misses).
     triangle : int
         Surface triangle under the cursor, ``-1`` if none.
+    screen : tuple of float or None
+        The display position picked (VTK pixels, y up), for gestures drawn
+        on the screen (an erase stroke).
+    anchor : numpy.ndarray or None
+        The picked corner's position, or the point of the picked side's
+        curve nearest the cursor on the screen: where a stroke ending here
+        joins the network.
     """
 
     kind: str
     key: Hashable | None = None
     point: np.ndarray | None = None
     triangle: int = -1
+    screen: tuple[float, float] | None = None
+    anchor: np.ndarray | None = None
 
 
 def _faces_to_cells(faces: np.ndarray) -> np.ndarray:
@@ -102,6 +122,30 @@ def _faces_to_cells(faces: np.ndarray) -> np.ndarray:
         return np.empty(0, dtype=np.int64)
     n = faces.shape[1]
     return np.hstack([np.full((len(faces), 1), n, dtype=np.int64), faces]).ravel()
+
+
+def _screen_distances(xy: np.ndarray, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+    """For each segment of a screen polyline (n, 2): the parameter of its point nearest (x, y)
+    and that point's squared distance, each (n - 1,)."""
+    a, ab = xy[:-1], np.diff(xy, axis=0)
+    t = np.clip(((np.array([x, y]) - a) * ab).sum(axis=1) / np.maximum((ab ** 2).sum(axis=1), 1e-12), 0.0, 1.0)
+    return t, ((a + t[:, None] * ab - np.array([x, y])) ** 2).sum(axis=1)
+
+
+def _segment_crossings(q0, q1, p0, p1) -> tuple[np.ndarray, np.ndarray]:
+    """Where 2D segments q (m of them) and p (k) cross: parameters t (along q) and u (along p),
+    each (m, k); a pair crosses where both lie in [0, 1] (parallel pairs get NaN)."""
+    r = (q1 - q0)[:, None, :]
+    s = (p1 - p0)[None, :, :]
+    d = (p0[None, :, :] - q0[:, None, :])
+    denom = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (d[..., 0] * s[..., 1] - d[..., 1] * s[..., 0]) / denom
+        u = (d[..., 0] * r[..., 1] - d[..., 1] * r[..., 0]) / denom
+    parallel = np.abs(denom) < 1e-12
+    t[parallel] = np.nan
+    u[parallel] = np.nan
+    return t, u
 
 
 def _polyline(points: np.ndarray) -> pv.PolyData:
@@ -137,7 +181,9 @@ class Viewport:
         self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
         self._label_points: list[np.ndarray] = []  # where the shown labels are, on the surface
         self._message_actor = None
-        self.pick_tolerance_px = 9.0
+        self._stroke_actors: dict[str, object] = {}  # the sketch preview: "line" and "snap"
+        self._overlay = None  # the renderer they are drawn in, over the scene
+        self.pick_tolerance_px = PICK_TOLERANCE_PX
         try:
             plotter.disable_anti_aliasing()
         except Exception:  # not enabled, or an old pyvista: nothing to undo
@@ -340,12 +386,12 @@ class Viewport:
             Side id.
         points : array_like of shape (n, 3)
             The side's curve on the surface, corner to corner.
-        state : {"", "selected", "highlight", "odd", "problem"}
+        state : {"", "selected", "highlight", "strip", "erase", "odd", "problem"}
             How to colour it.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         color = STYLE["side_" + state] if state else STYLE["side"]
-        width = STYLE["side_width"] * (1.6 if state in ("selected", "highlight") else 1.0)
+        width = STYLE["side_width"] * (1.6 if state in ("selected", "highlight", "strip", "erase") else 1.0)
         slot = self._side_actors.setdefault(key, {})
         previous = self._sides.get(key)
         if previous is not None and "line" in slot and previous.shape == points.shape \
@@ -464,6 +510,131 @@ class Viewport:
             self._drop(slot, name)
         if render:
             self.plotter.render()
+
+    # ------------------------------------------------------ sketch preview
+    def set_stroke(self, points, *, erasing: bool = False, snap=None, render: bool = True) -> None:
+        """Show the stroke being drawn and where its end snaps to; no points: nothing.
+
+        Parameters
+        ----------
+        points : array_like of shape (n, 3)
+            The stroke's samples on the surface, in drawing order.
+        erasing : bool
+            Draw it in the erase colour.
+        snap : array_like (3,), optional
+            Where the stroke's end would join the network (a corner, or a
+            point on a side): a marker is drawn there.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        slot = self._stroke_actors
+        if len(points) >= 2:
+            line = _polyline(points + 2.0 * self._lift_dir(points))
+            self._show_on_top("line", line, dict(
+                color=STYLE["side_erase" if erasing else "stroke"], line_width=STYLE["stroke_width"],
+                pickable=False, lighting=False, name="stroke"))
+        elif "line" in slot:
+            slot["line"].SetVisibility(False)  # kept: the next stroke reuses it
+        if snap is not None:
+            mark = pv.PolyData(self._lifted(np.asarray(snap, dtype=float)))
+            self._show_on_top("snap", mark, dict(
+                color=STYLE["snap"], point_size=STYLE["snap_size"], render_points_as_spheres=True,
+                pickable=False, lighting=False, name="snap", opacity=0.7))
+        elif "snap" in slot:
+            slot["snap"].SetVisibility(False)
+        if render:
+            self.plotter.render()
+
+    def _show_on_top(self, name: str, mesh: pv.PolyData, style: dict) -> None:
+        """Show a preview actor in a renderer layered over the scene, so that no quad hides it.
+
+        The samples of a stroke lie on the surface where it is seen, but a
+        patch's quads are lifted off it by up to a tenth of their size: in
+        the scene itself a stroke across patches is cut to dashes.
+        """
+        import vtkmodules.vtkRenderingCore as rc
+
+        slot = self._stroke_actors
+        if self._overlay is None:
+            self._overlay = rc.vtkRenderer()
+            self._overlay.SetLayer(1)
+            self._overlay.InteractiveOff()
+            window = self.plotter.render_window
+            window.SetNumberOfLayers(max(2, window.GetNumberOfLayers()))
+            window.AddRenderer(self._overlay)
+        # The scene's camera, whichever object it is now (pyvista may replace it).
+        self._overlay.SetActiveCamera(self.plotter.renderer.GetActiveCamera())
+        self._overlay.SetViewport(self.plotter.renderer.GetViewport())
+        if name not in slot:
+            slot[name] = self.plotter.add_mesh(mesh, render=False, reset_camera=False, **style)
+            self.plotter.renderer.RemoveActor(slot[name])
+            self._overlay.AddActor(slot[name])
+        else:
+            slot[name].GetMapper().SetInputData(mesh)
+            slot[name].GetProperty().SetColor(*style["color"])
+        slot[name].SetVisibility(True)
+
+    @property
+    def shown_stroke(self) -> np.ndarray:
+        """The preview stroke's drawn points (lifted), shape (n, 3); empty when none is shown."""
+        actor = self._stroke_actors.get("line")
+        if actor is None or not actor.GetVisibility():
+            return np.empty((0, 3))
+        return np.asarray(actor.GetMapper().GetInput().points)
+
+    @property
+    def shown_snap(self) -> np.ndarray | None:
+        """Where the snap marker is drawn (lifted), or None."""
+        actor = self._stroke_actors.get("snap")
+        if actor is None or not actor.GetVisibility():
+            return None
+        return np.asarray(actor.GetMapper().GetInput().points)[0]
+
+    def sides_crossed(self, path) -> list:
+        """The drawn sides a screen path crosses where they are visible (in front of the surface).
+
+        Parameters
+        ----------
+        path : array_like of shape (k, 2)
+            Display positions (VTK pixels, y up) in drawing order.
+
+        Returns
+        -------
+        list
+            Side ids, in no particular order.
+        """
+        path = np.asarray(path, dtype=float).reshape(-1, 2)
+        if len(path) < 2 or self.surface is None:
+            return []
+        p0, p1 = path[:-1], path[1:]
+        lo, hi = path.min(axis=0), path.max(axis=0)
+        crossed = []
+        for key, pts in self._sides.items():
+            if len(pts) < 2:
+                continue
+            disp = self.world_to_display(pts)
+            xy = disp[:, :2]
+            if (xy.max(axis=0) < lo).any() or (xy.min(axis=0) > hi).any():
+                continue
+            q0, q1 = xy[:-1], xy[1:]
+            # Segment i of the side against segment j of the path, all pairs.
+            t, u = _segment_crossings(q0, q1, p0, p1)
+            hit = (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+            for i, j in zip(*np.nonzero(hit)):
+                point = pts[i] + t[i, j] * (pts[i + 1] - pts[i])
+                screen = p0[j] + u[i, j] * (p1[j] - p0[j])
+                if self._in_front(point, screen):
+                    crossed.append(key)
+                    break
+        return crossed
+
+    def _in_front(self, point: np.ndarray, screen: np.ndarray) -> bool:
+        """Whether a surface point seen at a screen position is not hidden by the surface."""
+        origin, direction = self.display_ray(*screen)
+        hits = self.surface.ray_pick(origin, direction)
+        if not bool(hits.hit[0]):
+            return True
+        along = float((point - origin) @ direction / np.linalg.norm(direction))
+        return along <= float(hits.distances[0]) + 0.02 * float(self.surface.diagonal)
 
     # -------------------------------------------------------------- labels
     def set_labels(self, labels: Sequence[tuple[np.ndarray, str]], *, render: bool = True) -> None:
@@ -647,6 +818,9 @@ class Viewport:
         -------
         Pick
         """
+        return replace(self._pick(x, y), screen=(float(x), float(y)))
+
+    def _pick(self, x: float, y: float) -> Pick:
         if self.surface is None:
             return Pick("none")
         origin, direction = self.display_ray(x, y)
@@ -672,25 +846,20 @@ class Viewport:
             d2[~visible(pts)] = np.inf
             best = int(np.argmin(d2))
             if d2[best] <= tol2:
-                return Pick("corner", keys[best], hit_point, hit_tri)
-        best_side, best_d2 = None, tol2
+                return Pick("corner", keys[best], hit_point, hit_tri, anchor=pts[best].copy())
+        best_side, best_d2, anchor = None, tol2, None
         for key, pts in self._sides.items():
             if len(pts) < 2:
                 continue
-            disp = self.world_to_display(pts)[:, :2]
-            a, b = disp[:-1], disp[1:]
-            ab = b - a
-            denom = np.maximum((ab ** 2).sum(axis=1), 1e-12)
-            t = np.clip(((np.array([x, y]) - a) * ab).sum(axis=1) / denom, 0.0, 1.0)
-            closest = a + t[:, None] * ab
-            d2 = ((closest - np.array([x, y])) ** 2).sum(axis=1)
+            t, d2 = _screen_distances(self.world_to_display(pts)[:, :2], x, y)
             vis = visible(pts[:-1]) | visible(pts[1:])
             d2[~vis] = np.inf
             i = int(np.argmin(d2))
             if d2[i] <= best_d2:
                 best_side, best_d2 = key, float(d2[i])
+                anchor = pts[i] + t[i] * (pts[i + 1] - pts[i])
         if best_side is not None:
-            return Pick("side", best_side, hit_point, hit_tri)
+            return Pick("side", best_side, hit_point, hit_tri, anchor=anchor)
         if hit_point is None:
             return Pick("none")
         patch = self._patch_at(x, y)

@@ -20,10 +20,17 @@ from __future__ import annotations
 from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QKeySequence
 
-__all__ = ["ViewportInput", "CLICK_SLOP"]
+__all__ = ["ViewportInput", "CLICK_SLOP", "modifier_names"]
 
 #: A press and release closer than this (in logical pixels) is a click, not an orbit.
 CLICK_SLOP = 4
+
+_MODIFIERS = ((Qt.ShiftModifier, "Shift"), (Qt.ControlModifier, "Ctrl"), (Qt.AltModifier, "Alt"))
+
+
+def modifier_names(modifiers) -> frozenset:
+    """Qt's keyboard modifiers as the tools' names for them (see :mod:`app.tools.base`)."""
+    return frozenset(name for flag, name in _MODIFIERS if modifiers & flag)
 
 
 class ViewportInput(QObject):
@@ -70,7 +77,10 @@ class ViewportInput(QObject):
         w = self.window
         self.press_pos = event.position()
         pick = w.pick_at(event.position())
-        if w.doc is not None and w.editor.tool.press(w.editor, pick):
+        mods = modifier_names(event.modifiers())
+        if "Ctrl" in mods and pick.kind == "side":
+            return True  # a Ctrl+click on a side selects its strip, on release (see _release)
+        if w.doc is not None and w.editor.tool.press(w.editor, pick, mods):
             self.captured = w.editor.tool
             return True
         w.navigation.begin_orbit(pick, event.position())
@@ -99,8 +109,11 @@ class ViewportInput(QObject):
         click = self.press_pos is not None and not self._moved_beyond_slop(event.position())
         self.press_pos = None
         if click and w.doc is not None:
-            w.editor.tool.click(w.editor, w.pick_at(event.position()),
-                                bool(event.modifiers() & Qt.ShiftModifier))
+            pick, mods = w.pick_at(event.position()), modifier_names(event.modifiers())
+            if "Ctrl" in mods and pick.kind == "side":
+                w.editor.select_strip(pick.key)
+            else:
+                w.editor.tool.click(w.editor, pick, mods)
         return True
 
     def _count_wheel(self, event) -> bool:

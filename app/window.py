@@ -102,6 +102,7 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(self.plotter)
         self.viewport = Viewport(self.plotter)
         self.scene = scene.NetworkView(self.viewport, self.editor)
+        self.editor.sides_crossed = self.viewport.sides_crossed
         self.navigation = Navigation(self.viewport, self.settings, default_up_axis)
         self._events = ViewportInput(self)
         self.plotter.installEventFilter(self._events)
@@ -112,7 +113,7 @@ class MainWindow(QMainWindow):
         self.files = Files(self, autosave_path)
 
         self.inspector = Inspector(self.editor.set_count, self.editor.set_fill, self.editor.fix_parity,
-                                   self.highlight_side)
+                                   self.highlight_side, set_edge_length=self.editor.set_target_edge_length)
         scroll = QScrollArea()
         scroll.setWidgetResizable(True)
         # Scroll down, never sideways: labels wrap and fields shrink instead.
@@ -196,6 +197,13 @@ class MainWindow(QMainWindow):
         more.setShortcuts([QKeySequence(k) for k in ("+", "Shift++", "=")])
         self._action("Remove an E&dge", lambda: self.editor.step_selected_count(-1), "-",
                      "One edge less on the selected side (also Ctrl+wheel)", edit)
+        edit.addSeparator()
+        self._action("Select &Strip", self.editor.select_strip, "L",
+                     "Select the quad strip through the selected side (also Ctrl+click a side)", edit)
+        self._action("Erase &Open Sides", self.editor.erase_open_sides, None,
+                     "Delete every side that bounds no patch", edit)
+        self._action("Edge &Length…", self.edit_edge_length, None,
+                     "The network's density: the edge length every side's count aims at", edit)
         self._action("Cancel", self.editor.cancel, "Esc", None, None)
 
         tools = self.addToolBar("Tools")
@@ -237,6 +245,10 @@ class MainWindow(QMainWindow):
         elif what == "pending":
             self.scene.show_corners()
             self.viewport.render()
+        elif what == "stroke":
+            if self.doc is not None:
+                self.scene.show_stroke()
+                self.viewport.render()
         elif what == "tool":
             self.tool_actions[self.editor.tool].setChecked(True)
         elif what == "message":
@@ -261,6 +273,8 @@ class MainWindow(QMainWindow):
             return net.corner(key).position[None]
         if kind == "side":
             return net.side(key).curve
+        if kind == "strip":
+            return np.vstack([net.side(s).curve for s in net.strip(key)])
         mesh = net.patch_mesh(key)
         return mesh.points if mesh is not None else scene.patch_outline(net, key)
 
@@ -409,6 +423,13 @@ class MainWindow(QMainWindow):
         self._update_status()
         self.inspector.refresh()
         self.viewport.render()
+
+    def edit_edge_length(self) -> None:
+        """Edit ▸ Edge Length: the inspector's density field, focused (it shows with nothing selected)."""
+        if self.doc is None:
+            return
+        self.editor.select(None)
+        self.inspector.focus_edge_length()
 
     def highlight_side(self, side_id: int | None) -> None:
         """Show which side a count field stands for (the inspector calls this on hover and focus)."""

@@ -10,8 +10,9 @@ from .base import Tool
 from .corner import CornerTool
 from .patch import PatchTool
 from .select import SelectTool
+from .sketch import SketchTool
 
-__all__ = ["TOOLS", "Tool", "SelectTool", "CornerTool", "PatchTool"]
+__all__ = ["TOOLS", "Tool", "SelectTool", "CornerTool", "PatchTool", "SketchTool"]
 
 #: Tool name -> class, in toolbar order.
-TOOLS: dict[str, type[Tool]] = {tool.name: tool for tool in (SelectTool, CornerTool, PatchTool)}
+TOOLS: dict[str, type[Tool]] = {tool.name: tool for tool in (SelectTool, CornerTool, PatchTool, SketchTool)}

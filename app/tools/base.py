@@ -10,6 +10,10 @@ A left press goes to :meth:`Tool.press` first. A tool that returns True
 owns the drag: the moves and the release come to :meth:`Tool.move` and
 :meth:`Tool.release`. Otherwise the drag orbits the view, and a press and
 release in place is a :meth:`Tool.click`.
+
+Handlers that care which modifier keys were held get them as ``mods``, a
+frozenset of ``"Shift"``, ``"Ctrl"`` and ``"Alt"`` (Qt-free, so tests build
+them by hand).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ class Tool:
         """The status bar's prompt for what to do next with this tool."""
         return self.hint
 
-    def press(self, editor, pick) -> bool:
+    def press(self, editor, pick, mods: frozenset = frozenset()) -> bool:
         """A left press; True keeps the drag for this tool instead of orbiting."""
         return False
 
@@ -40,8 +44,9 @@ class Tool:
     def release(self, editor, pick) -> None:
         """The end of a drag this tool kept."""
 
-    def click(self, editor, pick, extend: bool = False) -> None:
-        """A left press and release in place; ``extend``: with Shift held."""
+    def click(self, editor, pick, mods: frozenset = frozenset()) -> None:
+        """A left press and release in place (a Ctrl+click on a side never gets here: it selects
+        the side's strip whatever the tool, see :mod:`app.viewport_input`)."""
 
     def key(self, editor, key: str) -> bool:
         """A key pressed in the viewport (``"Shift+Q"``, as Qt writes it) that no shortcut took;

@@ -14,7 +14,7 @@ class CornerTool(Tool):
     name, label, shortcut = "corner", "Corner", "C"
     hint = "Click the surface to place a corner; click a corner to select it."
 
-    def click(self, editor, pick, extend: bool = False) -> None:
+    def click(self, editor, pick, mods: frozenset = frozenset()) -> None:
         if pick.kind == "corner":
             editor.select(("corner", pick.key))
         elif pick.point is None:

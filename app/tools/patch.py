@@ -39,7 +39,7 @@ class PatchTool(Tool):
             then = "click the next corner"
         return f"Patch: {plural(n, 'corner')} so far; {then}. Esc cancels."
 
-    def click(self, editor, pick, extend: bool = False) -> None:
+    def click(self, editor, pick, mods: frozenset = frozenset()) -> None:
         if pick.kind == "corner":
             corner = pick.key
         elif pick.point is None:
@@ -61,7 +61,7 @@ class PatchTool(Tool):
         else:
             editor.set_pending(pending + (corner,))
             n = len(editor.pending)
-            if n == MAX_SIDES or (n == self.CLOSES_AT and not extend):
+            if n == MAX_SIDES or (n == self.CLOSES_AT and "Shift" not in mods):
                 self._close(editor)
 
     def _close(self, editor) -> None:

@@ -49,3 +49,25 @@ def lower_middle_patch(net) -> int:
     """The demo's rect-2 patch in the middle of its lower row (it has a rect-4 alternative)."""
     return next(p for p in sorted(net.patches) if net.patch_mesh(p) is not None
                 and net.patch_mesh(p).pattern == "rect-2")
+
+
+def mouse_move(window, pos: QPoint, buttons=Qt.LeftButton, modifiers=Qt.NoModifier) -> None:
+    """A real pointer move over the viewport with ``buttons`` held (QTest's moves carry none)."""
+    from PySide6.QtCore import QEvent, QPointF
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    QApplication.sendEvent(window.plotter, QMouseEvent(QEvent.MouseMove, QPointF(pos),
+                                                       QPointF(window.plotter.mapToGlobal(pos)),
+                                                       Qt.NoButton, buttons, modifiers))
+
+
+def drag_through(qtbot, window, positions, modifiers=Qt.NoModifier, release: bool = True) -> None:
+    """A real left-button drag on the viewport through Qt positions (QPoint) or world points:
+    a press at the first, a move to each of the others, a release at the last (unless not)."""
+    positions = [p if isinstance(p, QPoint) else qt_pos(window, p) for p in positions]
+    qtbot.mousePress(window.plotter, Qt.LeftButton, modifiers, positions[0])
+    for pos in positions[1:]:
+        mouse_move(window, pos, Qt.LeftButton, modifiers)
+    if release:
+        qtbot.mouseRelease(window.plotter, Qt.LeftButton, modifiers, positions[-1])

@@ -76,11 +76,11 @@ def place_corners(editor, xz) -> list[int]:
 
 
 def test_the_tools_are_the_registry_in_toolbar_order(editor):
-    assert list(TOOLS) == ["select", "corner", "patch"]
+    assert list(TOOLS) == ["select", "corner", "patch", "sketch"]
     assert [type(t) for t in editor.state.tools.values()] == list(TOOLS.values())
     assert editor.state.tool.name == "select"
-    with pytest.raises(ValueError, match="unknown tool 'sketch'; the tools are select, corner, patch"):
-        editor.state.set_tool("sketch")
+    with pytest.raises(ValueError, match="unknown tool 'knife'; the tools are select, corner, patch, sketch"):
+        editor.state.set_tool("knife")
     assert editor.state.tool.name == "select"
 
 
@@ -297,7 +297,7 @@ def test_shift_takes_the_patch_tool_past_four_corners_to_a_pentagon_or_a_hexagon
     corners = place_corners(editor, polygon_xz(n))
     editor.state.set_tool("patch")
     for i, c in enumerate(corners):
-        editor.state.tool.click(editor.state, corner_pick(c), extend=i >= 3)
+        editor.state.tool.click(editor.state, corner_pick(c), frozenset({"Shift"}) if i >= 3 else frozenset())
     if n == 5:
         assert not editor.net.patches and editor.state.pending == tuple(corners)
         assert editor.state.tool.prompt(editor.state).startswith("Patch: 5 corners so far; click the first")

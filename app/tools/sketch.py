@@ -1,0 +1,190 @@
+"""The sketch tool: draw strokes on the surface; crossings become corners, closed loops patches.
+
+A left-drag that starts on the surface draws a stroke (a drag that starts
+off it orbits, as in the other tools). Its samples are the surface points
+under the pointer, each an exact ray pick (:meth:`app.viewport.Viewport.pick`):
+where the pointer leaves the surface the samples stop, and they go on where
+it comes back. The stroke snaps as it is drawn: an end over a corner or a
+side (within the viewport's pick tolerance, the same pixels that pick them)
+is put on it, so what the marker shows is what the model joins. On release
+the whole stroke is one undoable :class:`~app.commands.AddStroke`; Esc
+drops it.
+
+Shift+drag erases instead: the stroke is drawn in the erase colour, the
+sides it crosses are marked as it goes, and on release they are deleted
+(with the patches on them) in one undoable step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..viewport import PICK_TOLERANCE_PX
+from .base import Tool
+
+__all__ = ["SketchTool", "Stroke"]
+
+#: Pointer moves closer than this (display pixels) to the last sample add no sample.
+MIN_SAMPLE_SPACING_PX = 3.0
+#: How near (display pixels) the pointer must come back to the stroke's start to close it:
+#: the tolerance that picks corners and sides, so every snap is as near.
+SNAP_PX = PICK_TOLERANCE_PX
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """What the sketch tool shows while a stroke is drawn.
+
+    Attributes
+    ----------
+    points : numpy.ndarray (n, 3)
+        Its samples on the surface so far (with its ends snapped).
+    erasing : bool
+        An erase stroke: the sides it crosses are deleted on release.
+    snap : numpy.ndarray (3,) or None
+        Where its end joins the network now (a corner, a point on a side,
+        its own start), if anywhere.
+    doomed : frozenset of int
+        The sides an erase stroke has crossed so far.
+    """
+
+    points: np.ndarray
+    erasing: bool = False
+    snap: np.ndarray | None = None
+    doomed: frozenset = field(default_factory=frozenset)
+
+
+class SketchTool(Tool):
+    """Strokes drawn on the surface become sides (see module notes)."""
+
+    name, label, shortcut = "sketch", "Sketch", "Q"
+    hint = ("Drag on the surface to draw a side: crossings become corners, closed loops of 2 to 6 sides "
+            "patches; Shift+drag across sides erases them; Esc cancels a stroke.")
+
+    def __init__(self) -> None:
+        self._reset()
+
+    def _reset(self) -> None:
+        self.drawing = False
+        self.erasing = False
+        self.samples: list[np.ndarray] = []  # surface points, in drawing order
+        self.screen: list[tuple[float, float]] = []  # where the pointer was, for the erase test
+        self.start_snap: np.ndarray | None = None
+        self.end_snap: np.ndarray | None = None
+        self.doomed: set[int] = set()  # sides an erase stroke crossed
+
+    def prompt(self, editor) -> str:
+        if not self.drawing:
+            return self.hint
+        if self.erasing:
+            return f"Erasing: {len(self.doomed)} side(s) crossed; release to erase them, Esc cancels."
+        return "Drawing: release to make the sides, Esc cancels."
+
+    # -------------------------------------------------------------- drag
+    def press(self, editor, pick, mods: frozenset = frozenset()) -> bool:
+        if pick.point is None and pick.anchor is None:
+            return False  # off the surface: the drag orbits
+        self._reset()
+        self.drawing = True
+        self.erasing = "Shift" in mods
+        if self.erasing:
+            self._erase_sample(editor, pick)
+        else:
+            self.start_snap = pick.anchor
+            self.samples.append(pick.anchor if pick.anchor is not None else pick.point)
+            if pick.screen is not None:
+                self.screen.append(pick.screen)
+        self._show(editor)
+        return True
+
+    def move(self, editor, pick) -> None:
+        if not self.drawing:
+            return  # cancelled with Esc while the button is still down
+        if self.erasing:
+            self._erase_sample(editor, pick)
+        else:
+            self._draw_sample(pick)
+        self._show(editor)
+
+    def release(self, editor, pick) -> None:
+        if not self.drawing:
+            return
+        self.move(editor, pick)
+        erasing, doomed, points = self.erasing, set(self.doomed), self.points()
+        self._reset()
+        editor.set_stroke(None)
+        if erasing:
+            editor.erase_sides(doomed)
+        elif len(points) < 2 or _length(points) <= 0.0:
+            editor.message("Drag further to draw a side")
+        else:
+            editor.add_stroke(points)
+
+    def cancel(self, editor) -> None:
+        if self.drawing:
+            self._reset()
+            editor.set_stroke(None)
+            editor.message("Stroke cancelled")
+
+    # ----------------------------------------------------------- samples
+    def points(self) -> np.ndarray:
+        """The stroke so far, with its end snapped where the marker shows: (n, 3)."""
+        points = list(self.samples)
+        if self.end_snap is not None:
+            if len(points) >= 2:
+                points[-1] = self.end_snap
+            else:
+                points.append(self.end_snap)
+        return np.array(points, dtype=float).reshape(-1, 3)
+
+    def _far_enough(self, pick) -> bool:
+        if pick.screen is None or not self.screen:
+            return True
+        return float(np.hypot(*np.subtract(pick.screen, self.screen[-1]))) >= MIN_SAMPLE_SPACING_PX
+
+    def _draw_sample(self, pick) -> None:
+        if not self._far_enough(pick):
+            return
+        self.end_snap = pick.anchor if pick.anchor is not None else self._own_start(pick)
+        point = pick.point if pick.point is not None else pick.anchor
+        if point is None:
+            return  # off the surface: no sample, the stroke goes on where the pointer comes back
+        self.samples.append(np.asarray(point, dtype=float))
+        if pick.screen is not None:
+            self.screen.append(pick.screen)
+
+    def _own_start(self, pick) -> np.ndarray | None:
+        """The stroke's first point if the pointer is back over it (a closed loop), else None."""
+        if len(self.screen) < 3 or pick.screen is None:
+            return None
+        first = np.asarray(self.screen[0])
+        # Only once the stroke has gone away from its start, or every stroke would close at once.
+        away = max(float(np.hypot(*(np.asarray(p) - first))) for p in self.screen)
+        close = float(np.hypot(*(np.asarray(pick.screen) - first)))
+        if away > 4 * SNAP_PX and close <= SNAP_PX:
+            return self.samples[0]
+        return None
+
+    def _erase_sample(self, editor, pick) -> None:
+        # Off the surface too: an erase stroke is a screen path.
+        if pick.screen is None or not self._far_enough(pick):
+            return
+        if pick.kind == "side":
+            self.doomed.add(pick.key)
+        if self.screen:
+            self.doomed.update(editor.sides_crossed(np.array([self.screen[-1], pick.screen])))
+        self.screen.append(pick.screen)
+        if pick.point is not None:
+            self.samples.append(np.asarray(pick.point, dtype=float))
+
+    def _show(self, editor) -> None:
+        snap = None if self.erasing else (self.end_snap if self.end_snap is not None else
+                                          self.start_snap if len(self.samples) <= 1 else None)
+        editor.set_stroke(Stroke(self.points() if not self.erasing else np.array(self.samples).reshape(-1, 3),
+                                 self.erasing, snap, frozenset(self.doomed)))
+
+
+def _length(points: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())

@@ -1,0 +1,299 @@
+"""The sketch workflow in the real window: strokes drawn with real drags, erase, strips, bends, density.
+
+Every gesture is real Qt input on the viewport (pytest-qt presses, moves
+carrying the button, releases; key presses through the window's shortcuts),
+at the screen positions of known surface points seen from the front.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPoint, Qt
+
+from app import scene
+from app.viewport import STYLE
+from app_helpers import click, drag_through, front_point, grab, mouse_move, qt_pos
+from test_screenshots import check_baseline
+
+
+def key(qtbot, window, k, modifiers=Qt.NoModifier) -> None:
+    """A real key press in the viewport (window shortcuts take it as the artist's would)."""
+    qtbot.keyClick(window.plotter, k, modifiers)
+
+
+def line_points(window, start, end, n=12) -> list[np.ndarray]:
+    """Surface points seen from the front along a straight screen line from (x, z) to (x, z)."""
+    return [front_point(window, *(np.asarray(start) + t * (np.subtract(end, start))))
+            for t in np.linspace(0.0, 1.0, n)]
+
+
+def side_color(window, side_id) -> tuple:
+    """A drawn side's colour in 8-bit steps (pyvista hands VTK colours of 8 bits a channel)."""
+    actor = window.viewport._side_actors[side_id]["line"]
+    return tuple(int(round(255 * c)) for c in actor.GetProperty().GetColor())
+
+
+def rgb(name) -> tuple:
+    return tuple(int(round(255 * c)) for c in STYLE[name])
+
+
+def lift(window) -> float:
+    """More than the viewport lifts the stroke preview and its marker off the surface (twice its
+    overlays' lift, 1.5e-3 of the diagonal), less than anything a test tells apart."""
+    return 3.5e-3 * window.doc.surface.diagonal
+
+
+def distance_to_surface(window, points) -> np.ndarray:
+    return window.doc.surface.closest_points(np.asarray(points)).distances
+
+
+# ------------------------------------------------------------------ the sketch tool's stroke
+def test_q_chooses_the_sketch_tool_and_a_drag_shows_its_stroke_live(qtbot, window):
+    key(qtbot, window, Qt.Key_Q)
+    assert window.editor.tool.name == "sketch"
+    assert window.tool_actions[window.editor.tool].isChecked()
+    points = line_points(window, (-0.6, -0.1), (0.5, 0.15))
+    drag_through(qtbot, window, points, release=False)
+    shown = window.viewport.shown_stroke
+    # One sample per move that went far enough on the screen: all of them here.
+    assert len(shown) == len(points)
+    # Drawn just off the surface (lifted), along the dragged points, in drawing order.
+    assert distance_to_surface(window, shown).max() < lift(window)
+    assert np.linalg.norm(shown - np.array(points), axis=1).max() < lift(window)
+    assert "Drawing" in window.hint_label.text()
+    assert window.stack.count() == 0  # nothing is made before the release
+    key(qtbot, window, Qt.Key_Escape)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, points[-1]))
+
+
+def test_esc_cancels_the_stroke_and_its_release_makes_nothing(qtbot, window):
+    key(qtbot, window, Qt.Key_Q)
+    before = window.doc.network.to_dict()
+    points = line_points(window, (-0.6, 0.0), (0.4, 0.0))
+    drag_through(qtbot, window, points[:6], release=False)
+    assert len(window.viewport.shown_stroke) == 6
+    key(qtbot, window, Qt.Key_Escape)
+    assert len(window.viewport.shown_stroke) == 0
+    assert window.editor.stroke is None
+    # The button is still down: the rest of the drag and the release draw nothing.
+    for p in points[6:]:
+        mouse_move(window, qt_pos(window, p))
+    assert len(window.viewport.shown_stroke) == 0
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, points[-1]))
+    assert window.stack.count() == 0
+    assert window.doc.network.to_dict() == before
+    assert window.statusBar().currentMessage() == "Stroke cancelled"
+
+
+def test_a_drag_off_the_surface_skips_those_samples_and_a_drag_from_off_it_orbits(qtbot, window):
+    key(qtbot, window, Qt.Key_Q)
+    on_left, on_right = front_point(window, -0.9, 0.0), front_point(window, 0.9, 0.0)
+    above = QPoint(qt_pos(window, on_left).x(), 8)  # the background above the model
+    # On, off (the background above the model) and back on.
+    path = [qt_pos(window, on_left), above, QPoint(qt_pos(window, on_right).x(), 8), qt_pos(window, on_right)]
+    drag_through(qtbot, window, path, release=False)
+    shown = window.viewport.shown_stroke
+    assert len(shown) == 2  # only the two samples on the surface
+    assert distance_to_surface(window, shown).max() < lift(window)
+    key(qtbot, window, Qt.Key_Escape)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, path[-1])
+    # A drag that starts off the surface turns the view instead of drawing.
+    camera = window.plotter.camera_position
+    drag_through(qtbot, window, [above, above + QPoint(60, 0), above + QPoint(120, 0)])
+    assert window.plotter.camera_position != camera
+    assert window.stack.count() == 0 and not window.doc.network.corners
+
+
+def test_the_snap_marker_shows_where_the_stroke_end_joins_a_corner_or_a_side(qtbot, demo):
+    net = demo.doc.network
+    key(qtbot, demo, Qt.Key_Q)
+    corner = net.corner(3).position  # in the middle of the band's lower edge, seen from the front
+    side = max(net.sides, key=lambda s: net.side(s).length)  # a long side: its middle is far from corners
+    middle = scene.side_midpoint(net.side(side).curve)
+    start = qt_pos(demo, corner) + QPoint(0, 40)
+    drag_through(qtbot, demo, [start, start + QPoint(4, -10)], release=False)
+    assert demo.viewport.shown_snap is None  # over a patch, not near a corner or a side
+    # Over the corner (within the pick tolerance): the marker is on the corner, and so the end.
+    mouse_move(demo, qt_pos(demo, corner) + QPoint(3, 2))
+    assert np.linalg.norm(demo.viewport.shown_snap - corner) < lift(demo)
+    assert np.linalg.norm(demo.viewport.shown_stroke[-1] - corner) < lift(demo)
+    # Over the middle of the side: the marker is on the side's curve.
+    mouse_move(demo, qt_pos(demo, middle) + QPoint(0, 3))
+    snap = demo.viewport.shown_snap
+    assert snap is not None
+    curve = net.side(side).curve
+    assert np.linalg.norm(curve - snap, axis=1).min() < 0.05
+    assert np.linalg.norm(snap - middle) < 0.1
+    key(qtbot, demo, Qt.Key_Escape)
+    assert demo.viewport.shown_snap is None
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, middle))
+    assert demo.stack.count() == 0
+
+
+def test_a_stroke_back_over_its_start_shows_it_closing(qtbot, window):
+    key(qtbot, window, Qt.Key_Q)
+    ring = [front_point(window, 0.4 * np.cos(a), 0.35 * np.sin(a)) for a in np.linspace(0, 2 * np.pi, 16)]
+    drag_through(qtbot, window, ring[:8], release=False)
+    assert window.viewport.shown_snap is None
+    for p in ring[8:]:
+        mouse_move(window, qt_pos(window, p))
+    assert np.linalg.norm(window.viewport.shown_snap - ring[0]) < lift(window)
+    key(qtbot, window, Qt.Key_Escape)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, ring[-1]))
+
+
+def test_screenshot_sketch_preview_mid_drag(qtbot, demo):
+    key(qtbot, demo, Qt.Key_Q)
+    net = demo.doc.network
+    points = line_points(demo, (-0.8, -0.3), (0.3, 0.05), n=10)
+    drag_through(qtbot, demo, points + [net.corner(14).position], release=False)
+    image = grab(demo)
+    check_baseline(image, "sketch_preview")
+    key(qtbot, demo, Qt.Key_Escape)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, points[-1]))
+
+
+# ------------------------------------------------------------------------------------ erase
+def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
+    net = demo.doc.network
+    key(qtbot, demo, Qt.Key_Q)
+    side = max(net.sides, key=lambda s: net.side(s).length)
+    middle = scene.side_midpoint(net.side(side).curve)
+    patches = set(net.side_patches(side))
+    before = net.to_dict()
+    # Across the side's middle, from 30 pixels to one side to 30 to the other (screen space).
+    centre = qt_pos(demo, middle)
+    curve = demo.viewport.world_to_display(net.side(side).curve)
+    tangent = curve[-1, :2] - curve[0, :2]
+    across = np.array([tangent[1], tangent[0]]) / np.linalg.norm(tangent)  # screen y points down in Qt
+    path = [centre + QPoint(*np.round(t * 30 * across).astype(int)) for t in np.linspace(-1, 1, 7)]
+    drag_through(qtbot, demo, path[:5], modifiers=Qt.ShiftModifier, release=False)
+    # Crossed so far: marked in the erase colour, not yet deleted.
+    assert side_color(demo, side) == rgb("side_erase")
+    assert side in net.sides
+    for p in path[5:]:
+        mouse_move(demo, p, modifiers=Qt.ShiftModifier)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.ShiftModifier, path[-1])
+    assert side not in net.sides and not patches & set(net.patches)
+    assert side not in demo.viewport.drawn_sides
+    assert demo.stack.count() == 1 and demo.stack.undoText() == "Erase"
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+    assert side_color(demo, side) != rgb("side_erase")
+
+
+def test_a_shift_drag_that_crosses_nothing_erases_nothing(qtbot, demo):
+    key(qtbot, demo, Qt.Key_Q)
+    before = demo.doc.network.to_dict()
+    start = QPoint(20, 20)  # the background, top left
+    drag_through(qtbot, demo, [start, start + QPoint(30, 0), start + QPoint(60, 5)], modifiers=Qt.ShiftModifier)
+    assert demo.doc.network.to_dict() == before and demo.stack.count() == 0
+
+
+def test_erase_open_sides_deletes_the_sides_no_patch_uses(qtbot, demo):
+    net = demo.doc.network
+    band = 0  # a rectangle at the end of the demo's band: three of its sides border nothing else
+    lonely = [s for s in net.patch(band).sides if len(net.side_patches(s)) == 1]
+    demo.editor.select(("patch", band))
+    key(qtbot, demo, Qt.Key_Delete)
+    assert band not in net.patches and all(s in net.sides for s in lonely)
+    before = net.to_dict()
+    action = next(a for a in demo.menuBar().actions() if a.text() == "&Edit").menu()
+    erase = next(a for a in action.actions() if a.text() == "Erase &Open Sides")
+    erase.trigger()
+    assert not any(s in net.sides for s in lonely)
+    assert all(net.side_patches(s) for s in net.sides)
+    # Corners that had only those sides went with them; the others stayed.
+    assert all(net.corner_sides(c) for c in net.corners)
+    assert demo.stack.undoText() == "Erase open sides"
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+    erase.trigger()
+    erase.trigger()  # nothing left to erase: says so, pushes nothing
+    assert demo.stack.undoText() == "Erase open sides" and demo.stack.index() == 2
+    assert "nothing to erase" in demo.statusBar().currentMessage()
+
+
+# ----------------------------------------------------------------------------------- strips
+def band_side(net) -> int:
+    """A side across the demo's band of five rectangles (its strip has six sides)."""
+    return next(s for s in sorted(net.sides) if len(net.strip(s)) == 6 and len(net.side_patches(s)) == 2)
+
+
+def test_ctrl_click_selects_the_strip_and_highlights_it(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    strip = set(net.strip(side))
+    middle = scene.side_midpoint(net.side(side).curve)
+    click(qtbot, demo, middle)  # the select tool: the side alone
+    assert demo.editor.selection == ("side", side)
+    qtbot.mouseClick(demo.plotter, Qt.LeftButton, Qt.ControlModifier, qt_pos(demo, middle))
+    assert demo.editor.selection == ("strip", side)
+    assert {s for s in net.sides if side_color(demo, s) == rgb("side_strip")} == strip
+    assert sorted(text for _, text in demo.viewport.shown_labels) == sorted(str(net.side(s).count) for s in strip)
+    assert demo.inspector.title.text() == f"Strip through side {side} (6 sides)"
+    # Clicking elsewhere drops it: the strip is drawn as before.
+    click(qtbot, demo, front_point(demo, 0.0, 0.6), offset=(0, 0))
+    assert not any(side_color(demo, s) == rgb("side_strip") for s in net.sides)
+
+
+def test_l_selects_the_selected_sides_strip_and_plus_minus_step_it(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    strip = net.strip(side)
+    demo.editor.select(("side", side))
+    key(qtbot, demo, Qt.Key_L)
+    assert demo.editor.selection == ("strip", side)
+    before = net.to_dict()
+    counts = {s: net.side(s).count for s in strip}
+    odd = set(net.odd_patches())
+    key(qtbot, demo, Qt.Key_Plus)
+    assert {s: net.side(s).count for s in strip} == {s: c + 1 for s, c in counts.items()}
+    # Every rectangle along the strip had two of its sides stepped: no new odd patch.
+    along = {p for s in strip for p in net.side_patches(s) if net.patch(p).n_sides == 4}
+    assert not (set(net.odd_patches()) - odd) & along
+    assert demo.stack.count() == 1
+    key(qtbot, demo, Qt.Key_Plus)
+    key(qtbot, demo, Qt.Key_Minus)
+    assert demo.stack.count() == 3  # one undo step each
+    assert {s: net.side(s).count for s in strip} == {s: c + 1 for s, c in counts.items()}
+    after_one = net.to_dict()
+    for _ in range(3):
+        key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert net.to_dict() == after_one
+    # The strip is still selected and drawn so through the steps and the undo.
+    assert {s for s in net.sides if side_color(demo, s) == rgb("side_strip")} == set(strip)
+
+
+def test_l_with_nothing_selected_says_what_to_do(qtbot, demo):
+    key(qtbot, demo, Qt.Key_L)
+    assert demo.editor.selection is None
+    assert "Select a side first" in demo.statusBar().currentMessage()
+
+
+def test_a_strip_step_below_one_edge_is_refused_and_changes_nothing(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    demo.editor.select(("side", side))
+    key(qtbot, demo, Qt.Key_L)
+    before = net.to_dict()
+    lowest = min(net.side(s).count for s in net.strip(side))
+    for _ in range(lowest):
+        key(qtbot, demo, Qt.Key_Minus)
+    assert demo.stack.count() == lowest - 1
+    assert "Not done" in demo.statusBar().currentMessage()
+    for _ in range(lowest - 1):
+        key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+
+
+def test_screenshot_strip_highlight(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    qtbot.mouseClick(demo.plotter, Qt.LeftButton, Qt.ControlModifier,
+                     qt_pos(demo, scene.side_midpoint(net.side(side).curve)))
+    assert demo.editor.selection == ("strip", side)
+    check_baseline(grab(demo), "strip_highlight")
