@@ -432,12 +432,12 @@ class Rewrite(NetworkCommand):
         # Removing a side removes the patches on it: those are recorded too.
         self._patches = patches | {p for s in sides for p in net.side_patches(s)}
         self._sides = sides
-        self._counts = {s: side.count for s, side in net.sides.items()}
+        self._density = net.density_record()  # every count, whether it is a default, the target length
         self.change = None
         self._before: dict | None = None
         self._after: dict | None = None
-        self._counts_before: dict[int, int] = {}
-        self._counts_after: dict[int, int] = {}
+        self._density_before: dict | None = None
+        self._density_after: dict | None = None
 
     def _edit(self):
         raise NotImplementedError
@@ -446,30 +446,32 @@ class Rewrite(NetworkCommand):
     #: since one change event cannot say "removed, then added again".
     BATCHED = False
 
-    def _swap(self, out: dict, counts: dict, back: dict) -> None:
-        """Remove the elements of ``out`` that are there, set ``counts``, restore ``back``; if the
-        model refuses, put ``out`` back and raise."""
+    def _swap(self, out: dict, density: dict, back: dict) -> None:
+        """Remove the elements of ``out`` that are there, put back ``density`` (the target length
+        and the counts of the sides off the records) and restore ``back``; if the model refuses,
+        put ``out`` back and raise."""
         net = self.net
         out = {"patches": [r for r in out["patches"] if r["id"] in net.patches],
                "sides": [r for r in out["sides"] if r["id"] in net.sides],
                "corners": [r for r in out["corners"] if r["id"] in net.corners]}
-        old_counts = {s: net.side(s).count for s in counts if s in net.sides}
+        recounted = {entry[0] for entry in density["counts"]}
+        now = _density_of(net.density_record(), recounted)
         with net.batch():
             _remove(net, out)
         try:
             with net.batch():
-                net.set_counts(counts)
+                net.restore_density(density)
                 net.restore(back)
         except NetworkError:
             with net.batch():
-                net.set_counts(old_counts)
+                net.restore_density(now)
                 net.restore(out)
             raise
 
     def _do(self, first: bool) -> None:
         net = self.net
         if not first:
-            self._swap(self._before, self._counts_after, self._after)
+            self._swap(self._before, self._density_after, self._after)
             return
         self._before = net.records(sides=sorted(self._sides), patches=sorted(self._patches))
         change = self._edit()
@@ -484,15 +486,22 @@ class Rewrite(NetworkCommand):
         if unrecorded:
             raise RuntimeError(f"{self.text()}: the model changed elements the editor did not record "
                                f"({sorted(unrecorded)}), so this edit cannot be undone")
-        self._counts_before = {s: self._counts[s] for s in recounted}
-        self._counts_after = {s: net.side(s).count for s in recounted}
+        self._density_before = _density_of(self._density, recounted)
+        self._density_after = _density_of(net.density_record(), recounted)
         self._after = net.records(corners=sorted(change.corners_added & set(net.corners)),
                                   sides=sorted(recorded_sides & set(net.sides)),
                                   patches=sorted(recorded_patches & set(net.patches)))
         self.change = change
 
     def _undo(self) -> None:
-        self._swap(self._after, self._counts_before, self._before)
+        self._swap(self._after, self._density_before, self._before)
+
+
+def _density_of(record: dict, sides) -> dict:
+    """A :meth:`~quadcore.network.PatchNetwork.density_record` narrowed to some sides (its target
+    length kept)."""
+    return {"target_edge_length": record["target_edge_length"],
+            "counts": [entry for entry in record["counts"] if entry[0] in sides]}
 
 
 def _near(net, points: np.ndarray, margin: float) -> tuple[set, set]:
@@ -565,17 +574,18 @@ class StepStrip(Rewrite):
 
 
 class SetTargetEdgeLength(Rewrite):
-    """The network's density: a new target edge length, and every count from it.
+    """The network's density: a new target edge length, and every default count from it
+    (:meth:`~quadcore.network.PatchNetwork.set_target_edge_length`; counts the artist set stay).
 
+    Every element is recorded, so undo and redo put the quads back bit for bit.
     Consecutive changes merge into one undo entry (the field's arrows held).
     """
 
     MERGE_ID = 1002
 
     def __init__(self, doc: Document, length: float) -> None:
-        net = doc.network
-        self.old_length, self.new_length = float(net.target_edge_length), float(length)
-        super().__init__(doc, f"Edge length {self.new_length:.4g}", net.sides, net.patches)
+        self.new_length = float(length)
+        super().__init__(doc, f"Edge length {self.new_length:.4g}", doc.network.sides, doc.network.patches)
         self._undone_once = False  # an entry once undone takes no more changes (as SetCount)
 
     def id(self) -> int:  # noqa: D102 - Qt API
@@ -586,20 +596,13 @@ class SetTargetEdgeLength(Rewrite):
         if not isinstance(other, SetTargetEdgeLength) or self._undone_once \
                 or other._sides != self._sides or other._patches != self._patches:
             return False
-        self.new_length, self._after, self._counts_after = other.new_length, other._after, other._counts_after
+        self.new_length, self._after, self._density_after = other.new_length, other._after, other._density_after
         self.setText(other.text())
         return True
 
     def _edit(self):
         return self.net.set_target_edge_length(self.new_length)
 
-    def _do(self, first: bool) -> None:
-        if not first:
-            self.net.set_target_edge_length(self.new_length)
-        super()._do(first)
-
     def _undo(self) -> None:
-        # The length first: it counts every side again, then the records put them back as they were.
-        self.net.set_target_edge_length(self.old_length)
         super()._undo()
         self._undone_once = True

@@ -240,5 +240,9 @@ class EditorState:
     def set_target_edge_length(self, length: float) -> None:
         """The network's density: every side's count from a new target edge length (one step;
         steps in a row merge)."""
-        if self.doc is not None and float(length) != self.doc.network.target_edge_length:
-            self.run(cmd.SetTargetEdgeLength(self.doc, length))
+        if self.doc is None or float(length) == self.doc.network.target_edge_length:
+            return
+        command = self.run(cmd.SetTargetEdgeLength(self.doc, length))
+        if command is not None and self.doc.network.sides and not command.change.sides_changed:
+            self.message("Edge length set; no count changed: every side's count was set by hand "
+                         "(new sides take the new length)", 6000)

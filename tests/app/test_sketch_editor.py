@@ -297,3 +297,80 @@ def test_screenshot_strip_highlight(qtbot, demo):
                      qt_pos(demo, scene.side_midpoint(net.side(side).curve)))
     assert demo.editor.selection == ("strip", side)
     check_baseline(grab(demo), "strip_highlight")
+
+
+# ---------------------------------------------------------------------------------- density
+@pytest.fixture
+def grid(window):
+    """The editor on the demo surface with a 3 x 2 grid of rectangles on its front, every count a
+    default (from the target edge length), drawn."""
+    from quadcore.network.builders import grid_network
+
+    grid_network(window.doc.surface, center=(0.0, -1.0, 0.0), view=(0.0, 1.0, 0.0), up=(0.0, 0.0, 1.0),
+                 width=1.4, height=0.7, columns=3, rows=2, network=window.doc.network)
+    window.plotter.render()
+    return window
+
+
+def edge_length_field(window):
+    edit = next(a for a in window.menuBar().actions() if a.text() == "&Edit").menu()
+    next(a for a in edit.actions() if a.text() == "Edge &Length…").trigger()
+    box = window.inspector.edge_length
+    assert box.isVisible() and box.hasFocus()
+    return box
+
+
+def test_the_edge_length_field_changes_the_density_in_one_undo_step(qtbot, grid):
+    demo = grid
+    net = demo.doc.network
+    set_by_hand = min(net.sides)
+    demo.editor.select(("side", set_by_hand))
+    key(qtbot, demo, Qt.Key_Plus)  # a count the artist set: the density leaves it alone
+    hand_count = net.side(set_by_hand).count
+    before = net.to_dict()
+    box = edge_length_field(demo)
+    assert demo.editor.selection is None  # the field is the network's, shown with nothing selected
+    assert box.value() == pytest.approx(net.target_edge_length, rel=1e-3)
+    counts = {s: side.count for s, side in net.sides.items()}
+    qtbot.keyClicks(box, "0.05")  # about half the demo's length: about twice the edges
+    assert net.target_edge_length == before["target_edge_length"]  # nothing before Enter
+    qtbot.keyClick(box, Qt.Key_Return)
+    assert net.target_edge_length == pytest.approx(0.05)
+    assert net.side(set_by_hand).count == hand_count
+    grown = [s for s in net.sides if net.side(s).count > counts[s]]
+    assert len(grown) == len(net.sides) - 1
+    # Even counts, matched across the rectangles: every patch but the two on the hand-set side fills.
+    assert set(net.odd_patches()) <= set(net.side_patches(set_by_hand))
+    assert demo.stack.count() == 2 and demo.stack.undoText() == "Edge length 0.05"
+    after = net.to_dict()
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+    assert box.value() == pytest.approx(before["target_edge_length"], rel=1e-3)
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert net.to_dict() == after
+
+
+def test_the_edge_length_fields_arrows_merge_into_one_undo_step(qtbot, grid):
+    demo = grid
+    net = demo.doc.network
+    before = net.to_dict()
+    box = edge_length_field(demo)
+    for _ in range(3):
+        qtbot.keyClick(box, Qt.Key_Down)
+    assert net.target_edge_length < before["target_edge_length"]
+    assert sum(side.count for side in net.sides.values()) > sum(s["count"] for s in before["sides"])
+    assert demo.stack.count() == 1
+    key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
+    assert net.to_dict() == before
+
+
+def test_an_edge_length_with_every_count_set_by_hand_says_so(qtbot, demo):
+    # The demo session's counts were all chosen by hand: a new density leaves them.
+    net = demo.doc.network
+    counts = {s: side.count for s, side in net.sides.items()}
+    box = edge_length_field(demo)
+    qtbot.keyClicks(box, "0.05")
+    qtbot.keyClick(box, Qt.Key_Return)
+    assert net.target_edge_length == pytest.approx(0.05)
+    assert {s: side.count for s, side in net.sides.items()} == counts
+    assert "set by hand" in demo.statusBar().currentMessage()
