@@ -129,25 +129,28 @@ class InputSoak:
         return f"click viewport at {pos.x()},{pos.y()} ({self.window.editor.tool.name})"
 
     def drag_viewport(self) -> str:
-        """Press, a few moves, release: drags a corner in the select tool, orbits elsewhere."""
+        """Press, a few moves, release: drags a corner or bends a side in the select tool, draws
+        (with Shift: erases) in the sketch tool, orbits elsewhere."""
         from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
         from PySide6.QtGui import QMouseEvent
         from PySide6.QtTest import QTest
 
         w, rng = self.window, self.rng
         button = rng.choice([Qt.LeftButton, Qt.LeftButton, Qt.MiddleButton])
+        modifiers = rng.choice([Qt.NoModifier, Qt.NoModifier, Qt.ShiftModifier])
         start = self.target_pos()
-        QTest.mousePress(w.plotter, button, Qt.NoModifier, start)
+        QTest.mousePress(w.plotter, button, modifiers, start)
         pos = start
-        for _ in range(rng.randrange(1, 5)):
+        for _ in range(rng.randrange(1, 8)):
             pos = pos + QPoint(rng.randrange(-40, 41), rng.randrange(-40, 41))
             # QTest.mouseMove carries no buttons; a drag's moves do.
             self.app.sendEvent(w.plotter, QMouseEvent(QEvent.MouseMove, QPointF(pos),
                                                       QPointF(w.plotter.mapToGlobal(pos)),
-                                                      Qt.NoButton, button, Qt.NoModifier))
+                                                      Qt.NoButton, button, modifiers))
             self.settle(1)
-        QTest.mouseRelease(w.plotter, button, Qt.NoModifier, pos)
-        return f"drag {button.name} from {start.x()},{start.y()} to {pos.x()},{pos.y()} ({w.editor.tool.name})"
+        QTest.mouseRelease(w.plotter, button, modifiers, pos)
+        return (f"drag {button.name} {modifiers.name} from {start.x()},{start.y()} to {pos.x()},{pos.y()} "
+                f"({w.editor.tool.name})")
 
     def wheel_viewport(self) -> str:
         from PySide6.QtCore import QPoint, QPointF, Qt
@@ -166,7 +169,7 @@ class InputSoak:
         ("S", None), ("C", None), ("P", None), ("Escape", None), ("Delete", None), ("Z", "Ctrl"),
         ("Z", "Ctrl+Shift"), ("Y", "Ctrl"), ("P", "Ctrl"), ("F", None), ("Period", None), ("1", None),
         ("3", None), ("7", None), ("1", "Ctrl"), ("3", "Ctrl"), ("7", "Ctrl"), ("Plus", None),
-        ("Minus", None), ("Equal", None), ("W", None), ("E", None), ("Q", None),
+        ("Minus", None), ("Equal", None), ("W", None), ("E", None), ("Q", None), ("L", None),
     ]
 
     def key_viewport(self) -> str:

@@ -374,3 +374,24 @@ def test_an_edge_length_with_every_count_set_by_hand_says_so(qtbot, demo):
     assert net.target_edge_length == pytest.approx(0.05)
     assert {s: side.count for s, side in net.sides.items()} == counts
     assert "set by hand" in demo.statusBar().currentMessage()
+
+
+# ------------------------------------------------------------------------------------ bends
+def test_dragging_a_side_shows_it_bent_and_esc_leaves_it_as_it_was(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    curve = net.side(side).curve.copy()
+    before = net.to_dict()
+    middle = scene.side_midpoint(curve)
+    target = front_point(demo, middle[0] + 0.12, middle[2])
+    drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target], release=False)
+    shown = demo.viewport.shown_stroke
+    # The preview is the side bent: its ends at the side's corners, its middle at the pointer.
+    assert np.linalg.norm(shown[0] - curve[0]) < lift(demo) and np.linalg.norm(shown[-1] - curve[-1]) < lift(demo)
+    assert np.linalg.norm(shown - target, axis=1).min() < 0.02
+    assert distance_to_surface(demo, shown).max() < lift(demo)
+    assert net.to_dict() == before  # nothing changes before the release
+    key(qtbot, demo, Qt.Key_Escape)
+    assert len(demo.viewport.shown_stroke) == 0
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
+    assert net.to_dict() == before and demo.stack.count() == 0

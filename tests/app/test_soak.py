@@ -66,7 +66,7 @@ def test_random_edits_with_undo_redo_keep_the_model_valid():
     refused = 0
     for step in range(300):
         action = rng.choice(["corner", "patch", "patch", "count", "count", "delete", "parity",
-                             "undo", "undo", "redo"])
+                             "undo", "undo", "redo", "strip", "density"])
         try:
             if action == "corner":
                 cmd.run(stack, cmd.AddCorner(doc, spots[rng.randrange(len(spots))] + rng.uniform(-0.03, 0.03)))
@@ -81,6 +81,10 @@ def test_random_edits_with_undo_redo_keep_the_model_valid():
                 table = {"corner": net.corners, "side": net.sides, "patch": net.patches}[kind]
                 if table:
                     cmd.run(stack, cmd.DeleteItems(doc, **{{"corner": "corners", "side": "sides", "patch": "patches"}[kind]: [rng.choice(sorted(table))]}))
+            elif action == "strip" and net.sides:
+                cmd.run(stack, cmd.StepStrip(doc, rng.choice(sorted(net.sides)), rng.choice([-1, 1])))
+            elif action == "density":
+                cmd.run(stack, cmd.SetTargetEdgeLength(doc, net.target_edge_length * rng.choice([0.8, 1.25])))
             elif action == "parity" and net.odd_patches():
                 cmd.run(stack, cmd.FixParity(doc))
             elif action == "undo" and stack.canUndo():
