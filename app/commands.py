@@ -408,15 +408,16 @@ class DeleteItems(NetworkCommand):
 class Rewrite(NetworkCommand):
     """An edit whose outcome the model decides (a stroke, a bend, a strip step): undone by records.
 
-    The records of every element the edit may remove or change are taken
+    The records of every element the edit may remove or re-draw are taken
     before it (``sides``, and ``patches``: the subclass names a superset;
-    the patches on those sides, and the sides of those patches, are added
-    here). After it, the records of the same elements that are left and of
-    those it added. Undo removes the second lot and restores the first,
-    redo the other way round, so both are bit for bit (a side's curve, a
-    patch's quads: nothing is traced or meshed again). Counts the edit
-    changed on other sides (an opposite side matched) are set back and
-    forth, and the patches on those are meshed again.
+    the patches on those sides are added here). After it, the records of
+    the same elements that are left and of those it added. Undo removes the
+    second lot and restores the first, redo the other way round, so both
+    are bit for bit (a side's curve, a patch's quads: nothing is traced or
+    meshed again). Sides whose count alone the edit changed need no record:
+    their counts (and whether each is a default) go back and forth with the
+    model's density record; a patch on such a side that is not recorded is
+    meshed again.
 
     Subclasses implement :meth:`_edit`, which changes the model once and
     returns its :class:`~quadcore.network.NetworkChange` (kept as
@@ -426,12 +427,9 @@ class Rewrite(NetworkCommand):
     def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = ()) -> None:
         super().__init__(doc, text)
         net = doc.network
-        sides = set(sides)
-        patches = set(patches) | {p for s in sides for p in net.side_patches(s)}
-        sides |= {s for p in patches for s in net.patch(p).sides}
+        self._sides = set(sides)
         # Removing a side removes the patches on it: those are recorded too.
-        self._patches = patches | {p for s in sides for p in net.side_patches(s)}
-        self._sides = sides
+        self._patches = set(patches) | {p for s in self._sides for p in net.side_patches(s)}
         self._density = net.density_record()  # every count, whether it is a default, the target length
         self.change = None
         self._before: dict | None = None
@@ -486,8 +484,9 @@ class Rewrite(NetworkCommand):
         if unrecorded:
             raise RuntimeError(f"{self.text()}: the model changed elements the editor did not record "
                                f"({sorted(unrecorded)}), so this edit cannot be undone")
+        self._density_after_all = net.density_record()
         self._density_before = _density_of(self._density, recounted)
-        self._density_after = _density_of(net.density_record(), recounted)
+        self._density_after = _density_of(self._density_after_all, recounted)
         self._after = net.records(corners=sorted(change.corners_added & set(net.corners)),
                                   sides=sorted(recorded_sides & set(net.sides)),
                                   patches=sorted(recorded_patches & set(net.patches)))
@@ -566,8 +565,10 @@ class StepStrip(Rewrite):
 
     def __init__(self, doc: Document, side_id: int, delta: int) -> None:
         self.side_id, self.delta = side_id, int(delta)
+        net = doc.network
+        # Counts alone change: the patches along the strip are recorded for their quads, not its sides.
         super().__init__(doc, f"Strip through side {side_id}: {self.delta:+d} edge{'s' if abs(delta) != 1 else ''}",
-                         doc.network.strip(side_id))
+                         patches={p for s in net.strip(side_id) for p in net.side_patches(s)})
 
     def _edit(self):
         return self.net.step_strip(self.side_id, self.delta)
@@ -577,7 +578,7 @@ class SetTargetEdgeLength(Rewrite):
     """The network's density: a new target edge length, and every default count from it
     (:meth:`~quadcore.network.PatchNetwork.set_target_edge_length`; counts the artist set stay).
 
-    Every element is recorded, so undo and redo put the quads back bit for bit.
+    Every patch is recorded, so undo and redo put the quads back bit for bit.
     Consecutive changes merge into one undo entry (the field's arrows held).
     """
 
@@ -585,7 +586,7 @@ class SetTargetEdgeLength(Rewrite):
 
     def __init__(self, doc: Document, length: float) -> None:
         self.new_length = float(length)
-        super().__init__(doc, f"Edge length {self.new_length:.4g}", doc.network.sides, doc.network.patches)
+        super().__init__(doc, f"Edge length {self.new_length:.4g}", patches=doc.network.patches)
         self._undone_once = False  # an entry once undone takes no more changes (as SetCount)
 
     def id(self) -> int:  # noqa: D102 - Qt API
@@ -596,7 +597,12 @@ class SetTargetEdgeLength(Rewrite):
         if not isinstance(other, SetTargetEdgeLength) or self._undone_once \
                 or other._sides != self._sides or other._patches != self._patches:
             return False
-        self.new_length, self._after, self._density_after = other.new_length, other._after, other._density_after
+        # The sides either step recounted, from before the first to after the last.
+        recounted = {e[0] for e in self._density_before["counts"]} | {e[0] for e in other._density_before["counts"]}
+        self._density_before = _density_of(self._density, recounted)
+        self._density_after = _density_of(other._density_after_all, recounted)
+        self._density_after_all = other._density_after_all
+        self.new_length, self._after = other.new_length, other._after
         self.setText(other.text())
         return True
 

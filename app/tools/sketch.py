@@ -171,8 +171,6 @@ class SketchTool(Tool):
         # Off the surface too: an erase stroke is a screen path.
         if pick.screen is None or not self._far_enough(pick):
             return
-        if pick.kind == "side":
-            self.doomed.add(pick.key)
         if self.screen:
             self.doomed.update(editor.sides_crossed(np.array([self.screen[-1], pick.screen])))
         self.screen.append(pick.screen)

@@ -184,11 +184,18 @@ def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
 
 
 def test_a_shift_drag_that_crosses_nothing_erases_nothing(qtbot, demo):
+    net = demo.doc.network
     key(qtbot, demo, Qt.Key_Q)
-    before = demo.doc.network.to_dict()
+    before = net.to_dict()
     start = QPoint(20, 20)  # the background, top left
     drag_through(qtbot, demo, [start, start + QPoint(30, 0), start + QPoint(60, 5)], modifiers=Qt.ShiftModifier)
-    assert demo.doc.network.to_dict() == before and demo.stack.count() == 0
+    assert net.to_dict() == before and demo.stack.count() == 0
+    # Up to a side and along it, 5 pixels short: near is not across.
+    corner = qt_pos(demo, net.corner(3).position)  # the band's lower edge runs left and right of it
+    drag_through(qtbot, demo, [corner + QPoint(-60, 20), corner + QPoint(-40, 5), corner + QPoint(-15, 5)],
+                 modifiers=Qt.ShiftModifier)
+    assert net.to_dict() == before and demo.stack.count() == 0
+    assert "Nothing to erase" in demo.statusBar().currentMessage()
 
 
 def test_erase_open_sides_deletes_the_sides_no_patch_uses(qtbot, demo):

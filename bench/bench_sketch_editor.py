@@ -1,0 +1,225 @@
+"""Benchmark: the sketch workflow's editor side, in the real window (prints figures; asserts nothing).
+
+Run::
+
+    .venv/bin/python bench/bench_sketch_editor.py      # starts its own Xvfb if there is no DISPLAY
+
+On a grid network over the Stanford bunny (69k triangles; 7 x 6 patches,
+then 20 x 6 for the strip) it reports:
+
+* ``pointer move while drawing``: one move of a sketch stroke, from the Qt
+  event to the finished frame (the pick under the pointer, the preview's
+  update, the frame), and the same without the frame;
+* ``stroke release``: a 100-sample stroke across the grid that closes
+  patches, from the release to the model updated and the window redrawn;
+  ``ours`` is the command's own work (the records it takes for undo), the
+  rest the model's :meth:`add_stroke` and the redraw;
+* ``strip step``: ``+`` on a strip of 20 rectangles, the model's
+  :meth:`step_strip` alone, and the whole step with its undo records and
+  the redraw.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+MESHES = REPO / "tests" / "data"
+BUNNY_GRID = dict(center=[-0.015, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.08, height=0.06)
+SIZE = (1280, 800)
+REPEATS = 15
+
+
+def _fmt(times) -> str:
+    return f"{statistics.median(times):.1f} ms (best {min(times):.1f})"
+
+
+def _window(app, doc):
+    from PySide6.QtCore import QSettings
+
+    from app.window import MainWindow
+
+    settings = QSettings(str(Path("/tmp") / "quadfill-bench.ini"), QSettings.IniFormat)
+    window = MainWindow(settings=settings, autosave_path="/tmp/quadfill-bench-autosave.json", size=SIZE)
+    window.show()
+    window.set_document(doc)
+    for _ in range(10):
+        app.processEvents()
+    return window
+
+
+def _screen(window, point):
+    from PySide6.QtCore import QPoint
+
+    disp = window.viewport.world_to_display(np.asarray(point, dtype=float))[0]
+    height = window.plotter.renderer.GetSize()[1]
+    return QPoint(int(round(disp[0])), int(round(height - 1 - disp[1])))
+
+
+def _move(window, pos, modifiers=None):
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    QApplication.sendEvent(window.plotter, QMouseEvent(QEvent.MouseMove, QPointF(pos),
+                                                       QPointF(window.plotter.mapToGlobal(pos)), Qt.NoButton,
+                                                       Qt.LeftButton, modifiers or Qt.NoModifier))
+
+
+def _stroke_points(surface, n=100):
+    """A stroke down the middle of the bunny grid, seen along its view: it crosses every row."""
+    center, up = np.array(BUNNY_GRID["center"]), np.array(BUNNY_GRID["up"], dtype=float)
+    right = np.cross(up, BUNNY_GRID["view"])
+    origins = [center + 0.1 * np.array([0, 0, 1.0]) + (t * 0.07) * up + 0.011 * right
+               for t in np.linspace(-0.5, 0.5, n)]
+    hits = surface.ray_pick(np.array(origins), np.tile(BUNNY_GRID["view"], (n, 1)).astype(float))
+    return hits.points[hits.hit]
+
+
+def drawing(app, window) -> None:
+    """Pointer moves of a stroke being drawn: pick, preview, frame."""
+    from PySide6.QtCore import Qt
+    from PySide6.QtTest import QTest
+
+    points = _stroke_points(window.doc.surface)
+    window.editor.set_tool("sketch")
+    positions = [_screen(window, p) for p in points]
+    QTest.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, positions[0])
+    total = []
+    for pos in positions[1:60]:
+        t0 = time.perf_counter()
+        _move(window, pos)
+        total.append((time.perf_counter() - t0) * 1000)
+    real_render = window.plotter.render
+    window.plotter.render = lambda *a, **k: None
+    try:
+        ours = []
+        for pos in positions[60:]:
+            t0 = time.perf_counter()
+            _move(window, pos)
+            ours.append((time.perf_counter() - t0) * 1000)
+    finally:
+        window.plotter.render = real_render
+    window.editor.cancel()
+    QTest.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, positions[-1])
+    net = window.doc.network
+    print(f"  pointer move while drawing ({len(net.sides)} sides drawn): {_fmt(total)} to the finished frame, "
+          f"{_fmt(ours)} without the frame")
+
+
+def release(app, window) -> None:
+    """A 100-sample stroke across the grid: the command, the model, the redraw."""
+    from app import commands as cmd
+
+    net, doc = window.doc.network, window.doc
+    if not hasattr(net, "add_stroke"):
+        print("  stroke release: the model has no add_stroke yet")
+        return
+    points = _stroke_points(doc.surface)
+    whole, model, ours = [], [], []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        command = cmd.AddStroke(doc, points)
+        t1 = time.perf_counter()
+        window.run(command)
+        t2 = time.perf_counter()
+        whole.append((t2 - t0) * 1000)
+        window.stack.undo()
+        app.processEvents()
+        # The model alone, with no window listening and no records.
+        window._unsubscribe()
+        try:
+            t3 = time.perf_counter()
+            with net.batch():
+                change = net.add_stroke(points)
+            net.update()
+            model.append((time.perf_counter() - t3) * 1000)
+            ours.append((t1 - t0) * 1000)
+            with net.batch():
+                cmd._remove(net, net.records(corners=change.corners_added & set(net.corners),
+                                             sides=change.sides_added & set(net.sides),
+                                             patches=change.patches_added & set(net.patches)))
+        finally:
+            window._unsubscribe = net.subscribe(window._on_change)
+        window.set_document(doc)  # the model alone left it out of step with the view
+        app.processEvents()
+    print(f"  stroke release ({len(points)} samples, {len(command.change.patches_added)} patches made): "
+          f"{_fmt(whole)} release to redrawn; the model's add_stroke {_fmt(model)}; the command's records "
+          f"before it {_fmt(ours)}")
+
+
+def strip_step(app, window) -> None:
+    """+ on a strip of 20 rectangles."""
+    net, doc = window.doc.network, window.doc
+    side = next(s for s in sorted(net.sides) if len(net.strip(s)) == 21)
+    window.editor.select(("strip", side))
+    model, whole, ours = [], [], []
+    for i in range(REPEATS):
+        t0 = time.perf_counter()
+        window.editor.step_selected_count(1 if i % 2 == 0 else -1)
+        whole.append((time.perf_counter() - t0) * 1000)
+        app.processEvents()
+    real_render = window.plotter.render
+    window.plotter.render = lambda *a, **k: None
+    try:
+        for i in range(REPEATS):
+            t0 = time.perf_counter()
+            window.editor.step_selected_count(1 if i % 2 == 0 else -1)
+            ours.append((time.perf_counter() - t0) * 1000)
+    finally:
+        window.plotter.render = real_render
+    window._unsubscribe()
+    try:
+        for i in range(REPEATS):
+            t0 = time.perf_counter()
+            net.step_strip(side, 1 if i % 2 == 0 else -1)
+            net.update()
+            model.append((time.perf_counter() - t0) * 1000)
+    finally:
+        window._unsubscribe = net.subscribe(window._on_change)
+    print(f"  strip step (21 sides, 20 rectangles, {sum(net.patch_mesh(p).n_faces for p in net.patches)} quads): "
+          f"the model's step_strip and meshing {_fmt(model)}; the whole step with its undo records and redraw "
+          f"{_fmt(whole)} to the finished frame, {_fmt(ours)} without the frame")
+
+
+def main() -> int:
+    if not os.environ.get("DISPLAY"):
+        os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1920x1200x24", sys.executable, *sys.argv])
+    os.environ.pop("QT_QPA_PLATFORM", None)
+    from PySide6.QtWidgets import QApplication
+
+    from app.document import Document
+    from quadcore.builders import grid_network
+    from quadcore.surface import Surface
+
+    app = QApplication.instance() or QApplication([])
+    bunny = Surface.load(MESHES / "stanford-bunny.obj")
+    print(f"bunny: {bunny.n_triangles} triangles; load {os.getloadavg()[0]:.1f}")
+    net = grid_network(bunny, columns=7, rows=6, **BUNNY_GRID)
+    net.update()
+    window = _window(app, Document(bunny, net))
+    print(f"grid 7 x 6 ({len(net.patches)} patches, {len(net.sides)} sides):")
+    window.viewport.look_at_points([c.position for c in net.corners.values()])
+    drawing(app, window)
+    release(app, window)
+    strip = grid_network(bunny, columns=20, rows=6, **BUNNY_GRID)
+    strip.update()
+    window.stack.clear()
+    window.set_document(Document(bunny, strip))
+    app.processEvents()
+    print(f"grid 20 x 6 ({len(strip.patches)} patches):")
+    strip_step(app, window)
+    window.stack.setClean()
+    window.close()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
