@@ -503,48 +503,32 @@ def _density_of(record: dict, sides) -> dict:
             "counts": [entry for entry in record["counts"] if entry[0] in sides]}
 
 
-def _near(net, points: np.ndarray, margin: float) -> tuple[set, set]:
-    """Sides and patches whose curves' bounding boxes come within ``margin`` of the points' box."""
-    lo, hi = points.min(axis=0) - margin, points.max(axis=0) + margin
-    sides = set()
-    boxes = {}
-    for s, side in net.sides.items():
-        curve = side.curve
-        boxes[s] = (curve.min(axis=0), curve.max(axis=0))
-        if (boxes[s][0] <= hi).all() and (boxes[s][1] >= lo).all():
-            sides.add(s)
-    # A patch around the points (a stroke drawn inside it) has no side near them.
-    patches = set()
-    for p, patch in net.patches.items():
-        plo = np.min([boxes[s][0] for s in patch.sides], axis=0)
-        phi = np.max([boxes[s][1] for s in patch.sides], axis=0)
-        if (plo <= hi).all() and (phi >= lo).all():
-            patches.add(p)
-    return sides, patches
-
-
 class AddStroke(Rewrite):
     """A stroke drawn on the surface (:meth:`~quadcore.network.PatchNetwork.add_stroke`): the
     corners at its crossings and ends, its sides, the sides it split and the patches it closed.
+
+    The model plans the stroke first (:meth:`~quadcore.network.PatchNetwork.plan_stroke`),
+    which names what it may remove: those are recorded for the undo.
 
     Parameters
     ----------
     doc : Document
     points : array_like of shape (n, 3)
         The stroke's samples on the surface, in drawing order.
-    """
 
-    #: How far (relative to the surface's diagonal) beyond the stroke's bounding box an element
-    #: the stroke changes may lie: its ends snap to corners and sides nearer than this.
-    REACH = 0.05
+    Raises
+    ------
+    quadcore.network.NetworkError
+        If the model refuses the stroke (too short, off the surface).
+    """
 
     def __init__(self, doc: Document, points) -> None:
         self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
-        sides, patches = _near(doc.network, self.points, self.REACH * float(doc.surface.diagonal))
-        super().__init__(doc, "Sketch stroke", sides, patches)
+        self.plan = doc.network.plan_stroke(self.points)
+        super().__init__(doc, "Sketch stroke", self.plan.touched["sides"], self.plan.touched["patches"])
 
     def _edit(self):
-        return self.net.add_stroke(self.points)
+        return self.net.add_stroke(self.plan)
 
 
 class SetSideCurve(Rewrite):

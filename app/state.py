@@ -10,8 +10,11 @@ from __future__ import annotations
 
 from typing import Callable
 
+import numpy as np
+from quadcore.network.strokes import SNAP_EDGES
+
 from . import commands as cmd
-from .document import Document
+from .document import Document, plural
 from .tools import TOOLS, Tool
 from .tools.sketch import Stroke
 
@@ -89,6 +92,32 @@ class EditorState:
         if corners != self.pending:
             self.pending = corners
             self._tell("pending")
+
+    def snap_point(self, point) -> np.ndarray | None:
+        """Where a stroke ending at ``point`` would join the network by the model's own snap
+        distance (:data:`quadcore.network.strokes.SNAP_EDGES` target edge lengths): the nearest
+        corner that near, else the nearest point of a side that near, else None."""
+        if self.doc is None or point is None:
+            return None
+        net = self.doc.network
+        reach = SNAP_EDGES * net.target_edge_length
+        point = np.asarray(point, dtype=float)
+        if net.corners:
+            positions = np.array([c.position for c in net.corners.values()])
+            d = np.linalg.norm(positions - point, axis=1)
+            if d.min() <= reach:
+                return positions[int(np.argmin(d))].copy()
+        best, best_d = None, reach
+        for side in net.sides.values():
+            curve = side.curve
+            a, ab = curve[:-1], np.diff(curve, axis=0)
+            t = np.clip(((point - a) * ab).sum(axis=1) / np.maximum((ab ** 2).sum(axis=1), 1e-300), 0.0, 1.0)
+            near = a + t[:, None] * ab
+            d = np.linalg.norm(near - point, axis=1)
+            i = int(np.argmin(d))
+            if d[i] <= best_d:
+                best, best_d = near[i], float(d[i])
+        return best
 
     def set_stroke(self, stroke: Stroke | None) -> None:
         """The sketch tool's stroke in progress (None: none)."""
@@ -193,18 +222,20 @@ class EditorState:
         """A finished sketch stroke becomes sides, corners and patches: one undoable step."""
         if self.doc is None:
             return
-        command = self.run(cmd.AddStroke(self.doc, points))
-        if command is None:
+        try:
+            command = cmd.AddStroke(self.doc, points)  # the model plans it here: it may refuse
+        except cmd.NetworkError as error:
+            self.report(error)
             return
-        change = command.change
-        new = len(change.patches_added)
-        if new:
-            self.message(f"Stroke: {new} new patch{'es' if new != 1 else ''}", 3000)
-        unfilled = getattr(self.doc.network, "unfilled_loops", None)
-        loops = unfilled() if unfilled is not None else ()
+        if self.run(command) is None:
+            return
+        made = len(command.change.patches_added)
+        loops = self.doc.network.unfilled_loops()
         if loops:
-            self.message(f"{len(loops)} closed loop{'s' if len(loops) != 1 else ''} of 7 or more sides "
-                         "not filled: split it with another stroke", 6000)
+            self.message(f"{plural(len(loops), 'closed loop')} of 7 or more sides not filled: a patch has at "
+                         "most 6 sides, so split it with another stroke", 6000)
+        elif made:
+            self.message(f"Stroke: {plural(made, 'patch', 'patches')} made", 3000)
 
     def bend_side(self, side_id: int, points) -> None:
         """Re-draw a side through ``points`` between its corners (a bend): one undoable step."""

@@ -5,8 +5,9 @@ off it orbits, as in the other tools). Its samples are the surface points
 under the pointer, each an exact ray pick (:meth:`app.viewport.Viewport.pick`):
 where the pointer leaves the surface the samples stop, and they go on where
 it comes back. The stroke snaps as it is drawn: an end over a corner or a
-side (within the viewport's pick tolerance, the same pixels that pick them)
-is put on it, so what the marker shows is what the model joins. On release
+side (within the viewport's pick tolerance, the same pixels that pick them,
+or within the model's own snap distance when that is more pixels) is put on
+it, so what the marker shows is what the model joins. On release
 the whole stroke is one undoable :class:`~app.commands.AddStroke`; Esc
 drops it.
 
@@ -92,8 +93,8 @@ class SketchTool(Tool):
         if self.erasing:
             self._erase_sample(editor, pick)
         else:
-            self.start_snap = pick.anchor
-            self.samples.append(pick.anchor if pick.anchor is not None else pick.point)
+            self.start_snap = self._snap(editor, pick)
+            self.samples.append(self.start_snap if self.start_snap is not None else pick.point)
             if pick.screen is not None:
                 self.screen.append(pick.screen)
         self._show(editor)
@@ -105,7 +106,7 @@ class SketchTool(Tool):
         if self.erasing:
             self._erase_sample(editor, pick)
         else:
-            self._draw_sample(pick)
+            self._draw_sample(editor, pick)
         self._show(editor)
 
     def release(self, editor, pick) -> None:
@@ -144,16 +145,26 @@ class SketchTool(Tool):
             return True
         return float(np.hypot(*np.subtract(pick.screen, self.screen[-1]))) >= MIN_SAMPLE_SPACING_PX
 
-    def _draw_sample(self, pick) -> None:
+    def _draw_sample(self, editor, pick) -> None:
         if not self._far_enough(pick):
             return
-        self.end_snap = pick.anchor if pick.anchor is not None else self._own_start(pick)
+        self.end_snap = self._snap(editor, pick)
+        if self.end_snap is None:
+            self.end_snap = self._own_start(pick)
         point = pick.point if pick.point is not None else pick.anchor
         if point is None:
             return  # off the surface: no sample, the stroke goes on where the pointer comes back
         self.samples.append(np.asarray(point, dtype=float))
         if pick.screen is not None:
             self.screen.append(pick.screen)
+
+    @staticmethod
+    def _snap(editor, pick) -> np.ndarray | None:
+        """Where an end here joins the network: the corner or side under the pointer (the pick's
+        pixels), else one the model's snap distance reaches (when zoomed in, more pixels)."""
+        if pick.anchor is not None:
+            return np.asarray(pick.anchor, dtype=float)
+        return editor.snap_point(pick.point)
 
     def _own_start(self, pick) -> np.ndarray | None:
         """The stroke's first point if the pointer is back over it (a closed loop), else None."""

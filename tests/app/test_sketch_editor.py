@@ -131,6 +131,27 @@ def test_the_snap_marker_shows_where_the_stroke_end_joins_a_corner_or_a_side(qtb
     assert demo.stack.count() == 0
 
 
+def test_zoomed_in_the_marker_shows_the_models_snap_distance_beyond_the_pick_pixels(qtbot, demo):
+    net = demo.doc.network
+    corner = net.corner(3).position
+    demo.plotter.camera.zoom(6.0)  # the model's snap distance (half an edge) is now many pixels
+    demo.plotter.render()
+    reach = 0.5 * net.target_edge_length
+    near = front_point(demo, corner[0] + 0.6 * reach, corner[2] - 0.6 * reach)
+    assert 0.5 * reach < np.linalg.norm(near - corner) < reach
+    pixels = np.linalg.norm(np.subtract(*[demo.viewport.world_to_display(p)[0, :2] for p in (near, corner)]))
+    assert pixels > 2 * demo.viewport.pick_tolerance_px
+    key(qtbot, demo, Qt.Key_Q)
+    sides_before = set(net.corner_sides(3))
+    start = front_point(demo, corner[0] + 4 * reach, corner[2] - 3 * reach)
+    drag_through(qtbot, demo, [start, near], release=False)
+    assert np.linalg.norm(demo.viewport.shown_snap - corner) < lift(demo)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, near))
+    # The stroke ends on the corner, as the marker said: one side more there, the stroke's.
+    (new,) = set(net.corner_sides(3)) - sides_before
+    assert net.side(new).source.kind == "drawn" and set(net.corner_sides(3)) >= sides_before
+
+
 def test_a_stroke_back_over_its_start_shows_it_closing(qtbot, window):
     key(qtbot, window, Qt.Key_Q)
     ring = [front_point(window, 0.4 * np.cos(a), 0.35 * np.sin(a)) for a in np.linspace(0, 2 * np.pi, 16)]
@@ -152,6 +173,150 @@ def test_screenshot_sketch_preview_mid_drag(qtbot, demo):
     check_baseline(image, "sketch_preview")
     key(qtbot, demo, Qt.Key_Escape)
     qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, points[-1]))
+
+
+# ---------------------------------------------------------------------------- strokes made
+def stroke(qtbot, window, start, end, n=14, modifiers=Qt.NoModifier):
+    """A real drag in the sketch tool along a straight screen line between two (x, z) front points."""
+    drag_through(qtbot, window, line_points(window, start, end, n), modifiers=modifiers)
+
+
+def corner_near(net, point, within=0.03):
+    """The corner within ``within`` of a point, or None."""
+    best = min(net.corners, key=lambda c: np.linalg.norm(net.corner(c).position - point), default=None)
+    if best is None or np.linalg.norm(net.corner(best).position - point) > within:
+        return None
+    return best
+
+
+def elements(net) -> dict:
+    """The network's data but its next ids (an undone addition does not give its ids out again)."""
+    data = net.to_dict()
+    del data["next_ids"]
+    return data
+
+
+def check_undo_redo_bit_exact(qtbot, window, before):
+    """Ctrl+Z gives the elements of ``before`` (a ``to_dict``) back exactly, Ctrl+Shift+Z the
+    state it undid, exactly."""
+    after = window.doc.network.to_dict()
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier)
+    assert elements(window.doc.network) == {k: v for k, v in before.items() if k != "next_ids"}
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert window.doc.network.to_dict() == after
+
+
+def assert_patch_on_surface(window, patch_id, xz_box):
+    """The patch has quads that lie on the surface, inside the front-view box (x0, x1, z0, z1)."""
+    net = window.doc.network
+    mesh = net.patch_mesh(patch_id)
+    assert mesh is not None and mesh.n_faces > 0 and mesh.n_folded == 0
+    assert window.doc.surface.closest_points(mesh.points).distances.max() < 1e-3 * window.doc.surface.diagonal
+    x0, x1, z0, z1 = xz_box
+    margin = 0.06
+    assert mesh.points[:, 0].min() > x0 - margin and mesh.points[:, 0].max() < x1 + margin
+    assert mesh.points[:, 2].min() > z0 - margin and mesh.points[:, 2].max() < z1 + margin
+    # The quads face the viewer, as the surface does here (its front looks along -y).
+    assert mesh.points[:, 1].max() < 0.0
+
+
+def test_four_strokes_make_a_rectangle_with_corners_at_their_crossings(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    history = []
+    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
+                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+        history.append(net.to_dict())
+        stroke(qtbot, window, start, end)
+        check_undo_redo_bit_exact(qtbot, window, history[-1])
+    assert window.stack.count() == 4 and window.stack.undoText() == "Sketch stroke"
+    # A corner at each crossing, where both strokes were drawn.
+    crossings = [corner_near(net, front_point(window, x, z)) for x in (-0.4, 0.4) for z in (-0.2, 0.2)]
+    assert None not in crossings
+    assert len(net.patches) == 1
+    patch = next(iter(net.patches))
+    assert net.patch(patch).n_sides == 4 and set(net.patch_corners(patch)) == set(crossings)
+    assert_patch_on_surface(window, patch, (-0.4, 0.4, -0.2, 0.2))
+    assert patch in window.viewport.drawn_patches
+    assert not net.odd_patches()  # default counts: even, matched across the rectangle
+    # The ends of the strokes stay open sides; Erase Open Sides takes them, the patch stays.
+    assert len(net.corners) == 12 and len(net.sides) == 12
+    edit = next(a for a in window.menuBar().actions() if a.text() == "&Edit").menu()
+    next(a for a in edit.actions() if a.text() == "Erase &Open Sides").trigger()
+    assert len(net.sides) == 4 and len(net.corners) == 4 and set(net.patches) == {patch}
+    # Undo goes all the way back to the empty network, bit for bit at every step.
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier)
+    for state in reversed(history):
+        key(qtbot, window, Qt.Key_Z, Qt.ControlModifier)
+        assert elements(net) == {k: v for k, v in state.items() if k != "next_ids"}
+    assert not net.corners and not window.viewport.drawn_sides
+
+
+def test_a_stroke_across_a_patch_splits_it_in_two(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
+                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+        stroke(qtbot, window, start, end)
+    (old,) = net.patches
+    before = net.to_dict()
+    stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))
+    assert old not in net.patches and old not in window.viewport.drawn_patches
+    assert len(net.patches) == 2
+    for p in net.patches:
+        assert net.patch(p).n_sides == 4
+        xs = [net.corner(c).position[0] for c in net.patch_corners(p)]
+        box = (-0.4, 0.0, -0.2, 0.2) if np.mean(xs) < 0 else (0.0, 0.4, -0.2, 0.2)
+        assert_patch_on_surface(window, p, box)
+        assert p in window.viewport.drawn_patches
+    assert corner_near(net, front_point(window, 0.0, 0.2)) is not None
+    assert corner_near(net, front_point(window, 0.0, -0.2)) is not None
+    assert not net.odd_patches()
+    check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def test_three_strokes_make_a_triangle_and_a_stroke_ending_on_a_side_splits_it(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    a, b, c = (-0.5, -0.3), (0.5, -0.3), (0.0, 0.45)
+    extend = lambda p, q, t=0.15: tuple(np.add(p, t * np.subtract(p, q)))  # noqa: E731 - a line past its ends
+    for p, q in [(a, b), (b, c), (c, a)]:
+        stroke(qtbot, window, extend(p, q), extend(q, p))
+    assert len(net.patches) == 1
+    (tri,) = net.patches
+    assert net.patch(tri).n_sides == 3
+    assert_patch_on_surface(window, tri, (-0.5, 0.5, -0.3, 0.45))
+    # From the middle of the bottom side up to the middle of the left one: both ends on sides.
+    bottom, left = np.add(a, b) / 2, np.add(a, c) / 2
+    before = net.to_dict()
+    stroke(qtbot, window, bottom, left)
+    assert tri not in net.patches
+    shapes = sorted(net.patch(p).n_sides for p in net.patches)
+    assert shapes == [3, 4]  # a triangle cut off at the corner, a four-sided rest
+    for end in (bottom, left):
+        corner = corner_near(net, front_point(window, *end), within=0.05)
+        assert corner is not None and len(net.corner_sides(corner)) == 3  # a T: the split side and the stroke
+    check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def test_a_loop_of_seven_sides_is_reported_not_filled(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    stroke(qtbot, window, (-0.6, 0.2), (0.6, 0.2))
+    for x in (-0.25, 0.0, 0.25):  # three strokes from above that end on it: a T each
+        stroke(qtbot, window, (x, 0.4), (x, 0.18), n=6)
+    stroke(qtbot, window, (-0.45, 0.4), (-0.45, -0.35))
+    stroke(qtbot, window, (0.45, 0.4), (0.45, -0.35))
+    assert not net.patches and not net.unfilled_loops()
+    stroke(qtbot, window, (-0.6, -0.2), (0.6, -0.2))  # closes a loop of 4 + 3 sides
+    assert not net.patches
+    (loop,) = net.unfilled_loops()
+    assert len(loop) == 7
+    assert "1 closed loop of 7 or more sides not filled" in window.statusBar().currentMessage()
+    # A stroke across it makes two loops a patch can fill.
+    stroke(qtbot, window, (-0.1, 0.35), (-0.1, -0.35))
+    assert sorted(net.patch(p).n_sides for p in net.patches) == [5, 6]
+    assert not net.unfilled_loops()
 
 
 # ------------------------------------------------------------------------------------ erase
@@ -402,3 +567,41 @@ def test_dragging_a_side_shows_it_bent_and_esc_leaves_it_as_it_was(qtbot, demo):
     assert len(demo.viewport.shown_stroke) == 0
     qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
     assert net.to_dict() == before and demo.stack.count() == 0
+
+
+def test_releasing_a_bent_side_redraws_it_and_its_patches_in_one_undo_step(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    patches = net.side_patches(side)
+    curve = net.side(side).curve.copy()
+    before = net.to_dict()
+    middle = scene.side_midpoint(curve)
+    target = front_point(demo, middle[0] + 0.1, middle[2])
+    drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target])
+    assert len(demo.viewport.shown_stroke) == 0
+    assert demo.stack.count() == 1 and demo.stack.undoText() == f"Bend side {side}"
+    assert demo.editor.selection == ("side", side)
+    bent = net.side(side).curve
+    # The same corners; its middle went to the pointer; it lies on the surface.
+    assert np.array_equal(bent[0], curve[0]) and np.array_equal(bent[-1], curve[-1])
+    assert np.linalg.norm(bent - target, axis=1).min() < 0.03
+    assert demo.doc.surface.closest_points(bent).distances.max() < 1e-6 * demo.doc.surface.diagonal
+    assert net.side(side).source.kind == "drawn"
+    # The quad vertices along the side lie on the bent curve, and both patches are built on them.
+    along = net.side_points(side)
+    gaps = [np.linalg.norm(bent - p, axis=1).min() for p in along]
+    assert max(gaps) < 0.5 * np.linalg.norm(np.diff(bent, axis=0), axis=1).max()
+    assert np.linalg.norm(scene.side_midpoint(bent) - target) < 0.5 * np.linalg.norm(middle - target)
+    for p in patches:
+        mesh = net.patch_mesh(p)
+        assert mesh is not None and mesh.n_folded == 0
+        assert all(np.linalg.norm(mesh.points - q, axis=1).min() < 1e-9 for q in along)
+    check_undo_redo_bit_exact(qtbot, demo, before)
+
+
+def test_a_click_on_a_side_in_the_select_tool_still_selects_it(qtbot, demo):
+    net = demo.doc.network
+    side = band_side(net)
+    middle = qt_pos(demo, scene.side_midpoint(net.side(side).curve))
+    drag_through(qtbot, demo, [middle, middle + QPoint(2, 1)])  # a wobble, not a bend
+    assert demo.editor.selection == ("side", side) and demo.stack.count() == 0
