@@ -66,7 +66,7 @@ def test_random_edits_with_undo_redo_keep_the_model_valid():
     refused = 0
     for step in range(300):
         action = rng.choice(["corner", "patch", "patch", "count", "count", "delete", "parity",
-                             "undo", "undo", "redo", "strip", "density"])
+                             "undo", "undo", "redo", "strip", "density", "stroke", "stroke", "erase"])
         try:
             if action == "corner":
                 cmd.run(stack, cmd.AddCorner(doc, spots[rng.randrange(len(spots))] + rng.uniform(-0.03, 0.03)))
@@ -81,6 +81,15 @@ def test_random_edits_with_undo_redo_keep_the_model_valid():
                 table = {"corner": net.corners, "side": net.sides, "patch": net.patches}[kind]
                 if table:
                     cmd.run(stack, cmd.DeleteItems(doc, **{{"corner": "corners", "side": "sides", "patch": "patches"}[kind]: [rng.choice(sorted(table))]}))
+            elif action == "stroke":
+                (x0, z0), (x1, z1) = [(rng.uniform(-0.7, 0.5), rng.uniform(-0.35, 0.45)) for _ in range(2)]
+                t = np.linspace(0.0, 1.0, 12)
+                rays = np.column_stack([x0 + t * (x1 - x0), np.full(12, -5.0), z0 + t * (z1 - z0)])
+                hits = doc.surface.ray_pick(rays, np.tile([0.0, 1.0, 0.0], (12, 1)))
+                cmd.run(stack, cmd.AddStroke(doc, hits.points[hits.hit]))
+            elif action == "erase" and net.sides:
+                gone = rng.sample(sorted(net.sides), min(2, len(net.sides)))
+                cmd.run(stack, cmd.DeleteItems(doc, sides=gone, text="Erase"))
             elif action == "strip" and net.sides:
                 cmd.run(stack, cmd.StepStrip(doc, rng.choice(sorted(net.sides)), rng.choice([-1, 1])))
             elif action == "density":
@@ -127,7 +136,7 @@ def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_wi
             spots.append(hit.points[0])
     most = busy = 0
     for step in range(80):
-        action = rng.choice(["corner", "patch", "count", "delete", "undo", "redo", "select"])
+        action = rng.choice(["corner", "patch", "count", "delete", "undo", "redo", "select", "stroke", "strip"])
         if action == "corner":
             w.run(cmd.AddCorner(doc, spots[rng.randrange(len(spots))]))
         elif action == "patch" and len(net.corners) >= 3:
@@ -144,6 +153,15 @@ def test_random_edits_in_the_window_keep_the_view_in_step_with_the_model(make_wi
             w.stack.redo()
         elif action == "select" and net.patches:
             w.editor.select(("patch", rng.choice(sorted(net.patches))))
+        elif action == "stroke":
+            (x0, z0), (x1, z1) = [(rng.uniform(-0.6, 0.6), rng.uniform(-0.3, 0.4)) for _ in range(2)]
+            t = np.linspace(0.0, 1.0, 10)
+            rays = np.column_stack([x0 + t * (x1 - x0), np.full(10, -5.0), z0 + t * (z1 - z0)])
+            hits = doc.surface.ray_pick(rays, np.tile([0.0, 1.0, 0.0], (10, 1)))
+            w.editor.add_stroke(hits.points[hits.hit])
+        elif action == "strip" and net.sides:
+            w.editor.select(("strip", rng.choice(sorted(net.sides))))
+            w.editor.step_selected_count(rng.choice([-1, 1]))
         assert sorted(vp.drawn_patches) == sorted(net.patches), step
         assert sorted(vp.drawn_sides) == sorted(net.sides), step
         assert sorted(vp._corners) == sorted(net.corners), step
