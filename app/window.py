@@ -218,6 +218,12 @@ class MainWindow(QMainWindow):
             action.setCheckable(True)
             group.addAction(action)
             self.tool_actions[tool] = action
+        tools_menu.addSeparator()
+        self.auto_patches_action = self._action(
+            "Patches from Closed &Strokes", self._set_auto_patches, None,
+            "A sketch stroke that closes a loop of 2 to 6 sides makes a patch in it", tools_menu)
+        self.auto_patches_action.setCheckable(True)
+        self.auto_patches_action.setChecked(True)
         tools.addSeparator()
         tools.addAction(self.undo_action)
         tools.addAction(self.redo_action)
@@ -294,6 +300,7 @@ class MainWindow(QMainWindow):
         if doc is not None:
             self.viewport.set_surface(doc.surface, mesh)
             self._unsubscribe = doc.network.subscribe(self._on_change)
+            doc.network.auto_patches = self.auto_patches_action.isChecked()
             self.scene.show_all()
             self._update_status()
             self.viewport.render()
@@ -423,6 +430,11 @@ class MainWindow(QMainWindow):
         self._update_status()
         self.inspector.refresh()
         self.viewport.render()
+
+    def _set_auto_patches(self) -> None:
+        """Tools ▸ Patches from Closed Strokes: the model's setting, for this and every later document."""
+        if self.doc is not None:
+            self.doc.network.auto_patches = self.auto_patches_action.isChecked()
 
     def edit_edge_length(self) -> None:
         """Edit ▸ Edge Length: the inspector's density field, focused (it shows with nothing selected)."""

@@ -605,3 +605,24 @@ def test_a_click_on_a_side_in_the_select_tool_still_selects_it(qtbot, demo):
     middle = qt_pos(demo, scene.side_midpoint(net.side(side).curve))
     drag_through(qtbot, demo, [middle, middle + QPoint(2, 1)])  # a wobble, not a bend
     assert demo.editor.selection == ("side", side) and demo.stack.count() == 0
+
+
+def test_with_patches_from_strokes_off_a_closed_loop_stays_sides(qtbot, window):
+    net = window.doc.network
+    tools = next(a for a in window.menuBar().actions() if a.text() == "&Tools").menu()
+    auto = next(a for a in tools.actions() if a.text() == "Patches from Closed &Strokes")
+    assert auto.isChecked()
+    auto.trigger()
+    assert not auto.isChecked() and net.auto_patches is False
+    key(qtbot, window, Qt.Key_Q)
+    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
+                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+        stroke(qtbot, window, start, end)
+    assert not net.patches and len(net.sides) == 12
+    # The patch tool makes it from the loop's corners, reusing the drawn sides.
+    crossings = [corner_near(net, front_point(window, x, z)) for x, z in ((-0.4, -0.2), (0.4, -0.2), (0.4, 0.2), (-0.4, 0.2))]
+    key(qtbot, window, Qt.Key_P)
+    for c in crossings:
+        click(qtbot, window, net.corner(c).position)
+    (patch,) = net.patches
+    assert len(net.sides) == 12 and set(net.patch_corners(patch)) == set(crossings)
