@@ -74,10 +74,10 @@ def _move(window, pos, modifiers=None):
 
 
 def _stroke_points(surface, n=100):
-    """A stroke down the middle of the bunny grid, seen along its view: it crosses every row."""
+    """A stroke up the middle of the bunny grid's middle column, seen along its view: it crosses
+    every row's sides (7) and splits the column's 6 patches in two."""
     center, up = np.array(BUNNY_GRID["center"]), np.array(BUNNY_GRID["up"], dtype=float)
-    right = np.cross(up, BUNNY_GRID["view"])
-    origins = [center + 0.1 * np.array([0, 0, 1.0]) + (t * 0.07) * up + 0.011 * right
+    origins = [center + 0.1 * np.array([0, 0, 1.0]) + (t * 0.07) * up
                for t in np.linspace(-0.5, 0.5, n)]
     hits = surface.ray_pick(np.array(origins), np.tile(BUNNY_GRID["view"], (n, 1)).astype(float))
     return hits.points[hits.hit]
@@ -114,45 +114,74 @@ def drawing(app, window) -> None:
           f"{_fmt(ours)} without the frame")
 
 
+class _Timed:
+    """Wraps some methods of an object, adding the time spent in them up."""
+
+    def __init__(self, obj, names):
+        self.obj, self.names, self.seconds = obj, names, 0.0
+
+    def __enter__(self):
+        for name in self.names:
+            real = getattr(self.obj, name)
+
+            def timed(*args, _real=real, **kwargs):
+                t0 = time.perf_counter()
+                try:
+                    return _real(*args, **kwargs)
+                finally:
+                    self.seconds += time.perf_counter() - t0
+
+            setattr(self.obj, name, timed)
+        return self
+
+    def __exit__(self, *exc):
+        for name in self.names:
+            delattr(self.obj, name)
+
+
 def release(app, window) -> None:
     """A 100-sample stroke across the grid: the command, the model, the redraw."""
     from app import commands as cmd
+    from quadcore.network.strokes import removed_records
 
     net, doc = window.doc.network, window.doc
-    if not hasattr(net, "add_stroke"):
-        print("  stroke release: the model has no add_stroke yet")
-        return
     points = _stroke_points(doc.surface)
-    whole, model, ours = [], [], []
+    whole, records, model = [], [], []
+    real_render = window.plotter.render
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        command = cmd.AddStroke(doc, points)
-        t1 = time.perf_counter()
-        window.run(command)
-        t2 = time.perf_counter()
-        whole.append((t2 - t0) * 1000)
+        window.plotter.render = lambda *a, **k: None
+        try:
+            with _Timed(net, ["records", "density_record"]) as ours:
+                t0 = time.perf_counter()
+                window.editor.add_stroke(points)
+                whole.append((time.perf_counter() - t0) * 1000)
+        finally:
+            window.plotter.render = real_render
+        records.append(ours.seconds * 1000)
+        command = window.stack.command(window.stack.index() - 1)
         window.stack.undo()
         app.processEvents()
         # The model alone, with no window listening and no records.
         window._unsubscribe()
         try:
-            t3 = time.perf_counter()
+            t0 = time.perf_counter()
             with net.batch():
                 change = net.add_stroke(points)
             net.update()
-            model.append((time.perf_counter() - t3) * 1000)
-            ours.append((t1 - t0) * 1000)
+            model.append((time.perf_counter() - t0) * 1000)
             with net.batch():
                 cmd._remove(net, net.records(corners=change.corners_added & set(net.corners),
                                              sides=change.sides_added & set(net.sides),
                                              patches=change.patches_added & set(net.patches)))
+                net.restore(removed_records(command._before, change))
         finally:
             window._unsubscribe = net.subscribe(window._on_change)
-        window.set_document(doc)  # the model alone left it out of step with the view
-        app.processEvents()
-    print(f"  stroke release ({len(points)} samples, {len(command.change.patches_added)} patches made): "
-          f"{_fmt(whole)} release to redrawn; the model's add_stroke {_fmt(model)}; the command's records "
-          f"before it {_fmt(ours)}")
+    window.set_document(doc)  # the model alone left the view out of step
+    app.processEvents()
+    print(f"  stroke release ({len(points)} samples, {len(command.change.sides_removed)} sides crossed, "
+          f"{len(command.change.patches_added)} patches made again): release to model updated and redrawn "
+          f"(no frame) {_fmt(whole)}; of it the undo records {_fmt(records)}; the model's plan, add_stroke "
+          f"and meshing alone {_fmt(model)}")
 
 
 def strip_step(app, window) -> None:
