@@ -124,10 +124,10 @@ def _faces_to_cells(faces: np.ndarray) -> np.ndarray:
     return np.hstack([np.full((len(faces), 1), n, dtype=np.int64), faces]).ravel()
 
 
-def _screen_distances(xy: np.ndarray, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
-    """For each segment of a screen polyline (n, 2): the parameter of its point nearest (x, y)
-    and that point's squared distance, each (n - 1,)."""
-    a, ab = xy[:-1], np.diff(xy, axis=0)
+def _segment_distances(a: np.ndarray, b: np.ndarray, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+    """For each screen segment from ``a`` to ``b`` (each (n, 2)): the parameter of its point
+    nearest (x, y) and that point's squared distance, each (n,)."""
+    ab = b - a
     t = np.clip(((np.array([x, y]) - a) * ab).sum(axis=1) / np.maximum((ab ** 2).sum(axis=1), 1e-12), 0.0, 1.0)
     return t, ((a + t[:, None] * ab - np.array([x, y])) ** 2).sum(axis=1)
 
@@ -175,6 +175,7 @@ class Viewport:
         self._corner_state: dict[Hashable, str] = {}
         self._corner_actor = None
         self._sides: dict[Hashable, np.ndarray] = {}
+        self._segments = None  # every drawn side's segments in one table, for picking (see _side_segments)
         self._side_actors: dict[Hashable, object] = {}
         self._patch_actors: dict[Hashable, list] = {}
         self._patch_of_actor: dict[int, Hashable] = {}
@@ -404,6 +405,7 @@ class Viewport:
                 self.plotter.render()
             return
         self._sides[key] = points
+        self._segments = None
         if len(points) < 2:
             self._drop(slot, "line")
         else:
@@ -415,7 +417,8 @@ class Viewport:
 
     def remove_side(self, key, *, render: bool = True) -> None:
         """Forget one side's drawing (no error if it is not drawn)."""
-        self._sides.pop(key, None)
+        if self._sides.pop(key, None) is not None:
+            self._segments = None
         slot = self._side_actors.pop(key, {})
         for name in list(slot):
             self._drop(slot, name)
@@ -606,26 +609,45 @@ class Viewport:
         if len(path) < 2 or self.surface is None:
             return []
         p0, p1 = path[:-1], path[1:]
+        owner, points, starts = self._side_segments()
+        if not len(starts):
+            return []
+        xy = self.world_to_display(points)[:, :2]
+        q0, q1 = xy[starts], xy[starts + 1]
         lo, hi = path.min(axis=0), path.max(axis=0)
-        crossed = []
-        for key, pts in self._sides.items():
-            if len(pts) < 2:
+        near = np.nonzero((np.maximum(q0, q1) >= lo).all(axis=1) & (np.minimum(q0, q1) <= hi).all(axis=1))[0]
+        # Each nearby side segment against each segment of the path.
+        t, u = _segment_crossings(q0[near], q1[near], p0, p1)
+        crossed = set()
+        for i, j in zip(*np.nonzero((t >= 0) & (t <= 1) & (u >= 0) & (u <= 1))):
+            key = owner[near[i]]
+            if key in crossed:
                 continue
-            disp = self.world_to_display(pts)
-            xy = disp[:, :2]
-            if (xy.max(axis=0) < lo).any() or (xy.min(axis=0) > hi).any():
-                continue
-            q0, q1 = xy[:-1], xy[1:]
-            # Segment i of the side against segment j of the path, all pairs.
-            t, u = _segment_crossings(q0, q1, p0, p1)
-            hit = (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-            for i, j in zip(*np.nonzero(hit)):
-                point = pts[i] + t[i, j] * (pts[i + 1] - pts[i])
-                screen = p0[j] + u[i, j] * (p1[j] - p0[j])
-                if self._in_front(point, screen):
-                    crossed.append(key)
-                    break
-        return crossed
+            k = starts[near[i]]
+            point = points[k] + t[i, j] * (points[k + 1] - points[k])
+            if self._in_front(point, p0[j] + u[i, j] * (p1[j] - p0[j])):
+                crossed.add(key)
+        return list(crossed)
+
+    def _side_segments(self) -> tuple[list, np.ndarray, np.ndarray]:
+        """Every drawn side's segments: their sides (one key a segment), all the sides' points in
+        one array, and where each segment starts in it (it ends at the next point).
+
+        Kept until a side is drawn anew or removed: a pick projects all the points at once
+        instead of side by side (a Python loop over the sides cost a sketch stroke's every
+        pointer move some 0.1 ms a side).
+        """
+        if self._segments is None:
+            owner, chunks, starts, offset = [], [], [], 0
+            for key, pts in self._sides.items():
+                if len(pts) >= 2:
+                    owner.extend([key] * (len(pts) - 1))
+                    chunks.append(pts)
+                    starts.append(offset + np.arange(len(pts) - 1))
+                    offset += len(pts)
+            self._segments = (owner, np.vstack(chunks) if chunks else np.empty((0, 3)),
+                              np.concatenate(starts) if starts else np.empty(0, dtype=np.int64))
+        return self._segments
 
     def _in_front(self, point: np.ndarray, screen: np.ndarray) -> bool:
         """Whether a surface point seen at a screen position is not hidden by the surface."""
@@ -847,19 +869,17 @@ class Viewport:
             best = int(np.argmin(d2))
             if d2[best] <= tol2:
                 return Pick("corner", keys[best], hit_point, hit_tri, anchor=pts[best].copy())
-        best_side, best_d2, anchor = None, tol2, None
-        for key, pts in self._sides.items():
-            if len(pts) < 2:
-                continue
-            t, d2 = _screen_distances(self.world_to_display(pts)[:, :2], x, y)
-            vis = visible(pts[:-1]) | visible(pts[1:])
-            d2[~vis] = np.inf
+        owner, points, starts = self._side_segments()
+        if len(starts):
+            xy = self.world_to_display(points)[:, :2]
+            t, d2 = _segment_distances(xy[starts], xy[starts + 1], x, y)
+            seen = visible(points)
+            d2[~(seen[starts] | seen[starts + 1])] = np.inf
             i = int(np.argmin(d2))
-            if d2[i] <= best_d2:
-                best_side, best_d2 = key, float(d2[i])
-                anchor = pts[i] + t[i] * (pts[i + 1] - pts[i])
-        if best_side is not None:
-            return Pick("side", best_side, hit_point, hit_tri, anchor=anchor)
+            if d2[i] <= tol2:
+                k = starts[i]
+                anchor = points[k] + t[i] * (points[k + 1] - points[k])
+                return Pick("side", owner[i], hit_point, hit_tri, anchor=anchor)
         if hit_point is None:
             return Pick("none")
         patch = self._patch_at(x, y)

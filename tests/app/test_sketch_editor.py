@@ -626,3 +626,37 @@ def test_with_patches_from_strokes_off_a_closed_loop_stays_sides(qtbot, window):
         click(qtbot, window, net.corner(c).position)
     (patch,) = net.patches
     assert len(net.sides) == 12 and set(net.patch_corners(patch)) == set(crossings)
+
+
+def test_side_picks_from_one_table_agree_with_side_by_side_distances(demo):
+    """Every pointer move of a stroke picks: the sides are measured all at once; the answer is
+    the one measuring each side's screen polyline on its own gives."""
+    vp, net = demo.viewport, demo.doc.network
+    rng = np.random.default_rng(7)
+    width, height = vp.plotter.renderer.GetSize()
+    checked = 0
+    for x, y in rng.uniform((0, 0), (width, height), size=(400, 2)):
+        pick = vp.pick(x, y)
+        if pick.kind == "corner":
+            continue
+        best, best_d = None, vp.pick_tolerance_px
+        for s in net.sides:
+            xy = vp.world_to_display(net.side(s).curve)[:, :2]
+            for a, b in zip(xy[:-1], xy[1:]):
+                t = np.clip(np.dot((x, y) - a, b - a) / max(np.dot(b - a, b - a), 1e-12), 0, 1)
+                d = np.linalg.norm(a + t * (b - a) - (x, y))
+                if d < best_d:
+                    best, best_d = s, d
+        # The demo's front: every side near the pointer is in view, none hidden behind the surface.
+        if best is None:
+            assert pick.kind != "side"
+        else:
+            checked += 1
+            assert pick.kind == "side" and pick.key == best
+            # Its anchor: on the side's curve, under the pointer within the pick tolerance.
+            curve = net.side(best).curve
+            a, ab = curve[:-1], np.diff(curve, axis=0)
+            t = np.clip(((pick.anchor - a) * ab).sum(axis=1) / (ab ** 2).sum(axis=1), 0, 1)
+            assert np.linalg.norm(a + t[:, None] * ab - pick.anchor, axis=1).min() < 1e-12
+            assert np.linalg.norm(vp.world_to_display(pick.anchor)[0, :2] - (x, y)) <= vp.pick_tolerance_px + 1
+    assert checked > 10
