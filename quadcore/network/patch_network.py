@@ -244,6 +244,13 @@ class PatchNetwork:
         self.graph.emit(corners_added={corner_id})
         return corner_id
 
+    def _insert_corner(self, point: np.ndarray, triangle: int) -> int:
+        """Add a corner at a point known to lie in a surface triangle (a stroke's crossing), as it is."""
+        corner_id = self.graph.new_id("corner")
+        self.graph.insert(corners=[Corner(corner_id, np.array(point, dtype=np.float64), int(triangle))])
+        self.graph.emit(corners_added={corner_id})
+        return corner_id
+
     def _on_surface(self, point):
         """The corner position for ``point`` and the triangle it lies in.
 
@@ -512,8 +519,8 @@ class PatchNetwork:
             or a plan from :meth:`plan_stroke`.
         snap : float, optional
             How near an end must come to a corner to join it, or to a side
-            to split it; also how near to a corner of a side a crossing takes
-            that corner.  By default half the target edge length (quadcore.network.strokes.SNAP_EDGES).
+            to split it; a crossing within half of it of a corner of the
+            crossed side takes that corner.  By default half the target edge length (quadcore.network.strokes.SNAP_EDGES).
 
         Returns
         -------
