@@ -47,6 +47,7 @@ __all__ = [
     "DeleteItems",
     "Rewrite",
     "AddStroke",
+    "AddStrokes",
     "SetSideCurve",
     "StepStrip",
     "SetTargetEdgeLength",
@@ -529,6 +530,54 @@ class AddStroke(Rewrite):
 
     def _edit(self):
         return self.net.add_stroke(self.plan)
+
+
+class AddStrokes(NetworkCommand):
+    """Strokes drawn in one drag, one after the other (the pieces of a drag the pointer took
+    off the surface between): one undo step.
+
+    Each piece is an :class:`AddStroke` planned on the network the pieces
+    before it made. A piece the model refuses is left out (its error is in
+    :attr:`refused`); if it refuses them all, nothing is changed and the
+    first error is raised.
+
+    Parameters
+    ----------
+    doc : Document
+    pieces : sequence of array_like of shape (n, 3)
+    """
+
+    #: Each piece makes its own batches (see :class:`Rewrite`).
+    BATCHED = False
+
+    def __init__(self, doc: Document, pieces) -> None:
+        super().__init__(doc, "Sketch stroke")
+        self.pieces = [np.asarray(piece, dtype=float).reshape(-1, 3).copy() for piece in pieces]
+        self.strokes: list[AddStroke] = []
+        self.refused: list[NetworkError] = []
+        self.change = None  # every piece's change, merged
+
+    def execute(self) -> None:
+        for piece in self.pieces:
+            try:
+                stroke = AddStroke(self.doc, piece)
+                stroke.execute()
+            except NetworkError as error:
+                self.refused.append(error)
+                continue
+            self.strokes.append(stroke)
+            self.change = stroke.change if self.change is None else self.change.merged(stroke.change)
+        if not self.strokes:
+            raise self.refused[0]
+        self._skip_redo = True
+
+    def _do(self, first: bool) -> None:
+        for stroke in self.strokes:
+            stroke._do(first=False)
+
+    def _undo(self) -> None:
+        for stroke in reversed(self.strokes):
+            stroke._undo()
 
 
 class SetSideCurve(Rewrite):

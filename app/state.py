@@ -218,16 +218,20 @@ class EditorState:
         self.select(None)
         self.run(command)
 
-    def add_stroke(self, points) -> None:
-        """A finished sketch stroke becomes sides, corners and patches: one undoable step."""
-        if self.doc is None:
+    def add_stroke(self, *pieces) -> None:
+        """A finished sketch stroke becomes sides, corners and patches: one undoable step.
+
+        Each piece (an (n, 3) array) is drawn as a stroke of its own, in order: the sketch
+        tool breaks a drag where the pointer left the surface.
+        """
+        if self.doc is None or not pieces:
             return
-        try:
-            command = cmd.AddStroke(self.doc, points)  # the model plans it here: it may refuse
-        except cmd.NetworkError as error:
-            self.report(error)
+        command = self.run(cmd.AddStrokes(self.doc, pieces))
+        if command is None:
             return
-        if self.run(command) is None:
+        if command.refused:
+            self.message(f"{plural(len(command.refused), 'piece')} of the stroke not drawn: "
+                         f"{command.refused[0]}", 6000)
             return
         made = len(command.change.patches_added)
         loops = self.doc.network.unfilled_loops()

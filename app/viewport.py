@@ -148,6 +148,14 @@ def _segment_crossings(q0, q1, p0, p1) -> tuple[np.ndarray, np.ndarray]:
     return t, u
 
 
+def _polylines(points: np.ndarray, lengths) -> pv.PolyData:
+    """Consecutive runs of ``points`` as separate polylines, ``lengths`` points each (each at least 2)."""
+    line = pv.PolyData(np.asarray(points, dtype=float))
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    line.lines = np.concatenate([np.concatenate([[n], start + np.arange(n)]) for start, n in zip(starts, lengths)])
+    return line
+
+
 def _polyline(points: np.ndarray) -> pv.PolyData:
     points = np.asarray(points, dtype=float)
     line = pv.PolyData(points)
@@ -515,23 +523,26 @@ class Viewport:
             self.plotter.render()
 
     # ------------------------------------------------------ sketch preview
-    def set_stroke(self, points, *, erasing: bool = False, snap=None, render: bool = True) -> None:
-        """Show the stroke being drawn and where its end snaps to; no points: nothing.
+    def set_stroke(self, pieces, *, erasing: bool = False, snap=None, render: bool = True) -> None:
+        """Show the stroke being drawn and where its end snaps to; no pieces: nothing.
 
         Parameters
         ----------
-        points : array_like of shape (n, 3)
-            The stroke's samples on the surface, in drawing order.
+        pieces : sequence of array_like of shape (n, 3)
+            The stroke's samples on the surface, in drawing order: one
+            polyline for each stretch the pointer stayed on the surface.
         erasing : bool
             Draw it in the erase colour.
         snap : array_like (3,), optional
             Where the stroke's end would join the network (a corner, or a
             point on a side): a marker is drawn there.
         """
-        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        pieces = [np.asarray(piece, dtype=float).reshape(-1, 3) for piece in pieces]
+        pieces = [piece for piece in pieces if len(piece) >= 2]
         slot = self._stroke_actors
-        if len(points) >= 2:
-            line = _polyline(points + 2.0 * self._lift_dir(points))
+        if pieces:
+            points = np.vstack(pieces)
+            line = _polylines(points + 2.0 * self._lift_dir(points), [len(piece) for piece in pieces])
             self._show_on_top("line", line, dict(
                 color=STYLE["side_erase" if erasing else "stroke"], line_width=STYLE["stroke_width"],
                 pickable=False, lighting=False, name="stroke"))
@@ -578,11 +589,17 @@ class Viewport:
 
     @property
     def shown_stroke(self) -> np.ndarray:
-        """The preview stroke's drawn points (lifted), shape (n, 3); empty when none is shown."""
+        """The preview stroke's drawn points (lifted), all its pieces', shape (n, 3); empty when none is shown."""
         actor = self._stroke_actors.get("line")
         if actor is None or not actor.GetVisibility():
             return np.empty((0, 3))
         return np.asarray(actor.GetMapper().GetInput().points)
+
+    @property
+    def shown_stroke_pieces(self) -> int:
+        """How many separate polylines the preview stroke is drawn as (0 when none is shown)."""
+        actor = self._stroke_actors.get("line")
+        return actor.GetMapper().GetInput().n_lines if actor is not None and actor.GetVisibility() else 0
 
     @property
     def shown_snap(self) -> np.ndarray | None:

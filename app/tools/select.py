@@ -91,7 +91,7 @@ class SelectTool(Tool):
         if pick.point is None:
             return  # off the surface: the side keeps the last bend shown
         self.bent = bent_curve(self.bend["curve"], self.bend["grabbed"], pick.point)
-        editor.set_stroke(Stroke(editor.doc.surface.project(self.bent)[0]))
+        editor.set_stroke(Stroke((editor.doc.surface.project(self.bent)[0],)))
 
     def release(self, editor, pick) -> None:
         if self.bend is not None:

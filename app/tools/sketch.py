@@ -2,13 +2,15 @@
 
 A left-drag that starts on the surface draws a stroke (a drag that starts
 off it orbits, as in the other tools). Its samples are the surface points
-under the pointer, each an exact ray pick (:meth:`app.viewport.Viewport.pick`):
-where the pointer leaves the surface the samples stop, and they go on where
-it comes back. The stroke snaps as it is drawn: an end over a corner or a
+under the pointer, each an exact ray pick (:meth:`app.viewport.Viewport.pick`).
+Where the pointer leaves the surface (over a silhouette, a gap between two
+parts) the stroke breaks: each stretch drawn on the surface is a stroke of
+its own, since no curve on the surface joins what is on both sides of the
+gap, and all of them are one undo step. The stroke snaps as it is drawn: an end over a corner or a
 side (within the viewport's pick tolerance, the same pixels that pick them,
 or within the model's own snap distance when that is more pixels) is put on
 it, so what the marker shows is what the model joins. On release
-the whole stroke is one undoable :class:`~app.commands.AddStroke`; Esc
+the whole stroke is one undoable :class:`~app.commands.AddStrokes`; Esc
 drops it.
 
 Shift+drag erases instead: the stroke is drawn in the erase colour, the
@@ -40,8 +42,9 @@ class Stroke:
 
     Attributes
     ----------
-    points : numpy.ndarray (n, 3)
-        Its samples on the surface so far (with its ends snapped).
+    pieces : tuple of numpy.ndarray (n, 3)
+        Its samples on the surface so far (with its ends snapped), one array
+        for each stretch the pointer stayed on the surface.
     erasing : bool
         An erase stroke: the sides it crosses are deleted on release.
     snap : numpy.ndarray (3,) or None
@@ -51,7 +54,7 @@ class Stroke:
         The sides an erase stroke has crossed so far.
     """
 
-    points: np.ndarray
+    pieces: tuple
     erasing: bool = False
     snap: np.ndarray | None = None
     doomed: frozenset = field(default_factory=frozenset)
@@ -70,7 +73,8 @@ class SketchTool(Tool):
     def _reset(self) -> None:
         self.drawing = False
         self.erasing = False
-        self.samples: list[np.ndarray] = []  # surface points, in drawing order
+        self.samples: list[list[np.ndarray]] = []  # surface points in drawing order, one list a piece
+        self.broken = True  # the pointer is off the surface: the next sample starts a piece
         self.screen: list[tuple[float, float]] = []  # where the pointer was, for the erase test
         self.start_snap: np.ndarray | None = None
         self.end_snap: np.ndarray | None = None
@@ -94,7 +98,7 @@ class SketchTool(Tool):
             self._erase_sample(editor, pick)
         else:
             self.start_snap = self._snap(editor, pick)
-            self.samples.append(self.start_snap if self.start_snap is not None else pick.point)
+            self._add_sample(self.start_snap if self.start_snap is not None else pick.point)
             if pick.screen is not None:
                 self.screen.append(pick.screen)
         self._show(editor)
@@ -113,15 +117,16 @@ class SketchTool(Tool):
         if not self.drawing:
             return
         self.move(editor, pick)
-        erasing, doomed, points = self.erasing, set(self.doomed), self.points()
+        erasing, doomed = self.erasing, set(self.doomed)
+        pieces = [piece for piece in self.pieces() if len(piece) >= 2 and _length(piece) > 0.0]
         self._reset()
         editor.set_stroke(None)
         if erasing:
             editor.erase_sides(doomed)
-        elif len(points) < 2 or _length(points) <= 0.0:
+        elif not pieces:
             editor.message("Drag further to draw a side")
         else:
-            editor.add_stroke(points)
+            editor.add_stroke(*pieces)
 
     def cancel(self, editor) -> None:
         if self.drawing:
@@ -130,15 +135,23 @@ class SketchTool(Tool):
             editor.message("Stroke cancelled")
 
     # ----------------------------------------------------------- samples
-    def points(self) -> np.ndarray:
-        """The stroke so far, with its end snapped where the marker shows: (n, 3)."""
-        points = list(self.samples)
-        if self.end_snap is not None:
-            if len(points) >= 2:
-                points[-1] = self.end_snap
+    def pieces(self) -> list[np.ndarray]:
+        """The stroke so far, a (n, 3) array for each stretch on the surface, its end snapped
+        where the marker shows."""
+        pieces = [list(piece) for piece in self.samples]
+        if self.end_snap is not None and pieces:
+            last = pieces[-1]
+            if len(last) >= 2:
+                last[-1] = self.end_snap
             else:
-                points.append(self.end_snap)
-        return np.array(points, dtype=float).reshape(-1, 3)
+                last.append(self.end_snap)
+        return [np.array(piece, dtype=float).reshape(-1, 3) for piece in pieces]
+
+    def _add_sample(self, point) -> None:
+        if self.broken or not self.samples:
+            self.samples.append([])
+            self.broken = False
+        self.samples[-1].append(np.asarray(point, dtype=float))
 
     def _far_enough(self, pick) -> bool:
         if pick.screen is None or not self.screen:
@@ -153,8 +166,9 @@ class SketchTool(Tool):
             self.end_snap = self._own_start(pick)
         point = pick.point if pick.point is not None else pick.anchor
         if point is None:
-            return  # off the surface: no sample, the stroke goes on where the pointer comes back
-        self.samples.append(np.asarray(point, dtype=float))
+            self.broken = True  # off the surface: the stroke goes on as a new piece where the pointer comes back
+            return
+        self._add_sample(point)
         if pick.screen is not None:
             self.screen.append(pick.screen)
 
@@ -175,7 +189,7 @@ class SketchTool(Tool):
         away = max(float(np.hypot(*(np.asarray(p) - first))) for p in self.screen)
         close = float(np.hypot(*(np.asarray(pick.screen) - first)))
         if away > 4 * SNAP_PX and close <= SNAP_PX:
-            return self.samples[0]
+            return self.samples[0][0]
         return None
 
     def _erase_sample(self, editor, pick) -> None:
@@ -186,13 +200,15 @@ class SketchTool(Tool):
             self.doomed.update(editor.sides_crossed(np.array([self.screen[-1], pick.screen])))
         self.screen.append(pick.screen)
         if pick.point is not None:
-            self.samples.append(np.asarray(pick.point, dtype=float))
+            self._add_sample(pick.point)
+        else:
+            self.broken = True
 
     def _show(self, editor) -> None:
+        just_started = len(self.samples) == 1 and len(self.samples[0]) <= 1
         snap = None if self.erasing else (self.end_snap if self.end_snap is not None else
-                                          self.start_snap if len(self.samples) <= 1 else None)
-        editor.set_stroke(Stroke(self.points() if not self.erasing else np.array(self.samples).reshape(-1, 3),
-                                 self.erasing, snap, frozenset(self.doomed)))
+                                          self.start_snap if just_started else None)
+        editor.set_stroke(Stroke(tuple(self.pieces()), self.erasing, snap, frozenset(self.doomed)))
 
 
 def _length(points: np.ndarray) -> float:

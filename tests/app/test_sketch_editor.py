@@ -86,23 +86,53 @@ def test_esc_cancels_the_stroke_and_its_release_makes_nothing(qtbot, window):
     assert window.statusBar().currentMessage() == "Stroke cancelled"
 
 
-def test_a_drag_off_the_surface_skips_those_samples_and_a_drag_from_off_it_orbits(qtbot, window):
+def test_a_drag_off_the_surface_breaks_the_stroke_and_a_drag_from_off_it_orbits(qtbot, window):
     key(qtbot, window, Qt.Key_Q)
-    on_left, on_right = front_point(window, -0.9, 0.0), front_point(window, 0.9, 0.0)
-    above = QPoint(qt_pos(window, on_left).x(), 8)  # the background above the model
+    left = line_points(window, (-0.9, -0.1), (-0.7, 0.0), n=3)
+    right = line_points(window, (0.7, 0.0), (0.9, -0.1), n=3)
+    above = QPoint(qt_pos(window, left[-1]).x(), 8)  # the background above the model
     # On, off (the background above the model) and back on.
-    path = [qt_pos(window, on_left), above, QPoint(qt_pos(window, on_right).x(), 8), qt_pos(window, on_right)]
+    path = [qt_pos(window, p) for p in left] + [above, QPoint(qt_pos(window, right[0]).x(), 8)] + \
+        [qt_pos(window, p) for p in right]
     drag_through(qtbot, window, path, release=False)
     shown = window.viewport.shown_stroke
-    assert len(shown) == 2  # only the two samples on the surface
+    assert len(shown) == 6 and window.viewport.shown_stroke_pieces == 2  # nothing drawn across the gap
     assert distance_to_surface(window, shown).max() < lift(window)
-    key(qtbot, window, Qt.Key_Escape)
     qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, path[-1])
+    # One side for each stretch on the surface, both in one undo step.
+    net = window.doc.network
+    assert len(net.sides) == 2 and window.stack.count() == 1
+    for side in net.sides.values():
+        assert window.doc.surface.closest_points(side.curve).distances.max() < 1e-6 * window.doc.surface.diagonal
+        assert abs(side.curve[:, 0]).min() > 0.6  # each stays on its own side of the gap
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier)
+    assert not net.sides and not net.corners
     # A drag that starts off the surface turns the view instead of drawing.
     camera = window.plotter.camera_position
     drag_through(qtbot, window, [above, above + QPoint(60, 0), above + QPoint(120, 0)])
     assert window.plotter.camera_position != camera
-    assert window.stack.count() == 0 and not window.doc.network.corners
+    assert not window.doc.network.corners
+
+
+def test_a_stroke_across_the_gap_between_two_fingers_makes_a_side_on_each(qtbot, make_window):
+    from app_helpers import REPO
+
+    w = make_window(surface=REPO / "tests" / "data" / "two_fingers.ply",
+                    camera=[(0.0, 0.0, 6.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)])
+    key(qtbot, w, Qt.Key_Q)
+    xs = np.linspace(-0.6, 0.6, 25)
+    # The rays between the fingers (0.03 apart) miss: the pointer leaves the surface there.
+    hits = w.doc.surface.ray_pick(np.column_stack([xs, np.zeros(25), np.full(25, 5.0)]), np.tile([0, 0, -1.0], (25, 1)))
+    assert not hits.hit.all() and hits.hit[0] and hits.hit[-1]
+    drag_through(qtbot, w, [qt_pos(w, (x, 0.0, 0.5)) for x in xs])
+    net = w.doc.network
+    assert w.stack.count() == 1 and "not drawn" not in w.statusBar().currentMessage()
+    assert sorted(np.sign(side.curve[:, 0].mean()) for side in net.sides.values()) == [-1, 1]
+    for side in net.sides.values():
+        curve = side.curve
+        assert (np.sign(curve[:, 0]) == np.sign(curve[0, 0])).all()  # never across the gap
+        assert w.doc.surface.closest_points(curve).distances.max() < 1e-6 * w.doc.surface.diagonal
+        assert curve[:, 2].min() > 0.0  # on the top, the side the artist sees
 
 
 def test_the_snap_marker_shows_where_the_stroke_end_joins_a_corner_or_a_side(qtbot, demo):
