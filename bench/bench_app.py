@@ -186,12 +186,16 @@ def msaa_cost(session) -> None:
           f"{frames[4]:.1f} ms with 4x ({frames[4] / frames[0]:.1f}x); the editor renders without")
 
 
-def main() -> int:
+def ensure_display() -> None:
+    """Run this script again under a virtual X server if there is no display: QtInteractor needs a
+    real one (Qt's offscreen platform renders it blank)."""
     if not os.environ.get("DISPLAY"):
-        # QtInteractor needs a real X server (Qt's offscreen platform renders
-        # it blank): run again under a virtual one.
         os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1920x1200x24", sys.executable, *sys.argv])
     os.environ.pop("QT_QPA_PLATFORM", None)
+
+
+def main() -> int:
+    ensure_display()
     from PySide6.QtCore import QSettings
     from PySide6.QtWidgets import QApplication
 

@@ -23,17 +23,13 @@ from __future__ import annotations
 
 import os
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-MESHES = REPO / "tests" / "data"
-BUNNY_GRID = dict(center=[-0.015, 0.08, 0.0], view=[0, 0, -1], up=[0, 1, 0], width=0.08, height=0.06)
-SIZE = (1280, 800)
+from bench_app import BUNNY_GRID, MESHES, SIZE, ensure_display  # the same window, mesh and grid
+
 REPEATS = 15
 
 
@@ -173,7 +169,7 @@ def release(app, window) -> None:
                 cmd._remove(net, net.records(corners=change.corners_added & set(net.corners),
                                              sides=change.sides_added & set(net.sides),
                                              patches=change.patches_added & set(net.patches)))
-                net.restore(removed_records(command._before, change))
+                net.restore(removed_records(command.strokes[0]._before, change))
         finally:
             window._unsubscribe = net.subscribe(window._on_change)
     window.set_document(doc)  # the model alone left the view out of step
@@ -219,9 +215,7 @@ def strip_step(app, window) -> None:
 
 
 def main() -> int:
-    if not os.environ.get("DISPLAY"):
-        os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1920x1200x24", sys.executable, *sys.argv])
-    os.environ.pop("QT_QPA_PLATFORM", None)
+    ensure_display()
     from PySide6.QtWidgets import QApplication
 
     from app.document import Document
