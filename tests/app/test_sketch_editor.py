@@ -690,3 +690,15 @@ def test_side_picks_from_one_table_agree_with_side_by_side_distances(demo):
             assert np.linalg.norm(a + t[:, None] * ab - pick.anchor, axis=1).min() < 1e-12
             assert np.linalg.norm(vp.world_to_display(pick.anchor)[0, :2] - (x, y)) <= vp.pick_tolerance_px + 1
     assert checked > 10
+
+
+def test_screenshot_erase_stroke_mid_drag(qtbot, demo):
+    net = demo.doc.network
+    key(qtbot, demo, Qt.Key_Q)
+    middle = qt_pos(demo, scene.side_midpoint(net.side(band_side(net)).curve))
+    drag_through(qtbot, demo, [middle + QPoint(-30, -20), middle, middle + QPoint(30, 20)],
+                 modifiers=Qt.ShiftModifier, release=False)
+    check_baseline(grab(demo), "erase_preview")
+    key(qtbot, demo, Qt.Key_Escape)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.ShiftModifier, middle + QPoint(30, 20))
+    assert demo.stack.count() == 0
