@@ -225,7 +225,8 @@ class NetworkView:
         if stroke is None:
             self.viewport.set_stroke([], render=False)
         else:
-            self.viewport.set_stroke(stroke.pieces, erasing=stroke.erasing, snap=stroke.snap, render=False)
+            self.viewport.set_stroke(stroke.pieces, erasing=stroke.erasing, snap=stroke.snap, corners=stroke.corners,
+                                     render=False)
         doomed = stroke.doomed if stroke is not None else frozenset()
         old, self.doomed = self.doomed, doomed
         for s in doomed ^ old:

@@ -119,6 +119,16 @@ class EditorState:
                 best, best_d = near[i], float(d[i])
         return best
 
+    def planned_corners(self, points) -> np.ndarray:
+        """Where :meth:`~quadcore.network.PatchNetwork.add_stroke` would put the corners of a stroke
+        through ``points`` now, (k, 3); none for a stroke the model would refuse (too short)."""
+        if self.doc is None or len(points) < 2:
+            return np.empty((0, 3))
+        try:
+            return self.doc.network.plan_stroke(points).corner_points
+        except cmd.NetworkError:
+            return np.empty((0, 3))
+
     def set_stroke(self, stroke: Stroke | None) -> None:
         """The sketch tool's stroke in progress (None: none)."""
         self.stroke = stroke

@@ -190,7 +190,7 @@ class Viewport:
         self._label_actors: list = []  # vtkTextActor, reused; the first len(labels) are shown
         self._label_points: list[np.ndarray] = []  # where the shown labels are, on the surface
         self._message_actor = None
-        self._stroke_actors: dict[str, object] = {}  # the sketch preview: "line" and "snap"
+        self._stroke_actors: dict[str, object] = {}  # the sketch preview: "line", "snap", "corners"
         self._overlay = None  # the renderer they are drawn in, over the scene
         self.pick_tolerance_px = PICK_TOLERANCE_PX
         try:
@@ -523,7 +523,7 @@ class Viewport:
             self.plotter.render()
 
     # ------------------------------------------------------ sketch preview
-    def set_stroke(self, pieces, *, erasing: bool = False, snap=None, render: bool = True) -> None:
+    def set_stroke(self, pieces, *, erasing: bool = False, snap=None, corners=None, render: bool = True) -> None:
         """Show the stroke being drawn and where its end snaps to; no pieces: nothing.
 
         Parameters
@@ -536,6 +536,9 @@ class Viewport:
         snap : array_like (3,), optional
             Where the stroke's end would join the network (a corner, or a
             point on a side): a marker is drawn there.
+        corners : array_like (k, 3), optional
+            Where the stroke's corners will be (its crossings): small
+            markers in the snap colour.
         """
         pieces = [np.asarray(piece, dtype=float).reshape(-1, 3) for piece in pieces]
         pieces = [piece for piece in pieces if len(piece) >= 2]
@@ -555,8 +558,23 @@ class Viewport:
                 pickable=False, lighting=False, name="snap", opacity=0.7))
         elif "snap" in slot:
             slot["snap"].SetVisibility(False)
+        corners = np.empty((0, 3)) if corners is None else np.asarray(corners, dtype=float).reshape(-1, 3)
+        if len(corners):
+            self._show_on_top("corners", pv.PolyData(self._lifted(corners)), dict(
+                color=STYLE["snap"], point_size=STYLE["corner_size"], render_points_as_spheres=True,
+                pickable=False, lighting=False, name="stroke-corners"))
+        elif "corners" in slot:
+            slot["corners"].SetVisibility(False)
         if render:
             self.plotter.render()
+
+    @property
+    def shown_stroke_corners(self) -> np.ndarray:
+        """Where the preview marks the stroke's corners to come (lifted), (k, 3)."""
+        actor = self._stroke_actors.get("corners")
+        if actor is None or not actor.GetVisibility():
+            return np.empty((0, 3))
+        return np.asarray(actor.GetMapper().GetInput().points)
 
     def _show_on_top(self, name: str, mesh: pv.PolyData, style: dict) -> None:
         """Show a preview actor in a renderer layered over the scene, so that no quad hides it.

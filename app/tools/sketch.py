@@ -52,12 +52,16 @@ class Stroke:
         its own start), if anywhere.
     doomed : frozenset of int
         The sides an erase stroke has crossed so far.
+    corners : numpy.ndarray (k, 3)
+        Where the model will put the stroke's corners (its crossings with
+        sides and itself, its ends), as planned for the network now.
     """
 
     pieces: tuple
     erasing: bool = False
     snap: np.ndarray | None = None
     doomed: frozenset = field(default_factory=frozenset)
+    corners: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
 
 
 class SketchTool(Tool):
@@ -79,6 +83,7 @@ class SketchTool(Tool):
         self.start_snap: np.ndarray | None = None
         self.end_snap: np.ndarray | None = None
         self.doomed: set[int] = set()  # sides an erase stroke crossed
+        self.planned: dict[int, np.ndarray] = {}  # piece index -> the model's corners for it, once it is done
 
     def prompt(self, editor) -> str:
         if not self.drawing:
@@ -208,7 +213,20 @@ class SketchTool(Tool):
         just_started = len(self.samples) == 1 and len(self.samples[0]) <= 1
         snap = None if self.erasing else (self.end_snap if self.end_snap is not None else
                                           self.start_snap if just_started else None)
-        editor.set_stroke(Stroke(tuple(self.pieces()), self.erasing, snap, frozenset(self.doomed)))
+        pieces = self.pieces()
+        corners = np.empty((0, 3)) if self.erasing else self._corners(editor, pieces)
+        editor.set_stroke(Stroke(tuple(pieces), self.erasing, snap, frozenset(self.doomed), corners))
+
+    def _corners(self, editor, pieces) -> np.ndarray:
+        """Where the model will put the corners of each piece, planned on the network as it is
+        (a few ms a plan; only the piece being drawn is planned again)."""
+        out = []
+        for i, piece in enumerate(pieces):
+            last = i == len(pieces) - 1
+            if last or i not in self.planned:
+                self.planned[i] = editor.planned_corners(piece)
+            out.append(self.planned[i])
+        return np.vstack(out) if out else np.empty((0, 3))
 
 
 def _length(points: np.ndarray) -> float:

@@ -182,6 +182,26 @@ def test_zoomed_in_the_marker_shows_the_models_snap_distance_beyond_the_pick_pix
     assert net.side(new).source.kind == "drawn" and set(net.corner_sides(3)) >= sides_before
 
 
+def test_the_preview_marks_the_corners_the_stroke_will_make_and_the_release_makes_them(qtbot, demo):
+    net = demo.doc.network
+    key(qtbot, demo, Qt.Key_Q)
+    side = band_side(net)
+    middle = scene.side_midpoint(net.side(side).curve)
+    # Across the band's side: from the patch on its left to the one on its right.
+    points = line_points(demo, (middle[0] - 0.15, middle[2] + 0.05), (middle[0] + 0.15, middle[2] - 0.05), n=10)
+    drag_through(qtbot, demo, points, release=False)
+    shown = demo.viewport.shown_stroke_corners
+    assert len(shown) == 3  # its two open ends and the crossing
+    crossing = shown[1]
+    curve = net.side(side).curve
+    assert np.linalg.norm(curve - crossing, axis=1).min() < 0.03  # on the side it crosses
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, points[-1]))
+    assert len(demo.viewport.shown_stroke_corners) == 0
+    made = np.array([net.corner(c).position for c in net.corners])
+    for point in shown:
+        assert np.linalg.norm(made - point, axis=1).min() < lift(demo)
+
+
 def test_a_stroke_back_over_its_start_shows_it_closing(qtbot, window):
     key(qtbot, window, Qt.Key_Q)
     ring = [front_point(window, 0.4 * np.cos(a), 0.35 * np.sin(a)) for a in np.linspace(0, 2 * np.pi, 16)]
