@@ -117,9 +117,10 @@ class ViewportInput(QObject):
         return True
 
     def _count_wheel(self, event) -> bool:
-        """Ctrl+wheel: step the selected side's count by one per notch (120 units)."""
+        """Ctrl+wheel: step the selected side's count (or every count of the selected strip) by one
+        per notch (120 units)."""
         w = self.window
-        if w.editor.selected("side") is None:
+        if w.editor.selected("side") is None and w.editor.selected("strip") is None:
             return False  # nothing to step: VTK zooms as for a plain wheel
         self._wheel_rest += event.angleDelta().y()
         while abs(self._wheel_rest) >= 120:

@@ -490,6 +490,18 @@ def test_l_selects_the_selected_sides_strip_and_plus_minus_step_it(qtbot, demo):
     assert {s for s in net.sides if side_color(demo, s) == rgb("side_strip")} == set(strip)
 
 
+def test_ctrl_wheel_steps_the_selected_strip(qtbot, demo):
+    from test_view import wheel
+
+    net = demo.doc.network
+    side = band_side(net)
+    demo.editor.select(("strip", side))
+    counts = {s: net.side(s).count for s in net.strip(side)}
+    wheel(demo, qt_pos(demo, front_point(demo, 0.0, 0.0)), 240, Qt.ControlModifier)  # two notches up
+    assert {s: net.side(s).count for s in counts} == {s: c + 2 for s, c in counts.items()}
+    assert demo.stack.count() == 2
+
+
 def test_l_with_nothing_selected_says_what_to_do(qtbot, demo):
     key(qtbot, demo, Qt.Key_L)
     assert demo.editor.selection is None

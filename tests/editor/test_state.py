@@ -315,3 +315,49 @@ def test_shift_takes_the_patch_tool_past_four_corners_to_a_pentagon_or_a_hexagon
     editor.stack.redo()
     assert list(editor.net.patches) == [patch] and editor.net.patch(patch).sides == sides
     np.testing.assert_array_equal(editor.net.patch_mesh(patch).points, points)
+
+
+# ------------------------------------------------------------------------------ the sketch tool
+def drag_picks(editor, picks, mods=frozenset()):
+    """Press, moves and release of the active tool, fed picks as the viewport would."""
+    tool = editor.state.tool
+    assert tool.press(editor.state, picks[0], mods)
+    for pick in picks[1:]:
+        tool.move(editor.state, pick)
+    tool.release(editor.state, picks[-1])
+
+
+def screen_pick(editor, x, z, screen):
+    pick = editor.surface_pick(x, z)
+    return Pick("surface", None, pick.point, pick.triangle, screen=screen)
+
+
+def test_the_sketch_tool_turns_a_drag_into_one_undoable_stroke_with_no_window(editor):
+    editor.state.set_tool("sketch")
+    picks = [screen_pick(editor, -0.5 + 0.1 * i, 0.05, (100.0 + 10 * i, 200.0)) for i in range(11)]
+    drag_picks(editor, picks)
+    net = editor.net
+    assert len(net.sides) == 1 and len(net.corners) == 2 and editor.stack.count() == 1
+    (side,) = net.sides.values()
+    assert np.linalg.norm(side.curve[0] - picks[0].point) < 1e-6 and np.linalg.norm(side.curve[-1] - picks[-1].point) < 1e-6
+    assert editor.state.stroke is None  # the preview is gone
+    editor.stack.undo()
+    assert not net.sides and not net.corners
+
+
+def test_the_sketch_tool_drops_a_stroke_on_cancel_and_a_drag_from_off_the_surface_is_not_its(editor):
+    editor.state.set_tool("sketch")
+    tool = editor.state.tool
+    picks = [screen_pick(editor, -0.5 + 0.1 * i, 0.05, (100.0 + 10 * i, 200.0)) for i in range(6)]
+    assert tool.press(editor.state, picks[0])
+    for pick in picks[1:4]:
+        tool.move(editor.state, pick)
+    assert len(editor.state.stroke.pieces[0]) == 4
+    editor.state.cancel()
+    assert editor.state.stroke is None
+    for pick in picks[4:]:
+        tool.move(editor.state, pick)
+    tool.release(editor.state, picks[-1])
+    assert editor.stack.count() == 0 and not editor.net.sides
+    assert "Stroke cancelled" in editor.messages()
+    assert not tool.press(editor.state, Pick("none", screen=(5.0, 5.0)))  # the view orbits instead
