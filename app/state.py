@@ -11,7 +11,6 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from quadcore.network.strokes import SNAP_EDGES
 
 from . import commands as cmd
 from .document import Document, plural
@@ -93,41 +92,18 @@ class EditorState:
             self.pending = corners
             self._tell("pending")
 
-    def snap_point(self, point) -> np.ndarray | None:
-        """Where a stroke ending at ``point`` would join the network by the model's own snap
-        distance (:data:`quadcore.network.strokes.SNAP_EDGES` target edge lengths): the nearest
-        corner that near, else the nearest point of a side that near, else None."""
-        if self.doc is None or point is None:
-            return None
-        net = self.doc.network
-        reach = SNAP_EDGES * net.target_edge_length
-        point = np.asarray(point, dtype=float)
-        if net.corners:
-            positions = np.array([c.position for c in net.corners.values()])
-            d = np.linalg.norm(positions - point, axis=1)
-            if d.min() <= reach:
-                return positions[int(np.argmin(d))].copy()
-        best, best_d = None, reach
-        for side in net.sides.values():
-            curve = side.curve
-            a, ab = curve[:-1], np.diff(curve, axis=0)
-            t = np.clip(((point - a) * ab).sum(axis=1) / np.maximum((ab ** 2).sum(axis=1), 1e-300), 0.0, 1.0)
-            near = a + t[:, None] * ab
-            d = np.linalg.norm(near - point, axis=1)
-            i = int(np.argmin(d))
-            if d[i] <= best_d:
-                best, best_d = near[i], float(d[i])
-        return best
-
-    def planned_corners(self, points) -> np.ndarray:
-        """Where :meth:`~quadcore.network.PatchNetwork.add_stroke` would put the corners of a stroke
-        through ``points`` now, (k, 3); none for a stroke the model would refuse (too short)."""
+    def plan_stroke(self, points) -> tuple[np.ndarray, tuple]:
+        """What :meth:`~quadcore.network.PatchNetwork.add_stroke` would do with a stroke through
+        ``points`` now: where its corners go, (k, 3), and how its start and end meet the network
+        (``StrokePlan.end_snaps``); no corners and open ends for a stroke it would refuse."""
+        nothing = (np.empty((0, 3)), (("open", None), ("open", None)))
         if self.doc is None or len(points) < 2:
-            return np.empty((0, 3))
+            return nothing
         try:
-            return self.doc.network.plan_stroke(points).corner_points
+            plan = self.doc.network.plan_stroke(points)
         except cmd.NetworkError:
-            return np.empty((0, 3))
+            return nothing
+        return plan.corner_points, plan.end_snaps
 
     def set_stroke(self, stroke: Stroke | None) -> None:
         """The sketch tool's stroke in progress (None: none)."""

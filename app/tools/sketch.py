@@ -7,9 +7,11 @@ Where the pointer leaves the surface (over a silhouette, a gap between two
 parts) the stroke breaks: each stretch drawn on the surface is a stroke of
 its own, since no curve on the surface joins what is on both sides of the
 gap, and all of them are one undo step. The stroke snaps as it is drawn: an end over a corner or a
-side (within the viewport's pick tolerance, the same pixels that pick them,
-or within the model's own snap distance when that is more pixels) is put on
-it, so what the marker shows is what the model joins. On release
+side (within the viewport's pick tolerance, the same pixels that pick them)
+is put on it. The model plans the stroke on every move
+(:meth:`~quadcore.network.PatchNetwork.plan_stroke`): markers show where its
+corners will be, and where an end snaps by the model's own distance when that
+is more pixels, so what the preview shows is what the release makes. On release
 the whole stroke is one undoable :class:`~app.commands.AddStrokes`; Esc
 drops it.
 
@@ -83,7 +85,7 @@ class SketchTool(Tool):
         self.start_snap: np.ndarray | None = None
         self.end_snap: np.ndarray | None = None
         self.doomed: set[int] = set()  # sides an erase stroke crossed
-        self.planned: dict[int, np.ndarray] = {}  # piece index -> the model's corners for it, once it is done
+        self.planned: dict[int, tuple] = {}  # piece index -> the model's plan of it (corners, end snaps)
 
     def prompt(self, editor) -> str:
         if not self.drawing:
@@ -179,11 +181,11 @@ class SketchTool(Tool):
 
     @staticmethod
     def _snap(editor, pick) -> np.ndarray | None:
-        """Where an end here joins the network: the corner or side under the pointer (the pick's
-        pixels), else one the model's snap distance reaches (when zoomed in, more pixels)."""
+        """Where an end here is put: on the corner or side under the pointer (the pick's pixels).
+        The model snaps farther than that when zoomed in; its plan shows where (see _show)."""
         if pick.anchor is not None:
             return np.asarray(pick.anchor, dtype=float)
-        return editor.snap_point(pick.point)
+        return None
 
     def _own_start(self, pick) -> np.ndarray | None:
         """The stroke's first point if the pointer is back over it (a closed loop), else None."""
@@ -214,19 +216,22 @@ class SketchTool(Tool):
         snap = None if self.erasing else (self.end_snap if self.end_snap is not None else
                                           self.start_snap if just_started else None)
         pieces = self.pieces()
-        corners = np.empty((0, 3)) if self.erasing else self._corners(editor, pieces)
+        corners = np.empty((0, 3))
+        if not self.erasing and pieces:
+            corners, end_snaps = self._plan(editor, pieces)
+            if snap is None and end_snaps[1][0] != "open" and len(corners):
+                snap = corners[-1]  # the model's own snap reaches farther than the pick's pixels
         editor.set_stroke(Stroke(tuple(pieces), self.erasing, snap, frozenset(self.doomed), corners))
 
-    def _corners(self, editor, pieces) -> np.ndarray:
-        """Where the model will put the corners of each piece, planned on the network as it is
-        (a few ms a plan; only the piece being drawn is planned again)."""
-        out = []
+    def _plan(self, editor, pieces) -> tuple[np.ndarray, tuple]:
+        """Where the model will put the corners of every piece, planned on the network as it is
+        (a few ms a plan: only the piece being drawn is planned again), and how the last piece's
+        ends meet the network."""
         for i, piece in enumerate(pieces):
-            last = i == len(pieces) - 1
-            if last or i not in self.planned:
-                self.planned[i] = editor.planned_corners(piece)
-            out.append(self.planned[i])
-        return np.vstack(out) if out else np.empty((0, 3))
+            if i == len(pieces) - 1 or i not in self.planned:
+                self.planned[i] = editor.plan_stroke(piece)
+        corners = np.vstack([self.planned[i][0] for i in range(len(pieces))])
+        return corners, self.planned[len(pieces) - 1][1]
 
 
 def _length(points: np.ndarray) -> float:
