@@ -568,13 +568,17 @@ class Viewport:
         if render:
             self.plotter.render()
 
-    @property
-    def shown_stroke_corners(self) -> np.ndarray:
-        """Where the preview marks the stroke's corners to come (lifted), (k, 3)."""
-        actor = self._stroke_actors.get("corners")
+    def _shown_points(self, name: str) -> np.ndarray:
+        """The points a preview actor draws now (lifted), (n, 3); none if it is hidden."""
+        actor = self._stroke_actors.get(name)
         if actor is None or not actor.GetVisibility():
             return np.empty((0, 3))
         return np.asarray(actor.GetMapper().GetInput().points)
+
+    @property
+    def shown_stroke_corners(self) -> np.ndarray:
+        """Where the preview marks the stroke's corners to come (lifted), (k, 3)."""
+        return self._shown_points("corners")
 
     def _show_on_top(self, name: str, mesh: pv.PolyData, style: dict) -> None:
         """Show a preview actor in a renderer layered over the scene, so that no quad hides it.
@@ -608,10 +612,7 @@ class Viewport:
     @property
     def shown_stroke(self) -> np.ndarray:
         """The preview stroke's drawn points (lifted), all its pieces', shape (n, 3); empty when none is shown."""
-        actor = self._stroke_actors.get("line")
-        if actor is None or not actor.GetVisibility():
-            return np.empty((0, 3))
-        return np.asarray(actor.GetMapper().GetInput().points)
+        return self._shown_points("line")
 
     @property
     def shown_stroke_pieces(self) -> int:
@@ -622,10 +623,8 @@ class Viewport:
     @property
     def shown_snap(self) -> np.ndarray | None:
         """Where the snap marker is drawn (lifted), or None."""
-        actor = self._stroke_actors.get("snap")
-        if actor is None or not actor.GetVisibility():
-            return None
-        return np.asarray(actor.GetMapper().GetInput().points)[0]
+        points = self._shown_points("snap")
+        return points[0] if len(points) else None
 
     def sides_crossed(self, path) -> list:
         """The drawn sides a screen path crosses where they are visible (in front of the surface).
