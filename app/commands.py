@@ -26,6 +26,7 @@ Three rules make them safe:
 
 from __future__ import annotations
 
+import contextlib
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -44,6 +45,12 @@ __all__ = [
     "FixParity",
     "MakePatch",
     "DeleteItems",
+    "Rewrite",
+    "AddStroke",
+    "AddStrokes",
+    "SetSideCurve",
+    "StepStrip",
+    "SetTargetEdgeLength",
     "run",
     "undo",
     "redo",
@@ -141,12 +148,19 @@ class NetworkCommand(QUndoCommand):
             self._do(first=True)
         self._skip_redo = True
 
+    #: Whether a redo or an undo is one batch of the model's (one change event); a command
+    #: that removes elements and puts them back under the same ids makes its own batches.
+    BATCHED = True
+
+    def _batch(self):
+        return self.net.batch() if self.BATCHED else contextlib.nullcontext()
+
     def redo(self) -> None:  # noqa: D102 - Qt API
         if self._skip_redo:
             self._skip_redo = False
             return
         try:
-            with self.net.batch():
+            with self._batch():
                 self._do(first=False)
         except NetworkError as error:  # the model is as it was; see undo()
             self.failure = error
@@ -156,7 +170,7 @@ class NetworkCommand(QUndoCommand):
             self._skip_undo = False
             return
         try:
-            with self.net.batch():
+            with self._batch():
                 self._undo()
         except NetworkError as error:
             self.failure = error
@@ -379,8 +393,8 @@ class DeleteItems(NetworkCommand):
     """
 
     def __init__(self, doc: Document, corners: Iterable[int] = (), sides: Iterable[int] = (),
-                 patches: Iterable[int] = ()) -> None:
-        super().__init__(doc, "Delete")
+                 patches: Iterable[int] = (), text: str = "Delete") -> None:
+        super().__init__(doc, text)
         net = doc.network
         corners = set(corners)
         sides = set(sides) | {s for c in corners for s in net.corner_sides(c)}
@@ -397,3 +411,244 @@ class DeleteItems(NetworkCommand):
     def empty(self) -> bool:
         """Whether there is nothing to delete."""
         return not any(self.removed.values())
+
+
+class Rewrite(NetworkCommand):
+    """An edit whose outcome the model decides (a stroke, a bend, a strip step): undone by records.
+
+    The records of every element the edit may remove or re-draw are taken
+    before it (``sides``, and ``patches``: the subclass names a superset;
+    the patches on those sides are added here). After it, the records of
+    the same elements that are left and of those it added. Undo removes the
+    second lot and restores the first, redo the other way round, so both
+    are bit for bit (a side's curve, a patch's quads: nothing is traced or
+    meshed again). Sides whose count alone the edit changed need no record:
+    their counts (and whether each is a default) go back and forth with the
+    model's density record; a patch on such a side that is not recorded is
+    meshed again.
+
+    Subclasses implement :meth:`_edit`, which changes the model once and
+    returns its :class:`~quadcore.network.NetworkChange` (kept as
+    :attr:`change`).
+    """
+
+    def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = ()) -> None:
+        super().__init__(doc, text)
+        net = doc.network
+        self._sides = set(sides)
+        # Removing a side removes the patches on it: those are recorded too.
+        self._patches = set(patches) | {p for s in self._sides for p in net.side_patches(s)}
+        self._density = net.density_record()  # every count, whether it is a default, the target length
+        self.change = None
+        self._before: dict | None = None
+        self._after: dict | None = None
+        self._density_before: dict | None = None
+        self._density_after: dict | None = None
+
+    def _edit(self):
+        raise NotImplementedError
+
+    #: Undo and redo remove elements and restore others under the same ids: in two batches,
+    #: since one change event cannot say "removed, then added again".
+    BATCHED = False
+
+    def _swap(self, out: dict, density: dict, back: dict) -> None:
+        """Remove the elements of ``out`` that are there, put back ``density`` (the target length
+        and the counts of the sides off the records) and restore ``back``; if the model refuses,
+        put ``out`` back and raise."""
+        net = self.net
+        out = {"patches": [r for r in out["patches"] if r["id"] in net.patches],
+               "sides": [r for r in out["sides"] if r["id"] in net.sides],
+               "corners": [r for r in out["corners"] if r["id"] in net.corners]}
+        recounted = {entry[0] for entry in density["counts"]}
+        now = _density_of(net.density_record(), recounted)
+        with net.batch():
+            _remove(net, out)
+        try:
+            with net.batch():
+                net.restore_density(density)
+                net.restore(back)
+        except NetworkError:
+            with net.batch():
+                net.restore_density(now)
+                net.restore(out)
+            raise
+
+    def _do(self, first: bool) -> None:
+        net = self.net
+        if not first:
+            self._swap(self._before, self._density_after, self._after)
+            return
+        self._before = net.records(sides=sorted(self._sides), patches=sorted(self._patches))
+        change = self._edit()
+        recorded_sides = self._sides | change.sides_added
+        recorded_patches = self._patches | change.patches_added
+        # Elsewhere the edit may only change counts (an opposite side matched), and so
+        # regenerate the patches on those sides.
+        recounted = {s for s in change.sides_changed - recorded_sides if s in net.sides}
+        regenerated = {p for s in recounted for p in net.side_patches(s)}
+        unrecorded = ((change.sides_removed | change.sides_changed) - recorded_sides - recounted) | \
+            ((change.patches_removed | change.patches_changed) - recorded_patches - regenerated)
+        if unrecorded:
+            raise RuntimeError(f"{self.text()}: the model changed elements the editor did not record "
+                               f"({sorted(unrecorded)}), so this edit cannot be undone")
+        self._density_after_all = net.density_record()
+        self._density_before = _density_of(self._density, recounted)
+        self._density_after = _density_of(self._density_after_all, recounted)
+        self._after = net.records(corners=sorted(change.corners_added & set(net.corners)),
+                                  sides=sorted(recorded_sides & set(net.sides)),
+                                  patches=sorted(recorded_patches & set(net.patches)))
+        self.change = change
+
+    def _undo(self) -> None:
+        self._swap(self._after, self._density_before, self._before)
+
+
+def _density_of(record: dict, sides) -> dict:
+    """A :meth:`~quadcore.network.PatchNetwork.density_record` narrowed to some sides (its target
+    length kept)."""
+    return {"target_edge_length": record["target_edge_length"],
+            "counts": [entry for entry in record["counts"] if entry[0] in sides]}
+
+
+class AddStroke(Rewrite):
+    """A stroke drawn on the surface (:meth:`~quadcore.network.PatchNetwork.add_stroke`): the
+    corners at its crossings and ends, its sides, the sides it split and the patches it closed.
+
+    The model plans the stroke first (:meth:`~quadcore.network.PatchNetwork.plan_stroke`),
+    which names what it may remove: those are recorded for the undo.
+
+    Parameters
+    ----------
+    doc : Document
+    points : array_like of shape (n, 3)
+        The stroke's samples on the surface, in drawing order.
+
+    Raises
+    ------
+    quadcore.network.NetworkError
+        If the model refuses the stroke (too short, off the surface).
+    """
+
+    def __init__(self, doc: Document, points) -> None:
+        self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
+        self.plan = doc.network.plan_stroke(self.points)
+        super().__init__(doc, "Sketch stroke", self.plan.touched["sides"], self.plan.touched["patches"])
+
+    def _edit(self):
+        return self.net.add_stroke(self.plan)
+
+
+class AddStrokes(NetworkCommand):
+    """Strokes drawn in one drag, one after the other (the pieces of a drag the pointer took
+    off the surface between): one undo step.
+
+    Each piece is an :class:`AddStroke` planned on the network the pieces
+    before it made. A piece the model refuses is left out (its error is in
+    :attr:`refused`); if it refuses them all, nothing is changed and the
+    first error is raised.
+
+    Parameters
+    ----------
+    doc : Document
+    pieces : sequence of array_like of shape (n, 3)
+    """
+
+    #: Each piece makes its own batches (see :class:`Rewrite`).
+    BATCHED = False
+
+    def __init__(self, doc: Document, pieces) -> None:
+        super().__init__(doc, "Sketch stroke")
+        self.pieces = [np.asarray(piece, dtype=float).reshape(-1, 3).copy() for piece in pieces]
+        self.strokes: list[AddStroke] = []
+        self.refused: list[NetworkError] = []
+        self.change = None  # every piece's change, merged
+
+    def execute(self) -> None:
+        for piece in self.pieces:
+            try:
+                stroke = AddStroke(self.doc, piece)
+                stroke.execute()
+            except NetworkError as error:
+                self.refused.append(error)
+                continue
+            self.strokes.append(stroke)
+            self.change = stroke.change if self.change is None else self.change.merged(stroke.change)
+        if not self.strokes:
+            raise self.refused[0]
+        self._skip_redo = True
+
+    def _do(self, first: bool) -> None:
+        for stroke in self.strokes:
+            stroke._do(first=False)
+
+    def _undo(self) -> None:
+        for stroke in reversed(self.strokes):
+            stroke._undo()
+
+
+class SetSideCurve(Rewrite):
+    """Re-draw (bend) a side between its corners; the patches on it regenerate."""
+
+    def __init__(self, doc: Document, side_id: int, points) -> None:
+        self.side_id = side_id
+        self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
+        super().__init__(doc, f"Bend side {side_id}", [side_id])
+
+    def _edit(self):
+        return self.net.set_side_curve(self.side_id, self.points)
+
+
+class StepStrip(Rewrite):
+    """One edge more or less on every side of a quad strip
+    (:meth:`~quadcore.network.PatchNetwork.step_strip`)."""
+
+    def __init__(self, doc: Document, side_id: int, delta: int) -> None:
+        self.side_id, self.delta = side_id, int(delta)
+        net = doc.network
+        # Counts alone change: the patches along the strip are recorded for their quads, not its sides.
+        super().__init__(doc, f"Strip through side {side_id}: {self.delta:+d} edge{'s' if abs(delta) != 1 else ''}",
+                         patches={p for s in net.strip(side_id) for p in net.side_patches(s)})
+
+    def _edit(self):
+        return self.net.step_strip(self.side_id, self.delta)
+
+
+class SetTargetEdgeLength(Rewrite):
+    """The network's density: a new target edge length, and every default count from it
+    (:meth:`~quadcore.network.PatchNetwork.set_target_edge_length`; counts the artist set stay).
+
+    Every patch is recorded, so undo and redo put the quads back bit for bit.
+    Consecutive changes merge into one undo entry (the field's arrows held).
+    """
+
+    MERGE_ID = 1002
+
+    def __init__(self, doc: Document, length: float) -> None:
+        self.new_length = float(length)
+        super().__init__(doc, f"Edge length {self.new_length:.4g}", patches=doc.network.patches)
+        self._undone_once = False  # an entry once undone takes no more changes (as SetCount)
+
+    def id(self) -> int:  # noqa: D102 - Qt API
+        return self.MERGE_ID
+
+    def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802, D102 - Qt API
+        # Only over the same elements: every one is recorded before and after.
+        if not isinstance(other, SetTargetEdgeLength) or self._undone_once \
+                or other._sides != self._sides or other._patches != self._patches:
+            return False
+        # The sides either step recounted, from before the first to after the last.
+        recounted = {e[0] for e in self._density_before["counts"]} | {e[0] for e in other._density_before["counts"]}
+        self._density_before = _density_of(self._density, recounted)
+        self._density_after = _density_of(other._density_after_all, recounted)
+        self._density_after_all = other._density_after_all
+        self.new_length, self._after = other.new_length, other._after
+        self.setText(other.text())
+        return True
+
+    def _edit(self):
+        return self.net.set_target_edge_length(self.new_length)
+
+    def _undo(self) -> None:
+        super()._undo()
+        self._undone_once = True
