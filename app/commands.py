@@ -26,13 +26,13 @@ Three rules make them safe:
 
 from __future__ import annotations
 
-import contextlib
 from typing import Iterable, Sequence
 
 import numpy as np
 from PySide6.QtGui import QUndoCommand, QUndoStack
 from quadcore import FillChoice
 from quadcore.network import NetworkError
+from quadcore.network.strokes import STRAIGHT_THROUGH_DEGREES
 
 from .document import Document
 
@@ -148,19 +148,12 @@ class NetworkCommand(QUndoCommand):
             self._do(first=True)
         self._skip_redo = True
 
-    #: Whether a redo or an undo is one batch of the model's (one change event); a command
-    #: that removes elements and puts them back under the same ids makes its own batches.
-    BATCHED = True
-
-    def _batch(self):
-        return self.net.batch() if self.BATCHED else contextlib.nullcontext()
-
     def redo(self) -> None:  # noqa: D102 - Qt API
         if self._skip_redo:
             self._skip_redo = False
             return
         try:
-            with self._batch():
+            with self.net.batch():
                 self._do(first=False)
         except NetworkError as error:  # the model is as it was; see undo()
             self.failure = error
@@ -170,7 +163,7 @@ class NetworkCommand(QUndoCommand):
             self._skip_undo = False
             return
         try:
-            with self._batch():
+            with self.net.batch():
                 self._undo()
         except NetworkError as error:
             self.failure = error
@@ -432,9 +425,11 @@ class Rewrite(NetworkCommand):
     :attr:`change`).
     """
 
-    def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = ()) -> None:
+    def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = (),
+                 corners: Iterable[int] = ()) -> None:
         super().__init__(doc, text)
         net = doc.network
+        self._corners = set(corners)
         self._sides = set(sides)
         # Removing a side removes the patches on it: those are recorded too.
         self._patches = set(patches) | {p for s in self._sides for p in net.side_patches(s)}
@@ -448,10 +443,6 @@ class Rewrite(NetworkCommand):
     def _edit(self):
         raise NotImplementedError
 
-    #: Undo and redo remove elements and restore others under the same ids: in two batches,
-    #: since one change event cannot say "removed, then added again".
-    BATCHED = False
-
     def _swap(self, out: dict, density: dict, back: dict) -> None:
         """Remove the elements of ``out`` that are there, put back ``density`` (the target length
         and the counts of the sides off the records) and restore ``back``; if the model refuses,
@@ -462,16 +453,13 @@ class Rewrite(NetworkCommand):
                "corners": [r for r in out["corners"] if r["id"] in net.corners]}
         recounted = {entry[0] for entry in density["counts"]}
         now = _density_of(net.density_record(), recounted)
-        with net.batch():
-            _remove(net, out)
+        _remove(net, out)
         try:
-            with net.batch():
-                net.restore_density(density)
-                net.restore(back)
+            net.restore_density(density)
+            net.restore(back)
         except NetworkError:
-            with net.batch():
-                net.restore_density(now)
-                net.restore(out)
+            net.restore_density(now)
+            net.restore(out)
             raise
 
     def _do(self, first: bool) -> None:
@@ -479,7 +467,8 @@ class Rewrite(NetworkCommand):
         if not first:
             self._swap(self._before, self._density_after, self._after)
             return
-        self._before = net.records(sides=sorted(self._sides), patches=sorted(self._patches))
+        self._before = net.records(corners=sorted(self._corners), sides=sorted(self._sides),
+                                   patches=sorted(self._patches))
         change = self._edit()
         recorded_sides = self._sides | change.sides_added
         recorded_patches = self._patches | change.patches_added
@@ -487,7 +476,8 @@ class Rewrite(NetworkCommand):
         # regenerate the patches on those sides.
         recounted = {s for s in change.sides_changed - recorded_sides if s in net.sides}
         regenerated = {p for s in recounted for p in net.side_patches(s)}
-        unrecorded = ((change.sides_removed | change.sides_changed) - recorded_sides - recounted) | \
+        unrecorded = (change.corners_removed - self._corners) | \
+            ((change.sides_removed | change.sides_changed) - recorded_sides - recounted) | \
             ((change.patches_removed | change.patches_changed) - recorded_patches - regenerated)
         if unrecorded:
             raise RuntimeError(f"{self.text()}: the model changed elements the editor did not record "
@@ -554,9 +544,6 @@ class AddStrokes(NetworkCommand):
     pieces : sequence of array_like of shape (n, 3)
     """
 
-    #: Each piece makes its own batches (see :class:`Rewrite`).
-    BATCHED = False
-
     def __init__(self, doc: Document, pieces) -> None:
         super().__init__(doc, "Sketch stroke")
         self.pieces = [np.asarray(piece, dtype=float).reshape(-1, 3).copy() for piece in pieces]
@@ -597,6 +584,47 @@ class SetSideCurve(Rewrite):
 
     def _edit(self):
         return self.net.set_side_curve(self.side_id, self.points)
+
+
+class EraseSides(Rewrite):
+    """Delete sides (an erase stroke, Erase Open Sides) with the patches on them and the corners they
+    leave with no side; a corner they leave with two sides is removed, its two sides joined into one
+    (:meth:`~quadcore.network.PatchNetwork.join_sides`), as before the stroke that split them.
+
+    Only where the two run on through the corner (turning less than
+    :data:`~quadcore.network.strokes.STRAIGHT_THROUGH_DEGREES`): a patch's
+    real corner, where they bend, stays. With symmetry on the corners stay
+    (the model does not mirror a join yet).
+    """
+
+    def __init__(self, doc: Document, sides: Iterable[int], text: str = "Erase") -> None:
+        net = doc.network
+        self.erased = sorted(set(sides))
+        left = {c: set(net.corner_sides(c)) - set(self.erased) for s in self.erased for c in net.side(s).corners}
+        self.lone = sorted(c for c, rest in left.items() if not rest)
+        self.joins = [] if net.symmetry is not None else \
+            sorted(c for c, rest in left.items() if len(rest) == 2 and _runs_through(net, c, rest))
+        super().__init__(doc, text, sides=set(self.erased) | {s for c in self.joins for s in left[c]},
+                         corners=self.lone + self.joins)
+
+    def _edit(self):
+        net = self.net
+        with net.collecting() as got:
+            for s in self.erased:
+                net.remove_side(s)
+            for c in self.lone:
+                net.remove_corner(c)
+            for c in self.joins:
+                try:
+                    net.join_sides(c)
+                except NetworkError:
+                    pass  # its two sides end at one corner: it stays
+        return got[0]
+
+
+def _runs_through(net, corner: int, sides: set) -> bool:
+    """Whether two sides at a corner run on through it: it split one curve, it is no patch's bend."""
+    return net.turn_at_corner(corner, sides) < STRAIGHT_THROUGH_DEGREES
 
 
 class StepStrip(Rewrite):

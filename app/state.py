@@ -234,8 +234,9 @@ class EditorState:
                 self.select(("side", side_id))
 
     def erase_sides(self, sides, text: str = "Erase") -> None:
-        """Delete these sides, with the patches on them and the corners they leave with no side:
-        one undoable step."""
+        """Delete these sides, with the patches on them and the corners they leave with no side; a
+        corner they leave with two sides running on through it goes, the two joined into one (the
+        side a stroke split is whole again): one undoable step."""
         if self.doc is None:
             return
         net = self.doc.network
@@ -243,8 +244,7 @@ class EditorState:
         if not sides:
             self.message("Nothing to erase: drag across sides to erase them")
             return
-        lone = {c for s in sides for c in net.side(s).corners if set(net.corner_sides(c)) <= sides}
-        self.run(cmd.DeleteItems(self.doc, corners=lone, sides=sides, text=text))
+        self.run(cmd.EraseSides(self.doc, sides, text=text))
         self.prune()
 
     def erase_open_sides(self) -> None:

@@ -62,24 +62,24 @@ class NetworkChange:
     patches_changed: frozenset = frozenset()
 
     def merged(self, other: "NetworkChange") -> "NetworkChange":
-        """Both changes as one, as if made in sequence."""
-        def union(name):
-            return getattr(self, name) | getattr(other, name)
+        """Both changes as one, as if made in sequence.
 
-        removed_corners = union("corners_removed")
-        removed_sides = union("sides_removed")
-        removed_patches = union("patches_removed")
-        return NetworkChange(
-            corners_added=union("corners_added") - removed_corners,
-            corners_removed=removed_corners,
-            corners_moved=union("corners_moved") - removed_corners,
-            sides_added=union("sides_added") - removed_sides,
-            sides_removed=removed_sides,
-            sides_changed=union("sides_changed") - removed_sides,
-            patches_added=union("patches_added") - removed_patches,
-            patches_removed=removed_patches,
-            patches_changed=union("patches_changed") - removed_patches,
-        )
+        An element removed by the first and put back (under its id) by the
+        second is changed, not removed: it is there after both, perhaps not
+        as it was.  One the first added and the second removed is in neither:
+        no listener has seen it.
+        """
+        fields = {}
+        for kind, changed in (("corners", "corners_moved"), ("sides", "sides_changed"),
+                              ("patches", "patches_changed")):
+            added, removed = f"{kind}_added", f"{kind}_removed"
+            back = getattr(self, removed) & getattr(other, added)
+            gone = getattr(self, added) & getattr(other, removed)
+            fields[added] = (getattr(self, added) | getattr(other, added)) - back - gone
+            fields[removed] = (getattr(self, removed) | getattr(other, removed)) - back - gone
+            fields[changed] = ((getattr(self, changed) - getattr(other, removed)) | getattr(other, changed)
+                               | back) - gone
+        return NetworkChange(**fields)
 
     def __bool__(self) -> bool:
         return any(getattr(self, name) for name in self.__dataclass_fields__)

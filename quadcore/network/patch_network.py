@@ -48,7 +48,7 @@ from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .default_counts import even_count, strip_defaults
 from .loops import face_loops
 from .strips import STRIP_SIDES, quad_strip, stepped_counts
-from .strokes import MAX_LOOP_SIDES, StrokePlan, apply_stroke, plan_stroke
+from .strokes import MAX_LOOP_SIDES, StrokePlan, apply_stroke, join_at_corner, plan_stroke, turn_at_corner
 from .surface import MAX_COORDINATE, Surface
 from .symmetry import SYMMETRY_TOLERANCE, Mirror, SymmetryPlane, checked_axis, checked_offset, find_symmetry
 from .weld import QuadMesh, weld
@@ -313,6 +313,11 @@ class PatchNetwork:
     def batch(self):
         """Group edits so listeners hear one merged :class:`NetworkChange` at the end (a context manager)."""
         return self.graph.batch()
+
+    def collecting(self):
+        """A :meth:`batch` that hands back its merged change: ``with network.collecting() as got: ...``, then
+        ``got[0]`` is the :class:`NetworkChange` of every edit in it."""
+        return self.graph.collecting()
 
     # ---------------------------------------------------------------- corners
     def add_corner(self, point) -> int:
@@ -665,6 +670,50 @@ class PatchNetwork:
             return self._mirror.add_stroke(points, snap)
         plan = points if isinstance(points, StrokePlan) else self.plan_stroke(points, snap=snap)
         return apply_stroke(self, plan)
+
+    def join_sides(self, corner_id: int) -> NetworkChange:
+        """Remove a corner where exactly two sides meet, joining them into one side through it (the undo of a
+        stroke's split, after the crossing stroke is erased).
+
+        The joined side is a drawn side (:class:`DrawnCurve`) whose curve is
+        the two curves end to end, drawn through their drawn points (a traced
+        side's middle point) and where the corner was, so it deforms with its
+        corners as they did; its count is the sum of theirs (a default count
+        if both were).  Each patch on the two sides comes back with the
+        joined side in their place in its loop (a new id, the default fill:
+        it has one side fewer).  If there were none (the stroke that split
+        the side is erased), the faces beside the joined side become patches
+        as a stroke's would (:attr:`auto_patches`).
+
+        Returns
+        -------
+        NetworkChange
+            The corner and the two sides removed, the joined side added, the
+            patches on them removed and added again.
+
+        Raises
+        ------
+        NetworkError
+            If the corner does not join exactly two sides, both go to the
+            same other corner, or symmetry is on; nothing is changed.
+        """
+        self.corner(corner_id)
+        if self._mirror is not None:
+            raise NetworkError("joining sides is not mirrored yet: turn symmetry off (set_symmetry(None)) to join "
+                               "the sides at a corner")
+        return join_at_corner(self, corner_id)
+
+    def turn_at_corner(self, corner_id: int, sides=None) -> float:
+        """How far the two sides at a corner (or two of its ``sides``) turn there, in degrees (0: one runs
+        straight on into the other).
+
+        Below :data:`quadcore.network.strokes.STRAIGHT_THROUGH_DEGREES` the
+        corner splits a curve rather than bending it: the editor's erase joins
+        such a corner's sides (:meth:`join_sides`), not those of a patch's
+        real corner.  NetworkError if the corner does not join exactly two
+        (or ``sides`` are not two of its sides).
+        """
+        return turn_at_corner(self, corner_id, sides)
 
     def unfilled_loops(self) -> list[list[int]]:
         """Closed loops of 7 or more sides with no side inside (faces of the drawing no patch can fill).

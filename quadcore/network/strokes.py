@@ -59,7 +59,7 @@ from .graph import NetworkChange, NetworkError, Side
 from .side_curves import MAX_DRAWN_POINTS, TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
 
-__all__ = ["StrokePlan", "plan_stroke", "apply_stroke", "removed_records", "SMOOTHING_ROUNDS",
+__all__ = ["StrokePlan", "plan_stroke", "apply_stroke", "join_at_corner", "turn_at_corner", "STRAIGHT_THROUGH_DEGREES", "removed_records", "SMOOTHING_ROUNDS",
            "SNAP_EDGES", "RESAMPLE_EDGES", "MAX_LOOP_SIDES"]
 
 #: Laplacian smoothing rounds of a stroke's points (a hand's jitter, not its shape).
@@ -687,3 +687,103 @@ def removed_records(before: dict, change: NetworkChange) -> dict:
     return {"corners": [r for r in before.get("corners", []) if r["id"] in change.corners_removed],
             "sides": [r for r in before.get("sides", []) if r["id"] in change.sides_removed],
             "patches": [r for r in before.get("patches", []) if r["id"] in change.patches_removed]}
+
+
+# ---------------------------------------------------------------- joining
+#: Two sides that turn less than this (degrees) at a corner run on through it: a split, not a bend, so an
+#: erase that leaves them alone there joins them (:func:`turn_at_corner`).
+STRAIGHT_THROUGH_DEGREES = 30.0
+
+
+def turn_at_corner(network, corner_id: int, sides=None) -> float:
+    """How far (degrees, 0 straight on, 180 back) two sides turn at a corner, each seen from a point one target
+    edge length along it (at most half way): the corner's two sides, or the two ``sides`` of it given; else
+    NetworkError."""
+    graph = network.graph
+    at = sorted(graph.corner_sides[network.corner(corner_id).id])
+    if sides is not None:
+        if len(set(sides)) != 2 or not set(sides) <= set(at):
+            raise NetworkError(f"a turn at corner {corner_id} is between two of its sides {at}, got {list(sides)}")
+        at = sorted(sides)
+    elif len(at) != 2:
+        raise NetworkError(f"corner {corner_id} joins {len(at)} sides: a turn is between two")
+    centre = graph.corners[corner_id].position
+    away = []
+    for s in at:
+        side = graph.sides[s]
+        curve = side.curve if side.corners[0] == corner_id else side.curve[::-1]
+        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))]
+        reach = min(network.target_edge_length, 0.5 * arc[-1])
+        point = np.array([np.interp(reach, arc, curve[:, k]) for k in range(3)])
+        away.append(point - centre)
+    incoming, outgoing = -away[0], away[1]
+    norms = np.linalg.norm(incoming) * np.linalg.norm(outgoing)
+    if norms == 0:
+        return 180.0
+    return float(np.degrees(np.arccos(np.clip(incoming @ outgoing / norms, -1.0, 1.0))))
+
+
+def join_at_corner(network, corner_id: int) -> NetworkChange:
+    """Remove a corner where exactly two sides meet, the two becoming one drawn side through it (the undo of a
+    stroke's split): its curve the two curves end to end, its count their sum, the patches on them back (new
+    ids, the default fill) with the joined side in their loops."""
+    graph, surface = network.graph, network.surface
+    corner = network.corner(corner_id)
+    at = sorted(graph.corner_sides[corner_id])
+    if len(at) != 2:
+        raise NetworkError(f"corner {corner_id} joins {len(at)} side{'s' if len(at) != 1 else ''}: only a corner "
+                           "where exactly two sides meet can be removed by joining them")
+    first, second = (graph.sides[s] for s in at)
+    # Oriented a -> corner -> b.
+    into = first.corners[1] == corner_id
+    out_of = second.corners[0] == corner_id
+    a = first.corners[0] if into else first.corners[1]
+    b = second.corners[1] if out_of else second.corners[0]
+    if a == b:
+        raise NetworkError(f"the two sides at corner {corner_id} both end at corner {a}: joined, they would be a "
+                           "loop on one corner, so the corner stays")
+    paths = [network.mesher.side_path(first), network.mesher.side_path(second)]
+    pieces = [(p.points, p.point_faces) if forward else (p.points[::-1], p.point_faces[::-1])
+              for p, forward in zip(paths, (into, out_of))]
+    path = locate_path(surface, np.vstack([pieces[0][0], pieces[1][0][1:]]),
+                       np.r_[pieces[0][1], pieces[1][1][1:]])
+    start, end = graph.corners[a], graph.corners[b]
+    through, faces = [], []
+    for side, (points, point_faces), forward in zip((first, second), pieces, (into, out_of)):
+        if side.source.kind == "drawn":
+            drawn, triangles = side.source.deformed(surface, *(graph.corners[c].position for c in side.corners))
+            drawn, triangles = (drawn, triangles) if forward else (drawn[::-1], triangles[::-1])
+        else:
+            middle = len(points) // 2
+            drawn, triangles = points[middle:middle + 1], point_faces[middle:middle + 1]
+        through.append(drawn)
+        faces.append(triangles)
+    # Drawn through where the corner was, so it deforms with its corners as the two sides did.
+    at_corner = len(through[0])
+    through = np.vstack([through[0], corner.position[None], through[1]])
+    faces = np.concatenate([faces[0], [corner.triangle], faces[1]])
+    if len(through) > MAX_DRAWN_POINTS:
+        keep = np.union1d(np.linspace(0, len(through) - 1, MAX_DRAWN_POINTS - 1).astype(int), [at_corner])
+        through, faces = through[keep], faces[keep]
+    source = DrawnCurve(through, faces, rest_ends=np.stack([start.position, end.position]))
+    source.known(start, end, path)
+    graph.check_join(a, b, source)
+    count = first.count + second.count
+    # A default count stays one (recounted with the density) only if both halves' were.
+    is_default = first.count_is_default and second.count_is_default
+    users = [graph.patches[p] for p in graph.side_patches[first.id]]
+    with graph.collecting() as got:
+        for patch in users:
+            network._remove_patch(patch.id)
+        network._remove_side(first.id)
+        network._remove_side(second.id)
+        network._remove_corner(corner_id)
+        joined = _insert_side(network, a, b, count, source, path, is_default)
+        for patch in users:
+            loop = [joined if s in (first.id, second.id) else s for s in patch.sides]
+            # The two sides follow each other round the loop: the joined side takes the first one's place.
+            loop = [s for k, s in enumerate(loop) if s != joined or loop[k - 1] != joined]
+            network._add_patch(loop, None, make_even=False, recountable=set())
+        # With no patch on them (the stroke that split them erased), the faces beside it may be loops to fill.
+        _patch_loops(network, [], {joined} if not users else set(), network.auto_patches)
+    return got[0]

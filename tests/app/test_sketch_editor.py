@@ -398,6 +398,68 @@ def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
     assert side_color(demo, side) != rgb("side_erase")
 
 
+def test_erasing_a_stroke_that_split_two_sides_joins_each_back_into_one(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
+                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+        stroke(qtbot, window, start, end)
+    (old,) = net.patches
+    curves = {s: net.side(s).curve.copy() for s in net.patch(old).sides}
+    # From the top side to the bottom one: its ends split them, the patch is two.
+    stroke(qtbot, window, (0.0, 0.2), (0.0, -0.2))
+    splits = [corner_near(net, front_point(window, 0.0, z), within=0.05) for z in (0.2, -0.2)]
+    assert None not in splits and all(len(net.corner_sides(c)) == 3 for c in splits) and len(net.patches) == 2
+    middle = next(s for s in net.sides if set(net.side(s).corners) == set(splits))
+    counts = [sum(net.side(s).count for s in net.corner_sides(c) if s != middle) for c in splits]
+    net.update()
+    before = net.to_dict()
+    steps = window.stack.count()
+    # A real Shift+drag across the stroke's one side.
+    drag_through(qtbot, window, line_points(window, (-0.1, 0.0), (0.1, 0.0), n=7), modifiers=Qt.ShiftModifier)
+    assert window.stack.count() == steps + 1 and window.stack.undoText() == "Erase"
+    # The split corners are gone; the top and bottom are one side each again, along the curve each had.
+    assert not set(splits) & set(net.corners) and middle not in net.sides
+    (patch,) = net.patches
+    assert net.patch(patch).n_sides == 4 and patch in window.viewport.drawn_patches
+    assert set(net.patch_corners(patch)) == {corner_near(net, front_point(window, x, z))
+                                             for x in (-0.4, 0.4) for z in (-0.2, 0.2)}
+    joined = [s for s in net.patch(patch).sides if s not in curves]
+    assert len(joined) == 2
+    for s in joined:
+        curve = net.side(s).curve
+        original = next(c for c in curves.values() if np.linalg.norm(c[len(c) // 2] - curve[len(curve) // 2]) < 0.1)
+        assert all((curve == p).all(axis=1).any() for p in original)
+        assert net.side(s).count in counts and s in window.viewport.drawn_sides
+    assert sorted(net.side(s).count for s in joined) == sorted(counts)
+    assert_patch_on_surface(window, patch, (-0.4, 0.4, -0.2, 0.2))
+    assert not net.odd_patches() and not net.problems()
+    check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def test_erase_open_sides_joins_a_side_an_open_stroke_split(qtbot, window):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
+                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+        stroke(qtbot, window, start, end)
+    # A stub from below ending on the bottom side: a T there, the patch five-sided.
+    stroke(qtbot, window, (0.05, -0.35), (0.05, -0.2), n=6)
+    (patch,) = net.patches
+    assert net.patch(patch).n_sides == 5
+    total = sum(net.patch_counts(patch))
+    net.update()
+    before = net.to_dict()
+    edit = next(a for a in window.menuBar().actions() if a.text() == "&Edit").menu()
+    next(a for a in edit.actions() if a.text() == "Erase &Open Sides").trigger()
+    # Every open side is gone; the T's corner with them, the bottom one side; the square's corners stay.
+    assert len(net.corners) == 4 and len(net.sides) == 4
+    (again,) = net.patches
+    assert net.patch(again).n_sides == 4 and sum(net.patch_counts(again)) == total
+    assert_patch_on_surface(window, again, (-0.4, 0.4, -0.2, 0.2))
+    check_undo_redo_bit_exact(qtbot, window, before)
+
+
 def test_a_shift_drag_that_crosses_nothing_erases_nothing(qtbot, demo):
     net = demo.doc.network
     key(qtbot, demo, Qt.Key_Q)

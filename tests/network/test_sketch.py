@@ -477,3 +477,95 @@ def test_a_plan_says_where_the_corners_go_and_how_its_ends_snap_before_anything_
     assert spot.closest_points(plan.walk.points).distances.max() < 1e-9 * spot.diagonal
     ring = network.plan_stroke(pen.ring((0.0, 0.3), 0.1))
     assert ring.end_snaps == (("open", None), ("closed", None))
+
+
+def _curve_through(curve, original, tolerance):
+    """Whether ``curve`` is ``original`` with extra points on it (a split and joined side)."""
+    kept = [bool((curve == p).all(axis=1).any()) for p in original]
+    extra = [p for p in curve if not (original == p).all(axis=1).any()]
+    return all(kept) and all(_distance_to_polyline(p, original) < tolerance for p in extra)
+
+
+def test_joining_the_sides_a_stroke_split_gives_back_one_side_with_its_curve_and_the_patch(spot, spot_hash):
+    network = spot_hash
+    (old,) = network.patches
+    old_sides = {s: network.side(s).curve.copy() for s in network.patch(old).sides}
+    change = network.add_stroke(PENS["spot"](spot).line((0.0, -0.4), (0.0, 0.4)))
+    split = sorted(c for c in change.corners_added if len(network.corner_sides(c)) == 4)
+    assert len(split) == 2
+    # The stroke's own sides (its middle and open ends): those not lying along a side that was there.
+    stroke_sides = [s for s in change.sides_added
+                    if not any(all(_distance_to_polyline(p, curve) < 1e-9 * spot.diagonal
+                                   for p in network.side(s).curve) for curve in old_sides.values())]
+    piece_counts = {c: sum(network.side(s).count for s in network.corner_sides(c) if s not in stroke_sides)
+                    for c in split}
+    with pytest.raises(NetworkError, match="exactly two sides"):
+        network.join_sides(split[0])
+    for s in stroke_sides:
+        network.remove_side(s)
+    for c in [c for c in network.corners if not network.corner_sides(c)]:
+        network.remove_corner(c)
+    assert all(len(network.corner_sides(c)) == 2 for c in split)
+    network.update()
+    before_all = network.to_dict()
+    records = network.records(corners=split, sides={s for c in split for s in network.corner_sides(c)},
+                              patches={p for c in split for s in network.corner_sides(c)
+                                       for p in network.side_patches(s)})
+    joined = [network.join_sides(c) for c in split]
+    # The corners are gone, each pair of pieces one side along the curve the side had before the stroke.
+    assert not set(split) & set(network.corners)
+    for c, got in zip(split, joined):
+        assert got.corners_removed == {c} and len(got.sides_added) == 1 and len(got.sides_removed) == 2
+        (side,) = got.sides_added
+        assert network.side(side).count == piece_counts[c]
+        originals = [curve for curve in old_sides.values() if _curve_through(network.side(side).curve, curve,
+                                                                              1e-9 * spot.diagonal)]
+        assert len(originals) == 1
+    # The stroke's loop is a face again: a patch, as the hash made it.
+    (patch,) = network.patches
+    assert network.patch(patch).n_sides == 4
+    assert network.odd_patches() == []
+    assert network.problems() == {}
+    check_on_surface_and_facing(network, patch)
+    check_welded(network)
+    # Undo by records: remove what the joins added, restore what they removed.
+    added = set().union(*(g.sides_added for g in joined))
+    assert patch in joined[-1].patches_added  # the first join filled a 5-sided face, the second made it 4
+    network.remove_patch(patch)
+    for s in added:
+        network.remove_side(s)
+    network.restore(records)
+    assert network.update() == []
+    assert _without_next_ids(network.to_dict()) == _without_next_ids(before_all)
+
+
+def test_a_corner_whose_two_sides_end_at_the_same_corner_is_not_joined(spot):
+    network = PatchNetwork(spot)
+    pen = PENS["spot"](spot)
+    network.add_stroke(pen.ring((0.0, 0.0), 0.2))
+    (patch,) = network.patches
+    corner = network.patch_corners(patch)[0]
+    with pytest.raises(NetworkError, match="loop on one corner"):
+        network.join_sides(corner)
+    with pytest.raises(NetworkError, match="there is no corner"):
+        network.join_sides(10_000)
+
+
+def test_a_patch_on_two_joined_sides_keeps_its_loop_with_one_side_fewer(spot, spot_hash):
+    network = spot_hash
+    (old,) = network.patches
+    # A stub from outside the square ending on its bottom side: the side splits there, the patch has 5 sides.
+    change = network.add_stroke(PENS["spot"](spot).line((0.05, -0.35), (0.05, -0.2)))
+    (patch,) = network.patches
+    assert network.patch(patch).n_sides == 5
+    (corner,) = [c for c in change.corners_added if len(network.corner_sides(c)) == 3]
+    stub = [s for s in network.corner_sides(corner) if not network.side_patches(s)]
+    total = sum(network.patch_counts(patch))
+    network.remove_side(stub[0])
+    network.remove_corner(next(c for c in network.corners if not network.corner_sides(c)))
+    got = network.join_sides(corner)
+    assert got.patches_removed == {patch} and len(got.patches_added) == 1
+    (again,) = network.patches
+    assert network.patch(again).n_sides == 4 and sum(network.patch_counts(again)) == total
+    assert network.odd_patches() == [] and network.problems() == {}
+    check_on_surface_and_facing(network, again)
