@@ -68,6 +68,36 @@ def test_undo_of_a_corner_removal_restores_it_and_its_sides_and_patches_under_th
     check_welded(grid)
 
 
+def test_a_removal_and_its_restore_in_one_batch_are_told_as_a_change_not_a_removal(grid):
+    corner = next(c for c in grid.corners if len(grid.corner_sides(c)) == 4)
+    sides = grid.corner_sides(corner)
+    patches = sorted({p for s in sides for p in grid.side_patches(s)})
+    records = grid.records(corners=[corner], sides=sides, patches=patches)
+    changes = []
+    grid.subscribe(changes.append)
+    with grid.batch():  # an editor's undo: what the edit made goes, what it replaced comes back
+        grid.remove_corner(corner)
+        grid.restore(records)
+    (change,) = changes
+    # Each is there after the batch, perhaps not as before: a listener must fetch it again, not drop it.
+    assert not (change.corners_removed or change.sides_removed or change.patches_removed)
+    assert change.corners_moved == {corner} and change.sides_changed == set(sides)
+    assert change.patches_changed == set(patches)
+    # One added and removed in one batch was never seen: it is in neither.
+    changes.clear()
+    with grid.batch():
+        extra = grid.add_corner(grid.corner(0).position)
+        grid.remove_corner(extra)
+    assert not changes
+    # Removed, back and removed again: removed.
+    with grid.batch():
+        grid.remove_patch(patches[0])
+        grid.restore(grid.records(patches=[]) | {"patches": records["patches"][:1]})
+        grid.remove_patch(patches[0])
+    (change,) = changes
+    assert change.patches_removed == {patches[0]} and patches[0] not in change.patches_changed
+
+
 def test_restored_quads_are_reused_not_embedded_again(grid, monkeypatch):
     from quadcore import mesher as mesher_module
 
