@@ -49,6 +49,9 @@ __all__ = [
     "AddStroke",
     "AddStrokes",
     "SetSideCurve",
+    "EraseSides",
+    "bend_records",
+    "put_back_bend",
     "StepStrip",
     "SetTargetEdgeLength",
     "run",
@@ -426,9 +429,12 @@ class Rewrite(NetworkCommand):
     """
 
     def __init__(self, doc: Document, text: str, sides: Iterable[int] = (), patches: Iterable[int] = (),
-                 corners: Iterable[int] = ()) -> None:
+                 corners: Iterable[int] = (), before: dict | None = None) -> None:
         super().__init__(doc, text)
         net = doc.network
+        #: Records of those elements taken earlier, when the editor has been changing them live since
+        #: (a bend being dragged): the undo goes back to them.
+        self._given_before = before
         self._corners = set(corners)
         self._sides = set(sides)
         # Removing a side removes the patches on it: those are recorded too.
@@ -467,8 +473,8 @@ class Rewrite(NetworkCommand):
         if not first:
             self._swap(self._before, self._density_after, self._after)
             return
-        self._before = net.records(corners=sorted(self._corners), sides=sorted(self._sides),
-                                   patches=sorted(self._patches))
+        self._before = self._given_before or net.records(corners=sorted(self._corners), sides=sorted(self._sides),
+                                                         patches=sorted(self._patches))
         change = self._edit()
         recorded_sides = self._sides | change.sides_added
         recorded_patches = self._patches | change.patches_added
@@ -575,12 +581,16 @@ class AddStrokes(NetworkCommand):
 
 
 class SetSideCurve(Rewrite):
-    """Re-draw (bend) a side between its corners; the patches on it regenerate."""
+    """Re-draw (bend) a side between its corners; the patches on it regenerate.
 
-    def __init__(self, doc: Document, side_id: int, points) -> None:
+    ``before``: :func:`bend_records` taken when a live bend began (the side
+    has been bent live since), for the undo to go back to.
+    """
+
+    def __init__(self, doc: Document, side_id: int, points, before: dict | None = None) -> None:
         self.side_id = side_id
         self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
-        super().__init__(doc, f"Bend side {side_id}", [side_id])
+        super().__init__(doc, f"Bend side {side_id}", [side_id], before=before)
 
     def _edit(self):
         return self.net.set_side_curve(self.side_id, self.points)
@@ -625,6 +635,22 @@ class EraseSides(Rewrite):
 def _runs_through(net, corner: int, sides: set) -> bool:
     """Whether two sides at a corner run on through it: it split one curve, it is no patch's bend."""
     return net.turn_at_corner(corner, sides) < STRAIGHT_THROUGH_DEGREES
+
+
+def bend_records(net, side_id: int) -> dict:
+    """What a live bend of a side changes, as it is now: the side and the patches on it."""
+    return net.records(sides=[side_id], patches=sorted(net.side_patches(side_id)))
+
+
+def put_back_bend(net, records: dict) -> None:
+    """Undo a live bend without the stack (Esc, or a refused release): the side and its patches as
+    :func:`bend_records` recorded them, quads and all (nothing meshed again), as one change."""
+    with net.batch():
+        for record in records["patches"]:
+            if record["id"] in net.patches:
+                net.remove_patch(record["id"])
+        net.restore_sides(records)
+        net.restore({"corners": [], "sides": [], "patches": records["patches"]})
 
 
 class StepStrip(Rewrite):

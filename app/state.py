@@ -227,11 +227,33 @@ class EditorState:
         elif made:
             self.message(f"Stroke: {plural(made, 'patch', 'patches')} made", 3000)
 
-    def bend_side(self, side_id: int, points) -> None:
-        """Re-draw a side through ``points`` between its corners (a bend): one undoable step."""
-        if self.doc is not None:
-            if self.run(cmd.SetSideCurve(self.doc, side_id, points)) is not None:
-                self.select(("side", side_id))
+    def begin_bend(self, side_id: int) -> dict:
+        """A live bend of a side starts: what the side and its patches are now, for
+        :meth:`bend_side` (the undo) or :meth:`cancel_bend`."""
+        return cmd.bend_records(self.doc.network, side_id)
+
+    def bend_live(self, side_id: int, points) -> None:
+        """Re-draw a side through ``points`` now, its patches following, without an undo step (the
+        pointer moving in a bend); :meth:`bend_side` on release makes it one."""
+        try:
+            self.doc.network.set_side_curve(side_id, points)
+        except cmd.NetworkError as error:
+            self.report(error)
+
+    def bend_side(self, side_id: int, points, before: dict | None = None) -> None:
+        """Re-draw a side through ``points`` between its corners (a bend): one undoable step.
+        ``before``: :meth:`begin_bend`'s records if it was bent live since (a refused bend puts
+        them back)."""
+        if self.doc is None:
+            return
+        if self.run(cmd.SetSideCurve(self.doc, side_id, points, before=before)) is not None:
+            self.select(("side", side_id))
+        elif before is not None:
+            self.cancel_bend(before)
+
+    def cancel_bend(self, before: dict) -> None:
+        """Esc in a live bend: the side and its patches back as :meth:`begin_bend` found them."""
+        cmd.put_back_bend(self.doc.network, before)
 
     def erase_sides(self, sides, text: str = "Erase") -> None:
         """Delete these sides, with the patches on them and the corners they leave with no side; a

@@ -14,6 +14,9 @@ then 20 x 6 for the strip) it reports:
   patches, from the release to the model updated and the window redrawn;
   ``ours`` is the command's own work (the records it takes for undo), the
   rest the model's :meth:`add_stroke` and the redraw;
+* ``bend``: a pointer move dragging the middle of a side in the select
+  tool (the side re-drawn and both its patches cut, meshed and drawn again,
+  live), with and without the frame, and the release (its undo step);
 * ``strip step``: ``+`` on a strip of 20 rectangles, the model's
   :meth:`step_strip` alone, and the whole step with its undo records and
   the redraw.
@@ -180,6 +183,52 @@ def release(app, window) -> None:
           f"and meshing alone {_fmt(model)}")
 
 
+def bend(app, window, label: str) -> None:
+    """Pointer moves dragging the middle of a side (select tool): live, its patches following."""
+    from PySide6.QtCore import Qt
+    from PySide6.QtTest import QTest
+
+    from app import scene
+
+    net = window.doc.network
+    window.editor.set_tool("select")
+    # An inner side (two patches on it), near the middle of the network.
+    centre = np.mean([c.position for c in net.corners.values()], axis=0)
+    side = min((s for s in net.sides if len(net.side_patches(s)) == 2),
+               key=lambda s: np.linalg.norm(scene.side_midpoint(net.side(s).curve) - centre))
+    curve = net.side(side).curve
+    middle = scene.side_midpoint(curve)
+    start = _screen(window, middle)
+    tangent = np.subtract(*(_screen(window, curve[k]).toTuple() for k in (-1, 0)))
+    across = np.array([-tangent[1], tangent[0]], dtype=float) / max(np.hypot(*tangent), 1.0)
+    path = [start + type(start)(*np.round(across * 14 * np.sin(t)).astype(int)) for t in np.linspace(0, 6, 61)]
+    QTest.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, start)
+    total = []
+    for pos in path[1:31]:
+        t0 = time.perf_counter()
+        _move(window, pos)
+        total.append((time.perf_counter() - t0) * 1000)
+    real_render = window.plotter.render
+    window.plotter.render = lambda *a, **k: None
+    try:
+        ours = []
+        for pos in path[31:]:
+            t0 = time.perf_counter()
+            _move(window, pos)
+            ours.append((time.perf_counter() - t0) * 1000)
+    finally:
+        window.plotter.render = real_render
+    t0 = time.perf_counter()
+    QTest.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, path[-1])
+    released = (time.perf_counter() - t0) * 1000
+    assert window.stack.undoText() == f"Bend side {side}", window.stack.undoText()
+    window.stack.undo()
+    app.processEvents()
+    quads = sum(net.patch_mesh(p).n_faces for p in net.side_patches(side))
+    print(f"  bend ({label}: side {side}, its 2 patches {quads} quads): pointer move {_fmt(total)} to the "
+          f"finished frame, {_fmt(ours)} without the frame; release (the undo step) {released:.1f} ms")
+
+
 def strip_step(app, window) -> None:
     """+ on a strip of 20 rectangles."""
     net, doc = window.doc.network, window.doc
@@ -232,6 +281,7 @@ def main() -> int:
     window.viewport.look_at_points([c.position for c in net.corners.values()])
     drawing(app, window)
     release(app, window)
+    bend(app, window, "bunny grid")
     strip = grid_network(bunny, columns=20, rows=6, **BUNNY_GRID)
     strip.update()
     window.stack.clear()
@@ -239,6 +289,16 @@ def main() -> int:
     app.processEvents()
     print(f"grid 20 x 6 ({len(strip.patches)} patches):")
     strip_step(app, window)
+    from quadcore.session import load_session
+
+    demo = load_session(Path(__file__).resolve().parent.parent / "assets" / "demo_session.json")
+    demo.update()
+    window.stack.clear()
+    window.set_document(Document(demo.surface, demo))
+    window.viewport.look_at_points([c.position for c in demo.corners.values()])
+    app.processEvents()
+    print(f"demo ({demo.surface.n_triangles} triangles, {len(demo.patches)} patches):")
+    bend(app, window, "demo")
     window.stack.setClean()
     window.close()
     return 0

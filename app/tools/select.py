@@ -7,7 +7,6 @@ from quadcore.network import NetworkError
 
 from .. import commands as cmd
 from .base import Tool
-from .sketch import Stroke
 
 __all__ = ["SelectTool", "bent_curve"]
 
@@ -48,7 +47,7 @@ def bent_curve(curve: np.ndarray, grabbed: np.ndarray, target: np.ndarray) -> np
 
 class SelectTool(Tool):
     """Selects what is clicked; a press on a corner drags it, its quads following live; a drag
-    from a side bends it (one undoable step on release)."""
+    from a side bends it, its patches following live (one undoable step on release)."""
 
     name, label, shortcut = "select", "Select", "S"
     hint = ("Click a corner, side or patch to select it; drag a corner to move it, a side to bend it "
@@ -63,7 +62,8 @@ class SelectTool(Tool):
         self.drag = self.bend = self.bent = None
         if pick.kind == "side" and pick.anchor is not None:
             self.bend = {"side": pick.key, "curve": editor.doc.network.side(pick.key).curve.copy(),
-                         "grabbed": np.asarray(pick.anchor, dtype=float), "screen": pick.screen}
+                         "grabbed": np.asarray(pick.anchor, dtype=float), "screen": pick.screen,
+                         "before": editor.begin_bend(pick.key)}
             return True
         if pick.kind != "corner":
             return False
@@ -90,8 +90,12 @@ class SelectTool(Tool):
             return  # not a drag yet
         if pick.point is None:
             return  # off the surface: the side keeps the last bend shown
-        self.bent = bent_curve(self.bend["curve"], self.bend["grabbed"], pick.point)
-        editor.set_stroke(Stroke((editor.doc.surface.project(self.bent)[0],)))
+        bent = bent_curve(self.bend["curve"], self.bend["grabbed"], pick.point)
+        if self.bent is not None and np.array_equal(bent, self.bent):
+            return
+        # Live, as a corner drag: the side and its patches follow; the release makes it one undo step.
+        self.bent = bent
+        editor.bend_live(self.bend["side"], bent)
 
     def release(self, editor, pick) -> None:
         if self.bend is not None:
@@ -100,8 +104,7 @@ class SelectTool(Tool):
             if bent is None:  # pressed and released in place: a click on the side
                 editor.select(("side", bend["side"]))
                 return
-            editor.set_stroke(None)
-            editor.bend_side(bend["side"], bent)
+            editor.bend_side(bend["side"], bent, before=bend["before"])
             return
         if self.drag is None:
             return
@@ -115,5 +118,6 @@ class SelectTool(Tool):
 
     def cancel(self, editor) -> None:
         if self.bend is not None:
+            if self.bent is not None:
+                editor.cancel_bend(self.bend["before"])
             self.bend = self.bent = None
-            editor.set_stroke(None)

@@ -673,22 +673,37 @@ def test_an_edge_length_with_every_count_set_by_hand_says_so(qtbot, demo):
 
 
 # ------------------------------------------------------------------------------------ bends
-def test_dragging_a_side_shows_it_bent_and_esc_leaves_it_as_it_was(qtbot, demo):
+def test_dragging_a_side_bends_it_and_its_patches_live_and_esc_puts_them_back(qtbot, demo):
     net = demo.doc.network
     side = band_side(net)
+    patches = net.side_patches(side)
     curve = net.side(side).curve.copy()
+    old_along = net.side_points(side)
+    net.update()
     before = net.to_dict()
     middle = scene.side_midpoint(curve)
     target = front_point(demo, middle[0] + 0.12, middle[2])
     drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target], release=False)
-    shown = demo.viewport.shown_stroke
-    # The preview is the side bent: its ends at the side's corners, its middle at the pointer.
-    assert np.linalg.norm(shown[0] - curve[0]) < lift(demo) and np.linalg.norm(shown[-1] - curve[-1]) < lift(demo)
-    assert np.linalg.norm(shown - target, axis=1).min() < 0.02
-    assert distance_to_surface(demo, shown).max() < lift(demo)
-    assert net.to_dict() == before  # nothing changes before the release
+    # While the button is down the side is bent, its ends at its corners, its middle at the pointer ...
+    bent = net.side(side).curve
+    assert np.array_equal(bent[0], curve[0]) and np.array_equal(bent[-1], curve[-1])
+    assert np.linalg.norm(bent - target, axis=1).min() < 0.03
+    assert demo.doc.surface.closest_points(bent).distances.max() < 1e-6 * demo.doc.surface.diagonal
+    # ... and the patches on both sides of it follow: rebuilt on it and drawn so, with no undo step yet.
+    along = net.side_points(side)
+    for p in patches:
+        assert p not in net.mesher.stale  # meshed already, for the window to draw
+        mesh = net.patch_mesh(p)
+        assert mesh is not None and mesh.n_folded == 0
+        assert all(np.linalg.norm(mesh.points - q, axis=1).min() < 1e-9 for q in along)
+        drawn = np.asarray(demo.viewport._patch_actors[p]["quads"].GetMapper().GetInput().points)
+        assert len(drawn) == len(mesh.points)
+        # The drawing is the new quads: their vertices along the bent side are drawn there (lifted a little).
+        assert max(np.linalg.norm(drawn - q, axis=1).min() for q in along) < lift(demo)
+        assert max(np.linalg.norm(drawn - q, axis=1).min() for q in old_along) > 0.02
+    assert demo.stack.count() == 0
     key(qtbot, demo, Qt.Key_Escape)
-    assert len(demo.viewport.shown_stroke) == 0
+    assert net.to_dict() == before  # back bit for bit, quads and all
     qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
     assert net.to_dict() == before and demo.stack.count() == 0
 
