@@ -11,7 +11,9 @@ Run: .venv/bin/python bench/bench_sketch.py
 * ``strip``: one ``step_strip`` through a row of 5 to 40 patches, then
   ``update`` (every patch of the strip re-embedded in its region).
 * ``patches``: a short stroke across one side of grids of 16 to 576 patches
-  on the bunny cut into 278k triangles: what the network's size adds.
+  on the bunny cut into 278k triangles: what the network's size adds (the
+  index of the sides' boxes built beforehand, as in a network in use; its
+  one-time build on a network just opened beside it).
 
 Each figure is the best of several runs, each on a fresh copy of the network
 (built untimed), with the CPU time beside it; the load average is printed,
@@ -135,14 +137,21 @@ def patches_section(surface, placement) -> None:
         stroke = line((-0.3 * cell, 0.5 * cell), (0.3 * cell, 0.5 * cell))
         records = base.to_dict()
 
-        def setup():
+        def fresh():
             return PatchNetwork.from_dict(records, surface)
+
+        def setup():
+            network = fresh()
+            network.graph.side_boxes.meeting(np.zeros(3), np.zeros(3))  # the side index built (once a network)
+            return network
 
         snap = 0.05 * cell * grid["width"]  # the default (half an edge of diagonal / 40) would span the cell
         change = setup().add_stroke(stroke, snap=snap)
         assert len(change.sides_removed) == 1, change
         wall, cpu = best(REPEATS, setup, lambda net: net.add_stroke(stroke, snap=snap))
-        print(f"  {columns * columns:4d} patches, {len(base.sides):5d} sides: {wall:6.1f} ms (CPU {cpu:5.1f})")
+        index, _ = best(REPEATS, fresh, lambda net: net.graph.side_boxes.meeting(np.zeros(3), np.zeros(3)))
+        print(f"  {columns * columns:4d} patches, {len(base.sides):5d} sides: {wall:6.1f} ms (CPU {cpu:5.1f}); "
+              f"building the side index once: {index:5.2f} ms")
 
 
 def main() -> None:

@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import QuadcoreError
 from ..patch.quad_patch import MAX_FACES, FillChoice
 from ..patch.shapes import NETWORK_SIDES
+from .side_boxes import SideBoxes
 from .side_curves import TRACED, TracedCurve
 
 __all__ = ["NetworkError", "NetworkChange", "Corner", "Side", "Patch", "NetworkGraph", "MAX_SIDE_COUNT"]
@@ -224,6 +225,8 @@ class NetworkGraph:
         self.patches: dict[int, Patch] = {}
         self.corner_sides: dict[int, set] = {}
         self.side_patches: dict[int, list] = {}
+        #: The sides' bounding boxes (a stroke asks for the sides near it; :meth:`curve_changed` keeps it up to date).
+        self.side_boxes = SideBoxes(self.sides)
         self.next_id = dict.fromkeys(_KINDS, 0)
         self._listeners: list[Callable[[NetworkChange], None]] = []
         self._batch_depth = 0
@@ -392,6 +395,7 @@ class NetworkGraph:
             self.corner_sides[corner.id] = set()
         for side in sides:
             self.sides[side.id] = side
+            self.side_boxes.mark(side.id)
             self.side_patches[side.id] = []
             for c in side.corners:
                 self.corner_sides[c].add(side.id)
@@ -418,6 +422,11 @@ class NetworkGraph:
         for c in self.sides.pop(side_id).corners:
             self.corner_sides[c].discard(side_id)
         del self.side_patches[side_id]
+        self.side_boxes.mark(side_id)
+
+    def curve_changed(self, side_id: int) -> None:
+        """A side in the graph got a new curve (its box is out of date)."""
+        self.side_boxes.mark(side_id)
 
     def delete_corner(self, corner_id: int) -> None:
         """Remove a corner that ends no side."""

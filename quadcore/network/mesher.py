@@ -158,6 +158,8 @@ class PatchMesher:
 
     def set_curve(self, side: Side, path: SurfacePath) -> None:
         side.curve, side.length, side._samples, side._path = path.points, path.length, None, path
+        if self.graph.sides.get(side.id) is side:
+            self.graph.curve_changed(side.id)
 
     def side_path(self, side: Side) -> SurfacePath:
         # A side made from stored points (a session) finds the mesh elements

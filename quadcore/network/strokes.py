@@ -48,7 +48,6 @@ change added after are all an undo needs (:func:`removed_records`).
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -285,12 +284,7 @@ def _side_crossings(network, walk, arc, snap) -> list:
     if not graph.sides:
         return []
     low, high = walk.points.min(axis=0) - snap, walk.points.max(axis=0) + snap
-    paths = {}
-    for s, side in graph.sides.items():
-        path = network.mesher.side_path(side)
-        box = _box(path)
-        if (box[0] <= high).all() and (box[1] >= low).all():
-            paths[s] = path
+    paths = {s: network.mesher.side_path(graph.sides[s]) for s in graph.side_boxes.meeting(low, high)}
     if not paths:
         return []
     owners = np.concatenate([np.full(len(p.segment_faces), s) for s, p in paths.items()])
@@ -344,26 +338,13 @@ def _self_crossings(surface, walk, arc) -> list:
     return nodes
 
 
-_BOXES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _box(path: SurfacePath) -> tuple[np.ndarray, np.ndarray]:
-    """A side path's bounding box, worked out once per path."""
-    box = _BOXES.get(path)
-    if box is None:
-        box = _BOXES[path] = (path.points.min(axis=0), path.points.max(axis=0))
-    return box
-
-
 def _nearest_on_sides(network, point, within: float):
     """The nearest side point to ``point`` within ``within``: (distance, side, arc along it, segment, point,
     face), or None."""
     best = None
-    for s, side in network.graph.sides.items():
-        path = network.mesher.side_path(side)
-        low, high = _box(path)
-        if (low - within > point).any() or (high + within < point).any():
-            continue
+    graph = network.graph
+    for s in graph.side_boxes.meeting(point - within, point + within):
+        path = network.mesher.side_path(graph.sides[s])
         a, b = path.points[:-1], path.points[1:]
         d = b - a
         lengths2 = np.einsum("ij,ij->i", d, d)

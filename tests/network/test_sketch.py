@@ -569,3 +569,31 @@ def test_a_patch_on_two_joined_sides_keeps_its_loop_with_one_side_fewer(spot, sp
     assert network.patch(again).n_sides == 4 and sum(network.patch_counts(again)) == total
     assert network.odd_patches() == [] and network.problems() == {}
     check_on_surface_and_facing(network, again)
+
+
+def test_a_stroke_looks_only_at_the_sides_near_it_and_sees_sides_where_they_are_now(spot, monkeypatch):
+    from conftest import make_grid
+
+    network = make_grid(spot, "spot", columns=6, rows=6, count=4)
+    pen = PENS["spot"](spot)
+    cell = 1.0 / 6
+    snap = 0.05 * cell * GRIDS["spot"]["width"]
+    asked = set()
+    real = network.mesher.side_path
+    monkeypatch.setattr(network.mesher, "side_path", lambda side: asked.add(side.id) or real(side))
+    plan = network.plan_stroke(pen.line((0.5 * cell, -0.3 * cell), (0.5 * cell, 0.3 * cell)), snap=snap)
+    assert len(plan.touched["sides"]) == 1
+    # Only the sides whose boxes meet the stroke's were looked at: a few of the 84.
+    assert len(network.sides) == 84 and 1 <= len(asked) <= 8
+    # The boxes follow a side's curve: a corner moved far takes its sides' boxes with it.
+    corner = next(c for c in network.corners if len(network.corner_sides(c)) == 2)  # a corner of the grid
+    side = network.corner_sides(corner)[0]
+    old_middle = network.side(side).curve[len(network.side(side).curve) // 2].copy()
+    network.move_corner(corner, pen.points(np.array([[0.1, 0.1]]))[0])
+    new_middle = network.side(side).curve[len(network.side(side).curve) // 2]
+    tiny = 1e-9 * spot.diagonal
+    assert side in network.graph.side_boxes.meeting(new_middle - tiny, new_middle + tiny)
+    assert side not in network.graph.side_boxes.meeting(old_middle - tiny, old_middle + tiny)
+    # ... and a removed side's box goes with it.
+    network.remove_side(side)
+    assert side not in network.graph.side_boxes.meeting(new_middle - tiny, new_middle + tiny)
