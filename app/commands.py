@@ -476,13 +476,16 @@ class Rewrite(NetworkCommand):
         self._before = self._given_before or net.records(corners=sorted(self._corners), sides=sorted(self._sides),
                                                          patches=sorted(self._patches))
         change = self._edit()
-        recorded_sides = self._sides | change.sides_added
-        recorded_patches = self._patches | change.patches_added
+        # The records list mirrors too (symmetry on): those are recorded as well.
+        ids = {kind: {r["id"] for r in self._before[kind]} for kind in ("corners", "sides", "patches")}
+        recorded_corners = self._corners | ids["corners"] | change.corners_added
+        recorded_sides = self._sides | ids["sides"] | change.sides_added
+        recorded_patches = self._patches | ids["patches"] | change.patches_added
         # Elsewhere the edit may only change counts (an opposite side matched), and so
         # regenerate the patches on those sides.
         recounted = {s for s in change.sides_changed - recorded_sides if s in net.sides}
         regenerated = {p for s in recounted for p in net.side_patches(s)}
-        unrecorded = (change.corners_removed - self._corners) | \
+        unrecorded = (change.corners_removed - recorded_corners) | \
             ((change.sides_removed | change.sides_changed) - recorded_sides - recounted) | \
             ((change.patches_removed | change.patches_changed) - recorded_patches - regenerated)
         if unrecorded:
@@ -491,7 +494,7 @@ class Rewrite(NetworkCommand):
         self._density_after_all = net.density_record()
         self._density_before = _density_of(self._density, recounted)
         self._density_after = _density_of(self._density_after_all, recounted)
-        self._after = net.records(corners=sorted(change.corners_added & set(net.corners)),
+        self._after = net.records(corners=sorted(recorded_corners & set(net.corners)),
                                   sides=sorted(recorded_sides & set(net.sides)),
                                   patches=sorted(recorded_patches & set(net.patches)))
         self.change = change
@@ -620,10 +623,13 @@ class EraseSides(Rewrite):
     def _edit(self):
         net = self.net
         with net.collecting() as got:
+            # One already gone went with its mirror (symmetry on).
             for s in self.erased:
-                net.remove_side(s)
+                if s in net.sides:
+                    net.remove_side(s)
             for c in self.lone:
-                net.remove_corner(c)
+                if c in net.corners:
+                    net.remove_corner(c)
             for c in self.joins:
                 try:
                     net.join_sides(c)

@@ -72,6 +72,27 @@ def _move(window, pos, modifiers=None):
                                                        Qt.LeftButton, modifiers or Qt.NoModifier))
 
 
+def _timed_moves(window, framed, unframed) -> tuple[list, list]:
+    """Milliseconds of each pointer move (button held) through ``framed`` with the frame drawn, then
+    through ``unframed`` with rendering off (our work alone)."""
+    total = []
+    for pos in framed:
+        t0 = time.perf_counter()
+        _move(window, pos)
+        total.append((time.perf_counter() - t0) * 1000)
+    real_render = window.plotter.render
+    window.plotter.render = lambda *a, **k: None
+    ours = []
+    try:
+        for pos in unframed:
+            t0 = time.perf_counter()
+            _move(window, pos)
+            ours.append((time.perf_counter() - t0) * 1000)
+    finally:
+        window.plotter.render = real_render
+    return total, ours
+
+
 def _stroke_points(surface, n=100):
     """A stroke up the middle of the bunny grid's middle column, seen along its view: it crosses
     every row's sides (7) and splits the column's 6 patches in two."""
@@ -91,21 +112,7 @@ def drawing(app, window) -> None:
     window.editor.set_tool("sketch")
     positions = [_screen(window, p) for p in points]
     QTest.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, positions[0])
-    total = []
-    for pos in positions[1:60]:
-        t0 = time.perf_counter()
-        _move(window, pos)
-        total.append((time.perf_counter() - t0) * 1000)
-    real_render = window.plotter.render
-    window.plotter.render = lambda *a, **k: None
-    try:
-        ours = []
-        for pos in positions[60:]:
-            t0 = time.perf_counter()
-            _move(window, pos)
-            ours.append((time.perf_counter() - t0) * 1000)
-    finally:
-        window.plotter.render = real_render
+    total, ours = _timed_moves(window, positions[1:60], positions[60:])
     window.editor.cancel()
     QTest.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, positions[-1])
     net = window.doc.network
@@ -203,21 +210,7 @@ def bend(app, window, label: str) -> None:
     across = np.array([-tangent[1], tangent[0]], dtype=float) / max(np.hypot(*tangent), 1.0)
     path = [start + type(start)(*np.round(across * 14 * np.sin(t)).astype(int)) for t in np.linspace(0, 6, 61)]
     QTest.mousePress(window.plotter, Qt.LeftButton, Qt.NoModifier, start)
-    total = []
-    for pos in path[1:31]:
-        t0 = time.perf_counter()
-        _move(window, pos)
-        total.append((time.perf_counter() - t0) * 1000)
-    real_render = window.plotter.render
-    window.plotter.render = lambda *a, **k: None
-    try:
-        ours = []
-        for pos in path[31:]:
-            t0 = time.perf_counter()
-            _move(window, pos)
-            ours.append((time.perf_counter() - t0) * 1000)
-    finally:
-        window.plotter.render = real_render
+    total, ours = _timed_moves(window, path[1:31], path[31:])
     t0 = time.perf_counter()
     QTest.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, path[-1])
     released = (time.perf_counter() - t0) * 1000

@@ -231,6 +231,17 @@ def stroke(qtbot, window, start, end, n=14, modifiers=Qt.NoModifier):
     drag_through(qtbot, window, line_points(window, start, end, n), modifiers=modifiers)
 
 
+#: Two strokes across and two up, (x, z) front points: a rectangle where they cross, open ends around it.
+HASH = [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)), ((-0.4, 0.4), (-0.4, -0.4)),
+        ((0.4, 0.4), (0.4, -0.4))]
+
+
+def draw_hash(qtbot, window):
+    """The four strokes of :data:`HASH`, drawn in the sketch tool."""
+    for start, end in HASH:
+        stroke(qtbot, window, start, end)
+
+
 def corner_near(net, point, within=0.03):
     """The corner within ``within`` of a point, or None."""
     best = min(net.corners, key=lambda c: np.linalg.norm(net.corner(c).position - point), default=None)
@@ -274,8 +285,7 @@ def test_four_strokes_make_a_rectangle_with_corners_at_their_crossings(qtbot, wi
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
     history = []
-    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
-                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
+    for start, end in HASH:
         history.append(net.to_dict())
         stroke(qtbot, window, start, end)
         check_undo_redo_bit_exact(qtbot, window, history[-1])
@@ -305,9 +315,7 @@ def test_four_strokes_make_a_rectangle_with_corners_at_their_crossings(qtbot, wi
 def test_a_stroke_across_a_patch_splits_it_in_two(qtbot, window):
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
-    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
-                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
-        stroke(qtbot, window, start, end)
+    draw_hash(qtbot, window)
     (old,) = net.patches
     before = net.to_dict()
     stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))
@@ -401,9 +409,7 @@ def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
 def test_erasing_a_stroke_that_split_two_sides_joins_each_back_into_one(qtbot, window):
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
-    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
-                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
-        stroke(qtbot, window, start, end)
+    draw_hash(qtbot, window)
     (old,) = net.patches
     curves = {s: net.side(s).curve.copy() for s in net.patch(old).sides}
     # From the top side to the bottom one: its ends split them, the patch is two.
@@ -440,9 +446,7 @@ def test_erasing_a_stroke_that_split_two_sides_joins_each_back_into_one(qtbot, w
 def test_erase_open_sides_joins_a_side_an_open_stroke_split(qtbot, window):
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
-    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
-                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
-        stroke(qtbot, window, start, end)
+    draw_hash(qtbot, window)
     # A stub from below ending on the bottom side: a T there, the patch five-sided.
     stroke(qtbot, window, (0.05, -0.35), (0.05, -0.2), n=6)
     (patch,) = net.patches
@@ -458,6 +462,25 @@ def test_erase_open_sides_joins_a_side_an_open_stroke_split(qtbot, window):
     assert net.patch(again).n_sides == 4 and sum(net.patch_counts(again)) == total
     assert_patch_on_surface(window, again, (-0.4, 0.4, -0.2, 0.2))
     check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def test_erase_open_sides_with_symmetry_on_erases_both_halves_in_one_undo_step(qtbot, demo):
+    net = demo.doc.network
+    key(qtbot, demo, Qt.Key_M, Qt.ControlModifier)
+    assert net.symmetry is not None
+    band = 0
+    demo.editor.select(("patch", band))
+    key(qtbot, demo, Qt.Key_Delete)  # the patch and its mirror: their outer sides are open now
+    open_sides = [s for s in net.sides if not net.side_patches(s)]
+    assert open_sides and {net.side_mirror(s) for s in open_sides} == set(open_sides)
+    net.update()
+    before = net.to_dict()
+    steps = demo.stack.count()
+    edit = next(a for a in demo.menuBar().actions() if a.text() == "&Edit").menu()
+    next(a for a in edit.actions() if a.text() == "Erase &Open Sides").trigger()
+    assert demo.stack.count() == steps + 1 and demo.stack.undoText() == "Erase open sides"
+    assert all(net.side_patches(s) for s in net.sides) and not set(open_sides) & set(net.sides)
+    check_undo_redo_bit_exact(qtbot, demo, before)
 
 
 def test_a_shift_drag_that_crosses_nothing_erases_nothing(qtbot, demo):
@@ -754,9 +777,7 @@ def test_with_patches_from_strokes_off_a_closed_loop_stays_sides(qtbot, window):
     auto.trigger()
     assert not auto.isChecked() and net.auto_patches is False
     key(qtbot, window, Qt.Key_Q)
-    for start, end in [((-0.65, 0.2), (0.65, 0.2)), ((-0.65, -0.2), (0.65, -0.2)),
-                       ((-0.4, 0.4), (-0.4, -0.4)), ((0.4, 0.4), (0.4, -0.4))]:
-        stroke(qtbot, window, start, end)
+    draw_hash(qtbot, window)
     assert not net.patches and len(net.sides) == 12
     # The patch tool makes it from the loop's corners, reusing the drawn sides.
     crossings = [corner_near(net, front_point(window, x, z)) for x, z in ((-0.4, -0.2), (0.4, -0.2), (0.4, 0.2), (-0.4, 0.2))]
