@@ -75,6 +75,8 @@ MAX_LOOP_SIDES = 6
 CORNER_CROSSING = 0.5
 #: Crossings closer than this along the stroke (relative to the surface's diagonal) are one.
 MIN_NODE_GAP = 1e-7
+#: A stroke closes on itself, or crosses itself, only round a loop longer than this many snap distances.
+MIN_LOOP_SNAPS = 3.0
 #: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
 ON_SHEET_REACH = 3.0
 
@@ -148,12 +150,22 @@ class StrokePlan:
 
 
 # ---------------------------------------------------------------- geometry
-def _on_sheet(surface, points, faces, moved):
-    """Moved points back onto the sheet their unmoved points were on, along those triangles' normals."""
+def _on_sheet(surface, points, faces, moved, *, keep_unmoved: bool = True):
+    """Moved points back onto the sheet their unmoved points were on, along those triangles' normals.
+
+    Where no facing triangle lies along the normal (a line that grazes a mesh edge can miss), the unmoved
+    point is kept when it stands for the moved one (smoothing), or else the moved point's closest surface
+    point is taken: a resampled point replaced by the stroke point it was near would step back along the
+    stroke, and the walk through it would double back over itself.
+    """
     shift = np.linalg.norm(moved - points, axis=1)
     reach = ON_SHEET_REACH * shift + 1e-9 * surface.diagonal
     back, triangles, found = surface.project_along(moved, surface.face_normals[faces], reach)
-    back[~found], triangles[~found] = points[~found], faces[~found]
+    if keep_unmoved:
+        back[~found], triangles[~found] = points[~found], faces[~found]
+    elif not found.all():
+        closest = surface.closest_points(moved[~found])
+        back[~found], triangles[~found] = closest.points, closest.triangles
     return back, triangles
 
 
@@ -179,7 +191,7 @@ def _resampled(surface, points, faces, spacing):
     fraction = np.nan_to_num(fraction)
     chords = points[segment] + fraction[:, None] * (points[segment + 1] - points[segment])
     near = np.where(fraction < 0.5, segment, segment + 1)
-    inner, inner_faces = _on_sheet(surface, points[near], faces[near], chords)
+    inner, inner_faces = _on_sheet(surface, points[near], faces[near], chords, keep_unmoved=False)
     return np.vstack([points[:1], inner, points[-1:]]), np.r_[faces[:1], inner_faces, faces[-1:]]
 
 
@@ -268,7 +280,7 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
         through_index[j] = k
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
-    nodes = _side_crossings(network, walk, arc, snap) + _self_crossings(surface, walk, arc)
+    nodes = _side_crossings(network, walk, arc, snap) + _self_crossings(surface, walk, arc, snap)
     nodes = _ends(network, plan, nodes, snap)
     plan.nodes = nodes
     split = sorted({n.side for n in nodes if n.side is not None})
@@ -322,8 +334,12 @@ def _side_crossings(network, walk, arc, snap) -> list:
     return nodes
 
 
-def _self_crossings(surface, walk, arc) -> list:
-    """Pairs of nodes where the walk crosses itself (the later one made the same corner as the earlier)."""
+def _self_crossings(surface, walk, arc, snap: float) -> list:
+    """Pairs of nodes where the walk crosses itself (the later one made the same corner as the earlier).
+
+    A loop of at most :data:`MIN_LOOP_SNAPS` snap distances is a hand's jitter (or a walk doubling back),
+    not a loop: the corner it would make would share its point with the corner that splits the loop.
+    """
     faces = walk.segment_faces
     i, j = _pairs_in_same_face(faces, faces)
     keep = j > i + 1
@@ -336,8 +352,8 @@ def _self_crossings(surface, walk, arc) -> list:
         point = walk.points[w] + a * (walk.points[w + 1] - walk.points[w])
         first = _Node(arc[w] + a * (arc[w + 1] - arc[w]), point, int(faces[w]), walk_segment=int(w))
         second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]), walk_segment=int(v))
-        if second.arc - first.arc <= 1e-9 * surface.diagonal:
-            continue  # two neighbouring pieces touching at their shared point
+        if second.arc - first.arc <= max(1e-9 * surface.diagonal, MIN_LOOP_SNAPS * snap):
+            continue  # two neighbouring pieces touching at their shared point, or a loop too small to be one
         nodes.append(first)
         nodes.append(second)
         second.same_as = id(first)
@@ -414,7 +430,7 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
     nodes = _merged(nodes, network.surface.diagonal, snap)
     start, end = ends
     if end is not None and start is not None and end.corner is None and end.side is None and \
-            start.corner is None and start.side is None and total > 3.0 * snap and \
+            start.corner is None and start.side is None and total > MIN_LOOP_SNAPS * snap and \
             np.linalg.norm(end.point - start.point) <= snap:
         end.same_as = id(start)  # the stroke closes on itself
     return [n for n in [start, *nodes, end] if n is not None]
