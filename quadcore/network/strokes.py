@@ -75,6 +75,10 @@ MAX_LOOP_SIDES = 6
 CORNER_CROSSING = 0.5
 #: Crossings closer than this along the stroke (relative to the surface's diagonal) are one.
 MIN_NODE_GAP = 1e-7
+#: An end that snaps onto a side (or corner) the stroke then crosses, within this many snap distances along
+#: the stroke and never farther than the snap distance from that side (or the corner's sides) on the way,
+#: overshot the crossing: it is cut back to the crossing (the piece would be a sliver of a patch).
+OVERSHOOT_SNAPS = 4.0
 #: A stroke closes on itself, or crosses itself, only round a loop longer than this many snap distances.
 MIN_LOOP_SNAPS = 3.0
 #: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
@@ -395,6 +399,43 @@ def _nearest_on_sides(network, point, within: float):
     return best
 
 
+def _on_element(graph, node: _Node, side: int | None, corner: int | None) -> bool:
+    """Whether a crossing is on the given side (or at one of its corners), or at the given corner (or on one of
+    its sides)."""
+    if side is not None:
+        return node.side == side or (node.corner is not None and node.corner in graph.sides[side].corners)
+    if corner is not None:
+        return node.corner == corner or (node.side is not None and node.side in graph.corner_sides.get(corner, ()))
+    return False
+
+
+def _distance_to_path(points: np.ndarray, path: SurfacePath) -> np.ndarray:
+    """Each point's distance to a side's polyline."""
+    a, b = path.points[:-1], path.points[1:]
+    d = b - a
+    lengths2 = np.einsum("ij,ij->i", d, d)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.nan_to_num(np.einsum("pij,ij->pi", points[:, None] - a[None], d) / lengths2)
+    nearest = a[None] + np.clip(t, 0.0, 1.0)[..., None] * d[None]
+    return np.linalg.norm(nearest - points[:, None], axis=2).min(axis=1)
+
+
+def _overshot(network, plan: StrokePlan, crossing: _Node, end_arc: float, snap: float, side: int | None,
+              corner: int | None) -> bool:
+    """Whether the stroke from its end (at ``end_arc``, snapped onto ``side`` or ``corner``) to ``crossing``
+    overshot that crossing of the same side (or of a side of the corner): see :data:`OVERSHOOT_SNAPS`."""
+    graph = network.graph
+    if not _on_element(graph, crossing, side, corner) or abs(crossing.arc - end_arc) > OVERSHOOT_SNAPS * snap:
+        return False
+    sides = [side] if side is not None else sorted(graph.corner_sides.get(corner, ()))
+    low, high = sorted((end_arc, crossing.arc))
+    piece = plan.walk.points[(plan.arc >= low) & (plan.arc <= high)]
+    if not len(piece) or not sides:
+        return True
+    distance = np.min([_distance_to_path(piece, network.mesher.side_path(graph.sides[s])) for s in sides], axis=0)
+    return bool((distance <= snap).all())
+
+
 def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
     """The stroke's two end nodes added to its crossings, which are cut back to the ends; sorted along the walk."""
     graph = network.graph
@@ -407,22 +448,36 @@ def _ends(network, plan: StrokePlan, nodes: list, snap: float) -> list:
         arc = 0.0 if at_start else total
         # A crossing (or a corner passed) within the snap distance of the end along the stroke: the end is
         # there (the nearest such crossing to the end; the stroke before it is dropped, later crossings kept).
+        # So is the nearest crossing of the side (or corner) an end snaps onto, where the end overshot it
+        # (OVERSHOOT_SNAPS): the end piece would be a sliver between the snap and the crossing.
         close = [n for n in nodes if (n.arc <= snap if at_start else total - n.arc <= snap)]
         if close:
             ends.append(None)
+            nearest_crossing = nodes[0 if at_start else -1]
+            following = nodes[1 if at_start else -2] if len(nodes) > 1 else None
+            if following is not None and _overshot(network, plan, following, arc, snap, nearest_crossing.side,
+                                                   nearest_crossing.corner):
+                nodes.remove(nearest_crossing)  # an overshoot: the end is at the following crossing
             continue
         distance, corner = math.inf, None
         if graph.corners:
             ids = list(graph.corners)
             gaps = np.linalg.norm(np.array([graph.corners[c].position for c in ids]) - point, axis=1)
             distance, corner = float(gaps.min()), ids[int(gaps.argmin())]
+        first_crossing = (nodes[0] if at_start else nodes[-1]) if nodes else None
         if distance <= snap:
+            if first_crossing is not None and _overshot(network, plan, first_crossing, arc, snap, None, corner):
+                ends.append(None)  # an overshoot: the end is at the crossing
+                continue
             ends.append(_Node(arc, graph.corners[corner].position, graph.corners[corner].triangle, corner=corner))
             continue
         nearest = _nearest_on_sides(network, point, snap) if graph.sides else None
         if nearest is not None and nearest[0] <= snap:
             _, s, side_arc, segment, on_side, side_face = nearest
             side = graph.sides[s]
+            if first_crossing is not None and _overshot(network, plan, first_crossing, arc, snap, s, None):
+                ends.append(None)  # an overshoot: the end is at the crossing
+                continue
             if 0.0 < side_arc < side.length:
                 ends.append(_Node(arc, on_side, side_face, side=s, side_arc=side_arc, side_segment=segment))
                 continue

@@ -97,3 +97,42 @@ def test_a_stroke_doubling_back_a_little_round_a_tiny_loop_makes_no_corner_and_n
     xz = np.concatenate([np.linspace(a, b, 30, endpoint=False) for a, b in zip(legs, legs[1:])] + [legs[-1:]])
     network.add_stroke(_seen_from_front(roof, xz))
     assert len(network.corners) == 2 and len(network.sides) == 1 and not network.patches
+
+
+@pytest.mark.parametrize("on_side", [False, True], ids=["start-near-the-side", "start-moved-onto-the-side"])
+def test_a_short_overshoot_at_a_shallow_crossing_is_cut_back_to_the_crossing(roof, on_side):
+    network = PatchNetwork(roof)
+    (side,) = network.add_stroke(_line(roof, (-0.9, 0.0), (-0.1, 0.0), n=40)).sides_added
+    snap = 0.5 * network.target_edge_length
+    # At 30 degrees (as seen from the front) from 1.3 snap distances before the crossing as seen, 1.65 on the
+    # sloping sheet: more than a snap distance along the stroke, 0.65 across from the side (its end snaps there).
+    direction = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
+    crossing = np.array([-0.5, 0.0])
+    t = np.linspace(-1.3 * snap, 0.3, 40)[:, None]
+    points = _seen_from_front(roof, crossing + t * direction)
+    if on_side:  # as the editor does when the press is within its pick's pixels of the side
+        curve = network.side(side).curve
+        points[0] = curve[np.linalg.norm(curve - points[0], axis=1).argmin()]
+    change = network.add_stroke(points)
+    assert not change.patches_added and not network.patches
+    on_the_first_stroke = [c for c in network.corners if len(network.corner_sides(c)) >= 3]
+    assert len(on_the_first_stroke) == 1  # one corner where the strokes cross, none beside it
+    x, _, z = network.corner(on_the_first_stroke[0]).position
+    assert abs(x - crossing[0]) < 0.2 * snap and abs(z) < 0.2 * snap
+    assert len(network.corners) == 4 and len(network.sides) == 3  # the crossed side in two, the stroke one
+
+
+@pytest.mark.parametrize("radius", [0.2, 0.25])
+def test_a_heptagon_drawn_with_overshoots_is_one_loop_of_seven_reported_and_no_sliver(roof, radius):
+    network = PatchNetwork(roof)
+    angles = np.pi / 2 + 2 * np.pi * np.arange(7) / 7
+    vertices = np.c_[-0.5 + radius * np.cos(angles), radius * np.sin(angles)]
+    for a, b in zip(vertices, np.roll(vertices, -1, axis=0)):
+        network.add_stroke(_line(roof, a - 0.2 * (b - a), b + 0.2 * (b - a), n=40))
+    assert not network.patches
+    assert [len(loop) for loop in network.unfilled_loops()] == [7]
+    for vertex in _seen_from_front(roof, vertices):
+        near = [c for c in network.corners
+                if np.linalg.norm(network.corner(c).position - vertex) < 0.5 * network.target_edge_length]
+        assert len(near) == 1
+    _no_two_corners_at_one_point(network)
