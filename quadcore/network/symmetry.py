@@ -728,7 +728,10 @@ class Mirror:
     def _mirror_source(self, source):
         if source is TRACED:
             return TRACED
-        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles])
+        # Where the corners were when it was drawn, reflected too: a session writes them, and reading it back
+        # would otherwise put them where the corners are then.
+        rest_ends = None if source.rest_ends is None else self.plane.reflect(source.rest_ends)
+        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles], rest_ends)
 
     def _add_mirror_side(self, source: int) -> int:
         graph = self.graph

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from quadcore.network import PatchNetwork
+from quadcore.session import load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import check_on_surface_and_facing, check_welded
+from conftest import ASSETS, check_on_surface_and_facing, check_welded
 
 
 def _roof() -> Surface:
@@ -136,3 +137,23 @@ def test_a_heptagon_drawn_with_overshoots_is_one_loop_of_seven_reported_and_no_s
                 if np.linalg.norm(network.corner(c).position - vertex) < 0.5 * network.target_edge_length]
         assert len(near) == 1
     _no_two_corners_at_one_point(network)
+
+
+@pytest.mark.parametrize("symmetric", [False, True], ids=["plain", "mirrored"])
+def test_a_sketched_session_reads_back_to_the_same_network(tmp_path, symmetric):
+    surface = Surface.load(ASSETS / "demo_surface.ply")
+    network = PatchNetwork(surface)
+    if symmetric:  # the demo pebble is symmetric about y = 0: the strokes drawn in front are mirrored behind
+        network.set_symmetry(*network.suggested_symmetry())
+    for a, b in [((-0.6, 0.0), (0.6, 0.0)), ((-0.6, 0.3), (0.6, 0.3)), ((-0.4, -0.2), (-0.4, 0.5)),
+                 ((0.3, -0.2), (0.3, 0.5))]:
+        network.add_stroke(_line(surface, a, b, n=30))
+    assert network.patches
+    save_session(network, tmp_path / "sketch.json")
+    assert load_session(tmp_path / "sketch.json").to_dict() == network.to_dict()
+
+
+def test_the_demo_session_reads_back_to_the_same_network(tmp_path, demo_network_factory):
+    network = demo_network_factory()
+    save_session(network, tmp_path / "demo.json")
+    assert load_session(tmp_path / "demo.json").to_dict() == network.to_dict()
