@@ -1,0 +1,159 @@
+"""Strokes where a tester found them wrong (issue 14): across a crease, overshooting a shallow crossing, sessions.
+
+Strokes are drawn as the editor draws them: points where rays from the
+viewer hit the surface, in drawing order, or the very points an editor drag
+gave the model.
+"""
+
+import numpy as np
+import pytest
+
+from quadcore.network import PatchNetwork
+from quadcore.session import load_session, save_session
+from quadcore.surface import Surface
+
+from conftest import ASSETS, check_on_surface_and_facing, check_welded
+
+
+def _roof() -> Surface:
+    """An open sheet of two planes meeting at a sharp ridge along x = 0, facing -y (81 x 65 grid points)."""
+    x, z = np.meshgrid(np.linspace(-1, 1, 81), np.linspace(-0.8, 0.8, 65))
+    points = np.column_stack([x.ravel(), -0.5 + 0.9 * np.abs(x.ravel()), z.ravel()])
+    first = ((np.arange(64)[:, None] * 81) + np.arange(80)[None, :]).ravel()
+    a, b, c, d = first, first + 1, first + 82, first + 81
+    return Surface(points, np.r_[np.c_[a, b, c], np.c_[a, c, d]])
+
+
+@pytest.fixture(scope="module")
+def roof():
+    return _roof()
+
+
+def _seen_from_front(surface, xz, n=14):
+    """Surface points seen from -y at the given (x, z)."""
+    xz = np.asarray(xz, dtype=float)
+    origins = np.column_stack([xz[:, 0], np.full(len(xz), -5.0), xz[:, 1]])
+    hits = surface.ray_pick(origins, np.broadcast_to([0.0, 1.0, 0.0], origins.shape))
+    assert hits.hit.all()
+    return hits.points
+
+
+def _line(surface, a, b, n=14):
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return _seen_from_front(surface, np.asarray(a) * (1 - t) + np.asarray(b) * t)
+
+
+#: The 14 points an editor drag across the roof at z = 0 gave the model (a pixel's jitter in z): resampled
+#: between them, a point on the ridge's left sheet grazes a mesh edge and its projection back onto the sheet
+#: misses.
+RIDGE_CROSSING = np.array([
+    [-0.5018, -0.0484, 0.0024], [-0.4252, -0.1173, -0.0006], [-0.3435, -0.1908, 0.0032],
+    [-0.2705, -0.2566, 0.0002], [-0.1926, -0.3266, -0.0023], [-0.1166, -0.3950, 0.0013],
+    [-0.0364, -0.4673, -0.0009], [0.0364, -0.4673, -0.0009], [0.1166, -0.3950, 0.0013],
+    [0.1926, -0.3266, -0.0023], [0.2705, -0.2566, 0.0002], [0.3435, -0.1908, 0.0032],
+    [0.4252, -0.1173, -0.0006], [0.5018, -0.0484, 0.0024]])
+
+
+def _no_two_corners_at_one_point(network):
+    positions = np.array([network.corner(c).position for c in network.corners])
+    gaps = np.linalg.norm(positions[:, None] - positions[None], axis=2) + np.eye(len(positions))
+    assert gaps.min() > 1e-3 * network.surface.diagonal, "two corners at one point"
+
+
+def test_a_stroke_across_a_crease_alone_is_one_side_between_its_ends(roof):
+    network = PatchNetwork(roof)
+    plan = network.plan_stroke(RIDGE_CROSSING)
+    # The stroke on the surface runs one way: it never steps back along x.
+    assert (np.diff(plan.through[:, 0]) > 0).all()
+    change = network.add_stroke(plan)
+    assert len(network.corners) == 2 and len(network.sides) == 1 and not change.patches_added
+
+
+def test_a_grid_of_strokes_over_a_ridge_makes_corners_only_at_crossings_and_four_rectangles(roof):
+    network = PatchNetwork(roof)
+    for z in (-0.3, 0.3):
+        network.add_stroke(_line(roof, (-0.5, z), (0.5, z)))
+    network.add_stroke(RIDGE_CROSSING)
+    for x in (-0.35, 0.0, 0.35):  # the middle one along the ridge
+        network.add_stroke(_line(roof, (x, -0.45), (x, 0.45)))
+    crossings = [c for c in network.corners if len(network.corner_sides(c)) == 4]
+    assert len(crossings) == 9
+    assert len(network.corners) == 9 + 12  # and the strokes' open ends
+    for c in crossings:
+        x, _, z = network.corner(c).position
+        assert min(abs(x - v) for v in (-0.35, 0.0, 0.35)) < 0.02 and min(abs(z - v) for v in (-0.3, 0.0, 0.3)) < 0.02
+    _no_two_corners_at_one_point(network)
+    assert sorted(network.patch(p).n_sides for p in network.patches) == [4, 4, 4, 4]
+    network.update()
+    for p in network.patches:
+        check_on_surface_and_facing(network, p)
+    check_welded(network)
+
+
+def test_a_stroke_doubling_back_a_little_round_a_tiny_loop_makes_no_corner_and_no_patch(roof):
+    network = PatchNetwork(roof)
+    # Across the left sheet, back 0.03 (under one target edge length) and on across its own way: a loop
+    # some 0.08 round, which smoothing shrinks further.
+    legs = [(-0.5, 0.0), (-0.2, 0.0), (-0.23, 0.02), (-0.21, -0.01), (0.5, -0.01)]
+    xz = np.concatenate([np.linspace(a, b, 30, endpoint=False) for a, b in zip(legs, legs[1:])] + [legs[-1:]])
+    network.add_stroke(_seen_from_front(roof, xz))
+    assert len(network.corners) == 2 and len(network.sides) == 1 and not network.patches
+
+
+@pytest.mark.parametrize("on_side", [False, True], ids=["start-near-the-side", "start-moved-onto-the-side"])
+def test_a_short_overshoot_at_a_shallow_crossing_is_cut_back_to_the_crossing(roof, on_side):
+    network = PatchNetwork(roof)
+    (side,) = network.add_stroke(_line(roof, (-0.9, 0.0), (-0.1, 0.0), n=40)).sides_added
+    snap = 0.5 * network.target_edge_length
+    # At 30 degrees (as seen from the front) from 1.3 snap distances before the crossing as seen, 1.65 on the
+    # sloping sheet: more than a snap distance along the stroke, 0.65 across from the side (its end snaps there).
+    direction = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
+    crossing = np.array([-0.5, 0.0])
+    t = np.linspace(-1.3 * snap, 0.3, 40)[:, None]
+    points = _seen_from_front(roof, crossing + t * direction)
+    if on_side:  # as the editor does when the press is within its pick's pixels of the side
+        curve = network.side(side).curve
+        points[0] = curve[np.linalg.norm(curve - points[0], axis=1).argmin()]
+    change = network.add_stroke(points)
+    assert not change.patches_added and not network.patches
+    on_the_first_stroke = [c for c in network.corners if len(network.corner_sides(c)) >= 3]
+    assert len(on_the_first_stroke) == 1  # one corner where the strokes cross, none beside it
+    x, _, z = network.corner(on_the_first_stroke[0]).position
+    assert abs(x - crossing[0]) < 0.2 * snap and abs(z) < 0.2 * snap
+    assert len(network.corners) == 4 and len(network.sides) == 3  # the crossed side in two, the stroke one
+
+
+@pytest.mark.parametrize("radius", [0.2, 0.25])
+def test_a_heptagon_drawn_with_overshoots_is_one_loop_of_seven_reported_and_no_sliver(roof, radius):
+    network = PatchNetwork(roof)
+    angles = np.pi / 2 + 2 * np.pi * np.arange(7) / 7
+    vertices = np.c_[-0.5 + radius * np.cos(angles), radius * np.sin(angles)]
+    for a, b in zip(vertices, np.roll(vertices, -1, axis=0)):
+        network.add_stroke(_line(roof, a - 0.2 * (b - a), b + 0.2 * (b - a), n=40))
+    assert not network.patches
+    assert [len(loop) for loop in network.unfilled_loops()] == [7]
+    for vertex in _seen_from_front(roof, vertices):
+        near = [c for c in network.corners
+                if np.linalg.norm(network.corner(c).position - vertex) < 0.5 * network.target_edge_length]
+        assert len(near) == 1
+    _no_two_corners_at_one_point(network)
+
+
+@pytest.mark.parametrize("symmetric", [False, True], ids=["plain", "mirrored"])
+def test_a_sketched_session_reads_back_to_the_same_network(tmp_path, symmetric):
+    surface = Surface.load(ASSETS / "demo_surface.ply")
+    network = PatchNetwork(surface)
+    if symmetric:  # the demo pebble is symmetric about y = 0: the strokes drawn in front are mirrored behind
+        network.set_symmetry(*network.suggested_symmetry())
+    for a, b in [((-0.6, 0.0), (0.6, 0.0)), ((-0.6, 0.3), (0.6, 0.3)), ((-0.4, -0.2), (-0.4, 0.5)),
+                 ((0.3, -0.2), (0.3, 0.5))]:
+        network.add_stroke(_line(surface, a, b, n=30))
+    assert network.patches
+    save_session(network, tmp_path / "sketch.json")
+    assert load_session(tmp_path / "sketch.json").to_dict() == network.to_dict()
+
+
+def test_the_demo_session_reads_back_to_the_same_network(tmp_path, demo_network_factory):
+    network = demo_network_factory()
+    save_session(network, tmp_path / "demo.json")
+    assert load_session(tmp_path / "demo.json").to_dict() == network.to_dict()
