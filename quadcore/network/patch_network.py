@@ -625,8 +625,12 @@ class PatchNetwork:
 
         ``plan.touched`` names every element the stroke may remove, for
         ``records(**plan.touched)`` before it runs (an undo).  The plan is
-        for this network as it is: after any other edit, plan again.
+        for this network as it is: after any other edit, plan again.  With
+        symmetry on, a stroke across the plane is planned cut at it
+        (:class:`~quadcore.network.symmetry.CrossingStroke`).
         """
+        if self._mirror is not None:
+            return self._mirror.plan_stroke(points, snap, self.auto_patches)
         return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
 
     def add_stroke(self, points, *, snap: float | None = None) -> NetworkChange:

@@ -53,7 +53,7 @@ from .graph import Corner, NetworkError, Patch, Side, loop_directions, shown
 from .side_curves import TRACED, DrawnCurve
 
 __all__ = ["AXES", "SYMMETRY_TOLERANCE", "SNAP_DISTANCE", "SymmetryPlane", "find_symmetry", "surface_asymmetry",
-           "mirror_fill", "Mirror"]
+           "mirror_fill", "Mirror", "CrossingStroke"]
 
 #: The axes a symmetry plane is normal to.
 AXES = ("x", "y", "z")
@@ -421,6 +421,57 @@ def mirrored_loop(patch: Patch, partner: dict) -> tuple[tuple, tuple]:
     return (tuple(partner[patch.sides[i]] for i in order), tuple(not patch.forward[i] for i in order))
 
 
+@dataclass
+class CrossingStroke:
+    """The plan of a stroke across the symmetry plane (:meth:`PatchNetwork.plan_stroke` with symmetry on).
+
+    The stroke is cut where its walk on the surface crosses the plane, at
+    points of the surface's section by it; its parts on the half that holds
+    more of its length are made (reflected onto the source half if need be)
+    and mirrored, and the parts on the other half are left to the mirror.  So
+    a stroke from one half to the other ends on the plane, and a loop across
+    it becomes a patch that straddles it (its own mirror).
+
+    Attributes
+    ----------
+    version : int
+        The network's version it was planned on (applying it later is refused).
+    parts : list of numpy.ndarray (n, 3)
+        The kept parts, in drawing order, on the half they were drawn on;
+        each starts or ends (or both) on the plane.
+    plans : list of StrokePlan
+        Each part's plan on the network as it is (the preview's corners).
+    kept : int
+        +1 if the parts are on the source half, -1 on the other.
+    walk : SurfacePath
+        The whole stroke's walk on the surface.
+    """
+
+    version: int
+    parts: list
+    plans: list
+    kept: int
+    snap: float
+    walk: SurfacePath
+    auto_patches: bool = True
+
+    @property
+    def touched(self) -> dict:
+        """Every element the parts may remove (their plans' ``touched`` together)."""
+        return {kind: sorted({key for plan in self.plans for key in plan.touched[kind]})
+                for kind in ("corners", "sides", "patches")}
+
+    @property
+    def corner_points(self) -> np.ndarray:
+        """Where the parts' corners will be (on the half drawn; their mirrors are made too), ``(k, 3)``."""
+        return np.vstack([plan.corner_points for plan in self.plans]).reshape(-1, 3)
+
+    @property
+    def end_snaps(self) -> tuple:
+        """How the first part's start and the last part's end meet the network (see ``StrokePlan.end_snaps``)."""
+        return (self.plans[0].end_snaps[0], self.plans[-1].end_snaps[1])
+
+
 # ------------------------------------------------------------------ the pairs
 class Mirror:
     """A network's symmetry: the plane, the mirror pairs, and every edit made on both halves.
@@ -728,7 +779,8 @@ class Mirror:
     def _mirror_source(self, source):
         if source is TRACED:
             return TRACED
-        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles])
+        rest = None if source.rest_ends is None else self.plane.reflect(source.rest_ends)
+        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles], rest)
 
     def _add_mirror_side(self, source: int) -> int:
         graph = self.graph
@@ -880,30 +932,112 @@ class Mirror:
                 self._reflect_curve(source, s)
 
     # ----------------------------------------------------------- strokes
+    def plan_stroke(self, points, snap, auto_patches: bool):
+        """A stroke's plan: a :class:`~quadcore.network.strokes.StrokePlan` for one on one half, a
+        :class:`CrossingStroke` (cut at the plane) for one across it."""
+        from .strokes import plan_stroke
+
+        network = self.network
+        plan = plan_stroke(network, points, snap=snap, auto_patches=auto_patches)
+        height = self.plane.distance(plan.walk.points) * self.plane.source
+        if not ((height > self.snap).any() and (height < -self.snap).any()):
+            return plan
+        parts, kept = self._parts_across(plan, height)
+        if not parts:
+            raise NetworkError("the stroke only wavers about the symmetry plane: draw it farther into one half, "
+                               "or along the plane")
+        plans = [plan_stroke(network, part, snap=plan.snap, auto_patches=auto_patches) for part in parts]
+        return CrossingStroke(self.graph.version, parts, plans, kept, plan.snap, plan.walk, bool(auto_patches))
+
+    def _parts_across(self, plan, height: np.ndarray) -> tuple[list, int]:
+        """The pieces of a stroke's walk on the half that holds more of it, each from or to a point of the
+        surface's section by the plane where the walk crosses it, in drawing order (on the half drawn), and that
+        half (+1 the source half, -1 the other)."""
+        walk, arc = plan.walk, plan.arc
+        side = np.sign(height)
+        for k in range(1, len(side)):  # a point exactly on the plane belongs to the stretch it ends
+            if side[k] == 0:
+                side[k] = side[k - 1]
+        side[side == 0] = side[np.flatnonzero(side)[0]]
+        steps = np.diff(arc)
+        kept = 1.0 if steps[side[1:] > 0].sum() >= steps[side[1:] < 0].sum() else -1.0
+        cuts = []  # (arc, point on the section) where the walk crosses the plane
+        for k in np.flatnonzero(side[1:] != side[:-1]).tolist():
+            t = height[k] / (height[k] - height[k + 1]) if height[k] != height[k + 1] else 0.0
+            point = walk.points[k] + t * (walk.points[k + 1] - walk.points[k])
+            cuts.append((arc[k] + t * steps[k], self.section.nearest(point)[0]))
+        bounds = [(0.0, plan.through[0])] + cuts + [(float(arc[-1]), plan.through[-1])]
+        starts_kept = side[0] == kept
+        parts = []
+        for i, ((a0, p0), (a1, p1)) in enumerate(zip(bounds, bounds[1:])):
+            if (i % 2 == 0) != starts_kept:
+                continue
+            inner = plan.through[(plan.through_arc > a0) & (plan.through_arc < a1)]
+            part = np.vstack([p0, inner, p1])
+            if np.abs(self.plane.distance(part)).max() > self.snap:  # not a wiggle across the plane and back
+                parts.append(part)
+        closed = np.linalg.norm(plan.through[-1] - plan.through[0]) <= plan.snap
+        if closed and len(parts) > 1 and starts_kept and side[-1] == kept:
+            parts = [np.vstack([parts[-1], parts[0][1:]])] + parts[1:-1]  # round through the start, no corner there
+        return parts, int(kept)
+
     def add_stroke(self, points, snap):
-        """A stroke drawn on one half, made there and mirrored (refused across the plane)."""
-        from .strokes import StrokePlan, apply_stroke
+        """A stroke drawn on one half, made there and mirrored; one across the plane cut where it crosses
+        it, the parts on one half made and mirrored (see :class:`CrossingStroke`)."""
+        from .strokes import StrokePlan, apply_stroke, plan_stroke
 
         network, plane = self.network, self.plane
-        if not isinstance(points, StrokePlan):
-            self._one_half(np.asarray(points, dtype=np.float64).reshape(-1, 3))
-        plan = points if isinstance(points, StrokePlan) else network.plan_stroke(points, snap=snap)
+        if not isinstance(points, (StrokePlan, CrossingStroke)):
+            points = self.plan_stroke(points, snap, network.auto_patches)
+        if isinstance(points, CrossingStroke):
+            return self._add_crossing_stroke(points)
+        plan = points
         height = self._one_half(plan.through)
         if (height < -self.snap).any():
-            plan = network.plan_stroke(plane.reflect(plan.through), snap=plan.snap)
+            plan = plan_stroke(network, plane.reflect(plan.through), snap=plan.snap, auto_patches=plan.auto_patches)
         with self.graph.collecting() as got:
             with _routing_off(self):
                 change = apply_stroke(network, plan)
             self.follow(change)
+            self._patch_straddling_loops(got, plan.auto_patches)
         return got[0]
+
+    def _add_crossing_stroke(self, crossing: "CrossingStroke"):
+        from .strokes import apply_stroke, plan_stroke
+
+        network, graph = self.network, self.graph
+        if crossing.version != graph.version:
+            raise NetworkError("the network changed since this stroke was planned: plan it again (plan_stroke)")
+        with graph.collecting() as got:
+            for part in crossing.parts:
+                if crossing.kept < 0:
+                    part = self.plane.reflect(part)
+                plan = plan_stroke(network, part, snap=crossing.snap, auto_patches=crossing.auto_patches)
+                with _routing_off(self):
+                    change = apply_stroke(network, plan)
+                self.follow(change)
+            self._patch_straddling_loops(got, crossing.auto_patches)
+        return got[0]
+
+    def _patch_straddling_loops(self, collected: list, auto_patches: bool) -> None:
+        """Patches in the loops a stroke closed only with its mirror (across the plane): the stroke's own
+        patching saw one half."""
+        from .strokes import _patch_loops
+
+        if not auto_patches or not collected:
+            return
+        change = collected[0]
+        new_sides = {s for s in change.sides_added if s in self.graph.sides}
+        if any(self.partner["corner"].get(c) == c for s in new_sides for c in self.graph.sides[s].corners):
+            _patch_loops(self.network, [], new_sides, True)
 
     def _one_half(self, points: np.ndarray) -> np.ndarray:
         """Heights of a stroke's points above the plane (towards the source half); NetworkError across it."""
         plane = self.plane
         height = plane.distance(points) * plane.source
         if (height > self.snap).any() and (height < -self.snap).any():
-            raise NetworkError(f"the stroke crosses the symmetry plane ({plane.name} = {plane.offset:g}): draw it on "
-                               "one half (the other gets its mirror image), ending on the plane if it should meet it")
+            raise NetworkError(f"the stroke crosses the symmetry plane ({plane.name} = {plane.offset:g}): plan it "
+                               "with PatchNetwork.plan_stroke, which cuts it at the plane")
         return height
 
     def follow(self, change) -> None:
@@ -931,7 +1065,11 @@ class Mirror:
         for s in sorted(change.sides_added - change.sides_removed):
             if s not in graph.sides or s in self.partner["side"]:
                 continue
-            if all(self.partner["corner"].get(c) == c for c in graph.sides[s].corners):
+            side = graph.sides[s]
+            # Between two corners on the plane a side runs along it, or leaves it into one half and comes back
+            # (a stroke across the plane, cut there): that one has a mirror.
+            if all(self.partner["corner"].get(c) == c for c in side.corners) and \
+                    float(np.abs(self.plane.distance(side.curve)).max()) <= self.snap:
                 self._keep_on_plane(s)
                 self._link("side", s, s)
             else:
@@ -1217,8 +1355,11 @@ class Mirror:
         by_ends: dict = {}
         for other in sides.values():
             by_ends.setdefault(other.corners, []).append(other)
+        plane_corners = {c for c, corner in corners.items() if float(self.plane.distance(corner.position)) == 0.0}
         for side in read.sides:
-            if side.curve is not None or not derived & set(side.corners):
+            # A mirror side between two corners on the plane (a stroke across it) has no derived corner.
+            across = set(side.corners) <= plane_corners
+            if side.curve is not None or not (derived & set(side.corners) or across):
                 continue
             ends = tuple(by_position.get(corners[c].position.tobytes(), c) if c in derived else c
                          for c in side.corners)
@@ -1228,6 +1369,8 @@ class Mirror:
                     side.curve, side.length = self.plane.reflect(other.curve), other.length
                     break
             else:
+                if across:
+                    continue  # a side along the plane with no curve recorded (an old session): traced
                 raise NetworkError(f"side {side.id} is recorded without its curve, as the mirror image of a side, "
                                    "but no side it mirrors is there: the records are incomplete")
         for patch in read.patches:

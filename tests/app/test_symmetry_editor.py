@@ -7,7 +7,7 @@ from PySide6.QtCore import QEvent, QPointF, Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
-from app_helpers import REPO, click, front_point, grab, qt_pos
+from app_helpers import REPO, click, drag_through, front_point, grab, mouse_move, qt_pos
 from test_screenshots import check_baseline
 
 #: A three-quarter view of the demo pebble, its plane of symmetry (y = 0) seen at a slant.
@@ -154,3 +154,39 @@ def test_the_inspector_on_a_mirror_patch_chooses_alternatives_for_both(qtbot, de
     assert np.array_equal(image.points, reflect_y(mesh.points))
     qtbot.keyClick(demo, Qt.Key_Z, Qt.ControlModifier)
     assert net.patch_mesh(source).pattern == net.patch_mesh(mirror).pattern == "rect-2"
+
+
+# ------------------------------------------------------------------ sketching with symmetry on
+#: The demo pebble seen from +x, its plane of symmetry (y = 0) upright across the middle of the view.
+SIDE_CAMERA = [(6.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+
+
+def side_point(window, y: float, z: float) -> np.ndarray:
+    """The surface point seen at (y, z) from +x."""
+    hit = window.doc.surface.ray_pick(np.array([5.0, y + 1e-4, z + 1.3e-4]), np.array([-1.0, 0.0, 0.0]))
+    assert hit.hit[0], "test point misses the surface"
+    return hit.points[0]
+
+
+def side_ring(window, middle=0.1, n=24):
+    """A closed ring of surface points seen from +x, across the plane."""
+    return [side_point(window, middle + 0.4 * np.cos(a), 0.3 * np.sin(a)) for a in np.linspace(0, 2 * np.pi, n)]
+
+
+def test_a_loop_sketched_across_the_plane_becomes_one_patch_its_own_mirror(qtbot, make_window):
+    from test_sketch_editor import check_undo_redo_bit_exact
+
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    before = net.to_dict()
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    drag_through(qtbot, window, side_ring(window))
+    assert "crosses the symmetry plane" not in window.statusBar().currentMessage()
+    assert len(net.patches) == 1
+    (patch,) = net.patches
+    assert net.patch_mirror(patch) == patch
+    assert all(net.corner(c).position[1] == 0.0 for c in net.corners)
+    assert set(window.viewport.drawn_patches) == {patch}
+    assert window.stack.count() == 2  # symmetry on, the stroke
+    check_undo_redo_bit_exact(qtbot, window, before)

@@ -494,12 +494,62 @@ def test_a_stroke_on_either_half_is_made_on_both_and_oversketching_a_side_redraw
     assert network.side(source).source.kind == "drawn"
     assert np.array_equal(network.side(side).curve, plane.reflect(network.side(source).curve))
     assert_symmetric(network, scan)
-    # Across the plane: refused, nothing changed.
+
+
+def front_loop(surface, middle=0.1, points=80):
+    """A closed stroke on the pebble's front (x > 0) across its plane of symmetry y = 0, off centre."""
+    t = np.linspace(0.0, 2.0 * np.pi, points)
+    return surface.project(np.stack([np.full_like(t, 1.6), 0.4 * np.cos(t) + middle, 0.3 * np.sin(t)], 1))[0]
+
+
+@pytest.mark.parametrize("middle", [0.1, -0.1])
+def test_a_loop_across_the_plane_is_cut_there_and_becomes_a_patch_that_is_its_own_mirror(pebble, middle):
+    network = PatchNetwork(pebble)
+    network.set_symmetry(*network.suggested_symmetry())
+    plan = network.plan_stroke(front_loop(pebble, middle))
     before = network.to_dict()
-    across, _ = scan.project(np.linspace(ends[1], plane.reflect(ends[1]), 30))
-    with pytest.raises(NetworkError, match="crosses the symmetry plane"):
-        network.add_stroke(across)
-    assert network.to_dict() == before
+    undo = network.records(**plan.touched)
+    change = network.add_stroke(plan)
+    # Two corners exactly on the plane, on the surface's section by it, where the loop crosses it.
+    assert len(network.corners) == 2
+    for c in network.corners:
+        assert network.corner_mirror(c) == c
+        assert network.corner(c).position[1] == 0.0
+        assert pebble.closest_points(network.corner(c).position[None]).distances[0] <= 1e-9 * pebble.diagonal
+    # The part on the half with more of the loop, and its mirror: one patch across the plane.
+    a, b = sorted(network.sides)
+    assert network.side_mirror(a) == b
+    assert np.array_equal(plane_of(network).reflect(network.side(a).curve), network.side(b).curve)
+    kept = network.side(a) if (network.side(a).curve[:, 1] * middle >= 0).all() else network.side(b)
+    assert (np.abs(kept.curve[:, 1] - middle) <= 0.4 + 1e-3).all()  # the drawn half, not a guess
+    assert change.patches_added == {0} and network.patch_mirror(0) == 0
+    assert network.patch_mesh(0) is not None
+    assert_symmetric(network, pebble)
+    # Undone by its records, to the bit.
+    with network.batch():
+        for p in change.patches_added:
+            network.remove_patch(p)
+        for s in change.sides_added:
+            if s in network.sides:
+                network.remove_side(s)
+        for c in change.corners_added:
+            if c in network.corners:
+                network.remove_corner(c)
+    network.restore(quadcore.network.removed_records(undo, change))
+    after = network.to_dict()
+    del before["next_ids"], after["next_ids"]
+    assert after == before
+
+
+def test_a_stroke_from_one_half_to_the_other_ends_on_the_plane_mirrored(pebble):
+    network = PatchNetwork(pebble)
+    network.set_symmetry(*network.suggested_symmetry())
+    # Most of it on the +y half: that part is kept, the bit past the plane is left to the mirror.
+    stroke, _ = pebble.project(np.stack([np.full(40, 1.6), np.linspace(0.5, -0.2, 40), np.zeros(40)], 1))
+    network.add_stroke(stroke)
+    heights = sorted(float(network.corner(c).position[1]) for c in network.corners)
+    assert len(heights) == 3 and heights[1] == 0.0 and heights[0] == -heights[2] and heights[2] > 0.3
+    assert len(network.sides) == 2 and all(network.side_mirror(s) not in (s, None) for s in network.sides)
 
 
 def test_turning_symmetry_on_refused_part_way_leaves_the_network_as_it_was(scan):
