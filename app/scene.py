@@ -241,8 +241,10 @@ class NetworkView:
             self.viewport.set_stroke([], render=False)
         else:
             self.viewport.set_stroke(stroke.pieces, erasing=stroke.erasing, snap=stroke.snap, corners=stroke.corners,
-                                     render=False)
+                                     mirror=self.net.symmetry, render=False)
         doomed = stroke.doomed if stroke is not None else frozenset()
+        # With symmetry on the model erases each side with its mirror: both are marked.
+        doomed = doomed | {m for s in doomed if s in self.net.sides and (m := self.net.side_mirror(s)) is not None}
         old, self.doomed = self.doomed, doomed
         for s in doomed ^ old:
             if s in self.net.sides:

@@ -240,6 +240,8 @@ class EditorState:
             return
         net = self.doc.network
         sides = {s for s in sides if s in net.sides}
+        if net.symmetry is not None:  # the model removes each side with its mirror: their corners go too
+            sides |= {m for s in sides if (m := net.side_mirror(s)) is not None}
         if not sides:
             self.message("Nothing to erase: drag across sides to erase them")
             return

@@ -32,6 +32,8 @@ from typing import Hashable, Sequence
 import numpy as np
 import pyvista as pv
 
+from quadcore.network.symmetry import SymmetryPlane
+
 from . import camera
 
 __all__ = [
@@ -525,7 +527,8 @@ class Viewport:
             self.plotter.render()
 
     # ------------------------------------------------------ sketch preview
-    def set_stroke(self, pieces, *, erasing: bool = False, snap=None, corners=None, render: bool = True) -> None:
+    def set_stroke(self, pieces, *, erasing: bool = False, snap=None, corners=None, mirror=None,
+                   render: bool = True) -> None:
         """Show the stroke being drawn and where its end snaps to; no pieces: nothing.
 
         Parameters
@@ -541,9 +544,18 @@ class Viewport:
         corners : array_like (k, 3), optional
             Where the stroke's corners will be (its crossings): small
             markers in the snap colour.
+        mirror : (str, float), optional
+            The symmetry plane ``(axis, offset)``: the mirror image of the
+            stroke, its snap and its corners are drawn too (what the model
+            makes on the other half).
         """
         pieces = [np.asarray(piece, dtype=float).reshape(-1, 3) for piece in pieces]
         pieces = [piece for piece in pieces if len(piece) >= 2]
+        if mirror is not None:
+            reflect = SymmetryPlane("xyz".index(mirror[0]), mirror[1]).reflect
+            pieces = pieces + [reflect(piece) for piece in pieces]
+            snap = None if snap is None else np.vstack([snap, reflect(snap)]).reshape(-1, 3)
+            corners = None if corners is None else np.vstack([corners, reflect(corners)]).reshape(-1, 3)
         slot = self._stroke_actors
         if pieces:
             points = np.vstack(pieces)
@@ -554,7 +566,7 @@ class Viewport:
         elif "line" in slot:
             slot["line"].SetVisibility(False)  # kept: the next stroke reuses it
         if snap is not None:
-            mark = pv.PolyData(self._lifted(np.asarray(snap, dtype=float)))
+            mark = pv.PolyData(self._lifted(np.asarray(snap, dtype=float).reshape(-1, 3)))
             self._show_on_top("snap", mark, dict(
                 color=STYLE["snap"], point_size=STYLE["snap_size"], render_points_as_spheres=True,
                 pickable=False, lighting=False, name="snap", opacity=0.7))
@@ -624,9 +636,15 @@ class Viewport:
 
     @property
     def shown_snap(self) -> np.ndarray | None:
-        """Where the snap marker is drawn (lifted), or None."""
+        """Where the snap marker is drawn (lifted), or None (its mirror image, with symmetry on, is
+        :attr:`shown_snaps` ``[1]``)."""
         points = self._shown_points("snap")
         return points[0] if len(points) else None
+
+    @property
+    def shown_snaps(self) -> np.ndarray:
+        """Every snap marker drawn (lifted): the stroke's, then its mirror image's, (k, 3)."""
+        return self._shown_points("snap")
 
     def sides_crossed(self, path) -> list:
         """The drawn sides a screen path crosses where they are visible (in front of the surface).
@@ -973,3 +991,4 @@ class Viewport:
     def drawn_sides(self) -> list:
         """Ids of the sides currently drawn."""
         return list(self._side_actors)
+

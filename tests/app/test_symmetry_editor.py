@@ -190,3 +190,131 @@ def test_a_loop_sketched_across_the_plane_becomes_one_patch_its_own_mirror(qtbot
     assert set(window.viewport.drawn_patches) == {patch}
     assert window.stack.count() == 2  # symmetry on, the stroke
     check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def lifted_close(points, targets, within) -> bool:
+    """Whether every target has a drawn (lifted) point within ``within``."""
+    points = np.asarray(points)
+    return all(np.linalg.norm(points - t, axis=1).min() < within for t in np.asarray(targets))
+
+
+def test_the_sketch_preview_draws_the_strokes_mirror_image_its_corners_and_snap(qtbot, make_window):
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net, vp = window.doc.network, window.viewport
+    within = 3.5e-3 * window.doc.surface.diagonal  # more than the preview's lift off the surface
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    # On the +y half first: drawn twice, the stroke and its mirror image.
+    line = [side_point(window, y, 0.1 * y) for y in np.linspace(0.6, 0.25, 8)]
+    drag_through(qtbot, window, line, release=False)
+    assert vp.shown_stroke_pieces == 2
+    assert lifted_close(vp.shown_stroke, line + [reflect_y(p) for p in line], within)
+    corners = vp.shown_stroke_corners
+    assert len(corners) == 4 and lifted_close(corners, reflect_y(corners), within)
+    # On across the plane: a corner planned on it (its own mirror), where the stroke crosses.
+    for y in np.linspace(0.15, -0.2, 5):
+        mouse_move(window, qt_pos(window, side_point(window, y, 0.1 * y)))
+    assert any(abs(c[1]) < within for c in vp.shown_stroke_corners)
+    check_baseline(grab(window), "sketch_preview_mirrored")
+    qtbot.keyClick(window.plotter, Qt.Key_Escape)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, side_point(window, -0.2, 0)))
+    assert not net.sides and vp.shown_stroke_pieces == 0
+    # A snap marker is drawn at the mirror of where the end snaps too.
+    qtbot.keyClick(window.plotter, Qt.Key_C)
+    click(qtbot, window, side_point(window, 0.5, -0.3))
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    corner = next(c for c in net.corners if net.corner(c).position[1] > 0)
+    drag_through(qtbot, window, [side_point(window, 0.5, 0.3), side_point(window, 0.5, 0.0),
+                                 net.corner(corner).position], release=False)
+    snaps = vp.shown_snaps
+    assert len(snaps) == 2 and lifted_close(snaps, [net.corner(corner).position,
+                                                    net.corner(net.corner_mirror(corner)).position], within)
+    qtbot.keyClick(window.plotter, Qt.Key_Escape)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, net.corner(corner).position))
+
+
+def test_an_erase_stroke_marks_and_erases_the_mirror_sides_in_one_undo_step(qtbot, demo):
+    from PySide6.QtCore import QPoint
+    from test_sketch_editor import elements, rgb, side_color
+
+    from app import scene
+
+    net = demo.doc.network
+    qtbot.keyClick(demo, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(demo.plotter, Qt.Key_Q)
+    side = max(net.sides, key=lambda s: net.side(s).length if net.side(s).curve[:, 1].max() < 0 else 0)
+    mirror = net.side_mirror(side)
+    assert mirror not in (None, side)
+    before = elements(net)
+    middle = qt_pos(demo, scene.side_midpoint(net.side(side).curve))
+    curve = demo.viewport.world_to_display(net.side(side).curve)
+    tangent = curve[-1, :2] - curve[0, :2]
+    across = np.array([tangent[1], tangent[0]]) / np.linalg.norm(tangent)
+    path = [middle + QPoint(*np.round(t * 30 * across).astype(int)) for t in np.linspace(-1, 1, 7)]
+    drag_through(qtbot, demo, path[:5], modifiers=Qt.ShiftModifier, release=False)
+    # The mirror side (on the far half, out of sight) is marked as the model will erase it.
+    assert side_color(demo, side) == side_color(demo, mirror) == rgb("side_erase")
+    for p in path[5:]:
+        mouse_move(demo, p, modifiers=Qt.ShiftModifier)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.ShiftModifier, path[-1])
+    assert side not in net.sides and mirror not in net.sides
+    assert all(net.corner_sides(c) for c in net.corners)  # no corner left alone on either half
+    assert demo.stack.undoText() == "Erase"
+    qtbot.keyClick(demo, Qt.Key_Z, Qt.ControlModifier)
+    assert elements(net) == before
+    assert side_color(demo, mirror) != rgb("side_erase")
+
+
+def test_erase_open_sides_with_symmetry_on_erases_both_halves_in_one_undo_step(qtbot, make_window):
+    from test_sketch_editor import elements
+
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    drag_through(qtbot, window, side_ring(window))  # a patch across the plane
+    drag_through(qtbot, window, [side_point(window, 0.7, z) for z in np.linspace(-0.3, 0.3, 8)])  # open sides
+    drag_through(qtbot, window, [side_point(window, y, 0.4) for y in np.linspace(0.3, -0.1, 8)])  # to the plane
+    open_sides = [s for s in net.sides if not net.side_patches(s)]
+    assert len(open_sides) == 4
+    before = elements(net)
+    edit = next(a for a in window.menuBar().actions() if a.text() == "&Edit").menu()
+    next(a for a in edit.actions() if a.text() == "Erase &Open Sides").trigger()
+    assert not any(s in net.sides for s in open_sides)
+    assert all(net.corner_sides(c) for c in net.corners)
+    assert len(net.patches) == 1 and all(net.corner_mirror(c) is not None for c in net.corners)
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert elements(net) == before
+
+
+def test_bending_a_side_previews_its_mirror_bent_too(qtbot, demo):
+    from app import scene
+
+    net, vp = demo.doc.network, demo.viewport
+    qtbot.keyClick(demo, Qt.Key_M, Qt.ControlModifier)
+    side = max(net.sides, key=lambda s: net.side(s).length if net.side(s).curve[:, 1].max() < 0 else 0)
+    middle = scene.side_midpoint(net.side(side).curve)
+    target = front_point(demo, middle[0] + 0.12, middle[2])
+    drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target], release=False)
+    assert vp.shown_stroke_pieces == 2
+    shown = vp.shown_stroke
+    assert lifted_close(shown, reflect_y(shown), 3.5e-3 * demo.doc.surface.diagonal)
+    assert np.linalg.norm(shown - reflect_y(target), axis=1).min() < 0.02
+    qtbot.keyClick(demo.plotter, Qt.Key_Escape)
+    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
+
+
+def test_erasing_a_side_that_ends_on_the_plane_takes_its_corner_on_the_plane_too(qtbot, make_window):
+    from test_sketch_editor import elements
+
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    drag_through(qtbot, window, [side_point(window, y, 0.2) for y in np.linspace(0.6, -0.15, 10)])
+    assert len(net.corners) == 3 and len(net.sides) == 2  # cut on the plane, mirrored
+    before = elements(net)
+    drag_through(qtbot, window, [side_point(window, 0.35, z) for z in (0.0, 0.2, 0.4)], modifiers=Qt.ShiftModifier)
+    assert not net.sides and not net.corners  # its mirror and the corner on the plane went with it
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert elements(net) == before
