@@ -629,9 +629,13 @@ class PatchNetwork:
         symmetry on, a stroke across the plane is planned cut at it
         (:class:`~quadcore.network.symmetry.CrossingStroke`).
         """
-        if self._mirror is not None:
-            return self._mirror.plan_stroke(points, snap, self.auto_patches)
-        return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+        try:
+            if self._mirror is not None:
+                return self._mirror.plan_stroke(points, snap, self.auto_patches)
+            return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+        except CurveError as error:
+            raise NetworkError(f"the stroke cannot be followed on the surface there ({error}); draw it again "
+                               "in shorter strokes, or around that place") from None
 
     def add_stroke(self, points, *, snap: float | None = None) -> NetworkChange:
         """Draw a stroke on the surface: its pieces become sides, its crossings corners, the loops it closes patches.

@@ -27,6 +27,9 @@ __all__ = ["walk_path", "inside_faces", "MAX_WALK_EDGES", "MAX_WALK_STEPS"]
 MAX_WALK_EDGES = 12.0
 #: Barycentric slack for the end point to count as inside the face a walk reached.
 INSIDE = 1e-9
+#: How far (in mean edge lengths) the end point may lie off the plane of the face a walk reached and still be in
+#: it: a point of another sheet may project inside a face (a thin fold, a scan's crease) without being on it.
+ON_FACE = 1e-6
 #: How far inside its face (in barycentric terms) a drawn point is moved (:func:`inside_faces`).
 INSIDE_SHIFT = 1e-6
 #: Triangles a walk may cross before it is given up (and the hop traced as a geodesic).
@@ -43,6 +46,10 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
         crossing point and the face entered there.
     failed : ndarray of bool, shape (n,)
         Hops whose walk did not reach their end triangle.
+    reached : ndarray of int, shape (n,)
+        The face each hop's walk ended in, which holds its end point (within
+        :data:`INSIDE`; the end's own face may be a neighbour, the point
+        being on or a hair off their edge).
     """
     topology = connectivity(surface)
     triangles, points = surface.triangles, surface.points
@@ -55,12 +62,17 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
     faces = start_faces.copy()
     entry = np.full((n, 2), -1, dtype=np.int64)
     found = []
+    on_face = ON_FACE * surface.mean_edge_length
     for step in range(MAX_WALK_STEPS):
         if len(active):
-            # Done where the end point lies in the face reached (on an edge it lies in both faces there).
+            # Done where the end point lies in the face reached (on an edge it lies in both faces there): inside
+            # it seen along its normal, and on its plane.
+            reached = faces[active]
             with np.errstate(invalid="ignore", divide="ignore"):
-                inside = (barycentric(ends[active], points[triangles[faces[active]]]) >= -INSIDE).all(axis=1)
-            active = active[~inside]
+                inside = (barycentric(ends[active], points[triangles[reached]]) >= -INSIDE).all(axis=1)
+            off_plane = np.einsum("ij,ij->i", ends[active] - points[triangles[reached, 0]],
+                                  surface.face_normals[reached])
+            active = active[~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))]
         if not len(active):
             break
         corners = triangles[faces[active]]                                   # (m, 3)
@@ -94,9 +106,9 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
         active = hops
     failed[active] = True
     if not found:
-        return (np.empty(0, dtype=np.int64),) * 2 + (np.empty((0, 3)), np.empty(0, dtype=np.int64), failed)
+        return (np.empty(0, dtype=np.int64),) * 2 + (np.empty((0, 3)), np.empty(0, dtype=np.int64), failed, faces)
     owner, step, crossing, entered = (np.concatenate(parts) for parts in zip(*found))
-    return owner, step, crossing, entered, failed
+    return owner, step, crossing, entered, failed, faces
 
 
 def inside_faces(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -139,7 +151,7 @@ def walk_path(surface, points: np.ndarray, faces: np.ndarray) -> SurfacePath:
     faces = np.asarray(faces, dtype=np.int64)
     starts, ends = points[:-1], points[1:]
     far = np.linalg.norm(ends - starts, axis=1) > MAX_WALK_EDGES * surface.mean_edge_length
-    owner, step, crossing, entered, failed = _walk_hops(surface, starts, faces[:-1], ends, faces[1:])
+    owner, step, crossing, entered, failed, reached = _walk_hops(surface, starts, faces[:-1], ends, faces[1:])
     failed |= far
     keep = ~failed[owner]
     owner, step, crossing, entered = owner[keep], step[keep], crossing[keep], entered[keep]
@@ -147,7 +159,8 @@ def walk_path(surface, points: np.ndarray, faces: np.ndarray) -> SurfacePath:
     pieces_owner = [owner, np.arange(len(starts))]
     pieces_rank = [step, np.full(len(starts), MAX_WALK_STEPS)]
     pieces_points = [crossing, ends]
-    pieces_faces = [entered, faces[1:]]
+    # An end is located in the face its hop reached, so that it shares that face with the hop's last crossing.
+    pieces_faces = [entered, np.where(failed, faces[1:], reached)]
     for k in np.flatnonzero(failed):
         traced = trace_path(surface, starts[k], ends[k], start_face=int(faces[k]), end_face=int(faces[k + 1]))
         inner = len(traced.points) - 2

@@ -988,7 +988,7 @@ class Mirror:
 
         network, plane = self.network, self.plane
         if not isinstance(points, (StrokePlan, CrossingStroke)):
-            points = self.plan_stroke(points, snap, network.auto_patches)
+            points = network.plan_stroke(points, snap=snap)
         if isinstance(points, CrossingStroke):
             return self._add_crossing_stroke(points)
         plan = points

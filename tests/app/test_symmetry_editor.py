@@ -318,3 +318,24 @@ def test_erasing_a_side_that_ends_on_the_plane_takes_its_corner_on_the_plane_too
     assert not net.sides and not net.corners  # its mirror and the corner on the plane went with it
     qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
     assert elements(net) == before
+
+
+def test_a_stroke_across_the_scans_seam_is_drawn_with_symmetry_off_and_on(qtbot, make_window):
+    surface = REPO / "tests" / "data" / "symmetric_bunny.ply"
+    window = make_window(surface=surface, camera=[(-0.0267, 0.1, 0.6), (-0.0267, 0.1, 0.0), (0.0, 1.0, 0.0)])
+    net = window.doc.network
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+
+    def seam_points(y):
+        hits = [window.doc.surface.ray_pick(np.array([-0.0267 + dx, y, 1.0]), np.array([0.0, 0.0, -1.0]))
+                for dx in np.linspace(-0.03, 0.03, 16)]
+        return [h.points[0] for h in hits if h.hit[0]]
+
+    drag_through(qtbot, window, seam_points(0.06))
+    assert len(net.sides) == 1, window.statusBar().currentMessage()
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)  # a side across the plane would keep symmetry off
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    assert net.symmetry is not None and not net.sides
+    drag_through(qtbot, window, seam_points(0.08))
+    assert len(net.sides) == 2, window.statusBar().currentMessage()  # cut on the seam, mirrored
+    assert any(net.corner_mirror(c) == c for c in net.corners)

@@ -567,3 +567,34 @@ def test_turning_symmetry_on_refused_part_way_leaves_the_network_as_it_was(scan)
     after = network.to_dict()
     del before["next_ids"], after["next_ids"]  # ids given out are never given again
     assert after == before
+
+
+def seam_stroke(surface, y):
+    """Surface points seen from +z along x, across the scan's seam (its plane of symmetry) at height y."""
+    offset = find_symmetry(surface)[1]
+    hits = [surface.ray_pick(np.array([offset + dx, y, 1.0]), np.array([0.0, 0.0, -1.0]))
+            for dx in np.linspace(-0.03, 0.03, 30)]
+    return np.array([h.points[0] for h in hits if h.hit[0]])
+
+
+@pytest.mark.parametrize("y", [0.06, 0.07, 0.08, 0.12])
+def test_a_stroke_across_the_scans_seam_is_walked_on_the_surface(scan, y):
+    # The walk took a point of the far side of the seam's crease for one inside a sliver triangle it
+    # projects into (4 mm off its plane) and stopped there: two points on no common triangle (CurveError).
+    network = PatchNetwork(scan)
+    plan = network.plan_stroke(seam_stroke(scan, y))
+    walk = plan.walk
+    assert scan.closest_points(walk.points).distances.max() <= 1e-9 * scan.diagonal
+    # Every segment of the walk lies in the triangle it names.
+    corners = scan.points[scan.triangles[walk.segment_faces]]
+    for ends in (walk.points[:-1], walk.points[1:]):
+        normals = scan.face_normals[walk.segment_faces]
+        assert np.abs(np.einsum("ij,ij->i", ends - corners[:, 0], normals)).max() <= 1e-9 * scan.diagonal
+    change = network.add_stroke(plan)
+    assert len(change.sides_added) == 1
+    # With symmetry on it is cut on the seam and mirrored.
+    network = PatchNetwork(scan)
+    network.set_symmetry(*find_symmetry(scan))
+    network.add_stroke(seam_stroke(scan, y))
+    assert any(float(plane_of(network).distance(network.corner(c).position)) == 0.0 for c in network.corners)
+    assert len(network.sides) == 2 and network.side_mirror(min(network.sides)) == max(network.sides)
