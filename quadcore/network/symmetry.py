@@ -751,21 +751,21 @@ class Mirror:
                 self._forget("corner", c)
 
     # ------------------------------------------------------------- sides
-    def _plane_path(self, side_id: int, path: SurfacePath) -> SurfacePath:
-        """A side between two corners on the plane, its points put on the plane (refused if it strays off it)."""
+    def _check_near_plane(self, side_id: int, path: SurfacePath) -> None:
+        """Refuse a curve between two corners on the plane that strays off it."""
         off = float(np.abs(self.plane.distance(path.points)).max())
         if off > self.snap:
             raise NetworkError(
                 f"side {side_id} joins two corners on the symmetry plane but its curve leaves the plane by "
                 f"{off:.3g} (more than the snap distance {self.snap:.3g}); put a corner on the plane between them")
-        return SurfacePath(self.plane.onto(path.points), path.supports, path.segment_faces)
 
     def _plane_side_path(self, side: Side, moved: dict | None = None) -> SurfacePath:
-        """The curve of a side between two corners on the plane: along the section, or a drawn one put on it."""
+        """The curve of a side between two corners on the plane: along the section (a drawn one must keep near
+        the plane: its points moved onto the plane would lie off the mesh edges they were walked across)."""
         a, b = ((moved or {}).get(c) or self.graph.corners[c] for c in side.corners)
-        if side.source is TRACED:
-            return self.section.path(a.position, b.position)
-        return self._plane_path(side.id, self.mesher.curve(side, a, b))
+        if side.source is not TRACED:
+            self._check_near_plane(side.id, self.mesher.curve(side, a, b))
+        return self.section.path(a.position, b.position)
 
     def _keep_on_plane(self, side_id: int) -> None:
         side = self.graph.sides[side_id]

@@ -598,3 +598,19 @@ def test_a_stroke_across_the_scans_seam_is_walked_on_the_surface(scan, y):
     network.add_stroke(seam_stroke(scan, y))
     assert any(float(plane_of(network).distance(network.corner(c).position)) == 0.0 for c in network.corners)
     assert len(network.sides) == 2 and network.side_mirror(min(network.sides)) == max(network.sides)
+
+
+def test_a_loop_across_a_side_along_the_plane_becomes_a_mirror_pair_of_patches(pebble):
+    network = PatchNetwork(pebble)
+    network.set_symmetry(*network.suggested_symmetry())
+    along, _ = pebble.project(np.stack([np.full(40, 1.6), np.zeros(40), np.linspace(-0.5, 0.5, 40)], 1))
+    network.add_stroke(along)
+    (side,) = network.sides
+    assert network.side_mirror(side) == side
+    # Split where the loop crosses it: a drawn side put on the plane lay off the mesh edges it was walked
+    # across, and splitting it failed (CurveError).
+    network.add_stroke(front_loop(pebble))
+    assert len(network.patches) == 2
+    a, b = sorted(network.patches)
+    assert network.patch_mirror(a) == b and not network.problems()
+    assert_symmetric(network, pebble)
