@@ -625,9 +625,15 @@ class PatchNetwork:
 
         ``plan.touched`` names every element the stroke may remove, for
         ``records(**plan.touched)`` before it runs (an undo).  The plan is
-        for this network as it is: after any other edit, plan again.
+        for this network as it is: after any other edit, plan again.  With
+        symmetry on, ``touched`` names the mirrors too: the stroke is made on
+        both halves.
         """
-        return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+        plan = plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+        if self._mirror is not None:
+            kinds = {"corners": "corner", "sides": "side", "patches": "patch"}
+            plan.touched = {key: self._mirror.expand(kinds[key], ids) for key, ids in plan.touched.items()}
+        return plan
 
     def add_stroke(self, points, *, snap: float | None = None) -> NetworkChange:
         """Draw a stroke on the surface: its pieces become sides, its crossings corners, the loops it closes patches.

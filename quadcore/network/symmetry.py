@@ -728,7 +728,9 @@ class Mirror:
     def _mirror_source(self, source):
         if source is TRACED:
             return TRACED
-        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles])
+        # Its rest ends are the source's reflected, so both deform alike and a record of it reads back the same.
+        rest = None if source.rest_ends is None else self.plane.reflect(source.rest_ends)
+        return DrawnCurve(self.plane.reflect(source.points), self.triangle_map[source.triangles], rest_ends=rest)
 
     def _add_mirror_side(self, source: int) -> int:
         graph = self.graph

@@ -7,7 +7,7 @@ from PySide6.QtCore import QEvent, QPointF, Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
-from app_helpers import REPO, click, front_point, grab, qt_pos
+from app_helpers import REPO, click, drag_through, front_point, grab, qt_pos
 from test_screenshots import check_baseline
 
 #: A three-quarter view of the demo pebble, its plane of symmetry (y = 0) seen at a slant.
@@ -154,3 +154,32 @@ def test_the_inspector_on_a_mirror_patch_chooses_alternatives_for_both(qtbot, de
     assert np.array_equal(image.points, reflect_y(mesh.points))
     qtbot.keyClick(demo, Qt.Key_Z, Qt.ControlModifier)
     assert net.patch_mesh(source).pattern == net.patch_mesh(mirror).pattern == "rect-2"
+
+
+def _state(net) -> dict:
+    """The network as a session holds it, less the id counters (ids are never reused after an undo)."""
+    data = net.to_dict()
+    data.pop("next_ids")
+    return data
+
+
+def test_a_stroke_across_a_side_with_symmetry_on_is_one_undo_step_on_both_halves(qtbot, window):
+    """A fresh tester's failure: the second, crossing stroke split the mirror side the editor had not
+    recorded, the edit was refused as not undoable and Ctrl+Z then left a state that never was."""
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window, Qt.Key_Q)
+    drag_through(qtbot, window, [front_point(window, x, 0.0) for x in np.linspace(-0.6, 0.6, 14)])
+    first, steps = _state(net), window.stack.count()
+    drag_through(qtbot, window, [front_point(window, 0.0, z) for z in np.linspace(-0.4, 0.4, 14)])
+    assert "error" not in window.statusBar().currentMessage().lower()
+    assert window.stack.count() == steps + 1
+    second = _state(net)
+    # The crossing made a corner on each half, each the other's mirror.
+    assert len(net.corners) == 2 * 5 and len(net.sides) == 2 * 4
+    for c in net.corners:
+        assert np.array_equal(net.corner(net.corner_mirror(c)).position, reflect_y(net.corner(c).position))
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert _state(net) == first
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert _state(net) == second

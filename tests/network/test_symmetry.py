@@ -517,3 +517,24 @@ def test_turning_symmetry_on_refused_part_way_leaves_the_network_as_it_was(scan)
     after = network.to_dict()
     del before["next_ids"], after["next_ids"]  # ids given out are never given again
     assert after == before
+
+
+def test_a_stroke_s_plan_names_the_mirrors_it_will_split_for_the_undo(pebble):
+    """With symmetry on a stroke is made on both halves: what it removes on the other half must be in
+    ``plan.touched`` too, or an editor recording ``records(**plan.touched)`` cannot undo it."""
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    top = pebble.points[:, 2].max() + 1.0
+
+    def line(a, b):
+        return pebble.project(np.linspace(a, b, 40))[0]
+
+    network.add_stroke(line([-0.6, 0.4, top], [0.6, 0.4, top]))
+    plan = network.plan_stroke(line([0.0, 0.15, top], [0.0, 0.7, top]))
+    before = network.records(**plan.touched)
+    change = network.add_stroke(plan)
+    assert change.sides_removed and len(change.sides_removed) == 2  # the side crossed and its mirror
+    assert change.sides_removed <= set(plan.touched["sides"])
+    assert change.patches_removed <= set(plan.touched["patches"])
+    assert change.corners_removed <= set(plan.touched["corners"])
+    assert {r["id"] for r in before["sides"]} == change.sides_removed
