@@ -632,15 +632,20 @@ class PatchNetwork:
         ``records(**plan.touched)`` before it runs (an undo).  The plan is
         for this network as it is: after any other edit, plan again.  With
         symmetry on, a stroke across the plane is planned cut at it
-        (:class:`~quadcore.network.symmetry.CrossingStroke`).
+        (:class:`~quadcore.network.symmetry.CrossingStroke`), and ``touched``
+        names the mirrors too: the stroke is made on both halves.
         """
         try:
-            if self._mirror is not None:
-                return self._mirror.plan_stroke(points, snap, self.auto_patches)
-            return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+            if self._mirror is None:
+                return plan_stroke(self, points, snap=snap, auto_patches=self.auto_patches)
+            plan = self._mirror.plan_stroke(points, snap, self.auto_patches)
         except CurveError as error:
             raise NetworkError(f"the stroke cannot be followed on the surface there ({error}); draw it again "
                                "in shorter strokes, or around that place") from None
+        kinds = {"corners": "corner", "sides": "side", "patches": "patch"}
+        for part in getattr(plan, "plans", [plan]):
+            part.touched = {key: self._mirror.expand(kinds[key], ids) for key, ids in part.touched.items()}
+        return plan
 
     def add_stroke(self, points, *, snap: float | None = None) -> NetworkChange:
         """Draw a stroke on the surface: its pieces become sides, its crossings corners, the loops it closes patches.
