@@ -17,11 +17,14 @@ the tests and most CI renders run):
   to a plotter whose camera it thinks unset, so every actor is added with
   ``reset_camera=False`` and only :meth:`Viewport.frame_all` and the
   camera functions move it;
-* quads, sides and marks are lifted off the surface along its normals by a
-  small fraction of the surface's size, and the surface itself is pushed back
-  with VTK's polygon offset. Both are needed: the quads' faces are chords
-  between vertices that lie on the surface, so on a convex region they sink
-  below it and no depth offset alone keeps them visible.
+* quads, sides and marks are lifted off the surface along its normals
+  (outward, smoothed: :mod:`app.clearance`) by a small fraction of the
+  surface's size plus the height of the bumps around them, and the surface
+  itself is pushed back with VTK's polygon offset. Both are needed: the
+  quads' faces are chords between vertices that lie on the surface, so on a
+  convex region, or a noisy scan's bumps, the surface rises above them and
+  no depth offset alone keeps them visible (a depth offset is in depth-buffer
+  steps, whose size in the scene changes with the zoom).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import numpy as np
 import pyvista as pv
 
 from . import camera
+from .clearance import bump_clearance, overlay_normals
 
 __all__ = [
     "Viewport",
@@ -179,7 +183,8 @@ class Viewport:
         self.surface = None  # quadcore Surface, for ray picking and normals
         self._surface_actor = None
         self._lift = 0.0
-        self._vertex_normals: np.ndarray | None = None
+        self._vertex_normals: np.ndarray | None = None  # unit lift directions (app.clearance)
+        self._clearance: np.ndarray | None = None  # per surface vertex, how high the bumps around it rise
         self._corners: dict[Hashable, np.ndarray] = {}
         self._corner_state: dict[Hashable, str] = {}
         self._corner_actor = None
@@ -215,8 +220,13 @@ class Viewport:
         a million triangles the normals alone take about a second.
         """
         mesh = surface.to_polydata()
-        return mesh.compute_normals(cell_normals=False, split_vertices=False,
+        mesh = mesh.compute_normals(cell_normals=False, split_vertices=False,
                                     auto_orient_normals=False, consistent_normals=False)
+        lift = overlay_normals(surface.points, surface.triangles, mesh.point_data["Normals"])
+        mesh.point_data["lift_normals"] = lift
+        mesh.point_data["bump_clearance"] = bump_clearance(surface.points, surface.triangles, lift)
+        mesh.point_data.active_scalars_name = None  # drawn in one colour, not by these
+        return mesh
 
     def set_surface(self, surface, mesh: pv.PolyData | None = None) -> None:
         """Show a surface and forget everything drawn over the previous one.
@@ -234,8 +244,9 @@ class Viewport:
         self.surface = surface
         if mesh is None:
             mesh = self.surface_mesh(surface)
-        self._vertex_normals = np.asarray(mesh.point_data["Normals"], dtype=float)
+        self._vertex_normals = np.asarray(mesh.point_data["lift_normals"], dtype=float)
         self._lift = 1.5e-3 * float(surface.diagonal)
+        self._clearance = np.asarray(mesh.point_data["bump_clearance"], dtype=float)
         self._surface_actor = self.plotter.add_mesh(
             mesh, color=STYLE["surface"], smooth_shading=True, name="surface",
             pickable=False, render=False, specular=0.15, reset_camera=False)
@@ -296,7 +307,12 @@ class Viewport:
             name="corners", lighting=False, reset_camera=False)
 
     def _lift_dir(self, points: np.ndarray) -> np.ndarray:
-        """Offset along the nearest surface vertex normal (zero for bad points)."""
+        """The base offset off the surface at these points (zero for bad points).
+
+        Along the nearest surface vertex's lift direction, by the base lift
+        plus the height the bumps around that vertex rise above it, so a
+        scan's noise does not hide what is drawn between such points.
+        """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         out = np.zeros_like(points)
         if self.surface is None or self._vertex_normals is None or len(points) == 0:
@@ -304,7 +320,7 @@ class Viewport:
         ok = np.isfinite(points).all(axis=1)
         if ok.any():
             ids = self.surface.nearest_vertices(points[ok])
-            out[ok] = self._lift * self._vertex_normals[ids]
+            out[ok] = (self._lift + self._clearance[ids])[:, None] * self._vertex_normals[ids]
         return out
 
     def _lifted_quads(self, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -336,7 +352,8 @@ class Viewport:
         on_boundary[hi[single]] = True
         extra = np.where(on_boundary, 0.0, 0.12 * mean_len)
         base = self._lift_dir(points)
-        scale = 1.0 + extra / self._lift if self._lift > 0 else np.ones(len(points))
+        length = np.linalg.norm(base, axis=1)
+        scale = np.divide(length + extra, length, out=np.ones(len(points)), where=length > 0)
         return points + base * scale[:, None]
 
     def _odd_fill(self, outline: np.ndarray) -> pv.PolyData:
