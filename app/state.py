@@ -244,8 +244,13 @@ class EditorState:
             self.message("Nothing to erase: drag across sides to erase them")
             return
         lone = {c for s in sides for c in net.side(s).corners if set(net.corner_sides(c)) <= sides}
-        self.run(cmd.DeleteItems(self.doc, corners=lone, sides=sides, text=text))
+        command = self.run(cmd.DeleteItems(self.doc, corners=lone, sides=sides, text=text))
         self.prune()
+        if command is not None:
+            erased = [plural(len(command.removed["sides"]), "side")]
+            if command.removed["patches"]:
+                erased.append(plural(len(command.removed["patches"]), "patch", "patches"))
+            self.message("Erased " + ", ".join(erased), 3000)
 
     def erase_open_sides(self) -> None:
         """Delete every side that bounds no patch (and the corners left with none): one step."""

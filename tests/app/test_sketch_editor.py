@@ -383,6 +383,7 @@ def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
     tangent = curve[-1, :2] - curve[0, :2]
     across = np.array([tangent[1], tangent[0]]) / np.linalg.norm(tangent)  # screen y points down in Qt
     path = [centre + QPoint(*np.round(t * 30 * across).astype(int)) for t in np.linspace(-1, 1, 7)]
+    demo.statusBar().showMessage("Stroke: 1 patch made")  # a stroke's message must not outlive the erase
     drag_through(qtbot, demo, path[:5], modifiers=Qt.ShiftModifier, release=False)
     # Crossed so far: marked in the erase colour, not yet deleted.
     assert side_color(demo, side) == rgb("side_erase")
@@ -393,6 +394,8 @@ def test_shift_drag_erases_the_sides_it_crosses_in_one_undo_step(qtbot, demo):
     assert side not in net.sides and not patches & set(net.patches)
     assert side not in demo.viewport.drawn_sides
     assert demo.stack.count() == 1 and demo.stack.undoText() == "Erase"
+    assert len(patches) == 2
+    assert demo.statusBar().currentMessage() == "Erased 1 side, 2 patches"
     key(qtbot, demo, Qt.Key_Z, Qt.ControlModifier)
     assert net.to_dict() == before
     assert side_color(demo, side) != rgb("side_erase")
@@ -423,8 +426,10 @@ def test_erase_open_sides_deletes_the_sides_no_patch_uses(qtbot, demo):
     before = net.to_dict()
     action = next(a for a in demo.menuBar().actions() if a.text() == "&Edit").menu()
     erase = next(a for a in action.actions() if a.text() == "Erase &Open Sides")
+    demo.statusBar().showMessage("Stroke: 1 patch made")
     erase.trigger()
     assert not any(s in net.sides for s in lonely)
+    assert demo.statusBar().currentMessage() == f"Erased {len(lonely)} sides"
     assert all(net.side_patches(s) for s in net.sides)
     # Corners that had only those sides went with them; the others stayed.
     assert all(net.corner_sides(c) for c in net.corners)
