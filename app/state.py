@@ -268,8 +268,10 @@ class EditorState:
         if not sides:
             self.message("Nothing to erase: drag across sides to erase them")
             return
-        self.run(cmd.EraseSides(self.doc, sides, text=text))
+        command = self.run(cmd.EraseSides(self.doc, sides, text=text))
         self.prune()
+        if command is not None:
+            self.message("Erased " + erased_summary(command.change), 3000)
 
     def erase_open_sides(self) -> None:
         """Delete every side that bounds no patch (and the corners left with none): one step."""
@@ -291,3 +293,18 @@ class EditorState:
         if command is not None and self.doc.network.sides and not command.change.sides_changed:
             self.message("Edge length set; no count changed: every side's count was set by hand "
                          "(new sides take the new length)", 6000)
+
+
+def erased_summary(change) -> str:
+    """What an erase took away, as the artist sees it: "3 sides, 1 patch".
+
+    A join (a corner the erase left on a straight run) removes two sides
+    and adds the one they make, and may fill the loop again: those are no
+    sides or patches gone.
+    """
+    sides = len(change.sides_removed) - 2 * len(change.sides_added)
+    patches = len(change.patches_removed) - len(change.patches_added)
+    erased = [plural(max(sides, 0), "side")]
+    if patches > 0:
+        erased.append(plural(patches, "patch", "patches"))
+    return ", ".join(erased)
