@@ -287,21 +287,35 @@ def test_erase_open_sides_with_symmetry_on_erases_both_halves_in_one_undo_step(q
     assert elements(net) == before
 
 
-def test_bending_a_side_previews_its_mirror_bent_too(qtbot, demo):
+def test_bending_a_side_bends_its_mirror_live_and_esc_or_undo_puts_both_back(qtbot, demo):
+    from test_sketch_editor import check_undo_redo_bit_exact, elements
+
     from app import scene
 
-    net, vp = demo.doc.network, demo.viewport
+    net = demo.doc.network
     qtbot.keyClick(demo, Qt.Key_M, Qt.ControlModifier)
     side = max(net.sides, key=lambda s: net.side(s).length if net.side(s).curve[:, 1].max() < 0 else 0)
+    mirror = net.side_mirror(side)
+    assert mirror not in (None, side)
+    before = net.to_dict()
     middle = scene.side_midpoint(net.side(side).curve)
     target = front_point(demo, middle[0] + 0.12, middle[2])
-    drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target], release=False)
-    assert vp.shown_stroke_pieces == 2
-    shown = vp.shown_stroke
-    assert lifted_close(shown, reflect_y(shown), 3.5e-3 * demo.doc.surface.diagonal)
-    assert np.linalg.norm(shown - reflect_y(target), axis=1).min() < 0.02
-    qtbot.keyClick(demo.plotter, Qt.Key_Escape)
-    qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
+    for release in (False, True):
+        drag_through(qtbot, demo, [middle, middle + 0.5 * (target - middle), target], release=False)
+        # While dragging, the mirror side (on the far half) is bent too: the model mirrors the bend live.
+        bent = net.side(side).curve
+        assert np.linalg.norm(bent - target, axis=1).min() < 0.02
+        np.testing.assert_allclose(net.side(mirror).curve, reflect_y(bent), atol=1e-9)
+        assert all(net.patch_mesh(p) is not None for p in net.side_patches(mirror))
+        if not release:
+            qtbot.keyClick(demo.plotter, Qt.Key_Escape)
+            qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
+            assert elements(net) == {k: v for k, v in before.items() if k != "next_ids"}
+            assert demo.stack.count() == 1  # the symmetry toggle
+        else:
+            qtbot.mouseRelease(demo.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(demo, target))
+            assert demo.stack.count() == 2
+    check_undo_redo_bit_exact(qtbot, demo, before)
 
 
 def test_erasing_a_side_that_ends_on_the_plane_takes_its_corner_on_the_plane_too(qtbot, make_window):
