@@ -606,8 +606,9 @@ class EraseSides(Rewrite):
 
     Only where the two run on through the corner (turning less than
     :data:`~quadcore.network.strokes.STRAIGHT_THROUGH_DEGREES`): a patch's
-    real corner, where they bend, stays. With symmetry on the corners stay
-    (the model does not mirror a join yet).
+    real corner, where they bend, stays. With symmetry on, a corner's
+    mirror is joined with it (the model mirrors the join); one on the plane
+    stays.
     """
 
     def __init__(self, doc: Document, sides: Iterable[int], text: str = "Erase") -> None:
@@ -615,8 +616,8 @@ class EraseSides(Rewrite):
         self.erased = sorted(set(sides))
         left = {c: set(net.corner_sides(c)) - set(self.erased) for s in self.erased for c in net.side(s).corners}
         self.lone = sorted(c for c, rest in left.items() if not rest)
-        self.joins = [] if net.symmetry is not None else \
-            sorted(c for c, rest in left.items() if len(rest) == 2 and _runs_through(net, c, rest))
+        self.joins = sorted(c for c, rest in left.items() if len(rest) == 2 and _runs_through(net, c, rest)
+                            and net.corner_mirror(c) != c)
         super().__init__(doc, text, sides=set(self.erased) | {s for c in self.joins for s in left[c]},
                          corners=self.lone + self.joins)
 
@@ -631,6 +632,8 @@ class EraseSides(Rewrite):
                 if c in net.corners:
                     net.remove_corner(c)
             for c in self.joins:
+                if c not in net.corners:
+                    continue  # joined with its mirror (symmetry on)
                 try:
                     net.join_sides(c)
                 except NetworkError:

@@ -696,7 +696,8 @@ class PatchNetwork:
         joined side in their place in its loop (a new id, the default fill:
         it has one side fewer).  If there were none (the stroke that split
         the side is erased), the faces beside the joined side become patches
-        as a stroke's would (:attr:`auto_patches`).
+        as a stroke's would (:attr:`auto_patches`).  With symmetry on, the
+        mirror corner's two sides are joined too; a corner on the plane stays.
 
         Returns
         -------
@@ -708,12 +709,12 @@ class PatchNetwork:
         ------
         NetworkError
             If the corner does not join exactly two sides, both go to the
-            same other corner, or symmetry is on; nothing is changed.
+            same other corner, or (symmetry on) it lies on the plane; nothing
+            is changed.
         """
         self.corner(corner_id)
         if self._mirror is not None:
-            raise NetworkError("joining sides is not mirrored yet: turn symmetry off (set_symmetry(None)) to join "
-                               "the sides at a corner")
+            return self._mirror.join_sides(corner_id)
         return join_at_corner(self, corner_id)
 
     def turn_at_corner(self, corner_id: int, sides=None) -> float:

@@ -750,6 +750,22 @@ class Mirror:
                 network._remove_corner(c)
                 self._forget("corner", c)
 
+    def join_sides(self, corner_id: int):
+        """Join the two sides at a corner and at its mirror (see :meth:`PatchNetwork.join_sides`): made on
+        the source half, the mirror half following."""
+        from .strokes import join_at_corner
+
+        if self.partner["corner"].get(corner_id) == corner_id:
+            raise NetworkError(f"corner {corner_id} is on the symmetry plane: a side across the plane has a corner "
+                               "on it, so it stays (turn symmetry off to join its sides)")
+        source = self.source_of("corner", corner_id)
+        with self.graph.collecting() as got:
+            with _routing_off(self):
+                change = join_at_corner(self.network, source)
+            self.follow(change)
+            self._patch_straddling_loops(got, self.network.auto_patches)
+        return got[0]
+
     # ------------------------------------------------------------- sides
     def _check_near_plane(self, side_id: int, path: SurfacePath) -> None:
         """Refuse a curve between two corners on the plane that strays off it."""

@@ -382,3 +382,31 @@ def test_a_stroke_across_a_side_with_symmetry_on_is_one_undo_step_on_both_halves
     assert _state(net) == first
     qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
     assert _state(net) == second
+
+
+def test_erasing_a_stroke_with_symmetry_on_joins_the_split_sides_on_both_halves(qtbot, window):
+    from test_sketch_editor import check_undo_redo_bit_exact, corner_near, draw_hash, line_points, stroke
+
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+    draw_hash(qtbot, window)  # on the front half; the model draws its mirror on the back
+    assert len(net.patches) == 2
+    shape = (len(net.corners), len(net.sides))
+    stroke(qtbot, window, (0.0, 0.2), (0.0, -0.2))  # splits the top and bottom sides, and their mirrors
+    splits = [corner_near(net, front_point(window, 0.0, z), within=0.05) for z in (0.2, -0.2)]
+    assert None not in splits and len(net.patches) == 4
+    splits += [net.corner_mirror(c) for c in splits]
+    net.update()
+    before = net.to_dict()
+    drag_through(qtbot, window, line_points(window, (-0.1, 0.0), (0.1, 0.0), n=7), modifiers=Qt.ShiftModifier)
+    assert window.stack.undoText() == "Erase"
+    # Each half is one rectangle again, its top and bottom one side each, mirrored.
+    assert not set(splits) & set(net.corners)
+    assert (len(net.corners), len(net.sides)) == shape and len(net.patches) == 2
+    (front,) = [p for p in net.patches if net.patch_mirror(p) != p and
+                max(net.corner(c).position[1] for c in net.patch_corners(p)) < 0]
+    back = net.patch_mirror(front)
+    assert net.patch(front).n_sides == net.patch(back).n_sides == 4
+    np.testing.assert_array_equal(net.patch_mesh(back).points, reflect_y(net.patch_mesh(front).points))
+    check_undo_redo_bit_exact(qtbot, window, before)

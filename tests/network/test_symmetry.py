@@ -635,3 +635,48 @@ def test_a_stroke_s_plan_names_the_mirrors_it_will_split_for_the_undo(pebble):
     assert change.patches_removed <= set(plan.touched["patches"])
     assert change.corners_removed <= set(plan.touched["corners"])
     assert {r["id"] for r in before["sides"]} == change.sides_removed
+
+
+def test_erasing_a_stroke_and_joining_its_corners_makes_both_halves_whole_again(scan):
+    """With symmetry on, join_sides joins the mirror corner's sides too (it was refused), so erasing a
+    stroke gives back on both halves the sides and the patch it split."""
+    network = scan_grid(scan, columns=2, rows=3)
+    plane = plane_of(network)
+    before = {"patches": len(network.patches), "sides": len(network.sides), "corners": len(network.corners)}
+    patch = next(p for p in network.patches if network.patch_mirror(p) != p
+                 and max(plane.distance(network.corner(c).position) for c in network.patch_corners(p)) < -0.005)
+    upright = [s for s in network.patch(patch).sides
+               if abs(np.subtract(*(network.corner(c).position[1] for c in network.side(s).corners))) > 0.01]
+    ends = [network.side(s).curve[len(network.side(s).curve) // 2] for s in upright]
+    change = network.add_stroke(scan.project(np.linspace(ends[0], ends[1], 30))[0])
+    made = sorted(change.corners_added)
+    assert len(made) == 4  # two on each half
+    stroke_sides = [s for s in network.sides if set(network.side(s).corners) <= set(made)]
+    assert len(stroke_sides) == 2  # the stroke and its mirror
+    network.remove_side(stroke_sides[0])  # removes its mirror too
+    assert not set(stroke_sides) & set(network.sides)
+    # Joined at each of the two corners the stroke left on the sides it split, either half: the mirror follows.
+    network.join_sides(made[-1])
+    rest = [c for c in made if c in network.corners]
+    assert len(rest) == 2 and network.corner_mirror(rest[0]) == rest[1]
+    network.join_sides(rest[0])
+    assert not set(made) & set(network.corners)
+    assert {"patches": len(network.patches), "sides": len(network.sides),
+            "corners": len(network.corners)} == before
+    for kind, ids in (("corner", network.corners), ("side", network.sides), ("patch", network.patches)):
+        for key in ids:
+            assert getattr(network, f"{kind}_mirror")(key) is not None
+    assert_symmetric(network, scan)
+
+
+def test_a_corner_on_the_plane_is_not_joined_away(pebble):
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    top = pebble.points[:, 2].max() + 1.0
+    network.add_stroke(pebble.project(np.linspace([0.4, -0.5, top], [0.4, 0.5, top], 40))[0])
+    (on_plane,) = [c for c in network.corners if network.corner_mirror(c) == c]
+    assert len(network.corner_sides(on_plane)) == 2
+    before = network.to_dict()
+    with pytest.raises(NetworkError, match="on the symmetry plane"):
+        network.join_sides(on_plane)
+    assert network.to_dict() == before
