@@ -34,6 +34,7 @@ from .patch.patterns import PATTERN_NAMES
 from .patch.shapes import SHAPES
 from .network.surface import Surface, SurfaceError
 from .network import DrawnCurve, NetworkChange, NetworkError, PatchMesh, PatchNetwork, QuadMesh, TracedCurve
+from .network.symmetrize import find_near_symmetry, symmetrized_surface
 from .network.parity import ParityError, minimal_parity_fix
 from .network.session import SessionError, load_session, save_session
 from .network.builders import grid_network
@@ -67,6 +68,8 @@ __all__ = [
     "save_session",
     "load_session",
     "grid_network",
+    "find_near_symmetry",
+    "symmetrized_surface",
 ]
 
 # Module paths from before the layers had folders (quadcore.surface, quadcore.session, ...), for code that

@@ -26,7 +26,9 @@ from .patch_network import (CURVE_SOURCES, MAX_CORNER_DISTANCE, MAX_SIDE_COUNT, 
                             ON_SURFACE_TOLERANCE, Corner, DrawnCurve, NetworkChange, NetworkError, Patch, PatchMesh,
                             PatchNetwork, QuadMesh, Side, TracedCurve)
 from .strokes import StrokePlan, removed_records
+from .symmetrize import find_near_symmetry, symmetrized_surface
 
 __all__ = ["PatchNetwork", "NetworkError", "NetworkChange", "Corner", "Side", "Patch", "TracedCurve", "DrawnCurve",
            "CURVE_SOURCES", "PatchMesh", "QuadMesh", "MAX_SMOOTHING_ROUNDS", "MAX_CORNER_DISTANCE", "MAX_SIDE_COUNT",
-           "ON_SURFACE_TOLERANCE", "StrokePlan", "removed_records"]
+           "ON_SURFACE_TOLERANCE", "StrokePlan", "removed_records", "find_near_symmetry",
+           "symmetrized_surface"]

@@ -195,6 +195,10 @@ CHUNK_TRIANGLES = 1 << 15
 #: 1e155 a squared distance overflows and libigl returns uninitialised memory).
 MAX_COORDINATE = 1e50
 
+#: The file suffixes :meth:`Surface.save` writes: formats whose VTK readers
+#: and writers keep double precision.
+SAVE_SUFFIXES = (".obj", ".vtp")
+
 
 class _SpatialChunks:
     """Triangles split by median cuts of their centroids, along the longest axis, into cells of at most ``size``.
@@ -929,6 +933,48 @@ class Surface:
             raise SurfaceError(f"surface file {str(path)!r} holds only degenerate triangles")
         return cls(points, triangles, path=path.resolve(),
                    content_hash=content_hash, backend=backend)
+
+    def save(self, path: str | os.PathLike) -> "Surface":
+        """Write the surface to a mesh file and return it as read back from there (with its path and hash).
+
+        Sessions name their surface by file and content hash, so a surface
+        made in memory (:func:`~quadcore.network.symmetrize.symmetrized_surface`)
+        is saved before a session on it.  Only the formats in
+        :data:`SAVE_SUFFIXES` are written: their readers give every
+        coordinate back bit for bit (VTK's PLY and STL writers round to
+        single precision, which would break an exactly symmetric surface's
+        symmetry).
+
+        Parameters
+        ----------
+        path : path-like
+            Ends in ``.obj`` or ``.vtp``; an existing file is replaced.
+
+        Returns
+        -------
+        Surface
+            The file's surface: the same points and triangles, ``path`` and
+            ``content_hash`` set.
+
+        Raises
+        ------
+        SurfaceError
+            If the suffix is another, or the file cannot be written.
+        """
+        path = Path(path)
+        if path.suffix.lower() not in SAVE_SUFFIXES:
+            raise SurfaceError(f"a surface is saved as {' or '.join(SAVE_SUFFIXES)} (they keep every coordinate "
+                               f"exactly), got {str(path)!r}")
+        try:
+            self.to_polydata().save(str(path))
+        except (OSError, ValueError, RuntimeError) as error:
+            raise SurfaceError(f"cannot write surface file {str(path)!r}: {error}") from error
+        if not path.is_file():
+            raise SurfaceError(f"cannot write surface file {str(path)!r} (is its folder there and writable?)")
+        saved = Surface.load(path, backend=self._backend_name)
+        if not (np.array_equal(saved.points, self.points) and np.array_equal(saved.triangles, self.triangles)):
+            raise SurfaceError(f"surface file {str(path)!r} does not read back as the surface written")
+        return saved
 
     def to_polydata(self):
         """Return the surface as a :class:`pyvista.PolyData` (a new object)."""
