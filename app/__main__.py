@@ -5,6 +5,7 @@ Usage::
     quadfill [SURFACE] [--session FILE] [--verbose]      open the editor (the demo session by default)
     quadfill render SESSION -o shot.png [--size WxH] [--up y|z]
     quadfill export SESSION -o mesh.obj [--strict] [--half positive|negative]      (or .ply)
+    quadfill symmetrize IN OUT [--axis x|y|z] [--offset F] [--keep positive|negative]      (OUT .obj or .vtp)
 
 Bad input never produces a traceback: a one-line error on stderr and exit
 status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
@@ -12,6 +13,8 @@ status 2 (usage) or 1 (a file that cannot be used). ``export`` prints one
 filled, or exported with folded quads or over another patch); with ``--strict``
 it then writes nothing and exits with status 3. ``--half`` writes one half of
 a session with symmetry on, its seam exactly on the plane (for a mirror modifier).
+``symmetrize`` writes a nearly symmetric surface made exactly symmetric (one
+half mirrored), about the plane found when none is given.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import argparse
 import sys
 from pathlib import Path
 
-__all__ = ["main", "render_session", "export_session", "ProblemsFound", "EXIT_PROBLEMS"]
+__all__ = ["main", "render_session", "export_session", "symmetrize_file", "ProblemsFound", "EXIT_PROBLEMS"]
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -113,6 +116,55 @@ def export_session(session, output, *, strict: bool = False, warn=None, half: st
     return mesh.n_faces
 
 
+def symmetrize_file(source, output, axis: str | None = None, offset: float | None = None,
+                    keep: str = "positive") -> tuple:
+    """Write a surface made exactly symmetric (:func:`quadcore.symmetrized_surface`) to ``output``.
+
+    Parameters
+    ----------
+    source, output : path-like
+        The surface to read (any mesh format), the one to write (``.obj`` or ``.vtp``).
+    axis : {None, "x", "y", "z"}
+        The plane's axis; None: the plane the surface is nearly symmetric about
+        (:func:`quadcore.find_near_symmetry`).
+    offset : float, optional
+        The plane's offset; without it, the offset the surface is nearest
+        symmetric at (along ``axis``).
+    keep : {"positive", "negative"}
+        The half kept and mirrored.
+
+    Returns
+    -------
+    (Surface, str, float)
+        The surface as written (path and hash set), and the plane.
+
+    Raises
+    ------
+    ValueError
+        For an offset without an axis, an output of another format, or a
+        surface with no near symmetry to find.
+    """
+    from quadcore.network.surface import SAVE_SUFFIXES, Surface
+    from quadcore.network.symmetrize import NEAR_SYMMETRY_TOLERANCE, find_near_symmetry, symmetrized_surface
+
+    if Path(output).suffix.lower() not in SAVE_SUFFIXES:
+        raise ValueError(f"the output must end in {' or '.join(SAVE_SUFFIXES)} (formats that keep every coordinate "
+                         f"exactly), got {str(output)!r}")
+    if offset is not None and axis is None:
+        raise ValueError("--offset needs --axis: the plane is axis = offset")
+    surface = Surface.load(source)
+    if offset is None:
+        found = find_near_symmetry(surface, axis=axis)
+        if found is None:
+            about = "an x, y or z plane" if axis is None else f"any {axis} plane"
+            raise ValueError(f"{str(source)!r} is not nearly mirror symmetric about {about} (the mirror images of "
+                             f"its vertices lie over {NEAR_SYMMETRY_TOLERANCE:g} of its size from it): give the "
+                             "plane with --axis and --offset")
+        axis, offset = found
+    saved = symmetrized_surface(surface, axis, offset, keep=keep).save(output)
+    return saved, axis, offset
+
+
 def _headless(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="quadfill", description="quadfill headless commands")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -129,6 +181,17 @@ def _headless(argv: list[str]) -> int:
     export.add_argument("--half", choices=("positive", "negative"),
                         help="with symmetry on: write only the patches on that side of the plane (where the axis "
                              "coordinate is above / below it), the seam's vertices exactly on the plane")
+    symmetrize = sub.add_parser("symmetrize", help="make a nearly symmetric surface exactly symmetric: one half "
+                                                   "cut at the plane, mirrored and welded to it")
+    symmetrize.add_argument("input", type=Path, help="the surface (any mesh format quadfill opens)")
+    symmetrize.add_argument("output", type=Path, help="the symmetric surface to write (.obj or .vtp)")
+    symmetrize.add_argument("--axis", choices=("x", "y", "z"),
+                            help="the plane's axis (default: the plane the surface is nearly symmetric about)")
+    symmetrize.add_argument("--offset", type=float,
+                            help="the plane is axis = offset (default: where the surface is most symmetric)")
+    symmetrize.add_argument("--keep", choices=("positive", "negative"), default="positive",
+                            help="the half kept and mirrored: where the axis coordinate is above (positive, the "
+                                 "default) or below the plane's")
     args = parser.parse_args(argv)
     from quadcore.network.session import SessionError
     from quadcore.network.surface import SurfaceError
@@ -137,6 +200,10 @@ def _headless(argv: list[str]) -> int:
         if args.command == "render":
             render_session(args.session, args.output, args.size, args.up)
             print(f"wrote {args.output}")
+        elif args.command == "symmetrize":
+            saved, axis, offset = symmetrize_file(args.input, args.output, args.axis, args.offset, args.keep)
+            print(f"wrote {args.output} ({saved.n_triangles} triangles, symmetric about {axis} = {offset:.6g}, "
+                  f"the {args.keep} half mirrored)")
         else:
             n = export_session(args.session, args.output, strict=args.strict, half=args.half,
                                warn=lambda line: print(f"quadfill: warning: {line}", file=sys.stderr))
@@ -154,7 +221,7 @@ def _editor(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
         prog="quadfill",
         description="Sketch-and-fill retopology editor. Also: 'quadfill render SESSION -o shot.png' "
-                    "and 'quadfill export SESSION -o mesh.obj'.")
+                    "'quadfill export SESSION -o mesh.obj' and 'quadfill symmetrize IN OUT'.")
     parser.add_argument("surface", nargs="?", type=Path,
                         help="a triangle mesh to open with an empty network (a .json opens as a session)")
     parser.add_argument("--session", type=Path, help="a session file to open")
@@ -187,7 +254,7 @@ def _editor(argv: list[str]) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``quadfill`` console script."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv and argv[0] in ("render", "export"):
+    if argv and argv[0] in ("render", "export", "symmetrize"):
         return _headless(argv)
     return _editor(argv)
 

@@ -122,10 +122,11 @@ def _refined_offset(surface: Surface, axis: int, offset: float, points: np.ndarr
     return offset
 
 
-def find_near_symmetry(surface: Surface, tolerance: float = NEAR_SYMMETRY_TOLERANCE) -> tuple[str, float] | None:
+def find_near_symmetry(surface: Surface, tolerance: float = NEAR_SYMMETRY_TOLERANCE,
+                       axis: str | None = None) -> tuple[str, float] | None:
     """The x, y or z plane a surface is nearly mirror symmetric about, as ``(axis, offset)``, or None.
 
-    For each axis the planes through the middle of the bounding box and
+    For each axis (only ``axis`` if given) the planes through the middle of the bounding box and
     through the mean of the vertices are tried, each refined to where the
     vertices' mirror images fit the surface best; a plane counts when
     :func:`near_asymmetry` is within ``tolerance``.  Of several, the most
@@ -133,18 +134,19 @@ def find_near_symmetry(surface: Surface, tolerance: float = NEAR_SYMMETRY_TOLERA
     for that one :func:`~.symmetry.find_symmetry` gives the exact offset.
     Nothing is changed: pass the plane to :func:`symmetrized_surface`.
     """
+    axes = range(3) if axis is None else [_plane(axis, 0.0)[0].axis]
     points = surface.points
     screen = _sample(points, 2000)
     best = None
-    for axis in range(3):
-        middle = 0.5 * (float(points[:, axis].min()) + float(points[:, axis].max()))
-        for start in dict.fromkeys((middle, float(points[:, axis].mean()))):
-            offset = _refined_offset(surface, axis, start, screen)
-            if not np.isfinite(offset) or near_asymmetry(surface, AXES[axis], offset, 2000) > 2 * tolerance:
+    for k in axes:
+        middle = 0.5 * (float(points[:, k].min()) + float(points[:, k].max()))
+        for start in dict.fromkeys((middle, float(points[:, k].mean()))):
+            offset = _refined_offset(surface, k, start, screen)
+            if not np.isfinite(offset) or near_asymmetry(surface, AXES[k], offset, 2000) > 2 * tolerance:
                 continue
-            deviation = near_asymmetry(surface, AXES[axis], offset)
+            deviation = near_asymmetry(surface, AXES[k], offset)
             if deviation <= tolerance and (best is None or deviation < best[0]):
-                best = (deviation, AXES[axis], offset)
+                best = (deviation, AXES[k], offset)
     return None if best is None else (best[1], best[2])
 
 

@@ -85,3 +85,44 @@ def test_export_half_of_a_mirrored_session_writes_its_seam_on_the_plane(tmp_path
     result = quadfill("export", session, "-o", tmp_path / "x.obj", "--half", "positive")
     assert result.returncode == 1 and "only with symmetry on" in result.stderr
     assert quadfill("export", mirrored, "-o", out, "--half", "left").returncode == 2
+
+
+def test_symmetrize_writes_spot_exactly_symmetric_about_the_plane_it_finds(tmp_path):
+    from quadcore.network import PatchNetwork
+    from quadcore.network.symmetry import find_symmetry
+    from quadcore.surface import Surface
+
+    out = tmp_path / "spot_symmetric.obj"
+    result = quadfill("symmetrize", REPO / "tests" / "data" / "spot.obj", out)
+    assert result.returncode == 0, result.stderr
+    assert "symmetric about x = 0" in result.stdout and "positive half" in result.stdout
+    surface = Surface.load(out)
+    assert find_symmetry(surface) == ("x", 0.0)
+    PatchNetwork(surface).set_symmetry("x", 0.0)  # refused on Spot itself
+    # A plane given: the half below it kept and mirrored up.
+    result = quadfill("symmetrize", REPO / "tests" / "data" / "spot.obj", tmp_path / "s.vtp", "--axis", "z",
+                      "--offset", "0.1", "--keep", "negative")
+    assert result.returncode == 0, result.stderr
+    surface, spot = Surface.load(tmp_path / "s.vtp"), Surface.load(REPO / "tests" / "data" / "spot.obj")
+    assert surface.points[:, 2].max() == pytest.approx(0.2 - spot.points[:, 2].min(), abs=1e-12)
+    axis, offset = find_symmetry(surface)
+    assert axis == "z" and offset == pytest.approx(0.1, abs=1e-12)
+
+
+@pytest.mark.parametrize("args, message, status", [
+    (["symmetrize", "BUNNY", "out.obj"], "not nearly mirror symmetric.*give the plane with --axis", 1),
+    (["symmetrize", "SPOT", "out.ply"], r"must end in \.obj or \.vtp", 1),
+    (["symmetrize", "SPOT", "out.obj", "--offset", "0.1"], "--offset needs --axis", 1),
+    (["symmetrize", "SPOT", "out.obj", "--axis", "x", "--offset", "3"], "no part of the surface lies", 1),
+    (["symmetrize", "nope.obj", "out.obj"], "does not exist", 1),
+    (["symmetrize", "SPOT", "out.obj", "--axis", "w"], "invalid choice", 2),
+])
+def test_symmetrize_refuses_bad_input_in_one_line(tmp_path, args, message, status):
+    import re
+
+    data = REPO / "tests" / "data"
+    args = [str(data / "spot.obj") if a == "SPOT" else str(data / "stanford-bunny.obj") if a == "BUNNY" else a
+            for a in args]
+    result = quadfill(*args, cwd=tmp_path)
+    assert result.returncode == status and re.search(message, result.stderr), result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "out.obj").exists()

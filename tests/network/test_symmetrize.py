@@ -128,6 +128,7 @@ def test_near_symmetry_is_found_on_spot_and_noisy_scans_and_not_on_asymmetric_sh
     assert find_symmetry(spot) is None  # its triangles are not mirrored: not symmetric bit for bit
     axis, offset = find_near_symmetry(spot)
     assert axis == "x" and abs(offset) <= 1e-9 and near_asymmetry(spot, axis, offset) < 1e-9
+    assert find_near_symmetry(spot, axis="x") == (axis, offset) and find_near_symmetry(spot, axis="z") is None
     axis, offset = find_near_symmetry(noisy_spot)
     assert axis == "x" and abs(offset) < 1e-3 * spot.diagonal
     assert near_asymmetry(noisy_spot, axis, offset) < NEAR_SYMMETRY_TOLERANCE
