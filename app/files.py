@@ -188,6 +188,23 @@ class Files:
 
         return self._open(path, "Cannot open surface", load, (SurfaceError, OSError, ValueError), Document)
 
+    def open_made_surface(self, path, make, title: str) -> bool:
+        """Open a surface that ``make()`` makes and writes to ``path`` (run in the loading thread), with an empty
+        network, as :meth:`open_surface` opens a file: unsaved changes asked about first, a failure shown in a
+        dialog titled ``title`` and the current document kept.
+
+        Returns
+        -------
+        bool
+            Whether it opened.
+        """
+        def load():
+            surface = make()
+            surface.build_queries()
+            return surface, Viewport.surface_mesh(surface)
+
+        return self._open(path, title, load, (SurfaceError, OSError, ValueError), Document)
+
     def open_session(self, path, remember: bool = True) -> bool:
         """Open a session file; errors go to a dialog (``remember``: list it under Open Recent).
 

@@ -1,20 +1,40 @@
-"""Mirror symmetry in the editor: the toggle (toolbar and View menu), its undoable command, the plane drawn.
+"""Mirror symmetry in the editor: the toggle (toolbar and View menu), its undoable command, the plane drawn,
+and symmetrizing a surface that is only nearly symmetric (Tools menu).
 
 Turning symmetry on offers the plane the surface is symmetric about
-(:meth:`quadcore.PatchNetwork.suggested_symmetry`, found once per surface);
-a surface with none says so and stays as it is.  From then on the model makes
-every edit on both halves (:mod:`quadcore.network.symmetry`), so the tools,
-their live drags and their undo need nothing of their own: a dragged
-corner's mirror moves with it, frame by frame.
+(:meth:`quadcore.PatchNetwork.suggested_symmetry`, found once per surface).
+A surface that is only nearly symmetric (a scan:
+:func:`quadcore.find_near_symmetry`) is offered symmetrizing instead: its
+half on the positive side of the plane mirrored
+(:func:`quadcore.symmetrized_surface`), saved as a new surface file, opened
+in place of the old one with an empty network, and symmetry turned on.  Only
+a surface with no network is symmetrized: the network's corners and quads lie
+on the old surface and would not fit the new one.  A surface with no plane at
+all says so and stays as it is.  From then on the model makes every edit on
+both halves (:mod:`quadcore.network.symmetry`), so the tools, their live drags
+and their undo need nothing of their own: a dragged corner's mirror moves
+with it, frame by frame.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+from PySide6.QtWidgets import QFileDialog, QMessageBox
+
+from quadcore.network import NetworkError
+from quadcore.network.surface import SAVE_SUFFIXES, SurfaceError
+from quadcore.network.symmetrize import NEAR_SYMMETRY_TOLERANCE, find_near_symmetry, symmetrized_surface
+from quadcore.network.symmetry import SymmetryPlane, mirror_maps
 
 from . import commands as cmd
+from .document import plural
 
-__all__ = ["SetSymmetry", "SymmetryControl", "plane_outline"]
+__all__ = ["SetSymmetry", "SymmetryControl", "plane_outline", "SYMMETRIC_SURFACE_FILTER"]
+
+#: The formats a symmetrized surface is saved in (they keep every coordinate exactly).
+SYMMETRIC_SURFACE_FILTER = "Wavefront OBJ (*.obj);;VTK PolyData (*.vtp)"
 
 
 def plane_outline(surface, axis: str, offset: float, margin: float = 0.08) -> np.ndarray:
@@ -88,7 +108,8 @@ class SetSymmetry(cmd.NetworkCommand):
 
 
 class SymmetryControl:
-    """The symmetry toggle of a window (one action, on the tools bar and in the View menu) and the plane drawn.
+    """The symmetry toggle of a window (one action, on the tools bar and in the View menu), the plane drawn, and
+    the Tools menu's *Symmetrize Surface…*.
 
     Parameters
     ----------
@@ -96,24 +117,47 @@ class SymmetryControl:
     menu : QMenu
         The View menu.
     toolbar : QToolBar
+    tools_menu : QMenu, optional
+        The Tools menu, for *Symmetrize Surface…*.
     """
 
-    def __init__(self, window, menu, toolbar) -> None:
+    def __init__(self, window, menu, toolbar, tools_menu=None) -> None:
         self.window = window
         self._found: dict = {}  # id(surface) -> (surface, its plane or None)
+        self._near: dict = {}  # id(surface) -> (surface, the plane it is nearly symmetric about or None)
         self._shown = ("nothing yet",)
         menu.addSeparator()
         self.action = window._action("&Mirror Symmetry", self.toggle, "Ctrl+M",
                                      "Edit both halves of a symmetric surface at once", menu, toolbar)
         self.action.setCheckable(True)
+        if tools_menu is not None:
+            tools_menu.addSeparator()
+        self.symmetrize_action = window._action(
+            "S&ymmetrize Surface…", self.symmetrize, None,
+            "Make a nearly symmetric surface (a scan) exactly symmetric: mirror one half, save it, open it",
+            tools_menu)
         self.sync()
 
     def suggested(self, doc):
-        """The plane the document's surface is symmetric about (found once per surface), or None."""
+        """The plane the document's surface is exactly symmetric about, triangles too (found once per surface),
+        or None."""
         key = id(doc.surface)
         if key not in self._found or self._found[key][0] is not doc.surface:
-            self._found[key] = (doc.surface, doc.network.suggested_symmetry())
+            plane = doc.network.suggested_symmetry()
+            if plane is not None:
+                try:  # what set_symmetry checks: vertices within the tolerance may still have unmirrored triangles
+                    mirror_maps(doc.surface, SymmetryPlane("xyz".index(plane[0]), plane[1]))
+                except NetworkError:
+                    plane = None
+            self._found[key] = (doc.surface, plane)
         return self._found[key][1]
+
+    def near(self, doc):
+        """The plane the document's surface is nearly symmetric about (found once per surface), or None."""
+        key = id(doc.surface)
+        if key not in self._near or self._near[key][0] is not doc.surface:
+            self._near[key] = (doc.surface, find_near_symmetry(doc.surface))
+        return self._near[key][1]
 
     def toggle(self) -> None:
         window, doc = self.window, self.window.doc
@@ -126,14 +170,100 @@ class SymmetryControl:
                 return
             plane = self.suggested(doc)
             if plane is None:
+                near = self.near(doc)
+                if near is not None:
+                    self.symmetrize(near, offered=True)
+                    return
                 window.statusBar().showMessage(
-                    "This surface is not mirror symmetric about an x, y or z plane (to a millionth of its size), "
-                    "so there is no symmetry to turn on.", 10000)
+                    "This surface is not mirror symmetric about an x, y or z plane, not even nearly (to "
+                    f"{NEAR_SYMMETRY_TOLERANCE:.0%} of its size), so there is no symmetry to turn on.", 10000)
                 return
             if window.run(SetSymmetry(doc, plane)) is not None:
                 window.statusBar().showMessage(f"Symmetry on about {describe(plane)}: every edit is mirrored.", 6000)
         finally:
             self.sync()
+
+    # ------------------------------------------------------------ symmetrizing
+    def symmetrize(self, plane=None, offered: bool = False) -> bool:
+        """Symmetrize the document's surface about ``plane`` (by default the one it is nearly symmetric about):
+        ask where to save the new surface, open it with an empty network, turn symmetry on.
+
+        ``offered``: asked for by turning symmetry on, so first ask whether to.
+        Returns whether the new surface was opened.
+        """
+        window, doc = self.window, self.window.doc
+        status = window.statusBar()
+        try:
+            if doc is None:
+                status.showMessage("Open a surface first: symmetrizing mirrors half of it.", 6000)
+                return False
+            if plane is None and self.suggested(doc) is not None:
+                status.showMessage(f"This surface is already exactly symmetric, about {describe(self.suggested(doc))}:"
+                                   " turn Mirror Symmetry on (Ctrl+M).", 10000)
+                return False
+            plane = plane if plane is not None else self.near(doc)
+            if plane is None:
+                QMessageBox.warning(
+                    window, "Cannot symmetrize",
+                    "This surface is not mirror symmetric about an x, y or z plane, not even nearly (to "
+                    f"{NEAR_SYMMETRY_TOLERANCE:.0%} of its size), so there is no plane to mirror it about.\n\n"
+                    "To mirror it about a plane of your choice, use the command line:\n"
+                    "quadfill symmetrize IN OUT --axis x --offset 0", QMessageBox.Ok)
+                return False
+            net = doc.network
+            if net.corners:
+                QMessageBox.warning(
+                    window, "Cannot symmetrize",
+                    f"The surface has a network on it ({plural(len(net.corners), 'corner')}, "
+                    f"{plural(len(net.patches), 'patch', 'patches')}). Symmetrizing makes a new surface, on which "
+                    "this network's corners, sides and quads would not lie, so it is done on a surface with no "
+                    "network only.\n\nSave this session if you want to keep it, open the surface again "
+                    "(File > Open Surface), and symmetrize it before you start the network.", QMessageBox.Ok)
+                return False
+            if offered:
+                answer = QMessageBox.question(
+                    window, "Symmetrize the surface?",
+                    f"This surface is only nearly mirror symmetric about {describe(plane)} (within "
+                    f"{NEAR_SYMMETRY_TOLERANCE:.0%} of its size); mirror symmetry needs it exactly symmetric, "
+                    "triangles and all.\n\nMake it so: keep its half on the positive side of the plane, mirror "
+                    "it, save the result as a new surface file and open that, with symmetry on?",
+                    QMessageBox.Yes | QMessageBox.No, QMessageBox.Yes)
+                if answer != QMessageBox.Yes:
+                    status.showMessage("Symmetry stays off: the surface is not exactly symmetric.", 8000)
+                    return False
+            return self._symmetrize_to_file(doc, plane)
+        finally:
+            self.sync()
+
+    def _symmetrize_to_file(self, doc, plane) -> bool:
+        window, files = self.window, self.window.files
+        folder = doc.surface.path.parent if doc.surface.path is not None else Path.cwd()
+        stem = doc.surface.path.stem if doc.surface.path is not None else "surface"
+        path, chosen = QFileDialog.getSaveFileName(window, "Save the symmetric surface",
+                                                   str(folder / f"{stem}_symmetric.obj"), SYMMETRIC_SURFACE_FILTER)
+        if not path:
+            window.statusBar().showMessage("Symmetrize cancelled: nothing written.", 6000)
+            return False
+        path = Path(path)
+        if path.suffix.lower() not in SAVE_SUFFIXES:
+            path = path.with_name(path.name + (".vtp" if "VTK" in chosen else ".obj"))
+        source = doc.surface
+        if source.path is not None and path.resolve() == source.path.resolve():
+            QMessageBox.warning(window, "Cannot symmetrize",
+                                f"{path.name} is the surface open now: saving over it would change the surface "
+                                "that sessions made on it refer to. Choose another name.", QMessageBox.Ok)
+            return False
+        if not files.open_made_surface(path, lambda: symmetrized_surface(source, *plane).save(path),
+                                       "Cannot symmetrize surface"):
+            return False
+        new = window.doc
+        self._found[id(new.surface)] = (new.surface, plane)  # the plane it was made about, to the bit
+        if window.run(SetSymmetry(new, plane)) is None:
+            return False
+        window.statusBar().showMessage(
+            f"Symmetrized about {describe(plane)} and saved as {path.name} "
+            f"({plural(new.surface.n_triangles, 'triangle')}): symmetry is on.", 10000)
+        return True
 
     def sync(self) -> None:
         """Show the document's symmetry: the action's check mark and the plane in the viewport."""

@@ -234,7 +234,7 @@ class MainWindow(QMainWindow):
         self.navigation.build_menu(view, self._action)
         self.navigation.selection_points = self.selection_points
         tools.addAction(self.navigation.frame_all_action)
-        self.symmetry = SymmetryControl(self, view, tools)
+        self.symmetry = SymmetryControl(self, view, tools, tools_menu)
 
     def guard(self, slot) -> None:
         """Run an action's slot; a failure becomes a message, not a crash."""
