@@ -49,6 +49,12 @@ MAX_LIFTS = 8
 #: Most vertices :func:`find_near_symmetry` measures a candidate plane with.
 NEAR_SAMPLE = 20000
 
+#: A candidate plane further from symmetric than this many times the
+#: tolerance, before its offset is refined, is not refined (a plane off by
+#: scan noise is well within it; the bunny's planes and Spot's wrong axes
+#: are 10 times the tolerance and more).
+SCREEN_FACTOR = 8
+
 #: Gauss-Newton steps refining a candidate plane's offset.
 REFINE_STEPS = 4
 
@@ -126,9 +132,10 @@ def find_near_symmetry(surface: Surface, tolerance: float = NEAR_SYMMETRY_TOLERA
                        axis: str | None = None) -> tuple[str, float] | None:
     """The x, y or z plane a surface is nearly mirror symmetric about, as ``(axis, offset)``, or None.
 
-    For each axis (only ``axis`` if given) the planes through the middle of the bounding box and
-    through the mean of the vertices are tried, each refined to where the
-    vertices' mirror images fit the surface best; a plane counts when
+    For each axis (only ``axis`` if given) the planes through the middle of
+    the bounding box and through the mean of the vertices are tried; each
+    that is not far from symmetric (:data:`SCREEN_FACTOR`) is refined to
+    where the vertices' mirror images fit the surface best; a plane counts when
     :func:`near_asymmetry` is within ``tolerance``.  Of several, the most
     symmetric.  A surface symmetric to the last bit gets its plane too, but
     for that one :func:`~.symmetry.find_symmetry` gives the exact offset.
@@ -141,6 +148,8 @@ def find_near_symmetry(surface: Surface, tolerance: float = NEAR_SYMMETRY_TOLERA
     for k in axes:
         middle = 0.5 * (float(points[:, k].min()) + float(points[:, k].max()))
         for start in dict.fromkeys((middle, float(points[:, k].mean()))):
+            if near_asymmetry(surface, AXES[k], start, len(screen)) > SCREEN_FACTOR * tolerance:
+                continue  # far from symmetric even before refining: not worth it
             offset = _refined_offset(surface, k, start, screen)
             if not np.isfinite(offset) or near_asymmetry(surface, AXES[k], offset, 2000) > 2 * tolerance:
                 continue
@@ -229,7 +238,7 @@ def symmetrized_surface(surface: Surface, axis: str, offset: float = 0.0, keep: 
     mirror_of[off] = len(half_points) + np.arange(len(off))
     all_points = np.vstack([half_points, plane.reflect(half_points[off])])
     triangles = np.vstack([half_triangles, mirror_of[half_triangles][:, ::-1]])
-    _check_manifold_seam(surface, triangles, where)
+    _check_manifold_seam(surface, half_points, half_triangles, plane, where)
     return Surface(all_points, triangles, backend=surface._backend_name)
 
 
@@ -252,14 +261,19 @@ def _snapped(surface: Surface, plane: SymmetryPlane, sign: int, heights: np.ndar
     return points
 
 
+def _seam_edges(points: np.ndarray, triangles: np.ndarray, axis: int, offset: float):
+    """The half's edges with both ends on the plane, once each ``(k, 2)``, and how many of its triangles use each."""
+    edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    edges = np.sort(edges[(points[edges, axis] == offset).all(axis=1)], axis=1)
+    keys, uses = np.unique(edges[:, 0] * np.int64(len(points)) + edges[:, 1], return_counts=True)
+    return np.stack([keys // len(points), keys % len(points)], axis=1), uses
+
+
 def _pinched(points: np.ndarray, triangles: np.ndarray, axis: int, offset: float) -> np.ndarray:
     """The half's vertices on the plane where more than one fan of its triangles meets (more than two of its
     open edges along the plane)."""
-    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
-    undirected, uses = np.unique(edges, axis=0, return_counts=True)
-    seam = undirected[uses == 1]
-    seam = seam[(points[seam, axis] == offset).all(axis=1)]
-    return np.flatnonzero(np.bincount(seam.ravel(), minlength=len(points)) > 2)
+    edges, uses = _seam_edges(points, triangles, axis, offset)
+    return np.flatnonzero(np.bincount(edges[uses == 1].ravel(), minlength=len(points)) > 2)
 
 
 def _kept_half(points: np.ndarray, triangles: np.ndarray, heights: np.ndarray, plane: SymmetryPlane):
@@ -319,16 +333,17 @@ def _kept_half(points: np.ndarray, triangles: np.ndarray, heights: np.ndarray, p
     return extended[used], remap[kept], np.flatnonzero(used)
 
 
-def _check_manifold_seam(surface: Surface, triangles: np.ndarray, where: str) -> None:
-    """SurfaceError if an edge of the result has more than two triangles where no edge of the input had."""
-    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
-    _, uses = np.unique(edges, axis=0, return_counts=True)
-    if uses.max() <= 2:
+def _check_manifold_seam(surface: Surface, points: np.ndarray, triangles: np.ndarray, plane: SymmetryPlane,
+                         where: str) -> None:
+    """SurfaceError if an edge along the plane has two triangles of the half (four once mirrored), where the input
+    had no edge of more than two.  Elsewhere the mirror adds no triangle to any edge of the half."""
+    edges, uses = _seam_edges(points, triangles, plane.axis, plane.offset)
+    if not (uses > 1).any():
         return
     given = surface.triangles
     original = np.sort(np.concatenate([given[:, [0, 1]], given[:, [1, 2]], given[:, [2, 0]]]), axis=1)
-    if np.unique(original, axis=0, return_counts=True)[1].max() > 2:
+    if np.unique(original[:, 0] * np.int64(surface.n_points) + original[:, 1], return_counts=True)[1].max() > 2:
         return  # not manifold to begin with
     raise SurfaceError(
         f"the surface runs along the plane {where} with surface on both sides of it, so the two halves would meet "
-        f"at {int((uses > 2).sum())} edges of more than two triangles: move the plane a little")
+        f"at {int((uses > 1).sum())} edges of four triangles: move the plane a little")
