@@ -227,7 +227,8 @@ def find_symmetry(surface, tolerance: float = SYMMETRY_TOLERANCE) -> tuple[str, 
     the one through the mean of the vertices.  A plane counts when every
     vertex's and triangle centre's mirror image lies within ``tolerance``
     times the diagonal of the surface; of several, the most symmetric (x
-    first on a tie).  Nothing is turned on: pass the answer to
+    first on a tie).  Where vertices on the plane share one plane
+    coordinate (a seam), the offset is that coordinate.  Nothing is turned on: pass the answer to
     :meth:`PatchNetwork.set_symmetry`.
     """
     points = surface.points
@@ -241,7 +242,29 @@ def find_symmetry(surface, tolerance: float = SYMMETRY_TOLERANCE) -> tuple[str, 
             deviation = surface_asymmetry(surface, plane)
             if deviation <= tolerance and (best is None or deviation < best[0]):
                 best = (deviation, AXES[axis], offset)
-    return None if best is None else (best[1], best[2])
+    if best is None:
+        return None
+    return best[1], _seam_offset(surface, AXES.index(best[1]), best[2], tolerance)
+
+
+def _seam_offset(surface, axis: int, offset: float, tolerance: float) -> float:
+    """The plane coordinate the surface's vertices on the plane share, where they do, else ``offset``.
+
+    A symmetric surface welded along its plane (as
+    :func:`~quadcore.network.symmetrize.symmetrized_surface` makes one) has a
+    seam of vertices with one plane coordinate exactly; the middle of its
+    bounding box can differ from it in the last bits (the reflection rounds),
+    and a plane off its seam by that much would cut the seam's triangles.
+    """
+    points = surface.points
+    near = points[np.abs(points[:, axis] - offset) <= tolerance * surface.diagonal, axis]
+    if len(near) < 2:
+        return offset
+    values, counts = np.unique(near, return_counts=True)
+    seam = float(values[np.argmax(counts)])
+    if counts.max() < 2 or seam == offset:
+        return offset
+    return seam if surface_asymmetry(surface, SymmetryPlane(axis, seam)) <= tolerance else offset
 
 
 def mirror_fill(fill: FillChoice, n_sides: int) -> FillChoice:

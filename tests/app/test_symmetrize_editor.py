@@ -153,3 +153,18 @@ def test_an_asymmetric_surface_is_not_offered_symmetrizing(qtbot, make_window, d
     symmetrize_action(window).trigger()
     assert dialogs.warnings[-1][0] == "Cannot symmetrize" and "not even nearly" in dialogs.warnings[-1][1]
     assert "quadfill symmetrize" in dialogs.warnings[-1][1] and not save_dialog.asked
+
+
+def test_a_symmetrized_scan_opened_again_turns_symmetry_on_about_its_seam(qtbot, make_window, dialogs, tmp_path):
+    from quadcore.network.symmetrize import find_near_symmetry, symmetrized_surface
+    from quadcore.surface import Surface
+
+    spot = Surface.load(SPOT)
+    rng = np.random.default_rng(5)
+    scan = Surface(spot.points + rng.normal(scale=0.001 * spot.diagonal, size=spot.points.shape), spot.triangles)
+    plane = find_near_symmetry(scan)
+    symmetrized_surface(scan, *plane).save(tmp_path / "scan_symmetric.obj")
+    window = make_window(surface=tmp_path / "scan_symmetric.obj")
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    assert not dialogs.questions  # exactly symmetric: nothing to offer
+    assert window.doc.network.symmetry == plane  # the seam's plane to the bit

@@ -264,6 +264,10 @@ def test_a_symmetrized_surface_saves_reads_back_bit_for_bit_and_sessions_refer_t
             result.save(tmp_path / name)
     with pytest.raises(SurfaceError, match="cannot write"):
         result.save(tmp_path / "no such folder" / "spot.obj")
+    # Opened again later, it offers its plane to the bit: the seam's coordinate, not the middle of its box
+    # (which the rounding of the reflection moves by a few units in the last place).
+    assert offset != 0.5 * (saved.points[:, 0].min() + saved.points[:, 0].max())
+    assert find_symmetry(saved) == (axis, offset) and PatchNetwork(saved).suggested_symmetry() == (axis, offset)
     network = PatchNetwork(saved)
     network.set_symmetry(axis, offset)
     grid_network(saved, center=[offset + 0.125, 0.0, 0.2], view=[0, -1, 0], up=[0, 0, 1], width=0.25,
