@@ -24,7 +24,7 @@ import numpy as np
 from PySide6.QtWidgets import QFileDialog, QMessageBox
 
 from quadcore.network import NetworkError
-from quadcore.network.surface import SAVE_SUFFIXES, SurfaceError
+from quadcore.network.surface import SAVE_SUFFIXES
 from quadcore.network.symmetrize import NEAR_SYMMETRY_TOLERANCE, find_near_symmetry, symmetrized_surface
 from quadcore.network.symmetry import SymmetryPlane, mirror_maps
 

@@ -222,15 +222,21 @@ def symmetrized_surface(surface: Surface, axis: str, offset: float = 0.0, keep: 
             "there is no half to mirror: give an offset between those, or see find_near_symmetry()")
 
     points = _snapped(surface, plane, sign, heights, snap)
-    for _ in range(MAX_LIFTS + 1):
+    for lift in range(MAX_LIFTS + 1):
         heights = (points[:, k] - offset) * sign  # exactly 0 on the plane
         half_points, half_triangles, sources = _kept_half(points, surface.triangles, heights, plane)
         pinched = _pinched(half_points, half_triangles, k, offset)
         if not len(pinched):
             break
+        if lift == MAX_LIFTS:
+            raise SurfaceError(
+                f"the surface crosses the plane {where} back and forth at {len(pinched)} vertices even after "
+                f"{MAX_LIFTS} rounds of moving such vertices off it, so the halves would be welded at points: "
+                "move the plane a little, or smooth the surface near it")
         # Two fans of the half meet at a vertex on the plane (scan noise: its neighbours beyond the plane and
         # not, by turns): welded to the mirror it would join four. Off the plane, the cut goes round it.
-        points[sources[pinched], k] = offset + sign * snap
+        moved = sources[pinched]
+        points[moved[moved < len(points)], k] = offset + sign * snap  # (a cut point is never pinched: 2 edges)
     on_plane = half_points[:, k] == offset
     # The mirror half: the off-plane vertices' reflections after the half's; the plane's are shared.
     mirror_of = np.arange(len(half_points))
