@@ -202,7 +202,9 @@ def symmetrized_surface(surface: Surface, axis: str, offset: float = 0.0, keep: 
     ------
     SurfaceError
         If the axis, offset or half is not one, the plane does not cut the
-        surface, nothing of the surface is on the kept half, or the surface
+        surface (an open surface whose rim lies on it counts as cut: the rim
+        is welded to its mirror), nothing of the surface is on the kept half,
+        the surface is still pinched after :data:`MAX_LIFTS` rounds, or it
         runs along the plane on both sides of an edge (the result would not
         be manifold there: move the plane).
     """
@@ -216,10 +218,10 @@ def symmetrized_surface(surface: Surface, axis: str, offset: float = 0.0, keep: 
         raise SurfaceError(
             f"no part of the surface lies on the {keep} side of the plane {where} (its {plane.name} runs from "
             f"{low:g} to {high:g}): keep the other half, or move the plane")
-    if heights.min() >= -snap:
-        raise SurfaceError(
-            f"the plane {where} does not cut the surface (its {plane.name} runs from {low:g} to {high:g}), so "
-            "there is no half to mirror: give an offset between those, or see find_near_symmetry()")
+    misses = (f"the plane {where} does not cut the surface (its {plane.name} runs from {low:g} to {high:g}), so "
+              "there is no half to weld to its mirror: give an offset between those, or see find_near_symmetry()")
+    if heights.min() > snap:
+        raise SurfaceError(misses)
 
     points = _snapped(surface, plane, sign, heights, snap)
     for lift in range(MAX_LIFTS + 1):
@@ -238,6 +240,8 @@ def symmetrized_surface(surface: Surface, axis: str, offset: float = 0.0, keep: 
         moved = sources[pinched]
         points[moved[moved < len(points)], k] = offset + sign * snap  # (a cut point is never pinched: 2 edges)
     on_plane = half_points[:, k] == offset
+    if not on_plane.any():
+        raise SurfaceError(misses)  # it only touched the plane, and was lifted off it there
     # The mirror half: the off-plane vertices' reflections after the half's; the plane's are shared.
     mirror_of = np.arange(len(half_points))
     off = np.flatnonzero(~on_plane)

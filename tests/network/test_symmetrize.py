@@ -230,6 +230,22 @@ def test_a_surface_touching_the_plane_without_crossing_it_is_lifted_off_it_there
     assert connected_components(graph, directed=False)[0] == 1
 
 
+def test_a_half_whose_rim_lies_on_the_plane_is_welded_to_its_mirror_there(surfaces):
+    whole = symmetrized_surface(surfaces["spot"], "x", 0.0)
+    half = Surface(whole.points, whole.triangles[(whole.points[whole.triangles, 0] >= 0.0).all(axis=1)])
+    assert half.n_boundary_loops == 1 and half.points[:, 0].min() == 0.0
+    again = symmetrized_surface(half, "x", 0.0)
+    check_exactly_symmetric(again, "x", 0.0)
+    assert again.n_boundary_loops == 0 and again.n_triangles == whole.n_triangles
+    assert np.array_equal(np.unique(again.points, axis=0), np.unique(whole.points, axis=0))
+    # A closed surface that only touches the plane is not cut by it: nothing to weld.
+    xs = np.linspace(-1.0, 1.0, 5)
+    x, y = (v.ravel() for v in np.meshgrid(xs, xs, indexing="ij"))
+    bowl = Surface(np.stack([x, y, x ** 2 + y ** 2], axis=1), sheet(xs, xs).triangles)
+    with pytest.raises(SurfaceError, match="does not cut the surface"):
+        symmetrized_surface(bowl, "z", 0.0)
+
+
 def test_bad_planes_and_halves_are_refused_saying_what_to_give(surfaces):
     spot = surfaces["spot"]
     top = float(spot.points[:, 2].max())
