@@ -44,6 +44,7 @@ from .graph import (MAX_SIDE_COUNT, SIDES_ALLOWED, Corner, NetworkChange, Networ
                     check_count, loop_directions, shown)
 from .mesher import PatchMesh, PatchMesher
 from .parity import minimal_parity_fix, odd_patches
+from .savepoint import all_or_nothing
 from .side_curves import CURVE_SOURCES, TRACED, DrawnCurve, TracedCurve
 from .default_counts import even_count, strip_defaults
 from .loops import face_loops
@@ -676,13 +677,17 @@ class PatchNetwork:
         Raises
         ------
         NetworkError
-            For points off the surface, fewer than two distinct points, or a
-            plan made before another edit; nothing is changed.
+            For points off the surface, fewer than two distinct points, a
+            plan made before another edit, or a stroke that cannot be made
+            (a piece of it that cannot be followed on the surface); nothing
+            is changed, and no listener is told anything.
         """
-        if self._mirror is not None:
-            return self._mirror.add_stroke(points, snap)
-        plan = points if isinstance(points, StrokePlan) else self.plan_stroke(points, snap=snap)
-        return apply_stroke(self, plan)
+        with all_or_nothing(self, "the stroke cannot be made there",
+                            "draw it again in shorter strokes, or around that place"):
+            if self._mirror is not None:
+                return self._mirror.add_stroke(points, snap)
+            plan = points if isinstance(points, StrokePlan) else self.plan_stroke(points, snap=snap)
+            return apply_stroke(self, plan)
 
     def join_sides(self, corner_id: int) -> NetworkChange:
         """Remove a corner where exactly two sides meet, joining them into one side through it (the undo of a

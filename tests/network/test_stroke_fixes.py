@@ -8,11 +8,11 @@ gave the model.
 import numpy as np
 import pytest
 
-from quadcore.network import PatchNetwork
+from quadcore.network import NetworkError, PatchNetwork
 from quadcore.session import load_session, save_session
 from quadcore.surface import Surface
 
-from conftest import ASSETS, check_on_surface_and_facing, check_welded
+from conftest import ASSETS, MESHES, check_on_surface_and_facing, check_welded
 
 
 def _roof() -> Surface:
@@ -157,3 +157,114 @@ def test_the_demo_session_reads_back_to_the_same_network(tmp_path, demo_network_
     network = demo_network_factory()
     save_session(network, tmp_path / "demo.json")
     assert load_session(tmp_path / "demo.json").to_dict() == network.to_dict()
+
+
+# ------------------------------------------------------------------ issue 15: strokes all or nothing
+class _Seen:
+    """Points where rays along ``view`` hit the surface, at (u, v) across and up from ``center``."""
+
+    def __init__(self, surface, center, view, up):
+        self.surface = surface
+        self.view = np.asarray(view, float) / np.linalg.norm(view)
+        up = np.asarray(up, float) - self.view * (np.asarray(up, float) @ self.view)
+        self.up = up / np.linalg.norm(up)
+        self.across = np.cross(self.view, self.up)
+        self.center = np.asarray(center, float)
+
+    def points(self, uv):
+        uv = np.asarray(uv, dtype=float)
+        origins = (self.center + uv[:, :1] * self.across + uv[:, 1:] * self.up
+                   - self.view * 10 * self.surface.diagonal)
+        hits = self.surface.ray_pick(origins, np.broadcast_to(self.view, origins.shape))
+        return hits.points[hits.hit]
+
+    def line(self, a, b, n=120):
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        return self.points(np.asarray(a) * (1 - t) + np.asarray(b) * t)
+
+
+@pytest.fixture(scope="module")
+def fandisk_grid():
+    """A 4 x 4 grid of strokes over Fandisk's creased side, seen along -x (9 patches), as its records."""
+    surface = Surface.load(MESHES / "fandisk.obj")
+    seen = _Seen(surface, [2.4, 15.2, -1.34], [-1, 0, 0], [0, 0, 1])
+    # As the tester wrote them (the last bits matter: the stroke below fails at a crease only on this grid).
+    us = [12.9 - 15.2, 13.6 - 15.2, 14.3 - 15.2, 15.0 - 15.2]
+    vs, ext = [-2.0 + 1.34, -1.4 + 1.34, -0.9 + 1.34, -0.4 + 1.34], 0.12
+    network = PatchNetwork(surface)
+    for v in vs:
+        network.add_stroke(seen.line((us[0] - ext, v), (us[-1] + ext, v)))
+    for u in us:
+        network.add_stroke(seen.line((u, vs[0] - ext), (u, vs[-1] + ext)))
+    assert len(network.patches) == 9
+    return surface, network.to_dict()
+
+
+def _fandisk_corners(network):
+    inner = [c for c in network.corners if len(network.corner_sides(c)) == 4]
+    return network.corner(inner[0]).position, network.corner(inner[-1]).position
+
+
+def _self_crossing_loops(network):
+    """A stroke of 8 loops, each crossing the last, over the grid's middle (on the surface)."""
+    first, last = _fandisk_corners(network)
+    surface, length = network.surface, network.target_edge_length
+    normal = surface.face_normals[surface.closest_points(first[None]).triangles[0]]
+    u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    t = np.linspace(0, 2 * np.pi * 8, 640)
+    x, y = 1.2 * t / (2 * np.pi) + 2.5 * np.sin(t), 2.5 * np.cos(t)
+    x -= x.mean()
+    return surface.project(0.5 * (first + last) + length * (x[:, None] * u + y[:, None] * v))[0]
+
+
+@pytest.mark.parametrize("symmetric", [False, True], ids=["plain", "mirrored"])
+def test_any_failure_inside_a_stroke_puts_everything_back(monkeypatch, symmetric):
+    """A failure at the last step of a stroke that split sides and removed patches: all of it is undone, no
+    listener hears of it, and the network goes on as if the stroke had never been tried."""
+    import quadcore.network.strokes as strokes
+    from quadcore.network.curves import CurveError
+
+    surface = Surface.load(ASSETS / "demo_surface.ply")
+    network = PatchNetwork(surface)
+    if symmetric:
+        network.set_symmetry(*network.suggested_symmetry())
+    for a, b in [((-0.6, 0.0), (0.6, 0.0)), ((-0.6, 0.3), (0.6, 0.3)), ((-0.4, -0.2), (-0.4, 0.5)),
+                 ((-0.1, -0.2), (-0.1, 0.5))]:
+        network.add_stroke(_line(surface, a, b, n=30))
+    network.update()
+    before, patches = network.to_dict(), set(network.patches)
+    assert patches
+    across = _line(surface, (-0.25, -0.2), (-0.25, 0.5), n=30)
+    told = []
+    network.subscribe(told.append)
+
+    def fails(*args, **kwargs):
+        raise CurveError("a side curve leaves the surface between two of its points")
+
+    with monkeypatch.context() as patched:
+        patched.setattr(strokes, "_patch_loops", fails)
+        with pytest.raises(NetworkError, match="nothing was changed"):
+            network.add_stroke(across)
+        with network.batch():  # inside a caller's batch too; what the batch did before stays to be told
+            network.add_corner(_line(surface, (0.5, 0.4), (0.5, 0.4), n=1)[0])
+            with pytest.raises(NetworkError, match="nothing was changed"):
+                network.add_stroke(across)
+    assert len(told) == 1 and set(told[0].corners_added) == set(network.corners) - {c["id"] for c in before["corners"]}
+    network.remove_corner(max(network.corners))
+    assert {k: v for k, v in network.to_dict().items() if k != "next_ids"} == \
+        {k: v for k, v in before.items() if k != "next_ids"}
+    assert network.problems() == {} and set(network.patches) == patches
+    # The stroke made now is the one a network that never saw the failure makes.
+    fresh = PatchNetwork.from_dict(before, surface)
+    network = PatchNetwork.from_dict(before, surface)
+    with monkeypatch.context() as patched:
+        patched.setattr(strokes, "_patch_loops", fails)
+        with pytest.raises(NetworkError):
+            network.add_stroke(across)
+    assert network.to_dict() == before
+    network.add_stroke(across)
+    fresh.add_stroke(across)
+    assert network.to_dict() == fresh.to_dict()
+    check_welded(network)
