@@ -645,8 +645,10 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
                 stroke_sides.append(network.add_side(c, b, curve=points[middle + 1:]) if middle + 1 < len(points)
                                     else network.add_side(c, b, curve=[points[-1]]))
                 continue
-            if first.walk_segment is not None and second.walk_segment is not None:
-                # Both ends on the walk: the side is that stretch of it, not walked again.
+            if first.walk_segment is not None and second.walk_segment is not None and \
+                    all(np.array_equal(n.point, graph.corners[made[id(n)]].position) for n in (first, second)):
+                # Both ends on the walk, at their corners: the side is that stretch of it, not walked again.
+                # (An end that closes the stroke on its start is not at its corner: it is drawn to it.)
                 stroke_sides.append(_stroke_side(network, plan, first, second, a, b, inside))
                 continue
             if not len(points):

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .connectivity import connectivity
-from .curves import SurfacePath, barycentric, locate_path, trace_path
+from .curves import SNAP, SurfacePath, barycentric, locate_path, trace_path
 
 __all__ = ["walk_path", "inside_faces", "MAX_WALK_EDGES", "MAX_WALK_STEPS"]
 
@@ -72,7 +72,9 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
                 inside = (barycentric(ends[active], points[triangles[reached]]) >= -INSIDE).all(axis=1)
             off_plane = np.einsum("ij,ij->i", ends[active] - points[triangles[reached, 0]],
                                   surface.face_normals[reached])
-            active = active[~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))]
+            active = active[~((inside & (np.abs(off_plane) <= on_face) & _on_shared(surface, ends[active], reached,
+                                                                                    end_faces[active]))
+                              | (reached == end_faces[active]))]
         if not len(active):
             break
         corners = triangles[faces[active]]                                   # (m, 3)
@@ -109,6 +111,18 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
         return (np.empty(0, dtype=np.int64),) * 2 + (np.empty((0, 3)), np.empty(0, dtype=np.int64), failed, faces)
     owner, step, crossing, entered = (np.concatenate(parts) for parts in zip(*found))
     return owner, step, crossing, entered, failed, faces
+
+
+def _on_shared(surface, points: np.ndarray, reached: np.ndarray, own: np.ndarray) -> np.ndarray:
+    """Whether each point, as its own face sees it, lies on the part of it the reached face shares (an edge or a
+    vertex): only then is it in the reached face for every later reading.  At a crease a point a hair inside
+    its own face can still project inside the neighbour's; located there it would be on their edge, and read
+    back from its closest point (a session) inside its own face, with no face shared with the walk before it."""
+    corners = surface.triangles[own]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        weights = barycentric(points, surface.points[corners])
+    shared = (corners[:, :, None] == surface.triangles[reached][:, None, :]).any(axis=2)
+    return (shared | ~(weights > SNAP)).all(axis=1)
 
 
 def inside_faces(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:

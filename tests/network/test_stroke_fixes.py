@@ -268,3 +268,53 @@ def test_any_failure_inside_a_stroke_puts_everything_back(monkeypatch, symmetric
     fresh.add_stroke(across)
     assert network.to_dict() == fresh.to_dict()
     check_welded(network)
+
+
+def _through_a_corner(network):
+    """A stroke along the grid's diagonal, through its corners, on past them to the crease at the top."""
+    first, last = _fandisk_corners(network)
+    return network.surface.project(np.linspace(first - 0.3 * (last - first), last + 0.3 * (last - first), 120))[0]
+
+
+@pytest.mark.parametrize("stroke", [_through_a_corner, _self_crossing_loops], ids=["through-a-corner", "loops"])
+def test_a_stroke_over_a_crease_is_made_and_reads_back(fandisk_grid, stroke):
+    surface, before = fandisk_grid
+    network = PatchNetwork.from_dict(before, surface)
+    network.add_stroke(stroke(network))
+    assert len(network.patches) > 9
+    assert PatchNetwork.from_dict(network.to_dict(), surface).to_dict() == network.to_dict()
+
+
+def test_a_walk_ending_a_hair_inside_a_face_at_a_square_crease_is_located_there_and_reads_back():
+    """A drawn point on a 90 degree crease, moved a hair inside its face (inside_faces), also projects onto the
+    face across the crease (on its edge): the walk must end in the point's own face, or its curve, read back
+    from its points (a session), jumps a triangle."""
+    from quadcore.network.curves import locate_path
+    from quadcore.network.surface_walk import inside_faces, walk_path
+
+    x, z = np.meshgrid(np.linspace(-1, 1, 81), np.linspace(-0.8, 0.8, 33))
+    points = np.column_stack([x.ravel(), -0.5 + np.abs(x.ravel()), z.ravel()])  # sheets at 45 degrees
+    first = ((np.arange(32)[:, None] * 81) + np.arange(80)[None, :]).ravel()
+    a, b, c, d = first, first + 1, first + 82, first + 81
+    square = Surface(points, np.r_[np.c_[a, b, c], np.c_[a, c, d]])
+    for start in ((0.3, 0.013), (-0.3, 0.02)):
+        for height in np.linspace(-0.3, 0.3, 7):
+            ends = _seen_from_front(square, [start, (0.0, height)])  # the second on the ridge
+            faces = square.closest_points(ends).triangles
+            walk = walk_path(square, inside_faces(square, ends, faces), faces)
+            assert np.array_equal(locate_path(square, walk.points).points, walk.points)
+
+
+def test_a_loop_closing_near_its_start_after_crossing_a_side_ends_at_its_start_corner(roof):
+    """A loop stroke that crosses a side and ends within the snap distance of its start (not at a corner) closes
+    on its start: its last side runs to the start's corner, so the network reads back."""
+    network = PatchNetwork(roof)
+    network.add_stroke(_line(roof, (-0.9, 0.0), (-0.1, 0.0), n=40))
+    length = network.target_edge_length
+    angles = np.linspace(0.0, 2 * np.pi - 0.4 * length / 0.2, 60)  # the end 0.4 target edge lengths short
+    network.add_stroke(_seen_from_front(roof, np.c_[-0.5 + 0.2 * np.cos(angles), 0.1 + 0.2 * np.sin(angles)]))
+    assert len(network.patches) == 2
+    for s in network.sides:
+        curve, ends = network.side(s).curve, [network.corner(c).position for c in network.side(s).corners]
+        assert np.array_equal(curve[0], ends[0]) and np.array_equal(curve[-1], ends[1])
+    assert PatchNetwork.from_dict(network.to_dict(), roof).to_dict() == network.to_dict()
