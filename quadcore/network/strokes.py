@@ -272,6 +272,10 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     walk = walk_path(surface, through, through_faces)
     steps = np.linalg.norm(np.diff(walk.points, axis=0), axis=1)
     arc = np.r_[0.0, np.cumsum(steps)]
+    shortest = max(snap, MIN_NODE_GAP * surface.diagonal)
+    if arc[-1] <= shortest:
+        raise NetworkError(f"the stroke is {arc[-1]:.3g} long on the surface, not longer than the snap distance "
+                           f"{shortest:.3g}: its corners would be one point; drag further")
     # The resampled points are points of the walk, in order.
     through_index = np.empty(len(through), dtype=np.int64)
     k = 0
@@ -283,7 +287,8 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
         through_index[j] = k
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
-    nodes = _side_crossings(network, walk, arc, snap) + _self_crossings(surface, walk, arc, snap)
+    crossings = _at_corners(graph, _self_crossings(surface, walk, arc, snap), CORNER_CROSSING * snap)
+    nodes = _side_crossings(network, walk, arc, snap) + crossings
     nodes = _ends(network, plan, nodes, snap)
     plan.nodes = nodes
     split = sorted({n.side for n in nodes if n.side is not None})
@@ -355,6 +360,24 @@ def _self_crossings(surface, walk, arc, snap: float) -> list:
         nodes.append(first)
         nodes.append(second)
         second.same_as = id(first)
+    return nodes
+
+
+def _at_corners(graph, nodes: list, within: float) -> list:
+    """Self-crossings within ``within`` of a corner take that corner (a loop drawn from a corner back to it
+    crosses itself there: a new corner a hair from the old one would be a side of no length)."""
+    if not graph.corners or not nodes:
+        return nodes
+    ids = list(graph.corners)
+    positions = np.array([graph.corners[c].position for c in ids])
+    for first, second in zip(nodes[::2], nodes[1::2]):  # _self_crossings gives each pass pair in turn
+        gaps = np.linalg.norm(positions - first.point, axis=1)
+        if gaps.min() > within:
+            continue
+        corner = graph.corners[ids[int(gaps.argmin())]]
+        for at in (first, second):
+            at.corner, at.point, at.face, at.walk_segment, at.same_as = corner.id, corner.position, corner.triangle, \
+                None, None
     return nodes
 
 

@@ -318,3 +318,41 @@ def test_a_loop_closing_near_its_start_after_crossing_a_side_ends_at_its_start_c
         curve, ends = network.side(s).curve, [network.corner(c).position for c in network.side(s).corners]
         assert np.array_equal(curve[0], ends[0]) and np.array_equal(curve[-1], ends[1])
     assert PatchNetwork.from_dict(network.to_dict(), roof).to_dict() == network.to_dict()
+
+
+# ------------------------------------------------------------------ issue 15: no corner a hair from another
+def test_a_loop_from_a_corner_back_to_it_joins_that_corner_at_both_ends(bunny):
+    """A loop stroke drawn from a grid corner round and back to it crosses itself at the corner: it joins the
+    corner, with no new corner a hair away (a side of no length, vertices at one point left unwelded)."""
+    from conftest import make_grid
+
+    network = make_grid(bunny, "bunny")
+    inner = [c for c in network.corners if len(network.corner_sides(c)) == 4]
+    corner = network.corner(inner[0]).position
+    normal = bunny.face_normals[network.corner(inner[0]).triangle]
+    u = np.cross(normal, [1.0, 0.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    angles = np.linspace(0.0, 2 * np.pi, 60)
+    length = network.target_edge_length
+    loop = bunny.project(corner + 3 * length * ((np.cos(angles) - 1)[:, None] * u + np.sin(angles)[:, None] * v))[0]
+    plan = network.plan_stroke(loop)
+    assert plan.end_snaps == (("corner", inner[0]), ("corner", inner[0]))
+    change = network.add_stroke(plan)
+    for c in change.corners_added:
+        assert np.linalg.norm(network.corner(c).position - corner) > 0.5 * plan.snap
+    assert change.patches_added
+    check_welded(network)  # no two vertices at one point
+    assert PatchNetwork.from_dict(network.to_dict(), bunny).to_dict() == network.to_dict()
+
+
+@pytest.mark.parametrize("gap", [0.0, 1e-9, 0.4], ids=["one-point", "a-hair", "under-the-snap"])
+def test_a_stroke_no_longer_than_the_snap_distance_is_refused(bunny, gap):
+    network = PatchNetwork(bunny)
+    centre = bunny.points[0]
+    step = gap * network.target_edge_length if gap else 0.0
+    points = bunny.project(np.array([centre, centre + [step, 0.0, 0.0]]))[0]
+    with pytest.raises(NetworkError, match="drag further|two different points"):
+        network.add_stroke(points)
+    assert not network.corners and not network.sides
+
