@@ -11,6 +11,11 @@ loop.  Walks are counter-clockwise about the normal round the region they
 enclose; the complement of a small loop (the rest of a closed surface) is
 walked clockwise round the small one, and has a negative facing.
 
+A face walk sees only the sides joined to it: a part of the drawing that
+touches no side of the loop (an island drawn inside it) is not in its walk,
+though the loop goes round it.  :func:`drawing_parts` tells the parts apart,
+so that strokes can look inside a loop for the others.
+
 Used by strokes (:mod:`quadcore.network.strokes`) to find the loops a new
 stroke closes, and by :meth:`PatchNetwork.unfilled_loops`.
 """
@@ -18,10 +23,12 @@ stroke closes, and by :meth:`PatchNetwork.unfilled_loops`.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
 
 from .graph import NetworkGraph
 
-__all__ = ["Dart", "face_walk", "face_loops", "DIRECTION_REACH"]
+__all__ = ["Dart", "face_walk", "face_loops", "drawing_parts", "DIRECTION_REACH"]
 
 #: How far along a side (in mean edge lengths, at most a third of the side) its direction at a corner is read.
 DIRECTION_REACH = 3.0
@@ -118,3 +125,14 @@ def face_loops(graph: NetworkGraph, surface, darts, limit: int) -> list[list]:
         if len(walk) <= limit and len(set(sides)) == len(sides) and len(set(corners)) == len(corners):
             loops.append(walk)
     return loops
+
+
+def drawing_parts(graph: NetworkGraph) -> dict[int, int]:
+    """Side id to a label of the connected part of the drawing it is in (sides joined through corners)."""
+    if not graph.sides:
+        return {}
+    index = {c: k for k, c in enumerate(graph.corners)}
+    ends = np.array([[index[c] for c in side.corners] for side in graph.sides.values()])
+    joins = scipy.sparse.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(len(index),) * 2)
+    _, labels = scipy.sparse.csgraph.connected_components(joins, directed=False)
+    return {s: int(labels[ends[k, 0]]) for k, s in enumerate(graph.sides)}

@@ -54,7 +54,8 @@ import numpy as np
 
 from .curves import SurfacePath, locate_path
 from .default_counts import even_count
-from .graph import NetworkChange, NetworkError, Side
+from .graph import NetworkChange, NetworkError, Patch, Side
+from .loops import drawing_parts
 from .side_curves import MAX_DRAWN_POINTS, TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
 
@@ -745,6 +746,7 @@ def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) ->
         return
     darts = [(s, f) for s in sorted(new_sides) if s in graph.sides for f in (True, False)]
     patched = {frozenset(q.sides) for q in graph.patches.values()}
+    parts = None
     for walk in face_loops(graph, surface, darts, MAX_LOOP_SIDES):
         sides = [x for x, _ in walk]
         if frozenset(sides) in patched or len(sides) < 2:
@@ -753,10 +755,32 @@ def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) ->
         try:
             if network.mesher.facing([graph.sides[x] for x in sides], forward) <= 0:
                 continue
+            parts = drawing_parts(graph) if parts is None else parts
+            if _holds_another_part(network, sides, forward, parts):
+                continue  # a loop round sides it does not touch: not a patch
             network._add_patch(sides, None, make_even=True, recountable=new_sides)
         except NetworkError:
             continue
         patched.add(frozenset(sides))
+
+
+def _holds_another_part(network, sides: list, forward: list, parts: dict) -> bool:
+    """Whether the region a loop (counter-clockwise) would fill holds a side of a part of the drawing the loop is
+    not joined to (its face walk does not see it): the triangles wholly inside hold a point of its curve."""
+    from .region import PatchRegion
+
+    graph, mesher = network.graph, network.mesher
+    own = parts.get(sides[0])
+    others = [s for s, part in parts.items() if part != own and s in graph.sides]
+    if not others:
+        return False
+    region = mesher.region(Patch(-1, tuple(sides), tuple(forward)))
+    mesher.regions.pop(-1, None)  # made for the question only
+    if not isinstance(region, PatchRegion):
+        return False
+    inside = np.unique(region.parents[region.n_cut_faces:region.n_surface_faces])
+    faces = np.concatenate([mesher.side_path(graph.sides[s]).segment_faces for s in others])
+    return bool(np.isin(faces, inside).any())
 
 
 def removed_records(before: dict, change: NetworkChange) -> dict:

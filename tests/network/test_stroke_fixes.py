@@ -356,3 +356,22 @@ def test_a_stroke_no_longer_than_the_snap_distance_is_refused(bunny, gap):
         network.add_stroke(points)
     assert not network.corners and not network.sides
 
+
+# ------------------------------------------------------------------ issue 15: loops round other sides
+def _ring(surface, centre, radius, n=60):
+    angles = np.linspace(0.0, 2 * np.pi, n)
+    return _seen_from_front(surface, np.asarray(centre) + radius * np.c_[np.cos(angles), np.sin(angles)])
+
+
+def test_a_loop_drawn_round_sides_it_does_not_touch_is_not_a_patch(roof):
+    network = PatchNetwork(roof)
+    (island,) = network.add_stroke(_ring(roof, (-0.5, 0.0), 0.1)).patches_added
+    box = [(-0.8, -0.3), (-0.2, -0.3), (-0.2, 0.3), (-0.8, 0.3), (-0.8, -0.3)]
+    change = network.add_stroke(np.vstack([_line(roof, a, b, n=30)[:-1] for a, b in zip(box, box[1:])]))
+    assert change.sides_added and not change.patches_added
+    assert set(network.patches) == {island} and network.problems() == {}
+    # Beside the island (not round it) the same box is a patch.
+    network.add_stroke(np.vstack([_line(roof, (a[0] + 1.0, a[1]), (b[0] + 1.0, b[1]), n=30)[:-1]
+                                  for a, b in zip(box, box[1:])]))
+    assert len(network.patches) == 2
+
