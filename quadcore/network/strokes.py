@@ -83,6 +83,9 @@ OVERSHOOT_SNAPS = 4.0
 MIN_LOOP_SNAPS = 3.0
 #: How far a smoothed point may move back onto its sheet, in units of how far smoothing moved it.
 ON_SHEET_REACH = 3.0
+#: A stretch of a stroke between two corners never farther than this many snap distances from a side already
+#: joining them retraces it: it is not made (a patch between the two would have no width).
+RETRACE_SNAPS = 0.1
 
 
 @dataclass
@@ -289,7 +292,8 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
     crossings = _at_corners(graph, _self_crossings(surface, walk, arc, snap), CORNER_CROSSING * snap)
-    nodes = _side_crossings(network, walk, arc, snap) + crossings
+    nodes = [n for n in _side_crossings(network, walk, arc, snap) if not _runs_along(network, walk, arc, n, snap)]
+    nodes += crossings
     nodes = _ends(network, plan, nodes, snap)
     plan.nodes = nodes
     split = sorted({n.side for n in nodes if n.side is not None})
@@ -336,6 +340,19 @@ def _side_crossings(network, walk, arc, snap) -> list:
             nodes.append(_Node(node_arc, point, int(faces[o]), side=s, side_arc=side_arc,
                                side_segment=int(segments[o]), walk_segment=int(w)))
     return nodes
+
+
+def _runs_along(network, walk, arc, node: _Node, snap: float) -> bool:
+    """Whether the walk, within the snap distance along it either way of where it crosses a side, never leaves
+    that side by more than :data:`RETRACE_SNAPS` snap distances: it runs along the side (retraces it), and the
+    crossing is where two nearly equal curves wind about each other, not a corner."""
+    if node.side is None:
+        return False
+    stretch = walk.points[np.abs(arc - node.arc) <= snap]
+    if not len(stretch):
+        return False
+    path = network.mesher.side_path(network.graph.sides[node.side])
+    return bool(_distance_to_path(stretch, path).max() <= RETRACE_SNAPS * snap)
 
 
 def _self_crossings(surface, walk, arc, snap: float) -> list:
@@ -642,6 +659,7 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
                 replaced_loops.append((p, patch, s, piece_ids))
         # The stroke's own sides, between consecutive corners along it.
         stroke_sides = []
+        retraced = []
         nodes = plan.nodes
         for first, second in zip(nodes, nodes[1:]):
             a, b = made[id(first)], made[id(second)]
@@ -656,6 +674,10 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
                 if node.passed:
                     inside &= (plan.through_arc < node.passed[0]) | (plan.through_arc > node.passed[1])
             points = plan.through[inside]
+            along = _retraced(network, plan, first, second, a, b)
+            if along is not None:
+                retraced.append(along)
+                continue  # a side there already: a second one would bound a patch of no width
             if a == b:
                 if second.arc - first.arc <= 1e-9 * surface.diagonal:
                     continue
@@ -684,7 +706,25 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
         new_sides.update(stroke_sides)
         _drop_patches_with_sides_inside(network, plan.touched["patches"])
         _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
+    if retraced and not got[0]:
+        raise NetworkError(f"the stroke runs along side {retraced[0]} between its corners: there is nothing to add; "
+                           "to redraw a side, drag its middle with the select tool")
     return got[0]
+
+
+def _retraced(network, plan: StrokePlan, first: _Node, second: _Node, a: int, b: int) -> int | None:
+    """The side between corners ``a`` and ``b`` that the stroke between two of its nodes runs along (never
+    farther from it than :data:`RETRACE_SNAPS` snap distances), or None."""
+    graph = network.graph
+    if a == b:
+        return None
+    stretch = plan.walk.points[(plan.arc > first.arc) & (plan.arc < second.arc)]
+    if not len(stretch):
+        return None
+    for s in sorted(graph.corner_sides.get(a, set()) & graph.corner_sides.get(b, set())):
+        if _distance_to_path(stretch, network.mesher.side_path(graph.sides[s])).max() <= RETRACE_SNAPS * plan.snap:
+            return s
+    return None
 
 
 def _stroke_side(network, plan: StrokePlan, first: _Node, second: _Node, a: int, b: int, inside) -> int:

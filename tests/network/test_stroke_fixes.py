@@ -375,3 +375,27 @@ def test_a_loop_drawn_round_sides_it_does_not_touch_is_not_a_patch(roof):
                                   for a, b in zip(box, box[1:])]))
     assert len(network.patches) == 2
 
+
+
+# ------------------------------------------------------------------ issue 15: retracing a side
+@pytest.mark.parametrize("reverse", [False, True], ids=["along", "back-along"])
+def test_a_stroke_retracing_a_side_makes_no_second_side_along_it(bunny, reverse):
+    """A stroke along a side between its corners (an oversketch drawn with the sketch tool) is refused: a second
+    side there would bound a two-sided patch of no width. Past the corners, the rest of it is made."""
+    from conftest import make_grid
+
+    network = make_grid(bunny, "bunny")
+    side = next(s for s in network.sides if len(network.side_patches(s)) == 2)
+    along = network.side_points(side).copy()
+    along = along[::-1] if reverse else along
+    before = network.to_dict()
+    with pytest.raises(NetworkError, match=f"runs along side {side}.*select tool"):
+        network.add_stroke(along)
+    assert network.to_dict() == before
+    # Bowed away from it by an edge length, between the same corners, it is a side of its own.
+    a, b = (network.corner(c) for c in network.side(side).corners)
+    bow = np.cross(bunny.face_normals[a.triangle], b.position - a.position)
+    bow *= network.target_edge_length / np.linalg.norm(bow)
+    t = np.linspace(0.0, 1.0, 20)[:, None]
+    change = network.add_stroke(bunny.project(a.position + t * (b.position - a.position) + np.sin(np.pi * t) * bow)[0])
+    assert len(change.sides_added) == 1 and change.patches_added
