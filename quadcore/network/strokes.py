@@ -292,7 +292,8 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
     crossings = _at_corners(graph, _self_crossings(surface, walk, arc, snap), CORNER_CROSSING * snap)
-    nodes = [n for n in _side_crossings(network, walk, arc, snap) if not _runs_along(network, walk, arc, n, snap)]
+    nodes = _recrossings([n for n in _side_crossings(network, walk, arc, snap)
+                          if not _runs_along(network, walk, arc, n, snap)], CORNER_CROSSING * snap)
     nodes += crossings
     nodes = _ends(network, plan, nodes, snap)
     plan.nodes = nodes
@@ -342,6 +343,22 @@ def _side_crossings(network, walk, arc, snap) -> list:
     return nodes
 
 
+def _recrossings(nodes: list, within: float) -> list:
+    """A side crossed again within ``within`` (along it) of where the stroke crossed it before takes the corner
+    made there (a stroke going back over its own way: two corners a hair apart on the side otherwise)."""
+    earlier: dict = {}
+    for node in sorted(nodes, key=lambda n: n.arc):
+        if node.side is None:
+            continue
+        first = next((n for n in earlier.get(node.side, ()) if abs(n.side_arc - node.side_arc) <= within), None)
+        if first is None:
+            earlier.setdefault(node.side, []).append(node)
+            continue
+        node.same_as, node.point, node.face, node.side, node.walk_segment = id(first), first.point, first.face, \
+            None, None
+    return nodes
+
+
 def _runs_along(network, walk, arc, node: _Node, snap: float) -> bool:
     """Whether the walk, within the snap distance along it either way of where it crosses a side, never leaves
     that side by more than :data:`RETRACE_SNAPS` snap distances: it runs along the side (retraces it), and the
@@ -375,6 +392,10 @@ def _self_crossings(surface, walk, arc, snap: float) -> list:
         second = _Node(arc[v] + b * (arc[v + 1] - arc[v]), point, int(faces[w]), walk_segment=int(v))
         if second.arc - first.arc <= max(1e-9 * surface.diagonal, MIN_LOOP_SNAPS * snap):
             continue  # two neighbouring pieces touching at their shared point, or a loop too small to be one
+        near_first = walk.points[np.abs(arc - first.arc) <= snap]
+        near_second = walk.points[np.abs(arc - second.arc) <= snap]
+        if len(near_second) > 1 and _distance_to_polyline(near_first, near_second).max() <= RETRACE_SNAPS * snap:
+            continue  # the stroke runs back along itself there: winding about its own way, not crossing it
         nodes.append(first)
         nodes.append(second)
         second.same_as = id(first)
@@ -433,7 +454,12 @@ def _on_element(graph, node: _Node, side: int | None, corner: int | None) -> boo
 
 def _distance_to_path(points: np.ndarray, path: SurfacePath) -> np.ndarray:
     """Each point's distance to a side's polyline."""
-    a, b = path.points[:-1], path.points[1:]
+    return _distance_to_polyline(points, path.points)
+
+
+def _distance_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Each point's distance to a polyline."""
+    a, b = polyline[:-1], polyline[1:]
     d = b - a
     lengths2 = np.einsum("ij,ij->i", d, d)
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -399,3 +399,21 @@ def test_a_stroke_retracing_a_side_makes_no_second_side_along_it(bunny, reverse)
     t = np.linspace(0.0, 1.0, 20)[:, None]
     change = network.add_stroke(bunny.project(a.position + t * (b.position - a.position) + np.sin(np.pi * t) * bow)[0])
     assert len(change.sides_added) == 1 and change.patches_added
+
+
+def test_a_stroke_there_and_back_again_makes_its_way_once(bunny):
+    """A scribble from one corner of a grid to another and back along its way: the way back crosses the sides
+    where the way there did (the same corners) and runs along the sides it made (not made twice)."""
+    from conftest import make_grid
+
+    network = make_grid(bunny, "bunny")
+    # From the middle of the first patch to the middle of the last, across the grid's sides, and back.
+    a, b = (np.mean([network.corner(c).position for c in network.patch_corners(p)], axis=0)
+            for p in (min(network.patches), max(network.patches)))
+    there = np.linspace(a, b, 40)
+    change = network.add_stroke(bunny.project(np.vstack([there, there[::-1]]))[0])
+    assert change.patches_added and network.problems() == {}
+    positions = np.array([network.corner(c).position for c in network.corners])
+    gaps = np.linalg.norm(positions[:, None] - positions[None], axis=2) + np.eye(len(positions))
+    assert gaps.min() > 0.25 * network.target_edge_length
+    check_welded(network)
