@@ -333,6 +333,33 @@ def test_a_stroke_across_a_patch_splits_it_in_two(qtbot, window):
     check_undo_redo_bit_exact(qtbot, window, before)
 
 
+def test_a_stroke_the_model_refuses_part_way_changes_nothing_and_says_so(qtbot, window, monkeypatch):
+    """A failure at the stroke's last step (here forced: making its patches fails as a curve off the surface
+    would): the drag leaves the network, the drawing and the undo stack as they were, and says why."""
+    import quadcore.network.strokes as strokes
+    from quadcore.network.curves import CurveError
+
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    draw_hash(qtbot, window)
+    before, steps = net.to_dict(), window.stack.count()
+    drawn = (set(window.viewport.drawn_sides), set(window.viewport.drawn_patches))
+
+    def fails(*args, **kwargs):
+        raise CurveError("a side curve leaves the surface between two of its points")
+
+    monkeypatch.setattr(strokes, "_patch_loops", fails)
+    stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))
+    assert net.to_dict() == before and window.stack.count() == steps
+    assert (set(window.viewport.drawn_sides), set(window.viewport.drawn_patches)) == drawn
+    message = window.statusBar().currentMessage()
+    assert message.startswith("Not done") and "nothing was changed" in message
+    monkeypatch.undo()
+    stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))  # made now, as it would have been
+    assert len(net.patches) == 2 and window.stack.count() == steps + 1
+    check_undo_redo_bit_exact(qtbot, window, before)
+
+
 def test_three_strokes_make_a_triangle_and_a_stroke_ending_on_a_side_splits_it(qtbot, window):
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
