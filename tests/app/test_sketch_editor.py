@@ -348,13 +348,13 @@ def test_a_stroke_the_model_refuses_part_way_changes_nothing_and_says_so(qtbot, 
     def fails(*args, **kwargs):
         raise CurveError("a side curve leaves the surface between two of its points")
 
-    monkeypatch.setattr(strokes, "_patch_loops", fails)
-    stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))
+    with monkeypatch.context() as patched:  # only this (the window's fixtures patch things of their own)
+        patched.setattr(strokes, "_patch_loops", fails)
+        stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))
     assert net.to_dict() == before and window.stack.count() == steps
     assert (set(window.viewport.drawn_sides), set(window.viewport.drawn_patches)) == drawn
     message = window.statusBar().currentMessage()
     assert message.startswith("Not done") and "nothing was changed" in message
-    monkeypatch.undo()
     stroke(qtbot, window, (0.0, 0.4), (0.0, -0.4))  # made now, as it would have been
     assert len(net.patches) == 2 and window.stack.count() == steps + 1
     check_undo_redo_bit_exact(qtbot, window, before)
