@@ -135,6 +135,8 @@ class Side:
     count_is_default: bool = False
     _samples: tuple | None = field(default=None, repr=False)
     _path: object = field(default=None, repr=False)
+    #: The directions it leaves its corners in, with the curve they were read from (quadcore.network.loops).
+    _leaving: tuple | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass

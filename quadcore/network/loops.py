@@ -21,7 +21,7 @@ import numpy as np
 
 from .graph import NetworkGraph
 
-__all__ = ["Dart", "face_walk", "face_loops", "DIRECTION_REACH"]
+__all__ = ["Dart", "Rotation", "face_walk", "face_loops", "DIRECTION_REACH"]
 
 #: How far along a side (in mean edge lengths, at most a third of the side) its direction at a corner is read.
 DIRECTION_REACH = 3.0
@@ -30,8 +30,12 @@ DIRECTION_REACH = 3.0
 Dart = tuple
 
 
-class _Rotation:
-    """The darts leaving each corner, counter-clockwise about the normal, worked out per corner on demand."""
+class Rotation:
+    """The darts leaving each corner, counter-clockwise about the normal, worked out per corner on demand.
+
+    One rotation serves every walk over the graph while its corners and
+    sides stay as they are (patches may come and go: they are not read).
+    """
 
     def __init__(self, graph: NetworkGraph, surface) -> None:
         self.graph, self.surface = graph, surface
@@ -49,9 +53,8 @@ class _Rotation:
             for forward in (True, False):
                 if side.corners[0 if forward else 1] != corner_id:
                     continue
-                curve = side.curve if forward else side.curve[::-1]
                 darts.append((s, forward))
-                directions.append(_leaving_direction(curve, side.length, self.surface.mean_edge_length))
+                directions.append(_side_directions(side, self.surface.mean_edge_length)[0 if forward else 1])
         if not darts:
             self.cache[corner_id] = []
             return []
@@ -67,15 +70,40 @@ class _Rotation:
         return order
 
 
+#: Points of a curve's end searched first for its direction there (more only if it is that dense).
+DIRECTION_HEAD = 32
+
+
+def _side_directions(side, edge: float) -> tuple:
+    """The directions a side leaves its start and its end corner in (see :func:`_leaving_direction`), kept on
+    the side while its curve is the same array (a stroke's walks and the loops left unfilled read every side
+    at every corner again)."""
+    kept = side._leaving
+    if kept is not None and kept[0] is side.curve and kept[1] == side.length and kept[2] == edge:
+        return kept[3]
+    directions = (_leaving_direction(side.curve, side.length, edge),
+                  _leaving_direction(side.curve[::-1], side.length, edge))
+    side._leaving = (side.curve, side.length, edge, directions)
+    return directions
+
+
 def _leaving_direction(curve: np.ndarray, length: float, edge: float) -> np.ndarray:
-    """The direction from a curve's first point to its point a little way along."""
-    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    """The direction from a curve's first point to its point a little way along.
+
+    Read from the curve's first :data:`DIRECTION_HEAD` points when the reach
+    ends among them (running sums of a head are those of the whole curve,
+    so the point found is the same), from the whole curve otherwise.
+    """
     reach = min(length / 3.0, DIRECTION_REACH * edge)
-    k = int(np.searchsorted(np.cumsum(steps), reach)) + 1
-    return curve[min(k, len(curve) - 1)] - curve[0]
+    for part in (curve[:DIRECTION_HEAD], curve):
+        steps = np.linalg.norm(np.diff(part, axis=0), axis=1)
+        k = int(np.searchsorted(np.cumsum(steps), reach))
+        if k < len(steps) or len(part) == len(curve):
+            break
+    return curve[min(k + 1, len(curve) - 1)] - curve[0]
 
 
-def _next(rotation: _Rotation, dart: Dart) -> Dart:
+def _next(rotation: Rotation, dart: Dart) -> Dart:
     side = rotation.graph.sides[dart[0]]
     at = side.corners[1 if dart[1] else 0]
     around = rotation.leaving(at)
@@ -83,9 +111,9 @@ def _next(rotation: _Rotation, dart: Dart) -> Dart:
     return around[(around.index(back) - 1) % len(around)]
 
 
-def face_walk(graph: NetworkGraph, surface, dart: Dart, limit: int, rotation: _Rotation | None = None) -> list | None:
+def face_walk(graph: NetworkGraph, surface, dart: Dart, limit: int, rotation: Rotation | None = None) -> list | None:
     """The darts of the face on the left of ``dart``, from it, or None if longer than ``limit`` darts."""
-    rotation = rotation or _Rotation(graph, surface)
+    rotation = rotation or Rotation(graph, surface)
     darts, current = [dart], _next(rotation, dart)
     while current != dart:
         if len(darts) >= limit:
@@ -95,16 +123,17 @@ def face_walk(graph: NetworkGraph, surface, dart: Dart, limit: int, rotation: _R
     return darts
 
 
-def face_loops(graph: NetworkGraph, surface, darts, limit: int) -> list[list]:
+def face_loops(graph: NetworkGraph, surface, darts, limit: int, rotation: Rotation | None = None) -> list[list]:
     """The faces on the left of the given darts (each face once) that are simple loops of at most ``limit`` sides.
 
-    A simple loop uses each side once and passes each corner once.
+    A simple loop uses each side once and passes each corner once.  ``rotation``: one already made for the
+    graph as it is (several look-ups with no side changed between them share its corners).
 
     Returns
     -------
     list of list of Dart
     """
-    rotation = _Rotation(graph, surface)
+    rotation = rotation or Rotation(graph, surface)
     seen, loops = set(), []
     for dart in darts:
         if dart in seen:

@@ -47,6 +47,7 @@ change added after are all an undo needs (:func:`removed_records`).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -55,6 +56,7 @@ import numpy as np
 from .curves import SurfacePath, locate_path
 from .default_counts import even_count
 from .graph import NetworkChange, NetworkError, Side
+from .loops import Rotation, face_loops
 from .side_curves import MAX_DRAWN_POINTS, TRACED, DrawnCurve
 from .surface_walk import inside_faces, walk_path
 
@@ -272,15 +274,7 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     walk = walk_path(surface, through, through_faces)
     steps = np.linalg.norm(np.diff(walk.points, axis=0), axis=1)
     arc = np.r_[0.0, np.cumsum(steps)]
-    # The resampled points are points of the walk, in order.
-    through_index = np.empty(len(through), dtype=np.int64)
-    k = 0
-    for j, point in enumerate(through):
-        while k < len(walk.points) and not np.array_equal(walk.points[k], point):
-            k += 1
-        if k == len(walk.points):  # pragma: no cover - the walk keeps every point it is given
-            raise NetworkError("the stroke's walk on the surface lost one of its points; draw it again")
-        through_index[j] = k
+    through_index = _indices_in_walk(walk.points, through)
     plan = StrokePlan(graph.version, walk, arc, through, arc[through_index], through_faces, snap,
                       auto_patches=bool(auto_patches))
     nodes = _side_crossings(network, walk, arc, snap) + _self_crossings(surface, walk, arc, snap)
@@ -292,6 +286,30 @@ def plan_stroke(network, points, *, snap: float | None = None, auto_patches: boo
     patches |= {p for c in joined for s in graph.corner_sides.get(c, ()) for p in graph.side_patches.get(s, ())}
     plan.touched = {"corners": [], "sides": split, "patches": sorted(patches)}
     return plan
+
+
+def _indices_in_walk(walk_points: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Where each of ``points`` lies among the walk's points: the first place equal to it at or after the place
+    of the point before it (the walk passes through every point it was given, in order).
+
+    Rows are matched by their bytes (``+ 0.0`` makes -0.0 and 0.0 one), one dictionary look-up a point, not
+    a comparison of every walk point with every given point.
+    """
+    width = 3 * 8
+    walk_bytes = np.ascontiguousarray(walk_points + 0.0, dtype=np.float64).tobytes()
+    places: dict[bytes, list] = {}
+    for k in range(len(walk_points)):
+        places.setdefault(walk_bytes[k * width:(k + 1) * width], []).append(k)
+    point_bytes = np.ascontiguousarray(points + 0.0, dtype=np.float64).tobytes()
+    out = np.empty(len(points), dtype=np.int64)
+    k = 0
+    for j in range(len(points)):
+        at = places.get(point_bytes[j * width:(j + 1) * width], ())
+        i = bisect.bisect_left(at, k)
+        if i == len(at):  # pragma: no cover - the walk keeps every point it is given
+            raise NetworkError("the stroke's walk on the surface lost one of its points; draw it again")
+        k = out[j] = at[i]
+    return out
 
 
 def _side_crossings(network, walk, arc, snap) -> list:
@@ -656,8 +674,10 @@ def apply_stroke(network, plan: StrokePlan) -> NetworkChange:
             except NetworkError:
                 continue  # the same curve twice between two corners: nothing to add
         new_sides.update(stroke_sides)
-        _drop_patches_with_sides_inside(network, plan.touched["patches"])
-        _patch_loops(network, replaced_loops, new_sides, plan.auto_patches)
+        # The sides are all there now: one rotation about the corners serves every look for loops below.
+        rotation = Rotation(graph, surface)
+        _drop_patches_with_sides_inside(network, plan.touched["patches"], rotation)
+        _patch_loops(network, replaced_loops, new_sides, plan.auto_patches, rotation)
     return got[0]
 
 
@@ -682,25 +702,24 @@ def _middle_of_walk(plan: StrokePlan, low: float, high: float) -> np.ndarray:
     return (plan.walk.points[k] + fraction * (plan.walk.points[k + 1] - plan.walk.points[k]))[None]
 
 
-def _drop_patches_with_sides_inside(network, patches) -> None:
+def _drop_patches_with_sides_inside(network, patches, rotation: Rotation | None = None) -> None:
     """Remove the patches (of those given, still there) that a new side now reaches into."""
-    from .loops import face_loops
-
     graph = network.graph
     for p in patches:
         patch = graph.patches.get(p)
         if patch is None:
             continue
-        faces = face_loops(graph, network.surface, [(patch.sides[0], patch.forward[0])], MAX_LOOP_SIDES)
+        faces = face_loops(graph, network.surface, [(patch.sides[0], patch.forward[0])], MAX_LOOP_SIDES, rotation)
         if not faces or sorted(x for x, _ in faces[0]) != sorted(patch.sides):
             network.remove_patch(p)
 
 
-def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) -> None:
-    """Patches back on crossed sides where they still bound a face, and new patches in the loops closed."""
-    from .loops import face_loops
-
+def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool,
+                 rotation: Rotation | None = None) -> None:
+    """Patches back on crossed sides where they still bound a face, and new patches in the loops closed
+    (``rotation``: the graph's, if one is made already; patches coming and going leave it as it is)."""
     graph, surface = network.graph, network.surface
+    rotation = rotation or Rotation(graph, surface)
     for p, patch, s, pieces in replaced_loops:
         k = patch.sides.index(s)
         forward = patch.forward[k]
@@ -710,7 +729,7 @@ def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) ->
             continue
         # The pieces run the way the side did, so the loop's first side keeps the patch's direction.
         start_dart = (loop[0], patch.forward[0])
-        faces = face_loops(graph, surface, [start_dart], MAX_LOOP_SIDES)
+        faces = face_loops(graph, surface, [start_dart], MAX_LOOP_SIDES, rotation)
         if faces and sorted(x for x, _ in faces[0]) == sorted(loop):
             try:
                 network._add_patch(loop, None, make_even=False, recountable=set())
@@ -720,7 +739,7 @@ def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool) ->
         return
     darts = [(s, f) for s in sorted(new_sides) if s in graph.sides for f in (True, False)]
     patched = {frozenset(q.sides) for q in graph.patches.values()}
-    for walk in face_loops(graph, surface, darts, MAX_LOOP_SIDES):
+    for walk in face_loops(graph, surface, darts, MAX_LOOP_SIDES, rotation):
         sides = [x for x, _ in walk]
         if frozenset(sides) in patched or len(sides) < 2:
             continue

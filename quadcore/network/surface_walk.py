@@ -34,6 +34,9 @@ ON_FACE = 1e-6
 INSIDE_SHIFT = 1e-6
 #: Triangles a walk may cross before it is given up (and the hop traced as a geodesic).
 MAX_WALK_STEPS = 200
+#: The next corner of a triangle after each of its three (what ``np.roll(..., -1, axis=1)`` gives, without its
+#: cost on every round of a walk).
+_NEXT = np.array([1, 2, 0])
 
 
 def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.ndarray, end_faces: np.ndarray):
@@ -68,26 +71,28 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
             # Done where the end point lies in the face reached (on an edge it lies in both faces there): inside
             # it seen along its normal, and on its plane.
             reached = faces[active]
+            corners = triangles[reached]                                     # (m, 3)
+            corner_points = points[corners]                                  # (m, 3, 3)
             with np.errstate(invalid="ignore", divide="ignore"):
-                inside = (barycentric(ends[active], points[triangles[reached]]) >= -INSIDE).all(axis=1)
-            off_plane = np.einsum("ij,ij->i", ends[active] - points[triangles[reached, 0]],
-                                  surface.face_normals[reached])
-            active = active[~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))]
+                inside = (barycentric(ends[active], corner_points) >= -INSIDE).all(axis=1)
+            off_plane = np.einsum("ij,ij->i", ends[active] - corner_points[:, 0], surface.face_normals[reached])
+            going_on = ~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))
+            active, corners, corner_points = active[going_on], corners[going_on], corner_points[going_on]
         if not len(active):
             break
-        corners = triangles[faces[active]]                                   # (m, 3)
-        offsets = points[corners] - starts[active, None]                    # (m, 3, 3)
+        offsets = corner_points - starts[active, None]                      # (m, 3, 3)
         heights = np.einsum("ijk,ik->ij", offsets, cuts[active])            # (m, 3)
         above = heights >= 0.0
-        following = np.roll(corners, -1, axis=1)
-        crosses = above != np.roll(above, -1, axis=1)
+        # Column j of a face's corners, and of what is worked out at them, is its edge from corner j to j + 1.
+        following = corners[:, _NEXT]
+        crosses = above != above[:, _NEXT]
         came_in = (((corners == entry[active, :1]) & (following == entry[active, 1:])) |
                    ((corners == entry[active, 1:]) & (following == entry[active, :1])))
         usable = crosses & ~came_in
-        ha, hb = heights, np.roll(heights, -1, axis=1)
+        ha, hb = heights, heights[:, _NEXT]
         with np.errstate(invalid="ignore", divide="ignore"):
             fraction = np.where(usable, ha / np.where(usable, ha - hb, 1.0), 0.0)
-        a, b = points[corners], points[following]
+        a, b = corner_points, corner_points[:, _NEXT]
         at = a + fraction[..., None] * (b - a)                                # (m, 3, 3)
         along = np.einsum("ijk,ik->ij", at - starts[active, None], chords[active]) / lengths2[active, None]
         along = np.where(usable, along, -np.inf)
