@@ -70,20 +70,25 @@ class NetworkChange:
         as it was.  One the first added and the second removed is in neither:
         no listener has seen it.
         """
-        fields = {}
-        for kind, changed in (("corners", "corners_moved"), ("sides", "sides_changed"),
-                              ("patches", "patches_changed")):
-            added, removed = f"{kind}_added", f"{kind}_removed"
-            back = getattr(self, removed) & getattr(other, added)
-            gone = getattr(self, added) & getattr(other, removed)
-            fields[added] = (getattr(self, added) | getattr(other, added)) - back - gone
-            fields[removed] = (getattr(self, removed) | getattr(other, removed)) - back - gone
-            fields[changed] = ((getattr(self, changed) - getattr(other, removed)) | getattr(other, changed)
-                               | back) - gone
-        return NetworkChange(**fields)
+        corners = _merged_kind(self.corners_added, self.corners_removed, self.corners_moved,
+                               other.corners_added, other.corners_removed, other.corners_moved)
+        sides = _merged_kind(self.sides_added, self.sides_removed, self.sides_changed,
+                             other.sides_added, other.sides_removed, other.sides_changed)
+        patches = _merged_kind(self.patches_added, self.patches_removed, self.patches_changed,
+                               other.patches_added, other.patches_removed, other.patches_changed)
+        return NetworkChange(*corners, *sides, *patches)
 
     def __bool__(self) -> bool:
         return any(getattr(self, name) for name in self.__dataclass_fields__)
+
+
+def _merged_kind(added, removed, changed, later_added, later_removed, later_changed) -> tuple:
+    """One kind's added, removed and changed ids of two changes in sequence (see :meth:`NetworkChange.merged`;
+    spelt out, since a stroke merges every change it makes into its batch and its collector)."""
+    back = removed & later_added
+    gone = added & later_removed
+    return ((added | later_added) - back - gone, (removed | later_removed) - back - gone,
+            ((changed - later_removed) | later_changed | back) - gone)
 
 
 @dataclass
@@ -101,6 +106,8 @@ class Corner:
     id: int
     position: np.ndarray
     triangle: int
+    #: The order of the sides leaving it, with what it was worked out from (quadcore.network.loops).
+    _rotation: tuple | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass

@@ -46,17 +46,32 @@ class Rotation:
         if order is not None:
             return order
         corner = self.graph.corners[corner_id]
+        sides = [self.graph.sides[s] for s in sorted(self.graph.corner_sides.get(corner_id, ()))]
+        # Kept on the corner while it is in the same triangle of the same surface and its sides are the same
+        # curves between the same corners: the loops left unfilled are looked for over the whole network after
+        # every stroke.
+        kept = corner._rotation
+        if kept is not None and kept[0] == corner.triangle and kept[1] is self.surface and len(kept[2]) == len(sides) \
+                and all(s.id == k[0] and s.corners == k[1] and s.curve is k[2] and s.length == k[3]
+                        for s, k in zip(sides, kept[2])):
+            order = kept[3]
+        else:
+            order = self._order(corner, sides, self.surface.mean_edge_length)
+            corner._rotation = (corner.triangle, self.surface, [(s.id, s.corners, s.curve, s.length) for s in sides], order)
+        self.cache[corner_id] = order
+        return order
+
+    def _order(self, corner, sides: list, edge: float) -> list:
+        """The darts of ``sides`` leaving ``corner``, counter-clockwise about its triangle's normal."""
         normal = self.surface.face_normals[corner.triangle]
         darts, directions = [], []
-        for s in sorted(self.graph.corner_sides.get(corner_id, ())):
-            side = self.graph.sides[s]
+        for side in sides:
             for forward in (True, False):
-                if side.corners[0 if forward else 1] != corner_id:
+                if side.corners[0 if forward else 1] != corner.id:
                     continue
-                darts.append((s, forward))
-                directions.append(_side_directions(side, self.surface.mean_edge_length)[0 if forward else 1])
+                darts.append((side.id, forward))
+                directions.append(_side_directions(side, edge)[0 if forward else 1])
         if not darts:
-            self.cache[corner_id] = []
             return []
         directions = np.array(directions)
         axis = directions[0] - (directions[0] @ normal) * normal
@@ -65,9 +80,7 @@ class Rotation:
         axis = axis / np.linalg.norm(axis)
         other = np.cross(normal, axis)
         angles = np.arctan2(directions @ other, directions @ axis)
-        order = [darts[k] for k in np.argsort(angles, kind="stable")]
-        self.cache[corner_id] = order
-        return order
+        return [darts[k] for k in np.argsort(angles, kind="stable")]
 
 
 #: Points of a curve's end searched first for its direction there (more only if it is that dense).

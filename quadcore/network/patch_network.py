@@ -874,22 +874,27 @@ class PatchNetwork:
         """
         return self._add_patch(side_ids, fill, make_even=make_even)
 
-    def _add_patch(self, side_ids, fill, *, make_even: bool, recountable: set | None = None) -> int:
+    def _add_patch(self, side_ids, fill, *, make_even: bool, recountable: set | None = None,
+                   facing: tuple | None = None) -> int:
         """:meth:`add_patch`; ``recountable``: the sides whose default counts may be matched and evened (by
-        default the patch's sides that border no other patch)."""
+        default the patch's sides that border no other patch); ``facing``: ``(forward, sign)``, the
+        :meth:`PatchMesher.facing` of the sides walked with those directions, if the caller has it already."""
         if isinstance(side_ids, (str, bytes)) or not isinstance(side_ids, (Sequence, np.ndarray)):
             raise NetworkError(f"a patch is made of a list of {SIDES_ALLOWED} side ids, got {shown(side_ids)}")
         sides = [self.side(s) for s in side_ids]
         if self._mirror is not None:
             return self._mirror.add_patch([s.id for s in sides], _checked_fill(fill), make_even, recountable)
-        return self._insert_patch(sides, _checked_fill(fill), make_even, recountable)
+        return self._insert_patch(sides, _checked_fill(fill), make_even, recountable, facing)
 
-    def _insert_patch(self, sides: list, fill: FillChoice, make_even: bool, recountable: set | None) -> int:
+    def _insert_patch(self, sides: list, fill: FillChoice, make_even: bool, recountable: set | None,
+                      facing: tuple | None = None) -> int:
         side_ids = [s.id for s in sides]
         self.graph.check_loop_size(side_ids)
         forward = loop_directions(sides)
         self.graph.check_corners(sides, forward)
-        if self.mesher.facing(sides, forward) < 0:
+        # A stroke that found the loop has its facing (the same sides, the same way round): not summed again.
+        known = facing is not None and list(facing[0]) == forward
+        if (facing[1] if known else self.mesher.facing(sides, forward)) < 0:
             # Keep side 0 first, walk the loop the other way.
             order = [0] + list(range(len(sides) - 1, 0, -1))
             side_ids = [side_ids[i] for i in order]

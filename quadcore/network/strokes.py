@@ -745,9 +745,10 @@ def _patch_loops(network, replaced_loops, new_sides: set, auto_patches: bool,
             continue
         forward = [f for _, f in walk]
         try:
-            if network.mesher.facing([graph.sides[x] for x in sides], forward) <= 0:
+            facing = network.mesher.facing([graph.sides[x] for x in sides], forward)
+            if facing <= 0:
                 continue
-            network._add_patch(sides, None, make_even=True, recountable=new_sides)
+            network._add_patch(sides, None, make_even=True, recountable=new_sides, facing=(forward, facing))
         except NetworkError:
             continue
         patched.add(frozenset(sides))
