@@ -522,6 +522,10 @@ class AddStroke(Rewrite):
     doc : Document
     points : array_like of shape (n, 3)
         The stroke's samples on the surface, in drawing order.
+    plan : StrokePlan or CrossingStroke, optional
+        The model's plan of these points made on the network with its
+        settings as they are (the sketch tool's preview); planned again if
+        the network was edited since.
 
     Raises
     ------
@@ -529,9 +533,10 @@ class AddStroke(Rewrite):
         If the model refuses the stroke (too short, off the surface).
     """
 
-    def __init__(self, doc: Document, points) -> None:
+    def __init__(self, doc: Document, points, plan=None) -> None:
         self.points = np.asarray(points, dtype=float).reshape(-1, 3).copy()
-        self.plan = doc.network.plan_stroke(self.points)
+        self.plan = plan if plan is not None and plan.version == doc.network.graph.version else \
+            doc.network.plan_stroke(self.points)
         super().__init__(doc, "Sketch stroke", self.plan.touched["sides"], self.plan.touched["patches"])
 
     def _edit(self):
@@ -551,19 +556,22 @@ class AddStrokes(NetworkCommand):
     ----------
     doc : Document
     pieces : sequence of array_like of shape (n, 3)
+    first_plan : optional
+        The model's plan of the first piece, if made already (see :class:`AddStroke`).
     """
 
-    def __init__(self, doc: Document, pieces) -> None:
+    def __init__(self, doc: Document, pieces, first_plan=None) -> None:
         super().__init__(doc, "Sketch stroke")
         self.pieces = [np.asarray(piece, dtype=float).reshape(-1, 3).copy() for piece in pieces]
         self.strokes: list[AddStroke] = []
         self.refused: list[NetworkError] = []
         self.change = None  # every piece's change, merged
+        self._first_plan = first_plan
 
     def execute(self) -> None:
-        for piece in self.pieces:
+        for k, piece in enumerate(self.pieces):
             try:
-                stroke = AddStroke(self.doc, piece)
+                stroke = AddStroke(self.doc, piece, self._first_plan if k == 0 else None)
                 stroke.execute()
             except NetworkError as error:
                 self.refused.append(error)

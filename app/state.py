@@ -28,6 +28,13 @@ _DELETE_KEYWORD = {"corner": "corners", "side": "sides", "patch": "patches", "st
 Listener = Callable[[str, object], None]
 
 
+def _planned_on(net) -> tuple:
+    """What a stroke's plan depends on besides its points: the network (compared by identity), its
+    version and the settings a stroke reads (symmetry, automatic patches, the target edge length its
+    snap and spacing come from)."""
+    return (net, net.graph.version, net.symmetry, net.auto_patches, net.target_edge_length)
+
+
 class EditorState:
     """The editor's state and the tools' one way to act.
 
@@ -54,6 +61,8 @@ class EditorState:
         self.selection: tuple | None = None  # (kind, model id)
         self.pending: tuple[int, ...] = ()  # corners the tool has collected, in order
         self._listeners: list[Listener] = []
+        #: The last stroke planned for the preview: (what it was planned on, points, plan), for the release.
+        self._last_plan: tuple | None = None
 
     def subscribe(self, listener: Listener) -> Callable[[], None]:
         """Call ``listener`` on every change; returns the function that stops it."""
@@ -67,6 +76,7 @@ class EditorState:
     def set_document(self, doc: Document | None) -> None:
         """Start on a new document: nothing selected or collected (the caller redraws)."""
         self.doc, self.selection, self.pending = doc, None, ()
+        self._last_plan = None
 
     def set_tool(self, name: str) -> None:
         """Switch the active tool by its name in :data:`app.tools.TOOLS`; the old one is cancelled."""
@@ -103,7 +113,21 @@ class EditorState:
             plan = self.doc.network.plan_stroke(points)
         except cmd.NetworkError:
             return nothing
+        # The release plans the same points on the same network again, a few ms: it takes this one instead.
+        self._last_plan = (_planned_on(self.doc.network), np.array(points, dtype=float).reshape(-1, 3), plan)
         return plan.corner_points, plan.end_snaps
+
+    def _planned(self, points):
+        """The preview's plan of a stroke through exactly these points, if it was made on the network as it
+        is (same version, same settings), else None."""
+        if self._last_plan is None or self.doc is None:
+            return None
+        on, planned_points, plan = self._last_plan
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        if on != _planned_on(self.doc.network) or points.shape != planned_points.shape \
+                or not np.array_equal(points, planned_points):
+            return None
+        return plan
 
     def set_stroke(self, stroke: Stroke | None) -> None:
         """The sketch tool's stroke in progress (None: none)."""
@@ -212,7 +236,8 @@ class EditorState:
         """
         if self.doc is None or not pieces:
             return
-        command = self.run(cmd.AddStrokes(self.doc, pieces))
+        command = self.run(cmd.AddStrokes(self.doc, pieces, first_plan=self._planned(pieces[0])))
+        self._last_plan = None
         if command is None:
             return
         if command.refused:

@@ -333,6 +333,48 @@ def test_a_stroke_across_a_patch_splits_it_in_two(qtbot, window):
     check_undo_redo_bit_exact(qtbot, window, before)
 
 
+def _counting_plans(monkeypatch, net) -> list:
+    """Every stroke the model plans from now on (its points), in order."""
+    planned, real = [], net.plan_stroke
+
+    def counted(points, **kwargs):
+        planned.append(np.array(points, dtype=float))
+        return real(points, **kwargs)
+
+    monkeypatch.setattr(net, "plan_stroke", counted)
+    return planned
+
+
+def test_the_release_makes_the_stroke_its_preview_planned_without_planning_it_again(qtbot, window, monkeypatch):
+    net = window.doc.network
+    key(qtbot, window, Qt.Key_Q)
+    draw_hash(qtbot, window)
+    points = line_points(window, (0.0, 0.4), (0.0, -0.4), 14)
+    drag_through(qtbot, window, points, release=False)
+    shown = window.viewport.shown_stroke_corners
+    planned = _counting_plans(monkeypatch, net)
+    qtbot.mouseRelease(window.plotter, Qt.LeftButton, Qt.NoModifier, qt_pos(window, points[-1]))
+    # The release's own move plans the finished stroke for the preview; the stroke made is that plan.
+    assert len(planned) == 1
+    assert len(net.patches) == 2 and window.stack.undoText() == "Sketch stroke"
+    made = np.array([net.corner(c).position for c in net.corners])
+    for point in shown:
+        assert np.linalg.norm(made - point, axis=1).min() < lift(window)
+
+
+def test_a_preview_plan_made_before_a_setting_changed_is_planned_again(qtbot, window, monkeypatch):
+    net, editor = window.doc.network, window.editor
+    key(qtbot, window, Qt.Key_Q)
+    draw_hash(qtbot, window)
+    points = np.array(line_points(window, (0.0, 0.4), (0.0, -0.4), 14))
+    editor.plan_stroke(points)  # the preview's plan, with patches from closed strokes on
+    net.auto_patches = False
+    planned = _counting_plans(monkeypatch, net)
+    editor.add_stroke(points)
+    assert len(planned) == 1  # planned again with the setting as it is now
+    assert not net.patches and len(net.sides) == 12 + 2 + 3  # the hash, the two it split once more, its own
+
+
 def test_three_strokes_make_a_triangle_and_a_stroke_ending_on_a_side_splits_it(qtbot, window):
     net = window.doc.network
     key(qtbot, window, Qt.Key_Q)
