@@ -722,8 +722,9 @@ class _EmbreeRays:
         return faces, distances
 
     def nearest_facing(self, origins: np.ndarray, directions: np.ndarray, reach: np.ndarray,
-                       facing: float) -> tuple[np.ndarray, np.ndarray]:
-        """The nearest hit within ``reach`` on a triangle whose normal makes ``facing * cos`` > 0.1 with the ray.
+                       facing) -> tuple[np.ndarray, np.ndarray]:
+        """The nearest hit within ``reach`` on a triangle whose normal makes ``facing * cos`` > 0.1 with the ray
+        (``facing``: +1 or -1, one for all rays or one a ray).
 
         For projections along lines rather than picks: no neighbour rays
         (a generic line meets an edge exactly with probability zero, and
@@ -737,6 +738,7 @@ class _EmbreeRays:
         distances : ndarray
         """
         n = len(origins)
+        facing = np.broadcast_to(np.asarray(facing, dtype=np.float64), (n,))
         faces = np.full(n, -1, dtype=np.int64)
         distances = np.full(n, np.inf)
         start, stop = self._segment_in_box(origins, directions, reach)
@@ -756,7 +758,7 @@ class _EmbreeRays:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     t[seen] = ((a - o[seen]) * normal).sum(axis=1) / (d[seen] * normal).sum(axis=1)
             facing_ok = np.zeros(len(todo), dtype=bool)
-            facing_ok[seen] = facing * (self._normals[found[seen]] * d[seen]).sum(axis=1) > 0.1
+            facing_ok[seen] = facing[todo[seen]] * (self._normals[found[seen]] * d[seen]).sum(axis=1) > 0.1
             done = seen & facing_ok & np.isfinite(t) & (t >= 0) & (t <= reach[todo])
             faces[todo[done]] = found[done]
             distances[todo[done]] = t[done]
@@ -1117,8 +1119,13 @@ class Surface:
         # Both ways along the line; the nearer hit wins (forward on a tie).
         rays = self._ensure_ray_queries()
         moving = np.flatnonzero(lengths > 0)
-        ahead, ahead_t = rays.nearest_facing(queries[moving], unit[moving], reach[moving], 1.0)
-        behind, behind_t = rays.nearest_facing(queries[moving], -unit[moving], reach[moving], -1.0)
+        # Both ways in one batch (each ray is cast on its own; one batch halves the calls' overhead).
+        m = len(moving)
+        both, both_t = rays.nearest_facing(np.concatenate([queries[moving], queries[moving]]),
+                                           np.concatenate([unit[moving], -unit[moving]]),
+                                           np.concatenate([reach[moving], reach[moving]]),
+                                           np.repeat([1.0, -1.0], m))
+        ahead, ahead_t, behind, behind_t = both[:m], both_t[:m], both[m:], both_t[m:]
         back = behind_t < ahead_t
         face = np.where(back, behind, ahead)
         hit = face >= 0
