@@ -597,3 +597,78 @@ def test_a_stroke_looks_only_at_the_sides_near_it_and_sees_sides_where_they_are_
     # ... and a removed side's box goes with it.
     network.remove_side(side)
     assert side not in network.graph.side_boxes.meeting(new_middle - tiny, new_middle + tiny)
+
+
+# ------------------------------------------------------------ shortcuts that must give what the plain way gives
+def test_a_strokes_drawn_points_are_found_in_its_walk_in_order_minus_zero_included():
+    from quadcore.network.strokes import _indices_in_walk
+
+    walk = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.5, 0.0], [-0.0, 1.0, 0.0], [1.0, 0.0, 0.0],
+                     [2.0, 2.0, 2.0]])
+    drawn = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [2.0, 2.0, 2.0]])
+    # The plain way: the first equal walk point at or after the one before (== takes -0.0 for 0.0).
+    plain, k = [], 0
+    for point in drawn:
+        while not np.array_equal(walk[k], point):
+            k += 1
+        plain.append(k)
+    assert plain == [0, 3, 4, 5]  # the second [1, 0, 0] of the walk: the first lies before [0, 1, 0]
+    assert _indices_in_walk(walk, drawn).tolist() == plain
+    with pytest.raises(NetworkError, match="draw it again"):
+        _indices_in_walk(walk, drawn[::-1])
+
+
+@pytest.mark.parametrize("spacing", [0.01, 0.2])
+def test_a_sides_direction_at_a_corner_is_read_as_far_along_the_curve_however_dense(spacing):
+    from quadcore.network.loops import DIRECTION_HEAD, DIRECTION_REACH, _leaving_direction
+
+    t = np.arange(0.0, 4.0, spacing)
+    curve = np.column_stack([t, np.sin(t), 0.1 * t * t])
+    length = float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum())
+    steps = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    reach = min(length / 3.0, DIRECTION_REACH * 1.0)
+    k = int(np.searchsorted(np.cumsum(steps), reach)) + 1
+    assert (k > DIRECTION_HEAD) == (spacing == 0.01)  # the dense curve's point lies beyond the head searched first
+    assert np.array_equal(_leaving_direction(curve, length, 1.0), curve[min(k, len(curve) - 1)] - curve[0])
+
+
+def test_a_side_drawn_again_is_seen_leaving_its_corners_the_new_way(spot):
+    from quadcore.network.loops import Rotation, _leaving_direction, _side_directions
+
+    network = PatchNetwork(spot)
+    pen = PENS["spot"](spot)
+    _draw_hash(network, pen)
+    network.unfilled_loops()  # every corner's rotation worked out, and kept
+    side = next(s for s in network.sides if len(network.side_patches(s)) == 1)
+    corner = network.side(side).corners[0]
+    edge = spot.mean_edge_length
+    before = _side_directions(network.graph.sides[side], edge)[0]
+    ends = [network.corner(c).position for c in network.side(side).corners]
+    bulge = 0.5 * (ends[0] + ends[1]) + 2.0 * network.target_edge_length * pen.across
+    network.set_side_curve(side, spot.project(np.array([0.9 * ends[0] + 0.1 * ends[1], bulge]))[0])
+    drawn = network.graph.sides[side]
+    now = _side_directions(drawn, edge)[0]
+    assert np.array_equal(now, _leaving_direction(drawn.curve, drawn.length, edge))
+    assert not np.allclose(now, before)  # it does leave another way
+    order = Rotation(network.graph, spot).leaving(corner)
+    # The corner's kept rotation was worked out again, from the new curve.
+    assert any(kept[2] is drawn.curve for kept in network.graph.corners[corner]._rotation[2])
+    for c in network.corners:  # what a rotation made afresh (nothing kept) says
+        network.graph.corners[c]._rotation = None
+    assert Rotation(network.graph, spot).leaving(corner) == order
+
+
+def test_a_loop_a_stroke_fills_is_summed_for_its_facing_once(spot, spot_hash, monkeypatch):
+    network = spot_hash
+    summed, real = [], network.mesher.facing
+
+    def counted(sides, forward):
+        summed.append([s.id for s in sides])
+        return real(sides, forward)
+
+    monkeypatch.setattr(network.mesher, "facing", counted)
+    change = network.add_stroke(PENS["spot"](spot).line((0.0, -0.4), (0.0, 0.4)))
+    assert len(change.patches_added) == 2
+    # Each loop found is summed to tell which way it faces; making its patch takes that sum.
+    assert len(summed) == 2 and {frozenset(s) for s in summed} == \
+        {frozenset(network.patch(p).sides) for p in change.patches_added}
