@@ -11,9 +11,10 @@ then 20 x 6 for the strip) it reports:
   event to the finished frame (the pick under the pointer, the preview's
   update, the frame), and the same without the frame;
 * ``stroke release``: a 100-sample stroke across the grid that closes
-  patches, from the release to the model updated and the window redrawn;
-  ``ours`` is the command's own work (the records it takes for undo), the
-  rest the model's :meth:`add_stroke` and the redraw;
+  patches, from the release to the model updated and the window redrawn
+  (after its preview's plan, as when drawn); ``ours`` is the command's own
+  work (the records it takes for undo), the rest the model's
+  :meth:`add_stroke` and the redraw;
 * ``bend``: a pointer move dragging the middle of a side in the select
   tool (the side re-drawn and both its patches cut, meshed and drawn again,
   live), with and without the frame, and the release (its undo step);
@@ -157,6 +158,9 @@ def release(app, window) -> None:
     for _ in range(REPEATS):
         window.plotter.render = lambda *a, **k: None
         try:
+            # As drawn: the release's last pointer move plans the finished stroke for its preview (a pointer
+            # move's cost, measured above), and the release makes that plan.
+            window.editor.plan_stroke(points)
             with _Timed(net, ["records", "density_record"]) as ours:
                 t0 = time.perf_counter()
                 window.editor.add_stroke(points)

@@ -51,13 +51,15 @@ class Rotation:
         # curves between the same corners: the loops left unfilled are looked for over the whole network after
         # every stroke.
         kept = corner._rotation
-        if kept is not None and kept[0] == corner.triangle and kept[1] is self.surface and len(kept[2]) == len(sides) \
+        if kept is not None and kept[0] == corner.triangle and kept[1] is self.surface \
+                and len(kept[2]) == len(sides) \
                 and all(s.id == k[0] and s.corners == k[1] and s.curve is k[2] and s.length == k[3]
                         for s, k in zip(sides, kept[2])):
             order = kept[3]
         else:
             order = self._order(corner, sides, self.surface.mean_edge_length)
-            corner._rotation = (corner.triangle, self.surface, [(s.id, s.corners, s.curve, s.length) for s in sides], order)
+            corner._rotation = (corner.triangle, self.surface, [(s.id, s.corners, s.curve, s.length) for s in sides],
+                                order)
         self.cache[corner_id] = order
         return order
 

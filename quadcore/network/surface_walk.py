@@ -66,49 +66,52 @@ def _walk_hops(surface, starts: np.ndarray, start_faces: np.ndarray, ends: np.nd
     entry = np.full((n, 2), -1, dtype=np.int64)
     found = []
     on_face = ON_FACE * surface.mean_edge_length
-    for step in range(MAX_WALK_STEPS):
-        if len(active):
-            # Done where the end point lies in the face reached (on an edge it lies in both faces there): inside
-            # it seen along its normal, and on its plane.
-            reached = faces[active]
-            corners = triangles[reached]                                     # (m, 3)
-            corner_points = points[corners]                                  # (m, 3, 3)
-            with np.errstate(invalid="ignore", divide="ignore"):
+    # Degenerate triangles (no barycentric coordinates) and edges the plane does not cross (no fraction) give
+    # NaN and inf, which the tests below refuse: one errstate for all the rounds rather than two a round.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for step in range(MAX_WALK_STEPS):
+            if len(active):
+                # Done where the end point lies in the face reached (on an edge it lies in both faces there):
+                # inside it seen along its normal, and on its plane.
+                reached = faces[active]
+                corners = triangles[reached]                                     # (m, 3)
+                corner_points = points[corners]                                  # (m, 3, 3)
                 inside = (barycentric(ends[active], corner_points) >= -INSIDE).all(axis=1)
-            off_plane = np.einsum("ij,ij->i", ends[active] - corner_points[:, 0], surface.face_normals[reached])
-            going_on = ~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))
-            active, corners, corner_points = active[going_on], corners[going_on], corner_points[going_on]
-        if not len(active):
-            break
-        offsets = corner_points - starts[active, None]                      # (m, 3, 3)
-        heights = np.einsum("ijk,ik->ij", offsets, cuts[active])            # (m, 3)
-        above = heights >= 0.0
-        # Column j of a face's corners, and of what is worked out at them, is its edge from corner j to j + 1.
-        following = corners[:, _NEXT]
-        crosses = above != above[:, _NEXT]
-        came_in = (((corners == entry[active, :1]) & (following == entry[active, 1:])) |
-                   ((corners == entry[active, 1:]) & (following == entry[active, :1])))
-        usable = crosses & ~came_in
-        ha, hb = heights, heights[:, _NEXT]
-        with np.errstate(invalid="ignore", divide="ignore"):
+                off_plane = np.einsum("ij,ij->i", ends[active] - corner_points[:, 0],
+                                      surface.face_normals[reached])
+                going_on = ~((inside & (np.abs(off_plane) <= on_face)) | (reached == end_faces[active]))
+                active, corners, corner_points = active[going_on], corners[going_on], corner_points[going_on]
+            if not len(active):
+                break
+            offsets = corner_points - starts[active, None]                      # (m, 3, 3)
+            heights = np.einsum("ijk,ik->ij", offsets, cuts[active])            # (m, 3)
+            above = heights >= 0.0
+            # Column j of a face's corners, and of what is worked out at them, is its edge from corner j to
+            # corner j + 1.
+            following = corners[:, _NEXT]
+            crosses = above != above[:, _NEXT]
+            came_in = (((corners == entry[active, :1]) & (following == entry[active, 1:])) |
+                       ((corners == entry[active, 1:]) & (following == entry[active, :1])))
+            usable = crosses & ~came_in
+            ha, hb = heights, heights[:, _NEXT]
             fraction = np.where(usable, ha / np.where(usable, ha - hb, 1.0), 0.0)
-        a, b = corner_points, corner_points[:, _NEXT]
-        at = a + fraction[..., None] * (b - a)                                # (m, 3, 3)
-        along = np.einsum("ijk,ik->ij", at - starts[active, None], chords[active]) / lengths2[active, None]
-        along = np.where(usable, along, -np.inf)
-        best = along.argmax(axis=1)
-        rows = np.arange(len(active))
-        best_along = along[rows, best]
-        across = topology.neighbours(faces[active])[rows, best]
-        lost = ~np.isfinite(best_along) | (best_along > 1.0 + 1e-9) | (across < 0)
-        failed[active[lost]] = True
-        going = ~lost
-        hops = active[going]
-        found.append((hops, np.full(len(hops), step), at[rows[going], best[going]], across[going]))
-        entry[hops, 0] = corners[rows[going], best[going]]
-        entry[hops, 1] = following[rows[going], best[going]]
-        faces[hops] = across[going]
-        active = hops
+            a, b = corner_points, corner_points[:, _NEXT]
+            at = a + fraction[..., None] * (b - a)                                # (m, 3, 3)
+            along = np.einsum("ijk,ik->ij", at - starts[active, None], chords[active]) / lengths2[active, None]
+            along = np.where(usable, along, -np.inf)
+            best = along.argmax(axis=1)
+            rows = np.arange(len(active))
+            best_along = along[rows, best]
+            across = topology.neighbours(faces[active])[rows, best]
+            lost = ~np.isfinite(best_along) | (best_along > 1.0 + 1e-9) | (across < 0)
+            failed[active[lost]] = True
+            going = ~lost
+            hops = active[going]
+            found.append((hops, np.full(len(hops), step), at[rows[going], best[going]], across[going]))
+            entry[hops, 0] = corners[rows[going], best[going]]
+            entry[hops, 1] = following[rows[going], best[going]]
+            faces[hops] = across[going]
+            active = hops
     failed[active] = True
     if not found:
         return (np.empty(0, dtype=np.int64),) * 2 + (np.empty((0, 3)), np.empty(0, dtype=np.int64), failed, faces)
