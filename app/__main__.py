@@ -20,6 +20,7 @@ half mirrored), about the plane found when none is given.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -254,6 +255,10 @@ def _editor(argv: list[str]) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``quadfill`` console script."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    # The meshing's band solves are small: OpenBLAS's threads only wait on one another there, and on a
+    # busy machine they made a stroke's update 4-12 times slower (bench_sketch.py). Read when numpy is
+    # first imported, which is after this; a value the caller set is kept.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     if argv and argv[0] in ("render", "export", "symmetrize"):
         return _headless(argv)
     return _editor(argv)
