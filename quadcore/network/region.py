@@ -213,7 +213,13 @@ class PatchRegion:
         todo = np.arange(n)
         if hint is None and self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
             if self._centroids is None:
-                self._centroids = scipy.spatial.cKDTree(self.uv[self.faces].mean(axis=1))
+                corners = self.uv[self.faces]
+                # (The sum by hand: np.mean's own overhead is twice the sum's on these arrays.)
+                centroids = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3.0
+                # Built for one query of a few points: the quick build (the median split, shrunk
+                # cells and small leaves pay off only over many queries) finds the same nearest centroids.
+                self._centroids = scipy.spatial.cKDTree(centroids, leafsize=64, balanced_tree=False,
+                                                        compact_nodes=False)
             _, hint = self._centroids.query(uv)
         if hint is not None and n:
             if self._across is None:
@@ -525,29 +531,21 @@ def _split_quads(loop: _Loop, quads: np.ndarray, normals: np.ndarray):
         False where neither diagonal gives two triangles facing along the normal.
     """
     p = loop.point_array(quads)  # (k, 4, 3)
-    x, y, z = p[..., 0], p[..., 1], p[..., 2]
-    nx, ny, nz = normals[:, 0], normals[:, 1], normals[:, 2]
-    # Squared lengths of the four sides and two diagonals.
-    def squared(i, j):
-        return (x[:, j] - x[:, i]) ** 2 + (y[:, j] - y[:, i]) ** 2 + (z[:, j] - z[:, i]) ** 2
-
-    sides = [squared(0, 1), squared(1, 2), squared(2, 3), squared(3, 0)]
-    diagonal_02, diagonal_13 = squared(0, 2), squared(1, 3)
-
-    def area(i, j, k):
-        # Twice the signed area of triangle i j k along the normal.
-        ax, ay, az = x[:, j] - x[:, i], y[:, j] - y[:, i], z[:, j] - z[:, i]
-        bx, by, bz = x[:, k] - x[:, i], y[:, k] - y[:, i], z[:, k] - z[:, i]
-        return (ay * bz - az * by) * nx + (az * bx - ax * bz) * ny + (ax * by - ay * bx) * nz
-
-    def quality(signed, longest):
-        # Twice the area over the longest edge squared: 0 for a sliver, largest for an equilateral triangle.
-        return np.where(longest > 0, signed / np.where(longest > 0, longest, 1.0), 0.0)
-
-    first = np.minimum(quality(area(0, 1, 2), np.maximum.reduce([sides[0], sides[1], diagonal_02])),
-                       quality(area(0, 2, 3), np.maximum.reduce([diagonal_02, sides[2], sides[3]])))
-    second = np.minimum(quality(area(1, 2, 3), np.maximum.reduce([sides[1], sides[2], diagonal_13])),
-                        quality(area(1, 3, 0), np.maximum.reduce([diagonal_13, sides[3], sides[0]])))
+    # Squared lengths of the four sides 01, 12, 23, 30 and the two diagonals 02, 13, all at once.
+    d = p[:, [1, 2, 3, 0, 2, 3]] - p[:, [0, 1, 2, 3, 0, 1]]
+    squared = d[..., 0] ** 2 + d[..., 1] ** 2 + d[..., 2] ** 2
+    # Twice the signed area along the normal of the triangles 012, 023 (one split) and 123, 130 (the other).
+    origin = p[:, [0, 0, 1, 1]]
+    a, b = p[:, [1, 2, 2, 3]] - origin, p[:, [2, 3, 3, 0]] - origin
+    (ax, ay, az), (bx, by, bz) = np.moveaxis(a, 2, 0), np.moveaxis(b, 2, 0)
+    nx, ny, nz = normals[:, 0:1], normals[:, 1:2], normals[:, 2:3]
+    signed = (ay * bz - az * by) * nx + (az * bx - ax * bz) * ny + (ax * by - ay * bx) * nz
+    # Each triangle's longest edge, squared; its quality is twice its area over that: 0 for a sliver,
+    # largest for an equilateral triangle.
+    longest = squared[:, [[0, 1, 4], [4, 2, 3], [1, 2, 5], [5, 3, 0]]].max(axis=2)
+    quality = np.where(longest > 0, signed / np.where(longest > 0, longest, 1.0), 0.0)
+    first = np.minimum(quality[:, 0], quality[:, 1])
+    second = np.minimum(quality[:, 2], quality[:, 3])
     use_second = second > first
     ok = np.maximum(first, second) > 0
     a = np.where(use_second[:, None], quads[:, [1, 2, 3]], quads[:, [0, 1, 2]])
@@ -816,6 +814,8 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                 across = topology.neighbours(frontier).ravel()
                 rows = np.flatnonzero(across >= 0)
                 across = across[rows]
+                # Faces not seen yet (touched triangles are marked seen, so this leaves them out too).
+                fresh_faces = marks[across] != stamp
                 into = touched_marks[across] == stamp
                 if into.any():
                     rows = rows[into]
@@ -827,12 +827,12 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
                     at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
                     if len(entry_keys):
                         reached.append(entry_groups[at[entry_keys[at] == key]])
-                candidates = across[~into]
-                candidates = candidates[marks[candidates] != stamp]
+                candidates = across[fresh_faces]
                 # Each face once (two faces of the ring may reach it), without a sort:
                 # the last of its copies to write its slot keeps it.
-                slots[candidates] = np.arange(len(candidates))
-                candidates = candidates[slots[candidates] == np.arange(len(candidates))]
+                numbers = np.arange(len(candidates))
+                slots[candidates] = numbers
+                candidates = candidates[slots[candidates] == numbers]
                 marks[candidates] = stamp
                 frontier = candidates
             fresh = distinct(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
@@ -1048,23 +1048,24 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     row_of[interior] = np.arange(n_interior)
     # Corner j of a face, its edge j to corner j + 1, and tan(angle / 2) there:
     # |a x b| / (|a||b| + a.b) for the edges a, b leaving the corner, where
-    # |a x b| is twice the face's area at every corner.
-    p = [points[faces[:, j]] for j in range(3)]
-    edges = [p[1] - p[0], p[2] - p[1], p[0] - p[2]]
-    lengths = [np.sqrt(np.einsum("ij,ij->i", e, e)) for e in edges]
+    # |a x b| is twice the face's area at every corner.  All three corners at
+    # once, as (3, f) arrays: a few calls on the whole region instead of many
+    # on its columns (numpy's price per call is most of the work here).
+    corners = points[faces.T]  # (3, f, 3): corner j of every face
+    edges = corners[[1, 2, 0]] - corners  # edge j from corner j to corner j + 1
+    lengths = np.sqrt(np.einsum("jfk,jfk->jf", edges, edges))
     (ax, ay, az), (bx, by, bz) = edges[0].T, edges[1].T
     doubled_area = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
-    rows, neighbours, weights = [], [], []
-    for j in range(3):
-        ahead, behind = lengths[j], lengths[j - 1]  # to corner j + 1, from corner j - 1
-        span = ahead * behind
-        dot = -np.einsum("ij,ij->i", edges[j], edges[j - 1])
-        # Bounded for degenerate corners.
-        half = np.minimum(doubled_area / np.maximum(span + dot, 1e-30 * np.maximum(span, 1e-300)), 1e12)
-        rows += [faces[:, j], faces[:, j]]
-        neighbours += [faces[:, (j + 1) % 3], faces[:, j - 1]]
-        weights += [half / np.maximum(ahead, 1e-300), half / np.maximum(behind, 1e-300)]
-    rows, neighbours, weights = np.concatenate(rows), np.concatenate(neighbours), np.concatenate(weights)
+    behind = lengths[[2, 0, 1]]  # from corner j - 1
+    span = lengths * behind
+    dot = -np.einsum("jfk,jfk->jf", edges, edges[[2, 0, 1]])
+    # Bounded for degenerate corners.
+    half = np.minimum(doubled_area / np.maximum(span + dot, 1e-30 * np.maximum(span, 1e-300)), 1e12)
+    # Each corner j weighs its neighbour ahead (j + 1) and behind (j - 1), in that order.
+    weights = (half[[0, 0, 1, 1, 2, 2]] / np.maximum(lengths, 1e-300)[[0, 2, 1, 0, 2, 1]]).ravel()
+    by_corner = faces.T
+    rows = by_corner[[0, 0, 1, 1, 2, 2]].ravel()
+    neighbours = by_corner[[1, 2, 2, 0, 0, 1]].ravel()
     weights = np.where(np.isfinite(weights), weights, 0.0)
     rows = row_of[rows]
     inner = rows >= 0
@@ -1072,8 +1073,10 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     cols = row_of[neighbours]
     totals = np.bincount(rows, weights, minlength=n_interior)
     to_boundary = cols < 0
-    rhs = np.column_stack([np.bincount(rows[to_boundary], weights[to_boundary] * uv[neighbours[to_boundary], k],
-                                       minlength=n_interior) for k in range(2)])
+    boundary_rows, boundary_weights = rows[to_boundary], weights[to_boundary]
+    boundary_uv = uv[neighbours[to_boundary]]
+    rhs = np.column_stack([np.bincount(boundary_rows, boundary_weights * boundary_uv[:, k], minlength=n_interior)
+                           for k in range(2)])
     free = ~to_boundary
     rows, cols, weights = rows[free], cols[free], weights[free]
     # The matrix is diagonally dominant with a symmetric pattern: renumbered
