@@ -245,7 +245,9 @@ def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.c
     an undirected graph.
     """
     starts, ends = topology.edges_among(vertices)
-    offset = surface.points[vertices[starts]] - surface.points[vertices[ends]]
+    # Gathered from the few vertices' own points, not from the whole mesh's (cache misses).
+    local = surface.points[vertices]
+    offset = local[starts] - local[ends]
     lengths = np.sqrt((offset * offset).sum(axis=1))
     # Zero-length edges would read as "no edge" in a sparse matrix.
     lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
@@ -287,7 +289,8 @@ def _edge_path(surface, topology, source: int, target: int):
         else:
             limit = factor * chord + 4.0 * surface.mean_edge_length
             ball = np.asarray(tree.query_ball_point(0.5 * (a + b), 0.5 * limit * (1 + 1e-12)), dtype=np.int64)
-            to_a, to_b = surface.points[ball] - a, surface.points[ball] - b
+            near = surface.points[ball]
+            to_a, to_b = near - a, near - b
             inside = (np.sqrt((to_a * to_a).sum(axis=1)) + np.sqrt((to_b * to_b).sum(axis=1))
                       <= limit * (1 + 1e-12) + 1e-12 * surface.diagonal)
             # The two ends are in (their distances add up to the chord), but
@@ -374,10 +377,12 @@ def _insert_point(points: np.ndarray, faces: np.ndarray, point: np.ndarray,
         return points, faces, support[0]
     new = len(points)
     points = np.vstack([points, point[None]])
-    has = [(faces == v).any(axis=1) for v in support]
-    split = has[0] & has[1]
-    if len(support) == 3:
-        split &= has[2]
+    # The faces around the support's first vertex (a few), then those of them having the others.
+    around = np.flatnonzero((faces == support[0]).any(axis=1))
+    near = faces[around]
+    around = around[np.logical_and.reduce([(near == v).any(axis=1) for v in support[1:]])]
+    split = np.zeros(len(faces), dtype=bool)
+    split[around] = True
     kept = faces[~split]
     if len(support) == 3:
         a, b, c = faces[split].T
