@@ -107,6 +107,76 @@ class Timers:
                 f"({self.calls['surface']} calls); ours {(total - queries) * 1e3:.0f} ms")
 
 
+#: The parts of a corner move timed apart by :func:`corner_move_parts`: (label, owner's dotted name, attribute).
+MOVE_PARTS = (
+    ("tracing", "quadcore.network.side_curves", "trace_path"),
+    ("edge paths", "quadcore.network.curves", "_edge_path"),
+    ("scipy's Dijkstra", "quadcore.network.curves", "dijkstra"),
+    ("geodesic pieces", "quadcore.network.curves", "_geodesic_in_piece"),
+    ("potpourri3d's solver made", "potpourri3d.EdgeFlipGeodesicSolver", "__init__"),
+    ("its path", "potpourri3d.EdgeFlipGeodesicSolver", "find_geodesic_path"),
+    ("regions", "quadcore.network.mesher", "patch_region"),
+    ("loops", "quadcore.network.region", "_Loop"),
+    ("bands cut", "quadcore.network.region", "_cut_band"),
+    ("inside walks", "quadcore.network.region", "_inside_faces"),
+    ("mean-value maps", "quadcore.network.region", "_mean_value_map"),
+    ("reverse Cuthill-McKee", "scipy.sparse.csgraph", "reverse_cuthill_mckee"),
+    ("LAPACK's band LU", "scipy.linalg.lapack", "dgbsv"),
+    ("embedding", "quadcore.network.mesher", "embed_in_region"),
+    ("overlaps", "quadcore.network.overlap.OverlapIndex", "refresh"),
+)
+
+
+def _owner(dotted: str):
+    """The module, or the class in a module, that a dotted name names."""
+    import importlib
+
+    try:
+        return importlib.import_module(dotted)
+    except ImportError:
+        module, _, name = dotted.rpartition(".")
+        return getattr(importlib.import_module(module), name)
+
+
+def corner_move_parts(surface, network, corner, offsets, repeats: int = 12) -> str:
+    """One corner's move, ``repeats`` times between its place and ``offsets`` away: the best CPU time of a step
+    and the median CPU time of each part (inclusive: a part's figure holds the parts listed after it within it,
+    up to the next part at its level: tracing holds edge paths to its path, regions hold loops to the band LU)."""
+    spent = defaultdict(float)
+    saved = []
+    for label, path, name in MOVE_PARTS:
+        owner = _owner(path)
+        original = getattr(owner, name)
+        saved.append((owner, name, original))
+
+        # CPU time, which waiting for the shared cores does not blur.
+        def wrapper(*args, _original=original, _label=label, **kwargs):
+            start = time.process_time()
+            try:
+                return _original(*args, **kwargs)
+            finally:
+                spent[_label] += time.process_time() - start
+
+        setattr(owner, name, wrapper)
+    home = network.corner(corner).position.copy()
+    steps = []
+    try:
+        for k in range(repeats):
+            spent.clear()
+            target = surface.project((home + offsets * (k % 2 == 0))[None])[0][0]
+            cpu = time.process_time()
+            network.move_corner(corner, target)
+            network.update()
+            steps.append((time.process_time() - cpu, dict(spent)))
+    finally:
+        for owner, name, original in reversed(saved):
+            setattr(owner, name, original)
+    best = min(cpu for cpu, _ in steps)
+    parts = ", ".join(f"{label} {np.median([s.get(label, 0.0) for _, s in steps]) * 1e3:.1f}"
+                      for label, _, _ in MOVE_PARTS)
+    return f"best step {best * 1e3:.1f} ms of CPU; medians in ms: {parts}"
+
+
 def timed(surface, function):
     with Timers(surface) as timers:
         start = time.perf_counter()
@@ -180,6 +250,8 @@ def main() -> None:
     print(f"one corner drag step ({len(network.corner_sides(corner))} sides traced, {len(patches)} patches cut "
           f"and embedded, {sum(network.patch_mesh(p).n_faces for p in patches)} quads), best of 6: "
           + best[0].line(best[1]))
+    print("the same corner's move in parts (best of 12 steps with the parts timed; each part's median): "
+          + corner_move_parts(surface, network, corner, np.array([1.0, 0.5, 0.0]) * width * 0.1))
 
 
 if __name__ == "__main__":
