@@ -1095,14 +1095,17 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     band = int(np.abs(ranked_rows - ranked_cols).max()) if len(rows) else 0
     if n_interior * band * band <= BAND_SOLVE_LIMIT:
         # LAPACK's band storage: entry (i, j) at row 2 * band + i - j, column j
-        # (the top band rows are room for the pivoting's fill).
+        # (the top band rows are room for the pivoting's fill), laid out column
+        # by column as LAPACK reads it: given rows one after the other, the
+        # wrapper copies the whole band into that order first, which costs as
+        # much as the solve.
         height = 3 * band + 1
         # (As floats even with no entry off the diagonal: bincount then counts in integers.)
-        matrix = np.bincount((2 * band + ranked_rows - ranked_cols) * n_interior + ranked_cols, -weights,
-                             minlength=height * n_interior).astype(np.float64, copy=False).reshape(height, n_interior)
+        matrix = np.bincount(ranked_cols * height + (2 * band + ranked_rows - ranked_cols), -weights,
+                             minlength=height * n_interior).astype(np.float64, copy=False).reshape(n_interior, height).T
         matrix[2 * band] += totals[order]
-        _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, rhs[order], overwrite_ab=1,
-                                                         overwrite_b=1)
+        _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, np.asfortranarray(rhs[order]),
+                                                         overwrite_ab=1, overwrite_b=1)
         if info == 0:
             uv[interior[order]] = solution
             return uv
