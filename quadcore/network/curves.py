@@ -252,9 +252,12 @@ def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.c
     # Zero-length edges would read as "no edge" in a sparse matrix.
     lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
     n = len(vertices)
-    offsets = np.zeros(n + 1, dtype=np.int64)
+    # 32-bit indices where they fit: the sparse constructor then takes them as they are, where it
+    # would check and convert 64-bit ones (most of its cost on a side's graph).
+    kind = np.int32 if max(n, len(ends)) < 2 ** 31 else np.int64
+    offsets = np.zeros(n + 1, dtype=kind)
     np.cumsum(np.bincount(starts, minlength=n), out=offsets[1:])
-    return scipy.sparse.csr_matrix((lengths, ends, offsets), shape=(n, n))
+    return scipy.sparse.csr_matrix((lengths, ends.astype(kind), offsets), shape=(n, n))
 
 
 def _edge_path(surface, topology, source: int, target: int):

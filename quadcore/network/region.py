@@ -768,9 +768,11 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     # Joined pieces as a one-way graph in compressed rows (its weak components are the groups).
     sources, targets = owner[first], owner[second]
     by_source = np.argsort(sources, kind="stable")
-    offsets = np.zeros(n_pieces + 1, dtype=np.int64)
+    # (32-bit indices: the sparse constructor takes them as they are, where it would convert 64-bit ones.)
+    offsets = np.zeros(n_pieces + 1, dtype=np.int32)
     np.cumsum(np.bincount(sources, minlength=n_pieces), out=offsets[1:])
-    graph = scipy.sparse.csr_matrix((np.ones(len(sources)), targets[by_source], offsets), shape=(n_pieces, n_pieces))
+    graph = scipy.sparse.csr_matrix((np.ones(len(sources)), targets[by_source].astype(np.int32), offsets),
+                                    shape=(n_pieces, n_pieces))
     n_groups, group = scipy.sparse.csgraph.connected_components(graph, directed=True, connection="weak")
     inside = np.zeros(n_groups, dtype=bool)
     outside = np.zeros(n_groups, dtype=bool)
