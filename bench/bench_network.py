@@ -469,7 +469,7 @@ def edit_costs(surface: Surface, network: PatchNetwork) -> str:
         network.update()
 
     counted, moved = cpu_best(20, step_count), cpu_best(10, move)
-    triangles = sum(network._regions[p][2].n_faces for p in patches)
+    triangles = sum(network.mesher.regions[p][2].n_faces for p in patches)
     return (f"count step {counted[0] * 1e3:.1f} ms, corner move {moved[0] * 1e3:.1f} ms "
             f"(4 sides, 4 patches of {triangles:,} region triangles; wall {moved[1] * 1e3:.1f} ms)")
 
