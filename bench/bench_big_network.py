@@ -12,7 +12,9 @@ vertex tree) are built first and timed apart, and so are the queries each
 phase makes of them; the rest (tracing the sides, cutting and mapping the
 regions, embedding the quads, the check for patches lying over one another
 (``overlaps``: :meth:`quadcore.network.overlap.OverlapIndex.refresh`), the
-network's bookkeeping) is ours.  Wall and
+network's bookkeeping) is ours; the last line splits a corner move further (the
+libraries' part of it: potpourri3d's solver, scipy's Dijkstra and reverse Cuthill-McKee, LAPACK's
+band LU).  Wall and
 CPU time are both printed: this machine's two cores are shared.  Issue 11's targets on such a network: build within 3 s, one edit
 within 20 ms of our work.
 """
