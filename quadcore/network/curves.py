@@ -245,14 +245,19 @@ def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.c
     an undirected graph.
     """
     starts, ends = topology.edges_among(vertices)
-    offset = surface.points[vertices[starts]] - surface.points[vertices[ends]]
+    # Gathered from the few vertices' own points, not from the whole mesh's (cache misses).
+    local = surface.points[vertices]
+    offset = local[starts] - local[ends]
     lengths = np.sqrt((offset * offset).sum(axis=1))
     # Zero-length edges would read as "no edge" in a sparse matrix.
     lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
     n = len(vertices)
-    offsets = np.zeros(n + 1, dtype=np.int64)
+    # 32-bit indices where they fit: the sparse constructor then takes them as they are, where it
+    # would check and convert 64-bit ones (most of its cost on a side's graph).
+    kind = np.int32 if max(n, len(ends)) < 2 ** 31 else np.int64
+    offsets = np.zeros(n + 1, dtype=kind)
     np.cumsum(np.bincount(starts, minlength=n), out=offsets[1:])
-    return scipy.sparse.csr_matrix((lengths, ends, offsets), shape=(n, n))
+    return scipy.sparse.csr_matrix((lengths, ends.astype(kind), offsets), shape=(n, n))
 
 
 def _edge_path(surface, topology, source: int, target: int):
@@ -287,7 +292,8 @@ def _edge_path(surface, topology, source: int, target: int):
         else:
             limit = factor * chord + 4.0 * surface.mean_edge_length
             ball = np.asarray(tree.query_ball_point(0.5 * (a + b), 0.5 * limit * (1 + 1e-12)), dtype=np.int64)
-            to_a, to_b = surface.points[ball] - a, surface.points[ball] - b
+            near = surface.points[ball]
+            to_a, to_b = near - a, near - b
             inside = (np.sqrt((to_a * to_a).sum(axis=1)) + np.sqrt((to_b * to_b).sum(axis=1))
                       <= limit * (1 + 1e-12) + 1e-12 * surface.diagonal)
             # The two ends are in (their distances add up to the chord), but
@@ -374,10 +380,12 @@ def _insert_point(points: np.ndarray, faces: np.ndarray, point: np.ndarray,
         return points, faces, support[0]
     new = len(points)
     points = np.vstack([points, point[None]])
-    has = [(faces == v).any(axis=1) for v in support]
-    split = has[0] & has[1]
-    if len(support) == 3:
-        split &= has[2]
+    # The faces around the support's first vertex (a few), then those of them having the others.
+    around = np.flatnonzero((faces == support[0]).any(axis=1))
+    near = faces[around]
+    around = around[np.logical_and.reduce([(near == v).any(axis=1) for v in support[1:]])]
+    split = np.zeros(len(faces), dtype=bool)
+    split[around] = True
     kept = faces[~split]
     if len(support) == 3:
         a, b, c = faces[split].T
