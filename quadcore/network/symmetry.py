@@ -441,6 +441,10 @@ class MirroredTopology:
 def mirrored_loop(patch: Patch, partner: dict) -> tuple[tuple, tuple]:
     """The sides and directions of the mirror image of a patch's loop, counter-clockwise, side 0 kept."""
     order = [0] + list(range(len(patch.sides) - 1, 0, -1))
+    unpaired = [s for s in patch.sides if s not in partner]
+    if unpaired:
+        raise NetworkError(f"patch {patch.id} cannot be mirrored: side {unpaired[0]} has no mirror image (turn "
+                           "symmetry off and on again to pair the network's elements anew)")
     return (tuple(partner[patch.sides[i]] for i in order), tuple(not patch.forward[i] for i in order))
 
 
@@ -656,7 +660,7 @@ class Mirror:
                 other = graph.sides[o]
                 if o == s or o in self.partner["side"] or other.corners != tuple(ends):
                     continue
-                mine, theirs = (side, other) if self._source_side(side) else (other, side)
+                mine, theirs = (other, side) if self._derived_side(side, graph.corners) else (side, other)
                 if _same_points(plane.reflect(mine.curve), theirs.curve):
                     self._link("side", mine.id, theirs.id)
                     break
@@ -675,13 +679,46 @@ class Mirror:
                 continue
             for o in by_sides.get(frozenset(mirrored), ()):
                 if o not in self.partner["patch"]:
-                    derived = o if any(c in self.derived["corner"] for c in graph.patch_corners(graph.patches[o])) \
-                        else p
+                    derived = o if any(s in self.derived["side"] for s in graph.patches[o].sides) else p
                     self._link("patch", p + o - derived, derived)
                     break
 
-    def _source_side(self, side: Side) -> bool:
-        return not any(c in self.derived["corner"] for c in side.corners)
+    # ------------------------------------------------- which of a pair is derived
+    # Pairs are found again from the geometry (a restore, a session), so which of a pair is the derived one
+    # must follow from the geometry too, whatever edit made it: the one on the derived half.  An edit made
+    # on the source half with the routing off may still make an element on the other half (a stroke near the
+    # plane splitting a derived side); :meth:`follow` then makes its mirror the source.
+    def _derived_side(self, side: Side, corners: dict) -> bool:
+        """Whether a side lies on the derived half: its first corner off the plane does, or, between two
+        corners on the plane, its curve's point farthest from the plane does."""
+        for c in side.corners:
+            half = self.plane.half(corners[c].position, 0.0)
+            if half:
+                return half < 0
+        height = self.plane.distance(side.curve) * self.plane.source
+        return bool(height[int(np.argmax(np.abs(height)))] < 0)
+
+    def _crosses_plane(self, side: Side) -> bool:
+        """Whether a side joins corners on opposite halves (its mirror would cross it)."""
+        return {self.plane.half(self.graph.corners[c].position, 0.0) for c in side.corners} >= {1, -1}
+
+    def _make_derived(self, kind: str, key: int) -> None:
+        """Make ``key``, which lies on the derived half, the derived one of the pair just made for it: its
+        mirror (made as its reflection) becomes the source, and ``key`` the reflection of that."""
+        mirror = self.partner[kind][key]
+        self.derived[kind].discard(mirror)
+        self.derived[kind].add(key)
+        if kind == "corner":
+            # Reflected back: bitwise the same where the plane's offset is 0, and the reflection of its source
+            # to the bit in any case, as pairing by geometry needs.
+            source, corner = self.graph.corners[mirror], self.graph.corners[key]
+            corner.position = self.plane.reflect(source.position)
+            corner.triangle = int(self.triangle_map[source.triangle])
+        elif kind == "side":
+            self.graph.sides[key].source = self._mirror_source(self.graph.sides[mirror].source)
+            self._reflect_curve(mirror, key)
+        else:
+            self.mesher.stale.update((key, mirror))
 
     # ----------------------------------------------------------- corners
     def _on_plane(self, position: np.ndarray) -> tuple[np.ndarray, int]:
@@ -1103,6 +1140,8 @@ class Mirror:
                 self._link("corner", c, c)
             else:
                 self._add_mirror_corner(c)
+                if self.plane.half(graph.corners[c].position, 0.0) < 0:
+                    self._make_derived("corner", c)
         for s in sorted(change.sides_added - change.sides_removed):
             if s not in graph.sides or s in self.partner["side"]:
                 continue
@@ -1114,7 +1153,15 @@ class Mirror:
                 self._keep_on_plane(s)
                 self._link("side", s, s)
             else:
+                if self._crosses_plane(side):
+                    a, b = side.corners
+                    raise NetworkError(
+                        f"the edit would join corners {a} and {b}, on opposite sides of the symmetry plane, without "
+                        "a corner on the plane (it came within the snap distance of the other half): draw it "
+                        "farther from the plane, or right across it")
                 self._add_mirror_side(s)
+                if self._derived_side(side, graph.corners):
+                    self._make_derived("side", s)
         self.copy_counts([s for s in change.sides_changed if s in graph.sides])
         for p in sorted(change.patches_added - change.patches_removed):
             if p not in graph.patches or p in self.partner["patch"]:
@@ -1122,8 +1169,16 @@ class Mirror:
             patch = graph.patches[p]
             if {self.partner["side"].get(s) for s in patch.sides} == set(patch.sides):
                 self._link("patch", p, p)
-            else:
-                self._add_mirror_patch(p)
+                continue
+            halves = {s in self.derived["side"] for s in patch.sides if self.partner["side"].get(s) != s}
+            if len(halves) == 2:
+                # Across the plane but not its own mirror: it would overlap its mirror there, so the loop is
+                # left open (as a stroke leaves a loop it cannot fill).
+                network._remove_patch(p)
+                continue
+            self._add_mirror_patch(p)
+            if halves == {True}:
+                self._make_derived("patch", p)
 
     def remove_side(self, side_id: int) -> None:
         network, graph = self.network, self.graph
@@ -1397,17 +1452,22 @@ class Mirror:
         for other in sides.values():
             by_ends.setdefault(other.corners, []).append(other)
         plane_corners = {c for c, corner in corners.items() if float(self.plane.distance(corner.position)) == 0.0}
+        derived_sides = set(self.derived["side"])
         for side in read.sides:
             # A mirror side between two corners on the plane (a stroke across it) has no derived corner.
             across = set(side.corners) <= plane_corners
             if side.curve is not None or not (derived & set(side.corners) or across):
+                if side.curve is not None and self._derived_side(side, corners):
+                    derived_sides.add(side.id)
                 continue
             ends = tuple(by_position.get(corners[c].position.tobytes(), c) if c in derived else c
                          for c in side.corners)
             for other in by_ends.get(ends, ()):
-                if other.curve is not None and _mirrors(side.source, other.source, self):
+                if other.curve is not None and other.id not in derived_sides and not (
+                        across and self._derived_side(other, corners)) and _mirrors(side.source, other.source, self):
                     self.mesher.set_curve(side, self.mirror_path(self.mesher.side_path(other)))
                     side.curve, side.length = self.plane.reflect(other.curve), other.length
+                    derived_sides.add(side.id)
                     break
             else:
                 if across:
@@ -1415,8 +1475,8 @@ class Mirror:
                 raise NetworkError(f"side {side.id} is recorded without its curve, as the mirror image of a side, "
                                    "but no side it mirrors is there: the records are incomplete")
         for patch in read.patches:
-            ends = [sides[s].corners[0 if f else 1] for s, f in zip(patch.sides, patch.forward)]
-            if derived & set(ends):
+            # A derived patch's quads are made again by reflection (as :meth:`derive` makes them).
+            if derived_sides & set(patch.sides):
                 read.quads.pop(patch.id, None)
 
 
