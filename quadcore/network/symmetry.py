@@ -38,6 +38,7 @@ its source), so sessions and undo records need nothing beyond the plane.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 from dataclasses import dataclass
 
@@ -656,14 +657,23 @@ class Mirror:
             if tuple(ends) == side.corners and float(np.abs(plane.distance(side.curve)).max()) == 0.0:
                 self._link("side", s, s)
                 continue
-            for o in by_ends.get(frozenset(ends), ()):
-                other = graph.sides[o]
-                if o == s or o in self.partner["side"] or other.corners != tuple(ends):
-                    continue
-                mine, theirs = (other, side) if self._derived_side(side, graph.corners) else (side, other)
-                if _same_points(plane.reflect(mine.curve), theirs.curve):
-                    self._link("side", mine.id, theirs.id)
-                    break
+            candidates = [graph.sides[o] for o in by_ends.get(frozenset(ends), ())
+                          if o != s and o not in self.partner["side"] and graph.sides[o].corners == tuple(ends)]
+            derived = self._derived_side(side, graph.corners)
+            pairs = [(other, side) if derived else (side, other) for other in candidates]
+            found = next(((mine, theirs) for mine, theirs in pairs
+                          if _same_points(plane.reflect(mine.curve), theirs.curve)), None)
+            if found is None:
+                # Drawn as each other's mirror images but not reflections of each other to the bit (a session
+                # saved when a mirror side could lose its pair, its curve traced again): the derived one is
+                # made the reflection again.
+                found = next(((mine, theirs) for mine, theirs in pairs if _mirrors(theirs.source, mine.source, self)),
+                             None)
+                if found is not None:
+                    self._reflect_curve(found[0].id, found[1].id)
+                    self.mesher.invalidate_sides([found[1].id])
+            if found is not None:
+                self._link("side", found[0].id, found[1].id)
         by_sides: dict = {}
         for p, patch in graph.patches.items():
             by_sides.setdefault(frozenset(patch.sides), []).append(p)
@@ -719,6 +729,56 @@ class Mirror:
             self._reflect_curve(mirror, key)
         else:
             self.mesher.stale.update((key, mirror))
+
+    # --------------------------------------------------------- all or nothing
+    @contextlib.contextmanager
+    def _all_or_nothing(self, edit: str):
+        """Make an edit of several steps on both halves whole or not at all.
+
+        Yields ``keep``: give it the records (:meth:`PatchNetwork.records`)
+        of what a step may remove, before the step.  If a step fails, what
+        the edit added is removed and what it removed is restored from those
+        records, so the network is as it was; the error goes on as a
+        :class:`NetworkError` (one of another kind, a fault here, is told as
+        one, with what to do).
+        """
+        saved: dict = {"corners": {}, "sides": {}, "patches": {}}
+
+        def keep(records: dict) -> None:
+            for kind, items in records.items():
+                for record in items:
+                    saved[kind].setdefault(record["id"], record)
+
+        with self.graph.collecting() as got:
+            try:
+                yield keep
+            except Exception as error:
+                self._put_back(got[0], saved)
+                if isinstance(error, NetworkError):
+                    raise
+                raise NetworkError(f"{edit} could not be made on both halves of the symmetry plane "
+                                   f"({type(error).__name__}: {error}); nothing was changed: draw it another way, "
+                                   "or turn symmetry off and on again to pair the network anew") from error
+
+    def _put_back(self, change, saved: dict) -> None:
+        """Undo a part-made edit: remove what ``change`` added, restore what it removed from ``saved``."""
+        network, graph = self.network, self.graph
+        for kind, added, table, remove in (("patch", change.patches_added, graph.patches, network._remove_patch),
+                                           ("side", change.sides_added, graph.sides, network._remove_side),
+                                           ("corner", change.corners_added, graph.corners, network._remove_corner)):
+            for key in sorted(added):
+                if key in table:
+                    remove(key)
+            for key in list(self.partner[kind]):
+                if key not in table:
+                    self._forget(kind, key)
+        removed = {"corners": change.corners_removed, "sides": change.sides_removed,
+                   "patches": change.patches_removed}
+        lost = [f"{kind[:-1]} {key}" for kind, keys in removed.items() for key in sorted(keys)
+                if key not in saved[kind]]
+        if lost:
+            raise NetworkError(f"an edit failed part made and {lost[0]} cannot be put back: undo the last edit")
+        network.restore({kind: [saved[kind][key] for key in sorted(keys)] for kind, keys in removed.items()})
 
     # ----------------------------------------------------------- corners
     def _on_plane(self, position: np.ndarray) -> tuple[np.ndarray, int]:
@@ -819,7 +879,10 @@ class Mirror:
             raise NetworkError(f"corner {corner_id} is on the symmetry plane: a side across the plane has a corner "
                                "on it, so it stays (turn symmetry off to join its sides)")
         source = self.source_of("corner", corner_id)
-        with self.graph.collecting() as got:
+        graph = self.graph
+        with graph.collecting() as got, self._all_or_nothing("joining the sides") as keep:
+            sides = sorted(graph.corner_sides.get(source, ()))
+            keep(self.network.records([source], sides, sorted({p for s in sides for p in graph.side_patches[s]})))
             with _routing_off(self):
                 change = join_at_corner(self.network, source)
             self.follow(change)
@@ -1073,7 +1136,8 @@ class Mirror:
         height = self._one_half(plan.through)
         if (height < -self.snap).any():
             plan = plan_stroke(network, plane.reflect(plan.through), snap=plan.snap, auto_patches=plan.auto_patches)
-        with self.graph.collecting() as got:
+        with self.graph.collecting() as got, self._all_or_nothing("the stroke") as keep:
+            keep(network.records(**plan.touched))
             with _routing_off(self):
                 change = apply_stroke(network, plan)
             self.follow(change)
@@ -1086,11 +1150,12 @@ class Mirror:
         network, graph = self.network, self.graph
         if crossing.version != graph.version:
             raise NetworkError("the network changed since this stroke was planned: plan it again (plan_stroke)")
-        with graph.collecting() as got:
+        with graph.collecting() as got, self._all_or_nothing("the stroke") as keep:
             for part in crossing.parts:
                 if crossing.kept < 0:
                     part = self.plane.reflect(part)
                 plan = plan_stroke(network, part, snap=crossing.snap, auto_patches=crossing.auto_patches)
+                keep(network.records(**plan.touched))
                 with _routing_off(self):
                     change = apply_stroke(network, plan)
                 self.follow(change)
