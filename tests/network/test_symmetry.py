@@ -62,7 +62,11 @@ def plane_of(network) -> SymmetryPlane:
 
 def assert_symmetric(network, surface):
     """The welded mesh is conforming and exactly symmetric, on the surface, facing out; return it."""
-    mesh = check_welded(network)
+    return assert_mirror_image(network, check_welded(network), surface)
+
+
+def assert_mirror_image(network, mesh, surface):
+    """A welded mesh is exactly symmetric, on the surface, facing out (conforming or not); return it."""
     plane = plane_of(network)
     size = surface.diagonal
     distance, image = cKDTree(mesh.points).query(plane.reflect(mesh.points))
@@ -680,3 +684,154 @@ def test_a_corner_on_the_plane_is_not_joined_away(pebble):
     with pytest.raises(NetworkError, match="on the symmetry plane"):
         network.join_sides(on_plane)
     assert network.to_dict() == before
+
+
+# ------------------------------------------------- pairs found again by a restore
+def bumpy_surface(n: int = 60) -> Surface:
+    """A closed bumpy surface exactly symmetric about x = 0: a latitude-longitude half (x >= 0, its seam on
+    the plane exactly) reflected and welded on the seam."""
+    lat = np.linspace(-np.pi / 2, np.pi / 2, n + 1)[:, None]
+    lon = np.linspace(-np.pi / 2, np.pi / 2, n + 1)[None, :]
+    directions = np.stack(np.broadcast_arrays(np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon),
+                                              np.sin(lat) + 0.0 * lon), -1)
+    directions[:, [0, -1], 0] = 0.0
+    x, y, z = np.moveaxis(directions, -1, 0)
+    radius = 1 + 0.15 * np.sin(3 * y + 1) * np.cos(2 * z) + 0.1 * z ** 3 + 0.1 * x ** 2 + 0.01 * np.sin(17 * y + 5 * z)
+    half = (directions * radius[..., None]).reshape(-1, 3)
+    ids = np.arange(len(half)).reshape(n + 1, n + 1)
+    ids[0, :], ids[-1, :] = ids[0, 0], ids[-1, 0]  # the poles
+    a, b, c, d = ids[:-1, :-1], ids[:-1, 1:], ids[1:, 1:], ids[1:, :-1]
+    triangles = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    triangles = triangles[(triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
+                          & (triangles[:, 0] != triangles[:, 2])]
+    seam = half[:, 0] == 0.0
+    mirror = np.where(seam, np.arange(len(half)), np.arange(len(half)) + len(half))
+    points = np.vstack([half, half * [-1.0, 1.0, 1.0]])
+    triangles = np.vstack([triangles, mirror[triangles][:, ::-1]])
+    used = np.unique(triangles)
+    remap = np.full(len(points), -1)
+    remap[used] = np.arange(len(used))
+    return Surface(points[used], remap[triangles])
+
+
+@pytest.fixture(scope="module")
+def bumpy():
+    return bumpy_surface()
+
+
+def front_line(surface, a, b, n=150) -> np.ndarray:
+    """Surface points seen from -y along the line from ``a`` to ``b`` ((x, z) as fractions of the half size)."""
+    centre, half = (surface.points.min(0) + surface.points.max(0)) / 2, np.ptp(surface.points, axis=0) / 2
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    xz = ((1 - t) * np.asarray(a) + t * np.asarray(b)) * half[[0, 2]] + centre[[0, 2]]
+    origins = np.stack([xz[:, 0], np.full(n, centre[1] - 10 * surface.diagonal), xz[:, 1]], 1)
+    hits = surface.ray_pick(origins, np.tile([0.0, 1.0, 0.0], (n, 1)))
+    return hits.points[hits.hit]
+
+
+def bumpy_grid(surface) -> PatchNetwork:
+    """Symmetry about x = 0 and a grid across the plane: three rows drawn across it, two columns on one half."""
+    network = PatchNetwork(surface)
+    network.set_symmetry("x", 0.0)
+    for v in (-0.45, -0.1, 0.25):
+        network.add_stroke(front_line(surface, (-0.75, v), (0.75, v)))
+    for u in (-0.55, -0.2):
+        network.add_stroke(front_line(surface, (u, -0.65), (u, 0.45)))
+    return network
+
+
+def zigzag(surface, amplitude=0.15, start=-0.62, step=0.02, legs=6) -> np.ndarray:
+    """A stroke zigzagging across the plane x = 0, ``legs`` times, seen from -y."""
+    turns = [((-1) ** k * amplitude, start + step * k) for k in range(legs + 1)]
+    return np.vstack([front_line(surface, turns[k], turns[k + 1], 40) for k in range(legs)])
+
+
+def state(network) -> dict:
+    """The network as a session holds it, every patch meshed, less the id counters (never reused)."""
+    network.welded_mesh()
+    data = network.to_dict()
+    del data["next_ids"]
+    return data
+
+
+def assert_paired(network) -> None:
+    """Every element has its mirror, and of a pair of sides only the source records its curve."""
+    for kind, ids in (("corner", network.corners), ("side", network.sides), ("patch", network.patches)):
+        for key in ids:
+            assert getattr(network, f"{kind}_mirror")(key) is not None, f"{kind} {key} lost its mirror"
+    curves = {r["id"]: "curve" in r for r in network.to_dict()["sides"]}
+    for s in network.sides:
+        if network.side_mirror(s) != s:
+            assert curves[s] != curves[network.side_mirror(s)], f"sides {s}, {network.side_mirror(s)}"
+
+
+def stroke_undone_and_redone(network, points):
+    """A stroke, undone and redone by its records as an editor does (records(**plan.touched) before it);
+    asserts both bit-exact and every pair kept; returns the change."""
+    before = state(network)
+    plan = network.plan_stroke(points)
+    recorded = network.records(**plan.touched)
+    change = network.add_stroke(plan)
+    after = state(network)
+    assert_paired(network)
+    added = network.records(sorted(change.corners_added), sorted(change.sides_added), sorted(change.patches_added))
+    removed = quadcore.network.removed_records(recorded, change)
+    with network.batch():  # removing one of a pair removes both
+        for kind, remove in (("patches", network.remove_patch), ("sides", network.remove_side),
+                             ("corners", network.remove_corner)):
+            for key in sorted(getattr(change, f"{kind}_added")):
+                if key in getattr(network, kind):
+                    remove(key)
+        network.restore(json.loads(json.dumps(removed)))
+    assert state(network) == before
+    assert_paired(network)
+    with network.batch():
+        for kind, remove in (("patches", network.remove_patch), ("sides", network.remove_side),
+                             ("corners", network.remove_corner)):
+            for record in removed[kind]:
+                if record["id"] in getattr(network, kind):
+                    remove(record["id"])
+        network.restore(json.loads(json.dumps(added)))
+    assert state(network) == after
+    assert_paired(network)
+    return change
+
+
+def test_undo_and_redo_of_a_zigzag_across_the_plane_keep_every_pair_and_later_edits_symmetric(bumpy):
+    """A fresh tester's failure: a part of the zigzag ending on the plane split the mirror side beside it
+    (the nearer of the two), its piece on the mirror half was made the source and its mirror derived; the
+    redo pairs by geometry (the derived one on the mirror half), so the pair was lost, the mirror's curve
+    traced again, and the next density change or stroke was asymmetric or raised KeyError."""
+    network = bumpy_grid(bumpy)
+    assert_symmetric(network, bumpy)
+    change = stroke_undone_and_redone(network, zigzag(bumpy))
+    assert len(change.corners_added) > 6
+    # The zigzag leaves loops unfilled that touch at corners, so the mesh has holes meeting at vertices: its
+    # symmetry is checked, not its conformity.
+    network.set_target_edge_length(network.target_edge_length * 0.6)
+    assert_mirror_image(network, network.welded_mesh(), bumpy)
+    stroke_undone_and_redone(network, front_line(bumpy, (0.4, -0.7), (0.4, 0.5)))
+    assert_mirror_image(network, network.welded_mesh(), bumpy)
+
+
+def test_a_stroke_ending_past_the_plane_beside_a_mirror_side_splits_it_as_a_mirror(pebble):
+    """The same, drawn on purpose: the stroke ends a little past the plane y = 0, nearer the mirror side of a
+    pair than its source, so it splits the mirror side; the pieces on the mirror half are mirrors."""
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+
+    def front(a, b):
+        t = np.linspace(0.0, 1.0, 40)[:, None]
+        return pebble.project(np.c_[np.full(40, 1.6), (1 - t) * np.array(a) + t * np.array(b)])[0]
+
+    network.add_stroke(front((0.3, -0.6), (0.0, 0.0)))  # a side to the plane, and its mirror
+    change = stroke_undone_and_redone(network, front((0.03, -0.8), (-0.005, -0.09)))
+    plane = plane_of(network)
+    assert len(change.sides_removed) == 2  # the mirror side split, and its source with it
+    for s in network.sides:
+        mirror = network.side_mirror(s)
+        if mirror != s:
+            assert np.array_equal(plane.reflect(network.side(s).curve), network.side(mirror).curve)
+    for c in network.corners:
+        assert np.array_equal(plane.reflect(network.corner(c).position),
+                              network.corner(network.corner_mirror(c)).position)
