@@ -1219,11 +1219,12 @@ class Mirror:
                 self._link("side", s, s)
             else:
                 if self._crosses_plane(side):
-                    a, b = side.corners
+                    there = [c for c in side.corners if c not in change.corners_added]
+                    named = f" (corner {there[0]})" if len(there) == 1 else ""
                     raise NetworkError(
-                        f"the edit would join corners {a} and {b}, on opposite sides of the symmetry plane, without "
-                        "a corner on the plane (it came within the snap distance of the other half): draw it "
-                        "farther from the plane, or right across it")
+                        f"a side would join corners on opposite sides of the symmetry plane{named} without a "
+                        "corner on the plane between them (it came within the snap distance of the other half): "
+                        "draw it farther from the plane, or right across it")
                 self._add_mirror_side(s)
                 if self._derived_side(side, graph.corners):
                     self._make_derived("side", s)

@@ -814,18 +814,21 @@ def test_undo_and_redo_of_a_zigzag_across_the_plane_keep_every_pair_and_later_ed
     assert_mirror_image(network, network.welded_mesh(), bumpy)
 
 
+def front_of_pebble(pebble, a, b, n=40) -> np.ndarray:
+    """Points of the pebble's front (x > 0) seen from +x along the line from (y, z) = ``a`` to ``b``."""
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    yz = (1 - t) * np.asarray(a) + t * np.asarray(b)
+    hits = pebble.ray_pick(np.c_[np.full(n, 5.0), yz], np.tile([-1.0, 0.0, 0.0], (n, 1)))
+    return hits.points[hits.hit]
+
+
 def test_a_stroke_ending_past_the_plane_beside_a_mirror_side_splits_it_as_a_mirror(pebble):
     """The same, drawn on purpose: the stroke ends a little past the plane y = 0, nearer the mirror side of a
     pair than its source, so it splits the mirror side; the pieces on the mirror half are mirrors."""
     network = PatchNetwork(pebble)
     network.set_symmetry("y")
-
-    def front(a, b):
-        t = np.linspace(0.0, 1.0, 40)[:, None]
-        return pebble.project(np.c_[np.full(40, 1.6), (1 - t) * np.array(a) + t * np.array(b)])[0]
-
-    network.add_stroke(front((0.3, -0.6), (0.0, 0.0)))  # a side to the plane, and its mirror
-    change = stroke_undone_and_redone(network, front((0.03, -0.8), (-0.005, -0.09)))
+    network.add_stroke(front_of_pebble(pebble, (0.3, -0.6), (0.0, 0.0)))  # a side to the plane, and its mirror
+    change = stroke_undone_and_redone(network, front_of_pebble(pebble, (0.03, -0.8), (-0.005, -0.09)))
     plane = plane_of(network)
     assert len(change.sides_removed) == 2  # the mirror side split, and its source with it
     for s in network.sides:
@@ -835,3 +838,64 @@ def test_a_stroke_ending_past_the_plane_beside_a_mirror_side_splits_it_as_a_mirr
     for c in network.corners:
         assert np.array_equal(plane.reflect(network.corner(c).position),
                               network.corner(network.corner_mirror(c)).position)
+
+
+def test_a_stroke_near_the_plane_ending_on_a_corner_of_the_other_half_is_refused_and_changes_nothing(pebble):
+    """Within the snap distance of the plane a stroke is made on the half it was drawn on; one that ends on
+    a corner of the other half would make a side across the plane, crossing its own mirror."""
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    source = network.add_corner(front_of_pebble(pebble, (0.045, 0.0), (0.045, 0.0), 1)[0])
+    derived = network.corner_mirror(source)
+    target = network.corner(derived).position
+    assert target[1] == -0.045
+    before = state(network)
+    end = (target[1] + 0.01, target[2] - 0.02)  # within the snap distance of the plane, and of the corner
+    with pytest.raises(NetworkError, match="opposite sides of the symmetry plane"):
+        network.add_stroke(front_of_pebble(pebble, (0.3, -0.5), end))
+    assert state(network) == before
+    assert_paired(network)
+
+
+def test_a_fault_part_way_through_a_mirrored_stroke_leaves_the_network_as_it_was(bumpy, monkeypatch):
+    """A stroke across the plane is made part by part: a part failing after others were made (the tester's
+    KeyError of a lost pair) is a NetworkError, and what the stroke had made and removed is put back."""
+    from quadcore.network.symmetry import Mirror
+
+    network = bumpy_grid(bumpy)
+    before = state(network)
+    made = Mirror._add_mirror_side
+    calls = []
+
+    def failing_third_time(self, source):
+        calls.append(source)
+        if len(calls) == 3:
+            raise KeyError(source)
+        return made(self, source)
+
+    monkeypatch.setattr(Mirror, "_add_mirror_side", failing_third_time)
+    with pytest.raises(NetworkError, match="KeyError.*nothing was changed"):
+        network.add_stroke(zigzag(bumpy))
+    assert state(network) == before
+    assert_paired(network)
+    monkeypatch.setattr(Mirror, "_add_mirror_side", made)
+    stroke_undone_and_redone(network, zigzag(bumpy))
+
+
+def test_a_session_with_a_mirror_side_a_few_bits_off_its_source_s_reflection_opens_paired(pebble):
+    """Sessions saved while a pair could be lost (a redo traced the mirror side's curve again) hold both
+    sides' curves, a few bits apart: they are paired again, the mirror made the exact reflection."""
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    network.add_stroke(front_of_pebble(pebble, (0.3, -0.4), (0.5, 0.3)))
+    (source,) = [s for s in network.sides if "curve" in network.records(sides=[s], mirrors=False)["sides"][0]]
+    mirror = network.side_mirror(source)
+    data = network.to_dict()
+    records = {r["id"]: r for r in data["sides"]}
+    curve = plane_of(network).reflect(np.array(records[source]["curve"]))
+    curve[1:-1] += 1e-13 * pebble.diagonal
+    records[mirror]["curve"] = curve.tolist()
+    opened = PatchNetwork.from_dict(json.loads(json.dumps(data)), pebble)
+    assert opened.side_mirror(source) == mirror
+    assert np.array_equal(opened.side(mirror).curve, plane_of(opened).reflect(opened.side(source).curve))
+    assert_paired(opened)
