@@ -708,12 +708,14 @@ class Mirror:
         height = self.plane.distance(side.curve) * self.plane.source
         return bool(height[int(np.argmax(np.abs(height)))] < 0)
 
-    def _crosses_plane(self, side: Side) -> bool:
-        """Whether a side joins corners on opposite halves (its mirror would cross it)."""
-        return {self.plane.half(self.graph.corners[c].position, 0.0) for c in side.corners} >= {1, -1}
+    def _crosses_plane(self, side: Side, new_corners) -> bool:
+        """Whether a side joins corners on opposite halves (its mirror would cross it); of ``new_corners``, those
+        within the snap distance of the plane count as on it (they are put on it)."""
+        return {self.plane.half(self.graph.corners[c].position, self.snap if c in new_corners else 0.0)
+                for c in side.corners} >= {1, -1}
 
     def _make_derived(self, kind: str, key: int) -> None:
-        """Make ``key``, which lies on the derived half, the derived one of the pair just made for it: its
+        """Make corner or side ``key``, which lies on the derived half, the derived one of the pair just made for it: its
         mirror (made as its reflection) becomes the source, and ``key`` the reflection of that."""
         mirror = self.partner[kind][key]
         self.derived[kind].discard(mirror)
@@ -724,11 +726,9 @@ class Mirror:
             source, corner = self.graph.corners[mirror], self.graph.corners[key]
             corner.position = self.plane.reflect(source.position)
             corner.triangle = int(self.triangle_map[source.triangle])
-        elif kind == "side":
+        else:
             self.graph.sides[key].source = self._mirror_source(self.graph.sides[mirror].source)
             self._reflect_curve(mirror, key)
-        else:
-            self.mesher.stale.update((key, mirror))
 
     # --------------------------------------------------------- all or nothing
     @contextlib.contextmanager
@@ -1185,7 +1185,37 @@ class Mirror:
 
     def follow(self, change) -> None:
         """Make on the other half what an edit made with the routing off did on the source half: the partners
-        of what it removed removed, mirrors made for what it added, counts copied."""
+        of what it removed removed, mirrors made for what it added, counts copied.
+
+        Raises
+        ------
+        NetworkError
+            If the edit's mirror image cannot be made (it split a side and
+            the side's mirror both, or its mirror does not fit); the caller
+            puts the network back (:meth:`_all_or_nothing`).
+        """
+        both = sorted(s for s in change.sides_removed
+                      if self.partner["side"].get(s) not in (None, s) and self.partner["side"][s] in change.sides_removed)
+        if both:
+            raise NetworkError(
+                f"the stroke crosses side {both[0]} and its mirror image, side {self.partner['side'][both[0]]}, "
+                "near the symmetry plane, where its mirror would cross them elsewhere: draw it right across the "
+                "plane there, or farther from it")
+        for s in sorted(change.sides_added - change.sides_removed):
+            if s in self.graph.sides and self._crosses_plane(self.graph.sides[s], change.corners_added):
+                there = [c for c in self.graph.sides[s].corners if c not in change.corners_added]
+                named = f" (corner {there[0]})" if len(there) == 1 else ""
+                raise NetworkError(
+                    f"a side would join corners on opposite sides of the symmetry plane{named} without a corner on "
+                    "the plane between them (it came within the snap distance of the other half): draw it farther "
+                    "from the plane, or right across it")
+        try:
+            self._follow(change)
+        except NetworkError as error:
+            raise NetworkError(f"the edit cannot be mirrored onto the other half of the symmetry plane ({error}): "
+                               "draw it farther from the plane, or right across it") from None
+
+    def _follow(self, change) -> None:
         network, graph = self.network, self.graph
         for kind, removed, table, remove in (("patch", change.patches_removed, graph.patches, network._remove_patch),
                                              ("side", change.sides_removed, graph.sides, network._remove_side),
@@ -1218,33 +1248,51 @@ class Mirror:
                 self._keep_on_plane(s)
                 self._link("side", s, s)
             else:
-                if self._crosses_plane(side):
-                    there = [c for c in side.corners if c not in change.corners_added]
-                    named = f" (corner {there[0]})" if len(there) == 1 else ""
-                    raise NetworkError(
-                        f"a side would join corners on opposite sides of the symmetry plane{named} without a "
-                        "corner on the plane between them (it came within the snap distance of the other half): "
-                        "draw it farther from the plane, or right across it")
                 self._add_mirror_side(s)
                 if self._derived_side(side, graph.corners):
                     self._make_derived("side", s)
         self.copy_counts([s for s in change.sides_changed if s in graph.sides])
-        for p in sorted(change.patches_added - change.patches_removed):
+        self._follow_patches(sorted(change.patches_added - change.patches_removed))
+
+    def _follow_patches(self, added: list) -> None:
+        """Pair the patches an edit made with the routing off: those on the source half get mirrors; one it
+        made on the mirror half (a loop closed by a mirror side it split) is made on the source half instead,
+        mirrored, unless the source half's own patches took its place there."""
+        network, graph, partner = self.network, self.graph, self.partner["side"]
+        on_mirror_half = []
+        for p in added:
             if p not in graph.patches or p in self.partner["patch"]:
                 continue
             patch = graph.patches[p]
-            if {self.partner["side"].get(s) for s in patch.sides} == set(patch.sides):
+            if {partner.get(s) for s in patch.sides} == set(patch.sides):
                 self._link("patch", p, p)
                 continue
-            halves = {s in self.derived["side"] for s in patch.sides if self.partner["side"].get(s) != s}
-            if len(halves) == 2:
-                # Across the plane but not its own mirror: it would overlap its mirror there, so the loop is
-                # left open (as a stroke leaves a loop it cannot fill).
-                network._remove_patch(p)
+            halves = {s in self.derived["side"] for s in patch.sides if partner.get(s) != s}
+            if halves == {False}:
                 continue
-            self._add_mirror_patch(p)
+            # Across the plane but not its own mirror, a patch would overlap its mirror there: the loop is left
+            # open (as a stroke leaves a loop it cannot fill).
+            network._remove_patch(p)
             if halves == {True}:
-                self._make_derived("patch", p)
+                on_mirror_half.append(patch)
+        for p in added:
+            if p in graph.patches and p not in self.partner["patch"]:
+                self._add_mirror_patch(p)
+        patched = {frozenset(q.sides) for q in graph.patches.values()}
+        for patch in on_mirror_half:
+            sides, forward = mirrored_loop(patch, partner)
+            if frozenset(sides) in patched:
+                continue
+            try:
+                graph.check_neighbours(zip(sides, forward), graph.users)
+                graph.check_neighbours(zip(patch.sides, patch.forward), graph.users)
+            except NetworkError:
+                continue  # the source half's patches lie there
+            source = Patch(graph.new_id("patch"), sides, forward, mirror_fill(patch.fill, len(sides)))
+            graph.insert(patches=[source])
+            self.mesher.stale.add(source.id)
+            graph.emit(patches_added={source.id})
+            self._add_mirror_patch(source.id)
 
     def remove_side(self, side_id: int) -> None:
         network, graph = self.network, self.graph

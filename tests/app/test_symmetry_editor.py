@@ -410,3 +410,45 @@ def test_erasing_a_stroke_with_symmetry_on_joins_the_split_sides_on_both_halves(
     assert net.patch(front).n_sides == net.patch(back).n_sides == 4
     np.testing.assert_array_equal(net.patch_mesh(back).points, reflect_y(net.patch_mesh(front).points))
     check_undo_redo_bit_exact(qtbot, window, before)
+
+
+def test_undo_and_redo_of_a_stroke_ending_by_a_mirror_side_keep_the_pairs_and_the_next_stroke_works(
+        qtbot, make_window):
+    """A fresh tester's failure: a stroke ending just past the plane beside a side that runs to it split the
+    mirror side (the nearer); after Ctrl+Z and Ctrl+Shift+Z the pieces had no mirrors, a mirror side held a
+    curve, and the next stroke said "Internal error (KeyError)" having changed the network, with no undo."""
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net = window.doc.network
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_Q)
+
+    def line(a, b, n=12):
+        return [side_point(window, *(np.asarray(a) + t * np.subtract(b, a))) for t in np.linspace(0, 1, n)]
+
+    def paired() -> bool:
+        return all(net.corner_mirror(c) is not None for c in net.corners) and \
+            all(net.side_mirror(s) is not None for s in net.sides) and \
+            all(net.patch_mirror(p) is not None for p in net.patches)
+
+    drag_through(qtbot, window, line((0.3, -0.6), (0.0, 0.0)))  # to the plane: a side and its mirror
+    assert len(net.sides) == 2
+    drag_through(qtbot, window, line((0.03, -0.8), (-0.015, -0.09)))  # ends nearer the mirror side
+    assert len(net.sides) == 4 and paired(), window.statusBar().currentMessage()
+    after = _state(net)
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert _state(net) == after and paired()
+    # Of each pair of sides only the source records its curve.
+    curves = {r["id"]: "curve" in r for r in after["sides"]}
+    assert all(curves[s] != curves[net.side_mirror(s)] for s in net.sides if net.side_mirror(s) != s)
+    # A zigzag across the plane and the sides: made on both halves, one undo step, undone exactly.
+    steps = window.stack.count()
+    turns = [((-1) ** k * 0.35, -0.55 + 0.04 * k) for k in range(9)]  # (y, z): across the sides and the plane
+    drag_through(qtbot, window, [p for a, b in zip(turns, turns[1:]) for p in line(a, b, 6)])
+    message = window.statusBar().currentMessage()
+    assert "error" not in message.lower() and "Not done" not in message, message
+    assert window.stack.count() == steps + 1 and paired()
+    for c in net.corners:
+        assert np.array_equal(net.corner(net.corner_mirror(c)).position, reflect_y(net.corner(c).position))
+    qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert _state(net) == after and paired()
