@@ -840,6 +840,21 @@ def test_a_stroke_ending_past_the_plane_beside_a_mirror_side_splits_it_as_a_mirr
                               network.corner(network.corner_mirror(c)).position)
 
 
+def test_a_zigzag_splitting_a_side_along_the_plane_patches_both_halves_from_the_source_half(pebble):
+    """A part of the zigzag split the side along the plane beside a patch and its mirror: the stroke's own
+    patching made the mirror patch again on the pieces, without the stroke's mirror, so the mirror of the
+    source patch was a third patch on a piece ("already borders two patches"), refused part made."""
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    network.add_stroke(front_of_pebble(pebble, (0.3, -0.6), (0.0, 0.0)))
+    network.add_stroke(front_of_pebble(pebble, (0.03, -0.8), (-0.005, -0.09)))
+    turns = [((-1) ** k * 0.35, -0.55 + 0.04 * k) for k in range(9)]  # (y, z)
+    change = stroke_undone_and_redone(network, np.vstack([front_of_pebble(pebble, a, b, 6)
+                                                          for a, b in zip(turns, turns[1:])]))
+    assert len(change.patches_added) >= 16
+    assert_symmetric(network, pebble)
+
+
 def test_a_stroke_near_the_plane_ending_on_a_corner_of_the_other_half_is_refused_and_changes_nothing(pebble):
     """Within the snap distance of the plane a stroke is made on the half it was drawn on; one that ends on
     a corner of the other half would make a side across the plane, crossing its own mirror."""
