@@ -736,9 +736,10 @@ class Mirror:
         """Make an edit of several steps on both halves whole or not at all.
 
         Yields ``keep``: give it the records (:meth:`PatchNetwork.records`)
-        of what a step may remove, before the step.  If a step fails, what
-        the edit added is removed and what it removed is restored from those
-        records, so the network is as it was; the error goes on as a
+        of what a step may remove or recount, before the step.  If a step
+        fails, what the edit added is removed, what it removed is restored
+        from those records and the sides kept get their counts back, so the
+        network is as it was; the error goes on as a
         :class:`NetworkError` (one of another kind, a fault here, is told as
         one, with what to do).
         """
@@ -779,6 +780,12 @@ class Mirror:
         if lost:
             raise NetworkError(f"an edit failed part made and {lost[0]} cannot be put back: undo the last edit")
         network.restore({kind: [saved[kind][key] for key in sorted(keys)] for kind, keys in removed.items()})
+        # Sides kept that are still there with another count (a patch evens its free sides' counts).
+        recounted = [r for s, r in saved["sides"].items() if s in graph.sides and s not in removed["sides"] and
+                     (graph.sides[s].count, graph.sides[s].count_is_default) != (r["count"],
+                                                                                 r.get("count_is_default", False))]
+        if recounted:
+            network.restore_sides({"sides": recounted})
 
     # ----------------------------------------------------------- corners
     def _on_plane(self, position: np.ndarray) -> tuple[np.ndarray, int]:
@@ -946,7 +953,7 @@ class Mirror:
         halves = [self._corner_half(c) for c in (start, end)]
         if halves[0] * halves[1] < 0:
             return self._add_crossing_side(start, end, count, curve)
-        with network.batch():
+        with self._all_or_nothing("the side"):
             if halves == [0, 0]:
                 source = network.drawn_curve(curve) if curve is not None else TRACED
                 probe = Side(-1, (start, end), 0, None, source=source)
@@ -991,7 +998,7 @@ class Mirror:
             drawn = np.asarray(curve, dtype=np.float64)
             near = plane.distance(drawn) * np.sign(d[0]) > 0
             pieces = (drawn[near] if near.any() else None, drawn[~near] if (~near).any() else None)
-        with network.batch():
+        with self._all_or_nothing("the side"):
             middle = self.add_corner(crossing)
             first = self.add_side(start, middle, counts[0], pieces[0])
             if self.partner["corner"][end] == start:
@@ -1359,7 +1366,8 @@ class Mirror:
             fill = mirror_fill(fill, len(side_ids))
             if recountable is not None:
                 recountable = {self.partner["side"].get(s, s) for s in recountable}
-        with network.batch():
+        with self._all_or_nothing("the patch") as keep:
+            keep(network.records(sides=side_ids))  # counts it may even out
             patch = network._insert_patch([graph.sides[s] for s in side_ids], fill, make_even, recountable)
             # Its free sides may have been given default or even counts: their mirrors get the same.
             self.copy_counts(graph.patches[patch].sides)

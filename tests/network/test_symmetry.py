@@ -914,3 +914,27 @@ def test_a_session_with_a_mirror_side_a_few_bits_off_its_source_s_reflection_ope
     assert opened.side_mirror(source) == mirror
     assert np.array_equal(opened.side(mirror).curve, plane_of(opened).reflect(opened.side(source).curve))
     assert_paired(opened)
+
+
+def test_a_patch_whose_mirror_fails_is_not_made_and_its_sides_keep_their_counts(pebble, monkeypatch):
+    from quadcore.network.symmetry import Mirror
+
+    network = PatchNetwork(pebble)
+    network.set_symmetry("y")
+    corners = [network.add_corner(front_of_pebble(pebble, yz, yz, 1)[0])
+               for yz in ((0.2, -0.2), (0.5, -0.2), (0.5, 0.2), (0.2, 0.2))]
+    sides = [network.add_side(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
+    network.set_count(sides[0], 5)  # odd: made even when the patch is
+    before = state(network)
+
+    def failing(self, source):
+        raise KeyError(source)
+
+    monkeypatch.setattr(Mirror, "_add_mirror_patch", failing)
+    with pytest.raises(NetworkError, match="KeyError.*nothing was changed"):
+        network.add_patch(sides, make_even=True)
+    assert state(network) == before
+    monkeypatch.undo()
+    patch = network.add_patch(sides, make_even=True)
+    assert network.patch_mirror(patch) is not None
+    assert_symmetric(network, pebble)
