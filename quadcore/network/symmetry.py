@@ -38,6 +38,7 @@ its source), so sessions and undo records need nothing beyond the plane.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 from dataclasses import dataclass
 
@@ -441,6 +442,10 @@ class MirroredTopology:
 def mirrored_loop(patch: Patch, partner: dict) -> tuple[tuple, tuple]:
     """The sides and directions of the mirror image of a patch's loop, counter-clockwise, side 0 kept."""
     order = [0] + list(range(len(patch.sides) - 1, 0, -1))
+    unpaired = [s for s in patch.sides if s not in partner]
+    if unpaired:
+        raise NetworkError(f"patch {patch.id} cannot be mirrored: side {unpaired[0]} has no mirror image (turn "
+                           "symmetry off and on again to pair the network's elements anew)")
     return (tuple(partner[patch.sides[i]] for i in order), tuple(not patch.forward[i] for i in order))
 
 
@@ -652,14 +657,23 @@ class Mirror:
             if tuple(ends) == side.corners and float(np.abs(plane.distance(side.curve)).max()) == 0.0:
                 self._link("side", s, s)
                 continue
-            for o in by_ends.get(frozenset(ends), ()):
-                other = graph.sides[o]
-                if o == s or o in self.partner["side"] or other.corners != tuple(ends):
-                    continue
-                mine, theirs = (side, other) if self._source_side(side) else (other, side)
-                if _same_points(plane.reflect(mine.curve), theirs.curve):
-                    self._link("side", mine.id, theirs.id)
-                    break
+            candidates = [graph.sides[o] for o in by_ends.get(frozenset(ends), ())
+                          if o != s and o not in self.partner["side"] and graph.sides[o].corners == tuple(ends)]
+            derived = self._derived_side(side, graph.corners)
+            pairs = [(other, side) if derived else (side, other) for other in candidates]
+            found = next(((mine, theirs) for mine, theirs in pairs
+                          if _same_points(plane.reflect(mine.curve), theirs.curve)), None)
+            if found is None:
+                # Drawn as each other's mirror images but not reflections of each other to the bit (a session
+                # saved when a mirror side could lose its pair, its curve traced again): the derived one is
+                # made the reflection again.
+                found = next(((mine, theirs) for mine, theirs in pairs if _mirrors(theirs.source, mine.source, self)),
+                             None)
+                if found is not None:
+                    self._reflect_curve(found[0].id, found[1].id)
+                    self.mesher.invalidate_sides([found[1].id])
+            if found is not None:
+                self._link("side", found[0].id, found[1].id)
         by_sides: dict = {}
         for p, patch in graph.patches.items():
             by_sides.setdefault(frozenset(patch.sides), []).append(p)
@@ -675,13 +689,103 @@ class Mirror:
                 continue
             for o in by_sides.get(frozenset(mirrored), ()):
                 if o not in self.partner["patch"]:
-                    derived = o if any(c in self.derived["corner"] for c in graph.patch_corners(graph.patches[o])) \
-                        else p
+                    derived = o if any(s in self.derived["side"] for s in graph.patches[o].sides) else p
                     self._link("patch", p + o - derived, derived)
                     break
 
-    def _source_side(self, side: Side) -> bool:
-        return not any(c in self.derived["corner"] for c in side.corners)
+    # ------------------------------------------------- which of a pair is derived
+    # Pairs are found again from the geometry (a restore, a session), so which of a pair is the derived one
+    # must follow from the geometry too, whatever edit made it: the one on the derived half.  An edit made
+    # on the source half with the routing off may still make an element on the other half (a stroke near the
+    # plane splitting a derived side); :meth:`follow` then makes its mirror the source.
+    def _derived_side(self, side: Side, corners: dict) -> bool:
+        """Whether a side lies on the derived half: its first corner off the plane does, or, between two
+        corners on the plane, its curve's point farthest from the plane does."""
+        for c in side.corners:
+            half = self.plane.half(corners[c].position, 0.0)
+            if half:
+                return half < 0
+        height = self.plane.distance(side.curve) * self.plane.source
+        return bool(height[int(np.argmax(np.abs(height)))] < 0)
+
+    def _crosses_plane(self, side: Side, new_corners) -> bool:
+        """Whether a side joins corners on opposite halves (its mirror would cross it); of ``new_corners``, those
+        within the snap distance of the plane count as on it (they are put on it)."""
+        return {self.plane.half(self.graph.corners[c].position, self.snap if c in new_corners else 0.0)
+                for c in side.corners} >= {1, -1}
+
+    def _make_derived(self, kind: str, key: int) -> None:
+        """Make corner or side ``key``, which lies on the derived half, the derived one of the pair just made for it: its
+        mirror (made as its reflection) becomes the source, and ``key`` the reflection of that."""
+        mirror = self.partner[kind][key]
+        self.derived[kind].discard(mirror)
+        self.derived[kind].add(key)
+        if kind == "corner":
+            # Reflected back: bitwise the same where the plane's offset is 0, and the reflection of its source
+            # to the bit in any case, as pairing by geometry needs.
+            source, corner = self.graph.corners[mirror], self.graph.corners[key]
+            corner.position = self.plane.reflect(source.position)
+            corner.triangle = int(self.triangle_map[source.triangle])
+        else:
+            self.graph.sides[key].source = self._mirror_source(self.graph.sides[mirror].source)
+            self._reflect_curve(mirror, key)
+
+    # --------------------------------------------------------- all or nothing
+    @contextlib.contextmanager
+    def _all_or_nothing(self, edit: str):
+        """Make an edit of several steps on both halves whole or not at all.
+
+        Yields ``keep``: give it the records (:meth:`PatchNetwork.records`)
+        of what a step may remove or recount, before the step.  If a step
+        fails, what the edit added is removed, what it removed is restored
+        from those records and the sides kept get their counts back, so the
+        network is as it was; the error goes on as a
+        :class:`NetworkError` (one of another kind, a fault here, is told as
+        one, with what to do).
+        """
+        saved: dict = {"corners": {}, "sides": {}, "patches": {}}
+
+        def keep(records: dict) -> None:
+            for kind, items in records.items():
+                for record in items:
+                    saved[kind].setdefault(record["id"], record)
+
+        with self.graph.collecting() as got:
+            try:
+                yield keep
+            except Exception as error:
+                self._put_back(got[0], saved)
+                if isinstance(error, NetworkError):
+                    raise
+                raise NetworkError(f"{edit} could not be made on both halves of the symmetry plane "
+                                   f"({type(error).__name__}: {error}); nothing was changed: draw it another way, "
+                                   "or turn symmetry off and on again to pair the network anew") from error
+
+    def _put_back(self, change, saved: dict) -> None:
+        """Undo a part-made edit: remove what ``change`` added, restore what it removed from ``saved``."""
+        network, graph = self.network, self.graph
+        for kind, added, table, remove in (("patch", change.patches_added, graph.patches, network._remove_patch),
+                                           ("side", change.sides_added, graph.sides, network._remove_side),
+                                           ("corner", change.corners_added, graph.corners, network._remove_corner)):
+            for key in sorted(added):
+                if key in table:
+                    remove(key)
+            for key in list(self.partner[kind]):
+                if key not in table:
+                    self._forget(kind, key)
+        removed = {"corners": change.corners_removed, "sides": change.sides_removed,
+                   "patches": change.patches_removed}
+        lost = [f"{kind[:-1]} {key}" for kind, keys in removed.items() for key in sorted(keys)
+                if key not in saved[kind]]
+        if lost:
+            raise NetworkError(f"an edit failed part made and {lost[0]} cannot be put back: undo the last edit")
+        network.restore({kind: [saved[kind][key] for key in sorted(keys)] for kind, keys in removed.items()})
+        # Sides kept that are still there with another count (a patch evens its free sides' counts).
+        recounted = [r for s, r in saved["sides"].items() if s in graph.sides and s not in removed["sides"] and
+                     (graph.sides[s].count, graph.sides[s].count_is_default) != (r["count"],
+                                                                                 r.get("count_is_default", False))]
+        if recounted:
+            network.restore_sides({"sides": recounted})
 
     # ----------------------------------------------------------- corners
     def _on_plane(self, position: np.ndarray) -> tuple[np.ndarray, int]:
@@ -782,7 +886,10 @@ class Mirror:
             raise NetworkError(f"corner {corner_id} is on the symmetry plane: a side across the plane has a corner "
                                "on it, so it stays (turn symmetry off to join its sides)")
         source = self.source_of("corner", corner_id)
-        with self.graph.collecting() as got:
+        graph = self.graph
+        with graph.collecting() as got, self._all_or_nothing("joining the sides") as keep:
+            sides = sorted(graph.corner_sides.get(source, ()))
+            keep(self.network.records([source], sides, sorted({p for s in sides for p in graph.side_patches[s]})))
             with _routing_off(self):
                 change = join_at_corner(self.network, source)
             self.follow(change)
@@ -846,7 +953,7 @@ class Mirror:
         halves = [self._corner_half(c) for c in (start, end)]
         if halves[0] * halves[1] < 0:
             return self._add_crossing_side(start, end, count, curve)
-        with network.batch():
+        with self._all_or_nothing("the side"):
             if halves == [0, 0]:
                 source = network.drawn_curve(curve) if curve is not None else TRACED
                 probe = Side(-1, (start, end), 0, None, source=source)
@@ -891,7 +998,7 @@ class Mirror:
             drawn = np.asarray(curve, dtype=np.float64)
             near = plane.distance(drawn) * np.sign(d[0]) > 0
             pieces = (drawn[near] if near.any() else None, drawn[~near] if (~near).any() else None)
-        with network.batch():
+        with self._all_or_nothing("the side"):
             middle = self.add_corner(crossing)
             first = self.add_side(start, middle, counts[0], pieces[0])
             if self.partner["corner"][end] == start:
@@ -1036,7 +1143,8 @@ class Mirror:
         height = self._one_half(plan.through)
         if (height < -self.snap).any():
             plan = plan_stroke(network, plane.reflect(plan.through), snap=plan.snap, auto_patches=plan.auto_patches)
-        with self.graph.collecting() as got:
+        with self.graph.collecting() as got, self._all_or_nothing("the stroke") as keep:
+            keep(network.records(**plan.touched))
             with _routing_off(self):
                 change = apply_stroke(network, plan)
             self.follow(change)
@@ -1049,11 +1157,12 @@ class Mirror:
         network, graph = self.network, self.graph
         if crossing.version != graph.version:
             raise NetworkError("the network changed since this stroke was planned: plan it again (plan_stroke)")
-        with graph.collecting() as got:
+        with graph.collecting() as got, self._all_or_nothing("the stroke") as keep:
             for part in crossing.parts:
                 if crossing.kept < 0:
                     part = self.plane.reflect(part)
                 plan = plan_stroke(network, part, snap=crossing.snap, auto_patches=crossing.auto_patches)
+                keep(network.records(**plan.touched))
                 with _routing_off(self):
                     change = apply_stroke(network, plan)
                 self.follow(change)
@@ -1083,7 +1192,37 @@ class Mirror:
 
     def follow(self, change) -> None:
         """Make on the other half what an edit made with the routing off did on the source half: the partners
-        of what it removed removed, mirrors made for what it added, counts copied."""
+        of what it removed removed, mirrors made for what it added, counts copied.
+
+        Raises
+        ------
+        NetworkError
+            If the edit's mirror image cannot be made (it split a side and
+            the side's mirror both, or its mirror does not fit); the caller
+            puts the network back (:meth:`_all_or_nothing`).
+        """
+        both = sorted(s for s in change.sides_removed
+                      if self.partner["side"].get(s) not in (None, s) and self.partner["side"][s] in change.sides_removed)
+        if both:
+            raise NetworkError(
+                f"the stroke crosses side {both[0]} and its mirror image, side {self.partner['side'][both[0]]}, "
+                "near the symmetry plane, where its mirror would cross them elsewhere: draw it right across the "
+                "plane there, or farther from it")
+        for s in sorted(change.sides_added - change.sides_removed):
+            if s in self.graph.sides and self._crosses_plane(self.graph.sides[s], change.corners_added):
+                there = [c for c in self.graph.sides[s].corners if c not in change.corners_added]
+                named = f" (corner {there[0]})" if len(there) == 1 else ""
+                raise NetworkError(
+                    f"a side would join corners on opposite sides of the symmetry plane{named} without a corner on "
+                    "the plane between them (it came within the snap distance of the other half): draw it farther "
+                    "from the plane, or right across it")
+        try:
+            self._follow(change)
+        except NetworkError as error:
+            raise NetworkError(f"the edit cannot be mirrored onto the other half of the symmetry plane ({error}): "
+                               "draw it farther from the plane, or right across it") from None
+
+    def _follow(self, change) -> None:
         network, graph = self.network, self.graph
         for kind, removed, table, remove in (("patch", change.patches_removed, graph.patches, network._remove_patch),
                                              ("side", change.sides_removed, graph.sides, network._remove_side),
@@ -1103,6 +1242,8 @@ class Mirror:
                 self._link("corner", c, c)
             else:
                 self._add_mirror_corner(c)
+                if self.plane.half(graph.corners[c].position, 0.0) < 0:
+                    self._make_derived("corner", c)
         for s in sorted(change.sides_added - change.sides_removed):
             if s not in graph.sides or s in self.partner["side"]:
                 continue
@@ -1115,15 +1256,50 @@ class Mirror:
                 self._link("side", s, s)
             else:
                 self._add_mirror_side(s)
+                if self._derived_side(side, graph.corners):
+                    self._make_derived("side", s)
         self.copy_counts([s for s in change.sides_changed if s in graph.sides])
-        for p in sorted(change.patches_added - change.patches_removed):
+        self._follow_patches(sorted(change.patches_added - change.patches_removed))
+
+    def _follow_patches(self, added: list) -> None:
+        """Pair the patches an edit made with the routing off: those on the source half get mirrors; one it
+        made on the mirror half (a loop closed by a mirror side it split) is made on the source half instead,
+        mirrored, unless the source half's own patches took its place there."""
+        network, graph, partner = self.network, self.graph, self.partner["side"]
+        on_mirror_half = []
+        for p in added:
             if p not in graph.patches or p in self.partner["patch"]:
                 continue
             patch = graph.patches[p]
-            if {self.partner["side"].get(s) for s in patch.sides} == set(patch.sides):
+            if {partner.get(s) for s in patch.sides} == set(patch.sides):
                 self._link("patch", p, p)
-            else:
+                continue
+            halves = {s in self.derived["side"] for s in patch.sides if partner.get(s) != s}
+            if halves == {False}:
+                continue
+            # Across the plane but not its own mirror, a patch would overlap its mirror there: the loop is left
+            # open (as a stroke leaves a loop it cannot fill).
+            network._remove_patch(p)
+            if halves == {True}:
+                on_mirror_half.append(patch)
+        for p in added:
+            if p in graph.patches and p not in self.partner["patch"]:
                 self._add_mirror_patch(p)
+        patched = {frozenset(q.sides) for q in graph.patches.values()}
+        for patch in on_mirror_half:
+            sides, forward = mirrored_loop(patch, partner)
+            if frozenset(sides) in patched:
+                continue
+            try:
+                graph.check_neighbours(zip(sides, forward), graph.users)
+                graph.check_neighbours(zip(patch.sides, patch.forward), graph.users)
+            except NetworkError:
+                continue  # the source half's patches lie there
+            source = Patch(graph.new_id("patch"), sides, forward, mirror_fill(patch.fill, len(sides)))
+            graph.insert(patches=[source])
+            self.mesher.stale.add(source.id)
+            graph.emit(patches_added={source.id})
+            self._add_mirror_patch(source.id)
 
     def remove_side(self, side_id: int) -> None:
         network, graph = self.network, self.graph
@@ -1190,7 +1366,8 @@ class Mirror:
             fill = mirror_fill(fill, len(side_ids))
             if recountable is not None:
                 recountable = {self.partner["side"].get(s, s) for s in recountable}
-        with network.batch():
+        with self._all_or_nothing("the patch") as keep:
+            keep(network.records(sides=side_ids))  # counts it may even out
             patch = network._insert_patch([graph.sides[s] for s in side_ids], fill, make_even, recountable)
             # Its free sides may have been given default or even counts: their mirrors get the same.
             self.copy_counts(graph.patches[patch].sides)
@@ -1397,17 +1574,22 @@ class Mirror:
         for other in sides.values():
             by_ends.setdefault(other.corners, []).append(other)
         plane_corners = {c for c, corner in corners.items() if float(self.plane.distance(corner.position)) == 0.0}
+        derived_sides = set(self.derived["side"])
         for side in read.sides:
             # A mirror side between two corners on the plane (a stroke across it) has no derived corner.
             across = set(side.corners) <= plane_corners
             if side.curve is not None or not (derived & set(side.corners) or across):
+                if side.curve is not None and self._derived_side(side, corners):
+                    derived_sides.add(side.id)
                 continue
             ends = tuple(by_position.get(corners[c].position.tobytes(), c) if c in derived else c
                          for c in side.corners)
             for other in by_ends.get(ends, ()):
-                if other.curve is not None and _mirrors(side.source, other.source, self):
+                if other.curve is not None and other.id not in derived_sides and not (
+                        across and self._derived_side(other, corners)) and _mirrors(side.source, other.source, self):
                     self.mesher.set_curve(side, self.mirror_path(self.mesher.side_path(other)))
                     side.curve, side.length = self.plane.reflect(other.curve), other.length
+                    derived_sides.add(side.id)
                     break
             else:
                 if across:
@@ -1415,8 +1597,8 @@ class Mirror:
                 raise NetworkError(f"side {side.id} is recorded without its curve, as the mirror image of a side, "
                                    "but no side it mirrors is there: the records are incomplete")
         for patch in read.patches:
-            ends = [sides[s].corners[0 if f else 1] for s, f in zip(patch.sides, patch.forward)]
-            if derived & set(ends):
+            # A derived patch's quads are made again by reflection (as :meth:`derive` makes them).
+            if derived_sides & set(patch.sides):
                 read.quads.pop(patch.id, None)
 
 
