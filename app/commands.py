@@ -339,7 +339,14 @@ class MakePatch(NetworkCommand):
 
     def _first(self) -> None:
         net = self.net
-        corners, sides = [], []  # what this command creates
+        # What this command creates is told by the ids it leaves behind, not by what add_corner and
+        # add_side return: with symmetry on they make mirrors, and a side across the plane is made as
+        # two with a corner on the plane between them.
+        before = (set(net.corners), set(net.sides))
+
+        def created() -> tuple[list, list]:
+            return sorted(set(net.corners) - before[0]), sorted(set(net.sides) - before[1])
+
         try:
             with net.batch():
                 loop = []
@@ -348,7 +355,6 @@ class MakePatch(NetworkCommand):
                         loop.append(item)
                     else:
                         loop.append(net.add_corner(item))
-                        corners.append(loop[-1])
                 if len(set(loop)) != len(loop):
                     raise NetworkError("a patch's corners must all be different")
                 if len(loop) == 2 and not any(net.side(s).source.kind == "drawn"
@@ -360,19 +366,21 @@ class MakePatch(NetworkCommand):
                     # The oldest side there that the loop does not use yet (a lens uses both).
                     reusable = [s for s in self.doc.sides_between(a, b) if s not in side_ids]
                     if reusable:
-                        self._old_counts[reusable[0]] = net.side(reusable[0]).count
+                        if reusable[0] in before[1]:  # not a mirror this command made a moment ago
+                            self._old_counts[reusable[0]] = net.side(reusable[0]).count
                         side_ids.append(reusable[0])
                     else:
                         side_ids.append(net.add_side(a, b))
-                        sides.append(side_ids[-1])
                 self.patch_id = net.add_patch(side_ids)
         except Exception:
             # Roll back what this command added, so a refused patch leaves
             # the network exactly as it was.
+            corners, sides = created()
             with net.batch():
-                _remove(net, {"patches": [], "sides": [{"id": s} for s in sides if s in net.sides],
-                              "corners": [{"id": c} for c in corners if c in net.corners]})
+                _remove(net, {"patches": [], "sides": [{"id": s} for s in sides],
+                              "corners": [{"id": c} for c in corners]})
             raise
+        corners, sides = created()
         self._new_counts = {s: net.side(s).count for s in self._old_counts}
         self._added = net.records(corners=corners, sides=sides, patches=[self.patch_id])
 

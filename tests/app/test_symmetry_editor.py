@@ -452,3 +452,28 @@ def test_undo_and_redo_of_a_stroke_ending_by_a_mirror_side_keep_the_pairs_and_th
         assert np.array_equal(net.corner(net.corner_mirror(c)).position, reflect_y(net.corner(c).position))
     qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
     assert _state(net) == after and paired()
+
+
+def test_a_patch_clicked_across_the_plane_is_undone_with_the_corners_made_on_the_plane(qtbot, make_window):
+    """A soak's failure: a side across the plane is made as two with a corner on the plane between them,
+    which the patch tool's command did not know it had made; undoing it (or refusing the patch) left those
+    corners and sides behind, outside the undo history."""
+    from test_sketch_editor import elements
+
+    window = make_window(surface=REPO / "assets" / "demo_surface.ply", camera=SIDE_CAMERA)
+    net = window.doc.network
+    start = elements(net)
+    qtbot.keyClick(window, Qt.Key_M, Qt.ControlModifier)
+    qtbot.keyClick(window.plotter, Qt.Key_P)
+    for y, z in ((0.35, 0.25), (0.35, -0.25), (-0.35, -0.25), (-0.35, 0.25)):
+        click(qtbot, window, side_point(window, y, z))
+    on_plane = [c for c in net.corners if net.corner_mirror(c) == c]
+    assert window.stack.undoText() == "Make patch" and len(net.patches) == 1 and len(on_plane) == 2
+    steps = window.stack.index()
+    for _ in range(steps):
+        qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier)
+    assert window.stack.index() == 0, window.statusBar().currentMessage()
+    assert elements(net) == start
+    for _ in range(steps):
+        qtbot.keyClick(window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert len(net.patches) == 1 and len([c for c in net.corners if net.corner_mirror(c) == c]) == 2
