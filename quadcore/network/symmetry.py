@@ -64,6 +64,9 @@ AXES = ("x", "y", "z")
 #: as symmetric (file rounding; a scan must be symmetrized first).
 SYMMETRY_TOLERANCE = 1e-6
 
+#: Where a surface that is only nearly symmetric is made symmetric, named by the errors that refuse it.
+SYMMETRIZE_HOW = "(quadcore.symmetrized_surface, quadfill symmetrize, or the editor's Tools > Symmetrize Surface...)"
+
 #: Corners placed this near the plane (relative to the surface's diagonal)
 #: are put on it.
 SNAP_DISTANCE = 0.01
@@ -186,8 +189,8 @@ def mirror_maps(surface, plane: SymmetryPlane, tolerance: float = SYMMETRY_TOLER
         raise NetworkError(
             f"the surface is not symmetric {where}: mirror images of its vertices lie up to "
             f"{distance.max() / surface.diagonal:.2g} of its size from any vertex (at most {tolerance:g} may, "
-            "quadcore.network.symmetry.SYMMETRY_TOLERANCE); symmetrize the surface first, or see "
-            "PatchNetwork.suggested_symmetry()")
+            "quadcore.network.symmetry.SYMMETRY_TOLERANCE); symmetrize the surface first "
+            f"{SYMMETRIZE_HOW}, or see PatchNetwork.suggested_symmetry()")
     keys = np.sort(triangles, axis=1)
     order = np.lexsort(keys.T[::-1])
     ordered = keys[order]
@@ -203,7 +206,7 @@ def mirror_maps(surface, plane: SymmetryPlane, tolerance: float = SYMMETRY_TOLER
     if not found.all():
         raise NetworkError(
             f"the surface is not symmetric {where}: its vertices are, but {int((~found).sum())} of its triangles "
-            "have no mirror image (the triangulation is not mirrored); symmetrize the surface first")
+            f"have no mirror image (the triangulation is not mirrored); symmetrize the surface first {SYMMETRIZE_HOW}")
     return vertices, order[low]
 
 
