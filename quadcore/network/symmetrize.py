@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .surface import Surface, SurfaceError
-from .symmetry import AXES, HALVES, SymmetryPlane
+from .symmetry import AXES, HALVES, SymmetryPlane, finite_offset
 
 __all__ = ["NEAR_SYMMETRY_TOLERANCE", "NEAR_SYMMETRY_QUANTILE", "PLANE_SNAP", "find_near_symmetry",
            "near_asymmetry", "symmetrized_surface"]
@@ -63,11 +63,8 @@ def _plane(axis, offset, keep="positive") -> tuple[SymmetryPlane, int]:
     """The plane and the sign of the kept half, or SurfaceError saying what the arguments are."""
     if not isinstance(axis, str) or axis.lower() not in AXES:
         raise SurfaceError(f"the symmetry axis is 'x', 'y' or 'z', got {axis!r}")
-    try:
-        value = float(offset)
-    except (TypeError, ValueError, OverflowError):
-        value = np.nan
-    if isinstance(offset, (bool, str)) or not np.isfinite(value):
+    value = finite_offset(offset)
+    if value is None:
         raise SurfaceError(f"the symmetry plane's offset is a finite number, got {offset!r}")
     if keep not in HALVES:
         raise SurfaceError(f"keep is 'positive' or 'negative' (the half of the surface kept), got {keep!r}")

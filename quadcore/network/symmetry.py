@@ -147,12 +147,20 @@ def checked_axis(axis) -> int:
     return AXES.index(axis.lower())
 
 
-def checked_offset(offset) -> float:
+def finite_offset(offset) -> float | None:
+    """A plane offset as a float, or None if it is not a finite number (a bool or a string is not one)."""
     try:
         value = float(offset)
     except (TypeError, ValueError, OverflowError):
-        value = np.nan
+        return None
     if isinstance(offset, (bool, str)) or not np.isfinite(value):
+        return None
+    return value
+
+
+def checked_offset(offset) -> float:
+    value = finite_offset(offset)
+    if value is None:
         raise NetworkError(f"a symmetry plane's offset is a finite number, got {shown(offset)}")
     return value
 
