@@ -41,6 +41,7 @@ import scipy.linalg.lapack
 import scipy.sparse.linalg
 import scipy.spatial
 
+from .compiled import kernel
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
 from ..errors import QuadcoreError
 
@@ -1017,6 +1018,168 @@ def _twins(starts: np.ndarray, ends: np.ndarray, n: int) -> tuple[np.ndarray, in
 BAND_SOLVE_LIMIT = 1.2e7
 
 
+@kernel
+def _mean_value_system(points, faces, row_of, uv, n_interior):
+    """The mean-value system of a disk's interior vertices: its entries, its diagonal, its right-hand side.
+
+    Corner j of a face weighs its neighbours ahead (j + 1) and behind
+    (j - 1) by tan(angle / 2) over the edge's length, where tan(angle / 2)
+    is |a x b| / (|a||b| + a.b) for the edges a, b leaving the corner
+    (|a x b|, twice the face's area, is the same at every corner; bounded for
+    degenerate corners, non-finite weights dropped).  The arithmetic is
+    numpy's, operation for operation (a three-term dot product as numpy's
+    einsum sums it: terms 0 and 2, then 1), and every sum runs in the order
+    of the entries, slot after slot (corner 0 ahead, corner 0 behind,
+    corner 1 ahead, ...) and face after face within a slot, as
+    ``np.bincount`` summed them when this was array code: the maps stay the
+    same to the last bit.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+    faces : ndarray of shape (f, 3)
+    row_of : ndarray of shape (n,)
+        Each vertex's row among the interior vertices, -1 on the boundary.
+    uv : ndarray of shape (n, 2)
+        The boundary vertices' images (the rest is not read).
+    n_interior : int
+
+    Returns
+    -------
+    rows, cols, weights : ndarray of shape (k,)
+        The entries between interior vertices, in the order above (the
+        matrix holds ``-weights`` there).
+    totals : ndarray of shape (n_interior,)
+        Each row's sum of weights (its diagonal).
+    rhs : ndarray of shape (n_interior, 2)
+        The weighted images of each row's boundary neighbours.
+    offsets, indices : ndarray of int32
+        The entries' pattern as compressed rows, each row's entries in the
+        order above (for reverse Cuthill-McKee).
+    """
+    n_faces = faces.shape[0]
+    lengths = np.empty((3, n_faces))
+    half = np.empty((3, n_faces))
+    edge = np.empty((3, 3))
+    for f in range(n_faces):
+        for j in range(3):
+            a = faces[f, j]
+            b = faces[f, (j + 1) % 3]
+            for k in range(3):
+                edge[j, k] = points[b, k] - points[a, k]
+        for j in range(3):
+            lengths[j, f] = np.sqrt((edge[j, 0] * edge[j, 0] + edge[j, 2] * edge[j, 2]) + edge[j, 1] * edge[j, 1])
+        ax, ay, az = edge[0, 0], edge[0, 1], edge[0, 2]
+        bx, by, bz = edge[1, 0], edge[1, 1], edge[1, 2]
+        cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        doubled_area = np.sqrt((cx * cx + cy * cy) + cz * cz)
+        for j in range(3):
+            p = (j + 2) % 3  # the edge arriving at corner j
+            span = lengths[j, f] * lengths[p, f]
+            dot = -((edge[j, 0] * edge[p, 0] + edge[j, 2] * edge[p, 2]) + edge[j, 1] * edge[p, 1])
+            # np.maximum and np.minimum, NaN included.
+            floor = span if span >= 1e-300 or span != span else 1e-300
+            floor = 1e-30 * floor
+            denominator = span + dot
+            denominator = denominator if denominator >= floor or denominator != denominator else floor
+            ratio = doubled_area / denominator
+            half[j, f] = ratio if ratio <= 1e12 or ratio != ratio else 1e12
+    totals = np.zeros(n_interior)
+    rhs = np.zeros((n_interior, 2))
+    rows = np.empty(6 * n_faces, dtype=np.int64)
+    cols = np.empty(6 * n_faces, dtype=np.int64)
+    weights = np.empty(6 * n_faces)
+    count = 0
+    for slot in range(6):
+        corner = slot // 2
+        # Ahead: the neighbour j + 1 along edge j; behind: j - 1 along edge j - 1.
+        other = (corner + 1) % 3 if slot % 2 == 0 else (corner + 2) % 3
+        along = corner if slot % 2 == 0 else (corner + 2) % 3
+        for f in range(n_faces):
+            row = row_of[faces[f, corner]]
+            if row < 0:
+                continue
+            length = lengths[along, f]
+            length = length if length >= 1e-300 or length != length else 1e-300
+            weight = half[corner, f] / length
+            if not np.isfinite(weight):
+                weight = 0.0
+            totals[row] += weight
+            neighbour = faces[f, other]
+            col = row_of[neighbour]
+            if col < 0:
+                rhs[row, 0] += weight * uv[neighbour, 0]
+                rhs[row, 1] += weight * uv[neighbour, 1]
+            else:
+                rows[count] = row
+                cols[count] = col
+                weights[count] = weight
+                count += 1
+    rows, cols, weights = rows[:count], cols[:count], weights[:count]
+    # Compressed rows by a counting sort, which keeps each row's entries in order.
+    offsets = np.zeros(n_interior + 1, dtype=np.int32)
+    for k in range(count):
+        offsets[rows[k] + 1] += 1
+    for r in range(n_interior):
+        offsets[r + 1] += offsets[r]
+    fill = offsets[:-1].copy()
+    indices = np.empty(count, dtype=np.int32)
+    for k in range(count):
+        indices[fill[rows[k]]] = cols[k]
+        fill[rows[k]] += 1
+    return rows, cols, weights, totals, rhs, offsets, indices
+
+
+@kernel
+def _band_system(order, rows, cols, weights, totals, limit):
+    """The mean-value system renumbered by ``order``, and laid out as LAPACK's band LU reads it if narrow enough.
+
+    Parameters
+    ----------
+    order : ndarray of int
+        The renumbering: row ``i`` of the renumbered system is row ``order[i]``.
+    rows, cols, weights, totals
+        As :func:`_mean_value_system` gives them.
+    limit : float
+        The band layout is made only while the size times the bandwidth
+        squared stays at most this (:data:`BAND_SOLVE_LIMIT`).
+
+    Returns
+    -------
+    ranked_rows, ranked_cols : ndarray of int
+        The entries' rows and columns renumbered.
+    band : int
+        The widest distance of an entry from the diagonal.
+    bands : ndarray of shape (n_interior, 3 band + 1), or (0, 0) beyond the limit
+        Row j is column j of LAPACK's band storage (entry (i, j) at
+        ``2 band + i - j``; the top band rows are room for the pivoting's
+        fill), so its transpose is the Fortran-ordered array LAPACK takes
+        without a copy (given rows one after the other, the wrapper copies
+        the whole band into that order first, which costs as much as the
+        solve).  Entries are summed in their order, then the diagonal added.
+    """
+    n = len(order)
+    rank = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        rank[order[i]] = i
+    count = len(rows)
+    ranked_rows = np.empty(count, dtype=np.int64)
+    ranked_cols = np.empty(count, dtype=np.int64)
+    band = 0
+    for k in range(count):
+        ranked_rows[k] = rank[rows[k]]
+        ranked_cols[k] = rank[cols[k]]
+        band = max(band, abs(ranked_rows[k] - ranked_cols[k]))
+    if n * band * band > limit:
+        return ranked_rows, ranked_cols, band, np.zeros((0, 0))
+    bands = np.zeros((n, 3 * band + 1))
+    for k in range(count):
+        bands[ranked_cols[k], 2 * band + ranked_rows[k] - ranked_cols[k]] += -weights[k]
+    for i in range(n):
+        bands[i, 2 * band] += totals[order[i]]
+    return ranked_rows, ranked_cols, band, bands
+
+
 def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray, loop: _Loop,
                     polygon: np.ndarray, arcs: np.ndarray | None = None) -> np.ndarray:
     """Floater's mean-value map of a disk onto a convex polygon, boundary by arc length along each side.
@@ -1048,64 +1211,16 @@ def _mean_value_map(points: np.ndarray, faces: np.ndarray, boundary: np.ndarray,
     if not n_interior:
         return uv
     row_of[interior] = np.arange(n_interior)
-    # Corner j of a face, its edge j to corner j + 1, and tan(angle / 2) there:
-    # |a x b| / (|a||b| + a.b) for the edges a, b leaving the corner, where
-    # |a x b| is twice the face's area at every corner.  All three corners at
-    # once, as (3, f) arrays: a few calls on the whole region instead of many
-    # on its columns (numpy's price per call is most of the work here).
-    corners = points[faces.T]  # (3, f, 3): corner j of every face
-    edges = corners[[1, 2, 0]] - corners  # edge j from corner j to corner j + 1
-    lengths = np.sqrt(np.einsum("jfk,jfk->jf", edges, edges))
-    (ax, ay, az), (bx, by, bz) = edges[0].T, edges[1].T
-    doubled_area = np.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
-    behind = lengths[[2, 0, 1]]  # from corner j - 1
-    span = lengths * behind
-    dot = -np.einsum("jfk,jfk->jf", edges, edges[[2, 0, 1]])
-    # Bounded for degenerate corners.
-    half = np.minimum(doubled_area / np.maximum(span + dot, 1e-30 * np.maximum(span, 1e-300)), 1e12)
-    # Each corner j weighs its neighbour ahead (j + 1) and behind (j - 1), in that order.
-    weights = (half[[0, 0, 1, 1, 2, 2]] / np.maximum(lengths, 1e-300)[[0, 2, 1, 0, 2, 1]]).ravel()
-    by_corner = faces.T
-    rows = by_corner[[0, 0, 1, 1, 2, 2]].ravel()
-    neighbours = by_corner[[1, 2, 2, 0, 0, 1]].ravel()
-    weights = np.where(np.isfinite(weights), weights, 0.0)
-    rows = row_of[rows]
-    inner = rows >= 0
-    rows, neighbours, weights = rows[inner], neighbours[inner], weights[inner]
-    cols = row_of[neighbours]
-    totals = np.bincount(rows, weights, minlength=n_interior)
-    to_boundary = cols < 0
-    boundary_rows, boundary_weights = rows[to_boundary], weights[to_boundary]
-    boundary_uv = uv[neighbours[to_boundary]]
-    rhs = np.column_stack([np.bincount(boundary_rows, boundary_weights * boundary_uv[:, k], minlength=n_interior)
-                           for k in range(2)])
-    free = ~to_boundary
-    rows, cols, weights = rows[free], cols[free], weights[free]
+    rows, cols, weights, totals, rhs, offsets, indices = _mean_value_system(points, faces, row_of, uv, n_interior)
     # The matrix is diagonally dominant with a symmetric pattern: renumbered
     # by reverse Cuthill-McKee (on that pattern, entries repeated where two
     # faces give them) its band is narrow.
-    # (Row numbers that fit 16 bits sort by radix, two to three times faster than a comparison sort.)
-    by_row = np.argsort(rows.astype(np.uint16), kind="stable") if n_interior <= 1 << 16 else np.argsort(rows)
-    offsets = np.zeros(n_interior + 1, dtype=np.int32)
-    np.cumsum(np.bincount(rows, minlength=n_interior), out=offsets[1:])
-    pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), cols[by_row].astype(np.int32), offsets),
-                                      shape=(n_interior, n_interior))
+    pattern = scipy.sparse.csr_matrix((np.ones(len(rows)), indices, offsets), shape=(n_interior, n_interior))
     order = scipy.sparse.csgraph.reverse_cuthill_mckee(pattern, symmetric_mode=True)
-    rank = np.empty(n_interior, dtype=np.int64)
-    rank[order] = np.arange(n_interior)
-    ranked_rows, ranked_cols = rank[rows], rank[cols]
-    band = int(np.abs(ranked_rows - ranked_cols).max()) if len(rows) else 0
-    if n_interior * band * band <= BAND_SOLVE_LIMIT:
-        # LAPACK's band storage: entry (i, j) at row 2 * band + i - j, column j
-        # (the top band rows are room for the pivoting's fill), laid out column
-        # by column as LAPACK reads it: given rows one after the other, the
-        # wrapper copies the whole band into that order first, which costs as
-        # much as the solve.
-        height = 3 * band + 1
-        # (As floats even with no entry off the diagonal: bincount then counts in integers.)
-        matrix = np.bincount(ranked_cols * height + (2 * band + ranked_rows - ranked_cols), -weights,
-                             minlength=height * n_interior).astype(np.float64, copy=False).reshape(n_interior, height).T
-        matrix[2 * band] += totals[order]
+    ranked_rows, ranked_cols, band, bands = _band_system(order, rows, cols, weights, totals, BAND_SOLVE_LIMIT)
+    if len(bands):
+        # (height, n_interior) in Fortran order, as LAPACK reads it (see _band_system).
+        matrix = bands.T
         _, _, solution, info = scipy.linalg.lapack.dgbsv(band, band, matrix, np.asfortranarray(rhs[order]),
                                                          overwrite_ab=1, overwrite_b=1)
         if info == 0:
