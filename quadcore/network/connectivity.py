@@ -333,3 +333,30 @@ def connectivity(surface) -> Connectivity:
         if found is None:
             found = _CACHE[surface] = Connectivity(surface.triangles, surface.n_points)
         return found
+
+
+def walk_tables(topology: Connectivity) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What a compiled walk needs to work out face neighbours itself, as :meth:`Connectivity.neighbours` does.
+
+    A compiled loop cannot call back into numpy per face, so it reads the
+    tables behind :meth:`Connectivity.neighbours` directly and writes the
+    codes it works out into the same store (codes: 0 not worked out yet, 1
+    open, 2 non-manifold, 3 + f face f; a face's three codes are written
+    together, as ``neighbours`` does, so any reader sees either none of them
+    or the ones it would have computed itself).
+
+    Returns
+    -------
+    triangles : ndarray of shape (n_faces * 3,)
+        The mesh's corners, face after face.
+    corner_offsets, corner_ids : ndarray
+        The corners (``3 f + j``) at each vertex, as compressed rows.
+    codes : ndarray of shape (n_faces, 3)
+        The shared store of neighbour codes.
+    """
+    offsets, corner_ids = topology._vertex_corners()
+    if topology._neighbour_codes is None:
+        with topology._lock:
+            if topology._neighbour_codes is None:
+                topology._neighbour_codes = np.zeros((topology.n_faces, 3), dtype=np.int64)
+    return topology.triangles.reshape(-1), offsets, corner_ids, topology._neighbour_codes

@@ -42,7 +42,7 @@ import scipy.sparse.linalg
 import scipy.spatial
 
 from .compiled import kernel
-from .connectivity import connectivity, distinct, equal_runs, gather_rows
+from .connectivity import connectivity, distinct, equal_runs, gather_rows, walk_tables
 from ..errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
@@ -735,116 +735,286 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
     left is inside, and so is every group that a walk over whole triangles
     from an inside group reaches (walks go across manifold edges only, and
     never into a touched triangle but through the piece along that edge).
+    The walk is :func:`_inside_walk`.
 
     Returns
     -------
     pieces : ndarray of int
-        Rows of ``band.pieces`` inside.
+        Rows of ``band.pieces`` inside, increasing.
     whole : ndarray of int
-        Surface faces inside, none of them touched.
+        Surface faces inside, none of them touched, ring after ring of the
+        walk (their order decides the region's face order).
+
+    Raises
+    ------
+    RegionError
+        If the loop has nothing on its left, or a group is on both sides of it.
     """
-    n_vertices = loop.n_vertices
-    n_points = surface.n_points
-    pieces = band.pieces
-    n_pieces = len(pieces)
-    starts = pieces.ravel()
-    ends = pieces[:, [1, 2, 0]].ravel()
-    owner = np.repeat(np.arange(n_pieces), 3)
-    keys = np.minimum(starts, ends) * n_vertices + np.maximum(starts, ends)
-    a, b = band.segments[:, 0], band.segments[:, 1]
-    loop_keys = np.sort(a * n_vertices + b)
-    directed = starts * n_vertices + ends
-    reverse = ends * n_vertices + starts
-    left = _member(directed, loop_keys)
-    right = _member(reverse, loop_keys)
-    if not left.any():
-        raise RegionError("the patch's sides enclose nothing on the surface")
-    constraint = left | right
-
-    order, run_starts, run_lengths = equal_runs(keys)
-    pairs = run_starts[run_lengths == 2]
-    first, second = order[pairs], order[pairs + 1]
-    joined = ~constraint[first]
-    first, second = first[joined], second[joined]
-    # Joined pieces as a one-way graph in compressed rows (its weak components are the groups).
-    sources, targets = owner[first], owner[second]
-    by_source = np.argsort(sources, kind="stable")
-    # (32-bit indices: the sparse constructor takes them as they are, where it would convert 64-bit ones.)
-    offsets = np.zeros(n_pieces + 1, dtype=np.int32)
-    np.cumsum(np.bincount(sources, minlength=n_pieces), out=offsets[1:])
-    graph = scipy.sparse.csr_matrix((np.ones(len(sources)), targets[by_source].astype(np.int32), offsets),
-                                    shape=(n_pieces, n_pieces))
-    n_groups, group = scipy.sparse.csgraph.connected_components(graph, directed=True, connection="weak")
-    inside = np.zeros(n_groups, dtype=bool)
-    outside = np.zeros(n_groups, dtype=bool)
-    inside[group[owner[left]]] = True
-    outside[group[owner[right]]] = True
-    crossing = RegionError("the patch's sides cross each other, so they enclose no single region; move its corners "
-                           "so that its sides only meet at its corners")
-    if (inside & outside).any():
-        raise crossing
-
-    # Whole edges of touched triangles that no other piece has: the way out into untouched triangles.
-    singles = order[run_starts[run_lengths == 1]]
-    singles = singles[(starts[singles] < n_points) & (ends[singles] < n_points)]
-    parent = band.parents[owner[singles]]
-    corners = surface.triangles[parent]
-    local = np.argmax((corners == starts[singles, None]) & (corners[:, [1, 2, 0]] == ends[singles, None]),
-                      axis=1)
-    beyond = topology.neighbours(parent)[np.arange(len(singles)), local]
+    triangles, corner_offsets, corner_ids, codes = walk_tables(topology)
     with topology.scratch() as work:
-        marks, touched_marks, slots, stamp = work.face_marks, work.touched_marks, work.face_slots, work.stamp()
-        marks[band.touched] = stamp
-        touched_marks[band.touched] = stamp
-        exits = beyond >= 0
-        exits[exits] = touched_marks[beyond[exits]] != stamp
-        exit_group, exit_face = group[owner[singles[exits]]], beyond[exits]
-        # Entries back: a whole triangle's edge, as the key of the touched triangle's piece edge.
-        single_keys = keys[singles]
-        entry_order = np.argsort(single_keys)
-        entry_keys = single_keys[entry_order]
-        entry_groups = group[owner[singles[entry_order]]]
+        status, pieces, whole = _inside_walk(
+            band.pieces, band.parents, band.segments, band.touched, loop.n_vertices, surface.n_points,
+            triangles, corner_offsets, corner_ids, codes, work.face_marks, work.touched_marks, work.face_slots,
+            work.stamp())
+    if status == _ENCLOSES_NOTHING:
+        raise RegionError("the patch's sides enclose nothing on the surface")
+    if status == _CROSSING:
+        raise RegionError("the patch's sides cross each other, so they enclose no single region; move its "
+                          "corners so that its sides only meet at its corners")
+    return pieces, whole
 
-        whole = []
-        fresh = np.flatnonzero(inside)
-        while len(fresh):
-            frontier = exit_face[np.isin(exit_group, fresh)]
-            frontier = distinct(frontier[marks[frontier] != stamp])
-            marks[frontier] = stamp
-            reached = []
-            while len(frontier):
-                whole.append(frontier)
-                across = topology.neighbours(frontier).ravel()
-                rows = np.flatnonzero(across >= 0)
-                across = across[rows]
-                # Faces not seen yet (touched triangles are marked seen, so this leaves them out too).
-                fresh_faces = marks[across] != stamp
-                into = touched_marks[across] == stamp
-                if into.any():
-                    rows = rows[into]
-                    face = frontier[rows // 3]
-                    j = rows % 3
-                    u = surface.triangles[face, j]
-                    v = surface.triangles[face, (j + 1) % 3]
-                    key = np.minimum(u, v) * n_vertices + np.maximum(u, v)
-                    at = np.minimum(np.searchsorted(entry_keys, key), max(len(entry_keys) - 1, 0))
-                    if len(entry_keys):
-                        reached.append(entry_groups[at[entry_keys[at] == key]])
-                candidates = across[fresh_faces]
-                # Each face once (two faces of the ring may reach it), without a sort:
-                # the last of its copies to write its slot keeps it.
-                numbers = np.arange(len(candidates))
-                slots[candidates] = numbers
-                candidates = candidates[slots[candidates] == numbers]
-                marks[candidates] = stamp
-                frontier = candidates
-            fresh = distinct(np.concatenate(reached)) if reached else np.empty(0, dtype=np.int64)
-            fresh = fresh[~inside[fresh]]
-            inside[fresh] = True
-            if (inside & outside).any():
-                raise crossing
-    whole = np.concatenate(whole) if whole else np.empty(0, dtype=np.int64)
-    return np.flatnonzero(inside[group]), whole
+
+#: What :func:`_inside_walk` found: the region, a loop with nothing on its left, a group on both of its sides.
+_WALKED, _ENCLOSES_NOTHING, _CROSSING = 0, 1, 2
+
+
+@kernel
+def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, triangles, corner_offsets,
+                 corner_ids, codes, marks, touched_marks, slots, stamp):
+    """The inside of a cut loop: band pieces grouped across their shared edges, then a walk over whole triangles.
+
+    Pieces sharing an edge that is not a loop segment are joined (only edges
+    with exactly two uses join); a group holding a piece with a segment on
+    its left is inside, one with a segment on its right outside.  From the
+    inside groups' whole edges a walk goes out into untouched triangles ring
+    by ring (the first ring in increasing face order, each next ring in the
+    order its faces are reached, a face reached twice at the place of its
+    last reach); where it runs into a touched triangle, through an edge some
+    piece has alone, that piece's group is inside too, and the walk goes on
+    from its edges once the rings run out.
+
+    Face neighbours come from the surface's shared store of neighbour codes,
+    worked out here (as :meth:`Connectivity.neighbours` would) for faces it
+    lacks.
+
+    Parameters
+    ----------
+    pieces, parents, segments, touched
+        As :class:`_Band` holds them.
+    n_vertices, n_points : int
+        Vertices of the cut mesh, and of the surface.
+    triangles, corner_offsets, corner_ids, codes
+        :func:`~quadcore.network.connectivity.walk_tables`.
+    marks, touched_marks, slots : ndarray of int64, shape (n_faces,)
+        Mesh-sized scratch: faces seen and faces touched, stamped with
+        ``stamp``; a number per face.
+    stamp : int
+        A number no earlier walk marked with.
+
+    Returns
+    -------
+    status : int
+        :data:`_WALKED`, :data:`_ENCLOSES_NOTHING` or :data:`_CROSSING`.
+    inside_pieces : ndarray of int
+        Rows of ``pieces`` inside, increasing.
+    whole : ndarray of int
+        The walk's faces, ring after ring.
+    """
+
+    def neighbour(face, j):
+        # The face across edge j, -1 for none; codes as Connectivity._work_out makes them.
+        if codes[face, 0] == 0 or codes[face, 1] == 0 or codes[face, 2] == 0:
+            found = np.empty(3, dtype=np.int64)
+            for e in range(3):
+                start = triangles[3 * face + e]
+                end = triangles[3 * face + (e + 1) % 3]
+                n_opposite = 0
+                n_same = 0
+                glued = -1
+                for c in range(corner_offsets[start], corner_offsets[start + 1]):
+                    corner = corner_ids[c]
+                    base = corner - corner % 3
+                    if base // 3 == face:
+                        continue
+                    if triangles[base + (corner % 3 + 2) % 3] == end:
+                        n_opposite += 1
+                        glued = base // 3
+                    if triangles[base + (corner % 3 + 1) % 3] == end:
+                        n_same += 1
+                if start == end:
+                    found[e] = 2
+                elif n_opposite == 1 and n_same == 0:
+                    found[e] = 3 + glued
+                elif n_opposite == 0 and n_same == 0:
+                    found[e] = 1
+                else:
+                    found[e] = 2
+            for e in range(3):
+                codes[face, e] = found[e]
+        code = codes[face, j]
+        return code - 3 if code >= 3 else -1
+
+    n_pieces = pieces.shape[0]
+    n_edges = 3 * n_pieces
+    empty = np.empty(0, dtype=np.int64)
+    keys = np.empty(n_edges, dtype=np.int64)
+    for p in range(n_pieces):
+        for j in range(3):
+            u, v = pieces[p, j], pieces[p, (j + 1) % 3]
+            keys[3 * p + j] = min(u, v) * n_vertices + max(u, v)
+    loop_keys = np.sort(segments[:, 0] * n_vertices + segments[:, 1])
+    n_loop = len(loop_keys)
+    # Each edge on the loop's left (bit 1: it runs as a segment does) or right (bit 2: against one).
+    side = np.zeros(n_edges, dtype=np.int8)
+    any_left = False
+    for e in range(n_edges):
+        u, v = pieces[e // 3, e % 3], pieces[e // 3, (e % 3 + 1) % 3]
+        key = u * n_vertices + v
+        at = np.searchsorted(loop_keys, key)
+        if at < n_loop and loop_keys[at] == key:
+            side[e] |= 1
+            any_left = True
+        key = v * n_vertices + u
+        at = np.searchsorted(loop_keys, key)
+        if at < n_loop and loop_keys[at] == key:
+            side[e] |= 2
+    if not any_left:
+        return 1, empty, empty
+
+    # Groups: pieces joined across edges with exactly two uses, off the loop (union-find).
+    root = np.arange(n_pieces)
+    order = np.argsort(keys)
+    singles = np.empty(n_edges, dtype=np.int64)
+    n_singles = 0
+    run = 0
+    while run < n_edges:
+        end = run + 1
+        while end < n_edges and keys[order[end]] == keys[order[run]]:
+            end += 1
+        if end - run == 1:
+            singles[n_singles] = order[run]
+            n_singles += 1
+        elif end - run == 2 and side[order[run]] == 0:
+            a, b = order[run] // 3, order[run + 1] // 3
+            while root[a] != a:
+                root[a] = root[root[a]]
+                a = root[a]
+            while root[b] != b:
+                root[b] = root[root[b]]
+                b = root[b]
+            if a != b:
+                root[max(a, b)] = min(a, b)
+        run = end
+    for p in range(n_pieces):
+        r = p
+        while root[r] != r:
+            r = root[r]
+        root[p] = r
+    inside = np.zeros(n_pieces, dtype=np.bool_)
+    outside = np.zeros(n_pieces, dtype=np.bool_)
+    for e in range(n_edges):
+        if side[e] & 1:
+            inside[root[e // 3]] = True
+        if side[e] & 2:
+            outside[root[e // 3]] = True
+    for p in range(n_pieces):
+        if inside[p] and outside[p]:
+            return 2, empty, empty
+
+    # Whole edges of touched triangles that no other piece has, between
+    # surface vertices: the ways out into untouched triangles (exits), and
+    # back in (entries, by key: singles come in increasing key order).
+    for f in touched:
+        marks[f] = stamp
+        touched_marks[f] = stamp
+    entry_keys = np.empty(n_singles, dtype=np.int64)
+    entry_groups = np.empty(n_singles, dtype=np.int64)
+    exit_faces = np.empty(n_singles, dtype=np.int64)
+    exit_groups = np.empty(n_singles, dtype=np.int64)
+    n_entries = 0
+    n_exits = 0
+    for k in range(n_singles):
+        e = singles[k]
+        u, v = pieces[e // 3, e % 3], pieces[e // 3, (e % 3 + 1) % 3]
+        if u >= n_points or v >= n_points:
+            continue
+        group = root[e // 3]
+        entry_keys[n_entries] = keys[e]
+        entry_groups[n_entries] = group
+        n_entries += 1
+        parent = parents[e // 3]
+        local = 0
+        for j in range(3):
+            if triangles[3 * parent + j] == u and triangles[3 * parent + (j + 1) % 3] == v:
+                local = j
+                break
+        beyond = neighbour(parent, local)
+        if beyond >= 0 and touched_marks[beyond] != stamp:
+            exit_faces[n_exits] = beyond
+            exit_groups[n_exits] = group
+            n_exits += 1
+
+    whole = np.empty(max(16, n_pieces), dtype=np.int64)
+    n_whole = 0
+    fresh = inside.copy()
+    reached = np.zeros(n_pieces, dtype=np.bool_)
+    while True:
+        frontier = np.empty(n_exits, dtype=np.int64)
+        n_frontier = 0
+        for k in range(n_exits):
+            if fresh[exit_groups[k]] and marks[exit_faces[k]] != stamp:
+                frontier[n_frontier] = exit_faces[k]
+                n_frontier += 1
+        frontier = np.unique(frontier[:n_frontier])
+        n_frontier = len(frontier)
+        for f in frontier:
+            marks[f] = stamp
+        while n_frontier:
+            if n_whole + n_frontier > len(whole):
+                grown = np.empty(2 * (n_whole + n_frontier), dtype=np.int64)
+                grown[:n_whole] = whole[:n_whole]
+                whole = grown
+            whole[n_whole:n_whole + n_frontier] = frontier[:n_frontier]
+            n_whole += n_frontier
+            candidates = np.empty(3 * n_frontier, dtype=np.int64)
+            n_candidates = 0
+            for i in range(n_frontier):
+                face = frontier[i]
+                for j in range(3):
+                    across = neighbour(face, j)
+                    if across < 0:
+                        continue
+                    # (Touched triangles are marked seen too: never a candidate.)
+                    if marks[across] != stamp:
+                        candidates[n_candidates] = across
+                        n_candidates += 1
+                    elif touched_marks[across] == stamp:
+                        # Into a touched triangle: through the lone edge of one of its pieces?
+                        u, v = triangles[3 * face + j], triangles[3 * face + (j + 1) % 3]
+                        key = min(u, v) * n_vertices + max(u, v)
+                        at = np.searchsorted(entry_keys[:n_entries], key)
+                        if at < n_entries and entry_keys[at] == key:
+                            reached[entry_groups[at]] = True
+            # Each face once, at the place of its last reach.
+            for k in range(n_candidates):
+                slots[candidates[k]] = k
+            n_frontier = 0
+            for k in range(n_candidates):
+                if slots[candidates[k]] == k:
+                    candidates[n_frontier] = candidates[k]
+                    n_frontier += 1
+            frontier = candidates
+            for k in range(n_frontier):
+                marks[frontier[k]] = stamp
+        any_fresh = False
+        for p in range(n_pieces):
+            fresh[p] = reached[p] and not inside[p]
+            if fresh[p]:
+                inside[p] = True
+                any_fresh = True
+            reached[p] = False
+        for p in range(n_pieces):
+            if inside[p] and outside[p]:
+                return 2, empty, empty
+        if not any_fresh:
+            break
+    count = 0
+    inside_pieces = np.empty(n_pieces, dtype=np.int64)
+    for p in range(n_pieces):
+        if inside[root[p]]:
+            inside_pieces[count] = p
+            count += 1
+    return 0, inside_pieces[:count], whole[:n_whole].copy()
 
 
 def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
