@@ -161,7 +161,7 @@ class PatchRegion:
 
     def _build_across(self) -> np.ndarray:
         """The face across edge j (corner j to j + 1) of every face, -1 on the boundary."""
-        twins, _ = _twins(self.faces.ravel(), self.faces[:, [1, 2, 0]].ravel(), len(self.uv))
+        twins, _ = _twins(self.faces, len(self.uv))
         return np.where(twins >= 0, twins // 3, -1).reshape(-1, 3)
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -1062,36 +1062,68 @@ def patch_region(surface, paths: list, polygon: np.ndarray, arcs: np.ndarray | N
 def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The distinct vertices of the faces (increasing), and the faces and the loop in positions among them.
 
-    Surface vertices are renumbered through the mesh-sized scratch slots
-    and the loop's new vertices through a table of their own: no search.
-
     Raises
     ------
     RegionError
         If a loop point is on none of the faces.
     """
-    n_points = topology.n_points
+    # (numpy's sort: several times faster than a compiled one on these ids.)
     vertex_ids = distinct(faces)
-    n_surface = int(np.searchsorted(vertex_ids, n_points))
-    new_slots = np.full(loop.n_vertices - n_points + 1, -1, dtype=np.int64)
-    new_slots[vertex_ids[n_surface:] - n_points] = np.arange(n_surface, len(vertex_ids))
     with topology.scratch() as work:
-        stamp = work.stamp()
-        work.vertex_marks[vertex_ids[:n_surface]] = stamp
-        work.vertex_slots[vertex_ids[:n_surface]] = np.arange(n_surface)
-
-        def positions(ids):
-            on_surface = ids < n_points
-            clipped = np.where(on_surface, ids, 0)
-            found = np.where(on_surface, work.vertex_slots[clipped], new_slots[np.maximum(ids - n_points, -1)])
-            found[on_surface & (work.vertex_marks[clipped] != stamp)] = -1
-            return found
-
-        local = positions(faces.ravel()).reshape(-1, 3)
-        loop_local = positions(loop.ids)
+        local, loop_local = _local_numbering(vertex_ids, faces, loop.ids, topology.n_points, loop.n_vertices,
+                                             work.vertex_marks, work.vertex_slots, work.stamp())
     if (loop_local < 0).any():
         raise RegionError("the patch's sides do not enclose a region of the surface")
     return vertex_ids, local, loop_local
+
+
+@kernel
+def _local_numbering(vertex_ids, faces, loop_ids, n_points, n_vertices, marks, slots, stamp):
+    """The faces and the loop ids as positions among the faces' distinct vertices.
+
+    Surface vertices are looked up through the mesh-sized scratch slots and
+    the loop's new vertices (ids from ``n_points`` to ``n_vertices``)
+    through a table of their own: no search.
+
+    Parameters
+    ----------
+    vertex_ids : ndarray of shape (n,)
+        The faces' distinct vertices, increasing.
+    faces : ndarray of shape (f, 3)
+        Cut-mesh vertex ids.
+    loop_ids : ndarray of shape (m,)
+    n_points, n_vertices : int
+        Vertices of the surface, and of the cut mesh.
+    marks, slots : ndarray of int64, shape (n_points,)
+        Mesh-sized scratch, marked with ``stamp`` (a number no earlier walk used).
+
+    Returns
+    -------
+    local : ndarray of shape (f, 3)
+    loop_local : ndarray of shape (m,)
+        -1 for a loop point on none of the faces.
+    """
+    n_surface = np.searchsorted(vertex_ids, n_points)
+    new_slots = np.full(n_vertices - n_points + 1, -1, dtype=np.int64)
+
+    def position(vertex):
+        if vertex < n_points:
+            return slots[vertex] if marks[vertex] == stamp else -1
+        return new_slots[vertex - n_points]
+
+    for i in range(n_surface):
+        marks[vertex_ids[i]] = stamp
+        slots[vertex_ids[i]] = i
+    for i in range(n_surface, len(vertex_ids)):
+        new_slots[vertex_ids[i] - n_points] = i
+    local = np.empty(faces.shape, dtype=np.int64)
+    for f in range(faces.shape[0]):
+        for j in range(3):
+            local[f, j] = position(faces[f, j])
+    loop_local = np.empty(len(loop_ids), dtype=np.int64)
+    for k in range(len(loop_ids)):
+        loop_local[k] = position(loop_ids[k])
+    return local, loop_local
 
 
 def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: np.ndarray,
@@ -1104,7 +1136,7 @@ def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: n
     starts = local.ravel()
     ends = local[:, [1, 2, 0]].ravel()
     forward = starts * n + ends
-    across, n_edges = _twins(starts, ends, n)
+    across, n_edges = _twins(local, n)
     open_rows = np.flatnonzero(across < 0)
     loop_keys = np.sort(loop_local * n + np.concatenate((loop_local[1:], loop_local[:1])))
     on_loop = _member(forward[open_rows], loop_keys)
@@ -1157,25 +1189,75 @@ def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: n
     return region
 
 
-def _twins(starts: np.ndarray, ends: np.ndarray, n: int) -> tuple[np.ndarray, int]:
-    """For each directed edge, the position of its reverse (-1 if none), and the number of undirected edges.
+@kernel
+def _twins(faces, n):
+    """For each directed edge of the faces, the position of its reverse (-1 if none), and the number of edges.
 
-    An edge pairs with its reverse only if the two are its only uses (a
-    manifold edge); ends are vertex ids below ``n``.  One sort of the
-    edges' keys (each undirected edge, then its direction), no search.
+    Edge ``3 f + j`` runs from corner j of face f to corner j + 1.  An edge
+    pairs with its reverse only if the two are its only uses (a manifold
+    edge; an edge from a vertex to itself pairs with nothing).  The uses
+    are bucketed by their smaller end (a counting sort) and counted by
+    their larger end within each bucket: no sort, no search.
+
+    Parameters
+    ----------
+    faces : ndarray of shape (f, 3)
+        Vertex ids below ``n``.
+    n : int
+
+    Returns
+    -------
+    twins : ndarray of shape (3 f,)
+    n_edges : int
+        Undirected edges (vertex pairs) among the faces.
     """
-    keys = (np.minimum(starts, ends) * n + np.maximum(starts, ends)) * 2 + (starts > ends)
-    order = np.argsort(keys)
-    ordered = keys[order]
-    edge = ordered >> 1
-    new_edge = np.concatenate(([True], edge[1:] != edge[:-1]))
-    run = np.cumsum(new_edge) - 1
-    uses = np.bincount(run)
-    pair = np.flatnonzero((uses[run[:-1]] == 2) & (edge[1:] == edge[:-1]) & (ordered[1:] != ordered[:-1]))
-    twins = np.full(len(keys), -1, dtype=np.int64)
-    twins[order[pair]] = order[pair + 1]
-    twins[order[pair + 1]] = order[pair]
-    return twins, len(uses)
+    n_directed = 3 * faces.shape[0]
+    lows = np.empty(n_directed, dtype=np.int64)
+    highs = np.empty(n_directed, dtype=np.int64)
+    rising = np.empty(n_directed, dtype=np.bool_)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    for f in range(faces.shape[0]):
+        for j in range(3):
+            u, v = faces[f, j], faces[f, (j + 1) % 3]
+            e = 3 * f + j
+            lows[e], highs[e], rising[e] = min(u, v), max(u, v), u <= v
+            offsets[lows[e] + 1] += 1
+    for v in range(n):
+        offsets[v + 1] += offsets[v]
+    fill = offsets[:-1].copy()
+    bucketed = np.empty(n_directed, dtype=np.int64)
+    for e in range(n_directed):
+        bucketed[fill[lows[e]]] = e
+        fill[lows[e]] += 1
+    twins = np.full(n_directed, -1, dtype=np.int64)
+    # Per larger end, within the current bucket: uses each way, and the last of each.
+    bucket_of = np.full(n, -1, dtype=np.int64)
+    up_uses = np.zeros(n, dtype=np.int64)
+    down_uses = np.zeros(n, dtype=np.int64)
+    up_edge = np.zeros(n, dtype=np.int64)
+    down_edge = np.zeros(n, dtype=np.int64)
+    n_edges = 0
+    for low in range(n):
+        for k in range(offsets[low], offsets[low + 1]):
+            e = bucketed[k]
+            high = highs[e]
+            if bucket_of[high] != low:
+                bucket_of[high] = low
+                up_uses[high] = 0
+                down_uses[high] = 0
+                n_edges += 1
+            if rising[e]:
+                up_uses[high] += 1
+                up_edge[high] = e
+            else:
+                down_uses[high] += 1
+                down_edge[high] = e
+        for k in range(offsets[low], offsets[low + 1]):
+            e = bucketed[k]
+            high = highs[e]
+            if high != low and up_uses[high] == 1 and down_uses[high] == 1:
+                twins[e] = down_edge[high] if rising[e] else up_edge[high]
+    return twins, n_edges
 
 
 #: The mean-value system is solved as a band matrix (LAPACK's band LU, after
@@ -1252,7 +1334,12 @@ def _mean_value_system(points, faces, row_of, uv, n_interior):
             floor = 1e-30 * floor
             denominator = span + dot
             denominator = denominator if denominator >= floor or denominator != denominator else floor
-            ratio = doubled_area / denominator
+            # (A compiled division by zero raises where numpy's gives inf or NaN: a
+            # corner with both edges of length zero has a floor of zero too.)
+            if denominator == 0.0:
+                ratio = np.inf if doubled_area > 0.0 else np.nan
+            else:
+                ratio = doubled_area / denominator
             half[j, f] = ratio if ratio <= 1e12 or ratio != ratio else 1e12
     totals = np.zeros(n_interior)
     rhs = np.zeros((n_interior, 2))
