@@ -433,7 +433,6 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     direction = surface.points[edge_ends[:, 1]] - start
     edge_t = ((loop.positions[on_edge] - start) * direction).sum(axis=1) / np.maximum(
         (direction * direction).sum(axis=1), 1e-300)
-    edge_keys = edge_ends[:, 0] * n + edge_ends[:, 1]
     # Loop points inside triangles (patch corners): the segment leaving one lies in its triangle.
     in_face = np.flatnonzero(loop.n_support == 3)
     in_face_faces = loop.hosts[in_face]
@@ -448,110 +447,251 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
     by_edge, _ = _faces_with_edges(topology, touch_edges) if len(touch_edges) else (np.empty(0, np.int64), None)
     touched = distinct(np.concatenate([chord_faces, in_face_faces, by_edge]))
 
-    tri = surface.triangles[touched]
-    n_touched = len(touched)
-    # Loop points on each edge of each touched face (edge j from corner j to j + 1).
-    edge_order = np.argsort(edge_keys, kind="stable")
-    sorted_edge_keys = edge_keys[edge_order]
-    lo = np.minimum(tri, tri[:, [1, 2, 0]])
-    hi = np.maximum(tri, tri[:, [1, 2, 0]])
-    face_edge_keys = lo * n + hi
-    first_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="left")
-    points_on_edge = np.searchsorted(sorted_edge_keys, face_edge_keys, side="right") - first_on_edge
-    chord_order = np.argsort(chord_faces, kind="stable")
-    position = np.searchsorted(touched, chord_faces[chord_order])
-    chords_per_face = np.bincount(position, minlength=n_touched)
-    first_chord = np.concatenate(([0], np.cumsum(chords_per_face)[:-1]))
-    corners_per_face = np.bincount(np.searchsorted(touched, in_face_faces), minlength=n_touched)
-    total_on_edges = points_on_edge.sum(axis=1)
-
-    plain = (total_on_edges == 0) & (chords_per_face == 0) & (corners_per_face == 0)
-    single = (chords_per_face == 1) & (corners_per_face == 0)
-    chord_of_face = chords[chord_order[np.minimum(first_chord, max(len(chords) - 1, 0))]] if len(chords) else \
-        np.zeros(n_touched, dtype=np.int64)
-    chord_ends = segments[chord_of_face] if len(chords) else np.zeros((n_touched, 2), dtype=np.int64)
-    point_id = loop.ids[on_edge[edge_order[np.minimum(first_on_edge, max(len(on_edge) - 1, 0))]]] \
-        if len(on_edge) else np.full((n_touched, 3), -1, dtype=np.int64)
-    point_id = np.where(points_on_edge == 1, point_id, -1)
-
-    pieces, parents = [tri[plain]], [touched[plain]]
-    done = plain.copy()
-
-    # In through one edge, out through another: a corner triangle and a quadrilateral.
-    across = single & (total_on_edges == 2) & (points_on_edge.max(axis=1) == 1)
-    if across.any():
-        rows = np.flatnonzero(across)
-        missing = np.argmin(points_on_edge[rows], axis=1)
-        k = (missing + 1) % 3  # edge k holds x1, edge k + 1 holds x2, corner k + 1 between them
-        r = np.arange(len(rows))
-        x1 = point_id[rows, k]
-        x2 = point_id[rows, (k + 1) % 3]
-        ends_match = (np.sort(chord_ends[rows], axis=1) == np.sort(np.column_stack([x1, x2]), axis=1)).all(axis=1)
-        c = tri[rows]
-        shared, after, before = c[r, (k + 1) % 3], c[r, (k + 2) % 3], c[r, k]
-        corner_piece = np.column_stack([x1, shared, x2])
-        quad = np.column_stack([x2, after, before, x1])
-        split, ok = _split_quads(loop, quad, surface.face_normals[touched[rows]])
-        ok &= ends_match
-        rows, r = rows[ok], np.flatnonzero(ok)
-        pieces += [corner_piece[r], split[0][r], split[1][r]]
-        parents += [touched[rows]] * 3
-        done[rows] = True
-
-    # From a corner of the triangle to its opposite edge: two triangles.
-    apex = single & (total_on_edges == 1)
-    if apex.any():
-        rows = np.flatnonzero(apex)
-        e = np.argmax(points_on_edge[rows], axis=1)
-        r = np.arange(len(rows))
-        c = tri[rows]
-        x = point_id[rows, e]
-        opposite = c[r, (e + 2) % 3]
-        ok = (np.sort(chord_ends[rows], axis=1) == np.sort(np.column_stack([opposite, x]), axis=1)).all(axis=1)
-        rows, r, x, opposite = rows[ok], np.flatnonzero(ok), x[ok], opposite[ok]
-        pieces += [np.column_stack([opposite, c[r, e[r]], x]), np.column_stack([opposite, x, c[r, (e[r] + 1) % 3]])]
-        parents += [touched[rows]] * 2
-        done[rows] = True
-
-    rest = np.flatnonzero(~done)
+    with topology.scratch() as work:
+        pieces, parents, rest = _split_band(touched, surface.triangles, edge_ends, loop.ids[on_edge], chord_faces,
+                                            segments[chords], in_face_faces, surface.points, loop.extra_points,
+                                            surface.face_normals, work.face_slots, work.vertex_marks,
+                                            work.vertex_slots, work.stamp())
     if len(rest):
-        extra, extra_parents = _cut_one_by_one(surface, loop, touched[rest], on_edge, edge_ends, edge_t,
+        extra, extra_parents = _cut_one_by_one(surface, loop, rest, on_edge, edge_ends, edge_t,
                                                in_face, in_face_faces, chords, chord_faces, segments)
-        pieces.append(extra)
-        parents.append(extra_parents)
-    return _Band(touched, np.vstack(pieces).astype(np.int64), np.concatenate(parents).astype(np.int64), segments)
+        pieces = np.vstack([pieces, extra])
+        parents = np.concatenate([parents, extra_parents])
+    return _Band(touched, pieces, parents, segments)
 
 
-def _split_quads(loop: _Loop, quads: np.ndarray, normals: np.ndarray):
-    """Split planar quadrilaterals (counter-clockwise about ``normals``) by the diagonal whose worse triangle is better.
+@kernel
+def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends, in_face_faces, points,
+                extra_points, normals, face_slots, vertex_marks, vertex_slots, stamp):
+    """Split the touched triangles that the loop crosses once along it; list the others.
+
+    A triangle the loop does not cross stays whole.  One crossed once, in
+    through one edge and out through another (a loop point inside each,
+    one chord), becomes the corner triangle between the two points and a
+    quadrilateral, split by the diagonal whose worse triangle is better
+    (quality: twice the area along the face's normal over the longest edge
+    squared; neither diagonal will do if both leave a triangle facing
+    away).  One crossed from a corner to the opposite edge becomes two
+    triangles.  Any other (a patch corner inside, several crossings,
+    several points on an edge, a chord that does not join the points) is
+    left to :func:`_cut_one_by_one`.
+
+    The pieces come in this order, each kind in the touched triangles'
+    order: whole triangles; the corner triangles, the quadrilaterals' first
+    and their second halves; the corner-to-edge splits' first and second
+    halves (the region's face order, and so its numbering, follows it).
+
+    Parameters
+    ----------
+    touched : ndarray of shape (t,)
+        Surface faces the loop touches, increasing.
+    triangles : ndarray of shape (n_faces, 3)
+    edge_ends : ndarray of shape (e, 2)
+        Each loop point inside an edge: the edge's ends, the smaller first.
+    edge_ids : ndarray of shape (e,)
+        Each loop point inside an edge: its cut-mesh vertex id.
+    chord_faces : ndarray of shape (c,)
+        The face each chord (a loop segment across a face) crosses (a touched face).
+    chord_ends : ndarray of shape (c, 2)
+        Each chord's two cut-mesh vertex ids.
+    in_face_faces : ndarray of shape (k,)
+        The face holding each loop point inside a face (a patch corner; a touched face).
+    points, extra_points : ndarray of shape (n_points, 3), (x, 3)
+        The surface's vertices, and the loop's new vertices (ids from ``n_points`` on).
+    normals : ndarray of shape (n_faces, 3)
+        The surface's unit face normals.
+    face_slots, vertex_marks, vertex_slots : ndarray of int64
+        Mesh-sized scratch (:class:`~quadcore.network.connectivity.Scratch`);
+        ``stamp`` is a number no earlier walk marked with.  Each touched
+        face's number and each edge's chain of loop points are kept there,
+        so that nothing is searched for (a compiled binary search costs
+        tens of nanoseconds in mispredicted branches).
 
     Returns
     -------
-    (first, second) : ndarray of shape (k, 3) each
-    ok : ndarray of bool
-        False where neither diagonal gives two triangles facing along the normal.
+    pieces : ndarray of shape (p, 3)
+        Cut-mesh vertex ids, counter-clockwise like their face.
+    parents : ndarray of shape (p,)
+    rest : ndarray of int
+        The touched faces left to split one by one, increasing.
     """
-    p = loop.point_array(quads)  # (k, 4, 3)
-    # Squared lengths of the four sides 01, 12, 23, 30 and the two diagonals 02, 13, all at once.
-    d = p[:, [1, 2, 3, 0, 2, 3]] - p[:, [0, 1, 2, 3, 0, 1]]
-    squared = d[..., 0] ** 2 + d[..., 1] ** 2 + d[..., 2] ** 2
-    # Twice the signed area along the normal of the triangles 012, 023 (one split) and 123, 130 (the other).
-    origin = p[:, [0, 0, 1, 1]]
-    a, b = p[:, [1, 2, 2, 3]] - origin, p[:, [2, 3, 3, 0]] - origin
-    (ax, ay, az), (bx, by, bz) = np.moveaxis(a, 2, 0), np.moveaxis(b, 2, 0)
-    nx, ny, nz = normals[:, 0:1], normals[:, 1:2], normals[:, 2:3]
-    signed = (ay * bz - az * by) * nx + (az * bx - ax * bz) * ny + (ax * by - ay * bx) * nz
-    # Each triangle's longest edge, squared; its quality is twice its area over that: 0 for a sliver,
-    # largest for an equilateral triangle.
-    longest = squared[:, [[0, 1, 4], [4, 2, 3], [1, 2, 5], [5, 3, 0]]].max(axis=2)
-    quality = np.where(longest > 0, signed / np.where(longest > 0, longest, 1.0), 0.0)
-    first = np.minimum(quality[:, 0], quality[:, 1])
-    second = np.minimum(quality[:, 2], quality[:, 3])
-    use_second = second > first
-    ok = np.maximum(first, second) > 0
-    a = np.where(use_second[:, None], quads[:, [1, 2, 3]], quads[:, [0, 1, 2]])
-    b = np.where(use_second[:, None], quads[:, [1, 3, 0]], quads[:, [0, 2, 3]])
-    return (a, b), ok
+    n_points = points.shape[0]
+
+    def nan_max(a, b):
+        # np.maximum: NaN wins.
+        return a if a >= b or a != a else b
+
+    def nan_min(a, b):
+        return a if a <= b or a != a else b
+
+    def coordinate(vertex, k):
+        return points[vertex, k] if vertex < n_points else extra_points[vertex - n_points, k]
+
+    n_touched = len(touched)
+    for i in range(n_touched):
+        face_slots[touched[i]] = i
+    # Chords and patch corners per touched face (a chord's number matters only where it is alone).
+    n_chords = np.zeros(n_touched, dtype=np.int64)
+    chord_of = np.zeros(n_touched, dtype=np.int64)
+    for c in range(len(chord_faces)):
+        i = face_slots[chord_faces[c]]
+        n_chords[i] += 1
+        chord_of[i] = c
+    n_corners = np.zeros(n_touched, dtype=np.int64)
+    for c in range(len(in_face_faces)):
+        n_corners[face_slots[in_face_faces[c]]] += 1
+    # The loop points inside edges, chained from each edge's smaller end.
+    chained = np.empty(len(edge_ids), dtype=np.int64)
+    for point in range(len(edge_ids)):
+        low = edge_ends[point, 0]
+        if vertex_marks[low] != stamp:
+            vertex_marks[low] = stamp
+            vertex_slots[low] = -1
+        chained[point] = vertex_slots[low]
+        vertex_slots[low] = point
+
+    kind = np.zeros(n_touched, dtype=np.int64)  # 0 rest, 1 whole, 2 in and out, 3 corner to edge
+    point_id = np.full((n_touched, 3), -1, dtype=np.int64)
+    on_edge = np.zeros((n_touched, 3), dtype=np.int64)
+    second_half = np.zeros(n_touched, dtype=np.bool_)
+    quad = np.empty(4, dtype=np.int64)
+    p = np.empty((4, 3))
+    # The quadrilateral's sides 01, 12, 23, 30 and diagonals 02, 13; its
+    # triangles 012, 023 (one split), 123, 130 (the other), each with the
+    # sides it has.  (Index arrays: a loop over a tuple of tuples compiles
+    # to code ten times slower.)
+    side_ends = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 2], [1, 3]])
+    splits = np.array([[0, 1, 2, 0, 1, 4], [0, 2, 3, 4, 2, 3], [1, 2, 3, 1, 2, 5], [1, 3, 0, 5, 3, 0]])
+    squared = np.empty(6)
+    quality = np.empty(4)
+    for i in range(n_touched):
+        face = touched[i]
+        total = 0
+        most = 0
+        for j in range(3):
+            u, v = triangles[face, j], triangles[face, (j + 1) % 3]
+            low, high = min(u, v), max(u, v)
+            count = 0
+            if vertex_marks[low] == stamp:
+                point = vertex_slots[low]
+                while point >= 0:
+                    if edge_ends[point, 1] == high:
+                        count += 1
+                        point_id[i, j] = edge_ids[point]
+                    point = chained[point]
+            if count != 1:
+                point_id[i, j] = -1
+            on_edge[i, j] = count
+            total += count
+            most = max(most, count)
+        if total == 0 and n_chords[i] == 0 and n_corners[i] == 0:
+            kind[i] = 1
+            continue
+        if n_chords[i] != 1 or n_corners[i] != 0:
+            continue
+        chord = chord_of[i]
+        a, b = min(chord_ends[chord, 0], chord_ends[chord, 1]), max(chord_ends[chord, 0], chord_ends[chord, 1])
+        if total == 2 and most == 1:
+            # In through edge k, out through edge k + 1 (the edge without a point is k - 1).
+            missing = 0
+            for j in range(3):
+                if on_edge[i, j] < on_edge[i, missing]:
+                    missing = j
+            k = (missing + 1) % 3
+            x1, x2 = point_id[i, k], point_id[i, (k + 1) % 3]
+            if a != min(x1, x2) or b != max(x1, x2):
+                continue
+            # The quadrilateral x2, after, before, x1: each split's two triangles, their quality.
+            quad[0], quad[1], quad[2], quad[3] = x2, triangles[face, (k + 2) % 3], triangles[face, k], x1
+            for c in range(4):
+                for d in range(3):
+                    p[c, d] = coordinate(quad[c], d)
+            for s in range(6):
+                c0, c1 = side_ends[s, 0], side_ends[s, 1]
+                dx, dy, dz = p[c1, 0] - p[c0, 0], p[c1, 1] - p[c0, 1], p[c1, 2] - p[c0, 2]
+                squared[s] = dx * dx + dy * dy + dz * dz
+            for t in range(4):
+                o, q, r = splits[t, 0], splits[t, 1], splits[t, 2]
+                s0, s1, s2 = splits[t, 3], splits[t, 4], splits[t, 5]
+                ax, ay, az = p[q, 0] - p[o, 0], p[q, 1] - p[o, 1], p[q, 2] - p[o, 2]
+                bx, by, bz = p[r, 0] - p[o, 0], p[r, 1] - p[o, 1], p[r, 2] - p[o, 2]
+                signed = ((ay * bz - az * by) * normals[face, 0] + (az * bx - ax * bz) * normals[face, 1]
+                          + (ax * by - ay * bx) * normals[face, 2])
+                longest = nan_max(nan_max(squared[s0], squared[s1]), squared[s2])
+                quality[t] = signed / longest if longest > 0 else 0.0
+            first_split = nan_min(quality[0], quality[1])
+            second_split = nan_min(quality[2], quality[3])
+            if not nan_max(first_split, second_split) > 0:
+                continue
+            kind[i] = 2
+            second_half[i] = second_split > first_split
+        elif total == 1:
+            # From the corner opposite edge e to the point on it.
+            e = 0
+            for j in range(3):
+                if on_edge[i, j] > on_edge[i, e]:
+                    e = j
+            opposite = triangles[face, (e + 2) % 3]
+            x = point_id[i, e]
+            if a == min(opposite, x) and b == max(opposite, x):
+                kind[i] = 3
+    counts = np.zeros(4, dtype=np.int64)
+    for i in range(n_touched):
+        counts[kind[i]] += 1
+    n_pieces = counts[1] + 3 * counts[2] + 2 * counts[3]
+    pieces = np.empty((n_pieces, 3), dtype=np.int64)
+    parents = np.empty(n_pieces, dtype=np.int64)
+    # Where each kind's (and half's) pieces start.
+    corner_at = counts[1]
+    first_at = corner_at + counts[2]
+    second_at = first_at + counts[2]
+    apex_at = second_at + counts[2]
+    apex_second_at = apex_at + counts[3]
+    rest = np.empty(counts[0], dtype=np.int64)
+    whole_at = 0
+    n_rest = 0
+    for i in range(n_touched):
+        face = touched[i]
+        c0, c1, c2 = triangles[face, 0], triangles[face, 1], triangles[face, 2]
+        if kind[i] == 0:
+            rest[n_rest] = face
+            n_rest += 1
+        elif kind[i] == 1:
+            pieces[whole_at, 0], pieces[whole_at, 1], pieces[whole_at, 2] = c0, c1, c2
+            parents[whole_at] = face
+            whole_at += 1
+        elif kind[i] == 2:
+            missing = 0
+            for j in range(3):
+                if on_edge[i, j] < on_edge[i, missing]:
+                    missing = j
+            k = (missing + 1) % 3
+            x1, x2 = point_id[i, k], point_id[i, (k + 1) % 3]
+            shared, after, before = triangles[face, (k + 1) % 3], triangles[face, (k + 2) % 3], triangles[face, k]
+            pieces[corner_at, 0], pieces[corner_at, 1], pieces[corner_at, 2] = x1, shared, x2
+            if second_half[i]:
+                pieces[first_at, 0], pieces[first_at, 1], pieces[first_at, 2] = after, before, x1
+                pieces[second_at, 0], pieces[second_at, 1], pieces[second_at, 2] = after, x1, x2
+            else:
+                pieces[first_at, 0], pieces[first_at, 1], pieces[first_at, 2] = x2, after, before
+                pieces[second_at, 0], pieces[second_at, 1], pieces[second_at, 2] = x2, before, x1
+            parents[corner_at] = parents[first_at] = parents[second_at] = face
+            corner_at += 1
+            first_at += 1
+            second_at += 1
+        else:
+            e = 0
+            for j in range(3):
+                if on_edge[i, j] > on_edge[i, e]:
+                    e = j
+            opposite, x = triangles[face, (e + 2) % 3], point_id[i, e]
+            pieces[apex_at, 0], pieces[apex_at, 1], pieces[apex_at, 2] = opposite, triangles[face, e], x
+            pieces[apex_second_at, 0], pieces[apex_second_at, 1], pieces[apex_second_at, 2] = \
+                opposite, x, triangles[face, (e + 1) % 3]
+            parents[apex_at] = parents[apex_second_at] = face
+            apex_at += 1
+            apex_second_at += 1
+    return pieces, parents, rest
 
 
 def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, in_face_faces, chords, chord_faces,
