@@ -895,7 +895,7 @@ def _inside_faces(surface, topology, loop: _Loop, band: _Band) -> tuple[np.ndarr
         status, pieces, whole = _inside_walk(
             band.pieces, band.parents, band.segments, band.touched, loop.n_vertices, surface.n_points,
             triangles, corner_offsets, corner_ids, codes, work.face_marks, work.touched_marks, work.face_slots,
-            work.stamp())
+            work.vertex_marks, work.vertex_slots, work.stamp())
     if status == _ENCLOSES_NOTHING:
         raise RegionError("the patch's sides enclose nothing on the surface")
     if status == _CROSSING:
@@ -910,7 +910,7 @@ _WALKED, _ENCLOSES_NOTHING, _CROSSING = 0, 1, 2
 
 @kernel
 def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, triangles, corner_offsets,
-                 corner_ids, codes, marks, touched_marks, slots, stamp):
+                 corner_ids, codes, marks, touched_marks, slots, vertex_marks, vertex_slots, stamp):
     """The inside of a cut loop: band pieces grouped across their shared edges, then a walk over whole triangles.
 
     Pieces sharing an edge that is not a loop segment are joined (only edges
@@ -938,6 +938,8 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
     marks, touched_marks, slots : ndarray of int64, shape (n_faces,)
         Mesh-sized scratch: faces seen and faces touched, stamped with
         ``stamp``; a number per face.
+    vertex_marks, vertex_slots : ndarray of int64, shape (n_points,)
+        Mesh-sized scratch for the pieces' vertices.
     stamp : int
         A number no earlier walk marked with.
 
@@ -987,45 +989,77 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
     n_pieces = pieces.shape[0]
     n_edges = 3 * n_pieces
     empty = np.empty(0, dtype=np.int64)
-    keys = np.empty(n_edges, dtype=np.int64)
-    for p in range(n_pieces):
-        for j in range(3):
-            u, v = pieces[p, j], pieces[p, (j + 1) % 3]
-            keys[3 * p + j] = min(u, v) * n_vertices + max(u, v)
-    loop_keys = np.sort(segments[:, 0] * n_vertices + segments[:, 1])
-    n_loop = len(loop_keys)
-    # Each edge on the loop's left (bit 1: it runs as a segment does) or right (bit 2: against one).
+    # The pieces' vertices numbered 0, 1, ... as first seen (surface
+    # vertices through the mesh-sized scratch, the loop's new ones through a
+    # table), so that per-vertex lists are small arrays: nothing is sorted or
+    # searched for (a compiled binary search costs tens of nanoseconds in
+    # mispredicted branches, more than the rest of an edge's work).
+    new_numbers = np.full(n_vertices - n_points, -1, dtype=np.int64)
+    numbers = np.empty(n_edges, dtype=np.int64)
+    n_numbered = 0
+    for e in range(n_edges):
+        vertex = pieces[e // 3, e % 3]
+        if vertex < n_points:
+            if vertex_marks[vertex] != stamp:
+                vertex_marks[vertex] = stamp
+                vertex_slots[vertex] = n_numbered
+                n_numbered += 1
+            numbers[e] = vertex_slots[vertex]
+        else:
+            if new_numbers[vertex - n_points] < 0:
+                new_numbers[vertex - n_points] = n_numbered
+                n_numbered += 1
+            numbers[e] = new_numbers[vertex - n_points]
+    # The loop's next vertex after each (-1 off the loop).
+    following = np.full(n_numbered, -1, dtype=np.int64)
+    for k in range(segments.shape[0]):
+        vertex = segments[k, 0]
+        if vertex < n_points:
+            number = vertex_slots[vertex] if vertex_marks[vertex] == stamp else -1
+        else:
+            number = new_numbers[vertex - n_points]
+        if number >= 0:
+            following[number] = segments[k, 1]
+    # Each edge on the loop's left (bit 1: it runs as a segment does) or right
+    # (bit 2: against one); and the edges chained from their lower-numbered end.
     side = np.zeros(n_edges, dtype=np.int8)
+    low = np.empty(n_edges, dtype=np.int64)
+    high = np.empty(n_edges, dtype=np.int64)
+    chain_start = np.full(n_numbered, -1, dtype=np.int64)
+    chained = np.empty(n_edges, dtype=np.int64)
     any_left = False
     for e in range(n_edges):
-        u, v = pieces[e // 3, e % 3], pieces[e // 3, (e % 3 + 1) % 3]
-        key = u * n_vertices + v
-        at = np.searchsorted(loop_keys, key)
-        if at < n_loop and loop_keys[at] == key:
+        after = e - e % 3 + (e % 3 + 1) % 3
+        u, v = pieces[e // 3, e % 3], pieces[after // 3, after % 3]
+        if following[numbers[e]] == v:
             side[e] |= 1
             any_left = True
-        key = v * n_vertices + u
-        at = np.searchsorted(loop_keys, key)
-        if at < n_loop and loop_keys[at] == key:
+        if following[numbers[after]] == u:
             side[e] |= 2
+        low[e], high[e] = min(numbers[e], numbers[after]), max(numbers[e], numbers[after])
+        chained[e] = chain_start[low[e]]
+        chain_start[low[e]] = e
     if not any_left:
         return 1, empty, empty
 
-    # Groups: pieces joined across edges with exactly two uses, off the loop (union-find).
+    # Groups: pieces joined across edges with exactly two uses, off the loop
+    # (union-find); edges with one use (singles) lead out of the band.
     root = np.arange(n_pieces)
-    order = np.argsort(keys)
-    singles = np.empty(n_edges, dtype=np.int64)
-    n_singles = 0
-    run = 0
-    while run < n_edges:
-        end = run + 1
-        while end < n_edges and keys[order[end]] == keys[order[run]]:
-            end += 1
-        if end - run == 1:
-            singles[n_singles] = order[run]
-            n_singles += 1
-        elif end - run == 2 and side[order[run]] == 0:
-            a, b = order[run] // 3, order[run + 1] // 3
+    single = np.zeros(n_edges, dtype=np.bool_)
+    for e in range(n_edges):
+        uses = 0
+        other = -1
+        k = chain_start[low[e]]
+        while k >= 0:
+            if high[k] == high[e]:
+                uses += 1
+                if k != e:
+                    other = k
+            k = chained[k]
+        if uses == 1:
+            single[e] = True
+        elif uses == 2 and other > e and side[e] == 0:
+            a, b = e // 3, other // 3
             while root[a] != a:
                 root[a] = root[root[a]]
                 a = root[a]
@@ -1034,7 +1068,6 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
                 b = root[b]
             if a != b:
                 root[max(a, b)] = min(a, b)
-        run = end
     for p in range(n_pieces):
         r = p
         while root[r] != r:
@@ -1051,27 +1084,19 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
         if inside[p] and outside[p]:
             return 2, empty, empty
 
-    # Whole edges of touched triangles that no other piece has, between
-    # surface vertices: the ways out into untouched triangles (exits), and
-    # back in (entries, by key: singles come in increasing key order).
+    # Singles between surface vertices whose parent's neighbour across them
+    # is untouched: the ways out of the band (exits).
     for f in touched:
         marks[f] = stamp
         touched_marks[f] = stamp
-    entry_keys = np.empty(n_singles, dtype=np.int64)
-    entry_groups = np.empty(n_singles, dtype=np.int64)
-    exit_faces = np.empty(n_singles, dtype=np.int64)
-    exit_groups = np.empty(n_singles, dtype=np.int64)
-    n_entries = 0
+    exit_faces = np.empty(n_edges, dtype=np.int64)
+    exit_groups = np.empty(n_edges, dtype=np.int64)
     n_exits = 0
-    for k in range(n_singles):
-        e = singles[k]
-        u, v = pieces[e // 3, e % 3], pieces[e // 3, (e % 3 + 1) % 3]
-        if u >= n_points or v >= n_points:
+    for e in range(n_edges):
+        after = e - e % 3 + (e % 3 + 1) % 3
+        u, v = pieces[e // 3, e % 3], pieces[after // 3, after % 3]
+        if not single[e] or u >= n_points or v >= n_points:
             continue
-        group = root[e // 3]
-        entry_keys[n_entries] = keys[e]
-        entry_groups[n_entries] = group
-        n_entries += 1
         parent = parents[e // 3]
         local = 0
         for j in range(3):
@@ -1081,7 +1106,7 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
         beyond = neighbour(parent, local)
         if beyond >= 0 and touched_marks[beyond] != stamp:
             exit_faces[n_exits] = beyond
-            exit_groups[n_exits] = group
+            exit_groups[n_exits] = root[e // 3]
             n_exits += 1
 
     whole = np.empty(max(16, n_pieces), dtype=np.int64)
@@ -1095,8 +1120,14 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
             if fresh[exit_groups[k]] and marks[exit_faces[k]] != stamp:
                 frontier[n_frontier] = exit_faces[k]
                 n_frontier += 1
-        frontier = np.unique(frontier[:n_frontier])
-        n_frontier = len(frontier)
+        # In increasing order, each once.
+        frontier = np.sort(frontier[:n_frontier])
+        kept = 0
+        for k in range(n_frontier):
+            if k == 0 or frontier[k] != frontier[k - 1]:
+                frontier[kept] = frontier[k]
+                kept += 1
+        n_frontier = kept
         for f in frontier:
             marks[f] = stamp
         while n_frontier:
@@ -1119,12 +1150,16 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
                         candidates[n_candidates] = across
                         n_candidates += 1
                     elif touched_marks[across] == stamp:
-                        # Into a touched triangle: through the lone edge of one of its pieces?
+                        # Into a touched triangle: through a single of one of its pieces?
                         u, v = triangles[3 * face + j], triangles[3 * face + (j + 1) % 3]
-                        key = min(u, v) * n_vertices + max(u, v)
-                        at = np.searchsorted(entry_keys[:n_entries], key)
-                        if at < n_entries and entry_keys[at] == key:
-                            reached[entry_groups[at]] = True
+                        if vertex_marks[u] != stamp or vertex_marks[v] != stamp:
+                            continue
+                        first, last = min(vertex_slots[u], vertex_slots[v]), max(vertex_slots[u], vertex_slots[v])
+                        k = chain_start[first]
+                        while k >= 0:
+                            if high[k] == last and single[k]:
+                                reached[root[k // 3]] = True
+                            k = chained[k]
             # Each face once, at the place of its last reach.
             for k in range(n_candidates):
                 slots[candidates[k]] = k
