@@ -930,7 +930,8 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
     Parameters
     ----------
     pieces, parents, segments, touched
-        As :class:`_Band` holds them.
+        As :class:`_Band` holds them (no two segments start at one vertex, as
+        :class:`_Loop` makes sure).
     n_vertices, n_points : int
         Vertices of the cut mesh, and of the surface.
     triangles, corner_offsets, corner_ids, codes
