@@ -93,10 +93,11 @@ def test_the_neighbour_codes_the_walk_works_out_are_those_numpy_works_out(bunny,
 
 
 def test_the_walk_works_out_open_and_non_manifold_edges_as_numpy_does():
-    # A fan of four triangles around vertex 0, its rim open, and a fifth
-    # triangle on edge (0, 1), which three triangles then share (non-manifold).
+    # A fan of four triangles around vertex 0, its rim open, a fifth triangle
+    # on edge (0, 1), which three triangles then share, and a sixth running
+    # edge (2, 3) the way face 1 does (both non-manifold).
     points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0.5, 0.5, 1.0]], float)
-    triangles = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [0, 1, 5]])
+    triangles = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [0, 1, 5], [5, 2, 3]])
     topology = Connectivity(triangles, len(points))
     flat, offsets, corner_ids, codes = walk_tables(topology)
     # Face 1 as the only piece, a loop along its edge (2, 3): the walk goes out
@@ -113,6 +114,24 @@ def test_the_walk_works_out_open_and_non_manifold_edges_as_numpy_does():
     assert {1, 2} <= set(codes[known].ravel().tolist()), "open and non-manifold edges met"
     fresh = Connectivity(triangles, len(points))
     assert np.array_equal(codes[known], fresh._work_out(known))
+
+
+def test_a_touched_triangle_the_walk_reaches_from_inside_is_inside():
+    # A grid; two touched triangles, whole: face 0 with a loop segment on its
+    # left, face 30 with none, reached only over whole triangles.
+    m = 6
+    idx = np.arange(m * m).reshape(m, m)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    triangles = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    topology = Connectivity(triangles, m * m)
+    with topology.scratch() as work:
+        status, pieces, whole = region_module._inside_walk(
+            triangles[[0, 30]], np.array([0, 30]), triangles[[0], :2], np.array([0, 30]), m * m, m * m,
+            *walk_tables(topology), work.face_marks, work.touched_marks, work.face_slots, work.vertex_marks,
+            work.vertex_slots, work.stamp())
+    assert status == region_module._WALKED
+    assert list(pieces) == [0, 1]
+    assert np.array_equal(np.sort(whole), np.setdiff1d(np.arange(len(triangles)), [0, 30]))
 
 
 def test_a_loop_with_nothing_on_its_left_and_one_on_both_sides_are_told_apart(bunny, bunny_cuts):
