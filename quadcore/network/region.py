@@ -1245,21 +1245,21 @@ def _renumbered(topology, loop: _Loop, faces: np.ndarray) -> tuple[np.ndarray, n
     """
     # (numpy's sort: several times faster than a compiled one on these ids.)
     vertex_ids = distinct(faces)
-    with topology.scratch() as work:
-        local, loop_local = _local_numbering(vertex_ids, faces, loop.ids, topology.n_points, loop.n_vertices,
-                                             work.vertex_marks, work.vertex_slots, work.stamp())
+    local, loop_local = _local_numbering(vertex_ids, faces, loop.ids)
     if (loop_local < 0).any():
         raise RegionError("the patch's sides do not enclose a region of the surface")
     return vertex_ids, local, loop_local
 
 
 @kernel
-def _local_numbering(vertex_ids, faces, loop_ids, n_points, n_vertices, marks, slots, stamp):
+def _local_numbering(vertex_ids, faces, loop_ids):
     """The faces and the loop ids as positions among the faces' distinct vertices.
 
-    Surface vertices are looked up through the mesh-sized scratch slots and
-    the loop's new vertices (ids from ``n_points`` to ``n_vertices``)
-    through a table of their own: no search.
+    The positions are looked up in a hash table of the region's own size
+    (open addressing, a few thousand slots that stay in the cache), not
+    through mesh-sized arrays: a region's vertex ids spread over the whole
+    mesh's numbering (a subdivided mesh numbers each level's new vertices
+    after the old), and a cache miss per lookup cost more than the rest.
 
     Parameters
     ----------
@@ -1268,10 +1268,6 @@ def _local_numbering(vertex_ids, faces, loop_ids, n_points, n_vertices, marks, s
     faces : ndarray of shape (f, 3)
         Cut-mesh vertex ids.
     loop_ids : ndarray of shape (m,)
-    n_points, n_vertices : int
-        Vertices of the surface, and of the cut mesh.
-    marks, slots : ndarray of int64, shape (n_points,)
-        Mesh-sized scratch, marked with ``stamp`` (a number no earlier walk used).
 
     Returns
     -------
@@ -1279,19 +1275,27 @@ def _local_numbering(vertex_ids, faces, loop_ids, n_points, n_vertices, marks, s
     loop_local : ndarray of shape (m,)
         -1 for a loop point on none of the faces.
     """
-    n_surface = np.searchsorted(vertex_ids, n_points)
-    new_slots = np.full(n_vertices - n_points + 1, -1, dtype=np.int64)
+    size = 16
+    while size < 2 * len(vertex_ids):
+        size *= 2
+    mask = size - 1
+    keys = np.full(size, -1, dtype=np.int64)
+    values = np.empty(size, dtype=np.int64)
+    for i in range(len(vertex_ids)):
+        slot = (vertex_ids[i] * 2654435761) & mask
+        while keys[slot] >= 0:
+            slot = (slot + 1) & mask
+        keys[slot] = vertex_ids[i]
+        values[slot] = i
 
     def position(vertex):
-        if vertex < n_points:
-            return slots[vertex] if marks[vertex] == stamp else -1
-        return new_slots[vertex - n_points]
+        slot = (vertex * 2654435761) & mask
+        while keys[slot] >= 0:
+            if keys[slot] == vertex:
+                return values[slot]
+            slot = (slot + 1) & mask
+        return -1
 
-    for i in range(n_surface):
-        marks[vertex_ids[i]] = stamp
-        slots[vertex_ids[i]] = i
-    for i in range(n_surface, len(vertex_ids)):
-        new_slots[vertex_ids[i] - n_points] = i
     local = np.empty(faces.shape, dtype=np.int64)
     for f in range(faces.shape[0]):
         for j in range(3):
@@ -1308,21 +1312,17 @@ def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: n
     points = loop.point_array(vertex_ids)
     n = len(vertex_ids)
     n_faces = len(local)
-    # Boundary: directed edges with no opposite.
-    starts = local.ravel()
-    ends = local[:, [1, 2, 0]].ravel()
-    forward = starts * n + ends
+    # Boundary: directed edges with no opposite, on the loop or not.
     across, n_edges = _twins(local, n)
-    open_rows = np.flatnonzero(across < 0)
-    loop_keys = np.sort(loop_local * n + np.concatenate((loop_local[1:], loop_local[:1])))
-    on_loop = _member(forward[open_rows], loop_keys)
-    other = open_rows[~on_loop]
+    n_on_loop, other, across_faces = _open_edges(local, across, loop_local)
     crossing = RegionError("the patch's sides cross an open boundary of the surface (a hole or its rim); move its "
                            "corners so that the hole lies wholly inside the patch or outside it")
-    if int(on_loop.sum()) != len(loop_keys):
+    if n_on_loop != len(loop_local):
         raise crossing if len(other) else RegionError("the patch's sides do not enclose a region of the surface")
     holes = 0
     if len(other):
+        starts = local.ravel()
+        ends = local[:, [1, 2, 0]].ravel()
         following = {}
         for u, v in zip(starts[other].tolist(), ends[other].tolist()):
             if u in following:
@@ -1361,8 +1361,51 @@ def _mapped_region(surface, topology, loop: _Loop, faces: np.ndarray, parents: n
     region = PatchRegion(points, local, parents, uv, holes, n_faces)
     if not holes:
         # The faces across each face's edges, for walks in the polygon, while they are at hand.
-        region._across = np.where(across >= 0, across // 3, -1).reshape(-1, 3)
+        region._across = across_faces
     return region
+
+
+@kernel
+def _open_edges(faces, twins, loop):
+    """The open edges of a region: how many run along the loop, which do not, and the faces across every edge.
+
+    Parameters
+    ----------
+    faces : ndarray of shape (f, 3)
+    twins : ndarray of shape (3 f,)
+        :func:`_twins` of the faces.
+    loop : ndarray of shape (m,)
+        The loop's vertices in order (distinct, as :class:`_Loop` makes sure).
+
+    Returns
+    -------
+    n_on_loop : int
+        Open edges running from a loop vertex to the next (each segment once
+        if the faces' boundary is the loop).
+    other : ndarray of int
+        The other open edges (``3 f + j``), increasing.
+    across : ndarray of shape (f, 3)
+        The face across each edge, -1 at an open one.
+    """
+    n_faces = faces.shape[0]
+    following = np.full(faces.max() + 1 if n_faces else 0, -1, dtype=np.int64)
+    for k in range(len(loop)):
+        following[loop[k]] = loop[(k + 1) % len(loop)]
+    across = np.empty((n_faces, 3), dtype=np.int64)
+    other = np.empty(3 * n_faces, dtype=np.int64)
+    n_other = 0
+    n_on_loop = 0
+    for f in range(n_faces):
+        for j in range(3):
+            twin = twins[3 * f + j]
+            across[f, j] = twin // 3 if twin >= 0 else -1
+            if twin < 0:
+                if following[faces[f, j]] == faces[f, (j + 1) % 3]:
+                    n_on_loop += 1
+                else:
+                    other[n_other] = 3 * f + j
+                    n_other += 1
+    return n_on_loop, other[:n_other].copy(), across
 
 
 @kernel

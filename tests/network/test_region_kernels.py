@@ -288,16 +288,28 @@ def test_the_compiled_twins_pair_only_edges_with_two_opposite_uses():
 
 
 def test_the_local_numbering_is_the_position_among_the_distinct_vertices():
-    n_points, n_vertices = 50, 60
-    faces = np.array([[3, 51, 7], [7, 51, 40], [40, 55, 3]])
-    loop_ids = np.array([3, 51, 55, 9, 57])  # 9 and 57 are on no face
+    rng = np.random.default_rng(4)
+    # Ids spread like a subdivided mesh's, some of them colliding in a small table.
+    faces = rng.choice(np.concatenate([np.arange(100, 400), 1_000_000 + 4096 * np.arange(300)]), size=(500, 3))
     vertex_ids = np.unique(faces)
-    marks, slots = np.zeros(n_points, dtype=np.int64), np.zeros(n_points, dtype=np.int64)
-    marks[9] = 5  # a mark of an earlier walk
-    local, loop_local = region_module._local_numbering(vertex_ids, faces, loop_ids, n_points, n_vertices,
-                                                       marks, slots, 6)
+    absent = np.setdiff1d(np.arange(90, 410), vertex_ids)[:5]
+    loop_ids = np.concatenate([vertex_ids[::7], absent])
+    local, loop_local = region_module._local_numbering(vertex_ids, faces, loop_ids)
     assert np.array_equal(local, np.searchsorted(vertex_ids, faces))
-    assert list(loop_local) == [0, 3, 4, -1, -1]
+    assert np.array_equal(loop_local[:-5], np.arange(0, len(vertex_ids), 7))
+    assert (loop_local[-5:] == -1).all()
+
+
+def test_the_open_edges_are_told_apart_by_the_loop():
+    # Two triangles of a square, and a third across the square's edge (1, 2).
+    faces = np.array([[0, 1, 2], [0, 2, 3], [2, 1, 4]])
+    twins, _ = region_module._twins(faces, 5)
+    n_on_loop, other, across = region_module._open_edges(faces, twins, np.array([0, 1, 4, 2, 3]))
+    # Open: 0-1, 1-4, 4-2, 2-3, 3-0, all of them the loop's.
+    assert n_on_loop == 5 and len(other) == 0
+    assert across.tolist() == [[-1, 2, 1], [0, -1, -1], [0, -1, -1]]
+    n_on_loop, other, _ = region_module._open_edges(faces, twins, np.array([0, 1, 2, 3]))
+    assert n_on_loop == 3 and other.tolist() == [7, 8]  # face 2's edges 1-4 and 4-2
 
 
 def _quality(p, q, r, normal):
