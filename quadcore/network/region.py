@@ -42,7 +42,7 @@ import scipy.sparse.linalg
 import scipy.spatial
 
 from .compiled import kernel
-from .connectivity import connectivity, distinct, equal_runs, gather_rows, walk_tables
+from .connectivity import connectivity, distinct, gather_rows, walk_tables
 from ..errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
@@ -377,32 +377,6 @@ class _Loop:
         return tuple(point.tolist())
 
 
-def _distinct_union(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct vertices of two supports per row: their number and the two smallest-and-largest of them.
-
-    Returns
-    -------
-    count : ndarray of shape (m,)
-    ends : ndarray of shape (m, 2)
-        The smallest and the largest vertex of each union.
-    """
-    big = _BIG
-    both = np.concatenate([first, second], axis=1)
-    both = np.sort(np.where(both < 0, big, both), axis=1)
-    present = both != big
-    count = present[:, 0].astype(np.int64) + ((both[:, 1:] != both[:, :-1]) & present[:, 1:]).sum(axis=1)
-    last = np.take_along_axis(both, np.maximum(present.sum(axis=1) - 1, 0)[:, None], axis=1)[:, 0]
-    return count, np.column_stack([both[:, 0], last])
-
-
-def _faces_with_edges(topology, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every face having each edge (u, v): the faces and, for each, the row of ``edges`` it belongs to."""
-    offsets, ids = topology.vertex_face_table
-    faces, owners = gather_rows(offsets, ids, edges[:, 0])
-    keep = (topology.triangles[faces] == edges[owners, 1][:, None]).any(axis=1)
-    return faces[keep], owners[keep]
-
-
 @dataclass
 class _Band:
     """The surface triangles the loop touches, split along it."""
@@ -415,38 +389,18 @@ class _Band:
 
 def _cut_band(surface, topology, loop: _Loop) -> _Band:
     """Split every surface triangle the loop touches along the loop."""
-    n = surface.n_points
-    m = len(loop)
-    following = np.concatenate((np.arange(1, m), [0]))
-    segments = np.column_stack([loop.ids, loop.ids[following]])
-    union, ends = _distinct_union(loop.supports, loop.supports[following])
-    if (union > 3).any():
+    offsets, face_ids = topology.vertex_face_table
+    status, segments, chords, on_edge, edge_t, in_face, in_face_faces, wrong, by_edge = _band_outline(
+        loop.ids, loop.supports, loop.hosts, loop.n_support, loop.positions, surface.points, surface.triangles,
+        offsets, face_ids)
+    if status:
         raise RegionError("a side of the patch leaves the surface between two of its points; trace it again")
-    along = union <= 2  # the segment runs along a mesh edge (or from a vertex to a point of its edge)
-    chords = np.flatnonzero(~along)
     chord_faces = loop.hosts[chords]
-
-    # Loop points inside edges: the edge, and where along it (0 at its smaller vertex).
-    on_edge = np.flatnonzero(loop.n_support == 2)
     edge_ends = loop.supports[on_edge, :2]
-    start = surface.points[edge_ends[:, 0]]
-    direction = surface.points[edge_ends[:, 1]] - start
-    edge_t = ((loop.positions[on_edge] - start) * direction).sum(axis=1) / np.maximum(
-        (direction * direction).sum(axis=1), 1e-300)
-    # Loop points inside triangles (patch corners): the segment leaving one lies in its triangle.
-    in_face = np.flatnonzero(loop.n_support == 3)
-    in_face_faces = loop.hosts[in_face]
-    corners = surface.triangles[in_face_faces]
-    wrong = ~(np.sort(corners, axis=1) == loop.supports[in_face]).all(axis=1)
     for k in np.flatnonzero(wrong):
+        # A patch corner whose segment runs in a neighbouring triangle (rare): the triangle holding it.
         in_face_faces[k] = topology.face_with(loop.supports[in_face[k]])
-
-    # Touched: hosts of chords, triangles holding a loop point, every triangle along an edge the loop uses.
-    along_edges = ends[along & (union == 2)]
-    touch_edges = np.vstack([edge_ends, along_edges]) if len(along_edges) else edge_ends
-    by_edge, _ = _faces_with_edges(topology, touch_edges) if len(touch_edges) else (np.empty(0, np.int64), None)
     touched = distinct(np.concatenate([chord_faces, in_face_faces, by_edge]))
-
     with topology.scratch() as work:
         pieces, parents, rest = _split_band(touched, surface.triangles, edge_ends, loop.ids[on_edge], chord_faces,
                                             segments[chords], in_face_faces, surface.points, loop.extra_points,
@@ -458,6 +412,118 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
         pieces = np.vstack([pieces, extra])
         parents = np.concatenate([parents, extra_parents])
     return _Band(touched, pieces, parents, segments)
+
+
+@kernel
+def _band_outline(ids, supports, hosts, n_support, positions, points, triangles, face_offsets, face_ids):
+    """Where the loop runs through the surface's triangles: its segments, chords, points on edges and in faces.
+
+    A segment whose two ends' supports span three vertices or fewer stays
+    in one triangle: along an edge (two) or across a face (three: a chord);
+    more, and the side leaves the surface.  A point supported by two
+    vertices lies inside their edge (``t`` from the smaller end, as numpy
+    sums ``(p - a) . (b - a) / |b - a|^2``: the three terms in order), by
+    three inside a triangle (a patch corner), which the segment leaving it
+    lies in unless ``wrong`` says otherwise.
+
+    Parameters
+    ----------
+    ids, supports, hosts, n_support, positions
+        As :class:`_Loop` holds them.
+    points, triangles
+        The surface's.
+    face_offsets, face_ids
+        :attr:`~quadcore.network.connectivity.Connectivity.vertex_face_table`.
+
+    Returns
+    -------
+    status : int
+        1 if a segment leaves the surface (nothing else is then made), else 0.
+    segments : ndarray of shape (m, 2)
+        The loop's directed segments as cut-mesh vertex ids.
+    chords, on_edge, in_face : ndarray of int
+        The segments across a face; the points inside an edge; the points inside a face.
+    edge_t : ndarray of float
+        Where along its edge each point of ``on_edge`` lies.
+    in_face_faces : ndarray of int
+        The host of each point of ``in_face``; ``wrong`` where its corners are not the point's supports.
+    by_edge : ndarray of int
+        Every face along an edge holding a loop point or a segment (with repeats).
+    """
+    m = len(ids)
+    segments = np.empty((m, 2), dtype=np.int64)
+    ends = np.empty((m, 2), dtype=np.int64)
+    union = np.empty(m, dtype=np.int64)
+    both = np.empty(6, dtype=np.int64)
+    big = np.iinfo(np.int64).max
+    for k in range(m):
+        after = (k + 1) % m
+        segments[k, 0], segments[k, 1] = ids[k], ids[after]
+        # The distinct vertices of the two ends' supports: how many, the smallest and the largest.
+        for j in range(3):
+            both[j] = supports[k, j] if supports[k, j] >= 0 else big
+            both[3 + j] = supports[after, j] if supports[after, j] >= 0 else big
+        both.sort()
+        count = 0
+        for j in range(6):
+            if both[j] != big and (j == 0 or both[j] != both[j - 1]):
+                count += 1
+        if count > 3:
+            none = np.empty(0, dtype=np.int64)
+            return 1, segments, none, none, np.empty(0), none, none, np.zeros(0, dtype=np.bool_), none
+        union[k] = count
+        last = 0
+        for j in range(6):
+            if both[j] != big:
+                last = j
+        ends[k, 0], ends[k, 1] = both[0], both[last]
+    chords = np.flatnonzero(union > 2)
+    on_edge = np.flatnonzero(n_support == 2)
+    in_face = np.flatnonzero(n_support == 3)
+    edge_t = np.empty(len(on_edge))
+    for i in range(len(on_edge)):
+        k = on_edge[i]
+        a, b = supports[k, 0], supports[k, 1]
+        d0, d1, d2 = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1], points[b, 2] - points[a, 2]
+        along = ((positions[k, 0] - points[a, 0]) * d0 + (positions[k, 1] - points[a, 1]) * d1
+                 + (positions[k, 2] - points[a, 2]) * d2)
+        squared = d0 * d0 + d1 * d1 + d2 * d2
+        # np.maximum, NaN included; a compiled division by zero would raise.
+        squared = squared if squared >= 1e-300 or squared != squared else 1e-300
+        edge_t[i] = along / squared
+    in_face_faces = hosts[in_face].copy()
+    wrong = np.zeros(len(in_face), dtype=np.bool_)
+    for i in range(len(in_face)):
+        corners = np.sort(triangles[in_face_faces[i]])
+        for j in range(3):
+            if corners[j] != supports[in_face[i], j]:
+                wrong[i] = True
+    # The faces along each edge holding a loop point, then along each segment that runs along an edge.
+    n_edges = len(on_edge)
+    for k in range(m):
+        if union[k] == 2:
+            n_edges += 1
+    edges = np.empty((n_edges, 2), dtype=np.int64)
+    for i in range(len(on_edge)):
+        edges[i, 0], edges[i, 1] = supports[on_edge[i], 0], supports[on_edge[i], 1]
+    i = len(on_edge)
+    for k in range(m):
+        if union[k] == 2:
+            edges[i, 0], edges[i, 1] = ends[k, 0], ends[k, 1]
+            i += 1
+    count = 0
+    for i in range(n_edges):
+        count += face_offsets[edges[i, 0] + 1] - face_offsets[edges[i, 0]]
+    by_edge = np.empty(count, dtype=np.int64)
+    count = 0
+    for i in range(n_edges):
+        for c in range(face_offsets[edges[i, 0]], face_offsets[edges[i, 0] + 1]):
+            face = face_ids[c]
+            if triangles[face, 0] == edges[i, 1] or triangles[face, 1] == edges[i, 1] or \
+                    triangles[face, 2] == edges[i, 1]:
+                by_edge[count] = face
+                count += 1
+    return 0, segments, chords, on_edge, edge_t, in_face, in_face_faces, wrong, by_edge[:count].copy()
 
 
 @kernel

@@ -356,3 +356,37 @@ def test_a_triangle_crossed_once_is_split_by_its_better_diagonal(bunny, bunny_cu
             assert chosen >= other - 1e-12
             checked += 1
     assert checked > 50
+
+
+def test_the_band_outline_is_what_the_supports_say(bunny, bunny_cuts):
+    topology, cuts = bunny_cuts
+    offsets, face_ids = topology.vertex_face_table
+    for loop, band in cuts:
+        args = (loop.ids, loop.supports, loop.hosts, loop.n_support, loop.positions, bunny.points, bunny.triangles,
+                offsets, face_ids)
+        status, segments, chords, on_edge, edge_t, in_face, in_face_faces, wrong, by_edge = \
+            region_module._band_outline(*args)
+        assert status == 0
+        m = len(loop)
+        assert np.array_equal(segments, np.column_stack([loop.ids, np.roll(loop.ids, -1)]))
+        spans = [set(loop.supports[k][loop.supports[k] >= 0]) | set(loop.supports[(k + 1) % m][
+            loop.supports[(k + 1) % m] >= 0]) for k in range(m)]
+        assert chords.tolist() == [k for k in range(m) if len(spans[k]) == 3]
+        assert on_edge.tolist() == [k for k in range(m) if (loop.supports[k] >= 0).sum() == 2]
+        assert in_face.tolist() == [k for k in range(m) if (loop.supports[k] >= 0).sum() == 3]
+        for k, t in zip(on_edge, edge_t):
+            a, b = bunny.points[loop.supports[k, :2]]
+            assert t == pytest.approx((loop.positions[k] - a) @ (b - a) / ((b - a) @ (b - a)), rel=1e-12, abs=1e-15)
+            assert np.allclose(a + t * (b - a), loop.positions[k], atol=1e-9 * bunny.diagonal)
+        assert not wrong.any()
+        edges = [tuple(loop.supports[k, :2]) for k in on_edge] + [tuple(sorted(spans[k])) for k in range(m)
+                                                                   if len(spans[k]) == 2]
+        expected = [f for u, v in edges for f in np.flatnonzero((bunny.triangles == u).any(axis=1)
+                                                                & (bunny.triangles == v).any(axis=1))]
+        assert sorted(by_edge.tolist()) == sorted(expected)
+        # A point two triangles away from the previous one: the segment between them leaves the surface.
+        supports = loop.supports.copy()
+        far = on_edge[len(on_edge) // 2]
+        supports[far] = [v for v in range(bunny.n_points) if v not in set(supports[far - 1]) | set(
+            supports[far + 1])][:2] + [-1]
+        assert region_module._band_outline(loop.ids, supports, *args[2:])[0] == 1
