@@ -402,15 +402,18 @@ def _cut_band(surface, topology, loop: _Loop) -> _Band:
         in_face_faces[k] = topology.face_with(loop.supports[in_face[k]])
     touched = distinct(np.concatenate([chord_faces, in_face_faces, by_edge]))
     with topology.scratch() as work:
-        pieces, parents, rest = _split_band(touched, surface.triangles, edge_ends, loop.ids[on_edge], chord_faces,
-                                            segments[chords], in_face_faces, surface.points, loop.extra_points,
-                                            surface.face_normals, work.face_slots, work.vertex_marks,
-                                            work.vertex_slots, work.stamp())
+        pieces, parents, rest, n_simple = _split_band(
+            touched, surface.triangles, edge_ends, edge_t, loop.ids[on_edge], chord_faces, segments[chords],
+            in_face_faces, loop.ids[in_face], surface.points, loop.extra_points, surface.face_normals,
+            work.face_slots, work.vertex_marks, work.vertex_slots, work.stamp())
     if len(rest):
         extra, extra_parents = _cut_one_by_one(surface, loop, rest, on_edge, edge_ends, edge_t,
                                                in_face, in_face_faces, chords, chord_faces, segments)
-        pieces = np.vstack([pieces, extra])
-        parents = np.concatenate([parents, extra_parents])
+        # The fans and these after the simple splits, together in the touched order (each face's own in order).
+        tail_parents = np.concatenate([parents[n_simple:], extra_parents])
+        order = np.argsort(tail_parents, kind="stable")
+        pieces = np.vstack([pieces[:n_simple], np.vstack([pieces[n_simple:], extra])[order]])
+        parents = np.concatenate([parents[:n_simple], tail_parents[order]])
     return _Band(touched, pieces, parents, segments)
 
 
@@ -527,9 +530,9 @@ def _band_outline(ids, supports, hosts, n_support, positions, points, triangles,
 
 
 @kernel
-def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends, in_face_faces, points,
-                extra_points, normals, face_slots, vertex_marks, vertex_slots, stamp):
-    """Split the touched triangles that the loop crosses once along it; list the others.
+def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, chord_ends, in_face_faces,
+                in_face_ids, points, extra_points, normals, face_slots, vertex_marks, vertex_slots, stamp):
+    """Split the touched triangles that the loop crosses once or passes through at a patch corner; list the others.
 
     A triangle the loop does not cross stays whole.  One crossed once, in
     through one edge and out through another (a loop point inside each,
@@ -538,14 +541,18 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
     (quality: twice the area along the face's normal over the longest edge
     squared; neither diagonal will do if both leave a triangle facing
     away).  One crossed from a corner to the opposite edge becomes two
-    triangles.  Any other (a patch corner inside, several crossings,
-    several points on an edge, a chord that does not join the points) is
-    left to :func:`_cut_one_by_one`.
+    triangles.  One holding a patch corner that every chord through it
+    ends at (the loop only passes through) becomes the fan from the corner
+    over its rim (its corners and the loop points on its edges, in order
+    along each edge): the triangle is convex, so the fan is valid.  Any
+    other (several crossings, several points on an edge, a chord that does
+    not join the points) is left to :func:`_cut_one_by_one`.
 
     The pieces come in this order, each kind in the touched triangles'
     order: whole triangles; the corner triangles, the quadrilaterals' first
     and their second halves; the corner-to-edge splits' first and second
-    halves (the region's face order, and so its numbering, follows it).
+    halves; the fans (the region's face order, and so its numbering,
+    follows it; the ones left over go among the fans, in the touched order).
 
     Parameters
     ----------
@@ -554,14 +561,17 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
     triangles : ndarray of shape (n_faces, 3)
     edge_ends : ndarray of shape (e, 2)
         Each loop point inside an edge: the edge's ends, the smaller first.
+    edge_t : ndarray of shape (e,)
+        Where along its edge each lies (0 at the smaller end).
     edge_ids : ndarray of shape (e,)
         Each loop point inside an edge: its cut-mesh vertex id.
     chord_faces : ndarray of shape (c,)
         The face each chord (a loop segment across a face) crosses (a touched face).
     chord_ends : ndarray of shape (c, 2)
         Each chord's two cut-mesh vertex ids.
-    in_face_faces : ndarray of shape (k,)
-        The face holding each loop point inside a face (a patch corner; a touched face).
+    in_face_faces, in_face_ids : ndarray of shape (k,)
+        The face holding each loop point inside a face (a patch corner; a
+        touched face), and the point's cut-mesh vertex id.
     points, extra_points : ndarray of shape (n_points, 3), (x, 3)
         The surface's vertices, and the loop's new vertices (ids from ``n_points`` on).
     normals : ndarray of shape (n_faces, 3)
@@ -580,6 +590,8 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
     parents : ndarray of shape (p,)
     rest : ndarray of int
         The touched faces left to split one by one, increasing.
+    n_simple : int
+        The pieces before the fans.
     """
     n_points = points.shape[0]
 
@@ -598,14 +610,18 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
         face_slots[touched[i]] = i
     # Chords and patch corners per touched face (a chord's number matters only where it is alone).
     n_chords = np.zeros(n_touched, dtype=np.int64)
-    chord_of = np.zeros(n_touched, dtype=np.int64)
+    chord_of = np.full(n_touched, -1, dtype=np.int64)  # the last; chained through the others
+    chord_chain = np.empty(len(chord_faces), dtype=np.int64)
     for c in range(len(chord_faces)):
         i = face_slots[chord_faces[c]]
         n_chords[i] += 1
+        chord_chain[c] = chord_of[i]
         chord_of[i] = c
     n_corners = np.zeros(n_touched, dtype=np.int64)
+    corner_of = np.zeros(n_touched, dtype=np.int64)
     for c in range(len(in_face_faces)):
         n_corners[face_slots[in_face_faces[c]]] += 1
+        corner_of[face_slots[in_face_faces[c]]] = in_face_ids[c]
     # The loop points inside edges, chained from each edge's smaller end.
     chained = np.empty(len(edge_ids), dtype=np.int64)
     for point in range(len(edge_ids)):
@@ -616,7 +632,8 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
         chained[point] = vertex_slots[low]
         vertex_slots[low] = point
 
-    kind = np.zeros(n_touched, dtype=np.int64)  # 0 rest, 1 whole, 2 in and out, 3 corner to edge
+    kind = np.zeros(n_touched, dtype=np.int64)  # 0 rest, 1 whole, 2 in and out, 3 corner to edge, 4 fan
+    fan_size = np.zeros(n_touched, dtype=np.int64)
     point_id = np.full((n_touched, 3), -1, dtype=np.int64)
     on_edge = np.zeros((n_touched, 3), dtype=np.int64)
     second_half = np.zeros(n_touched, dtype=np.bool_)
@@ -652,6 +669,16 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
             most = max(most, count)
         if total == 0 and n_chords[i] == 0 and n_corners[i] == 0:
             kind[i] = 1
+            continue
+        if n_corners[i] == 1:
+            fan = True
+            c = chord_of[i]
+            while c >= 0:
+                fan = fan and (chord_ends[c, 0] == corner_of[i] or chord_ends[c, 1] == corner_of[i])
+                c = chord_chain[c]
+            if fan:
+                kind[i] = 4
+                fan_size[i] = 3 + total
             continue
         if n_chords[i] != 1 or n_corners[i] != 0:
             continue
@@ -701,10 +728,11 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
             x = point_id[i, e]
             if a == min(opposite, x) and b == max(opposite, x):
                 kind[i] = 3
-    counts = np.zeros(4, dtype=np.int64)
+    counts = np.zeros(5, dtype=np.int64)
     for i in range(n_touched):
         counts[kind[i]] += 1
-    n_pieces = counts[1] + 3 * counts[2] + 2 * counts[3]
+    n_simple = counts[1] + 3 * counts[2] + 2 * counts[3]
+    n_pieces = n_simple + fan_size.sum()
     pieces = np.empty((n_pieces, 3), dtype=np.int64)
     parents = np.empty(n_pieces, dtype=np.int64)
     # Where each kind's (and half's) pieces start.
@@ -713,7 +741,10 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
     second_at = first_at + counts[2]
     apex_at = second_at + counts[2]
     apex_second_at = apex_at + counts[3]
+    fan_at = n_simple
     rest = np.empty(counts[0], dtype=np.int64)
+    ring = np.empty(3 + len(edge_ids), dtype=np.int64)
+    along = np.empty(len(edge_ids), dtype=np.int64)
     whole_at = 0
     n_rest = 0
     for i in range(n_touched):
@@ -726,6 +757,39 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
             pieces[whole_at, 0], pieces[whole_at, 1], pieces[whole_at, 2] = c0, c1, c2
             parents[whole_at] = face
             whole_at += 1
+        elif kind[i] == 4:
+            # The rim: each corner, then the points on the edge after it, in order along it
+            # (a stable sort by where they lie, in the edge's direction: the points as the loop lists them first).
+            n_ring = 0
+            for j in range(3):
+                u, v = triangles[face, j], triangles[face, (j + 1) % 3]
+                ring[n_ring] = u
+                n_ring += 1
+                low, high = min(u, v), max(u, v)
+                n_along = 0
+                if vertex_marks[low] == stamp:
+                    point = vertex_slots[low]
+                    while point >= 0:
+                        if edge_ends[point, 1] == high:
+                            along[n_along] = point
+                            n_along += 1
+                        point = chained[point]
+                along[:n_along] = along[:n_along][::-1].copy()  # the chain runs backwards
+                sign = 1.0 if u < v else -1.0
+                for k in range(1, n_along):
+                    point = along[k]
+                    m = k
+                    while m > 0 and sign * edge_t[along[m - 1]] > sign * edge_t[point]:
+                        along[m] = along[m - 1]
+                        m -= 1
+                    along[m] = point
+                for k in range(n_along):
+                    ring[n_ring] = edge_ids[along[k]]
+                    n_ring += 1
+            for k in range(n_ring):
+                pieces[fan_at, 0], pieces[fan_at, 1], pieces[fan_at, 2] = corner_of[i], ring[k], ring[(k + 1) % n_ring]
+                parents[fan_at] = face
+                fan_at += 1
         elif kind[i] == 2:
             missing = 0
             for j in range(3):
@@ -757,12 +821,13 @@ def _split_band(touched, triangles, edge_ends, edge_ids, chord_faces, chord_ends
             parents[apex_at] = parents[apex_second_at] = face
             apex_at += 1
             apex_second_at += 1
-    return pieces, parents, rest
+    return pieces, parents, rest, n_simple
 
 
 def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, in_face_faces, chords, chord_faces,
                     segments):
-    """Split the few touched triangles that are not crossed once (a corner inside, several crossings), in Python."""
+    """Split the few touched triangles that :func:`_split_band` leaves (several crossings, chords that miss a
+    corner inside), in Python."""
     # Only the loop points and chords of these faces, looked up by array before any Python loop.
     corners = surface.triangles[faces]
     n = surface.n_points
@@ -783,16 +848,7 @@ def _cut_one_by_one(surface, loop, faces, on_edge, edge_ends, edge_t, in_face, i
     pieces, parents = [], []
     for face in faces.tolist():
         inside, chords_here = face_points.get(face, []), face_chords.get(face, [])
-        if len(inside) == 1 and all(inside[0] in chord for chord in chords_here):
-            # A patch corner inside the triangle, and the loop only passing
-            # through it: every chord ends there, so the fan from it over the
-            # triangle's rim (corners and points on its edges, in order) holds
-            # them all, and the triangle is convex, so the fan is valid.
-            ring = _rim(surface, face, edge_points)
-            centre = inside[0]
-            triangles = [(centre, ring[i], ring[(i + 1) % len(ring)]) for i in range(len(ring))]
-        else:
-            triangles = _cut_face(surface, face, edge_points, inside, chords_here, loop)
+        triangles = _cut_face(surface, face, edge_points, inside, chords_here, loop)
         pieces += triangles
         parents += [face] * len(triangles)
     return np.asarray(pieces, dtype=np.int64).reshape(-1, 3), np.asarray(parents, dtype=np.int64)

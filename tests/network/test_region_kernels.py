@@ -390,3 +390,31 @@ def test_the_band_outline_is_what_the_supports_say(bunny, bunny_cuts):
         supports[far] = [v for v in range(bunny.n_points) if v not in set(supports[far - 1]) | set(
             supports[far + 1])][:2] + [-1]
         assert region_module._band_outline(loop.ids, supports, *args[2:])[0] == 1
+
+
+def test_a_triangle_holding_a_patch_corner_is_split_into_a_fan_that_tiles_it(bunny, bunny_cuts):
+    _, cuts = bunny_cuts
+    checked = 0
+    for loop, band in cuts:
+        for k in np.flatnonzero(loop.n_support == 3):
+            corner = loop.ids[k]
+            face = loop.hosts[k]
+            if not (np.sort(bunny.triangles[face]) == loop.supports[k]).all():
+                continue
+            rows = np.flatnonzero(band.parents == face)
+            pieces = band.pieces[rows]
+            assert (pieces == corner).any(axis=1).all(), "every piece of the fan has the corner"
+            points = loop.point_array(pieces)
+            normal = bunny.face_normals[face]
+            areas = np.cross(points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]) @ normal
+            triangle = bunny.points[bunny.triangles[face]]
+            whole = np.cross(triangle[1] - triangle[0], triangle[2] - triangle[0]) @ normal
+            assert (areas > 0).all() and areas.sum() == pytest.approx(whole, rel=1e-9)
+            # The rim: the triangle's corners and every loop point on its edges, each once.
+            rim = pieces[:, 1:]
+            edge_points = {loop.ids[j] for j in np.flatnonzero(loop.n_support == 2)
+                           if set(loop.supports[j, :2]) <= set(bunny.triangles[face])}
+            assert sorted(rim[:, 0].tolist()) == sorted(set(bunny.triangles[face]) | edge_points)
+            assert sorted(rim[:, 0].tolist()) == sorted(rim[:, 1].tolist())
+            checked += 1
+    assert checked >= 6
