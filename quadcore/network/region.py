@@ -458,7 +458,7 @@ def _band_outline(ids, supports, hosts, n_support, positions, points, triangles,
     ends = np.empty((m, 2), dtype=np.int64)
     union = np.empty(m, dtype=np.int64)
     both = np.empty(6, dtype=np.int64)
-    big = np.iinfo(np.int64).max
+    big = 9223372036854775807  # larger than any vertex id
     for k in range(m):
         after = (k + 1) % m
         segments[k, 0], segments[k, 1] = ids[k], ids[after]
@@ -466,7 +466,14 @@ def _band_outline(ids, supports, hosts, n_support, positions, points, triangles,
         for j in range(3):
             both[j] = supports[k, j] if supports[k, j] >= 0 else big
             both[3 + j] = supports[after, j] if supports[after, j] >= 0 else big
-        both.sort()
+        # (Sorts by hand here and below: a library sort costs seconds of compiling.)
+        for j in range(1, 6):
+            value = both[j]
+            i = j
+            while i > 0 and both[i - 1] > value:
+                both[i] = both[i - 1]
+                i -= 1
+            both[i] = value
         count = 0
         for j in range(6):
             if both[j] != big and (j == 0 or both[j] != both[j - 1]):
@@ -480,9 +487,27 @@ def _band_outline(ids, supports, hosts, n_support, positions, points, triangles,
             if both[j] != big:
                 last = j
         ends[k, 0], ends[k, 1] = both[0], both[last]
-    chords = np.flatnonzero(union > 2)
-    on_edge = np.flatnonzero(n_support == 2)
-    in_face = np.flatnonzero(n_support == 3)
+    n_chords = 0
+    n_on_edge = 0
+    n_in_face = 0
+    for k in range(m):
+        n_chords += union[k] > 2
+        n_on_edge += n_support[k] == 2
+        n_in_face += n_support[k] == 3
+    chords = np.empty(n_chords, dtype=np.int64)
+    on_edge = np.empty(n_on_edge, dtype=np.int64)
+    in_face = np.empty(n_in_face, dtype=np.int64)
+    n_chords = n_on_edge = n_in_face = 0
+    for k in range(m):
+        if union[k] > 2:
+            chords[n_chords] = k
+            n_chords += 1
+        if n_support[k] == 2:
+            on_edge[n_on_edge] = k
+            n_on_edge += 1
+        elif n_support[k] == 3:
+            in_face[n_in_face] = k
+            n_in_face += 1
     edge_t = np.empty(len(on_edge))
     for i in range(len(on_edge)):
         k = on_edge[i]
@@ -494,13 +519,14 @@ def _band_outline(ids, supports, hosts, n_support, positions, points, triangles,
         # np.maximum, NaN included; a compiled division by zero would raise.
         squared = squared if squared >= 1e-300 or squared != squared else 1e-300
         edge_t[i] = along / squared
-    in_face_faces = hosts[in_face].copy()
+    in_face_faces = np.empty(len(in_face), dtype=np.int64)
     wrong = np.zeros(len(in_face), dtype=np.bool_)
     for i in range(len(in_face)):
-        corners = np.sort(triangles[in_face_faces[i]])
-        for j in range(3):
-            if corners[j] != supports[in_face[i], j]:
-                wrong[i] = True
+        in_face_faces[i] = hosts[in_face[i]]
+        a, b, c = triangles[in_face_faces[i], 0], triangles[in_face_faces[i], 1], triangles[in_face_faces[i], 2]
+        low, high = min(a, b, c), max(a, b, c)
+        wrong[i] = (low != supports[in_face[i], 0] or a + b + c - low - high != supports[in_face[i], 1]
+                    or high != supports[in_face[i], 2])
     # The faces along each edge holding a loop point, then along each segment that runs along an edge.
     n_edges = len(on_edge)
     for k in range(m):
@@ -774,7 +800,8 @@ def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, ch
                             along[n_along] = point
                             n_along += 1
                         point = chained[point]
-                along[:n_along] = along[:n_along][::-1].copy()  # the chain runs backwards
+                for k in range(n_along // 2):  # the chain runs backwards
+                    along[k], along[n_along - 1 - k] = along[n_along - 1 - k], along[k]
                 sign = 1.0 if u < v else -1.0
                 for k in range(1, n_along):
                     point = along[k]
@@ -1243,22 +1270,40 @@ def _inside_walk(pieces, parents, segments, touched, n_vertices, n_points, trian
             if fresh[exit_groups[k]] and marks[exit_faces[k]] != stamp:
                 frontier[n_frontier] = exit_faces[k]
                 n_frontier += 1
-        # In increasing order, each once.
-        frontier = np.sort(frontier[:n_frontier])
+        # In increasing order, each once.  (A heap sort by hand: a library
+        # sort costs seconds of compiling.)  Heaps are built from the last
+        # parent down, then the largest moved to the end one at a time.
+        for step in range(n_frontier // 2 + n_frontier - 1):
+            if step < n_frontier // 2:
+                top, size = n_frontier // 2 - 1 - step, n_frontier
+            else:
+                size = n_frontier - 1 - (step - n_frontier // 2)
+                frontier[0], frontier[size] = frontier[size], frontier[0]
+                top = 0
+            while 2 * top + 1 < size:
+                child = 2 * top + 1
+                if child + 1 < size and frontier[child] < frontier[child + 1]:
+                    child += 1
+                if frontier[top] >= frontier[child]:
+                    break
+                frontier[top], frontier[child] = frontier[child], frontier[top]
+                top = child
         kept = 0
         for k in range(n_frontier):
             if k == 0 or frontier[k] != frontier[k - 1]:
                 frontier[kept] = frontier[k]
                 kept += 1
         n_frontier = kept
-        for f in frontier:
-            marks[f] = stamp
+        for k in range(n_frontier):
+            marks[frontier[k]] = stamp
         while n_frontier:
             if n_whole + n_frontier > len(whole):
                 grown = np.empty(2 * (n_whole + n_frontier), dtype=np.int64)
-                grown[:n_whole] = whole[:n_whole]
+                for k in range(n_whole):
+                    grown[k] = whole[k]
                 whole = grown
-            whole[n_whole:n_whole + n_frontier] = frontier[:n_frontier]
+            for k in range(n_frontier):
+                whole[n_whole + k] = frontier[k]
             n_whole += n_frontier
             candidates = np.empty(3 * n_frontier, dtype=np.int64)
             n_candidates = 0
