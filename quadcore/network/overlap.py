@@ -32,6 +32,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from .compiled import kernel
 from .connectivity import connectivity
 
 __all__ = ["Coverage", "Shared", "Extent", "OverlapIndex", "region_coverage", "quad_coverage", "shared", "extent",
@@ -90,19 +91,18 @@ def _triangle_areas(corners: np.ndarray) -> np.ndarray:
     return 0.5 * np.sqrt(np.einsum("kd,kd->k", normal, normal))
 
 
-def _coverage(surface, parents: np.ndarray, pieces: np.ndarray, whole_triangles: np.ndarray,
-              whole_corners: np.ndarray) -> Coverage:
-    """The coverage of pieces (k, 3, 3) lying in the surface triangles ``parents``, and of whole triangles
-    (with their corner points, (w, 3, 3))."""
+def _coverage(surface, parents: np.ndarray, pieces: np.ndarray, whole_triangles: np.ndarray) -> Coverage:
+    """The coverage of pieces (k, 3, 3) lying in the surface triangles ``parents``, and of whole surface
+    triangles (their areas are the surface's own: nothing to compute for the thousands inside a patch)."""
     order = np.argsort(parents)  # (the order of one triangle's pieces does not matter)
     parents, pieces = parents[order], pieces[order]
     starts = np.flatnonzero(np.concatenate(([True], parents[1:] != parents[:-1]))) if len(parents) else \
         np.empty(0, dtype=np.int64)
     cut = parents[starts]
     cut_areas = np.add.reduceat(_triangle_areas(pieces), starts) if len(starts) else np.empty(0)
-    cut_whole = _triangle_areas(surface.points[surface.triangles[cut]])
+    cut_whole = surface.face_areas[cut]
     in_part = np.repeat(cut_areas < _WHOLE * cut_whole, np.diff(np.append(starts, len(parents))))
-    whole_areas = _triangle_areas(whole_corners)
+    whole_areas = surface.face_areas[whole_triangles]
     return Coverage(np.concatenate([cut, whole_triangles]), np.concatenate([cut_areas, whole_areas]),
                     np.concatenate([cut_whole, whole_areas]), pieces[in_part], parents[in_part])
 
@@ -113,8 +113,7 @@ def region_coverage(region, surface) -> Coverage:
     whole triangles inside are taken as they are."""
     cut, n = region.n_cut_faces, region.n_surface_faces
     # (Corners from the region's own compact points: gathering them from a large surface costs more.)
-    return _coverage(surface, region.parents[:cut], region.points[region.faces[:cut]], region.parents[cut:n],
-                     region.points[region.faces[cut:n]])
+    return _coverage(surface, region.parents[:cut], region.points[region.faces[:cut]], region.parents[cut:n])
 
 
 def quad_coverage(embedded, surface) -> Coverage:
@@ -125,56 +124,71 @@ def quad_coverage(embedded, surface) -> Coverage:
     patches its quads lie over.
     """
     triangles = np.unique(np.asarray(embedded.triangles)[embedded.topology.interior])
-    return _coverage(surface, triangles[:0], np.empty((0, 3, 3)), triangles, surface.points[surface.triangles[triangles]])
+    return _coverage(surface, triangles[:0], np.empty((0, 3, 3)), triangles)
 
 
-def _clipped_areas(subjects: np.ndarray, clips: np.ndarray) -> np.ndarray:
-    """Areas of the intersections of pairs of counter-clockwise triangles in the plane, (k, 3, 2) each.
+@kernel
+def _shared_piece_areas(triangles: np.ndarray, firsts: np.ndarray, seconds: np.ndarray) -> np.ndarray:
+    """Areas of the intersections of pairs of pieces (triangles in space, (k, 3, 3) each) lying in the plane
+    of ``triangles`` (k, 3, 3): the pieces are put in the triangle's plane (counter-clockwise about its
+    normal as in space) and ``firsts[k]`` is clipped by the three edges of ``seconds[k]`` in turn
+    (Sutherland-Hodgman: at most 6 vertices after the three).
 
-    Sutherland-Hodgman, all pairs at once: each subject is clipped by its
-    clip's three edges in turn (at most 6 vertices after the three).
+    Compiled (:func:`~quadcore.network.compiled.kernel`): a few dozen pairs around a corner cost a
+    microsecond each, where whole-array numpy steps cost a hundred calls per batch.
     """
-    k = len(subjects)
-    size = 9
-    polygon = np.zeros((k, size, 2))
-    polygon[:, :3] = subjects
-    counts = np.full(k, 3)
-    slot = np.arange(size)
-    for e in range(3):
-        a, b = clips[:, e], clips[:, (e + 1) % 3]
-        edge = b - a
-        # Left of the edge (inside a counter-clockwise triangle) is positive.
-        side = edge[:, None, 0] * (polygon[..., 1] - a[:, None, 1]) - edge[:, None, 1] * (polygon[..., 0] - a[:, None, 0])
-        valid = slot[None] < counts[:, None]
-        following = np.where(slot[None] + 1 < counts[:, None], slot[None] + 1, 0)
-        side_next = np.take_along_axis(side, following, axis=1)
-        point_next = np.take_along_axis(polygon, following[..., None], axis=1)
-        keep = valid & (side >= 0)
-        cross = valid & (((side >= 0) & (side_next < 0)) | ((side < 0) & (side_next >= 0)))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = side / (side - side_next)
-        crossing = polygon + np.where(cross, t, 0.0)[..., None] * (point_next - polygon)
-        # Each vertex emits itself (if inside) then the crossing of its edge (if any), in order.
-        emitted = np.stack([polygon, crossing], axis=2).reshape(k, 2 * size, 2)
-        mask = np.stack([keep, cross], axis=2).reshape(k, 2 * size)
-        order = np.argsort(~mask, axis=1, kind="stable")[:, :size]
-        polygon = np.take_along_axis(emitted, order[..., None], axis=1)
-        counts = np.minimum(mask.sum(axis=1), size)
-    valid = slot[None] < counts[:, None]
-    following = np.where(slot[None] + 1 < counts[:, None], slot[None] + 1, 0)
-    nxt = np.take_along_axis(polygon, following[..., None], axis=1)
-    twice = np.where(valid, polygon[..., 0] * nxt[..., 1] - polygon[..., 1] * nxt[..., 0], 0.0).sum(axis=1)
-    return np.where(counts >= 3, 0.5 * twice, 0.0)
-
-
-def _in_plane(corners: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Points (k, m, 3) in the plane of triangles (k, 3, 3), counter-clockwise about their normals as in space."""
-    origin, u = corners[:, 0], corners[:, 1] - corners[:, 0]
-    v = _cross(_cross(u, corners[:, 2] - corners[:, 0]), u)
-    u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
-    v = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
-    relative = points - origin[:, None]
-    return np.stack([np.einsum("kmd,kd->km", relative, u), np.einsum("kmd,kd->km", relative, v)], axis=2)
+    k = triangles.shape[0]
+    out = np.zeros(k)
+    subject = np.empty((3, 2))
+    clip = np.empty((3, 2))
+    polygon = np.empty((9, 2))
+    emitted = np.empty((9, 2))
+    for row in range(k):
+        # The plane's frame: u along the first edge, v = (normal x u), each made a unit vector.
+        o0, o1, o2 = triangles[row, 0, 0], triangles[row, 0, 1], triangles[row, 0, 2]
+        u0, u1, u2 = triangles[row, 1, 0] - o0, triangles[row, 1, 1] - o1, triangles[row, 1, 2] - o2
+        w0, w1, w2 = triangles[row, 2, 0] - o0, triangles[row, 2, 1] - o1, triangles[row, 2, 2] - o2
+        n0, n1, n2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+        v0, v1, v2 = n1 * u2 - n2 * u1, n2 * u0 - n0 * u2, n0 * u1 - n1 * u0
+        length = max(np.sqrt(u0 * u0 + u1 * u1 + u2 * u2), 1e-300)
+        u0, u1, u2 = u0 / length, u1 / length, u2 / length
+        length = max(np.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 1e-300)
+        v0, v1, v2 = v0 / length, v1 / length, v2 / length
+        for c in range(3):
+            r0, r1, r2 = firsts[row, c, 0] - o0, firsts[row, c, 1] - o1, firsts[row, c, 2] - o2
+            subject[c, 0], subject[c, 1] = r0 * u0 + r1 * u1 + r2 * u2, r0 * v0 + r1 * v1 + r2 * v2
+            r0, r1, r2 = seconds[row, c, 0] - o0, seconds[row, c, 1] - o1, seconds[row, c, 2] - o2
+            clip[c, 0], clip[c, 1] = r0 * u0 + r1 * u1 + r2 * u2, r0 * v0 + r1 * v1 + r2 * v2
+        for c in range(3):
+            polygon[c, 0], polygon[c, 1] = subject[c, 0], subject[c, 1]
+        count = 3
+        for e in range(3):
+            a0, a1 = clip[e, 0], clip[e, 1]
+            edge0, edge1 = clip[(e + 1) % 3, 0] - a0, clip[(e + 1) % 3, 1] - a1
+            kept = 0
+            for s in range(count):
+                nxt = s + 1 if s + 1 < count else 0
+                # Left of the edge (inside a counter-clockwise triangle) is positive.
+                side = edge0 * (polygon[s, 1] - a1) - edge1 * (polygon[s, 0] - a0)
+                side_next = edge0 * (polygon[nxt, 1] - a1) - edge1 * (polygon[nxt, 0] - a0)
+                if side >= 0 and kept < 9:
+                    emitted[kept, 0], emitted[kept, 1] = polygon[s, 0], polygon[s, 1]
+                    kept += 1
+                if ((side >= 0 and side_next < 0) or (side < 0 and side_next >= 0)) and kept < 9:
+                    t = side / (side - side_next)
+                    emitted[kept, 0] = polygon[s, 0] + t * (polygon[nxt, 0] - polygon[s, 0])
+                    emitted[kept, 1] = polygon[s, 1] + t * (polygon[nxt, 1] - polygon[s, 1])
+                    kept += 1
+            for s in range(kept):
+                polygon[s, 0], polygon[s, 1] = emitted[s, 0], emitted[s, 1]
+            count = kept
+        if count >= 3:
+            twice = 0.0
+            for s in range(count):
+                nxt = s + 1 if s + 1 < count else 0
+                twice += polygon[s, 0] * polygon[nxt, 1] - polygon[s, 1] * polygon[nxt, 0]
+            out[row] = 0.5 * twice
+    return out
 
 
 @dataclass(frozen=True)
@@ -199,19 +213,21 @@ def shared_pairs(coverages: dict, moved: set, surface) -> dict:
     if len(ids) < 2:
         return {}
     # Of the patches that did not move, only their triangles under moved ones (marked in the mesh-sized
-    # scratch array): a sort of what could overlap, not of all their area.
-    rows = []
+    # scratch array): a sort of what could overlap, not of all their area.  (Joined first and masked once:
+    # a few calls on all of them, not a few per patch.)
+    listed = [coverages[p] for p in ids]
+    is_moved = np.array([p in moved for p in ids])
+    owner = np.repeat(np.arange(len(ids)), [len(c.triangles) for c in listed])
+    triangles = np.concatenate([c.triangles for c in listed])
     with connectivity(surface).scratch() as work:
         stamp = work.stamp()
-        for p in ids:
-            if p in moved:
-                work.face_marks[coverages[p].triangles] = stamp
-        for i, p in enumerate(ids):
-            c = coverages[p]
-            keep = slice(None) if p in moved else work.face_marks[c.triangles] == stamp
-            rows.append((np.full(len(c.triangles[keep]), i), c.triangles[keep], c.areas[keep], c.whole[keep]))
-    owner, triangles, areas, whole = (np.concatenate(column) for column in zip(*rows))
-    is_moved = np.array([p in moved for p in ids])
+        for c, was_moved in zip(listed, is_moved):
+            if was_moved:
+                work.face_marks[c.triangles] = stamp
+        keep = np.flatnonzero(is_moved[owner] | (work.face_marks[triangles] == stamp))
+    owner, triangles = owner[keep], triangles[keep]
+    areas = np.concatenate([c.areas for c in listed])[keep]
+    whole = np.concatenate([c.whole for c in listed])[keep]
     order = np.argsort(triangles)
     ordered = triangles[order]
     # Entries k and k + step on the same triangle, for every step up to the most patches on one triangle.
@@ -261,10 +277,12 @@ def shared_pairs(coverages: dict, moved: set, surface) -> dict:
 def _pieces_shared(coverages: list, first: np.ndarray, second: np.ndarray, triangles: np.ndarray,
                    surface) -> np.ndarray:
     """The area the pieces of ``coverages[first[k]]`` and ``coverages[second[k]]`` share in ``triangles[k]``."""
-    # Pieces of every coverage, ordered by (coverage, triangle): one search finds a coverage's pieces on a triangle.
+    # Pieces of the coverages in these pairs (a few of the dozen or so compared), ordered by (coverage,
+    # triangle): one search finds a coverage's pieces on a triangle.
     n = max(int(surface.n_triangles), 1)
-    keys = np.concatenate([i * n + c.piece_triangles for i, c in enumerate(coverages)])
-    pieces = np.concatenate([c.pieces for c in coverages])
+    involved = np.unique(np.concatenate([first, second])).tolist()
+    keys = np.concatenate([i * n + coverages[i].piece_triangles for i in involved])
+    pieces = np.concatenate([coverages[i].pieces for i in involved])
 
     def ranges(owner):
         wanted = owner * n + triangles
@@ -279,7 +297,7 @@ def _pieces_shared(coverages: list, first: np.ndarray, second: np.ndarray, trian
     i = lo1[row] + rank // n2[row]
     j = lo2[row] + rank % n2[row]
     corners = surface.points[surface.triangles[triangles]][row]
-    areas = _clipped_areas(_in_plane(corners, pieces[i]), _in_plane(corners, pieces[j]))
+    areas = _shared_piece_areas(corners, pieces[i], pieces[j])
     return np.bincount(row, np.maximum(areas, 0.0), minlength=len(triangles))
 
 

@@ -1017,6 +1017,13 @@ class Surface:
                                         shape=(len(vertices), len(vertices)))
         return int(scipy.sparse.csgraph.connected_components(graph, directed=False)[0])
 
+    @functools.cached_property
+    def face_areas(self) -> np.ndarray:
+        """Area of every triangle, (n_triangles,)."""
+        areas = 0.5 * self._face_areas2
+        areas.setflags(write=False)
+        return areas
+
     @property
     def face_normals(self) -> np.ndarray:
         """Unit normal of every triangle, (n_triangles, 3); zero for degenerate ones."""

@@ -263,3 +263,56 @@ def test_restoring_a_removed_patch_checks_it_again(surfaces):
     network.restore(records)
     assert "overlaps patches 0, 1 and 3" in network.problems()[5]
     assert network.mesher.overlaps.overlapping(5) == [0, 1, 3]
+
+
+def _pieces_in(triangles: np.ndarray, rng) -> np.ndarray:
+    """A random triangle inside each triangle (k, 3, 3), turning the same way (a positive barycentric determinant)."""
+    # Each corner near a corner of the triangle (so that two pieces overlap in part, mostly), anywhere in it.
+    spread = rng.random((len(triangles), 3, 3))
+    weights = 0.5 * np.eye(3) + 0.5 * spread / spread.sum(axis=2, keepdims=True)
+    turned = np.linalg.det(weights) < 0
+    weights[turned] = weights[turned][:, [1, 0, 2]]
+    return np.einsum("kij,kjd->kid", weights, triangles)
+
+
+def _sampled_shared_area(triangle: np.ndarray, first: np.ndarray, second: np.ndarray, n: int = 40000) -> float:
+    """The area two pieces of a triangle share, from n points spread uniformly over the triangle."""
+    a, b, c = triangle
+    u, v = np.random.default_rng(0).random((2, n))
+    folded = u + v > 1
+    u[folded], v[folded] = 1 - u[folded], 1 - v[folded]
+    points = a + np.outer(u, b - a) + np.outer(v, c - a)
+    normal = np.cross(b - a, c - a)
+
+    def inside(piece):
+        p, q, r = piece
+        return ((np.cross(q - p, points - p) @ normal >= 0) & (np.cross(r - q, points - q) @ normal >= 0)
+                & (np.cross(p - r, points - r) @ normal >= 0))
+
+    return float((inside(first) & inside(second)).mean() * 0.5 * np.linalg.norm(normal))
+
+
+def test_the_area_two_pieces_of_a_triangle_share_agrees_with_sampling_it():
+    from quadcore.network.overlap import _shared_piece_areas
+
+    rng = np.random.default_rng(7)
+    triangles = rng.normal(size=(40, 3, 3))
+    first, second = _pieces_in(triangles, rng), _pieces_in(triangles, rng)
+    computed = _shared_piece_areas(triangles, first, second)
+    sampled = np.array([_sampled_shared_area(t, f, s) for t, f, s in zip(triangles, first, second)])
+    whole = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]), axis=1)
+    assert (sampled > 0.02 * whole).sum() >= 10  # the pairs do overlap, not only miss each other
+    np.testing.assert_allclose(computed, sampled, atol=0.01 * whole.max())
+    # The compiled kernel computes what its plain Python does.
+    np.testing.assert_array_equal(computed, _shared_piece_areas.python(triangles, first, second))
+
+
+def test_a_piece_shares_all_of_itself_with_itself_and_nothing_with_the_rest_of_its_triangle():
+    from quadcore.network.overlap import _shared_piece_areas
+
+    a, b, c = np.eye(3)
+    middle = (a + b) / 2
+    triangle = np.array([[a, b, c]])
+    halves = np.array([[a, middle, c]]), np.array([[middle, b, c]])
+    np.testing.assert_allclose(_shared_piece_areas(triangle, halves[0], halves[0]), np.sqrt(3) / 4)
+    assert abs(_shared_piece_areas(triangle, halves[0], halves[1])[0]) < 1e-15
