@@ -48,6 +48,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .compiled import kernel
 from .connectivity import distinct
 from ..patch.shapes import SHAPES
 
@@ -349,18 +350,31 @@ def scaled_jacobians(points: np.ndarray, faces: np.ndarray, normals: np.ndarray,
         return np.empty(0)
     if next_corners is None:
         next_corners, previous_corners = faces[:, [1, 2, 3, 0]], faces[:, [3, 0, 1, 2]]
-    # Coordinates one at a time on (f, 4) arrays: several times faster than
-    # np.cross on (f, 4, 3) ones.
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    cx, cy, cz = x[faces], y[faces], z[faces]
-    fx, fy, fz = x[next_corners] - cx, y[next_corners] - cy, z[next_corners] - cz
-    px, py, pz = x[previous_corners] - cx, y[previous_corners] - cy, z[previous_corners] - cz
-    nx, ny, nz = normals[:, 0:1], normals[:, 1:2], normals[:, 2:3]
-    signed = (fy * pz - fz * py) * nx + (fz * px - fx * pz) * ny + (fx * py - fy * px) * nz
-    squared = (fx * fx + fy * fy + fz * fz) * (px * px + py * py + pz * pz)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        values = np.where(squared > 0, signed / np.sqrt(squared), -1.0)
-    return values.min(axis=1)
+    return _smallest_corner_sines(np.ascontiguousarray(points, dtype=np.float64), faces, next_corners,
+                                  previous_corners, np.ascontiguousarray(normals, dtype=np.float64))
+
+
+@kernel
+def _smallest_corner_sines(points, faces, next_corners, previous_corners, normals):
+    """The smallest signed corner sine of each quad (see :func:`scaled_jacobians`): one compiled loop, where
+    numpy took some thirty calls on a patch's few dozen quads, three times per smoothing round."""
+    out = np.empty(faces.shape[0])
+    for f in range(faces.shape[0]):
+        nx, ny, nz = normals[f, 0], normals[f, 1], normals[f, 2]
+        smallest = np.inf
+        for k in range(faces.shape[1]):
+            c, a, b = faces[f, k], next_corners[f, k], previous_corners[f, k]
+            cx, cy, cz = points[c, 0], points[c, 1], points[c, 2]
+            fx, fy, fz = points[a, 0] - cx, points[a, 1] - cy, points[a, 2] - cz
+            px, py, pz = points[b, 0] - cx, points[b, 1] - cy, points[b, 2] - cz
+            signed = (fy * pz - fz * py) * nx + (fz * px - fx * pz) * ny + (fx * py - fy * px) * nz
+            squared = (fx * fx + fy * fy + fz * fz) * (px * px + py * py + pz * pz)
+            # (A corner with a zero-length edge counts as folded.)
+            value = signed / np.sqrt(squared) if squared > 0 else -1.0
+            if value < smallest or value != value:
+                smallest = value
+        out[f] = smallest
+    return out
 
 
 def embed_patch(topology: EmbeddingPrecompute, side_points, surface, *, side_triangles=None,
