@@ -127,6 +127,9 @@ MOVE_PARTS = (
     ("embedding", "quadcore.network.mesher", "embed_in_region"),
     ("overlaps", "quadcore.network.overlap.OverlapIndex", "refresh"),
 )
+#: The parts of :data:`MOVE_PARTS` that are the libraries' work, not ours (none holds another).
+LIBRARY_PARTS = ("scipy's Dijkstra", "potpourri3d's solver made", "its path", "reverse Cuthill-McKee",
+                 "LAPACK's band LU")
 
 
 def _owner(dotted: str):
@@ -176,7 +179,11 @@ def corner_move_parts(surface, network, corner, offsets, repeats: int = 12) -> s
     best = min(cpu for cpu, _ in steps)
     parts = ", ".join(f"{label} {np.median([s.get(label, 0.0) for _, s in steps]) * 1e3:.1f}"
                       for label, _, _ in MOVE_PARTS)
-    return f"best step {best * 1e3:.1f} ms of CPU; medians in ms: {parts}"
+    # Issue 11's target is on our work: each step less what the libraries spent in it.
+    ours = [cpu - sum(s.get(label, 0.0) for label in LIBRARY_PARTS) for cpu, s in steps]
+    return (f"best step {best * 1e3:.1f} ms of CPU; medians in ms: {parts}; our work (a step less the "
+            f"libraries' parts: {', '.join(LIBRARY_PARTS)}) best {min(ours) * 1e3:.1f} ms, median "
+            f"{np.median(ours) * 1e3:.1f} ms")
 
 
 def timed(surface, function):
