@@ -16,7 +16,7 @@ from PySide6.QtCore import QEventLoop, Qt, QTimer
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QApplication, QFileDialog, QMessageBox, QProgressDialog
 
-from quadcore.network import NetworkError
+from quadcore.network import NetworkError, compiled
 from quadcore.network.session import SessionError, load_session, save_session
 from quadcore.network.surface import Surface, SurfaceError, file_sha256
 
@@ -148,11 +148,13 @@ class Files:
     def _load_surface(path) -> Surface:
         surface = Surface.load(path)
         surface.build_queries()  # the slow part of a big mesh, off the GUI thread too
+        compiled.warm_up()  # and so is the first edit's compiled code
         return surface
 
     @staticmethod
     def _load_session(path) -> tuple:
         network = load_session(path)
+        compiled.warm_up()
         return network, Viewport.surface_mesh(network.surface)
 
     def _open(self, path, title: str, load, errors: tuple, make_document, remember: bool = True) -> bool:
@@ -201,6 +203,7 @@ class Files:
         def load():
             surface = make()
             surface.build_queries()
+            compiled.warm_up()
             return surface, Viewport.surface_mesh(surface)
 
         return self._open(path, title, load, (SurfaceError, OSError, ValueError), Document)

@@ -21,6 +21,10 @@ import functools
 import threading
 
 _LOCK = threading.Lock()
+#: Every kernel defined, in the order their modules made them (see :func:`warm_up`).
+KERNELS: list = []
+_WARM = threading.Event()
+_WARM_LOCK = threading.Lock()
 
 
 def kernel(function):
@@ -53,5 +57,47 @@ def kernel(function):
                     compiled = numba.njit(cache=True, nogil=True)(function)
         return compiled(*args)
 
+    def is_ready() -> bool:
+        """Whether the kernel has been compiled (or loaded from the cache) for some argument types."""
+        return compiled is not None and bool(compiled.signatures)
+
     call.python = function
+    call.is_ready = is_ready
+    KERNELS.append(call)
     return call
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the kernels a network's edits use, by building and editing a
+    small network once per process.
+
+    The editor calls it in the thread that loads a surface, so that the first drag does not wait for it:
+    about 0.3 s when the cache holds the kernels, several seconds on a machine's first run.
+    """
+    if _WARM.is_set():
+        return
+    with _WARM_LOCK:
+        if _WARM.is_set():
+            return
+        import numpy as np
+
+        from .builders import grid_network
+        from .surface import Surface
+
+        # A gently curved sheet of 2 x 24 x 24 triangles, a 2 x 2 grid on it, and its middle corner moved:
+        # sides traced, regions cut and mapped, quads embedded, and the four patches around the moved
+        # corner checked for overlaps (their pieces clipped against each other).
+        n = 24
+        x, y = np.meshgrid(np.linspace(-1.0, 1.0, n + 1), np.linspace(-1.0, 1.0, n + 1))
+        points = np.column_stack([x.ravel(), y.ravel(), 0.1 * (x * x - y * y).ravel()])
+        ids = np.arange((n + 1) * (n + 1)).reshape(n + 1, n + 1)
+        a, b, c, d = ids[:-1, :-1].ravel(), ids[:-1, 1:].ravel(), ids[1:, 1:].ravel(), ids[1:, :-1].ravel()
+        triangles = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+        network = grid_network(Surface(points, triangles), columns=2, rows=2, count=4, center=[0.0, 0.0, 0.0],
+                               view=[0.0, 0.0, -1.0], up=[0.0, 1.0, 0.0], width=1.2, height=1.2)
+        network.update()
+        middle = min(network.corners, key=lambda c: float(np.linalg.norm(network.corner(c).position[:2])))
+        target, _ = network.surface.project(network.corner(middle).position[None] + [0.07, 0.05, 0.0])
+        network.move_corner(middle, target[0])
+        network.update()
+        _WARM.set()
