@@ -402,16 +402,25 @@ class MainWindow(QMainWindow):
     def undo(self) -> None:
         """Undo the last edit; if the model refuses, say why and change nothing."""
         text = self.stack.undoText()
+        if not self.stack.canUndo():
+            return
         error = cmd.undo(self.stack)
         if error is not None:
             self.statusBar().showMessage(f"Cannot undo “{text}”: {error}. Undo stops here.", 15000)
+        else:
+            # (Also replaces what the edit said of itself, which the undo made untrue.)
+            self.statusBar().showMessage(f"Undid “{text}”", 3000)
 
     def redo(self) -> None:
         """Redo the next edit; if the model refuses, say why and change nothing."""
         text = self.stack.redoText()
+        if not self.stack.canRedo():
+            return
         error = cmd.redo(self.stack)
         if error is not None:
             self.statusBar().showMessage(f"Cannot redo “{text}”: {error}", 12000)
+        else:
+            self.statusBar().showMessage(f"Redid “{text}”", 3000)
 
     def _after_stack_change(self) -> None:
         if not shiboken6.isValid(self.stack):

@@ -440,6 +440,13 @@ def test_a_loop_of_seven_sides_is_reported_not_filled(qtbot, window):
     (loop,) = net.unfilled_loops()
     assert len(loop) == 7
     assert "1 closed loop of 7 or more sides not filled" in window.statusBar().currentMessage()
+    # Undone, the loop is gone, and so is the message about it; redone, both are back.
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier)
+    assert not net.unfilled_loops()
+    assert window.statusBar().currentMessage() == "Undid “Sketch stroke”"
+    key(qtbot, window, Qt.Key_Z, Qt.ControlModifier | Qt.ShiftModifier)
+    assert len(net.unfilled_loops()) == 1
+    assert window.statusBar().currentMessage() == "Redid “Sketch stroke”"
     # A stroke across it makes two loops a patch can fill.
     stroke(qtbot, window, (-0.1, 0.35), (-0.1, -0.35))
     assert sorted(net.patch(p).n_sides for p in net.patches) == [5, 6]
