@@ -6,14 +6,20 @@ loop and keeps what lies on its left (the loop runs counter-clockwise about
 the surface normal): the triangles the loop crosses are split along it, and
 the triangles inside are found by a walk from the loop that never crosses it.
 
-The cut is array work, not work per triangle: a triangle that the loop
-crosses once (in through one edge and out through another, or from a corner
-to the opposite edge, nearly every crossed triangle) is split by a few
-whole-array operations along with all the others; only the few triangles
-that hold a patch corner or that the loop crosses twice are split one by
-one.  The walk goes a ring of triangles at a time.  So the cost grows with
-the region's triangles (the walk and the map) plus the loop's length in
-triangles, and not with the surface.
+The per-triangle work is compiled loops (:mod:`~quadcore.network.compiled`):
+a live corner drag re-cuts a few regions of some thousand triangles each,
+and written as array code each step cost a few dozen numpy calls, whose
+price per call was most of an edit.  A triangle that the loop crosses once
+(in through one edge and out through another, or from a corner to the
+opposite edge, nearly every crossed triangle) or passes through at a patch
+corner is split in one loop over the touched triangles; only the few that
+the loop crosses twice are split one by one, in Python.  The walk, the
+numbering, the edges' twins and the mean-value system are a loop each.  No
+loop sorts or searches (lookups go through the mesh-sized scratch or a
+table the region's size), and each keeps the array code's order of faces
+and of summing, so the regions are the same to the last bit.  So the cost
+grows with the region's triangles (the walk and the map) plus the loop's
+length in triangles, and not with the surface.
 
 The region is then mapped one-to-one onto the reference polygon: its boundary
 by arc length (side i onto polygon side i, corner i onto polygon corner i),
@@ -47,8 +53,6 @@ from ..errors import QuadcoreError
 
 __all__ = ["RegionError", "PatchRegion", "patch_region"]
 
-#: Larger than any vertex id (pads supports when they are sorted).
-_BIG = np.iinfo(np.int64).max
 #: Barycentric coordinates down to minus this count as inside a face when locating points in the polygon.
 INSIDE = 1e-9
 #: Steps a point may walk from face to face towards its new position before the grid is asked instead.
