@@ -170,6 +170,17 @@ class PatchRegion:
 
     def _barycentric(self, uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
         """Barycentric coordinates of polygon points in the given faces (inverse maps kept from first use)."""
+        ox, oy, a, b, c, d = self._inverse_maps()
+        dx = uv[:, 0] - ox[faces]
+        dy = uv[:, 1] - oy[faces]
+        s = a[faces] * dx + b[faces] * dy
+        t = c[faces] * dx + d[faces] * dy
+        out = np.empty((len(s), 3))
+        out[:, 0], out[:, 1], out[:, 2] = 1.0 - s - t, s, t
+        return out
+
+    def _inverse_maps(self) -> tuple:
+        """Each face's map from the polygon to its (s, t): the origin's coordinates and the inverse's rows."""
         if self._affine is None:
             corners = self.uv[self.faces]
             origin = corners[:, 0]
@@ -181,14 +192,7 @@ class PatchRegion:
                 inverse = 1.0 / det
                 self._affine = (origin[:, 0].copy(), origin[:, 1].copy(), e2[:, 1] * inverse, -e2[:, 0] * inverse,
                                 -e1[:, 1] * inverse, e1[:, 0] * inverse)
-        ox, oy, a, b, c, d = self._affine
-        dx = uv[:, 0] - ox[faces]
-        dy = uv[:, 1] - oy[faces]
-        s = a[faces] * dx + b[faces] * dy
-        t = c[faces] * dx + d[faces] * dy
-        out = np.empty((len(s), 3))
-        out[:, 0], out[:, 1], out[:, 2] = 1.0 - s - t, s, t
-        return out
+        return self._affine
 
     def locate(self, uv: np.ndarray, hint: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The face of the region under each point of the polygon, and the point's barycentric coordinates there.
@@ -229,19 +233,8 @@ class PatchRegion:
         if hint is not None and n:
             if self._across is None:
                 self._across = self._build_across()
-            current = np.asarray(hint, dtype=np.int64).copy()
-            for _ in range(WALK_STEPS):
-                b = self._barycentric(uv[todo], current)
-                worst = b.argmin(axis=1)
-                inside = b[np.arange(len(todo)), worst] >= -INSIDE
-                faces[todo[inside]] = current[inside]
-                bary[todo[inside]] = b[inside]
-                # Across the edge facing the most negative coordinate's corner.
-                nxt = self._across[current[~inside], (worst[~inside] + 1) % 3]
-                moving = nxt >= 0
-                todo, current = todo[~inside][moving], nxt[moving]
-                if not len(todo):
-                    break
+            _walk_to_faces(uv, np.asarray(hint, dtype=np.int64), *self._inverse_maps(), self._across, WALK_STEPS,
+                           INSIDE, faces, bary)
             todo = np.flatnonzero(faces < 0)
         if len(todo):
             found, found_bary = self._locate_by_grid(uv[todo])
@@ -284,6 +277,40 @@ class PatchRegion:
     def evaluate(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
         """Points in space at barycentric coordinates of region faces."""
         return np.einsum("nk,nkd->nd", bary, self.points[self.faces[faces]])
+
+
+@kernel
+def _walk_to_faces(uv, hint, ox, oy, a, b, c, d, across, steps, inside, faces, bary):
+    """Walk each point from its hint face, at most ``steps`` faces, to the face holding it (``faces`` and
+    ``bary`` are written where one is reached; the others stay -1, for the bucket grid).
+
+    Each step crosses the edge facing the corner whose barycentric coordinate is the most negative (the
+    first such, and a NaN before any number, as numpy's argmin picks); a face degenerate in the polygon
+    (NaN coordinates) holds no point.  Compiled: numpy took ten calls a step for a patch's few dozen
+    points, three times per smoothing round.
+    """
+    for i in range(uv.shape[0]):
+        current = hint[i]
+        for _ in range(steps):
+            dx = uv[i, 0] - ox[current]
+            dy = uv[i, 1] - oy[current]
+            s = a[current] * dx + b[current] * dy
+            t = c[current] * dx + d[current] * dy
+            first = 1.0 - s - t
+            worst, value = 0, first
+            if first == first:
+                if s < value or s != s:
+                    worst, value = 1, s
+                if value == value and (t < value or t != t):
+                    worst, value = 2, t
+            if value >= -inside:
+                faces[i] = current
+                bary[i, 0], bary[i, 1], bary[i, 2] = first, s, t
+                break
+            following = across[current, (worst + 1) % 3]
+            if following < 0:
+                break
+            current = following
 
 
 def _best_candidates(bary: np.ndarray, candidate: np.ndarray, owner: np.ndarray, n: int):

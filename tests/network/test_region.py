@@ -168,6 +168,34 @@ def test_locating_points_of_the_polygon_finds_the_face_that_holds_them(bunny):
     assert np.allclose(points, [[1.0, 0.5], [0.0, 0.0]], atol=1e-3)
 
 
+def test_the_walk_from_a_neighbouring_face_reaches_the_face_holding_each_point(bunny):
+    from quadcore.network.region import INSIDE, WALK_STEPS, _walk_to_faces
+
+    region = _one_patch_region(bunny)
+    rng = np.random.default_rng(5)
+    uv = rng.uniform(0.05, 0.95, size=(500, 2))
+    holding, _ = region.locate(uv)
+    across = region._build_across()
+    # Start each walk on a face next to the one holding the point (or on it, at the rim).
+    hint = across[holding, rng.integers(0, 3, size=len(uv))]
+    hint = np.where(hint >= 0, hint, holding)
+
+    def walk(function):
+        faces, bary = np.full(len(uv), -1, dtype=np.int64), np.zeros((len(uv), 3))
+        function(uv, hint, *region._inverse_maps(), across, WALK_STEPS, INSIDE, faces, bary)
+        return faces, bary
+
+    faces, bary = walk(_walk_to_faces)
+    reached = faces >= 0
+    assert reached.mean() > 0.95  # a step or two; the rest go to the bucket grid
+    corners = region.uv[region.faces[faces[reached]]]
+    assert np.abs(np.einsum("nk,nkd->nd", bary[reached], corners) - uv[reached]).max() < 1e-9
+    assert bary[reached].min() >= -INSIDE
+    python_faces, python_bary = walk(_walk_to_faces.python)
+    np.testing.assert_array_equal(faces, python_faces)
+    np.testing.assert_array_equal(bary, python_bary)
+
+
 def test_a_loop_whose_sides_cross_is_refused(bunny):
     network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
     loop, _ = _region_of(network, 0)
