@@ -13,7 +13,7 @@ phase makes of them; the rest (tracing the sides, cutting and mapping the
 regions, embedding the quads, the check for patches lying over one another
 (``overlaps``: :meth:`quadcore.network.overlap.OverlapIndex.refresh`), the
 network's bookkeeping) is ours; the last line splits a corner move further (the
-libraries' part of it: potpourri3d's solver, scipy's Dijkstra and reverse Cuthill-McKee, LAPACK's
+libraries' part of it: potpourri3d's solver, scipy's reverse Cuthill-McKee, LAPACK's
 band LU).  Wall and
 CPU time are both printed: this machine's two cores are shared.  Issue 11's targets on such a network: build within 3 s, one edit
 within 20 ms of our work.
@@ -113,7 +113,7 @@ class Timers:
 MOVE_PARTS = (
     ("tracing", "quadcore.network.side_curves", "trace_path"),
     ("edge paths", "quadcore.network.curves", "_edge_path"),
-    ("scipy's Dijkstra", "quadcore.network.curves", "dijkstra"),
+    ("their Dijkstra (compiled)", "quadcore.network.curves", "_edge_search"),
     ("geodesic pieces", "quadcore.network.curves", "_geodesic_in_piece"),
     ("potpourri3d's solver made", "potpourri3d.EdgeFlipGeodesicSolver", "__init__"),
     ("its path", "potpourri3d.EdgeFlipGeodesicSolver", "find_geodesic_path"),

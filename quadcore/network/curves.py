@@ -25,13 +25,15 @@ surface exactly (to rounding): nothing is projected.
 
 from __future__ import annotations
 
+import threading
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
-from scipy.sparse.csgraph import dijkstra
 
+from .compiled import kernel
 from .connectivity import connectivity, distinct, equal_runs, gather_rows
 from ..errors import QuadcoreError
 
@@ -48,6 +50,9 @@ ON_SURFACE = 1e-6
 #: ellipsoid searched grows fast with the limit (1.2 holds about a third of
 #: the vertices 1.5 does), so the tight one goes first.
 SEARCH_LIMITS = (1.2, 1.5, 4.0)
+#: Vertices an edge-path search first makes room for (four times more each time that is too few): a
+#: side's ellipsoid holds one or two thousand on the surfaces the editor is fast on.
+SEARCH_CAPACITY = 8192
 #: The piece of surface given to the geodesic solver: vertices whose edge-path
 #: distances to the two corners add up to at most this many edge-path lengths
 #: (plus :data:`PIECE_MARGIN` mean edge lengths).  An edge path is at most a
@@ -59,6 +64,9 @@ PIECE_REACHES = (1.1, 1.3)
 PIECE_MARGIN = 4.0
 #: Larger than any vertex id (pads supports when they are sorted).
 _BIG = np.iinfo(np.int64).max
+#: Each surface's vertex-tree order (:func:`_tree_order`), kept as long as the surface lives.
+_TREE_ORDERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_TREE_ORDER_LOCK = threading.Lock()
 #: Faces (by nearest centroid) tried for each point of a traced path when finding the face holding it.
 MAX_HOLDING_CANDIDATES = 8
 
@@ -237,95 +245,224 @@ def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     return out
 
 
-def _local_edge_graph(surface, topology, vertices: np.ndarray) -> scipy.sparse.csr_matrix:
-    """Edge lengths between the given (distinct) mesh vertices, rows and columns in their order.
+@kernel
+def _edge_search(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, source, target, a, b, bound,
+                 shortest, source_limit, target_limit, capacity):
+    """Dijkstra from both ends over the mesh's edges, among the vertices inside an ellipsoid.
 
-    Each edge is there in the direction each of its faces runs it (both
-    ways inside a manifold surface, one way along a boundary): search it as
-    an undirected graph.
+    A vertex ``x`` takes part if ``|x - a| + |x - b| <= bound`` (the two
+    ends always do); it is tested once, when a search first reaches it, so
+    the search costs what the ellipsoid's reachable part holds.  An edge
+    joins two vertices if a face has both as corners (in either direction),
+    and is ``max(length, shortest)`` long (a zero-length edge is not free).
+    Distances beyond a search's limit are left infinite.  The target's
+    search runs only if the source's reached the target.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n_points, 3)
+    fan_offsets, fan_faces : ndarray of int
+        The faces around each vertex (:attr:`Connectivity.vertex_face_table`).
+    triangles : ndarray of shape (n_faces, 3)
+    marks, slots : ndarray of int64, shape (n_points,)
+        Scratch (:class:`~quadcore.network.connectivity.Scratch`): ``marks``
+        gets ``stamp`` on every vertex tested, ``slots`` its local id (-1
+        outside the ellipsoid).
+    stamp : int
+        Not used by an earlier search.
+    source, target : int
+    a, b : ndarray of shape (3,)
+        The ellipsoid's foci.
+    bound, shortest, source_limit, target_limit : float
+    capacity : int
+        Local vertices the search may hold.  Its arrays are made once, at
+        this size: arrays that grow inside the loop would cost numba's
+        reference counting on every use.
+
+    Returns
+    -------
+    vertices : ndarray of int64
+        Mesh vertex of each local id, in the order the searches reached them
+        (the source, the target, then the rest); empty if more than
+        ``capacity`` took part (search again with more).
+    from_source, from_target : ndarray of float
+        Edge-path distance of each local vertex from each end (infinite
+        beyond the limit; ``from_target`` all infinite if the target was not reached).
+    path : ndarray of int64
+        Local ids along a shortest path from the source to the target (empty if the target was not reached).
     """
-    starts, ends = topology.edges_among(vertices)
-    # Gathered from the few vertices' own points, not from the whole mesh's (cache misses).
-    local = surface.points[vertices]
-    offset = local[starts] - local[ends]
-    lengths = np.sqrt((offset * offset).sum(axis=1))
-    # Zero-length edges would read as "no edge" in a sparse matrix.
-    lengths = np.maximum(lengths, 1e-12 * max(surface.diagonal, 1e-300))
-    n = len(vertices)
-    # 32-bit indices where they fit: the sparse constructor then takes them as they are, where it
-    # would check and convert 64-bit ones (most of its cost on a side's graph).
-    kind = np.int32 if max(n, len(ends)) < 2 ** 31 else np.int64
-    offsets = np.zeros(n + 1, dtype=kind)
-    np.cumsum(np.bincount(starts, minlength=n), out=offsets[1:])
-    return scipy.sparse.csr_matrix((lengths, ends.astype(kind), offsets), shape=(n, n))
+    vertices = np.empty(capacity, dtype=np.int64)
+    distances = np.full((2, capacity), np.inf)
+    predecessors = np.full(capacity, -1, dtype=np.int64)
+    # A binary heap of local ids keyed by distance, and each id's place in it (-1 out, -2 settled).
+    heap = np.empty(capacity, dtype=np.int64)
+    places = np.full((2, capacity), -1, dtype=np.int64)
+    nothing = np.empty(0, dtype=np.int64)
+    count = 0
+    for end in (source, target):
+        if marks[end] != stamp:
+            marks[end] = stamp
+            slots[end] = count
+            vertices[count] = end
+            count += 1
+    for run in range(2):
+        start = slots[source] if run == 0 else slots[target]
+        limit = source_limit if run == 0 else target_limit
+        if run == 1 and distances[0, slots[target]] == np.inf:
+            break
+        keys = distances[run]
+        place = places[run]
+        keys[start] = 0.0
+        heap[0] = start
+        place[start] = 0
+        size = 1
+        while size > 0:
+            node = heap[0]
+            place[node] = -2
+            size -= 1
+            if size > 0:
+                # The last entry sinks from the root to its place.
+                moved = heap[size]
+                moved_key = keys[moved]
+                hole = 0
+                while True:
+                    child = 2 * hole + 1
+                    if child >= size:
+                        break
+                    if child + 1 < size and keys[heap[child + 1]] < keys[heap[child]]:
+                        child += 1
+                    if keys[heap[child]] >= moved_key:
+                        break
+                    heap[hole] = heap[child]
+                    place[heap[hole]] = hole
+                    hole = child
+                heap[hole] = moved
+                place[moved] = hole
+            key = keys[node]
+            u = vertices[node]
+            for k in range(fan_offsets[u], fan_offsets[u + 1]):
+                face = fan_faces[k]
+                for j in range(3):
+                    if triangles[face, j] != u:
+                        continue
+                    for step in range(1, 3):
+                        w = triangles[face, (j + step) % 3]
+                        if marks[w] != stamp:
+                            marks[w] = stamp
+                            ax, ay, az = points[w, 0] - a[0], points[w, 1] - a[1], points[w, 2] - a[2]
+                            bx, by, bz = points[w, 0] - b[0], points[w, 1] - b[1], points[w, 2] - b[2]
+                            if np.sqrt(ax * ax + ay * ay + az * az) + np.sqrt(bx * bx + by * by + bz * bz) <= bound:
+                                if count == capacity:
+                                    return nothing, keys[:0], keys[:0], nothing
+                                slots[w] = count
+                                vertices[count] = w
+                                count += 1
+                            else:
+                                slots[w] = -1
+                        other = slots[w]
+                        if other < 0 or place[other] == -2:
+                            continue
+                        dx = points[u, 0] - points[w, 0]
+                        dy = points[u, 1] - points[w, 1]
+                        dz = points[u, 2] - points[w, 2]
+                        reached = key + max(np.sqrt(dx * dx + dy * dy + dz * dz), shortest)
+                        if reached <= limit and reached < keys[other]:
+                            keys[other] = reached
+                            if run == 0:
+                                predecessors[other] = node
+                            hole = place[other]
+                            if hole < 0:
+                                hole = size
+                                size += 1
+                            # Rise towards the root.
+                            while hole > 0 and keys[heap[(hole - 1) // 2]] > reached:
+                                parent = (hole - 1) // 2
+                                heap[hole] = heap[parent]
+                                place[heap[hole]] = hole
+                                hole = parent
+                            heap[hole] = other
+                            place[other] = hole
+    end = slots[target]
+    if distances[0, end] == np.inf:
+        return vertices[:count], distances[0, :count], distances[1, :count], nothing
+    steps = 1
+    node = end
+    while node != slots[source]:
+        node = predecessors[node]
+        steps += 1
+    path = np.empty(steps, dtype=np.int64)
+    node = end
+    for k in range(steps - 1, -1, -1):
+        path[k] = node
+        node = predecessors[node]
+    return vertices[:count], distances[0, :count], distances[1, :count], path
+
+
+def _tree_order(surface) -> np.ndarray:
+    """Each vertex's place in the leaf order of the surface's vertex tree (made once per surface).
+
+    A piece of surface is given to the geodesic solver with its vertices in
+    this order: neighbours in space come close together (as a ball query of
+    the tree lists them), and the solver's answer, which depends on the
+    order to rounding, stays what it was when pieces were found by ball queries.
+    """
+    with _TREE_ORDER_LOCK:
+        order = _TREE_ORDERS.get(surface)
+        if order is None:
+            leaves = surface._ensure_vertex_tree().indices
+            order = _TREE_ORDERS[surface] = np.empty(len(leaves), dtype=np.int64)
+            order[leaves] = np.arange(len(leaves))
+        return order
 
 
 def _edge_path(surface, topology, source: int, target: int):
     """The shortest path along mesh edges, searched among the vertices near the two ends first.
 
-    Every point of a path no longer than ``reach`` lies in the ellipsoid
-    ``|x - source| + |x - target| <= reach``; the search takes the vertices
-    in it (through the surface's vertex tree) and the edges between them,
-    and widens the ellipsoid if the path is longer.
+    Every point of a path no longer than ``limit`` lies in the ellipsoid
+    ``|x - source| + |x - target| <= limit``; the search
+    (:func:`_edge_search`) keeps to it, and widens it if the path is longer,
+    and at last searches the whole mesh.
 
     Returns
     -------
-    graph : scipy.sparse.csr_matrix
-        The edge graph searched (undirected, see :func:`_local_edge_graph`).
     vertices : ndarray
-        Mesh vertex of each row of ``graph``.
-    distances : ndarray
-        Edge-path distance of every row's vertex from the source.
-    from_target : ndarray or None
-        Edge-path distance of every row's vertex from the target, as far as
-        the widest piece reaches (None when the whole mesh was searched).
+        The mesh vertices searched (the two ends first).
+    from_source : ndarray
+        Edge-path distance of each from the source (infinite beyond the
+        ellipsoid's limit).
+    from_target : ndarray
+        Edge-path distance of each from the target, as far as the widest
+        piece reaches (farther for the whole mesh).
     path : ndarray
-        Rows of ``graph`` along the path, source first.
+        Positions in ``vertices`` along the path, source first.
+    whole : bool
+        Whether the whole mesh was searched (no ellipsoid held the path).
     """
     a, b = surface.points[source], surface.points[target]
     chord = float(np.linalg.norm(b - a))
-    tree = surface._ensure_vertex_tree()
+    offsets, faces = topology.vertex_face_table
+    shortest = 1e-12 * max(surface.diagonal, 1e-300)
     for factor in SEARCH_LIMITS + (None,):
         if factor is None:
-            vertices = np.arange(surface.n_points)
-            limit = np.inf
+            limit = bound = target_limit = np.inf
         else:
             limit = factor * chord + 4.0 * surface.mean_edge_length
-            ball = np.asarray(tree.query_ball_point(0.5 * (a + b), 0.5 * limit * (1 + 1e-12)), dtype=np.int64)
-            near = surface.points[ball]
-            to_a, to_b = near - a, near - b
-            inside = (np.sqrt((to_a * to_a).sum(axis=1)) + np.sqrt((to_b * to_b).sum(axis=1))
-                      <= limit * (1 + 1e-12) + 1e-12 * surface.diagonal)
-            # The two ends are in (their distances add up to the chord), but
-            # rounding could drop one: put them first, the rest after.
-            vertices = ball[inside & (ball != source) & (ball != target)]
-            vertices = np.concatenate(([source, target] if source != target else [source], vertices))
-        graph = _local_edge_graph(surface, topology, vertices)
-        if factor is None:
-            local_source, local_target = source, target
-        else:
-            local_source, local_target = 0, (1 if source != target else 0)
-        if factor is None:
-            distances, predecessors = dijkstra(graph, directed=False, indices=local_source, limit=limit,
-                                               return_predecessors=True)
-            from_target = None
-        else:
-            # Both ends in one search of the small graph: from the target as
-            # far as the widest piece can reach (an edge path is at most
-            # ``limit`` long here), each cut back to its own limit below.
-            widest = PIECE_REACHES[-1] * limit + PIECE_MARGIN * surface.mean_edge_length
-            both, predecessors = dijkstra(graph, directed=False, indices=[local_source, local_target],
-                                          limit=max(limit, widest), return_predecessors=True)
-            distances, from_target, predecessors = both[0], both[1], predecessors[0]
-            distances[distances > limit] = np.inf
-        if np.isfinite(distances[local_target]):
-            break
-    else:
-        raise CurveError("the two corners lie on parts of the surface that are not connected")
-    path = [local_target]
-    while path[-1] != local_source:
-        path.append(predecessors[path[-1]])
-    return graph, vertices, distances, from_target, np.asarray(path[::-1], dtype=np.int64)
+            bound = limit * (1 + 1e-12) + 1e-12 * surface.diagonal
+            # From the target as far as the widest piece can reach (an edge
+            # path is at most ``limit`` long here), cut back to its own reach later.
+            target_limit = max(limit, PIECE_REACHES[-1] * limit + PIECE_MARGIN * surface.mean_edge_length)
+        capacity = min(SEARCH_CAPACITY, surface.n_points)
+        while True:
+            with topology.scratch() as work:
+                vertices, from_source, from_target, path = _edge_search(
+                    surface.points, offsets, faces, topology.triangles, work.vertex_marks, work.vertex_slots,
+                    work.stamp(), source, target, a, b, bound, shortest, limit, target_limit, capacity)
+            if len(vertices):
+                break
+            capacity = min(4 * capacity, surface.n_points)
+        if len(path):
+            return vertices, from_source, from_target, path, factor is None
+    raise CurveError("the two corners lie on parts of the surface that are not connected")
 
 
 def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: int):
@@ -461,19 +598,24 @@ def trace_path(surface, start, end, *, start_face: int | None = None, end_face: 
     nearest = []
     for point, s in zip(ends, support):
         nearest.append(min(s, key=lambda v: float(np.linalg.norm(surface.points[v] - point))))
-    graph, vertices, from_source, from_target, edge_path = _edge_path(surface, topology, nearest[0], nearest[1])
+    vertices, from_source, from_target, edge_path, whole = _edge_path(surface, topology, nearest[0], nearest[1])
     local_target = edge_path[-1]
     edge_length = from_source[local_target]
     widest = PIECE_REACHES[-1] * edge_length + PIECE_MARGIN * surface.mean_edge_length
-    if from_target is None:
-        from_target = dijkstra(graph, directed=False, indices=local_target, limit=widest)
+    from_target[from_target > widest] = np.inf
+    # The pieces' vertex order: the two ends, then the rest as the vertex
+    # tree lists them (see _tree_order); by vertex id when the whole mesh was searched.
+    if whole:
+        places = vertices
     else:
-        from_target[from_target > widest] = np.inf
+        places = _tree_order(surface)[vertices]
+        places[:len({nearest[0], nearest[1]})] = -1  # the search put the ends first
     try:
         for factor in PIECE_REACHES:
             reach = factor * edge_length + PIECE_MARGIN * surface.mean_edge_length
-            path, pressed = _geodesic_in_piece(surface, topology, vertices[from_source + from_target <= reach],
-                                               ends, end_faces, support)
+            inside = np.flatnonzero(from_source + from_target <= reach)
+            piece = vertices[inside[np.argsort(places[inside], kind="stable")]]
+            path, pressed = _geodesic_in_piece(surface, topology, piece, ends, end_faces, support)
             if not pressed:
                 break
         return path
