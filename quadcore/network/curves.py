@@ -34,7 +34,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 
 from .compiled import kernel
-from .connectivity import connectivity, distinct, equal_runs, gather_rows
+from .connectivity import connectivity, equal_runs, gather_rows
 from ..errors import QuadcoreError
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
@@ -62,8 +62,6 @@ SEARCH_CAPACITY = 8192
 #: runs along its rim.
 PIECE_REACHES = (1.1, 1.3)
 PIECE_MARGIN = 4.0
-#: Larger than any vertex id (pads supports when they are sorted).
-_BIG = np.iinfo(np.int64).max
 #: Each surface's vertex-tree order (:func:`_tree_order`), kept as long as the surface lives.
 _TREE_ORDERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _TREE_ORDER_LOCK = threading.Lock()
@@ -150,19 +148,71 @@ def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
 def _supports(surface, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """The supports (see :class:`SurfacePath`) of points lying in the given faces."""
     corners = surface.triangles[faces]
-    bary = barycentric(points, surface.points[corners])
-    # A degenerate triangle has no barycentric coordinates: its nearest corner holds the point.
-    broken = ~np.isfinite(bary).all(axis=1)
-    if broken.any():
-        nearest = np.linalg.norm(surface.points[corners[broken]] - points[broken, None], axis=2).argmin(axis=1)
-        bary[broken] = np.eye(3)[nearest]
-    keep = bary > SNAP
-    none = ~keep.any(axis=1)
-    keep[none, bary[none].argmax(axis=1)] = True
-    big = _BIG
-    supports = np.sort(np.where(keep, corners, big), axis=1)
-    supports[supports == big] = -1
-    return supports
+    corner_points = surface.points[corners]
+    return _support_rows(barycentric(points, corner_points), corners, corner_points, points, SNAP)
+
+
+@kernel
+def _support_rows(bary, corners, corner_points, points, snap):
+    """The corners whose barycentric coordinates exceed ``snap``, increasing and padded with -1, row by row.
+
+    A degenerate triangle (coordinates not finite) holds its point at its
+    nearest corner; a point with no coordinate above ``snap`` at its largest
+    one (first of equal ones).
+
+    Parameters
+    ----------
+    bary : ndarray of shape (n, 3)
+        :func:`barycentric` of each point in its triangle.
+    corners : ndarray of shape (n, 3)
+        The triangles' vertex ids.
+    corner_points : ndarray of shape (n, 3, 3)
+    points : ndarray of shape (n, 3)
+    snap : float
+
+    Returns
+    -------
+    ndarray of shape (n, 3)
+    """
+    n = len(bary)
+    out = np.full((n, 3), -1, dtype=np.int64)
+    weights = np.empty(3)
+    for row in range(n):
+        if np.isfinite(bary[row, 0]) and np.isfinite(bary[row, 1]) and np.isfinite(bary[row, 2]):
+            for k in range(3):
+                weights[k] = bary[row, k]
+        else:
+            nearest, best = 0, np.inf
+            for k in range(3):
+                dx = corner_points[row, k, 0] - points[row, 0]
+                dy = corner_points[row, k, 1] - points[row, 1]
+                dz = corner_points[row, k, 2] - points[row, 2]
+                distance = np.sqrt(dx * dx + dy * dy + dz * dz)
+                if distance < best:
+                    nearest, best = k, distance
+            for k in range(3):
+                weights[k] = 1.0 if k == nearest else 0.0
+        kept = 0
+        for k in range(3):
+            if weights[k] > snap:
+                out[row, kept] = corners[row, k]
+                kept += 1
+        if kept == 0:
+            largest = 0
+            for k in range(1, 3):
+                if weights[k] > weights[largest]:
+                    largest = k
+            out[row, 0] = corners[row, largest]
+            kept = 1
+        # Increasing (insertion sort of at most three).
+        for k in range(1, kept):
+            value = out[row, k]
+            j = k
+            while j > 0 and out[row, j - 1] > value:
+                out[row, j] = out[row, j - 1]
+                j -= 1
+            out[row, j] = value
+    return out
 
 
 def _contains(triangles: np.ndarray, faces: np.ndarray, supports: np.ndarray) -> np.ndarray:
@@ -220,28 +270,44 @@ def locate_path(surface, points, faces=None) -> SurfacePath:
 
 def _lowest_faces_with(topology, vertex_sets: np.ndarray) -> np.ndarray:
     """For each row of vertex ids (-1 ignored, repeats allowed), the lowest-numbered face having them all, or -1."""
-    big = _BIG
-    ordered = np.sort(np.where(vertex_sets < 0, big, vertex_sets), axis=1)
-    first_of_value = np.concatenate([np.ones((len(ordered), 1), dtype=bool), ordered[:, 1:] != ordered[:, :-1]],
-                                    axis=1)
-    distinct = np.where(first_of_value & (ordered != big), ordered, -1)
-    distinct = -np.sort(-distinct, axis=1)  # distinct vertices first, -1 after
-    out = np.full(len(vertex_sets), -1, dtype=np.int64)
-    if distinct.shape[1] > 3:
-        too_many = distinct[:, 3] >= 0
-        distinct = distinct[:, :3]
-    else:
-        too_many = np.zeros(len(vertex_sets), dtype=bool)
     offsets, ids = topology.vertex_face_table
-    rows = np.flatnonzero(~too_many & (distinct[:, 0] >= 0))
-    candidates, owner = gather_rows(offsets, ids, distinct[rows, 0])
-    corners = topology.triangles[candidates]
-    wanted = distinct[rows][owner]
-    has_all = ((corners[:, None, :] == wanted[:, :, None]).any(axis=2) | (wanted < 0)).all(axis=1)
-    hits = np.flatnonzero(has_all)
-    # Candidates of each row come in increasing face order: the first hit is the lowest.
-    first = hits[np.concatenate(([True], owner[hits][1:] != owner[hits][:-1]))] if len(hits) else hits
-    out[rows[owner[first]]] = candidates[first]
+    return _lowest_faces_having(np.ascontiguousarray(vertex_sets, dtype=np.int64), offsets, ids, topology.triangles)
+
+
+@kernel
+def _lowest_faces_having(vertex_sets, fan_offsets, fan_faces, triangles):
+    """See :func:`_lowest_faces_with`: -1 for a row of no vertex or of more than three distinct ones."""
+    n, width = vertex_sets.shape
+    out = np.full(n, -1, dtype=np.int64)
+    wanted = np.empty(3, dtype=np.int64)
+    for row in range(n):
+        count = 0
+        for k in range(width):
+            v = vertex_sets[row, k]
+            if v < 0:
+                continue
+            seen = False
+            for m in range(min(count, 3)):
+                if wanted[m] == v:
+                    seen = True
+            if not seen:
+                if count < 3:
+                    wanted[count] = v
+                count += 1
+        if count == 0 or count > 3:
+            continue
+        # The faces around one of them come in increasing order: the first having all is the lowest.
+        first = wanted[0]
+        for k in range(fan_offsets[first], fan_offsets[first + 1]):
+            face = fan_faces[k]
+            has_all = True
+            for m in range(count):
+                v = wanted[m]
+                if triangles[face, 0] != v and triangles[face, 1] != v and triangles[face, 2] != v:
+                    has_all = False
+            if has_all:
+                out[row] = face
+                break
     return out
 
 
@@ -507,35 +573,141 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
             int(np.searchsorted(used, labels[source_corner])), new_target)
 
 
-def _insert_point(points: np.ndarray, faces: np.ndarray, point: np.ndarray,
-                  support: list) -> tuple[np.ndarray, np.ndarray, int]:
-    """Insert a point lying inside an edge or a triangle of a small mesh as a vertex (its faces split).
+@kernel
+def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, chosen, end_faces, ends, supports):
+    """The small mesh the geodesic solver gets: chosen vertices, their faces, and the two ends inserted as vertices.
 
-    Returns the points (the new one last), the faces and the point's vertex id.
+    The piece's vertices are ``chosen``, then the corners of the ends'
+    faces not among them (increasing), so that those faces are in the piece
+    whole.  Its faces are those with all three corners in the piece, each
+    listed from its first corner, in the order of the vertices and then of
+    face ids.  Each end lying inside an edge or a face is inserted as a new
+    vertex (after the piece's), and the faces holding it are split: a face
+    in three around it, each face along an edge in two; the faces not split
+    keep their order, the new ones follow.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n_points, 3)
+    fan_offsets, fan_faces : ndarray of int
+        The faces around each vertex (:attr:`Connectivity.vertex_face_table`).
+    triangles : ndarray of shape (n_faces, 3)
+    marks, slots : ndarray of int64, shape (n_points,)
+        Scratch: ``marks`` gets ``stamp`` on the piece's vertices, ``slots`` their piece ids.
+    stamp : int
+    chosen : ndarray of int64
+        Distinct mesh vertices.
+    end_faces : ndarray of shape (2,)
+        A face holding each end.
+    ends : ndarray of shape (2, 3)
+    supports : ndarray of shape (2, 3)
+        The mesh vertices spanning the element holding each end, padded with -1 (:class:`SurfacePath`).
+
+    Returns
+    -------
+    vertices : ndarray of int64
+        Mesh vertex of each piece vertex (the inserted ends not included).
+    faces : ndarray of int64
+        Mesh face of each of the piece's faces before the ends were inserted.
+    local_points : ndarray of shape (m, 3)
+    local_faces : ndarray of shape (k, 3)
+    end_ids : ndarray of shape (2,)
+        The two ends' vertex ids in the piece.
     """
-    if len(support) == 1:
-        return points, faces, support[0]
-    new = len(points)
-    points = np.vstack([points, point[None]])
-    # The faces around the support's first vertex (a few), then those of them having the others.
-    around = np.flatnonzero((faces == support[0]).any(axis=1))
-    near = faces[around]
-    around = around[np.logical_and.reduce([(near == v).any(axis=1) for v in support[1:]])]
-    split = np.zeros(len(faces), dtype=bool)
-    split[around] = True
-    kept = faces[~split]
-    if len(support) == 3:
-        a, b, c = faces[split].T
-        centre = np.full_like(a, new)
-        fan = np.stack([a, b, centre, b, c, centre, c, a, centre], axis=1).reshape(-1, 3)
-        return points, np.vstack([kept, fan]), new
-    halves = []
-    for face in faces[split].tolist():
-        # Rotate so that the edge is the face's first, in its own direction.
-        j = next(j for j in range(3) if {face[j], face[(j + 1) % 3]} == set(support))
-        x, y, z = face[j], face[(j + 1) % 3], face[(j + 2) % 3]
-        halves.append([[x, new, z], [new, y, z]])
-    return points, np.vstack([kept, np.asarray(halves, dtype=np.int64).reshape(-1, 3)]), new
+    corners = np.sort(triangles[end_faces].ravel())
+    count = len(chosen)
+    for v in chosen:
+        marks[v] = stamp
+    extra = 0
+    for k in range(6):
+        if marks[corners[k]] != stamp and (k == 0 or corners[k] != corners[k - 1]):
+            extra += 1
+    vertices = np.empty(count + extra, dtype=np.int64)
+    vertices[:count] = chosen
+    for k in range(6):
+        if marks[corners[k]] != stamp:
+            marks[corners[k]] = stamp
+            vertices[count] = corners[k]
+            count += 1
+    room = 2
+    for i in range(count):
+        slots[vertices[i]] = i
+        room += fan_offsets[vertices[i] + 1] - fan_offsets[vertices[i]]
+    faces = np.empty(room, dtype=np.int64)
+    n_faces = 0
+    for i in range(count):
+        v = vertices[i]
+        for k in range(fan_offsets[v], fan_offsets[v + 1]):
+            face = fan_faces[k]
+            if triangles[face, 0] == v and marks[triangles[face, 1]] == stamp and marks[triangles[face, 2]] == stamp:
+                faces[n_faces] = face
+                n_faces += 1
+    for e in range(2):
+        missing = True
+        for k in range(n_faces):
+            if faces[k] == end_faces[e]:
+                missing = False
+        if missing:
+            faces[n_faces] = end_faces[e]
+            n_faces += 1
+    faces = faces[:n_faces]
+    inserted = 0
+    for e in range(2):
+        if supports[e, 1] >= 0:
+            inserted += 1
+    local_points = np.empty((count + inserted, 3))
+    for i in range(count):
+        local_points[i] = points[vertices[i]]
+    local_faces = np.empty((n_faces, 3), dtype=np.int64)
+    for k in range(n_faces):
+        for j in range(3):
+            local_faces[k, j] = slots[triangles[faces[k], j]]
+    end_ids = np.empty(2, dtype=np.int64)
+    new = count
+    for e in range(2):
+        size = 3 if supports[e, 2] >= 0 else (2 if supports[e, 1] >= 0 else 1)
+        if size == 1:
+            end_ids[e] = slots[supports[e, 0]]
+            continue
+        first, second, third = slots[supports[e, 0]], slots[supports[e, 1]], slots[supports[e, max(size - 1, 1)]]
+        local_points[new] = ends[e]
+        split = np.zeros(len(local_faces), dtype=np.bool_)
+        n_split = 0
+        for k in range(len(local_faces)):
+            a, b, c = local_faces[k, 0], local_faces[k, 1], local_faces[k, 2]
+            if ((a == first or b == first or c == first) and (a == second or b == second or c == second)
+                    and (a == third or b == third or c == third)):
+                split[k] = True
+                n_split += 1
+        grown = np.empty((len(local_faces) + (size - 1) * n_split, 3), dtype=np.int64)
+        row = 0
+        for k in range(len(local_faces)):
+            if not split[k]:
+                grown[row] = local_faces[k]
+                row += 1
+        for k in range(len(local_faces)):
+            if not split[k]:
+                continue
+            a, b, c = local_faces[k, 0], local_faces[k, 1], local_faces[k, 2]
+            if size == 3:
+                grown[row, 0], grown[row, 1], grown[row, 2] = a, b, new
+                grown[row + 1, 0], grown[row + 1, 1], grown[row + 1, 2] = b, c, new
+                grown[row + 2, 0], grown[row + 2, 1], grown[row + 2, 2] = c, a, new
+                row += 3
+            else:
+                # Rotated so that the edge is the face's first, in its own direction.
+                j = 0
+                while j < 2 and not ((local_faces[k, j] == first and local_faces[k, (j + 1) % 3] == second)
+                           or (local_faces[k, j] == second and local_faces[k, (j + 1) % 3] == first)):
+                    j += 1
+                x, y, z = local_faces[k, j], local_faces[k, (j + 1) % 3], local_faces[k, (j + 2) % 3]
+                grown[row, 0], grown[row, 1], grown[row, 2] = x, new, z
+                grown[row + 1, 0], grown[row + 1, 1], grown[row + 1, 2] = new, y, z
+                row += 2
+        local_faces = grown
+        end_ids[e] = new
+        new += 1
+    return vertices, faces, local_points, local_faces, end_ids
 
 
 def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
@@ -551,14 +723,41 @@ def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
     offsets, ids = topology.vertex_face_table
     candidates, owner = gather_rows(offsets, ids, np.asarray(nearest, dtype=np.int64))
     corners = surface.points[surface.triangles[candidates]]
-    bary = barycentric(points[owner], corners)
-    inside = np.where(np.isfinite(bary).all(axis=1), bary.min(axis=1), -np.inf) >= -1e-7
-    projected = np.einsum("nk,nkd->nd", np.nan_to_num(bary), corners)
-    near = np.linalg.norm(projected - points[owner], axis=1) <= ON_SURFACE * surface.mean_edge_length
-    hits = np.flatnonzero(inside & near)
+    return _first_holding(points, candidates, owner, corners, barycentric(points[owner], corners),
+                          ON_SURFACE * surface.mean_edge_length)
+
+
+@kernel
+def _first_holding(points, candidates, owner, corners, bary, tolerance):
+    """For each point, the first candidate face that holds it (see :func:`_faces_holding`), or -1.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+    candidates : ndarray of shape (m,)
+        Faces, grouped by the point they are tried for (``owner``, increasing).
+    owner : ndarray of shape (m,)
+    corners : ndarray of shape (m, 3, 3)
+        Each candidate's corner points.
+    bary : ndarray of shape (m, 3)
+        :func:`barycentric` of the owner in each candidate.
+    tolerance : float
+        Largest distance from the face's plane.
+    """
     out = np.full(len(points), -1, dtype=np.int64)
-    # Reversed, so that the first hit of each point is the one written last.
-    out[owner[hits[::-1]]] = candidates[hits[::-1]]
+    for row in range(len(candidates)):
+        point = owner[row]
+        if out[point] >= 0:
+            continue
+        b0, b1, b2 = bary[row, 0], bary[row, 1], bary[row, 2]
+        if not (np.isfinite(b0) and np.isfinite(b1) and np.isfinite(b2)) or min(b0, b1, b2) < -1e-7:
+            continue
+        offset = 0.0
+        for d in range(3):
+            projected = b0 * corners[row, 0, d] + b1 * corners[row, 1, d] + b2 * corners[row, 2, d]
+            offset += (projected - points[point, d]) ** 2
+        if np.sqrt(offset) <= tolerance:
+            out[point] = candidates[row]
     return out
 
 
@@ -643,28 +842,23 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
     """
     import potpourri3d
 
-    # The corners' own triangles are in the piece whole, whatever the distances say.
-    extra = distinct(surface.triangles[end_faces])
-    piece_vertices = np.concatenate([piece_vertices, extra[~(piece_vertices[:, None] == extra).any(axis=0)]])
-    piece_faces = topology.faces_within(piece_vertices)
-    piece_faces = np.concatenate([piece_faces, end_faces[~(piece_faces[:, None] == end_faces).any(axis=0)]])
+    # The corners' own triangles are in the piece whole, whatever the distances say (see _piece_mesh).
+    offsets, fan_faces = topology.vertex_face_table
+    padded = np.full((2, 3), -1, dtype=np.int64)
+    for row, s in zip(padded, support):
+        row[:len(s)] = s
     with topology.scratch() as work:
-        # Piece vertex ids: the surface's, renumbered in piece order.
-        work.vertex_slots[piece_vertices] = np.arange(len(piece_vertices))
-        local_faces = work.vertex_slots[surface.triangles[piece_faces]]
-        local_support = [[int(work.vertex_slots[v]) for v in s] for s in support]
-    local_points = surface.points[piece_vertices]
-    ids = []
-    for point, s in zip(ends, local_support):
-        local_points, local_faces, vertex = _insert_point(local_points, local_faces, point, s)
-        ids.append(vertex)
+        piece_vertices, piece_faces, local_points, local_faces, ids = _piece_mesh(
+            surface.points, offsets, fan_faces, topology.triangles, work.vertex_marks, work.vertex_slots,
+            work.stamp(), piece_vertices, end_faces, ends, padded)
     try:
         # Most pieces are manifold already: geometry-central checks that
         # itself (and refuses the rest), so the cut is made only when needed.
         solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
-        source, target = ids
+        source, target = int(ids[0]), int(ids[1])
     except RuntimeError:
-        local_points, local_faces, source, target = _manifold_piece(local_points, local_faces, *ids)
+        local_points, local_faces, source, target = _manifold_piece(local_points, local_faces, int(ids[0]),
+                                                                     int(ids[1]))
         if target < 0:
             raise CurveError("the end corner is not on the piece around the start") from None
         solver = potpourri3d.EdgeFlipGeodesicSolver(local_points, local_faces)
@@ -678,14 +872,26 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
     if len(missing):
         faces[missing] = surface.closest_points(polyline[missing]).triangles
     path = locate_path(surface, polyline, faces)
-    touched = distinct(path.supports[path.supports >= 0])
-    offsets, ids = topology.vertex_face_table
-    around, _ = gather_rows(offsets, ids, touched)
     with topology.scratch() as work:
-        stamp = work.stamp()
-        work.face_marks[piece_faces] = stamp
-        pressed = bool((work.face_marks[around] != stamp).any())
+        pressed = bool(_leaves_piece(path.supports, offsets, fan_faces, work.face_marks, work.stamp(), piece_faces))
     return path, pressed
+
+
+@kernel
+def _leaves_piece(supports, fan_offsets, fan_faces, face_marks, stamp, piece_faces):
+    """Whether a face around any vertex of the supports (-1 ignored) is not one of the piece's faces.
+
+    ``face_marks`` (scratch, one per mesh face) gets ``stamp`` on the piece's faces.
+    """
+    for face in piece_faces:
+        face_marks[face] = stamp
+    for v in supports.ravel():
+        if v < 0:
+            continue
+        for k in range(fan_offsets[v], fan_offsets[v + 1]):
+            if face_marks[fan_faces[k]] != stamp:
+                return True
+    return False
 
 
 def sample_path(path: SurfacePath, count: int) -> tuple[np.ndarray, np.ndarray]:
