@@ -126,3 +126,162 @@ def test_edge_search_says_when_it_needs_more_room():
     assert len(vertices) == 0
     vertices, *_ = search(points, triangles, 0, 143, np.inf, np.inf, np.inf, capacity=144)
     assert len(vertices) == 144
+
+
+def piece_of(points, triangles, chosen, end_faces, ends, supports):
+    topology = Connectivity(triangles, len(points))
+    offsets, faces = topology.vertex_face_table
+    padded = np.full((2, 3), -1, dtype=np.int64)
+    for row, s in zip(padded, supports):
+        row[:len(s)] = s
+    with topology.scratch() as work:
+        return curves._piece_mesh(points, offsets, faces, topology.triangles, work.vertex_marks, work.vertex_slots,
+                                  work.stamp(), np.asarray(chosen, dtype=np.int64), np.asarray(end_faces), ends,
+                                  padded)
+
+
+def area(points, faces):
+    corners = points[faces]
+    return 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1).sum()
+
+
+def test_piece_mesh_faces_vertices_and_inserted_ends():
+    points, triangles = sheet(8, 0.3, seed=2)
+    rng = np.random.default_rng(4)
+    chosen = rng.permutation(np.arange(10, 50))[:30]
+    # One end inside a face outside the chosen vertices, one inside an edge between chosen ones.
+    start_face = 0
+    pair = [(int(chosen[i]), int(chosen[j])) for i in range(30) for j in range(30)
+            if i != j and len([f for f in range(len(triangles)) if {chosen[i], chosen[j]} <= set(triangles[f])]) == 2]
+    a, b = pair[0]
+    end_face = next(f for f in range(len(triangles)) if {a, b} <= set(triangles[f]))
+    start = points[triangles[start_face]].mean(axis=0)
+    end = 0.25 * points[a] + 0.75 * points[b]
+    vertices, faces, local_points, local_faces, end_ids = piece_of(
+        points, triangles, chosen, [start_face, end_face], np.stack([start, end]),
+        [sorted(triangles[start_face].tolist()), sorted([a, b])])
+    # Vertices: the chosen ones, then the start face's corners that were not chosen, increasing.
+    extra = sorted(set(triangles[start_face].tolist()) - set(chosen.tolist()))
+    assert vertices.tolist() == chosen.tolist() + extra
+    # Faces: all with three corners among the vertices, by their first corner's place, then by id.
+    place = {v: k for k, v in enumerate(vertices.tolist())}
+    within = [f for f in range(len(triangles)) if all(v in place for v in triangles[f])]
+    assert faces.tolist() == sorted(within, key=lambda f: (place[triangles[f][0]], f))
+    # The ends were inserted: the start splits its face in three, the end its edge's two faces in two each.
+    assert len(local_faces) == len(faces) + 2 + 2
+    assert end_ids.tolist() == [len(vertices), len(vertices) + 1]
+    assert np.array_equal(local_points[:len(vertices)], points[vertices])
+    assert np.array_equal(local_points[end_ids], np.stack([start, end]))
+    assert np.isclose(area(local_points, local_faces), area(points, triangles[faces]), rtol=1e-12)
+    # Faces not split keep their order and corners.
+    untouched = [f for f in faces.tolist() if f not in (start_face,) and not {a, b} <= set(triangles[f])]
+    mapped = np.array([[place[v] for v in triangles[f]] for f in untouched])
+    assert np.array_equal(local_faces[:len(untouched)], mapped)
+    # Each new face has the end's vertex and keeps the orientation of the face it came from.
+    for k in range(len(untouched), len(local_faces)):
+        assert set(local_faces[k].tolist()) & set(end_ids.tolist())
+    normals = np.cross(local_points[local_faces[:, 1]] - local_points[local_faces[:, 0]],
+                       local_points[local_faces[:, 2]] - local_points[local_faces[:, 0]])
+    assert (normals[:, 2] > 0).all() == (np.cross(points[triangles[0, 1]] - points[triangles[0, 0]],
+                                                  points[triangles[0, 2]] - points[triangles[0, 0]])[2] > 0)
+
+
+def test_piece_mesh_end_at_a_vertex_is_not_inserted():
+    points, triangles = sheet(5, 0.0)
+    chosen = np.arange(25)
+    vertices, faces, local_points, local_faces, end_ids = piece_of(
+        points, triangles, chosen, [0, 5], points[[triangles[0, 1], triangles[5, 2]]],
+        [[int(triangles[0, 1])], [int(triangles[5, 2])]])
+    assert end_ids.tolist() == [triangles[0, 1], triangles[5, 2]]
+    assert len(local_points) == 25 and np.array_equal(local_faces, triangles[faces])
+
+
+def supports_by_definition(points, faces, surface_points, triangles):
+    """The supports of SurfacePath, from their definition, one point at a time."""
+    out = []
+    for point, face in zip(points, faces):
+        corners = triangles[face]
+        c = surface_points[corners]
+        # Barycentric coordinates by least squares in the triangle's plane.
+        m = np.stack([c[1] - c[0], c[2] - c[0]], axis=1)
+        if np.linalg.matrix_rank(m, tol=1e-14) < 2:
+            keep = [int(corners[np.argmin(np.linalg.norm(c - point, axis=1))])]
+        else:
+            v, w = np.linalg.lstsq(m, point - c[0], rcond=None)[0]
+            bary = np.array([1 - v - w, v, w])
+            keep = [int(x) for x, b in zip(corners, bary) if b > curves.SNAP] or [int(corners[np.argmax(bary)])]
+        out.append(sorted(keep) + [-1] * (3 - len(keep)))
+    return np.array(out)
+
+
+def test_supports_match_their_definition():
+    points, triangles = sheet(6, 0.5, seed=7)
+    triangles = np.vstack([triangles, [[3, 3, 4]]])  # a degenerate face
+    rng = np.random.default_rng(8)
+    faces = rng.integers(0, len(triangles) - 1, 60)
+    weights = rng.dirichlet([1, 1, 1], 60)
+    weights[:10, 0] = 0.0  # on an edge
+    weights[:10] /= weights[:10].sum(axis=1, keepdims=True)
+    weights[10:15] = [0.0, 1.0, 0.0]  # at a corner
+    queries = np.einsum("nk,nkd->nd", weights, points[triangles[faces]])
+    faces = np.concatenate([faces, [len(triangles) - 1]])
+    queries = np.vstack([queries, 0.4 * points[3] + 0.6 * points[4]])
+
+    class Mesh:
+        pass
+
+    mesh = Mesh()
+    mesh.points, mesh.triangles = points, triangles
+    assert np.array_equal(curves._supports(mesh, queries, faces),
+                          supports_by_definition(queries, faces, points, triangles))
+
+
+def test_lowest_faces_having_is_the_brute_force_answer():
+    points, triangles = sheet(6, 0.2)
+    triangles = np.vstack([triangles, triangles[:3]])  # repeated faces: the lower id wins
+    topology = Connectivity(triangles, len(points))
+    rng = np.random.default_rng(9)
+    rows = [triangles[f][rng.permutation(3)][: rng.integers(1, 4)].tolist() for f in rng.integers(0, 50, 40)]
+    rows += [[0, 35], [7], [0, 1, 6, 7], []]  # no face; one vertex; four vertices; none
+    sets = np.full((len(rows), 6), -1, dtype=np.int64)
+    for r, row in enumerate(rows):
+        doubled = (row + row)[:6]
+        sets[r, :len(doubled)] = doubled  # repeats allowed
+    expected = [next((f for f in range(len(triangles)) if set(row) and set(row) <= set(triangles[f])), -1)
+                if len(set(row)) <= 3 else -1 for row in rows]
+    assert curves._lowest_faces_with(topology, sets).tolist() == expected
+
+
+def test_first_holding_and_leaves_piece_by_brute_force():
+    points, triangles = sheet(6, 0.0)
+    topology = Connectivity(triangles, len(points))
+
+    class Mesh:
+        pass
+
+    mesh = Mesh()
+    mesh.points, mesh.triangles, mesh.mean_edge_length = points, triangles, 1.0
+    tree = __import__("scipy.spatial", fromlist=["cKDTree"]).cKDTree(points)
+    mesh._ensure_vertex_tree = lambda: tree
+    rng = np.random.default_rng(3)
+    faces = rng.integers(0, len(triangles), 30)
+    queries = np.einsum("nk,nkd->nd", rng.dirichlet([1, 1, 1], 30), points[triangles[faces]])
+    queries = np.vstack([queries, [[2.5, 2.5, 1.0]]])  # off the sheet: no face holds it
+    found = curves._faces_holding(mesh, topology, queries)
+    assert found[-1] == -1
+    for point, face in zip(queries[:-1], found[:-1]):
+        # The first face around the nearest vertex (in increasing order) that has the point inside.
+        nearest = int(np.argmin(np.linalg.norm(points - point, axis=1)))
+        holding = [f for f in range(len(triangles)) if nearest in triangles[f]
+                   and (curves.barycentric(point[None], points[triangles[f]][None])[0] >= -1e-7).all()]
+        assert face == holding[0]
+    offsets, fan = topology.vertex_face_table
+    piece = np.arange(0, 30)
+    supports = np.array([[7, -1, -1], [8, 14, -1]])
+    with topology.scratch() as work:
+        inner = curves._leaves_piece(supports, offsets, fan, work.face_marks, work.stamp(), piece)
+    around = {f for v in (7, 8, 14) for f in range(len(triangles)) if v in triangles[f]}
+    assert inner == (not around <= set(piece.tolist()))
+    with topology.scratch() as work:
+        assert not curves._leaves_piece(supports, offsets, fan, work.face_marks, work.stamp(),
+                                        np.array(sorted(around)))
