@@ -25,6 +25,7 @@ surface exactly (to rounding): nothing is projected.
 
 from __future__ import annotations
 
+import math
 import threading
 import weakref
 from dataclasses import dataclass
@@ -126,22 +127,43 @@ def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (n, 3)
-        NaN for a degenerate triangle.
+        NaN or infinite for a degenerate triangle (as IEEE division by zero gives them).
     """
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
-    d = points - corners[:, 0]
-    d00 = (e1 * e1).sum(axis=1)
-    d01 = (e1 * e2).sum(axis=1)
-    d11 = (e2 * e2).sum(axis=1)
-    d20 = (d * e1).sum(axis=1)
-    d21 = (d * e2).sum(axis=1)
-    denominator = d00 * d11 - d01 * d01
-    with np.errstate(invalid="ignore", divide="ignore"):
-        v = (d11 * d20 - d01 * d21) / denominator
-        w = (d00 * d21 - d01 * d20) / denominator
-    out = np.empty((len(v), 3))
-    out[:, 0], out[:, 1], out[:, 2] = 1.0 - v - w, v, w
+    return _barycentric_rows(np.ascontiguousarray(points, dtype=np.float64),
+                             np.ascontiguousarray(corners, dtype=np.float64))
+
+
+@kernel
+def _barycentric_rows(points, corners):
+    """:func:`barycentric`, row by row (a compiled loop: the tracing of a side asks it of a few hundred points
+    at a time, where a dozen numpy calls cost more than the arithmetic)."""
+    n = len(points)
+    out = np.empty((n, 3))
+
+    def divided(numerator, denominator):
+        # IEEE division, also by zero (numba's own raises there): a degenerate triangle reads as NaN or inf.
+        if denominator != 0.0:
+            return numerator / denominator
+        if numerator != numerator or numerator == 0.0:
+            return np.nan
+        return np.inf if (numerator > 0.0) == (math.copysign(1.0, denominator) > 0.0) else -np.inf
+
+    for row in range(n):
+        e1x, e1y, e1z = corners[row, 1, 0] - corners[row, 0, 0], corners[row, 1, 1] - corners[row, 0, 1], \
+            corners[row, 1, 2] - corners[row, 0, 2]
+        e2x, e2y, e2z = corners[row, 2, 0] - corners[row, 0, 0], corners[row, 2, 1] - corners[row, 0, 1], \
+            corners[row, 2, 2] - corners[row, 0, 2]
+        dx, dy, dz = points[row, 0] - corners[row, 0, 0], points[row, 1] - corners[row, 0, 1], \
+            points[row, 2] - corners[row, 0, 2]
+        d00 = e1x * e1x + e1y * e1y + e1z * e1z
+        d01 = e1x * e2x + e1y * e2y + e1z * e2z
+        d11 = e2x * e2x + e2y * e2y + e2z * e2z
+        d20 = dx * e1x + dy * e1y + dz * e1z
+        d21 = dx * e2x + dy * e2y + dz * e2z
+        denominator = d00 * d11 - d01 * d01
+        v = divided(d11 * d20 - d01 * d21, denominator)
+        w = divided(d00 * d21 - d01 * d20, denominator)
+        out[row, 0], out[row, 1], out[row, 2] = 1.0 - v - w, v, w
     return out
 
 

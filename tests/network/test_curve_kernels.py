@@ -285,3 +285,27 @@ def test_first_holding_and_leaves_piece_by_brute_force():
     with topology.scratch() as work:
         assert not curves._leaves_piece(supports, offsets, fan, work.face_marks, work.stamp(),
                                         np.array(sorted(around)))
+
+
+def test_barycentric_is_numpys_formula_to_the_bit():
+    rng = np.random.default_rng(11)
+    corners = rng.normal(size=(200, 3, 3))
+    points = rng.normal(size=(200, 3))
+    corners[:20, 1] = corners[:20, 0]  # a zero-length edge
+    corners[20:40, 2] = 0.5 * (corners[20:40, 0] + corners[20:40, 1])  # collinear corners
+    corners[40:45] = 0.0  # a triangle that is one point
+    points[45:50] = corners[45:50, 0]  # at a corner
+    # The formula as numpy computes it (NaN and inf where a triangle is degenerate).
+    e1, e2, d = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], points - corners[:, 0]
+    d00, d01, d11 = (e1 * e1).sum(axis=1), (e1 * e2).sum(axis=1), (e2 * e2).sum(axis=1)
+    d20, d21 = (d * e1).sum(axis=1), (d * e2).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v = (d11 * d20 - d01 * d21) / (d00 * d11 - d01 * d01)
+        w = (d00 * d21 - d01 * d20) / (d00 * d11 - d01 * d01)
+        expected = np.stack([1.0 - v - w, v, w], axis=1)
+    found = curves.barycentric(points, corners)
+    assert np.array_equal(found, expected, equal_nan=True)
+    assert not np.isfinite(found[:45]).all() and np.isfinite(found[50:]).all()
+    # Not contiguous, and an empty batch.
+    assert np.array_equal(curves.barycentric(points[::2], corners[::2]), expected[::2], equal_nan=True)
+    assert curves.barycentric(points[:0], corners[:0]).shape == (0, 3)
