@@ -596,7 +596,8 @@ def _manifold_piece(points: np.ndarray, faces: np.ndarray, source: int, target: 
 
 
 @kernel
-def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, chosen, end_faces, ends, supports):
+def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, chosen, end_faces, end_corners, ends,
+                supports):
     """The small mesh the geodesic solver gets: chosen vertices, their faces, and the two ends inserted as vertices.
 
     The piece's vertices are ``chosen``, then the corners of the ends'
@@ -621,6 +622,8 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
         Distinct mesh vertices.
     end_faces : ndarray of shape (2,)
         A face holding each end.
+    end_corners : ndarray of shape (6,)
+        Their corners, increasing (sorted by the caller: numba's sort takes seconds to compile).
     ends : ndarray of shape (2, 3)
     supports : ndarray of shape (2, 3)
         The mesh vertices spanning the element holding each end, padded with -1 (:class:`SurfacePath`).
@@ -636,7 +639,7 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
     end_ids : ndarray of shape (2,)
         The two ends' vertex ids in the piece.
     """
-    corners = np.sort(triangles[end_faces].ravel())
+    corners = end_corners
     count = len(chosen)
     for v in chosen:
         marks[v] = stamp
@@ -645,7 +648,8 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
         if marks[corners[k]] != stamp and (k == 0 or corners[k] != corners[k - 1]):
             extra += 1
     vertices = np.empty(count + extra, dtype=np.int64)
-    vertices[:count] = chosen
+    for i in range(count):
+        vertices[i] = chosen[i]
     for k in range(6):
         if marks[corners[k]] != stamp:
             marks[corners[k]] = stamp
@@ -679,7 +683,8 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
             inserted += 1
     local_points = np.empty((count + inserted, 3))
     for i in range(count):
-        local_points[i] = points[vertices[i]]
+        for d in range(3):
+            local_points[i, d] = points[vertices[i], d]
     local_faces = np.empty((n_faces, 3), dtype=np.int64)
     for k in range(n_faces):
         for j in range(3):
@@ -692,7 +697,8 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
             end_ids[e] = slots[supports[e, 0]]
             continue
         first, second, third = slots[supports[e, 0]], slots[supports[e, 1]], slots[supports[e, max(size - 1, 1)]]
-        local_points[new] = ends[e]
+        for d in range(3):
+            local_points[new, d] = ends[e, d]
         split = np.zeros(len(local_faces), dtype=np.bool_)
         n_split = 0
         for k in range(len(local_faces)):
@@ -705,7 +711,8 @@ def _piece_mesh(points, fan_offsets, fan_faces, triangles, marks, slots, stamp, 
         row = 0
         for k in range(len(local_faces)):
             if not split[k]:
-                grown[row] = local_faces[k]
+                for j in range(3):
+                    grown[row, j] = local_faces[k, j]
                 row += 1
         for k in range(len(local_faces)):
             if not split[k]:
@@ -872,7 +879,7 @@ def _geodesic_in_piece(surface, topology, piece_vertices: np.ndarray, ends: np.n
     with topology.scratch() as work:
         piece_vertices, piece_faces, local_points, local_faces, ids = _piece_mesh(
             surface.points, offsets, fan_faces, topology.triangles, work.vertex_marks, work.vertex_slots,
-            work.stamp(), piece_vertices, end_faces, ends, padded)
+            work.stamp(), piece_vertices, end_faces, np.sort(topology.triangles[end_faces].ravel()), ends, padded)
     try:
         # Most pieces are manifold already: geometry-central checks that
         # itself (and refuses the rest), so the cut is made only when needed.

@@ -136,8 +136,8 @@ def piece_of(points, triangles, chosen, end_faces, ends, supports):
         row[:len(s)] = s
     with topology.scratch() as work:
         return curves._piece_mesh(points, offsets, faces, topology.triangles, work.vertex_marks, work.vertex_slots,
-                                  work.stamp(), np.asarray(chosen, dtype=np.int64), np.asarray(end_faces), ends,
-                                  padded)
+                                  work.stamp(), np.asarray(chosen, dtype=np.int64), np.asarray(end_faces),
+                                  np.sort(triangles[end_faces].ravel()), ends, padded)
 
 
 def area(points, faces):
