@@ -35,7 +35,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 
 from .compiled import kernel
-from .connectivity import connectivity, equal_runs, gather_rows
+from .connectivity import connectivity, equal_runs
 from ..errors import QuadcoreError
 
 __all__ = ["CurveError", "SurfacePath", "trace_path", "locate_path", "sample_path", "curve_length"]
@@ -750,10 +750,47 @@ def _faces_holding(surface, topology, points: np.ndarray) -> np.ndarray:
     """
     _, nearest = surface._ensure_vertex_tree().query(points)
     offsets, ids = topology.vertex_face_table
-    candidates, owner = gather_rows(offsets, ids, np.asarray(nearest, dtype=np.int64))
-    corners = surface.points[surface.triangles[candidates]]
-    return _first_holding(points, candidates, owner, corners, barycentric(points[owner], corners),
+    candidates, owner, owner_points, corners = _fan_candidates(
+        np.asarray(nearest, dtype=np.int64), offsets, ids, topology.triangles, surface.points, points)
+    return _first_holding(points, candidates, owner, corners, barycentric(owner_points, corners),
                           ON_SURFACE * surface.mean_edge_length)
+
+
+@kernel
+def _fan_candidates(nearest, fan_offsets, fan_faces, triangles, surface_points, points):
+    """The faces around each point's nearest vertex, with what :func:`_first_holding` reads of them.
+
+    Returns
+    -------
+    candidates : ndarray of int64
+        The faces, point after point (each point's in increasing order).
+    owner : ndarray of int64
+        The point each was tried for.
+    owner_points : ndarray of shape (m, 3)
+        That point.
+    corners : ndarray of shape (m, 3, 3)
+        The face's corner points.
+    """
+    m = 0
+    for v in nearest:
+        m += fan_offsets[v + 1] - fan_offsets[v]
+    candidates = np.empty(m, dtype=np.int64)
+    owner = np.empty(m, dtype=np.int64)
+    owner_points = np.empty((m, 3))
+    corners = np.empty((m, 3, 3))
+    row = 0
+    for point in range(len(nearest)):
+        v = nearest[point]
+        for k in range(fan_offsets[v], fan_offsets[v + 1]):
+            face = fan_faces[k]
+            candidates[row] = face
+            owner[row] = point
+            for d in range(3):
+                owner_points[row, d] = points[point, d]
+                for j in range(3):
+                    corners[row, j, d] = surface_points[triangles[face, j], d]
+            row += 1
+    return candidates, owner, owner_points, corners
 
 
 @kernel

@@ -309,3 +309,19 @@ def test_barycentric_is_numpys_formula_to_the_bit():
     # Not contiguous, and an empty batch.
     assert np.array_equal(curves.barycentric(points[::2], corners[::2]), expected[::2], equal_nan=True)
     assert curves.barycentric(points[:0], corners[:0]).shape == (0, 3)
+
+
+def test_fan_candidates_are_the_fans_rows():
+    from quadcore.network.connectivity import gather_rows
+
+    points, triangles = sheet(7, 0.3, seed=5)
+    topology = Connectivity(triangles, len(points))
+    offsets, fan = topology.vertex_face_table
+    nearest = np.array([0, 24, 24, 48, 10])
+    queries = np.random.default_rng(6).random((5, 3))
+    candidates, owner, owner_points, corners = curves._fan_candidates(nearest, offsets, fan, topology.triangles,
+                                                                      points, queries)
+    expected, expected_owner = gather_rows(offsets, fan, nearest)
+    assert np.array_equal(candidates, expected) and np.array_equal(owner, expected_owner)
+    assert np.array_equal(owner_points, queries[expected_owner])
+    assert np.array_equal(corners, points[triangles[expected]])
