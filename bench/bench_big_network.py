@@ -128,8 +128,7 @@ MOVE_PARTS = (
     ("overlaps", "quadcore.network.overlap.OverlapIndex", "refresh"),
 )
 #: The parts of :data:`MOVE_PARTS` that are the libraries' work, not ours (none holds another).
-LIBRARY_PARTS = ("scipy's Dijkstra", "potpourri3d's solver made", "its path", "reverse Cuthill-McKee",
-                 "LAPACK's band LU")
+LIBRARY_PARTS = ("potpourri3d's solver made", "its path", "reverse Cuthill-McKee", "LAPACK's band LU")
 
 
 def _owner(dotted: str):
