@@ -233,7 +233,7 @@ class PatchRegion:
         if hint is not None and n:
             if self._across is None:
                 self._across = self._build_across()
-            _walk_to_faces(uv, np.asarray(hint, dtype=np.int64), *self._inverse_maps(), self._across, WALK_STEPS,
+            _walk_to_faces(uv, np.asarray(hint, dtype=np.int64), self.uv, self.faces, self._across, WALK_STEPS,
                            INSIDE, faces, bary)
             todo = np.flatnonzero(faces < 0)
         if len(todo):
@@ -280,22 +280,32 @@ class PatchRegion:
 
 
 @kernel
-def _walk_to_faces(uv, hint, ox, oy, a, b, c, d, across, steps, inside, faces, bary):
+def _walk_to_faces(uv, hint, corners_uv, faces_of, across, steps, inside, faces, bary):
     """Walk each point from its hint face, at most ``steps`` faces, to the face holding it (``faces`` and
     ``bary`` are written where one is reached; the others stay -1, for the bucket grid).
 
     Each step crosses the edge facing the corner whose barycentric coordinate is the most negative (the
     first such, and a NaN before any number, as numpy's argmin picks); a face degenerate in the polygon
-    (NaN coordinates) holds no point.  Compiled: numpy took ten calls a step for a patch's few dozen
-    points, three times per smoothing round.
+    (NaN coordinates) holds no point.  A face's inverse map is worked out as it is visited, with the
+    arithmetic of :meth:`PatchRegion._inverse_maps` (a walk visits a few dozen of a region's thousands
+    of faces).  Compiled: numpy took ten calls a step for a patch's few dozen points, three times per
+    smoothing round.
     """
     for i in range(uv.shape[0]):
         current = hint[i]
         for _ in range(steps):
-            dx = uv[i, 0] - ox[current]
-            dy = uv[i, 1] - oy[current]
-            s = a[current] * dx + b[current] * dy
-            t = c[current] * dx + d[current] * dy
+            u0, u1, u2 = faces_of[current, 0], faces_of[current, 1], faces_of[current, 2]
+            ox, oy = corners_uv[u0, 0], corners_uv[u0, 1]
+            e1x, e1y = corners_uv[u1, 0] - ox, corners_uv[u1, 1] - oy
+            e2x, e2y = corners_uv[u2, 0] - ox, corners_uv[u2, 1] - oy
+            det = e1x * e2y - e1y * e2x
+            # (numpy's 1 / 0 is an infinity of the zero's sign; a compiled division would raise.)
+            inverse = 1.0 / det if det != 0.0 else np.copysign(np.inf, det)
+            a, b, c, d = e2y * inverse, -e2x * inverse, -e1y * inverse, e1x * inverse
+            dx = uv[i, 0] - ox
+            dy = uv[i, 1] - oy
+            s = a * dx + b * dy
+            t = c * dx + d * dy
             first = 1.0 - s - t
             worst, value = 0, first
             if first == first:

@@ -182,7 +182,7 @@ def test_the_walk_from_a_neighbouring_face_reaches_the_face_holding_each_point(b
 
     def walk(function):
         faces, bary = np.full(len(uv), -1, dtype=np.int64), np.zeros((len(uv), 3))
-        function(uv, hint, *region._inverse_maps(), across, WALK_STEPS, INSIDE, faces, bary)
+        function(uv, hint, region.uv, region.faces, across, WALK_STEPS, INSIDE, faces, bary)
         return faces, bary
 
     faces, bary = walk(_walk_to_faces)
