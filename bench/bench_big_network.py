@@ -13,7 +13,7 @@ phase makes of them; the rest (tracing the sides, cutting and mapping the
 regions, embedding the quads, the check for patches lying over one another
 (``overlaps``: :meth:`quadcore.network.overlap.OverlapIndex.refresh`), the
 network's bookkeeping) is ours; the last line splits a corner move further (the
-libraries' part of it: potpourri3d's solver, scipy's reverse Cuthill-McKee, LAPACK's
+libraries' part of it: potpourri3d's solver made, used and freed, scipy's reverse Cuthill-McKee, LAPACK's
 band LU).  Wall and
 CPU time are both printed: this machine's two cores are shared.  Issue 11's targets on such a network: build within 3 s, one edit
 within 20 ms of our work.
@@ -117,6 +117,7 @@ MOVE_PARTS = (
     ("geodesic pieces", "quadcore.network.curves", "_geodesic_in_piece"),
     ("potpourri3d's solver made", "potpourri3d.EdgeFlipGeodesicSolver", "__init__"),
     ("its path", "potpourri3d.EdgeFlipGeodesicSolver", "find_geodesic_path"),
+    ("its solver freed", "potpourri3d.EdgeFlipGeodesicSolver", "__del__"),
     ("regions", "quadcore.network.mesher", "patch_region"),
     ("loops", "quadcore.network.region", "_Loop"),
     ("bands cut", "quadcore.network.region", "_cut_band"),
@@ -128,7 +129,14 @@ MOVE_PARTS = (
     ("overlaps", "quadcore.network.overlap.OverlapIndex", "refresh"),
 )
 #: The parts of :data:`MOVE_PARTS` that are the libraries' work, not ours (none holds another).
-LIBRARY_PARTS = ("potpourri3d's solver made", "its path", "reverse Cuthill-McKee", "LAPACK's band LU")
+LIBRARY_PARTS = ("potpourri3d's solver made", "its path", "its solver freed", "reverse Cuthill-McKee",
+                 "LAPACK's band LU")
+
+
+def _free_solver(solver) -> None:
+    """Drop a potpourri3d solver's bound C++ manager (its mesh and flip network): where freeing it can be
+    timed (the class has no ``__del__`` of its own; this one is put on it while a move is timed)."""
+    solver.__dict__.pop("bound_solver", None)
 
 
 def _owner(dotted: str):
@@ -150,8 +158,10 @@ def corner_move_parts(surface, network, corner, offsets, repeats: int = 12) -> s
     saved = []
     for label, path, name in MOVE_PARTS:
         owner = _owner(path)
-        original = getattr(owner, name)
+        original = getattr(owner, name, None)
         saved.append((owner, name, original))
+        if original is None:  # a destructor the class lacks: one that frees what it holds, timed
+            original = _free_solver
 
         # CPU time, which waiting for the shared cores does not blur.
         def wrapper(*args, _original=original, _label=label, **kwargs):
@@ -174,7 +184,10 @@ def corner_move_parts(surface, network, corner, offsets, repeats: int = 12) -> s
             steps.append((time.process_time() - cpu, dict(spent)))
     finally:
         for owner, name, original in reversed(saved):
-            setattr(owner, name, original)
+            if original is None:
+                delattr(owner, name)
+            else:
+                setattr(owner, name, original)
     best = min(cpu for cpu, _ in steps)
     parts = ", ".join(f"{label} {np.median([s.get(label, 0.0) for _, s in steps]) * 1e3:.1f}"
                       for label, _, _ in MOVE_PARTS)

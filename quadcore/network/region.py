@@ -45,7 +45,6 @@ import scipy.sparse
 import scipy.sparse.csgraph
 import scipy.linalg.lapack
 import scipy.sparse.linalg
-import scipy.spatial
 
 from .compiled import kernel
 from .connectivity import connectivity, distinct, gather_rows, walk_tables
@@ -58,8 +57,10 @@ INSIDE = 1e-9
 #: Steps a point may walk from face to face towards its new position before the grid is asked instead.
 WALK_STEPS = 6
 #: Points without a hint, fewer than this fraction of a region's faces, are
-#: located by a walk from the face of the nearest centroid instead of the
-#: bucket grid (whose making costs more than the walks then).
+#: located by walks instead of the bucket grid (whose making costs more than
+#: the walks then): the first from the face of the nearest centroid, each
+#: next from the face the one before it reached (a patch's layout lists its
+#: vertices row by row, so that is a step or two away).
 SEEDED_FRACTION = 0.1
 
 
@@ -105,7 +106,6 @@ class PatchRegion:
     # from space to the plane (and which are made), each face's inverse
     # affine map from the plane to barycentric coordinates.
     _grid: tuple | None = field(default=None, init=False, repr=False)
-    _centroids: "scipy.spatial.cKDTree | None" = field(default=None, init=False, repr=False)
     _across: np.ndarray | None = field(default=None, init=False, repr=False)
     _rim: np.ndarray | None = field(default=None, init=False, repr=False)
     _to_plane: np.ndarray | None = field(default=None, init=False, repr=False)
@@ -205,8 +205,9 @@ class PatchRegion:
             search walks from there, and asks the bucket grid only for points
             it does not reach in a few steps.  Without one, a few points
             (fewer than :data:`SEEDED_FRACTION` of the faces, as a patch's
-            layout on a fine surface) walk from the face whose centroid is
-            nearest, so that no grid over the whole region is built for them.
+            layout on a fine surface) walk one after another, each from the
+            face the one before reached, so that no grid over the whole
+            region is built for them.
 
         Returns
         -------
@@ -220,21 +221,16 @@ class PatchRegion:
         faces = np.full(n, -1, dtype=np.int64)
         bary = np.zeros((n, 3))
         todo = np.arange(n)
-        if hint is None and self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
-            if self._centroids is None:
-                corners = self.uv[self.faces]
-                # (The sum by hand: np.mean's own overhead is twice the sum's on these arrays.)
-                centroids = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3.0
-                # Built for one query of a few points: the quick build (the median split, shrunk
-                # cells and small leaves pay off only over many queries) finds the same nearest centroids.
-                self._centroids = scipy.spatial.cKDTree(centroids, leafsize=64, balanced_tree=False,
-                                                        compact_nodes=False)
-            _, hint = self._centroids.query(uv)
+        walk = None
         if hint is not None and n:
+            walk = np.asarray(hint, dtype=np.int64), WALK_STEPS
+        elif self._grid is None and 0 < n <= SEEDED_FRACTION * len(self.faces):
+            # (A walk across the polygon visits fewer faces than it has; the cap is for a walk that circles.)
+            walk = np.full(n, -1, dtype=np.int64), len(self.faces)
+        if walk is not None:
             if self._across is None:
                 self._across = self._build_across()
-            _walk_to_faces(uv, np.asarray(hint, dtype=np.int64), self.uv, self.faces, self._across, WALK_STEPS,
-                           INSIDE, faces, bary)
+            _walk_to_faces(uv, walk[0], self.uv, self.faces, self._across, walk[1], INSIDE, faces, bary)
             todo = np.flatnonzero(faces < 0)
         if len(todo):
             found, found_bary = self._locate_by_grid(uv[todo])
@@ -284,15 +280,28 @@ def _walk_to_faces(uv, hint, corners_uv, faces_of, across, steps, inside, faces,
     """Walk each point from its hint face, at most ``steps`` faces, to the face holding it (``faces`` and
     ``bary`` are written where one is reached; the others stay -1, for the bucket grid).
 
-    Each step crosses the edge facing the corner whose barycentric coordinate is the most negative (the
-    first such, and a NaN before any number, as numpy's argmin picks); a face degenerate in the polygon
-    (NaN coordinates) holds no point.  A face's inverse map is worked out as it is visited, with the
-    arithmetic of :meth:`PatchRegion._inverse_maps` (a walk visits a few dozen of a region's thousands
-    of faces).  Compiled: numpy took ten calls a step for a patch's few dozen points, three times per
-    smoothing round.
+    A hint of -1 walks from the face the point before reached (the first such point, from the face whose
+    centroid is nearest).  Each step crosses the edge facing the corner whose barycentric coordinate is
+    the most negative (the first such, and a NaN before any number, as numpy's argmin picks); a face
+    degenerate in the polygon (NaN coordinates) holds no point.  A face's inverse map is worked out as it
+    is visited, with the arithmetic of :meth:`PatchRegion._inverse_maps` (a walk visits a few dozen of a
+    region's thousands of faces).  Compiled: numpy took ten calls a step for a patch's few dozen points,
+    three times per smoothing round.
     """
+    reached = -1
     for i in range(uv.shape[0]):
         current = hint[i]
+        if current < 0:
+            if reached < 0:
+                closest = np.inf
+                for f in range(faces_of.shape[0]):
+                    cx = (corners_uv[faces_of[f, 0], 0] + corners_uv[faces_of[f, 1], 0]
+                          + corners_uv[faces_of[f, 2], 0]) / 3.0 - uv[i, 0]
+                    cy = (corners_uv[faces_of[f, 0], 1] + corners_uv[faces_of[f, 1], 1]
+                          + corners_uv[faces_of[f, 2], 1]) / 3.0 - uv[i, 1]
+                    if cx * cx + cy * cy < closest:
+                        closest, reached = cx * cx + cy * cy, f
+            current = reached
         for _ in range(steps):
             u0, u1, u2 = faces_of[current, 0], faces_of[current, 1], faces_of[current, 2]
             ox, oy = corners_uv[u0, 0], corners_uv[u0, 1]
@@ -316,6 +325,7 @@ def _walk_to_faces(uv, hint, corners_uv, faces_of, across, steps, inside, faces,
             if value >= -inside:
                 faces[i] = current
                 bary[i, 0], bary[i, 1], bary[i, 2] = first, s, t
+                reached = current
                 break
             following = across[current, (worst + 1) % 3]
             if following < 0:

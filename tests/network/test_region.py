@@ -195,6 +195,18 @@ def test_the_walk_from_a_neighbouring_face_reaches_the_face_holding_each_point(b
     np.testing.assert_array_equal(faces, python_faces)
     np.testing.assert_array_equal(bary, python_bary)
 
+    # With no hints, each walk starts where the one before ended (the first at the nearest centroid):
+    # every point of a patch's layout is reached, and one outside the polygon is left to the grid.
+    layout = np.array([[x, y] for y in np.linspace(0.1, 0.9, 9) for x in np.linspace(0.1, 0.9, 9)])
+    layout = np.insert(layout, 40, [1.5, 0.5], axis=0)
+    faces, bary = np.full(len(layout), -1, dtype=np.int64), np.zeros((len(layout), 3))
+    _walk_to_faces(layout, np.full(len(layout), -1), region.uv, region.faces, across, len(region.faces), INSIDE,
+                   faces, bary)
+    assert faces[40] == -1 and (np.delete(faces, 40) >= 0).all()
+    reached = faces >= 0
+    corners = region.uv[region.faces[faces[reached]]]
+    assert np.abs(np.einsum("nk,nkd->nd", bary[reached], corners) - layout[reached]).max() < 1e-9
+
 
 def test_a_loop_whose_sides_cross_is_refused(bunny):
     network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
