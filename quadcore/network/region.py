@@ -376,21 +376,19 @@ class _Loop:
     def __init__(self, surface, paths):
         self.surface = surface
         n_points = surface.n_points
-        positions, supports, hosts, sides, arcs = [], [], [], [], []
-        for side, path in enumerate(paths):
-            steps = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
-            arc = np.concatenate([[0.0], np.cumsum(steps)])
-            total = arc[-1] if arc[-1] > 0 else 1.0
-            positions.append(path.points[:-1])
-            supports.append(path.supports[:-1])
-            hosts.append(np.asarray(path.segment_faces, dtype=np.int64))
-            sides.append(np.full(len(path.points) - 1, side))
-            arcs.append(arc[:-1] / total)
-        self.positions = np.vstack(positions)
-        self.supports = np.vstack(supports).astype(np.int64)
-        self.hosts = np.concatenate(hosts)
-        self.sides = np.concatenate(sides)
-        self.arcs = np.concatenate(arcs)
+        # Every side's points at once (a side's last point is the next one's first, kept once).
+        points = np.concatenate([path.points for path in paths])
+        lengths = np.array([len(path.points) for path in paths])
+        ends = np.cumsum(lengths)
+        first = np.ones(len(points), dtype=bool)
+        first[ends - 1] = False  # rows of points that begin a segment of their side
+        offset = points[1:] - points[:-1]
+        self.positions = points[first]
+        self.supports = np.concatenate([path.supports for path in paths])[first].astype(np.int64)
+        self.hosts = np.concatenate([np.asarray(path.segment_faces, dtype=np.int64) for path in paths])
+        self.sides = np.repeat(np.arange(len(paths)), lengths - 1)
+        # (np.linalg.norm's own sum of squares; the arcs summed along each side as np.cumsum sums.)
+        self.arcs = _side_arcs(np.sqrt((offset * offset).sum(axis=1)), lengths)
         self.n_support = (self.supports >= 0).sum(axis=1)
         new = self.n_support > 1
         self.ids = self.supports[:, 0].copy()
@@ -426,6 +424,30 @@ class _Loop:
         n = self.surface.n_points
         point = self.surface.points[vertex] if vertex < n else self.extra_points[vertex - n]
         return tuple(point.tolist())
+
+
+@kernel
+def _side_arcs(steps, lengths):
+    """Each segment start's arc length along its side over the side's length (1 for a side of no length).
+
+    ``steps`` are the lengths of the segments between consecutive points of the sides' points joined
+    end to end (so one step between each side's last point and the next side's first is skipped);
+    ``lengths`` the points per side.
+    """
+    out = np.empty(int(lengths.sum()) - lengths.shape[0])
+    row, at = 0, 0
+    for side in range(lengths.shape[0]):
+        count = lengths[side] - 1
+        total = 0.0
+        for k in range(count):
+            out[row + k] = total
+            total += steps[at + k]
+        scale = total if total > 0 else 1.0
+        for k in range(count):
+            out[row + k] = out[row + k] / scale
+        row += count
+        at += count + 1
+    return out
 
 
 @dataclass

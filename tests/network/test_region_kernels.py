@@ -418,3 +418,19 @@ def test_a_triangle_holding_a_patch_corner_is_split_into_a_fan_that_tiles_it(bun
             assert sorted(rim[:, 0].tolist()) == sorted(rim[:, 1].tolist())
             checked += 1
     assert checked >= 6
+
+
+def test_side_arcs_are_each_points_share_of_its_sides_length():
+    from quadcore.network.region import _side_arcs
+
+    rng = np.random.default_rng(11)
+    lengths = np.array([5, 2, 9, 3])
+    sides = [rng.normal(size=(n, 3)) for n in lengths]
+    sides[1][1] = sides[1][0]  # a side of no length
+    joined = np.concatenate(sides)
+    steps = np.linalg.norm(joined[1:] - joined[:-1], axis=1)
+    expected = []
+    for points in sides:
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+        expected.append(along[:-1] / (along[-1] if along[-1] > 0 else 1.0))
+    np.testing.assert_array_equal(_side_arcs(steps, lengths), np.concatenate(expected))
