@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import threading
+import warnings
 
 _LOCK = threading.Lock()
 #: Every kernel defined, in the order their modules made them (see :func:`warm_up`).
@@ -52,19 +53,33 @@ def kernel(function):
         if compiled is None:
             with _LOCK:
                 if compiled is None:
-                    import numba
-
-                    compiled = numba.njit(cache=True, nogil=True)(function)
+                    compiled = _compile(function)
         return compiled(*args)
 
-    def is_ready() -> bool:
-        """Whether the kernel has been compiled (or loaded from the cache) for some argument types."""
-        return compiled is not None and bool(compiled.signatures)
+    def signatures() -> list:
+        """The argument types the kernel has been compiled (or loaded from the cache) for so far."""
+        # (With NUMBA_DISABLE_JIT the "compiled" function is the plain one, ready for any types.)
+        return [] if compiled is None else list(getattr(compiled, "signatures", ["any"]))
 
     call.python = function
-    call.is_ready = is_ready
+    call.signatures = signatures
+    call.is_ready = lambda: bool(signatures())
     KERNELS.append(call)
     return call
+
+
+def _compile(function):
+    import numba
+
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError as error:
+        # No folder to cache in (a read-only install with no writable home, or code from no file):
+        # compiled in every process instead, which costs its start seconds, not correctness.
+        warnings.warn(f"quadfill's compiled loops cannot be cached ({error}); they are compiled anew in "
+                      "every process: set NUMBA_CACHE_DIR to a writable folder to keep them", RuntimeWarning,
+                      stacklevel=3)
+        return numba.njit(nogil=True)(function)
 
 
 def warm_up() -> None:
@@ -72,7 +87,7 @@ def warm_up() -> None:
     small network once per process.
 
     The editor calls it in the thread that loads a surface, so that the first drag does not wait for it:
-    about 0.3 s when the cache holds the kernels, several seconds on a machine's first run.
+    about 0.5 s when the cache holds the kernels, some 20 s on a machine's first run.
     """
     if _WARM.is_set():
         return
@@ -100,4 +115,7 @@ def warm_up() -> None:
         target, _ = network.surface.project(network.corner(middle).position[None] + [0.07, 0.05, 0.0])
         network.move_corner(middle, target[0])
         network.update()
+        # Restored from its records (a session opened, an undo): patches installed with their stored,
+        # read-only points, which numba compiles for apart.
+        type(network).from_dict(network.to_dict(), network.surface).update()
         _WARM.set()

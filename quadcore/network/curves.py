@@ -129,8 +129,12 @@ def barycentric(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     ndarray of shape (n, 3)
         NaN or infinite for a degenerate triangle (as IEEE division by zero gives them).
     """
-    return _barycentric_rows(np.ascontiguousarray(points, dtype=np.float64),
-                             np.ascontiguousarray(corners, dtype=np.float64))
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    corners = np.ascontiguousarray(corners, dtype=np.float64)
+    if points.ndim != 2 or corners.ndim != 3 or len(points) != len(corners):
+        # (The compiled loop reads row i of both: a mismatch would read past the shorter.)
+        raise ValueError(f"barycentric needs one triangle per point: {points.shape} points, {corners.shape} corners")
+    return _barycentric_rows(points, corners)
 
 
 @kernel

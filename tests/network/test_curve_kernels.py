@@ -325,3 +325,13 @@ def test_fan_candidates_are_the_fans_rows():
     assert np.array_equal(candidates, expected) and np.array_equal(owner, expected_owner)
     assert np.array_equal(owner_points, queries[expected_owner])
     assert np.array_equal(corners, points[triangles[expected]])
+
+
+def test_barycentric_refuses_points_and_triangles_that_do_not_pair_up():
+    # The compiled loop reads row i of both arrays: a shorter one would be read past its end.
+    from quadcore.network.curves import barycentric
+
+    with pytest.raises(ValueError, match="one triangle per point"):
+        barycentric(np.zeros((3, 3)), np.zeros((1, 3, 3)))
+    with pytest.raises(ValueError, match="one triangle per point"):
+        barycentric(np.zeros((1, 3)), np.zeros((3, 3, 3)))
