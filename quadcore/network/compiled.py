@@ -9,10 +9,13 @@ nanoseconds a triangle.
 numba is imported on a kernel's first call, not when quadcore is imported:
 ``python -m quadcore`` (one patch, no surface) and the editor's start do not
 pay for it.  Compiled code is cached on disk beside the module (or in the
-user's cache folder where that is read-only), so only a machine's first call
-of a kernel compiles it (about a second); later processes load it in
-milliseconds.  Setting ``NUMBA_DISABLE_JIT=1`` runs every kernel as the
-plain Python it is written in (slow, but debuggable).
+user's cache folder where that is read-only; where neither can be written,
+each process compiles again, with a warning), so only a machine's first call
+of a kernel compiles it (a fraction of a second to a few seconds); later
+processes load it in milliseconds, after numba's own import (about 0.3 s).
+:func:`warm_up` does all of that ahead of the first edit.  Setting
+``NUMBA_DISABLE_JIT=1`` runs every kernel as the plain Python it is written
+in (slow, but debuggable).
 """
 
 from __future__ import annotations
