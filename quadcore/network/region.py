@@ -731,6 +731,21 @@ def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, ch
         chained[point] = vertex_slots[low]
         vertex_slots[low] = point
 
+    def points_on_edge(u, v, out):
+        """The loop points inside the edge u-v into ``out``, as its chain lists them; returns how many."""
+        low, high = min(u, v), max(u, v)
+        found = 0
+        if vertex_marks[low] == stamp:
+            point = vertex_slots[low]
+            while point >= 0:
+                if edge_ends[point, 1] == high:
+                    out[found] = point
+                    found += 1
+                point = chained[point]
+        return found
+
+    along = np.empty(len(edge_ids), dtype=np.int64)
+
     kind = np.zeros(n_touched, dtype=np.int64)  # 0 rest, 1 whole, 2 in and out, 3 corner to edge, 4 fan
     fan_size = np.zeros(n_touched, dtype=np.int64)
     point_id = np.full((n_touched, 3), -1, dtype=np.int64)
@@ -751,18 +766,8 @@ def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, ch
         total = 0
         most = 0
         for j in range(3):
-            u, v = triangles[face, j], triangles[face, (j + 1) % 3]
-            low, high = min(u, v), max(u, v)
-            count = 0
-            if vertex_marks[low] == stamp:
-                point = vertex_slots[low]
-                while point >= 0:
-                    if edge_ends[point, 1] == high:
-                        count += 1
-                        point_id[i, j] = edge_ids[point]
-                    point = chained[point]
-            if count != 1:
-                point_id[i, j] = -1
+            count = points_on_edge(triangles[face, j], triangles[face, (j + 1) % 3], along)
+            point_id[i, j] = edge_ids[along[0]] if count == 1 else -1
             on_edge[i, j] = count
             total += count
             most = max(most, count)
@@ -843,7 +848,6 @@ def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, ch
     fan_at = n_simple
     rest = np.empty(counts[0], dtype=np.int64)
     ring = np.empty(3 + len(edge_ids), dtype=np.int64)
-    along = np.empty(len(edge_ids), dtype=np.int64)
     whole_at = 0
     n_rest = 0
     for i in range(n_touched):
@@ -864,15 +868,7 @@ def _split_band(touched, triangles, edge_ends, edge_t, edge_ids, chord_faces, ch
                 u, v = triangles[face, j], triangles[face, (j + 1) % 3]
                 ring[n_ring] = u
                 n_ring += 1
-                low, high = min(u, v), max(u, v)
-                n_along = 0
-                if vertex_marks[low] == stamp:
-                    point = vertex_slots[low]
-                    while point >= 0:
-                        if edge_ends[point, 1] == high:
-                            along[n_along] = point
-                            n_along += 1
-                        point = chained[point]
+                n_along = points_on_edge(u, v, along)
                 for k in range(n_along // 2):  # the chain runs backwards
                     along[k], along[n_along - 1 - k] = along[n_along - 1 - k], along[k]
                 sign = 1.0 if u < v else -1.0
