@@ -183,7 +183,8 @@ def _half_angle_weights(points, faces, row_of, uv, n_interior):
     return totals, rhs, entries
 
 
-def test_the_compiled_mean_value_weights_are_the_half_angle_formula(bunny):
+def _system_of_one_patch(bunny):
+    """A one-patch region of the bunny, its interior's row numbers (-1 on the boundary) and its count."""
     network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
     region = region_module.patch_region(bunny, _loop_of(network, 0), reference_polygon(4))
     boundary = np.zeros(len(region.points), dtype=bool)
@@ -191,8 +192,11 @@ def test_the_compiled_mean_value_weights_are_the_half_angle_formula(bunny):
     for a, b in directed:
         if (b, a) not in directed:
             boundary[a] = boundary[b] = True
-    row_of = np.where(boundary, -1, np.cumsum(~boundary) - 1)
-    n_interior = int((~boundary).sum())
+    return region, np.where(boundary, -1, np.cumsum(~boundary) - 1), int((~boundary).sum())
+
+
+def test_the_compiled_mean_value_weights_are_the_half_angle_formula(bunny):
+    region, row_of, n_interior = _system_of_one_patch(bunny)
     rows, cols, weights, totals, rhs, offsets, indices = region_module._mean_value_system(
         region.points, region.faces, row_of, region.uv, n_interior)
     expected_totals, expected_rhs, expected = _half_angle_weights(region.points, region.faces, row_of, region.uv,
@@ -226,16 +230,7 @@ def test_a_corner_with_two_edges_of_length_zero_weighs_nothing():
 
 
 def test_the_band_layout_holds_the_renumbered_matrix(bunny):
-    network = make_grid(bunny, "bunny", columns=1, rows=1, count=4)
-    region = region_module.patch_region(bunny, _loop_of(network, 0), reference_polygon(4))
-    n = len(region.points)
-    boundary = np.zeros(n, dtype=bool)
-    directed = {(a, b) for tri in region.faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1])}
-    for a, b in directed:
-        if (b, a) not in directed:
-            boundary[a] = boundary[b] = True
-    row_of = np.where(boundary, -1, np.cumsum(~boundary) - 1)
-    m = int((~boundary).sum())
+    region, row_of, m = _system_of_one_patch(bunny)
     rows, cols, weights, totals, rhs, offsets, indices = region_module._mean_value_system(
         region.points, region.faces, row_of, region.uv, m)
     order = np.random.default_rng(2).permutation(m)
