@@ -161,12 +161,6 @@ class Connectivity:
         first = corners[np.arange(len(faces)), np.argmax(marked, axis=1)]
         return faces[first == vertices[owner]]
 
-    def faces_within(self, vertices: np.ndarray) -> np.ndarray:
-        """Faces whose three corners are all among the (distinct) vertices, each once."""
-        vertices, faces, owner, corners, marked = self._fans(vertices)
-        # Each face once: from its corner 0.
-        return faces[(corners[:, 0] == vertices[owner]) & marked.all(axis=1)]
-
     def _fans(self, vertices: np.ndarray):
         """The faces around each vertex, the vertex each came from, their corners, and which corners are among them."""
         vertices = np.asarray(vertices, dtype=np.int64)
@@ -178,32 +172,6 @@ class Connectivity:
             work.vertex_marks[vertices] = stamp
             marked = work.vertex_marks[corners] == stamp
         return vertices, faces, owner, corners, marked
-
-    def edges_among(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The directed edges of faces between the (distinct) vertices, as positions in ``vertices``.
-
-        Every face around a vertex gives the edge from it to the face's next
-        corner; so an edge between two of the vertices comes once for each
-        face along it and direction it runs in there (twice, once each way,
-        for an edge inside a manifold surface).
-
-        Returns
-        -------
-        starts, ends : ndarray of int
-            Grouped by start, in the order of ``vertices``.
-        """
-        vertices = np.asarray(vertices, dtype=np.int64)
-        # The corners at each vertex say where in its face the vertex is, so
-        # only the next corner's vertex is read from the (mesh-sized) faces.
-        offsets, corner_ids = self._vertex_corners()
-        corners, owner = gather_rows(offsets, corner_ids, vertices)
-        following = self.triangles.ravel()[corners + np.where(corners % 3 == 2, -2, 1)]
-        with self.scratch() as work:
-            stamp = work.stamp()
-            work.vertex_marks[vertices] = stamp
-            work.vertex_slots[vertices] = np.arange(len(vertices))
-            keep = work.vertex_marks[following] == stamp
-            return owner[keep], work.vertex_slots[following[keep]]
 
     def face_with(self, vertices) -> int:
         """The lowest-numbered face having all the given vertices (one to three), or -1."""
